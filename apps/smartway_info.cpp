@@ -1,0 +1,41 @@
+// smartway_info: prints what this build of the toolkit has (camera rig, heatmap geometry,
+// threads, apps) and, with --out, writes the resolved config and info.json. The smallest app:
+// it checks an install end to end (config, overrides, logging, run folder).
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include <iostream>
+
+#include "core/camera_rig.h"
+#include "core/json_io.h"
+#include "core/polar_grid.h"
+#include "core/run.h"
+
+using namespace smartway::core;
+
+int main(int argc, char** argv) {
+  return runApp(
+      "smartway_info", "Print what this SmartWay C++ build has", argc, argv, nullptr,
+      [](Run& run) {
+        const CameraRigConfig rig = CameraRigConfig::fromConfig(run.root().section("camera"));
+        run.finishConfig();
+        std::cout << "SmartWay C++ " << SMARTWAY_VERSION << "\n"
+                  << "camera rig   " << rig.describe() << "\n"
+                  << "heatmap      " << PolarGrid::kRows << " rows x " << PolarGrid::kColumns
+                  << " columns: " << PolarGrid::kRowStepDeg << " deg clockwise per row, "
+                  << PolarGrid::kColumnStepM << " m per column, range [" << PolarGrid::kMinDistanceM
+                  << ", " << PolarGrid::kMaxDistanceM << ") m\n"
+                  << "threads      " << run.threads() << "\n";
+        if (run.hasOutDir()) {
+          nlohmann::json info = {{"version", SMARTWAY_VERSION},
+                                 {"camera_rig", rig.name},
+                                 {"rgb", {rig.rgb.width, rig.rgb.height, rig.rgb.hfov_deg}},
+                                 {"depth", {rig.depth.width, rig.depth.height, rig.depth.hfov_deg}},
+                                 {"camera_height_m", rig.camera_height_m},
+                                 {"threads", run.threads()}};
+          writeJsonAtomic(run.outDir() / "info.json", info);
+          spdlog::info("wrote {}", (run.outDir() / "info.json").string());
+        }
+        return 0;
+      });
+}

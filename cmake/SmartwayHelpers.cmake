@@ -1,0 +1,61 @@
+# Helpers that keep every target declaration to one line.
+
+# smartway_library(<name> SOURCES ... [DEPS ...] [TORCH])
+#   A static library `smartway_<name>` for lib/<name>; headers are included as "<name>/foo.h".
+function(smartway_library name)
+  cmake_parse_arguments(ARG "TORCH" "" "SOURCES;DEPS" ${ARGN})
+  set(target smartway_${name})
+  add_library(${target} STATIC ${ARG_SOURCES})
+  target_include_directories(${target} PUBLIC ${PROJECT_SOURCE_DIR}/lib)
+  target_link_libraries(${target} PUBLIC ${ARG_DEPS})
+  if(ARG_TORCH)
+    smartway_use_torch(${target})
+  endif()
+endfunction()
+
+# smartway_app(<name> [SOURCES ...] [DEPS ...] [TORCH]) -> build/bin/<name>, from apps/<name>.cpp
+function(smartway_app name)
+  cmake_parse_arguments(ARG "TORCH" "" "SOURCES;DEPS" ${ARGN})
+  if(NOT ARG_SOURCES)
+    set(ARG_SOURCES ${name}.cpp)
+  endif()
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS})
+  if(ARG_TORCH)
+    smartway_use_torch(${name})
+  endif()
+endfunction()
+
+# smartway_test(<layer>/<file> [DEPS ...] [TORCH]) adds tests/<layer>/<file>_test.cpp as one
+# gtest binary; ctest discovers its cases and runs them from the project root, so tests read
+# ../shared/data exactly as the docs spell it.
+function(smartway_test path)
+  cmake_parse_arguments(ARG "TORCH" "" "DEPS" ${ARGN})
+  string(REPLACE "/" "_" name "test_${path}")
+  add_executable(${name} ${PROJECT_SOURCE_DIR}/tests/${path}_test.cpp)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} smartway_testing GTest::gtest_main)
+  if(ARG_TORCH)
+    smartway_use_torch(${name})
+  endif()
+  gtest_discover_tests(${name}
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+    PROPERTIES ENVIRONMENT "SMARTWAY_BIN=${CMAKE_RUNTIME_OUTPUT_DIRECTORY};SMARTWAY_ROOT=${PROJECT_SOURCE_DIR}"
+    DISCOVERY_TIMEOUT 60)
+endfunction()
+
+# smartway_bench(<name> [DEPS ...] [TORCH]) adds tests/bench/<name>.cpp as a Google Benchmark binary.
+function(smartway_bench name)
+  cmake_parse_arguments(ARG "TORCH" "" "DEPS" ${ARGN})
+  add_executable(bench_${name} ${PROJECT_SOURCE_DIR}/tests/bench/${name}.cpp)
+  target_link_libraries(bench_${name} PRIVATE ${ARG_DEPS} benchmark::benchmark)
+  if(ARG_TORCH)
+    smartway_use_torch(bench_${name})
+  endif()
+endfunction()
+
+# Torch targets share one precompiled <torch/torch.h>: compiled once, reused by all of them.
+function(smartway_use_torch target)
+  target_link_libraries(${target} PUBLIC ${TORCH_LIBRARIES})
+  target_precompile_headers(${target} REUSE_FROM smartway_torch_pch)
+endfunction()

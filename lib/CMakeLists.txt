@@ -1,0 +1,2 @@
+# One static library per subsystem; the layer table of the README says who may use whom.
+add_subdirectory(core)

@@ -1,0 +1,4 @@
+smartway_library(core
+  SOURCES atomic_file.cpp camera_rig.cpp config.cpp json_io.cpp polar_grid.cpp progress.cpp run.cpp
+  DEPS yaml-cpp spdlog::spdlog fmt::fmt CLI11::CLI11 nlohmann_json::nlohmann_json ZLIB::ZLIB
+       Threads::Threads ${TORCH_LIBRARIES})

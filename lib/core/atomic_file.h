@@ -1,0 +1,21 @@
+#pragma once
+// Atomic writes: the content goes to a temporary file in the target's folder, then a rename
+// puts it in place, so a reader sees either the old file or the complete new one, never half.
+#include <filesystem>
+#include <functional>
+#include <string_view>
+
+namespace smartway::core {
+
+/// Writes `bytes` to `path` atomically, creating parent folders. Throws std::runtime_error.
+void writeFileAtomic(const std::filesystem::path& path, std::string_view bytes);
+
+/// Calls `write(tmp)` to produce the file at a temporary path, then renames it onto `path`.
+/// If `write` throws, the temporary is removed and `path` is left untouched.
+void writeAtomic(const std::filesystem::path& path,
+                 const std::function<void(const std::filesystem::path& tmp)>& write);
+
+/// Reads a whole file; throws InputError naming the path when it cannot be read.
+std::string readFile(const std::filesystem::path& path);
+
+}  // namespace smartway::core

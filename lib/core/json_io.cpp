@@ -1,0 +1,42 @@
+#include "core/json_io.h"
+
+#include <zlib.h>
+
+#include "core/atomic_file.h"
+#include "core/errors.h"
+
+namespace smartway::core {
+namespace fs = std::filesystem;
+
+void writeJsonAtomic(const fs::path& path, const nlohmann::json& value) {
+  writeFileAtomic(path, value.dump(2) + "\n");
+}
+
+namespace {
+std::string readGzip(const fs::path& path) {
+  gzFile f = gzopen(path.c_str(), "rb");
+  if (!f) throw InputError("cannot open file: " + path.string());
+  std::string out;
+  char buf[1 << 16];
+  int n;
+  while ((n = gzread(f, buf, sizeof buf)) > 0) out.append(buf, static_cast<size_t>(n));
+  int err = 0;
+  const char* msg = gzerror(f, &err);
+  const std::string why = (n < 0 || err < 0) ? std::string(msg ? msg : "read error") : "";
+  gzclose(f);
+  if (!why.empty()) throw InputError("corrupt gzip file " + path.string() + ": " + why);
+  return out;
+}
+}  // namespace
+
+nlohmann::json readJson(const fs::path& path) {
+  if (!fs::exists(path)) throw InputError("file not found: " + path.string());
+  const std::string text = path.extension() == ".gz" ? readGzip(path) : readFile(path);
+  try {
+    return nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw InputError("invalid JSON in " + path.string() + ": " + e.what());
+  }
+}
+
+}  // namespace smartway::core

@@ -1,0 +1,97 @@
+#include "core/run.h"
+
+#include <ATen/Parallel.h>
+#include <CLI/CLI.hpp>
+#include <spdlog/sinks/basic_file_sink.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <thread>
+
+#include "core/atomic_file.h"
+#include "core/errors.h"
+
+namespace smartway::core {
+namespace fs = std::filesystem;
+
+int applyThreadCount(int threads) {
+  if (threads < 0) throw InputError("--threads must be >= 0 (0 = all cores), got " + std::to_string(threads));
+  const int n = threads == 0 ? static_cast<int>(std::max(1u, std::thread::hardware_concurrency())) : threads;
+  at::set_num_threads(n);
+  return at::get_num_threads();
+}
+
+void setupLogging(const std::string& level, const fs::path& log_file) {
+  const auto lvl = spdlog::level::from_str(level);
+  if (lvl == spdlog::level::off && level != "off")
+    throw InputError("--log-level must be one of trace, debug, info, warn, error, off; got '" + level + "'");
+  std::vector<spdlog::sink_ptr> sinks{std::make_shared<spdlog::sinks::stderr_color_sink_mt>()};
+  if (!log_file.empty()) {
+    fs::create_directories(log_file.parent_path());
+    sinks.push_back(std::make_shared<spdlog::sinks::basic_file_sink_mt>(log_file.string(), false));
+  }
+  auto logger = std::make_shared<spdlog::logger>("smartway", sinks.begin(), sinks.end());
+  logger->set_level(lvl);
+  logger->set_pattern("[%H:%M:%S.%e] [%^%l%$] %v");
+  logger->flush_on(spdlog::level::info);
+  spdlog::set_default_logger(logger);
+}
+
+namespace {
+Config loadConfig(const CommonOptions& o) {
+  return o.config_path.empty() ? Config::empty(o.overrides) : Config::fromFile(o.config_path, o.overrides);
+}
+}  // namespace
+
+Run::Run(const CommonOptions& options, std::string app_name)
+    : app_name_(std::move(app_name)), config_(loadConfig(options)), out_dir_(options.out_dir) {
+  setupLogging(options.log_level, out_dir_.empty() ? fs::path() : out_dir_ / "log.txt");
+  // --threads wins over the config's `threads`; both default to all cores.
+  const int from_config = config_.root().getInt("threads", 0, Bounds::between(0, 1024));
+  threads_ = applyThreadCount(options.threads >= 0 ? options.threads : from_config);
+  spdlog::info("{}: config {}, {} thread(s){}", app_name_,
+               options.config_path.empty() ? "<defaults>" : options.config_path, threads_,
+               out_dir_.empty() ? "" : ", run folder " + out_dir_.string());
+}
+
+void Run::finishConfig() {
+  config_.checkAllKeysUsed();
+  if (hasOutDir()) writeFileAtomic(out_dir_ / "config.yaml", config_.resolvedYaml());
+}
+
+int runApp(const std::string& name, const std::string& description, int argc, char** argv,
+           const std::function<void(CLI::App&)>& add_flags, const std::function<int(Run&)>& body) {
+  CLI::App cli{description, name};
+  CommonOptions options;
+  options.threads = -1;  // "not given": the config decides
+  cli.add_option("--config", options.config_path, "YAML config file")->check(CLI::ExistingFile);
+  cli.add_option("--set", options.overrides, "Override a config value: KEY=VALUE (repeatable)")
+      ->allow_extra_args(false);
+  cli.add_option("--out", options.out_dir, "Run folder (config.yaml, log.txt, results)");
+  cli.add_option("--threads", options.threads, "CPU threads (0 = all cores; default: config or all)");
+  cli.add_option("--log-level", options.log_level, "trace, debug, info, warn, error")
+      ->capture_default_str();
+  if (add_flags) add_flags(cli);
+  try {
+    cli.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return cli.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return cli.exit(e);
+  } catch (const CLI::ParseError& e) {
+    cli.exit(e);
+    return kExitBadInput;
+  }
+  try {
+    Run run(options, name);
+    return body(run);
+  } catch (const InputError& e) {
+    spdlog::error("{}", e.what());
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return kExitRuntimeError;
+  }
+}
+
+}  // namespace smartway::core

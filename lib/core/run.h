@@ -1,0 +1,67 @@
+#pragma once
+// The shape every app shares: --config FILE, --set KEY=VALUE (repeatable), --out DIR (the run
+// folder), --threads N (default: all cores), --log-level. An app's main is one call:
+//
+//   int main(int argc, char** argv) {
+//     return smartway::core::runApp("train_waypoint", "Train the waypoint predictor", argc, argv,
+//         [](CLI::App& cli) { /* extra flags */ },
+//         [](smartway::core::Run& run) { /* the job */ return 0; });
+//   }
+//
+// runApp maps errors to exit codes: bad input (InputError, CLI errors) 2, anything else 1.
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "core/config.h"
+
+namespace CLI {
+class App;
+}
+
+namespace smartway::core {
+
+struct CommonOptions {
+  std::string config_path;             ///< --config; empty: built-in defaults
+  std::vector<std::string> overrides;  ///< --set KEY=VALUE, applied in order
+  std::string out_dir;                 ///< --out; empty: no run folder
+  int threads = 0;                     ///< --threads; 0 = all cores
+  std::string log_level = "info";      ///< --log-level: trace, debug, info, warn, error
+};
+
+/// A started run: the loaded config, the run folder and the thread count in effect.
+class Run {
+ public:
+  Run(const CommonOptions& options, std::string app_name);
+
+  const Config& config() const { return config_; }
+  ConfigSection root() const { return config_.root(); }
+  /// The run folder ("" when --out was not given).
+  const std::filesystem::path& outDir() const { return out_dir_; }
+  bool hasOutDir() const { return !out_dir_.empty(); }
+  int threads() const { return threads_; }
+  const std::string& appName() const { return app_name_; }
+
+  /// Rejects keys nobody read, then writes DIR/config.yaml (the values actually used).
+  void finishConfig();
+
+ private:
+  std::string app_name_;
+  Config config_;
+  std::filesystem::path out_dir_;
+  int threads_ = 1;
+};
+
+/// Parses the CLI (common flags plus those `add_flags` adds), starts the Run and calls `body`.
+int runApp(const std::string& name, const std::string& description, int argc, char** argv,
+           const std::function<void(CLI::App&)>& add_flags,
+           const std::function<int(Run&)>& body);
+
+/// Sets LibTorch's intra-op thread count; 0 means all cores. Returns the count in effect.
+int applyThreadCount(int threads);
+
+/// Console logging at `level`, plus `log_file` when not empty. Throws InputError for a bad level.
+void setupLogging(const std::string& level, const std::filesystem::path& log_file = {});
+
+}  // namespace smartway::core

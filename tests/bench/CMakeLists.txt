@@ -1,0 +1,1 @@
+# Benchmarks (Google Benchmark), one binary per subsystem.

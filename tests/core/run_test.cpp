@@ -1,0 +1,66 @@
+// End-to-end checks of the shared app shape through the smallest app, smartway_info.
+#include "core/run.h"
+
+#include <gtest/gtest.h>
+
+#include "core/atomic_file.h"
+#include "testing/support.h"
+
+namespace smartway::core {
+namespace {
+using smartway::testing::runCommand;
+
+std::string info() { return (smartway::testing::binDir() / "smartway_info").string(); }
+
+TEST(Run, SmokeConfigRunsAndWritesRunFolder) {
+  smartway::testing::TempDir dir;
+  const auto r = runCommand(info() + " --config configs/smoke/smartway_info.yaml --out " + dir.path().string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("turtlebot4_oakd_pro"), std::string::npos) << r.output;
+  const std::string resolved = readFile(dir / "config.yaml");
+  EXPECT_NE(resolved.find("camera_height_m: 0.7"), std::string::npos) << resolved;
+  EXPECT_NE(readFile(dir / "log.txt").find("smartway_info"), std::string::npos);
+  EXPECT_TRUE(std::filesystem::exists(dir / "info.json"));
+}
+
+TEST(Run, CliOverridesApply) {
+  smartway::testing::TempDir dir;
+  const auto r = runCommand(info() + " --config configs/smoke/smartway_info.yaml --set camera.rgb.width=64"
+                            " --set camera.camera_height_m=0.5 --out " + dir.path().string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string resolved = readFile(dir / "config.yaml");
+  EXPECT_NE(resolved.find("width: 64"), std::string::npos) << resolved;
+  EXPECT_NE(resolved.find("camera_height_m: 0.5"), std::string::npos) << resolved;
+}
+
+TEST(Run, UnknownKeyExitsTwoAndNamesIt) {
+  const auto r = runCommand(info() + " --config configs/smoke/smartway_info.yaml --set camera.rgb.widht=64");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("camera.rgb.widht"), std::string::npos) << r.output;
+}
+
+TEST(Run, WrongTypeExitsTwoAndNamesFile) {
+  smartway::testing::TempDir dir;
+  smartway::testing::writeText(dir / "bad.yaml", "camera: {num_views: twelve}\n");
+  const auto r = runCommand(info() + " --config " + (dir / "bad.yaml").string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("camera.num_views"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("bad.yaml"), std::string::npos) << r.output;
+}
+
+TEST(Run, MissingConfigFileAndBadFlagsExitTwo) {
+  EXPECT_EQ(runCommand(info() + " --config /nonexistent.yaml").exit_code, 2);
+  EXPECT_EQ(runCommand(info() + " --no-such-flag").exit_code, 2);
+  EXPECT_EQ(runCommand(info() + " --log-level loud").exit_code, 2);
+}
+
+TEST(Run, ThreadsFlagSetsTorchThreads) {
+  const auto r = runCommand(info() + " --threads 2");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("threads      2"), std::string::npos) << r.output;
+  EXPECT_EQ(applyThreadCount(1), 1);
+  EXPECT_THROW(applyThreadCount(-1), InputError);
+}
+
+}  // namespace
+}  // namespace smartway::core

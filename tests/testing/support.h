@@ -1,0 +1,44 @@
+#pragma once
+// Helpers shared by the tests: a fresh temporary folder per test, the paths of build/bin and
+// ../shared, and running a binary to check its exit code and output.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+
+namespace smartway::testing {
+
+/// A new empty folder under the system temp dir, removed when the object dies.
+class TempDir {
+ public:
+  TempDir();
+  ~TempDir();
+  const std::filesystem::path& path() const { return path_; }
+  std::filesystem::path operator/(const std::string& name) const { return path_ / name; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+/// build/bin (from SMARTWAY_BIN, set by ctest).
+std::filesystem::path binDir();
+/// The project root (tests run from it).
+std::filesystem::path projectRoot();
+/// ../shared/data/<relative>, or empty when ../shared is absent.
+std::filesystem::path sharedData(const std::string& relative);
+
+struct CommandResult {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr together
+};
+/// Runs a shell command line and captures its output.
+CommandResult runCommand(const std::string& command_line);
+/// Writes text to a file (creating folders).
+void writeText(const std::filesystem::path& path, const std::string& text);
+
+}  // namespace smartway::testing
+
+/// Skips the test with a clear message when a ../shared/data file is missing.
+#define SMARTWAY_REQUIRE_SHARED(var, relative)                                   \
+  const std::filesystem::path var = ::smartway::testing::sharedData(relative);   \
+  if (var.empty()) GTEST_SKIP() << "../shared/data/" << (relative) << " is absent"
