@@ -1,3 +1,5 @@
 # One binary per app, all in build/bin/. Apps are thin: parse, load config, call the library.
 add_compile_definitions(SMARTWAY_VERSION="${PROJECT_VERSION}")
 smartway_app(smartway_info DEPS smartway_core)
+smartway_app(gen_scenes DEPS smartway_sim)
+smartway_app(render_pano DEPS smartway_sim)

@@ -1,0 +1,45 @@
+#pragma once
+// Plain images owned by the toolkit (row-major, interleaved channels) and their file IO.
+// OpenCV stays in image.cpp; the buffers wrap into torch tensors or cv::Mat without copies.
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace smartway::core {
+
+template <typename T>
+struct Image {
+  int width = 0, height = 0, channels = 1;
+  std::vector<T> data;
+
+  Image() = default;
+  Image(int w, int h, int c, T fill = T{}) : width(w), height(h), channels(c),
+      data(static_cast<size_t>(w) * h * c, fill) {}
+  T& at(int x, int y, int c = 0) { return data[(static_cast<size_t>(y) * width + x) * channels + c]; }
+  const T& at(int x, int y, int c = 0) const {
+    return data[(static_cast<size_t>(y) * width + x) * channels + c];
+  }
+  bool empty() const { return data.empty(); }
+};
+
+using ImageU8 = Image<uint8_t>;    ///< RGB (3 channels) or grey
+using ImageF32 = Image<float>;     ///< depth, 1 channel
+using ImageI32 = Image<int32_t>;   ///< semantic ids, 1 channel
+
+/// Writes an 8-bit RGB or grey PNG (atomically). RGB data is in RGB order.
+void writePng(const std::filesystem::path& path, const ImageU8& image);
+/// Writes depth in metres as a 16-bit PNG of millimetres (clipped to 65.535 m).
+void writeDepthPng16(const std::filesystem::path& path, const ImageF32& depth_m);
+/// Reads a PNG/JPEG as 8-bit RGB. InputError when missing or undecodable.
+ImageU8 readRgb(const std::filesystem::path& path);
+/// Reads a 16-bit millimetre depth PNG back to metres.
+ImageF32 readDepthPng16(const std::filesystem::path& path);
+/// Decodes an encoded image (PNG, JPEG) from memory into RGB; empty image on failure.
+ImageU8 decodeRgb(const uint8_t* bytes, size_t size);
+/// Encodes RGB as PNG or JPEG (`ext` ".png" / ".jpg") into memory.
+std::vector<uint8_t> encodeRgb(const ImageU8& image, const std::string& ext, int jpeg_quality = 90);
+/// Places images side by side (same height and channels).
+ImageU8 hconcat(const std::vector<ImageU8>& images);
+
+}  // namespace smartway::core

@@ -1,0 +1,49 @@
+#pragma once
+// Agent: a point agent on a NavMesh with habitat's discrete actions (reference.md section 2)
+// and the waypoint move the navigators use: rotate to a bearing, then walk in 0.25 m
+// forward sub-steps with sliding, reporting each sub-step.
+#include <vector>
+
+#include "sim/navmesh.h"
+
+namespace smartway::core {
+class ConfigSection;
+}
+
+namespace smartway::sim {
+
+enum class Action { Stop = 0, MoveForward = 1, TurnLeft = 2, TurnRight = 3 };
+
+struct AgentConfig {
+  double forward_step_m = 0.25;  ///< MOVE_FORWARD length, metres, (0, 2]
+  double turn_angle_deg = 15.0;  ///< TURN_LEFT / TURN_RIGHT angle, degrees, (0, 180]
+  bool allow_sliding = true;     ///< slide along walls (habitat default) or stop at them
+
+  static AgentConfig fromConfig(const core::ConfigSection& section);
+};
+
+class Agent {
+ public:
+  Agent(const NavMesh& navmesh, AgentConfig config = {});
+
+  /// Places the agent; InputError when `position` is off the navmesh.
+  void reset(const Vec3& position, double yaw);
+  /// One discrete action. STOP does not move. Returns where the agent is afterwards.
+  StepResult act(Action action);
+  /// Turns by `bearing` (radians, clockwise positive) and walks `distance` metres in
+  /// forward sub-steps of forward_step_m (the last one shorter), one StepResult each.
+  std::vector<StepResult> moveTo(double bearing, double distance);
+
+  const Vec3& position() const { return position_; }
+  double yaw() const { return yaw_; }
+  const AgentConfig& config() const { return config_; }
+
+ private:
+  StepResult forward(double length);
+  const NavMesh& navmesh_;
+  AgentConfig config_;
+  Vec3 position_;
+  double yaw_ = 0.0;
+};
+
+}  // namespace smartway::sim

@@ -1,0 +1,458 @@
+#include "sim/navmesh.h"
+
+#include <DetourAlloc.h>
+#include <DetourCommon.h>
+#include <DetourNavMesh.h>
+#include <DetourNavMeshBuilder.h>
+#include <DetourNavMeshQuery.h>
+#include <Recast.h>
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <functional>
+
+#include "core/atomic_file.h"
+#include "core/config.h"
+#include "core/errors.h"
+
+namespace smartway::sim {
+namespace fs = std::filesystem;
+using core::InputError;
+
+namespace {
+constexpr unsigned short kWalkFlag = 1;   // habitat: 1 = walkable
+constexpr int kMaxPath = 2048;
+constexpr int kMaxVisited = 256;          // engines.md: smaller buffers corrupt the last entry
+constexpr char kMagic[4] = {'S', 'W', 'N', 'M'};
+constexpr uint32_t kCacheVersion = 1;
+
+// Recast logs through its context; without this override its warnings vanish.
+class LoggingContext : public rcContext {
+ protected:
+  void doLog(const rcLogCategory category, const char* msg, const int) override {
+    if (category == RC_LOG_ERROR) spdlog::error("recast: {}", msg);
+    else if (category == RC_LOG_WARNING) spdlog::warn("recast: {}", msg);
+    else spdlog::debug("recast: {}", msg);
+  }
+};
+
+template <typename T, void (*Free)(T*)>
+struct Owned {
+  T* p;
+  explicit Owned(T* ptr) : p(ptr) {}
+  ~Owned() { if (p) Free(p); }
+  T* operator->() { return p; }
+  T& operator*() { return *p; }
+};
+
+thread_local std::mt19937_64* g_random = nullptr;
+float detourRandom() { return std::uniform_real_distribution<float>(0.f, 1.f)(*g_random); }
+
+inline const float* ptr(const Vec3& v) { return &v.x; }
+inline Vec3 vec(const float* f) { return {f[0], f[1], f[2]}; }
+}  // namespace
+
+NavMeshConfig NavMeshConfig::fromConfig(const core::ConfigSection& s) {
+  using core::Bounds;
+  NavMeshConfig c;
+  c.cell_size = s.getDouble("cell_size", c.cell_size, {0.0, 1.0, true});
+  c.cell_height = s.getDouble("cell_height", c.cell_height, {0.0, 1.0, true});
+  c.agent_height = s.getDouble("agent_height", c.agent_height, Bounds::positive());
+  c.agent_radius = s.getDouble("agent_radius", c.agent_radius, Bounds::between(0, 2));
+  c.agent_max_climb = s.getDouble("agent_max_climb", c.agent_max_climb, Bounds::between(0, 2));
+  c.agent_max_slope_deg = s.getDouble("agent_max_slope_deg", c.agent_max_slope_deg, Bounds::between(0, 89.9));
+  c.region_min_size = s.getDouble("region_min_size", c.region_min_size, Bounds::atLeast(0));
+  c.region_merge_size = s.getDouble("region_merge_size", c.region_merge_size, Bounds::atLeast(0));
+  c.edge_max_len = s.getDouble("edge_max_len", c.edge_max_len, Bounds::atLeast(0));
+  c.edge_max_error = s.getDouble("edge_max_error", c.edge_max_error, Bounds::atLeast(0));
+  c.verts_per_poly = s.getInt("verts_per_poly", c.verts_per_poly, Bounds::between(3, 6));
+  c.detail_sample_dist = s.getDouble("detail_sample_dist", c.detail_sample_dist, Bounds::atLeast(0));
+  c.detail_sample_max_error = s.getDouble("detail_sample_max_error", c.detail_sample_max_error, Bounds::atLeast(0));
+  return c;
+}
+
+struct NavMesh::Impl {
+  NavMeshConfig config;
+  dtNavMesh* mesh = nullptr;
+  dtNavMeshQuery* query = nullptr;
+  dtQueryFilter filter;
+  std::vector<int> island_of_poly;   // by polygon index in the single tile
+  std::vector<double> island_area;
+  int main_island = -1;
+  Vec3 extents{1.0f, 2.0f, 1.0f};    // snap half extents, metres
+
+  ~Impl() {
+    if (query) dtFreeNavMeshQuery(query);
+    if (mesh) dtFreeNavMesh(mesh);
+  }
+
+  const dtMeshTile* tile() const { return static_cast<const dtNavMesh*>(mesh)->getTile(0); }
+
+  // Takes ownership of Detour navmesh data (allocated with dtAlloc).
+  void init(unsigned char* data, int size) {
+    mesh = dtAllocNavMesh();
+    if (!mesh || dtStatusFailed(mesh->init(data, size, DT_TILE_FREE_DATA))) {
+      dtFree(data);
+      throw InputError("Detour cannot initialise the navmesh data");
+    }
+    query = dtAllocNavMeshQuery();
+    if (!query || dtStatusFailed(query->init(mesh, 65535)))
+      throw std::runtime_error("Detour cannot initialise the navmesh query");
+    filter.setIncludeFlags(kWalkFlag);
+    filter.setExcludeFlags(0);
+    computeIslands();
+  }
+
+  int polyIndex(dtPolyRef ref) const { return static_cast<int>(mesh->decodePolyIdPoly(ref)); }
+
+  void computeIslands() {
+    const dtMeshTile* t = tile();
+    const int n = t->header->polyCount;
+    island_of_poly.assign(n, -1);
+    island_area.clear();
+    const dtPolyRef base = mesh->getPolyRefBase(t);
+    for (int start = 0; start < n; ++start) {
+      if (island_of_poly[start] >= 0 || t->polys[start].getType() != DT_POLYTYPE_GROUND) continue;
+      const int id = static_cast<int>(island_area.size());
+      island_area.push_back(0.0);
+      std::vector<int> stack{start};
+      island_of_poly[start] = id;
+      while (!stack.empty()) {
+        const int p = stack.back();
+        stack.pop_back();
+        const dtPoly& poly = t->polys[p];
+        // Horizontal polygon area (fan triangulation).
+        const float* v0 = &t->verts[poly.verts[0] * 3];
+        for (int k = 2; k < poly.vertCount; ++k) {
+          const float* a = &t->verts[poly.verts[k - 1] * 3];
+          const float* b = &t->verts[poly.verts[k] * 3];
+          island_area[id] += std::abs((a[0] - v0[0]) * (b[2] - v0[2]) - (b[0] - v0[0]) * (a[2] - v0[2])) / 2.0;
+        }
+        for (unsigned int l = poly.firstLink; l != DT_NULL_LINK; l = t->links[l].next) {
+          const dtPolyRef nref = t->links[l].ref;
+          if (!nref) continue;
+          const int q = static_cast<int>(nref - base);
+          if (q >= 0 && q < n && island_of_poly[q] < 0) {
+            island_of_poly[q] = id;
+            stack.push_back(q);
+          }
+        }
+      }
+    }
+    main_island = island_area.empty() ? -1
+        : static_cast<int>(std::max_element(island_area.begin(), island_area.end()) - island_area.begin());
+  }
+
+  // Nearest polygon and point; ref 0 on a miss (Detour returns success with ref 0).
+  dtPolyRef nearest(const Vec3& p, Vec3* out, const Vec3& half) const {
+    dtPolyRef ref = 0;
+    float nearest_pt[3];
+    if (dtStatusFailed(query->findNearestPoly(ptr(p), ptr(half), &filter, &ref, nearest_pt)) || !ref) return 0;
+    if (out) *out = vec(nearest_pt);
+    return ref;
+  }
+
+  // Surface height under p on poly `ref`; falls back to p.y where Detour cannot tell
+  // (points on an outer boundary edge).
+  float heightAt(dtPolyRef ref, const Vec3& p) const {
+    float h = p.y;
+    if (dtStatusFailed(query->getPolyHeight(ref, ptr(p), &h))) return p.y;
+    return h;
+  }
+};
+
+NavMesh::NavMesh(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+NavMesh::NavMesh(NavMesh&&) noexcept = default;
+NavMesh& NavMesh::operator=(NavMesh&&) noexcept = default;
+NavMesh::~NavMesh() = default;
+
+NavMesh NavMesh::build(const Scene& scene, const NavMeshConfig& c) {
+  if (scene.triangles.empty()) throw InputError("navmesh: the scene has no triangles");
+  LoggingContext ctx;
+  std::vector<float> verts;
+  verts.reserve(scene.vertices.size() * 3);
+  for (const auto& v : scene.vertices) verts.insert(verts.end(), {v.x, v.y, v.z});
+  std::vector<int> tris;
+  tris.reserve(scene.triangles.size() * 3);
+  for (const auto& t : scene.triangles) tris.insert(tris.end(), {int(t[0]), int(t[1]), int(t[2])});
+  const int nv = static_cast<int>(scene.vertices.size()), nt = static_cast<int>(scene.triangles.size());
+
+  // Recast wants voxels where the config has metres (engines.md).
+  rcConfig cfg{};
+  cfg.cs = static_cast<float>(c.cell_size);
+  cfg.ch = static_cast<float>(c.cell_height);
+  cfg.walkableSlopeAngle = static_cast<float>(c.agent_max_slope_deg);
+  cfg.walkableHeight = static_cast<int>(std::ceil(c.agent_height / c.cell_height));
+  cfg.walkableClimb = static_cast<int>(std::floor(c.agent_max_climb / c.cell_height));
+  cfg.walkableRadius = static_cast<int>(std::ceil(c.agent_radius / c.cell_size));
+  cfg.maxEdgeLen = static_cast<int>(c.edge_max_len / c.cell_size);
+  cfg.maxSimplificationError = static_cast<float>(c.edge_max_error);
+  cfg.minRegionArea = static_cast<int>(c.region_min_size * c.region_min_size);
+  cfg.mergeRegionArea = static_cast<int>(c.region_merge_size * c.region_merge_size);
+  cfg.maxVertsPerPoly = c.verts_per_poly;
+  cfg.detailSampleDist = c.detail_sample_dist < 0.9 ? 0.f : static_cast<float>(c.cell_size * c.detail_sample_dist);
+  cfg.detailSampleMaxError = static_cast<float>(c.cell_height * c.detail_sample_max_error);
+  rcCalcBounds(verts.data(), nv, cfg.bmin, cfg.bmax);
+  rcCalcGridSize(cfg.bmin, cfg.bmax, cfg.cs, &cfg.width, &cfg.height);
+
+  Owned<rcHeightfield, rcFreeHeightField> solid(rcAllocHeightfield());
+  if (!rcCreateHeightfield(&ctx, *solid, cfg.width, cfg.height, cfg.bmin, cfg.bmax, cfg.cs, cfg.ch))
+    throw std::runtime_error("recast: cannot create the heightfield");
+  std::vector<unsigned char> areas(nt, 0);  // zeroed: rcMarkWalkableTriangles only sets
+  rcMarkWalkableTriangles(&ctx, cfg.walkableSlopeAngle, verts.data(), nv, tris.data(), nt, areas.data());
+  if (!rcRasterizeTriangles(&ctx, verts.data(), nv, tris.data(), areas.data(), nt, *solid, cfg.walkableClimb))
+    throw std::runtime_error("recast: rasterisation failed");
+  rcFilterLowHangingWalkableObstacles(&ctx, cfg.walkableClimb, *solid);
+  rcFilterLedgeSpans(&ctx, cfg.walkableHeight, cfg.walkableClimb, *solid);
+  rcFilterWalkableLowHeightSpans(&ctx, cfg.walkableHeight, *solid);
+
+  Owned<rcCompactHeightfield, rcFreeCompactHeightfield> chf(rcAllocCompactHeightfield());
+  if (!rcBuildCompactHeightfield(&ctx, cfg.walkableHeight, cfg.walkableClimb, *solid, *chf))
+    throw std::runtime_error("recast: cannot build the compact heightfield");
+  if (!rcErodeWalkableArea(&ctx, cfg.walkableRadius, *chf)) throw std::runtime_error("recast: erosion failed");
+  if (!rcBuildDistanceField(&ctx, *chf)) throw std::runtime_error("recast: distance field failed");
+  if (!rcBuildRegions(&ctx, *chf, 0, cfg.minRegionArea, cfg.mergeRegionArea))
+    throw std::runtime_error("recast: region building failed");
+  Owned<rcContourSet, rcFreeContourSet> cset(rcAllocContourSet());
+  if (!rcBuildContours(&ctx, *chf, cfg.maxSimplificationError, cfg.maxEdgeLen, *cset))
+    throw std::runtime_error("recast: contour building failed");
+  Owned<rcPolyMesh, rcFreePolyMesh> pmesh(rcAllocPolyMesh());
+  if (!rcBuildPolyMesh(&ctx, *cset, cfg.maxVertsPerPoly, *pmesh))
+    throw std::runtime_error("recast: polygon mesh building failed");
+  if (pmesh->npolys == 0)
+    throw InputError("navmesh: the scene has no navigable area (no walkable surface with " +
+                     std::to_string(c.agent_height) + " m clearance)");
+  Owned<rcPolyMeshDetail, rcFreePolyMeshDetail> dmesh(rcAllocPolyMeshDetail());
+  if (!rcBuildPolyMeshDetail(&ctx, *pmesh, *chf, cfg.detailSampleDist, cfg.detailSampleMaxError, *dmesh))
+    throw std::runtime_error("recast: detail mesh building failed");
+  // rcBuildPolyMesh leaves flags 0, which Detour's filters never include.
+  for (int i = 0; i < pmesh->npolys; ++i) {
+    pmesh->flags[i] = pmesh->areas[i] == RC_WALKABLE_AREA ? kWalkFlag : 0;
+    pmesh->areas[i] = 0;
+  }
+
+  dtNavMeshCreateParams params{};
+  params.verts = pmesh->verts;
+  params.vertCount = pmesh->nverts;
+  params.polys = pmesh->polys;
+  params.polyAreas = pmesh->areas;
+  params.polyFlags = pmesh->flags;
+  params.polyCount = pmesh->npolys;
+  params.nvp = pmesh->nvp;
+  params.detailMeshes = dmesh->meshes;
+  params.detailVerts = dmesh->verts;
+  params.detailVertsCount = dmesh->nverts;
+  params.detailTris = dmesh->tris;
+  params.detailTriCount = dmesh->ntris;
+  // World units here, unlike rcConfig (engines.md).
+  params.walkableHeight = static_cast<float>(c.agent_height);
+  params.walkableRadius = static_cast<float>(c.agent_radius);
+  params.walkableClimb = static_cast<float>(c.agent_max_climb);
+  rcVcopy(params.bmin, pmesh->bmin);
+  rcVcopy(params.bmax, pmesh->bmax);
+  params.cs = cfg.cs;
+  params.ch = cfg.ch;
+  params.buildBvTree = true;
+  unsigned char* data = nullptr;
+  int size = 0;
+  if (!dtCreateNavMeshData(&params, &data, &size)) throw std::runtime_error("detour: cannot create navmesh data");
+
+  auto impl = std::make_unique<Impl>();
+  impl->config = c;
+  impl->init(data, size);
+  return NavMesh(std::move(impl));
+}
+
+// Cache layout: magic "SWNM", version, the NavMeshConfig fields, data size, Detour tile data.
+namespace {
+std::vector<double> configFields(const NavMeshConfig& c) {
+  return {c.cell_size, c.cell_height, c.agent_height, c.agent_radius, c.agent_max_climb,
+          c.agent_max_slope_deg, c.region_min_size, c.region_merge_size, c.edge_max_len,
+          c.edge_max_error, static_cast<double>(c.verts_per_poly), c.detail_sample_dist,
+          c.detail_sample_max_error};
+}
+}  // namespace
+
+void NavMesh::save(const fs::path& path) const {
+  const dtMeshTile* t = impl_->tile();
+  std::string out(kMagic, 4);
+  out.append(reinterpret_cast<const char*>(&kCacheVersion), 4);
+  const auto fields = configFields(impl_->config);
+  const uint32_t nfields = static_cast<uint32_t>(fields.size());
+  out.append(reinterpret_cast<const char*>(&nfields), 4);
+  out.append(reinterpret_cast<const char*>(fields.data()), fields.size() * sizeof(double));
+  const uint32_t size = static_cast<uint32_t>(t->dataSize);
+  out.append(reinterpret_cast<const char*>(&size), 4);
+  out.append(reinterpret_cast<const char*>(t->data), size);
+  core::writeFileAtomic(path, out);
+}
+
+NavMesh NavMesh::load(const fs::path& path) {
+  const std::string bytes = core::readFile(path);
+  auto fail = [&](const std::string& why) { return InputError("corrupt navmesh cache " + path.string() + ": " + why); };
+  size_t pos = 0;
+  auto take = [&](void* dst, size_t n) {
+    if (pos + n > bytes.size()) throw fail("truncated");
+    std::memcpy(dst, bytes.data() + pos, n);
+    pos += n;
+  };
+  char magic[4];
+  take(magic, 4);
+  if (std::memcmp(magic, kMagic, 4) != 0) throw fail("not a SmartWay navmesh file");
+  uint32_t version = 0, nfields = 0, size = 0;
+  take(&version, 4);
+  if (version != kCacheVersion) throw fail("cache version " + std::to_string(version) + " is not " + std::to_string(kCacheVersion));
+  take(&nfields, 4);
+  if (nfields != configFields({}).size()) throw fail("unexpected config block");
+  std::vector<double> f(nfields);
+  take(f.data(), nfields * sizeof(double));
+  take(&size, 4);
+  if (pos + size != bytes.size()) throw fail("data size does not match the file");
+  auto* data = static_cast<unsigned char*>(dtAlloc(size, DT_ALLOC_PERM));
+  std::memcpy(data, bytes.data() + pos, size);
+  auto impl = std::make_unique<Impl>();
+  NavMeshConfig& c = impl->config;
+  c.cell_size = f[0], c.cell_height = f[1], c.agent_height = f[2], c.agent_radius = f[3];
+  c.agent_max_climb = f[4], c.agent_max_slope_deg = f[5], c.region_min_size = f[6];
+  c.region_merge_size = f[7], c.edge_max_len = f[8], c.edge_max_error = f[9];
+  c.verts_per_poly = static_cast<int>(f[10]), c.detail_sample_dist = f[11], c.detail_sample_max_error = f[12];
+  try {
+    impl->init(data, static_cast<int>(size));
+  } catch (const InputError&) {
+    throw fail("Detour rejected the tile data");
+  }
+  return NavMesh(std::move(impl));
+}
+
+const NavMeshConfig& NavMesh::config() const { return impl_->config; }
+int NavMesh::polygonCount() const { return impl_->tile()->header->polyCount; }
+int NavMesh::islandCount() const { return static_cast<int>(impl_->island_area.size()); }
+int NavMesh::mainIsland() const { return impl_->main_island; }
+Vec3 NavMesh::snapHalfExtents() const { return impl_->extents; }
+
+double NavMesh::area(bool main_island_only) const {
+  if (main_island_only) return impl_->main_island < 0 ? 0.0 : impl_->island_area[impl_->main_island];
+  double total = 0;
+  for (double a : impl_->island_area) total += a;
+  return total;
+}
+
+Bounds3 NavMesh::bounds() const {
+  Bounds3 b;
+  const dtMeshTile* t = impl_->tile();
+  for (int i = 0; i < t->header->vertCount; ++i) b.extend(vec(&t->verts[i * 3]));
+  return b;
+}
+
+std::optional<Vec3> NavMesh::snap(const Vec3& point) const {
+  Vec3 out;
+  if (!impl_->nearest(point, &out, impl_->extents)) return std::nullopt;
+  return out;
+}
+
+bool NavMesh::isNavigable(const Vec3& point, double max_y_delta) const {
+  Vec3 out;
+  const dtPolyRef ref = impl_->nearest(point, &out, {0.05f, static_cast<float>(max_y_delta), 0.05f});
+  if (!ref) return false;
+  return (out - point).horizontalNorm() < 0.01f && std::abs(out.y - point.y) <= max_y_delta;
+}
+
+int NavMesh::islandOf(const Vec3& point) const {
+  const dtPolyRef ref = impl_->nearest(point, nullptr, impl_->extents);
+  return ref ? impl_->island_of_poly[impl_->polyIndex(ref)] : -1;
+}
+
+Vec3 NavMesh::randomPoint(std::mt19937_64& rng, int island) const {
+  const int want = island < 0 ? impl_->main_island : island;
+  g_random = &rng;
+  // findRandomPoint samples every island by area and fails now and then: retry on ours.
+  for (int attempt = 0; attempt < 1000; ++attempt) {
+    dtPolyRef ref = 0;
+    float pt[3];
+    if (dtStatusFailed(impl_->query->findRandomPoint(&impl_->filter, detourRandom, &ref, pt)) || !ref) continue;
+    if (impl_->island_of_poly[impl_->polyIndex(ref)] == want) {
+      g_random = nullptr;
+      return vec(pt);
+    }
+  }
+  g_random = nullptr;
+  throw std::runtime_error("navmesh: no random point found on island " + std::to_string(want));
+}
+
+std::vector<Vec3> NavMesh::shortestPath(const Vec3& a, const Vec3& b) const {
+  Vec3 sa, sb;
+  const dtPolyRef ra = impl_->nearest(a, &sa, impl_->extents), rb = impl_->nearest(b, &sb, impl_->extents);
+  if (!ra || !rb) return {};
+  if (impl_->island_of_poly[impl_->polyIndex(ra)] != impl_->island_of_poly[impl_->polyIndex(rb)]) return {};
+  std::vector<dtPolyRef> path(kMaxPath);
+  int npath = 0;
+  const dtStatus st = impl_->query->findPath(ra, rb, ptr(sa), ptr(sb), &impl_->filter, path.data(), &npath, kMaxPath);
+  // Anything but plain success (e.g. PARTIAL to the nearest reachable point) is unreachable.
+  if (st != DT_SUCCESS || npath == 0 || path[npath - 1] != rb) return {};
+  std::vector<float> straight(kMaxPath * 3);
+  int nstraight = 0;
+  if (dtStatusFailed(impl_->query->findStraightPath(ptr(sa), ptr(sb), path.data(), npath, straight.data(),
+                                                    nullptr, nullptr, &nstraight, kMaxPath)))
+    return {};
+  std::vector<Vec3> out;
+  for (int i = 0; i < nstraight; ++i) out.push_back(vec(&straight[i * 3]));
+  return out;
+}
+
+double NavMesh::geodesicDistance(const Vec3& a, const Vec3& b) const {
+  const auto path = shortestPath(a, b);
+  if (path.empty()) return std::numeric_limits<double>::infinity();
+  double length = 0;
+  for (size_t i = 1; i < path.size(); ++i) length += (path[i] - path[i - 1]).norm();
+  return length;
+}
+
+bool NavMesh::visible(const Vec3& a, const Vec3& b) const {
+  Vec3 sa;
+  const dtPolyRef ra = impl_->nearest(a, &sa, impl_->extents);
+  if (!ra) return false;
+  float t = 0, normal[3];
+  std::vector<dtPolyRef> path(kMaxPath);
+  int npath = 0;
+  if (dtStatusFailed(impl_->query->raycast(ra, ptr(sa), ptr(b), &impl_->filter, &t, normal, path.data(), &npath, kMaxPath)))
+    return false;
+  return t >= 1.0f;  // FLT_MAX: the segment never leaves the mesh
+}
+
+StepResult NavMesh::tryStep(const Vec3& start, const Vec3& end, bool allow_sliding) const {
+  Vec3 s;
+  const dtPolyRef ref = impl_->nearest(start, &s, impl_->extents);
+  if (!ref) return {start, true};
+  s.y = start.y;  // keep the agent's own height; Detour works on the horizontal plane
+  Vec3 target = end;
+  if (!allow_sliding) {
+    // Stop where the straight segment leaves the mesh (a wall), a hair before it.
+    float t = 0, normal[3];
+    std::vector<dtPolyRef> path(kMaxPath);
+    int npath = 0;
+    if (dtStatusSucceed(impl_->query->raycast(ref, ptr(s), ptr(end), &impl_->filter, &t, normal, path.data(), &npath, kMaxPath)) &&
+        t < 1.0f) {
+      const Vec3 delta = end - s;
+      const float len = delta.horizontalNorm();
+      const float back = len > 0 ? std::min(t, 1e-3f / len) : 0.f;
+      target = s + delta * (t - back);
+    }
+  }
+  float result[3];
+  dtPolyRef visited[kMaxVisited];
+  int nvisited = 0;
+  if (dtStatusFailed(impl_->query->moveAlongSurface(ref, ptr(s), ptr(target), &impl_->filter, result, visited,
+                                                    &nvisited, kMaxVisited)) || nvisited == 0)
+    return {start, true};
+  Vec3 moved = vec(result);
+  // moveAlongSurface does not project y onto the surface.
+  moved.y = impl_->heightAt(visited[nvisited - 1], moved);
+  // habitat: a step the navmesh shortened is a collision.
+  const Vec3 want = end - start, got = moved - start;
+  const bool collided = got.dot(got) + 1e-5f < want.dot(want);
+  return {moved, collided};
+}
+
+}  // namespace smartway::sim

@@ -1,0 +1,98 @@
+#pragma once
+// NavMesh: walkable surface of a Scene, built with Recast and queried with Detour, with
+// habitat-sim's defaults (reference.md section 2; engines.md lists the Debian build's traps).
+//
+// Points are world metres (Y up). A query point is first snapped to the nearest polygon
+// within `snap_half_extents_m`; points farther than that are "off the navmesh".
+// Islands are connected components of the polygon graph; the main island is the largest by
+// area (furniture tops form small islands of their own).
+#include <cstdint>
+#include <filesystem>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <random>
+#include <vector>
+
+#include "sim/scene.h"
+
+namespace smartway::core {
+class ConfigSection;
+}
+
+namespace smartway::sim {
+
+/// Recast build settings, world units (Recast's voxel units are derived from them).
+struct NavMeshConfig {
+  double cell_size = 0.05;             ///< voxel xz size, metres, (0, 1]
+  double cell_height = 0.2;            ///< voxel y size, metres, (0, 1]
+  double agent_height = 1.5;           ///< clearance needed above the floor, metres, > 0
+  double agent_radius = 0.1;           ///< erosion from walls, metres, >= 0
+  double agent_max_climb = 0.2;        ///< highest step walked up, metres, >= 0
+  double agent_max_slope_deg = 45.0;   ///< steepest walkable slope, degrees, [0, 90)
+  double region_min_size = 20;         ///< regions smaller than this^2 cells are dropped
+  double region_merge_size = 20;       ///< regions smaller than this^2 cells merge
+  double edge_max_len = 12.0;          ///< longest contour edge, metres (habitat: 12)
+  double edge_max_error = 1.3;         ///< contour simplification error, voxels
+  int verts_per_poly = 6;              ///< [3, 6]
+  double detail_sample_dist = 6.0;     ///< detail mesh sample spacing, in cell sizes
+  double detail_sample_max_error = 1.0;///< detail mesh error, in cell heights
+
+  static NavMeshConfig fromConfig(const core::ConfigSection& section);
+};
+
+struct StepResult {
+  Vec3 position;       ///< where the agent ends up
+  bool collided = false;  ///< the navmesh shortened the step (habitat's rule)
+};
+
+class NavMesh {
+ public:
+  /// Builds from the scene's triangles. InputError when nothing is walkable.
+  static NavMesh build(const Scene& scene, const NavMeshConfig& config = {});
+  /// Loads a cache written by save(). InputError for a missing or corrupt file.
+  static NavMesh load(const std::filesystem::path& path);
+  /// Writes the cache atomically.
+  void save(const std::filesystem::path& path) const;
+
+  NavMesh(NavMesh&&) noexcept;
+  NavMesh& operator=(NavMesh&&) noexcept;
+  ~NavMesh();
+
+  const NavMeshConfig& config() const;
+  int polygonCount() const;
+  /// Walkable area of the main island (or of all islands), square metres (horizontal).
+  double area(bool main_island_only = true) const;
+  int islandCount() const;
+  int mainIsland() const;
+  /// World bounds of the navmesh polygons.
+  Bounds3 bounds() const;
+
+  /// Nearest navmesh point within the snap extents, or nullopt.
+  std::optional<Vec3> snap(const Vec3& point) const;
+  /// True when `point` lies on the navmesh (horizontally within 1 cm, vertically within
+  /// `max_y_delta` m), as habitat's is_navigable.
+  bool isNavigable(const Vec3& point, double max_y_delta = 0.5) const;
+  /// Island of the polygon under `point`, -1 when off the navmesh.
+  int islandOf(const Vec3& point) const;
+  /// A uniformly random point of `island` (-1: the main island), reproducible from `rng`.
+  Vec3 randomPoint(std::mt19937_64& rng, int island = -1) const;
+  /// Geodesic (shortest path) length in metres; infinity across islands or off the mesh.
+  double geodesicDistance(const Vec3& a, const Vec3& b) const;
+  /// Corner points of the shortest path (start and end included); empty when unreachable.
+  std::vector<Vec3> shortestPath(const Vec3& a, const Vec3& b) const;
+  /// Straight-line visibility along the navmesh surface (no wall in between).
+  bool visible(const Vec3& a, const Vec3& b) const;
+  /// One agent step from `start` towards `end`. Sliding: Detour moveAlongSurface (the agent
+  /// slides along walls). Without sliding the agent stops where the segment meets a wall.
+  StepResult tryStep(const Vec3& start, const Vec3& end, bool allow_sliding = true) const;
+
+  Vec3 snapHalfExtents() const;
+
+ private:
+  struct Impl;
+  explicit NavMesh(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace smartway::sim

@@ -1,0 +1,145 @@
+#include "sim/navmesh.h"
+
+#include <gtest/gtest.h>
+
+#include "core/atomic_file.h"
+#include "core/errors.h"
+#include "sim/fixtures.h"
+#include "testing/support.h"
+
+namespace smartway::sim {
+namespace {
+
+TEST(NavMesh, OpenFloorGeodesicIsEuclidean) {
+  const NavMesh nav = NavMesh::build(fixtures::floorScene(10.f));
+  EXPECT_EQ(nav.islandCount(), 1);
+  const Vec3 a{-3.f, 0.f, -2.f}, b{2.f, 0.f, 3.f};
+  const auto sa = nav.snap(a), sb = nav.snap(b);
+  ASSERT_TRUE(sa && sb);
+  EXPECT_NEAR(nav.geodesicDistance(a, b), (*sb - *sa).norm(), 1e-3);
+  EXPECT_TRUE(nav.visible(a, b));
+  // Area: 10 x 10 less the erosion on each side, 0.1 m radius plus Recast's border voxel.
+  EXPECT_NEAR(nav.area(), 9.7 * 9.7, 1.0);
+}
+
+TEST(NavMesh, WallMakesGeodesicLongerThanEuclidean) {
+  const NavMesh nav = NavMesh::build(fixtures::wallScene());
+  const Vec3 a{-2.f, 0.f, -2.f}, b{-2.f, 0.f, 2.f};  // either side of the wall
+  const double euclid = 4.0, geo = nav.geodesicDistance(a, b);
+  // Around the wall end at x = 3 (+ radius): at least 2 * hypot(5.1, 2).
+  EXPECT_GT(geo, 2 * std::hypot(5.1, 2.0) - 0.2);
+  EXPECT_GT(geo, euclid + 5);
+  EXPECT_FALSE(nav.visible(a, b));
+  const auto path = nav.shortestPath(a, b);
+  ASSERT_GE(path.size(), 3u);
+  for (const auto& p : path) EXPECT_GT(p.x, -2.1f);
+  bool rounds_the_end = false;
+  for (const auto& p : path) rounds_the_end = rounds_the_end || p.x > 3.f;
+  EXPECT_TRUE(rounds_the_end);
+}
+
+TEST(NavMesh, SimpleRoomPathsGoAroundBoxAndTable) {
+  SMARTWAY_REQUIRE_SHARED(file, "scenes/habitat_test_assets/simple_room.glb");
+  const Scene scene = loadScene(file, {UpAxis::Z, 1.0});
+  const NavMesh nav = NavMesh::build(scene);
+  // Slab 10.5 x 10.9 eroded by 0.1 m, minus the 2 m box and the 1.4 m table (+ radius each):
+  // about 110.2 - 4.8 - 2.6 = 102.8 m^2 on the main island; the box top is an island of its own.
+  EXPECT_NEAR(nav.area(), 102.8, 4.0);
+  EXPECT_GE(nav.islandCount(), 2);
+  // Find the box (2 x 2 x 2) and the table top from the geometry: the two obstacles.
+  const Bounds3 b = nav.bounds();
+  const float floor_y = nav.snap(b.center() + Vec3{3.f, 0.f, 3.f})->y;
+  EXPECT_NEAR(floor_y, 0.146f, 0.2f);  // navmesh heights sit up to ~0.19 m above the floor
+  // Probe a line of straight crossings: some must detour (an obstacle in between).
+  int detours = 0, straight = 0;
+  for (float z = b.min.z + 0.5f; z < b.max.z - 0.5f; z += 0.25f) {
+    const Vec3 from{b.min.x + 0.3f, floor_y, z}, to{b.max.x - 0.3f, floor_y, z};
+    if (!nav.isNavigable(*nav.snap(from)) || !nav.isNavigable(*nav.snap(to))) continue;
+    const double geo = nav.geodesicDistance(from, to);
+    const double euclid = (*nav.snap(to) - *nav.snap(from)).horizontalNorm();
+    if (geo > euclid + 0.05) {
+      ++detours;
+      EXPECT_FALSE(nav.visible(from, to));
+    } else {
+      ++straight;
+    }
+  }
+  EXPECT_GE(detours, 8);   // rows crossing the box or the table (>= 2 m of rows)
+  EXPECT_GE(straight, 8);  // rows passing neither
+}
+
+TEST(NavMesh, SaveLoadRoundTrip) {
+  smartway::testing::TempDir dir;
+  const NavMesh nav = NavMesh::build(fixtures::wallScene());
+  nav.save(dir / "w.navmesh");
+  const NavMesh loaded = NavMesh::load(dir / "w.navmesh");
+  EXPECT_EQ(loaded.polygonCount(), nav.polygonCount());
+  EXPECT_DOUBLE_EQ(loaded.area(), nav.area());
+  const Vec3 a{-2.f, 0.f, -2.f}, b{-2.f, 0.f, 2.f};
+  EXPECT_DOUBLE_EQ(loaded.geodesicDistance(a, b), nav.geodesicDistance(a, b));
+  EXPECT_DOUBLE_EQ(loaded.config().agent_radius, 0.1);
+}
+
+TEST(NavMesh, CorruptCacheIsInputError) {
+  smartway::testing::TempDir dir;
+  smartway::testing::writeText(dir / "bad.navmesh", "SWNM garbage");
+  EXPECT_THROW(NavMesh::load(dir / "bad.navmesh"), core::InputError);
+  smartway::testing::writeText(dir / "other.navmesh", "not a navmesh at all");
+  EXPECT_THROW(NavMesh::load(dir / "other.navmesh"), core::InputError);
+  EXPECT_THROW(NavMesh::load(dir / "missing.navmesh"), core::InputError);
+  // A truncated real cache.
+  NavMesh::build(fixtures::floorScene()).save(dir / "ok.navmesh");
+  const std::string bytes = core::readFile(dir / "ok.navmesh");
+  smartway::testing::writeText(dir / "cut.navmesh", bytes.substr(0, bytes.size() / 2));
+  EXPECT_THROW(NavMesh::load(dir / "cut.navmesh"), core::InputError);
+}
+
+TEST(NavMesh, SceneWithoutNavigableAreaIsInputError) {
+  Scene s;
+  fixtures::addBoxObject(s, "wall_0", {0.f, 0.f, 0.f}, {0.05f, 3.f, 5.f});  // too thin to stand on
+  EXPECT_THROW(NavMesh::build(s), core::InputError);
+}
+
+TEST(NavMesh, SlidingAlongAWallMovesAndCollides) {
+  const NavMesh nav = NavMesh::build(fixtures::wallScene());
+  const Vec3 start = *nav.snap({-2.f, 0.f, 0.5f});
+  // 45 deg into the wall (towards -z and +x): slides along +x.
+  const Vec3 end = start + Vec3{0.25f, 0.f, -0.25f} * 1.4142f;
+  const StepResult slide = nav.tryStep(start, end, true);
+  EXPECT_TRUE(slide.collided);
+  EXPECT_GT(slide.position.x - start.x, 0.1f);          // it moved along the wall
+  EXPECT_GT(slide.position.z, 0.1f + 0.1f - 0.02f);     // but not through it (face + radius)
+  // Without sliding the agent stops where the segment meets the eroded wall edge.
+  const StepResult stop = nav.tryStep(start, end, false);
+  EXPECT_TRUE(stop.collided);
+  EXPECT_LT(stop.position.x - start.x, slide.position.x - start.x);
+  EXPECT_NEAR(stop.position.x - start.x, start.z - stop.position.z, 0.02f);  // stayed on the 45 deg line
+  // A free step is exact and not a collision.
+  const StepResult free_step = nav.tryStep(start, start + Vec3{0.f, 0.f, 0.25f}, true);
+  EXPECT_FALSE(free_step.collided);
+  EXPECT_NEAR(free_step.position.z - start.z, 0.25f, 1e-4);
+}
+
+TEST(NavMesh, RandomPointsAreReproducibleAndOnTheMainIsland) {
+  SMARTWAY_REQUIRE_SHARED(file, "scenes/habitat_test_assets/simple_room.glb");
+  const NavMesh nav = NavMesh::build(loadScene(file, {UpAxis::Z, 1.0}));
+  std::mt19937_64 r1(5), r2(5);
+  for (int i = 0; i < 50; ++i) {
+    const Vec3 p = nav.randomPoint(r1), q = nav.randomPoint(r2);
+    EXPECT_EQ(p, q);
+    EXPECT_EQ(nav.islandOf(p), nav.mainIsland());
+    EXPECT_TRUE(nav.isNavigable(p));
+    EXPECT_LT(p.y, 0.5f);  // never on the box or the table
+  }
+}
+
+TEST(NavMesh, OffMeshPointsAreNotNavigable) {
+  const NavMesh nav = NavMesh::build(fixtures::floorScene(4.f));
+  EXPECT_FALSE(nav.isNavigable({0.f, 3.f, 0.f}));
+  EXPECT_FALSE(nav.snap({50.f, 0.f, 0.f}).has_value());
+  EXPECT_EQ(nav.islandOf({50.f, 0.f, 0.f}), -1);
+  EXPECT_TRUE(std::isinf(nav.geodesicDistance({0.f, 0.f, 0.f}, {50.f, 0.f, 0.f})));
+}
+
+}  // namespace
+}  // namespace smartway::sim
