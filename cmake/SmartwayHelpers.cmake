@@ -44,10 +44,10 @@ function(smartway_test path)
     DISCOVERY_TIMEOUT 60)
 endfunction()
 
-# smartway_bench(<name> [DEPS ...] [TORCH]) adds tests/bench/<name>.cpp as a Google Benchmark binary.
+# smartway_bench(<name> [DEPS ...] [TORCH]) adds tests/bench/<name>_bench.cpp as build/bin/bench_<name>.
 function(smartway_bench name)
   cmake_parse_arguments(ARG "TORCH" "" "DEPS" ${ARGN})
-  add_executable(bench_${name} ${PROJECT_SOURCE_DIR}/tests/bench/${name}.cpp)
+  add_executable(bench_${name} ${PROJECT_SOURCE_DIR}/tests/bench/${name}_bench.cpp)
   target_link_libraries(bench_${name} PRIVATE ${ARG_DEPS} benchmark::benchmark)
   if(ARG_TORCH)
     smartway_use_torch(bench_${name})

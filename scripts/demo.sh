@@ -11,3 +11,11 @@ BIN=build/bin
 
 echo "== toolkit"
 "$BIN/smartway_info" --config configs/smoke/smartway_info.yaml --out "$OUT/info"
+
+echo "== procedural houses"
+"$BIN/gen_scenes" --config configs/sim/houses.yaml --count 4 --seed 100 --out "$OUT/houses"
+
+echo "== a panorama in the first house's first room"
+point=$(python3 -c "import json,sys; p=json.load(open(sys.argv[1]))['rooms'][0]['navigable_point']; print(','.join(map(str,p)))" "$OUT/houses/house_000100.json")
+"$BIN/render_pano" --scene "$OUT/houses/house_000100.glb" --position="$point" --heading 0 --out "$OUT/pano"
+echo "demo: wrote $OUT (houses/*.glb open in any glTF viewer; pano/strip.png is the 12-view panorama)"

@@ -1,1 +1,2 @@
 # Benchmarks (Google Benchmark), one binary per subsystem.
+smartway_bench(sim DEPS smartway_sim)

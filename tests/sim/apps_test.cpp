@@ -63,5 +63,17 @@ TEST(Apps, RenderPanoBadInputExitsTwo) {
   EXPECT_EQ(r.exit_code, 2) << r.output;
 }
 
+TEST(Apps, SmokeConfigsRun) {
+  smartway::testing::TempDir dir;
+  auto r = runCommand(bin("gen_scenes") + " --config configs/smoke/gen_scenes.yaml --count 1 --out " +
+                      (dir / "houses").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = runCommand(bin("render_pano") + " --config configs/smoke/render_pano.yaml --scene " +
+                 (dir / "houses/house_000000.glb").string() + " --position=0,0,0 --no-snap --out " +
+                 (dir / "pano").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(core::readRgb(dir / "pano/strip.png").width, 12 * 32);
+}
+
 }  // namespace
 }  // namespace smartway::sim

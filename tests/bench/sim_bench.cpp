@@ -1,0 +1,72 @@
+// Simulator throughput on a procedural house: full 12-view panoramas (RGB 224 + depth 256,
+// shaded, written into images) next to bare Embree primary-ray casting on the same scene,
+// the ceiling the renderer can approach. Threads: the pool size given as the argument.
+//   build/bin/bench_sim --benchmark_counters_tabular=true
+#include <benchmark/benchmark.h>
+
+#include "core/camera_rig.h"
+#include "sim/house_generator.h"
+#include "sim/navmesh.h"
+#include "sim/renderer.h"
+
+using namespace smartway;
+
+namespace {
+using sim::Vec3;
+struct Fixture {
+  sim::House house = sim::HouseGenerator().generate(2, "bench");
+  Vec3 position = house.rooms[0].navigable_point;
+};
+Fixture& fixture() {
+  static Fixture f;
+  return f;
+}
+}  // namespace
+
+static void BM_Panorama(benchmark::State& state) {
+  auto& f = fixture();
+  const sim::Renderer renderer(f.house.scene, {static_cast<int>(state.range(0))});
+  const core::CameraRigConfig rig;  // RGB 224, depth 256, 12 views
+  double yaw = 0;
+  for (auto _ : state) {
+    auto pano = renderer.renderPanorama(f.position, yaw, rig);
+    benchmark::DoNotOptimize(pano.rgb[0].data.data());
+    yaw += 0.1;
+  }
+  const double rays = 12.0 * (224 * 224 + 256 * 256);
+  state.counters["pano/s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["Mrays/s"] = benchmark::Counter(state.iterations() * rays / 1e6, benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_Panorama)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+
+static void BM_RawRays(benchmark::State& state) {
+  auto& f = fixture();
+  const sim::Renderer renderer(f.house.scene, {static_cast<int>(state.range(0))});
+  const sim::CameraPose pose{f.position + Vec3{0.f, 1.25f, 0.f}, 0.0};
+  const int frames = 12;  // one 256 x 256 frame per view
+  for (auto _ : state) benchmark::DoNotOptimize(renderer.castRays(pose, frames));
+  state.counters["Mrays/s"] =
+      benchmark::Counter(state.iterations() * frames * 256.0 * 256.0 / 1e6, benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_RawRays)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+
+static void BM_NavMeshBuild(benchmark::State& state) {
+  auto& f = fixture();
+  for (auto _ : state) benchmark::DoNotOptimize(sim::NavMesh::build(f.house.scene).polygonCount());
+}
+BENCHMARK(BM_NavMeshBuild)->Unit(benchmark::kMillisecond);
+
+static void BM_Geodesic(benchmark::State& state) {
+  auto& f = fixture();
+  const auto nav = sim::NavMesh::build(f.house.scene);
+  std::mt19937_64 rng(1);
+  for (auto _ : state) {
+    state.PauseTiming();
+    const Vec3 a = nav.randomPoint(rng), b = nav.randomPoint(rng);
+    state.ResumeTiming();
+    benchmark::DoNotOptimize(nav.geodesicDistance(a, b));
+  }
+}
+BENCHMARK(BM_Geodesic)->Unit(benchmark::kMicrosecond);
+
+BENCHMARK_MAIN();
