@@ -10,6 +10,7 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(embree 3 REQUIRED)
 find_package(assimp REQUIRED)
 find_package(Torch REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 

@@ -1,3 +1,4 @@
 # One static library per subsystem; the layer table of the README says who may use whom.
 add_subdirectory(core)
 add_subdirectory(sim)
+add_subdirectory(data)

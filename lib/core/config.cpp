@@ -327,6 +327,14 @@ bool ConfigSection::has(const std::string& key) const {
   return here.IsMap() && here[key].IsDefined() && !here[key].IsNull();
 }
 
+std::vector<std::string> ConfigSection::keys() const {
+  std::vector<std::string> out;
+  YAML::Node here = lookup(state_->tree, path_);
+  if (here.IsMap())
+    for (const auto& kv : here) out.push_back(kv.first.as<std::string>());
+  return out;
+}
+
 ConfigSection ConfigSection::section(const std::string& key) const {
   std::vector<std::string> child = path_;
   child.push_back(key);

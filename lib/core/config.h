@@ -73,6 +73,8 @@ class ConfigSection {
   /// A nested section; absent means empty (all defaults). Not a map: ConfigError.
   ConfigSection section(const std::string& key) const;
   bool has(const std::string& key) const;
+  /// Keys present in this section, in file order (for maps of named entries).
+  std::vector<std::string> keys() const;
   /// "a.b.key" for messages.
   std::string pathOf(const std::string& key) const;
 

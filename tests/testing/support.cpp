@@ -53,6 +53,11 @@ CommandResult runCommand(const std::string& command_line) {
   return result;
 }
 
+std::string python() {
+  if (const char* env = std::getenv("SMARTWAY_PYTHON")) return env;
+  return fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+}
+
 void writeText(const fs::path& path, const std::string& text) {
   if (path.has_parent_path()) fs::create_directories(path.parent_path());
   std::ofstream(path) << text;

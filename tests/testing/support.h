@@ -33,6 +33,9 @@ struct CommandResult {
 };
 /// Runs a shell command line and captures its output.
 CommandResult runCommand(const std::string& command_line);
+/// The Python with Debian's python3-torch/h5py/scipy: $SMARTWAY_PYTHON, else /usr/bin/python3
+/// (a pyenv or venv python3 earlier on PATH lacks the apt packages).
+std::string python();
 /// Writes text to a file (creating folders).
 void writeText(const std::filesystem::path& path, const std::string& text);
 

@@ -1,0 +1,36 @@
+// build_waypoint_data: scenes -> navigation graphs -> panoramas -> CWP/SmartWay targets -> HDF5.
+//   build_waypoint_data --config configs/data/synthetic.yaml --out data/waypoints
+// writes DIR/train.h5, DIR/val_seen.h5, DIR/val_unseen.h5 (schema: README), DIR/scenes/,
+// DIR/graphs/, DIR/shards/ (per-scene pieces; a re-run resumes from them), DIR/metrics.json.
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include "core/errors.h"
+#include "core/json_io.h"
+#include "core/run.h"
+#include "data/dataset_builder.h"
+
+using namespace smartway;
+
+int main(int argc, char** argv) {
+  return core::runApp(
+      "build_waypoint_data", "Build the waypoint predictor's HDF5 datasets", argc, argv, nullptr,
+      [&](core::Run& run) {
+        if (!run.hasOutDir()) throw core::InputError("build_waypoint_data needs --out DIR");
+        const auto config = data::DatasetConfig::fromConfig(run.root());
+        run.finishConfig();
+        const auto stats = data::buildWaypointDataset(config, run.outDir(), run.threads());
+        nlohmann::json metrics = {{"scenes_built", stats.scenes},
+                                  {"scenes_resumed", stats.scenes_skipped},
+                                  {"viewpoints", stats.viewpoints},
+                                  {"samples_kept", stats.kept},
+                                  {"dropped_no_target", stats.dropped_no_target},
+                                  {"dropped_low_peak", stats.dropped_low_peak},
+                                  {"samples_per_split", stats.samples_per_split},
+                                  {"seconds", stats.seconds},
+                                  {"viewpoints_per_second", stats.seconds > 0 ? stats.viewpoints / stats.seconds : 0.0}};
+        core::writeJsonAtomic(run.outDir() / "metrics.json", metrics);
+        for (const auto& [split, n] : stats.samples_per_split) spdlog::info("{}: {} samples", split, n);
+        return 0;
+      });
+}

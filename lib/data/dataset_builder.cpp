@@ -1,0 +1,208 @@
+#include "data/dataset_builder.h"
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+
+#include "core/atomic_file.h"
+#include "core/config.h"
+#include "core/errors.h"
+#include "core/progress.h"
+#include "data/waypoint_store.h"
+#include "sim/glb_writer.h"
+#include "sim/renderer.h"
+#include "sim/scene.h"
+
+namespace smartway::data {
+namespace fs = std::filesystem;
+
+const std::vector<std::string>& splitNames() {
+  static const std::vector<std::string> names = {"train", "val_seen", "val_unseen"};
+  return names;
+}
+
+DatasetConfig DatasetConfig::fromConfig(const core::ConfigSection& root) {
+  using core::Bounds;
+  DatasetConfig c;
+  c.camera = core::CameraRigConfig::fromConfig(root.section("camera"));
+  c.house = sim::HouseGeneratorConfig::fromConfig(root.section("house"));
+  c.navmesh = sim::NavMeshConfig::fromConfig(root.section("navmesh"));
+  c.graph = NavGraphConfig::fromConfig(root.section("graph"));
+  c.targets = TargetConfig::fromConfig(root.section("targets"));
+  c.val_seen_fraction = root.getDouble("val_seen_fraction", c.val_seen_fraction, Bounds::between(0, 0.99));
+  c.seed = static_cast<uint64_t>(root.getInt("seed", 0, Bounds::atLeast(0)));
+  const auto procedural = root.section("procedural");
+  if (!procedural.keys().empty() || root.has("procedural")) {
+    c.procedural.clear();
+    for (const auto& split : procedural.keys()) {
+      if (split != "train" && split != "val_unseen")
+        procedural.fail(split, "procedural houses go to 'train' or 'val_unseen' (val_seen comes from train scenes)");
+      const auto s = procedural.section(split);
+      c.procedural.push_back({split, s.getInt("count", 0, Bounds::between(0, 100000)),
+                              static_cast<uint64_t>(s.getInt("seed", 0, Bounds::atLeast(0)))});
+    }
+  }
+  const auto scenes = root.section("scenes");
+  for (const auto& name : scenes.keys()) {
+    const auto s = scenes.section(name);
+    SceneSource src;
+    src.split = s.getChoice("split", "train", {"train", "val_unseen"});
+    src.path = s.requireString("path");
+    src.up_axis = s.getChoice("up_axis", "y", {"y", "z"});
+    src.graph = s.getString("graph", "");
+    src.scan = s.getString("scan", name);
+    c.scenes.push_back(src);
+  }
+  return c;
+}
+
+namespace {
+
+struct SceneJob {
+  std::string split, name;
+  bool procedural = true;
+  uint64_t seed = 0;
+  SceneSource source;
+};
+
+std::string houseName(uint64_t seed) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "house_%06llu", static_cast<unsigned long long>(seed));
+  return buf;
+}
+
+// Stable per-viewpoint hash (FNV-1a), so val_seen membership does not depend on visiting order.
+uint64_t hashId(const std::string& s) {
+  uint64_t h = 1469598103934665603ull;
+  for (char c : s) h = (h ^ static_cast<uint8_t>(c)) * 1099511628211ull;
+  return h;
+}
+
+}  // namespace
+
+DatasetStats buildWaypointDataset(const DatasetConfig& config, const fs::path& out_dir, int threads) {
+  const auto start = std::chrono::steady_clock::now();
+  DatasetStats stats;
+  std::vector<SceneJob> jobs;
+  for (const auto& p : config.procedural)
+    for (int i = 0; i < p.count; ++i) jobs.push_back({p.split, houseName(p.seed + i), true, p.seed + i, {}});
+  for (const auto& s : config.scenes) {
+    if (!fs::exists(s.path)) throw core::InputError("scene file not found: " + s.path);
+    jobs.push_back({s.split, s.scan.empty() ? fs::path(s.path).stem().string() : s.scan, false, 0, s});
+  }
+  if (jobs.empty()) throw core::InputError("no scenes: set procedural.<split>.count or list scenes");
+  const std::string targets_json = nlohmann::json{{"cwp_compat", config.targets.cwp_compat},
+                                                  {"peak", config.targets.peak},
+                                                  {"min_masked_peak", config.targets.min_masked_peak},
+                                                  {"occupancy_min_height_m", config.targets.occupancy_min_height_m},
+                                                  {"occupancy_max_height_m", config.targets.occupancy_max_height_m}}
+                                       .dump();
+  const sim::HouseGenerator generator(config.house);
+  core::Progress progress("build_waypoint_data", static_cast<int64_t>(jobs.size()), "scene", 5.0);
+  for (const auto& job : jobs) {
+    const fs::path shard = out_dir / "shards" / job.split / (job.name + ".h5");
+    const fs::path seen_shard = out_dir / "shards" / "val_seen" / (job.name + ".h5");
+    if (fs::exists(shard) && (job.split != "train" || fs::exists(seen_shard))) {
+      ++stats.scenes_skipped;
+      progress.advance();
+      continue;
+    }
+    // Scene, navmesh, graph.
+    sim::Scene scene;
+    std::optional<sim::NavMesh> navmesh;
+    const fs::path scene_dir = out_dir / "scenes";
+    if (job.procedural) {
+      const sim::House house = generator.generate(job.seed, job.name);
+      scene = house.scene;
+      navmesh.emplace(sim::NavMesh::build(scene, config.navmesh));
+      sim::writeGlb(scene_dir / (job.name + ".glb"), scene);
+      core::writeFileAtomic(scene_dir / (job.name + ".json"), house.sidecarJson());
+      navmesh->save(scene_dir / (job.name + ".navmesh"));
+    } else {
+      scene = sim::loadScene(job.source.path, {sim::parseUpAxis(job.source.up_axis), 1.0});
+      navmesh.emplace(sim::NavMesh::build(scene, config.navmesh));
+    }
+    std::mt19937_64 rng(config.seed * 1000003ull + hashId(job.name));
+    NavGraph graph;
+    if (!job.procedural && !job.source.graph.empty()) {
+      auto graphs = readNavGraphs(job.source.graph);
+      auto it = graphs.find(job.name);
+      if (it == graphs.end()) throw core::InputError("graph " + job.source.graph + " has no scan '" + job.name + "'");
+      graph = it->second;
+    } else {
+      graph = buildNavGraph(*navmesh, job.name, config.graph, rng);
+    }
+    writeNavGraphs(out_dir / "graphs" / (job.name + ".json"), {graph});
+
+    const sim::Renderer renderer(scene, {threads});
+    WaypointWriter writer(shard, config.camera, targets_json);
+    std::optional<WaypointWriter> seen;
+    if (job.split == "train") seen.emplace(seen_shard, config.camera, targets_json);
+    const auto adjacency = graph.adjacency();
+    std::uniform_real_distribution<double> yaw_dist(0.0, 2 * core::kPi);
+    for (int node = 0; node < graph.nodeCount(); ++node) {
+      ++stats.viewpoints;
+      const Vec3 source = graph.positions[node];
+      const double yaw = yaw_dist(rng);
+      std::vector<Vec3> neighbours;
+      for (int n : adjacency[node]) neighbours.push_back(graph.positions[n]);
+      WaypointSample sample;
+      sample.target = groundTruthHeatmap(source, yaw, neighbours, config.targets);
+      if (*std::max_element(sample.target.begin(), sample.target.end()) <= 0.f) {
+        ++stats.dropped_no_target;
+        continue;
+      }
+      sample.obstacle = obstacleMapFromReach(probeReach(*navmesh, source, yaw));
+      if (!applyObstacleFirst(sample.target, sample.obstacle, config.targets)) {
+        ++stats.dropped_low_peak;
+        continue;
+      }
+      auto pano = renderer.renderPanorama(source, yaw, config.camera);
+      sample.occupancy = occupancyFromDistances(obstacleDistances(pano.depth, config.camera, config.targets));
+      for (auto& d : pano.depth) sim::encodeDepth(d, config.camera.depth);
+      sample.rgb = std::move(pano.rgb);
+      sample.depth = std::move(pano.depth);
+      sample.scene_id = job.name;
+      sample.viewpoint_id = graph.ids[node];
+      sample.position = source;
+      sample.yaw = static_cast<float>(yaw);
+      sample.neighbours = std::move(neighbours);
+      const bool to_seen = seen && (hashId(sample.viewpoint_id) % 10000) < config.val_seen_fraction * 10000;
+      (to_seen ? *seen : writer).append(sample);
+      ++stats.kept;
+    }
+    writer.commit();
+    if (seen) seen->commit();
+    ++stats.scenes;
+    spdlog::info("{} ({}): {} viewpoints, {} edges, {} samples", job.name, job.split, graph.nodeCount(),
+                 graph.edges.size(), writer.size() + (seen ? seen->size() : 0));
+    progress.advance();
+  }
+  progress.finish();
+
+  // Merge the shards of each split into DIR/<split>.h5.
+  for (const auto& split : splitNames()) {
+    std::vector<fs::path> shards;
+    for (const auto& job : jobs) {
+      const fs::path p = out_dir / "shards" / split / (job.name + ".h5");
+      if (fs::exists(p)) shards.push_back(p);
+    }
+    if (shards.empty()) continue;
+    WaypointWriter merged(out_dir / (split + ".h5"), config.camera, targets_json);
+    for (const auto& p : shards) {
+      const WaypointReader reader(p);
+      if (rigToJson(reader.rig()) != rigToJson(config.camera))
+        throw core::InputError("shard " + p.string() + " was rendered with another camera rig; delete " +
+                               (out_dir / "shards").string() + " to rebuild");
+      for (int64_t i = 0; i < reader.size(); ++i) merged.append(reader.read(i));
+    }
+    stats.samples_per_split[split] = merged.size();
+    merged.commit();
+  }
+  stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return stats;
+}
+
+}  // namespace smartway::data

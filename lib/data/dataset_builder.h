@@ -1,0 +1,69 @@
+#pragma once
+// The waypoint dataset builder: scenes -> navigation graphs -> panoramas -> targets -> HDF5.
+//
+// Scenes are procedural houses (generated per split from a seed) and/or scene files the user
+// brings (optionally with their connectivity graph). Splits are by scene: train and val_unseen
+// scenes are disjoint; val_seen holds out a share of the train scenes' viewpoints.
+//
+// Resumable per scene: each (split, scene) is written as its own shard
+// DIR/shards/<split>/<scene>.h5 (atomically); a re-run skips finished shards, then merges the
+// shards into DIR/<split>.h5. Scenes, navmeshes and graphs are kept under DIR/scenes/ and
+// DIR/graphs/ for the later stages.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "core/camera_rig.h"
+#include "data/nav_graph.h"
+#include "data/targets.h"
+#include "sim/house_generator.h"
+#include "sim/navmesh.h"
+
+namespace smartway::core {
+class ConfigSection;
+}
+
+namespace smartway::data {
+
+struct SceneSource {
+  std::string split;          ///< train or val_unseen
+  std::string path;           ///< mesh file
+  std::string up_axis = "y";  ///< y or z
+  std::string graph;          ///< connectivity-graph JSON ("" = build one on the navmesh)
+  std::string scan;           ///< scan id inside the graph file ("" = the mesh file's stem)
+};
+
+struct ProceduralSplit {
+  std::string split;  ///< train or val_unseen
+  int count = 0;      ///< houses, [0, 100000]
+  uint64_t seed = 0;  ///< house i has seed + i
+};
+
+struct DatasetConfig {
+  core::CameraRigConfig camera;
+  sim::HouseGeneratorConfig house;
+  sim::NavMeshConfig navmesh;
+  NavGraphConfig graph;
+  TargetConfig targets;
+  std::vector<ProceduralSplit> procedural = {{"train", 8, 0}, {"val_unseen", 2, 100000}};
+  std::vector<SceneSource> scenes;
+  double val_seen_fraction = 0.1;  ///< share of train-scene viewpoints written to val_seen, [0, 1)
+  uint64_t seed = 0;               ///< viewpoint sampling and panorama yaws
+
+  static DatasetConfig fromConfig(const core::ConfigSection& root);
+};
+
+struct DatasetStats {
+  int scenes = 0, scenes_skipped = 0;
+  int viewpoints = 0, kept = 0, dropped_no_target = 0, dropped_low_peak = 0;
+  std::map<std::string, int64_t> samples_per_split;
+  double seconds = 0;
+};
+
+/// Builds (or resumes) the dataset under `out_dir`, rendering with `threads` threads.
+DatasetStats buildWaypointDataset(const DatasetConfig& config, const std::filesystem::path& out_dir, int threads);
+
+/// The split names, in file order.
+const std::vector<std::string>& splitNames();
+
+}  // namespace smartway::data

@@ -1,0 +1,173 @@
+#include "data/targets.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "core/config.h"
+#include "sim/navmesh.h"
+
+namespace smartway::data {
+using core::PolarGrid;
+constexpr int kRows = PolarGrid::kRows, kCols = PolarGrid::kColumns;
+
+TargetConfig TargetConfig::fromConfig(const core::ConfigSection& s) {
+  using core::Bounds;
+  TargetConfig c;
+  c.peak = s.getDouble("peak", c.peak, Bounds::positive());
+  c.sigma_rows = s.getDouble("sigma_rows", c.sigma_rows, Bounds::positive());
+  c.sigma_columns = s.getDouble("sigma_columns", c.sigma_columns, Bounds::positive());
+  c.min_masked_peak = s.getDouble("min_masked_peak", c.min_masked_peak, Bounds::atLeast(0));
+  c.cwp_compat = s.getBool("cwp_compat", c.cwp_compat);
+  c.occupancy_min_height_m = s.getDouble("occupancy_min_height_m", c.occupancy_min_height_m, Bounds::between(0, 5));
+  c.occupancy_max_height_m =
+      s.getDouble("occupancy_max_height_m", c.occupancy_max_height_m, Bounds::between(c.occupancy_min_height_m, 5));
+  c.occupancy_views = s.getInts("occupancy_views", c.occupancy_views, Bounds::between(0, 71));
+  return c;
+}
+
+namespace {
+// scipy.ndimage's kernel: radius int(4 sigma + 0.5), weights normalised to sum 1.
+std::vector<double> gaussianKernel(double sigma) {
+  const int radius = static_cast<int>(4.0 * sigma + 0.5);
+  std::vector<double> k(2 * radius + 1);
+  double sum = 0;
+  for (int i = -radius; i <= radius; ++i) sum += k[i + radius] = std::exp(-0.5 * i * i / (sigma * sigma));
+  for (auto& w : k) w /= sum;
+  return k;
+}
+}  // namespace
+
+Heatmap blurTargets(const Heatmap& ones, const TargetConfig& config) {
+  static thread_local std::vector<double> row_k, col_k;
+  static thread_local double row_sigma = -1, col_sigma = -1;
+  if (row_sigma != config.sigma_rows) row_k = gaussianKernel(config.sigma_rows), row_sigma = config.sigma_rows;
+  if (col_sigma != config.sigma_columns) col_k = gaussianKernel(config.sigma_columns), col_sigma = config.sigma_columns;
+  const int rr = static_cast<int>(row_k.size() / 2), cr = static_cast<int>(col_k.size() / 2);
+  // Separable: along distance (zero outside the grid), then along angle (wrapping).
+  std::array<double, kCells> tmp{};
+  for (int a = 0; a < kRows; ++a)
+    for (int d = 0; d < kCols; ++d) {
+      double s = 0;
+      for (int k = -cr; k <= cr; ++k) {
+        const int c = d + k;
+        if (c >= 0 && c < kCols) s += col_k[k + cr] * ones[cellIndex(a, c)];
+      }
+      tmp[cellIndex(a, d)] = s;
+    }
+  Heatmap out{};
+  double peak = 0;
+  std::array<double, kCells> blurred{};
+  for (int a = 0; a < kRows; ++a)
+    for (int d = 0; d < kCols; ++d) {
+      double s = 0;
+      for (int k = -rr; k <= rr; ++k) s += row_k[k + rr] * tmp[cellIndex(PolarGrid::wrapRow(a + k), d)];
+      blurred[cellIndex(a, d)] = s;
+      peak = std::max(peak, s);
+    }
+  if (peak <= 0) return out;
+  for (int i = 0; i < kCells; ++i) out[i] = static_cast<float>(config.peak * blurred[i] / peak);
+  return out;
+}
+
+Heatmap groundTruthHeatmap(const Vec3& source, double yaw, const std::vector<Vec3>& neighbours,
+                           const TargetConfig& config) {
+  Heatmap ones{};
+  std::array<double, kRows> kept_distance;
+  kept_distance.fill(-1.0);
+  std::array<int, kRows> kept_column;
+  kept_column.fill(-1);
+  for (const Vec3& n : neighbours) {
+    const Vec3 rel = n - source;
+    const double dist = rel.horizontalNorm();
+    const int row = PolarGrid::rowOfBearingRad(core::bearingOfVector(yaw, rel));
+    auto column = PolarGrid::columnOfDistance(dist);
+    if (!column) {
+      if (!config.cwp_compat) continue;  // outside [0.25, 3.25): no heatmap cell
+      column = kCols - 2;                 // WZ: index -2 wraps to column 10
+    }
+    if (dist < kept_distance[row]) continue;  // keep the farther neighbour of a row
+    kept_distance[row] = dist;
+    if (config.cwp_compat) {
+      ones[cellIndex(row, *column)] = 1.f;  // WZ never clears an earlier, nearer cell
+    } else {
+      kept_column[row] = *column;
+    }
+  }
+  if (!config.cwp_compat)
+    for (int a = 0; a < kRows; ++a)
+      if (kept_column[a] >= 0) ones[cellIndex(a, kept_column[a])] = 1.f;
+  return blurTargets(ones, config);
+}
+
+CellMask obstacleMapFromReach(const std::array<double, kRows>& reach_m) {
+  CellMask o{};
+  for (int a = 0; a < kRows; ++a) {
+    const double r = reach_m[a];
+    const int open = std::isfinite(r) ? std::min(kCols, static_cast<int>(std::floor(r / PolarGrid::kColumnStepM))) : kCols;
+    for (int d = 0; d < kCols; ++d) o[cellIndex(a, d)] = d < open ? 0 : 1;
+  }
+  return o;
+}
+
+std::array<double, kRows> probeReach(const sim::NavMesh& navmesh, const Vec3& source, double yaw) {
+  std::array<double, kRows> reach;
+  for (int a = 0; a < kRows; ++a) {
+    const Vec3 dir = core::directionOfBearing(yaw, PolarGrid::bearingRadOfRow(a));
+    Vec3 pos = source;
+    reach[a] = std::numeric_limits<double>::infinity();
+    for (int step = 0; step < kCols; ++step) {
+      const auto r = navmesh.tryStep(pos, pos + dir * static_cast<float>(PolarGrid::kColumnStepM), false);
+      pos = r.position;
+      if (r.collided) {
+        reach[a] = (pos - source).horizontalNorm();
+        break;
+      }
+    }
+  }
+  return reach;
+}
+
+std::array<double, kRows> obstacleDistances(const std::vector<core::ImageF32>& depth_m,
+                                            const core::CameraRigConfig& rig, const TargetConfig& config) {
+  std::array<double, kRows> nearest;
+  nearest.fill(rig.depth.max_depth_m);
+  const double f = rig.depth.focalPx(), cx = rig.depth.cx(), cy = rig.depth.cy();
+  const double far = rig.depth.max_depth_m - 1e-4;
+  for (int view : config.occupancy_views) {
+    if (view >= static_cast<int>(depth_m.size())) continue;
+    const core::ImageF32& img = depth_m[view];
+    const double view_bearing = core::degToRad(rig.viewBearingDeg(view));
+    for (int v = 0; v < img.height; ++v) {
+      const double ray_y = -(v + 0.5 - cy) / f;
+      for (int u = 0; u < img.width; ++u) {
+        const double z = img.at(u, v);
+        if (!(z > 0) || z >= far) continue;  // no return: nothing to collide with
+        const double height = rig.camera_height_m + ray_y * z;
+        if (height < config.occupancy_min_height_m || height > config.occupancy_max_height_m) continue;
+        const double x = (u + 0.5 - cx) / f * z;
+        const int row = PolarGrid::rowOfBearingRad(view_bearing + std::atan2(x, z));
+        nearest[row] = std::min(nearest[row], std::hypot(x, z));
+      }
+    }
+  }
+  return nearest;
+}
+
+CellMask occupancyFromDistances(const std::array<double, kRows>& distances_m) {
+  CellMask m{};
+  for (int a = 0; a < kRows; ++a)
+    for (int d = 0; d < kCols; ++d) m[cellIndex(a, d)] = PolarGrid::distanceOfColumn(d) <= distances_m[a] ? 1 : 0;
+  return m;
+}
+
+bool applyObstacleFirst(Heatmap& target, const CellMask& obstacle, const TargetConfig& config) {
+  float peak = 0;
+  for (int i = 0; i < kCells; ++i) {
+    if (obstacle[i]) target[i] = 0.f;
+    peak = std::max(peak, target[i]);
+  }
+  return peak >= config.min_masked_peak;
+}
+
+}  // namespace smartway::data
