@@ -39,32 +39,24 @@ std::vector<double> gaussianKernel(double sigma) {
 }  // namespace
 
 Heatmap blurTargets(const Heatmap& ones, const TargetConfig& config) {
-  static thread_local std::vector<double> row_k, col_k;
-  static thread_local double row_sigma = -1, col_sigma = -1;
-  if (row_sigma != config.sigma_rows) row_k = gaussianKernel(config.sigma_rows), row_sigma = config.sigma_rows;
-  if (col_sigma != config.sigma_columns) col_k = gaussianKernel(config.sigma_columns), col_sigma = config.sigma_columns;
+  // The map holds a handful of ones: adding one separable kernel per one is exact (the filter is
+  // linear) and ~50x cheaper than convolving all 1440 cells.
+  const std::vector<double> row_k = gaussianKernel(config.sigma_rows), col_k = gaussianKernel(config.sigma_columns);
   const int rr = static_cast<int>(row_k.size() / 2), cr = static_cast<int>(col_k.size() / 2);
-  // Separable: along distance (zero outside the grid), then along angle (wrapping).
-  std::array<double, kCells> tmp{};
-  for (int a = 0; a < kRows; ++a)
-    for (int d = 0; d < kCols; ++d) {
-      double s = 0;
-      for (int k = -cr; k <= cr; ++k) {
-        const int c = d + k;
-        if (c >= 0 && c < kCols) s += col_k[k + cr] * ones[cellIndex(a, c)];
-      }
-      tmp[cellIndex(a, d)] = s;
-    }
-  Heatmap out{};
-  double peak = 0;
   std::array<double, kCells> blurred{};
   for (int a = 0; a < kRows; ++a)
     for (int d = 0; d < kCols; ++d) {
-      double s = 0;
-      for (int k = -rr; k <= rr; ++k) s += row_k[k + rr] * tmp[cellIndex(PolarGrid::wrapRow(a + k), d)];
-      blurred[cellIndex(a, d)] = s;
-      peak = std::max(peak, s);
+      const float w = ones[cellIndex(a, d)];
+      if (w == 0.f) continue;
+      for (int i = -rr; i <= rr; ++i) {
+        const int row = PolarGrid::wrapRow(a + i);  // angle wraps
+        const double wr = w * row_k[i + rr];
+        for (int c = std::max(0, d - cr); c <= std::min(kCols - 1, d + cr); ++c)  // zero padding
+          blurred[cellIndex(row, c)] += wr * col_k[c - d + cr];
+      }
     }
+  const double peak = *std::max_element(blurred.begin(), blurred.end());
+  Heatmap out{};
   if (peak <= 0) return out;
   for (int i = 0; i < kCells; ++i) out[i] = static_cast<float>(config.peak * blurred[i] / peak);
   return out;
@@ -134,20 +126,32 @@ std::array<double, kRows> obstacleDistances(const std::vector<core::ImageF32>& d
   nearest.fill(rig.depth.max_depth_m);
   const double f = rig.depth.focalPx(), cx = rig.depth.cx(), cy = rig.depth.cy();
   const double far = rig.depth.max_depth_m - 1e-4;
+  const int w = rig.depth.width;
+  // A pixel column has one direction in the horizontal plane: x / z = (u - cx) / f. Its bearing
+  // offset and the horizontal distance per metre of z-depth are per column, not per pixel.
+  std::vector<double> stretch(w);
+  std::vector<double> column_bearing(w);
+  for (int u = 0; u < w; ++u) {
+    const double slope = (u + 0.5 - cx) / f;
+    stretch[u] = std::sqrt(1.0 + slope * slope);
+    column_bearing[u] = std::atan(slope);
+  }
   for (int view : config.occupancy_views) {
     if (view >= static_cast<int>(depth_m.size())) continue;
     const core::ImageF32& img = depth_m[view];
     const double view_bearing = core::degToRad(rig.viewBearingDeg(view));
+    std::vector<int> row_of_column(w);
+    for (int u = 0; u < w; ++u) row_of_column[u] = PolarGrid::rowOfBearingRad(view_bearing + column_bearing[u]);
     for (int v = 0; v < img.height; ++v) {
       const double ray_y = -(v + 0.5 - cy) / f;
-      for (int u = 0; u < img.width; ++u) {
-        const double z = img.at(u, v);
+      const float* line = &img.at(0, v);
+      for (int u = 0; u < w; ++u) {
+        const double z = line[u];
         if (!(z > 0) || z >= far) continue;  // no return: nothing to collide with
         const double height = rig.camera_height_m + ray_y * z;
         if (height < config.occupancy_min_height_m || height > config.occupancy_max_height_m) continue;
-        const double x = (u + 0.5 - cx) / f * z;
-        const int row = PolarGrid::rowOfBearingRad(view_bearing + std::atan2(x, z));
-        nearest[row] = std::min(nearest[row], std::hypot(x, z));
+        double& best = nearest[row_of_column[u]];
+        best = std::min(best, z * stretch[u]);
       }
     }
   }

@@ -170,6 +170,7 @@ std::string readStringAttr(hid_t obj, const char* name) {
     char* s = nullptr;
     Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
     H5Tset_size(mem, H5T_VARIABLE);
+    H5Tset_cset(mem, H5Tget_cset(type));  // h5py writes UTF-8
     check(H5Aread(attr, mem, &s), name);
     out = s ? s : "";
     H5free_memory(s);

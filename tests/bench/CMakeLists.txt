@@ -1,2 +1,3 @@
 # Benchmarks (Google Benchmark), one binary per subsystem.
 smartway_bench(sim DEPS smartway_sim)
+smartway_bench(data DEPS smartway_data)
