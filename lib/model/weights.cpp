@@ -1,0 +1,127 @@
+#include "model/weights.h"
+
+#include <torch/torch.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "core/atomic_file.h"
+#include "core/errors.h"
+
+namespace smartway::model {
+namespace fs = std::filesystem;
+using core::InputError;
+
+const std::vector<std::string>& smartwayUnusedKeys() {
+  static const std::vector<std::string> keys = {
+      "visual_fc_rgb.0.weight", "visual_fc_rgb.0.bias", "visual_merge.0.weight", "visual_merge.0.bias",
+      "attn.in_proj_weight",    "attn.in_proj_bias",    "attn.out_proj.weight",  "attn.out_proj.bias",
+      "ffn.0.weight",           "ffn.0.bias",           "ffn.3.weight",          "ffn.3.bias"};
+  return keys;
+}
+
+std::map<std::string, torch::Tensor> readTensorDict(const fs::path& path) {
+  if (!fs::exists(path)) throw InputError("weights file not found: " + path.string());
+  const std::string bytes = core::readFile(path);
+  torch::IValue value;
+  try {
+    value = torch::pickle_load(std::vector<char>(bytes.begin(), bytes.end()));
+  } catch (const std::exception& e) {
+    throw InputError("cannot read weights " + path.string() + " (expected torch.save({name: tensor})): " +
+                     std::string(e.what()).substr(0, 300));
+  }
+  if (!value.isGenericDict())
+    throw InputError("weights " + path.string() + " are not a {name: tensor} dict; convert with scripts/export_weights.py");
+  std::map<std::string, torch::Tensor> out;
+  for (const auto& item : value.toGenericDict()) {
+    if (!item.key().isString() || !item.value().isTensor())
+      throw InputError("weights " + path.string() + " hold a non-tensor entry; convert with scripts/export_weights.py");
+    out[item.key().toStringRef()] = item.value().toTensor();
+  }
+  return out;
+}
+
+void writeTensorDict(const fs::path& path, const std::map<std::string, torch::Tensor>& tensors) {
+  c10::Dict<std::string, torch::Tensor> dict;
+  for (const auto& [k, v] : tensors) dict.insert(k, v.detach().cpu().contiguous());
+  const std::vector<char> bytes = torch::pickle_save(torch::IValue(dict));
+  core::writeFileAtomic(path, std::string_view(bytes.data(), bytes.size()));
+}
+
+std::map<std::string, torch::Tensor> stateDict(const torch::nn::Module& module) {
+  std::map<std::string, torch::Tensor> out;
+  for (const auto& p : module.named_parameters()) out[p.key()] = p.value();
+  for (const auto& b : module.named_buffers()) out[b.key()] = b.value();
+  return out;
+}
+
+namespace {
+bool isIgnored(const std::string& key, const std::vector<std::string>& ignored) {
+  for (const auto& pattern : ignored) {
+    if (key == pattern) return true;
+    if (!pattern.empty() && pattern.back() == '.' && key.compare(0, pattern.size(), pattern) == 0) return true;
+  }
+  return false;
+}
+
+std::string list(const std::vector<std::string>& names, size_t max = 12) {
+  std::string s;
+  for (size_t i = 0; i < names.size() && i < max; ++i) s += (i ? ", " : "") + names[i];
+  if (names.size() > max) s += ", ... (" + std::to_string(names.size()) + " in all)";
+  return s;
+}
+}  // namespace
+
+LoadReport loadStateDict(torch::nn::Module& module, const std::map<std::string, torch::Tensor>& file,
+                         const LoadOptions& options) {
+  std::map<std::string, torch::Tensor> tensors;
+  for (const auto& [k, v] : file) {
+    std::string key = k;
+    if (!options.strip_prefix.empty() && key.compare(0, options.strip_prefix.size(), options.strip_prefix) == 0)
+      key = key.substr(options.strip_prefix.size());
+    tensors[key] = v;
+  }
+  auto targets = stateDict(module);
+  LoadReport report;
+  std::vector<std::string> missing, unexpected, mismatched;
+  for (const auto& [name, target] : targets) {
+    auto it = tensors.find(name);
+    if (it == tensors.end()) {
+      missing.push_back(name);
+    } else if (it->second.sizes() != target.sizes()) {
+      std::ostringstream s;
+      s << name << " (file " << it->second.sizes() << ", model " << target.sizes() << ")";
+      mismatched.push_back(s.str());
+    }
+  }
+  for (const auto& [name, t] : tensors) {
+    if (targets.count(name)) continue;
+    if (isIgnored(name, options.ignored)) report.ignored.push_back(name);
+    else unexpected.push_back(name);
+  }
+  if (!missing.empty() || !unexpected.empty() || !mismatched.empty()) {
+    std::string msg = "weights do not fit the model:";
+    if (!missing.empty()) msg += "\n  missing keys: " + list(missing);
+    if (!unexpected.empty()) msg += "\n  unexpected keys: " + list(unexpected);
+    if (!mismatched.empty()) msg += "\n  shape mismatches: " + list(mismatched);
+    throw InputError(msg);
+  }
+  torch::NoGradGuard no_grad;
+  for (auto& [name, target] : targets) {
+    target.copy_(tensors.at(name).to(target.dtype()));
+    ++report.loaded;
+  }
+  return report;
+}
+
+LoadReport loadStateDict(torch::nn::Module& module, const fs::path& path, const LoadOptions& options) {
+  try {
+    return loadStateDict(module, readTensorDict(path), options);
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    if (what.find(path.string()) != std::string::npos) throw;
+    throw InputError(path.string() + ": " + what);
+  }
+}
+
+}  // namespace smartway::model

@@ -1,0 +1,50 @@
+#pragma once
+// Weight import: plain `{name: tensor}` dicts saved by Python's torch.save (what
+// scripts/export_weights.py writes), read with torch::pickle_load and checked key by key.
+//
+// Loading is strict: every parameter and buffer of the module must be in the file with the
+// same shape, and every key in the file must be used, except keys the caller names as ignored
+// (exact names, or prefixes ending in '.'), e.g. the 12 keys SmartWay's checkpoint carries but
+// never uses. Problems are reported by name in one InputError.
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace torch {
+class Tensor;
+namespace nn {
+class Module;
+}
+}  // namespace torch
+
+namespace smartway::model {
+
+struct LoadOptions {
+  std::string strip_prefix;              ///< removed from file keys first ("actor_critic.net.visual_encoder.")
+  std::vector<std::string> ignored;      ///< file keys (or "prefix.") allowed to stay unused
+};
+
+struct LoadReport {
+  int loaded = 0;
+  std::vector<std::string> ignored;      ///< file keys skipped as allowed
+};
+
+/// Reads a `{name: tensor}` file. InputError when missing, unreadable or not such a dict.
+std::map<std::string, torch::Tensor> readTensorDict(const std::filesystem::path& path);
+/// Writes a `{name: tensor}` file that Python's torch.load reads (atomically).
+void writeTensorDict(const std::filesystem::path& path, const std::map<std::string, torch::Tensor>& tensors);
+
+/// Copies the tensors into `module`'s parameters and buffers; InputError listing missing,
+/// unexpected and shape-mismatched keys.
+LoadReport loadStateDict(torch::nn::Module& module, const std::map<std::string, torch::Tensor>& tensors,
+                         const LoadOptions& options = {});
+LoadReport loadStateDict(torch::nn::Module& module, const std::filesystem::path& path, const LoadOptions& options = {});
+
+/// The module's parameters and buffers by name (for saving).
+std::map<std::string, torch::Tensor> stateDict(const torch::nn::Module& module);
+
+/// The 12 keys of the SmartWay checkpoint that its forward never uses.
+const std::vector<std::string>& smartwayUnusedKeys();
+
+}  // namespace smartway::model

@@ -1,0 +1,90 @@
+#include "model/encoders.h"
+
+#include <gtest/gtest.h>
+
+#include "model/weights.h"
+#include "core/errors.h"
+#include "parity.h"
+
+namespace smartway::model {
+namespace {
+
+TEST(Encoders, ResNet50MatchesTorchvision) {
+  const auto dir = parity::files("resnet50");
+  const auto io = parity::io("resnet50");
+  ResNet50 net(ResNet50Options().with_fc(true));
+  const auto report = loadStateDict(*net, dir / "resnet50_weights.pt");
+  EXPECT_EQ(report.loaded, 320);  // 161 parameters + 159 BN buffers, torchvision's state dict
+  net->eval();
+  torch::NoGradGuard no_grad;
+  EXPECT_LT(parity::maxAbsDiff(net->forward(io.at("input")), io.at("logits")), 1e-4);
+  // The trunk (last two children removed) as the predictor uses it: fc keys are ignored.
+  ResNet50 trunk;
+  loadStateDict(*trunk, dir / "resnet50_weights.pt", {"", {"fc."}});
+  trunk->eval();
+  const auto out = trunk->forward(io.at("input"));
+  EXPECT_EQ(out.sizes(), (std::vector<int64_t>{2, 2048, 7, 7}));
+  EXPECT_LT(parity::maxAbsDiff(out, io.at("output")), 1e-4);
+}
+
+TEST(Encoders, ResNet50RejectsFcKeysUnlessIgnored) {
+  ResNet50 trunk;
+  try {
+    loadStateDict(*trunk, parity::files("resnet50") / "resnet50_weights.pt");
+    FAIL() << "expected unexpected keys";
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("fc.weight"), std::string::npos) << e.what();
+  }
+}
+
+void checkDino(const std::string& variant, DinoV2Options options) {
+  const auto io = parity::io(variant);
+  DinoV2 vit(options);
+  loadStateDict(*vit, parity::files(variant) / (variant + "_weights.pt"));
+  vit->eval();
+  torch::NoGradGuard no_grad;
+  const auto cls = vit->forward(io.at("input"));
+  EXPECT_EQ(cls.sizes(), (std::vector<int64_t>{2, 384}));
+  EXPECT_LT(parity::maxAbsDiff(cls, io.at("output")), 1e-4) << variant;
+}
+
+TEST(Encoders, DinoV2Vits14MatchesHubStructure) { checkDino("dinov2_vits14", DinoV2Options::vits14()); }
+TEST(Encoders, DinoV2Vits14RegMatchesHubStructure) { checkDino("dinov2_vits14_reg", DinoV2Options::vits14_reg()); }
+
+TEST(Encoders, DinoV2InterpolationsDiffer) {
+  DinoV2 a(DinoV2Options::vits14()), b(DinoV2Options::vits14_reg());
+  torch::NoGradGuard no_grad;
+  const auto pos = torch::randn({1, 1 + 37 * 37, 384});
+  for (auto* m : {&a, &b}) (*m)->named_parameters()["pos_embed"].copy_(pos);
+  const auto pa = a->interpolatePosEmbed(16, 16), pb = b->interpolatePosEmbed(16, 16);
+  EXPECT_EQ(pa.sizes(), pb.sizes());
+  EXPECT_GT(parity::maxAbsDiff(pa, pb), 1e-3);  // scale-factor sampling vs antialiased resize
+}
+
+TEST(Encoders, DdppoFromHabitatCheckpointThroughExportScript) {
+  const auto dir = parity::files("ddppo");
+  const auto r = smartway::testing::runCommand(smartway::testing::python() + " scripts/export_weights.py " +
+                                               (dir / "ddppo_checkpoint.pth").string() + " " +
+                                               (dir / "ddppo_export.pt").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  DdppoDepthEncoder enc;
+  loadStateDict(*enc, dir / "ddppo_export.pt", {"actor_critic.net.visual_encoder.", {}});
+  enc->eval();
+  torch::NoGradGuard no_grad;
+  const auto io = parity::io("ddppo");
+  const auto out = enc->forward(io.at("input"));
+  EXPECT_EQ(out.sizes(), (std::vector<int64_t>{2, 128, 4, 4}));
+  EXPECT_LT(parity::maxAbsDiff(out, io.at("output")), 1e-4);
+}
+
+TEST(Encoders, WrongInputShapesAreClearErrors) {
+  ResNet50 net;
+  EXPECT_THROW(net->forward(torch::zeros({1, 1, 64, 64})), c10::Error);
+  DinoV2 vit;
+  EXPECT_THROW(vit->forward(torch::zeros({1, 3, 100, 100})), c10::Error);  // not a multiple of 14
+  DdppoDepthEncoder enc;
+  EXPECT_THROW(enc->forward(torch::zeros({1, 3, 256, 256})), c10::Error);
+}
+
+}  // namespace
+}  // namespace smartway::model
