@@ -28,10 +28,11 @@ BottleneckImpl::BottleneckImpl(int64_t inplanes, int64_t planes, int64_t stride,
 }
 
 torch::Tensor BottleneckImpl::forward(const torch::Tensor& x) {
-  auto out = torch::relu(bn1(conv1(x)));
-  out = torch::relu(bn2(conv2(out)));
+  // In-place ReLU and residual add, as torchvision: a third less activation traffic.
+  auto out = bn1(conv1(x)).relu_();
+  out = bn2(conv2(out)).relu_();
   out = bn3(conv3(out));
-  return torch::relu(out + (downsample ? downsample->forward(x) : x));
+  return out.add_(downsample ? downsample->forward(x) : x).relu_();
 }
 
 ResNet50Impl::ResNet50Impl(ResNet50Options o) : options(o) {
@@ -50,11 +51,18 @@ ResNet50Impl::ResNet50Impl(ResNet50Options o) : options(o) {
   layer3 = register_module("layer3", layer(256, 6, 2));
   layer4 = register_module("layer4", layer(512, 3, 2));
   if (options.with_fc()) fc = register_module("fc", nn::Linear(2048, 1000));
+  // torchvision's initialisation (kaiming normal, fan_out), so an untrained trunk keeps its
+  // activation scale instead of decaying into subnormal floats (which run ~10x slower).
+  torch::NoGradGuard no_grad;
+  for (auto& m : modules(false)) {
+    if (auto* c = m->as<nn::Conv2d>()) nn::init::kaiming_normal_(c->weight, 0.0, torch::kFanOut, torch::kReLU);
+    if (auto* b = m->as<nn::BatchNorm2d>()) nn::init::ones_(b->weight), nn::init::zeros_(b->bias);
+  }
 }
 
 torch::Tensor ResNet50Impl::forward(const torch::Tensor& x) {
   TORCH_CHECK(x.dim() == 4 && x.size(1) == 3, "ResNet50 expects [N, 3, H, W], got ", x.sizes());
-  auto h = F::max_pool2d(torch::relu(bn1(conv1(x))), F::MaxPool2dFuncOptions(3).stride(2).padding(1));
+  auto h = F::max_pool2d(bn1(conv1(x)).relu_(), F::MaxPool2dFuncOptions(3).stride(2).padding(1));
   h = layer4->forward(layer3->forward(layer2->forward(layer1->forward(h))));
   if (!options.with_fc()) return h;
   return fc(torch::flatten(F::adaptive_avg_pool2d(h, F::AdaptiveAvgPool2dFuncOptions(1)), 1));
@@ -113,8 +121,9 @@ DinoV2Impl::DinoV2Impl(DinoV2Options o) : options(o) {
 torch::Tensor DinoV2Impl::interpolatePosEmbed(int64_t h, int64_t w) const {
   const int64_t m = options.pretrain_grid(), dim = options.embed_dim();
   if (h == m && w == m) return pos_embed;
+  // In float32 whatever the model dtype, as the hub does (no bf16 antialiased bicubic kernel).
   auto patch = pos_embed.index({torch::indexing::Slice(), torch::indexing::Slice(1)})
-                   .reshape({1, m, m, dim}).permute({0, 3, 1, 2});
+                   .to(torch::kFloat).reshape({1, m, m, dim}).permute({0, 3, 1, 2});
   auto opts = F::InterpolateFuncOptions().mode(torch::kBicubic).align_corners(false);
   if (options.interpolation() == PosEmbedInterpolation::ScaleFactor) {
     // The hub passes the scale factor itself (offset 0.1), so the kernel samples with it.
@@ -124,7 +133,7 @@ torch::Tensor DinoV2Impl::interpolatePosEmbed(int64_t h, int64_t w) const {
   }
   patch = F::interpolate(patch, opts);
   TORCH_CHECK(patch.size(2) == h && patch.size(3) == w, "pos_embed interpolation gave ", patch.sizes());
-  patch = patch.permute({0, 2, 3, 1}).reshape({1, h * w, dim});
+  patch = patch.permute({0, 2, 3, 1}).reshape({1, h * w, dim}).to(pos_embed.dtype());
   return torch::cat({pos_embed.index({torch::indexing::Slice(), torch::indexing::Slice(0, 1)}), patch}, 1);
 }
 
@@ -158,7 +167,7 @@ GnBottleneckImpl::GnBottleneckImpl(int64_t inplanes, int64_t planes, int64_t gro
 }
 
 torch::Tensor GnBottleneckImpl::forward(const torch::Tensor& x) {
-  return torch::relu(convs->forward(x) + (downsample ? downsample->forward(x) : x));
+  return convs->forward(x).add_(downsample ? downsample->forward(x) : x).relu_();
 }
 
 GnResNetImpl::GnResNetImpl(int64_t base, int64_t groups) {

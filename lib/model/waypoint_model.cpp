@@ -21,6 +21,7 @@ WaypointModelConfig WaypointModelConfig::fromConfig(const core::ConfigSection& s
   c.predictor_weights = w.getString("predictor", "");
   c.random_init = s.getBool("random_init", c.random_init);
   c.bf16_encoders = s.getChoice("precision", "fp32", {"fp32", "bf16"}) == "bf16";
+  c.bf16_depth = s.getBool("depth_bf16", c.bf16_depth);
   c.bf16_predictor = s.getBool("predictor_bf16", c.bf16_predictor);
   const auto n = s.section("nms");
   c.nms.max_waypoints = n.getInt("max_waypoints", c.nms.max_waypoints, Bounds::between(1, 1440));
@@ -70,9 +71,8 @@ WaypointModel::WaypointModel(const WaypointModelConfig& config) : config_(config
   loadOrInit(*depth_, config.depth_weights, "depth", config.random_init, {"actor_critic.net.visual_encoder.", {}});
   predictor_ = WaypointPredictor(config.predictorOptions());
   loadOrInit(*predictor_, config.predictor_weights, "predictor", config.random_init, {"", smartwayUnusedKeys()});
-  const auto dtype = config.bf16_encoders ? torch::kBFloat16 : torch::kFloat;
-  if (rgb_) rgb_->to(dtype), rgb_->eval();
-  depth_->to(dtype);
+  if (rgb_) rgb_->to(config.bf16_encoders ? torch::kBFloat16 : torch::kFloat), rgb_->eval();
+  depth_->to(config.bf16_depth ? torch::kBFloat16 : torch::kFloat);
   depth_->eval();
   predictor_->eval();
   if (config.bf16_predictor) predictor_->to(torch::kBFloat16);
@@ -83,8 +83,9 @@ ViewFeatures WaypointModel::encode(const torch::Tensor& rgb_u8, const torch::Ten
   TORCH_CHECK(depth.dim() == 4, "depth must be [B, V, H, W], got ", depth.sizes());
   const int64_t b = depth.size(0), v = depth.size(1);
   const auto dtype = config_.bf16_encoders ? torch::kBFloat16 : torch::kFloat;
+  const auto depth_dtype = config_.bf16_depth ? torch::kBFloat16 : torch::kFloat;
   ViewFeatures f;
-  f.depth = depth_->forward(depth.reshape({b * v, 1, depth.size(2), depth.size(3)}).to(dtype)).to(torch::kFloat);
+  f.depth = depth_->forward(depth.reshape({b * v, 1, depth.size(2), depth.size(3)}).to(depth_dtype)).to(torch::kFloat);
   if (rgb_) {
     TORCH_CHECK(rgb_u8.dim() == 5 && rgb_u8.size(0) == b && rgb_u8.size(1) == v && rgb_u8.size(4) == 3,
                 "rgb must be uint8 [B, V, H, W, 3] matching depth, got ", rgb_u8.sizes());

@@ -6,7 +6,9 @@
 //     fusion: cwp | cross_attention | depth_only
 //     weights: {rgb: FILE, depth: FILE, predictor: FILE}   ({name: tensor} files)
 //     random_init: false        # true: a missing weights file means random weights
-//     precision: fp32 | bf16    # the frozen encoders' dtype
+//     precision: fp32 | bf16    # the frozen RGB encoder's dtype
+//     depth_bf16: false         # the depth encoder in bf16 too (GroupNorm in bf16 is ~2x slower
+//                               # than fp32 on this CPU, so it stays fp32 by default)
 //     predictor_bf16: false     # also run the predictor head in bfloat16
 //     nms: {max_waypoints: 5, row_window: 5, column_window: 7, min_score: 0, cwp_compat: false}
 //
@@ -30,7 +32,8 @@ struct WaypointModelConfig {
   std::string fusion = "cwp";
   std::string rgb_weights, depth_weights, predictor_weights;
   bool random_init = false;
-  bool bf16_encoders = false;
+  bool bf16_encoders = false;  ///< RGB encoder in bfloat16
+  bool bf16_depth = false;     ///< depth encoder in bfloat16
   bool bf16_predictor = false;
   NmsOptions nms;
 

@@ -1,3 +1,4 @@
 # Benchmarks (Google Benchmark), one binary per subsystem.
 smartway_bench(sim DEPS smartway_sim)
 smartway_bench(data DEPS smartway_data)
+smartway_bench(model DEPS smartway_model TORCH)

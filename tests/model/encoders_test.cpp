@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <functional>
+#include <iostream>
+
 #include "model/weights.h"
 #include "core/errors.h"
 #include "parity.h"
@@ -75,6 +78,43 @@ TEST(Encoders, DdppoFromHabitatCheckpointThroughExportScript) {
   const auto out = enc->forward(io.at("input"));
   EXPECT_EQ(out.sizes(), (std::vector<int64_t>{2, 128, 4, 4}));
   EXPECT_LT(parity::maxAbsDiff(out, io.at("output")), 1e-4);
+}
+
+// bf16 encoders on the parity weights and inputs: the relative deviation from fp32
+// (max |bf16 - fp32| / max |fp32|), printed for the README and bounded.
+double bf16Deviation(torch::nn::Module& m, const std::function<torch::Tensor(const torch::Tensor&)>& fwd,
+                     const torch::Tensor& x) {
+  torch::NoGradGuard no_grad;
+  m.eval();
+  const auto ref = fwd(x);
+  m.to(torch::kBFloat16);
+  const auto low = fwd(x.to(torch::kBFloat16)).to(torch::kFloat);
+  m.to(torch::kFloat);
+  return (low - ref).abs().max().item<double>() / ref.abs().max().item<double>();
+}
+
+TEST(Encoders, Bf16DeviationIsSmall) {
+  ResNet50 net;
+  loadStateDict(*net, parity::files("resnet50") / "resnet50_weights.pt", {"", {"fc."}});
+  const double resnet = bf16Deviation(*net, [&](const torch::Tensor& x) { return net->forward(x); },
+                                      parity::io("resnet50").at("input"));
+  DinoV2 vit(DinoV2Options::vits14_reg());
+  loadStateDict(*vit, parity::files("dinov2_vits14_reg") / "dinov2_vits14_reg_weights.pt");
+  const double dino = bf16Deviation(*vit, [&](const torch::Tensor& x) { return vit->forward(x); },
+                                    parity::io("dinov2_vits14_reg").at("input"));
+  DdppoDepthEncoder enc;
+  const auto dir = parity::files("ddppo");
+  smartway::testing::runCommand(smartway::testing::python() + " scripts/export_weights.py " +
+                                (dir / "ddppo_checkpoint.pth").string() + " " + (dir / "ddppo_bf16.pt").string());
+  loadStateDict(*enc, dir / "ddppo_bf16.pt", {"actor_critic.net.visual_encoder.", {}});
+  const double ddppo = bf16Deviation(*enc, [&](const torch::Tensor& x) { return enc->forward(x); },
+                                     parity::io("ddppo").at("input"));
+  std::cout << "bf16 relative deviation: resnet50 " << resnet << ", dinov2_vits14_reg " << dino << ", ddppo " << ddppo
+            << std::endl;
+  EXPECT_LT(resnet, 0.05);
+  EXPECT_LT(dino, 0.05);
+  // GroupNorm statistics in bf16 drift: the depth encoder stays fp32 unless depth_bf16 is set.
+  EXPECT_LT(ddppo, 0.25);
 }
 
 TEST(Encoders, WrongInputShapesAreClearErrors) {

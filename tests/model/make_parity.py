@@ -106,14 +106,15 @@ class DinoVit(nn.Module):
 
     def interpolate_pos_encoding(self, h, w):
         m, dim = self.grid, self.pos_embed.shape[-1]
-        patch = self.pos_embed[:, 1:].reshape(1, m, m, dim).permute(0, 3, 1, 2)
+        patch = self.pos_embed[:, 1:].float().reshape(1, m, m, dim).permute(0, 3, 1, 2)
         kwargs = {}
         if self.offset:
             kwargs["scale_factor"] = ((h + self.offset) / m, (w + self.offset) / m)
         else:
             kwargs["size"] = (h, w)
         patch = F.interpolate(patch, mode="bicubic", antialias=self.antialias, **kwargs)
-        return torch.cat((self.pos_embed[:, :1], patch.permute(0, 2, 3, 1).reshape(1, -1, dim)), dim=1)
+        patch = patch.permute(0, 2, 3, 1).reshape(1, -1, dim).to(self.pos_embed.dtype)
+        return torch.cat((self.pos_embed[:, :1], patch), dim=1)
 
     def forward(self, x):
         b, _, hh, ww = x.shape

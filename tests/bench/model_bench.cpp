@@ -1,0 +1,66 @@
+// Per-panorama latency of the full waypoint models (12 views: RGB 224 + depth 256 -> encoders
+// -> predictor head), random weights, fp32 and bf16 encoders, 1 and 2 threads. The Python side
+// of the comparison: /usr/bin/python3 tests/bench/model_reference.py (same models, same inputs).
+//   build/bin/bench_model --benchmark_counters_tabular=true
+#include <ATen/Parallel.h>
+#include <benchmark/benchmark.h>
+#include <ATen/Context.h>
+#include <torch/torch.h>
+
+#include "model/waypoint_model.h"
+
+using namespace smartway::model;
+
+namespace {
+WaypointModelConfig config(const std::string& name, bool bf16) {
+  WaypointModelConfig c;
+  c.random_init = true;
+  c.bf16_encoders = bf16;
+  if (name == "cwp") c.rgb_encoder = "resnet50", c.fusion = "cwp";
+  if (name == "depth_only") c.rgb_encoder = "none", c.fusion = "depth_only";
+  if (name == "smartway") c.rgb_encoder = "dinov2_vits14_reg", c.fusion = "cross_attention";
+  return c;
+}
+
+void run(benchmark::State& state, const std::string& name, bool bf16) {
+  at::globalContext().setFlushDenormal(true);  // both sides: timings must not depend on random values
+  at::set_num_threads(static_cast<int>(state.range(0)));
+  torch::manual_seed(0);
+  const WaypointModel model(config(name, bf16));
+  const auto rgb = torch::randint(0, 255, {1, 12, 224, 224, 3}, torch::kUInt8);
+  const auto depth = torch::rand({1, 12, 256, 256});
+  model.predict(model.encode(rgb, depth));  // warm-up (oneDNN primitive caches)
+  for (auto _ : state) {
+    torch::NoGradGuard no_grad;
+    benchmark::DoNotOptimize(model.predict(model.encode(rgb, depth)));
+  }
+}
+}  // namespace
+
+// The RGB trunk alone, on the same 12 views in two memory layouts.
+static void BM_ResNet50Trunk(benchmark::State& state) {
+  at::globalContext().setFlushDenormal(true);
+  at::set_num_threads(1);
+  ResNet50 net;
+  net->eval();
+  torch::NoGradGuard no_grad;
+  auto x = ResNet50Impl::preprocess(torch::randint(0, 255, {12, 224, 224, 3}, torch::kUInt8));
+  if (state.range(0) == 0) x = x.contiguous();
+  net->forward(x);
+  for (auto _ : state) benchmark::DoNotOptimize(net->forward(x));
+  state.SetLabel(state.range(0) ? "channels_last" : "nchw");
+}
+BENCHMARK(BM_ResNet50Trunk)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
+
+#define SMARTWAY_MODEL_BENCH(name, bf16, label)                                                   \
+  static void BM_##label(benchmark::State& s) { run(s, name, bf16); }                             \
+  BENCHMARK(BM_##label)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3)
+
+SMARTWAY_MODEL_BENCH("cwp", false, CwpRgbd_fp32);
+SMARTWAY_MODEL_BENCH("cwp", true, CwpRgbd_bf16);
+SMARTWAY_MODEL_BENCH("depth_only", false, DepthOnly_fp32);
+SMARTWAY_MODEL_BENCH("depth_only", true, DepthOnly_bf16);
+SMARTWAY_MODEL_BENCH("smartway", false, SmartWay_fp32);
+SMARTWAY_MODEL_BENCH("smartway", true, SmartWay_bf16);
+
+BENCHMARK_MAIN();

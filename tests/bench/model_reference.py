@@ -1,0 +1,66 @@
+"""Python torch side of bench_model: the same three waypoint models (reference modules of
+tests/model/make_parity.py, torchvision ResNet-50), random weights, one 12-view panorama,
+fp32 and bf16 encoders, 1 and 2 threads. Prints milliseconds per panorama.
+    /usr/bin/python3 tests/bench/model_reference.py
+"""
+import sys
+import time
+
+import torch
+import torch.nn as nn
+import torchvision
+
+sys.path.insert(0, "tests/model")
+from make_parity import DdppoEncoder, DinoVit, Predictor  # noqa: E402
+
+MEAN = torch.tensor([0.485, 0.456, 0.406]).view(1, 3, 1, 1)
+STD = torch.tensor([0.229, 0.224, 0.225]).view(1, 3, 1, 1)
+
+
+def build(name):
+    depth = DdppoEncoder().eval()
+    if name == "cwp":
+        rgb = nn.Sequential(*list(torchvision.models.resnet50().children())[:-2]).eval()
+        head = Predictor("cwp", 2048 * 7 * 7).eval()
+    elif name == "smartway":
+        rgb = DinoVit(registers=4).eval()
+        head = Predictor("cross_attention", 384).eval()
+    else:
+        rgb, head = None, Predictor("depth_only", 1).eval()
+    return rgb, depth, head
+
+
+def panorama(rgb_enc, depth_enc, head, rgb_u8, depth, dtype):
+    with torch.no_grad():
+        d = depth_enc(depth.reshape(12, 1, 256, 256).to(dtype)).float()
+        r = None
+        if rgb_enc is not None:
+            x = (rgb_u8.reshape(12, 224, 224, 3).permute(0, 3, 1, 2).float() / 255 - MEAN) / STD
+            r = rgb_enc(x.to(dtype)).float()
+        return head(r, d)
+
+
+def main():
+    torch.set_flush_denormal(True)  # as bench_model: timings must not depend on random values
+    torch.manual_seed(0)
+    rgb_u8 = torch.randint(0, 255, (1, 12, 224, 224, 3), dtype=torch.uint8)
+    depth = torch.rand(1, 12, 256, 256)
+    for name in ("cwp", "depth_only", "smartway"):
+        rgb_enc, depth_enc, head = build(name)
+        for dtype in (torch.float32, torch.bfloat16):
+            if rgb_enc is not None:
+                rgb_enc.to(dtype)
+            depth_enc.to(dtype)
+            for threads in (1, 2):
+                torch.set_num_threads(threads)
+                panorama(rgb_enc, depth_enc, head, rgb_u8, depth, dtype)  # warm-up
+                start = time.perf_counter()
+                for _ in range(3):
+                    panorama(rgb_enc, depth_enc, head, rgb_u8, depth, dtype)
+                ms = (time.perf_counter() - start) / 3 * 1000
+                tag = "fp32" if dtype == torch.float32 else "bf16"
+                print(f"{name:11s} {tag} threads={threads}: {ms:8.1f} ms/panorama", flush=True)
+
+
+if __name__ == "__main__":
+    main()

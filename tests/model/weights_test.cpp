@@ -1,0 +1,77 @@
+#include "model/weights.h"
+
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include "core/errors.h"
+#include "testing/support.h"
+
+namespace smartway::model {
+namespace {
+
+struct TinyImpl : torch::nn::Module {
+  TinyImpl() {
+    fc = register_module("fc", torch::nn::Linear(3, 2));
+    bn = register_module("bn", torch::nn::BatchNorm1d(2));
+  }
+  torch::nn::Linear fc{nullptr};
+  torch::nn::BatchNorm1d bn{nullptr};
+};
+
+TEST(Weights, RoundTripAndPythonReadsIt) {
+  smartway::testing::TempDir dir;
+  TinyImpl a;
+  writeTensorDict(dir / "w.pt", stateDict(a));
+  TinyImpl b;
+  const auto report = loadStateDict(b, dir / "w.pt");
+  EXPECT_EQ(report.loaded, 7);  // fc.weight, fc.bias, bn.{weight, bias, running_mean, running_var, num_batches_tracked}
+  EXPECT_TRUE(torch::equal(a.fc->weight, b.fc->weight));
+  const auto r = smartway::testing::runCommand(
+      smartway::testing::python() + " -c \"import torch; d = torch.load('" + (dir / "w.pt").string() +
+      "'); assert d['fc.weight'].shape == (2, 3), d.keys(); print(sorted(d))\"");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+}
+
+TEST(Weights, ProblemsAreNamed) {
+  TinyImpl m;
+  auto sd = stateDict(m);
+  sd.erase("fc.bias");
+  sd["extra.weight"] = torch::zeros({1});
+  sd["bn.weight"] = torch::zeros({5});
+  try {
+    loadStateDict(m, sd);
+    FAIL();
+  } catch (const core::InputError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("missing keys: fc.bias"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("unexpected keys: extra.weight"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("bn.weight (file [5], model [2])"), std::string::npos) << msg;
+  }
+  // Ignored keys by exact name or prefix.
+  sd = stateDict(m);
+  sd["extra.weight"] = torch::zeros({1});
+  sd["aux.a"] = torch::zeros({1});
+  EXPECT_EQ(loadStateDict(m, sd, {"", {"extra.weight", "aux."}}).ignored.size(), 2u);
+}
+
+TEST(Weights, PrefixIsStripped) {
+  TinyImpl m;
+  std::map<std::string, torch::Tensor> sd;
+  for (const auto& [k, v] : stateDict(m)) sd["actor_critic.net.visual_encoder." + k] = v;
+  EXPECT_EQ(loadStateDict(m, sd, {"actor_critic.net.visual_encoder.", {}}).loaded, 7);
+}
+
+TEST(Weights, BadFilesAreInputErrors) {
+  smartway::testing::TempDir dir;
+  TinyImpl m;
+  EXPECT_THROW(loadStateDict(m, dir / "missing.pt"), core::InputError);
+  smartway::testing::writeText(dir / "junk.pt", "not a pickle");
+  EXPECT_THROW(loadStateDict(m, dir / "junk.pt"), core::InputError);
+  const auto r = smartway::testing::runCommand(smartway::testing::python() + " -c \"import torch; torch.save({'a': 1}, '" +
+                                               (dir / "nontensor.pt").string() + "')\"");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THROW(readTensorDict(dir / "nontensor.pt"), core::InputError);
+}
+
+}  // namespace
+}  // namespace smartway::model
