@@ -18,4 +18,11 @@ echo "== procedural houses"
 echo "== a panorama in the first house's first room"
 point=$(python3 -c "import json,sys; p=json.load(open(sys.argv[1]))['rooms'][0]['navigable_point']; print(','.join(map(str,p)))" "$OUT/houses/house_000100.json")
 "$BIN/render_pano" --scene "$OUT/houses/house_000100.glb" --position="$point" --heading 0 --out "$OUT/pano"
-echo "demo: wrote $OUT (houses/*.glb open in any glTF viewer; pano/strip.png is the 12-view panorama)"
+echo "demo: houses in $OUT/houses (*.glb open in any glTF viewer)"
+
+echo "== a small waypoint dataset (graphs, renders, CWP heatmaps, obstacle maps, occupancy masks)"
+"$BIN/build_waypoint_data" --config configs/data/synthetic.yaml \
+    --set procedural.train.count=3 --set procedural.val_unseen.count=1 --set graph.max_viewpoints=20 \
+    --out "$OUT/waypoints"
+cat "$OUT/waypoints/metrics.json"
+echo "demo: done. Look at $OUT/pano/strip.png and $OUT/waypoints/vis/*.png"

@@ -10,6 +10,7 @@
 #include "core/config.h"
 #include "core/errors.h"
 #include "core/progress.h"
+#include "data/visualize.h"
 #include "data/waypoint_store.h"
 #include "sim/glb_writer.h"
 #include "sim/renderer.h"
@@ -33,6 +34,7 @@ DatasetConfig DatasetConfig::fromConfig(const core::ConfigSection& root) {
   c.targets = TargetConfig::fromConfig(root.section("targets"));
   c.val_seen_fraction = root.getDouble("val_seen_fraction", c.val_seen_fraction, Bounds::between(0, 0.99));
   c.seed = static_cast<uint64_t>(root.getInt("seed", 0, Bounds::atLeast(0)));
+  c.vis_samples = root.getInt("vis_samples", c.vis_samples, Bounds::between(0, 10000));
   const auto procedural = root.section("procedural");
   if (!procedural.keys().empty() || root.has("procedural")) {
     c.procedural.clear();
@@ -100,6 +102,7 @@ DatasetStats buildWaypointDataset(const DatasetConfig& config, const fs::path& o
                                                   {"occupancy_max_height_m", config.targets.occupancy_max_height_m}}
                                        .dump();
   const sim::HouseGenerator generator(config.house);
+  int vis_written = 0;
   core::Progress progress("build_waypoint_data", static_cast<int64_t>(jobs.size()), "scene", 5.0);
   for (const auto& job : jobs) {
     const fs::path shard = out_dir / "shards" / job.split / (job.name + ".h5");
@@ -169,6 +172,10 @@ DatasetStats buildWaypointDataset(const DatasetConfig& config, const fs::path& o
       sample.position = source;
       sample.yaw = static_cast<float>(yaw);
       sample.neighbours = std::move(neighbours);
+      if (vis_written < config.vis_samples) {
+        core::writePng(out_dir / "vis" / (sample.viewpoint_id + ".png"), sampleOverview(sample));
+        ++vis_written;
+      }
       const bool to_seen = seen && (hashId(sample.viewpoint_id) % 10000) < config.val_seen_fraction * 10000;
       (to_seen ? *seen : writer).append(sample);
       ++stats.kept;

@@ -49,6 +49,7 @@ struct DatasetConfig {
   std::vector<SceneSource> scenes;
   double val_seen_fraction = 0.1;  ///< share of train-scene viewpoints written to val_seen, [0, 1)
   uint64_t seed = 0;               ///< viewpoint sampling and panorama yaws
+  int vis_samples = 6;             ///< overview pictures written to DIR/vis/ (first samples built)
 
   static DatasetConfig fromConfig(const core::ConfigSection& root);
 };

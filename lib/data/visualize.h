@@ -1,0 +1,18 @@
+#pragma once
+// Pictures of waypoint samples for people: the 12 RGB views side by side, and under them the
+// target heatmap, the obstacle map and the occupancy mask drawn on the same bearing axis
+// (view k's centre column is bearing k * 30 deg, 10 heatmap rows per view; distance grows
+// downwards, 0.25 m per band row).
+#include "core/camera_rig.h"
+#include "core/image.h"
+#include "data/waypoint_store.h"
+
+namespace smartway::data {
+
+/// `cell_px`: height of one distance column in the bands.
+core::ImageU8 sampleOverview(const WaypointSample& sample, int cell_px = 6);
+
+/// Colours a value in [0, 1] (black - red - yellow - white).
+std::array<uint8_t, 3> heatColour(float v);
+
+}  // namespace smartway::data
