@@ -1,6 +1,6 @@
 #include "data/waypoint_store.h"
 
-#include <hdf5.h>
+#include "data/hdf5_util.h"
 
 #include <cstring>
 #include <map>
@@ -93,44 +93,9 @@ core::CameraRigConfig rigFromJson(const std::string& text) {
 // ---- HDF5 helpers -----------------------------------------------------------------------------
 
 namespace {
+using namespace h5;
 constexpr size_t kIdLength = 64;
 constexpr int kRows = core::PolarGrid::kRows, kCols = core::PolarGrid::kColumns;
-
-// RAII for hid_t handles.
-struct Handle {
-  hid_t id = -1;
-  herr_t (*close)(hid_t) = nullptr;
-  Handle() = default;
-  Handle(hid_t i, herr_t (*c)(hid_t)) : id(i), close(c) {}
-  Handle(Handle&& o) noexcept : id(o.id), close(o.close) { o.id = -1; }
-  Handle& operator=(Handle&& o) noexcept {
-    reset();
-    id = o.id, close = o.close, o.id = -1;
-    return *this;
-  }
-  ~Handle() { reset(); }
-  void reset() {
-    if (id >= 0 && close) close(id);
-    id = -1;
-  }
-  operator hid_t() const { return id; }
-};
-
-void quietHdf5() {
-  static bool done = false;
-  if (!done) H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr), done = true;  // errors become exceptions
-}
-
-hid_t halfType() {
-  static hid_t t = [] {
-    hid_t h = H5Tcopy(H5T_IEEE_F32LE);
-    H5Tset_fields(h, 15, 10, 5, 0, 10);
-    H5Tset_size(h, 2);
-    H5Tset_ebias(h, 15);
-    return h;
-  }();
-  return t;
-}
 
 hid_t idType() {
   static hid_t t = [] {
@@ -142,45 +107,11 @@ hid_t idType() {
   return t;
 }
 
-void check(herr_t status, const std::string& what) {
-  if (status < 0) throw std::runtime_error("HDF5: " + what + " failed");
-}
-
 struct DatasetSpec {
   const char* name;
   hid_t file_type, mem_type;
   std::vector<hsize_t> sample_shape;  // shape of one record (without the leading N)
 };
-
-void writeStringAttr(hid_t obj, const char* name, const std::string& value) {
-  Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
-  H5Tset_size(type, value.size() + 1);
-  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
-  Handle attr(H5Acreate2(obj, name, type, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
-  check(H5Awrite(attr, type, value.c_str()), std::string("attribute ") + name);
-}
-
-std::string readStringAttr(hid_t obj, const char* name) {
-  if (H5Aexists(obj, name) <= 0) throw std::runtime_error(std::string("missing attribute '") + name + "'");
-  Handle attr(H5Aopen(obj, name, H5P_DEFAULT), H5Aclose);
-  Handle type(H5Aget_type(attr), H5Tclose);
-  if (H5Tget_class(type) != H5T_STRING) throw std::runtime_error(std::string("attribute '") + name + "' is not a string");
-  std::string out;
-  if (H5Tis_variable_str(type) > 0) {
-    char* s = nullptr;
-    Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
-    H5Tset_size(mem, H5T_VARIABLE);
-    H5Tset_cset(mem, H5Tget_cset(type));  // h5py writes UTF-8
-    check(H5Aread(attr, mem, &s), name);
-    out = s ? s : "";
-    H5free_memory(s);
-  } else {
-    out.resize(H5Tget_size(type));
-    check(H5Aread(attr, type, out.data()), name);
-    out.resize(std::strlen(out.c_str()));
-  }
-  return out;
-}
 
 }  // namespace
 
@@ -202,41 +133,11 @@ struct WaypointWriter::Impl {
     throw std::logic_error(name);
   }
 
-  static Handle create(hid_t file, const char* name, hid_t type, const std::vector<hsize_t>& sample_shape,
-                       hsize_t chunk_rows) {
-    std::vector<hsize_t> dims{0}, maxdims{H5S_UNLIMITED}, chunk{chunk_rows};
-    for (hsize_t d : sample_shape) dims.push_back(d), maxdims.push_back(d), chunk.push_back(d);
-    Handle space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), maxdims.data()), H5Sclose);
-    Handle props(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
-    H5Pset_chunk(props, static_cast<int>(chunk.size()), chunk.data());
-    H5Pset_shuffle(props);
-    H5Pset_deflate(props, 4);
-    Handle ds(H5Dcreate2(file, name, type, space, H5P_DEFAULT, props, H5P_DEFAULT), H5Dclose);
-    if (ds < 0) throw std::runtime_error(std::string("HDF5: cannot create dataset ") + name);
-    return ds;
-  }
-
-  // Appends `rows` records of data (memory type `mem`) to dataset `ds` at row `at`.
-  static void appendRows(hid_t ds, hid_t mem, hsize_t at, hsize_t rows, const void* data) {
-    Handle space(H5Dget_space(ds), H5Sclose);
-    const int rank = H5Sget_simple_extent_ndims(space);
-    std::vector<hsize_t> dims(rank);
-    H5Sget_simple_extent_dims(space, dims.data(), nullptr);
-    dims[0] = at + rows;
-    check(H5Dset_extent(ds, dims.data()), "extend");
-    Handle fspace(H5Dget_space(ds), H5Sclose);
-    std::vector<hsize_t> start(rank, 0), count = dims;
-    start[0] = at;
-    count[0] = rows;
-    H5Sselect_hyperslab(fspace, H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr);
-    Handle mspace(H5Screate_simple(rank, count.data(), nullptr), H5Sclose);
-    check(H5Dwrite(ds, mem, mspace, fspace, H5P_DEFAULT, data), "write");
-  }
 };
 
 WaypointWriter::WaypointWriter(const fs::path& path, const core::CameraRigConfig& rig, const std::string& targets_json)
     : impl_(std::make_unique<Impl>()) {
-  quietHdf5();
+  quiet();
   impl_->path = path;
   impl_->rig = rig;
   if (path.has_parent_path()) fs::create_directories(path.parent_path());
@@ -257,9 +158,9 @@ WaypointWriter::WaypointWriter(const fs::path& path, const core::CameraRigConfig
   };
   for (const auto& s : specs) {
     const bool small = s.sample_shape.size() <= 2;
-    impl_->sets.emplace_back(s, Impl::create(impl_->file, s.name, s.file_type, s.sample_shape, small ? 256 : 1));
+    impl_->sets.emplace_back(s, createExtendible(impl_->file, s.name, s.file_type, s.sample_shape, small ? 256 : 1));
   }
-  impl_->neighbours = Impl::create(impl_->file, "neighbour_positions", H5T_IEEE_F32LE, {3}, 1024);
+  impl_->neighbours = createExtendible(impl_->file, "neighbour_positions", H5T_IEEE_F32LE, {3}, 1024);
   writeStringAttr(impl_->file, "schema", "smartway.waypoints");
   writeStringAttr(impl_->file, "camera_rig", rigToJson(rig));
   writeStringAttr(impl_->file, "targets", targets_json);
@@ -306,19 +207,19 @@ void WaypointWriter::append(const WaypointSample& s) {
   std::strncpy(viewpoint, s.viewpoint_id.c_str(), kIdLength - 1);
   const float pos[3] = {s.position.x, s.position.y, s.position.z};
   const hsize_t at = impl_->count;
-  Impl::appendRows(impl_->set("rgb"), H5T_NATIVE_UINT8, at, 1, rgb.data());
-  Impl::appendRows(impl_->set("depth"), halfType(), at, 1, depth.data());
-  Impl::appendRows(impl_->set("target"), H5T_NATIVE_FLOAT, at, 1, s.target.data());
-  Impl::appendRows(impl_->set("obstacle"), H5T_NATIVE_UINT8, at, 1, s.obstacle.data());
-  Impl::appendRows(impl_->set("occupancy"), H5T_NATIVE_UINT8, at, 1, s.occupancy.data());
-  Impl::appendRows(impl_->set("position"), H5T_NATIVE_FLOAT, at, 1, pos);
-  Impl::appendRows(impl_->set("yaw"), H5T_NATIVE_FLOAT, at, 1, &s.yaw);
-  Impl::appendRows(impl_->set("scene_id"), idType(), at, 1, scene);
-  Impl::appendRows(impl_->set("viewpoint_id"), idType(), at, 1, viewpoint);
+  appendRows(impl_->set("rgb"), H5T_NATIVE_UINT8, at, 1, rgb.data());
+  appendRows(impl_->set("depth"), halfType(), at, 1, depth.data());
+  appendRows(impl_->set("target"), H5T_NATIVE_FLOAT, at, 1, s.target.data());
+  appendRows(impl_->set("obstacle"), H5T_NATIVE_UINT8, at, 1, s.obstacle.data());
+  appendRows(impl_->set("occupancy"), H5T_NATIVE_UINT8, at, 1, s.occupancy.data());
+  appendRows(impl_->set("position"), H5T_NATIVE_FLOAT, at, 1, pos);
+  appendRows(impl_->set("yaw"), H5T_NATIVE_FLOAT, at, 1, &s.yaw);
+  appendRows(impl_->set("scene_id"), idType(), at, 1, scene);
+  appendRows(impl_->set("viewpoint_id"), idType(), at, 1, viewpoint);
   if (!s.neighbours.empty()) {
     std::vector<float> n;
     for (const auto& p : s.neighbours) n.insert(n.end(), {p.x, p.y, p.z});
-    Impl::appendRows(impl_->neighbours, H5T_NATIVE_FLOAT, impl_->neighbour_count, s.neighbours.size(), n.data());
+    appendRows(impl_->neighbours, H5T_NATIVE_FLOAT, impl_->neighbour_count, s.neighbours.size(), n.data());
     impl_->neighbour_count += static_cast<int64_t>(s.neighbours.size());
   }
   impl_->offsets.push_back(impl_->neighbour_count);
@@ -377,22 +278,12 @@ struct WaypointReader::Impl {
   }
 
   void readRows(const std::string& name, hid_t mem, hsize_t at, hsize_t rows, void* out) const {
-    const hid_t ds = sets.at(name);
-    Handle fspace(H5Dget_space(ds), H5Sclose);
-    const int rank = H5Sget_simple_extent_ndims(fspace);
-    std::vector<hsize_t> dims(rank);
-    H5Sget_simple_extent_dims(fspace, dims.data(), nullptr);
-    std::vector<hsize_t> start(rank, 0), cnt = dims;
-    start[0] = at;
-    cnt[0] = rows;
-    H5Sselect_hyperslab(fspace, H5S_SELECT_SET, start.data(), nullptr, cnt.data(), nullptr);
-    Handle mspace(H5Screate_simple(rank, cnt.data(), nullptr), H5Sclose);
-    if (H5Dread(ds, mem, mspace, fspace, H5P_DEFAULT, out) < 0) fail("cannot read '" + name + "' (corrupt data?)");
+    if (!h5::readRows(sets.at(name), mem, at, rows, out)) fail("cannot read '" + name + "' (corrupt data?)");
   }
 };
 
 WaypointReader::WaypointReader(const fs::path& path) : impl_(std::make_unique<Impl>()) {
-  quietHdf5();
+  quiet();
   impl_->path = path;
   if (!fs::exists(path)) throw InputError("waypoint file not found: " + path.string());
   if (H5Fis_hdf5(path.c_str()) <= 0) impl_->fail("not an HDF5 file (truncated or corrupt?)");
