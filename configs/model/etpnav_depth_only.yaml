@@ -1,9 +1,8 @@
 # ETPNav's depth-only waypoint predictor.
-model:
-  rgb_encoder: none
-  fusion: depth_only
-  weights:
-    depth: checkpoints/ddppo_gibson_2plus.pt
-    predictor: checkpoints/etpnav_predictor.pt
-  random_init: false
-  nms: {max_waypoints: 5}
+rgb_encoder: none
+fusion: depth_only
+weights:
+  depth: checkpoints/ddppo_gibson_2plus.pt
+  predictor: checkpoints/etpnav_predictor.pt
+random_init: false
+nms: {max_waypoints: 5}

@@ -263,9 +263,9 @@ void Config::checkAllKeysUsed() const {
   throw ConfigError(msg.str());
 }
 
-std::string Config::resolvedYaml() const {
+std::string Config::resolvedYaml(const std::string& section) const {
   YAML::Emitter out;
-  out << state_->resolved;
+  out << (section.empty() ? state_->resolved : state_->resolved[section]);
   return std::string(out.c_str()) + "\n";
 }
 

@@ -55,8 +55,9 @@ class Config {
   ConfigSection root() const;
   /// Throws ConfigError listing every key that no section read, with its source.
   void checkAllKeysUsed() const;
-  /// The values the program used, defaults included, as YAML text.
-  std::string resolvedYaml() const;
+  /// The values the program used, defaults included, as YAML text (of one top-level section
+  /// when `section` is given).
+  std::string resolvedYaml(const std::string& section = "") const;
   /// The file the config was loaded from ("" for strings and empty configs).
   const std::string& sourcePath() const;
 

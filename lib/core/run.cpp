@@ -44,8 +44,9 @@ Config loadConfig(const CommonOptions& o) {
 }  // namespace
 
 Run::Run(const CommonOptions& options, std::string app_name)
-    : app_name_(std::move(app_name)), config_(loadConfig(options)), out_dir_(options.out_dir) {
-  setupLogging(options.log_level, out_dir_.empty() ? fs::path() : out_dir_ / "log.txt");
+    : app_name_(std::move(app_name)), config_(loadConfig(options)), out_dir_(options.out_dir),
+      out_is_file_(options.out_is_file) {
+  setupLogging(options.log_level, out_dir_.empty() || options.out_is_file ? fs::path() : out_dir_ / "log.txt");
   // --threads wins over the config's `threads`; both default to all cores.
   const int from_config = config_.root().getInt("threads", 0, Bounds::between(0, 1024));
   threads_ = applyThreadCount(options.threads >= 0 ? options.threads : from_config);
@@ -56,18 +57,20 @@ Run::Run(const CommonOptions& options, std::string app_name)
 
 void Run::finishConfig() {
   config_.checkAllKeysUsed();
-  if (hasOutDir()) writeFileAtomic(out_dir_ / "config.yaml", config_.resolvedYaml());
+  if (hasOutDir() && !out_is_file_) writeFileAtomic(out_dir_ / "config.yaml", config_.resolvedYaml());
 }
 
 int runApp(const std::string& name, const std::string& description, int argc, char** argv,
-           const std::function<void(CLI::App&)>& add_flags, const std::function<int(Run&)>& body) {
+           const std::function<void(CLI::App&)>& add_flags, const std::function<int(Run&)>& body,
+           bool out_is_file) {
   CLI::App cli{description, name};
   CommonOptions options;
+  options.out_is_file = out_is_file;
   options.threads = -1;  // "not given": the config decides
   cli.add_option("--config", options.config_path, "YAML config file")->check(CLI::ExistingFile);
   cli.add_option("--set", options.overrides, "Override a config value: KEY=VALUE (repeatable)")
       ->allow_extra_args(false);
-  cli.add_option("--out", options.out_dir, "Run folder (config.yaml, log.txt, results)");
+  cli.add_option("--out", options.out_dir, out_is_file ? "Output file" : "Run folder (config.yaml, log.txt, results)");
   cli.add_option("--threads", options.threads, "CPU threads (0 = all cores; default: config or all)");
   cli.add_option("--log-level", options.log_level, "trace, debug, info, warn, error")
       ->capture_default_str();

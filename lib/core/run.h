@@ -28,6 +28,7 @@ struct CommonOptions {
   std::string out_dir;                 ///< --out; empty: no run folder
   int threads = 0;                     ///< --threads; 0 = all cores
   std::string log_level = "info";      ///< --log-level: trace, debug, info, warn, error
+  bool out_is_file = false;            ///< the app's --out names one output file, not a run folder
 };
 
 /// A started run: the loaded config, the run folder and the thread count in effect.
@@ -37,7 +38,7 @@ class Run {
 
   const Config& config() const { return config_; }
   ConfigSection root() const { return config_.root(); }
-  /// The run folder ("" when --out was not given).
+  /// The run folder ("" when --out was not given; the output file for out_is_file apps).
   const std::filesystem::path& outDir() const { return out_dir_; }
   bool hasOutDir() const { return !out_dir_.empty(); }
   int threads() const { return threads_; }
@@ -50,13 +51,15 @@ class Run {
   std::string app_name_;
   Config config_;
   std::filesystem::path out_dir_;
+  bool out_is_file_ = false;
   int threads_ = 1;
 };
 
 /// Parses the CLI (common flags plus those `add_flags` adds), starts the Run and calls `body`.
+/// With `out_is_file` the app's --out names its one output file (no run folder, console log).
 int runApp(const std::string& name, const std::string& description, int argc, char** argv,
            const std::function<void(CLI::App&)>& add_flags,
-           const std::function<int(Run&)>& body);
+           const std::function<int(Run&)>& body, bool out_is_file = false);
 
 /// Sets LibTorch's intra-op thread count; 0 means all cores. Returns the count in effect.
 int applyThreadCount(int threads);

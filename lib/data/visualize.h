@@ -9,8 +9,10 @@
 
 namespace smartway::data {
 
-/// `cell_px`: height of one distance column in the bands.
-core::ImageU8 sampleOverview(const WaypointSample& sample, int cell_px = 6);
+/// `cell_px`: height of one distance column in the bands. `marks` (row, column) cells, e.g. the
+/// predicted waypoints, are drawn as cyan boxes in the heatmap band and cyan ticks on the views.
+core::ImageU8 sampleOverview(const WaypointSample& sample, int cell_px = 6,
+                             const std::vector<std::pair<int, int>>& marks = {});
 
 /// Colours a value in [0, 1] (black - red - yellow - white).
 std::array<uint8_t, 3> heatColour(float v);

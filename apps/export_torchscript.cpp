@@ -1,0 +1,43 @@
+// export_torchscript: writes a trained predictor as TorchScript that Python's torch.jit.load
+// and C++'s torch::jit::load run.
+//   export_torchscript --checkpoint runs/x/checkpoints/best.pt --out model.pt [--with-encoders]
+// forward(rgb_feats, depth_feats) -> logits [B, 120, 12]; with --with-encoders
+// forward(rgb uint8 [B, 12, 224, 224, 3], depth [B, 12, 256, 256]) -> logits.
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include "core/errors.h"
+#include "core/run.h"
+#include "model/torchscript_export.h"
+#include "model/weights.h"
+#include "train/feature_cache.h"
+#include "train/trainer.h"
+
+using namespace smartway;
+
+int main(int argc, char** argv) {
+  std::string checkpoint, output;
+  bool with_encoders = false;
+  int64_t batch = 1;
+  return core::runApp(
+      "export_torchscript", "Export a trained waypoint predictor to TorchScript", argc, argv,
+      [&](CLI::App& cli) {
+        cli.add_option("--checkpoint", checkpoint, "train_waypoint checkpoint")->required();
+        cli.add_flag("--with-encoders", with_encoders, "Include the frozen encoders: forward(rgb, depth)");
+        cli.add_option("--batch", batch, "Batch size the trace fixes (panoramas)")->check(CLI::Range(1, 1024));
+      },
+      [&](core::Run& run) {
+        if (!run.hasOutDir()) throw core::InputError("export_torchscript needs --out FILE");
+        run.finishConfig();
+        output = run.outDir().string();
+        const auto ckpt = train::loadCheckpoint(checkpoint);
+        auto model = train::buildSeededModel(train::modelConfigOf(ckpt), static_cast<uint64_t>(ckpt.seed));
+        if (train::encoderWeightsHash(*model) != ckpt.encoder_hash)
+          throw core::InputError("the encoder weights differ from those the checkpoint was trained on");
+        model::loadStateDict(*model->predictor(), ckpt.predictor);
+        model::exportTorchScript(*model, with_encoders, output, batch);
+        spdlog::info("wrote {} ({})", output, with_encoders ? "forward(rgb, depth)" : "forward(rgb_feats, depth_feats)");
+        return 0;
+      },
+      /*out_is_file=*/true);
+}

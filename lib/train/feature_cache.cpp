@@ -1,0 +1,151 @@
+#include "train/feature_cache.h"
+
+#include <spdlog/spdlog.h>
+#include <torch/torch.h>
+
+#include <cstdio>
+
+#include "core/errors.h"
+#include "core/progress.h"
+#include "data/hdf5_util.h"
+#include "data/waypoint_store.h"
+#include "model/weights.h"
+
+namespace smartway::train {
+namespace fs = std::filesystem;
+using namespace data::h5;
+
+std::string encoderWeightsHash(const model::WaypointModel& model) {
+  uint64_t h = 1469598103934665603ull;
+  auto mix = [&](const torch::nn::Module& m) {
+    for (const auto& [name, t] : model::stateDict(m)) {
+      for (char c : name) h = (h ^ static_cast<uint8_t>(c)) * 1099511628211ull;
+      const auto c = t.to(torch::kFloat).contiguous();
+      const auto* bytes = static_cast<const uint8_t*>(c.data_ptr());
+      for (size_t i = 0; i < static_cast<size_t>(c.numel()) * 4; ++i) h = (h ^ bytes[i]) * 1099511628211ull;
+    }
+  };
+  if (model.rgbEncoder()) mix(*model.rgbEncoder());
+  mix(*model.depthEncoder());
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+fs::path ensureFeatureCache(const model::WaypointModel& model, const fs::path& dataset, const fs::path& cache_dir,
+                            int batch_size) {
+  quiet();
+  const data::WaypointReader reader(dataset);
+  const auto& cfg = model.config();
+  const std::string encoders = cfg.rgb_encoder + "+ddppo";
+  const std::string hash = encoderWeightsHash(model);
+  const fs::path path = cache_dir / (dataset.stem().string() + "." + encoders + "." + hash + ".h5");
+  const std::string rig = data::rigToJson(reader.rig());
+  if (fs::exists(path)) {
+    Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+    if (file >= 0) {
+      try {
+        const bool same = readStringAttr(file, "encoders") == encoders && readStringAttr(file, "weights_hash") == hash &&
+                          readStringAttr(file, "samples") == std::to_string(reader.size());
+        if (same && readStringAttr(file, "camera_rig") != rig)
+          throw core::InputError("feature cache " + path.string() + " was computed from a dataset with another camera rig (" +
+                                 readStringAttr(file, "camera_rig") + "); delete it or point cache_dir elsewhere");
+        if (same) {
+          spdlog::info("feature cache: reusing {}", path.string());
+          return path;
+        }
+      } catch (const std::runtime_error& e) {
+        if (dynamic_cast<const core::InputError*>(&e)) throw;
+      }
+    }
+    spdlog::warn("feature cache: {} is stale or unreadable, rebuilding", path.string());
+  }
+  fs::create_directories(cache_dir);
+  const fs::path tmp = cache_dir / ("." + path.filename().string() + ".partial");
+  {
+    Handle file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
+    if (file < 0) throw std::runtime_error("HDF5: cannot create " + tmp.string());
+    const hsize_t views = reader.rig().num_views;
+    Handle rgb, depth;
+    core::Progress progress("feature cache " + dataset.filename().string(), reader.size(), "sample");
+    for (int64_t start = 0; start < reader.size(); start += batch_size) {
+      const int64_t n = std::min<int64_t>(batch_size, reader.size() - start);
+      std::vector<torch::Tensor> rgbs, depths;
+      for (int64_t i = start; i < start + n; ++i) {
+        const auto s = reader.read(i);
+        std::vector<torch::Tensor> r, d;
+        for (const auto& im : s.rgb)
+          r.push_back(torch::from_blob(const_cast<uint8_t*>(im.data.data()), {im.height, im.width, 3}, torch::kUInt8).clone());
+        for (const auto& im : s.depth)
+          d.push_back(torch::from_blob(const_cast<float*>(im.data.data()), {im.height, im.width}, torch::kFloat).clone());
+        rgbs.push_back(torch::stack(r));
+        depths.push_back(torch::stack(d));
+      }
+      const auto f = model.encode(torch::stack(rgbs), torch::stack(depths));
+      const auto dflat = f.depth.reshape({n, static_cast<int64_t>(views), -1}).contiguous();
+      if (depth < 0) depth = createExtendible(file, "depth", H5T_IEEE_F32LE, {views, hsize_t(dflat.size(2))}, 1);
+      appendRows(depth, H5T_NATIVE_FLOAT, start, n, dflat.data_ptr<float>());
+      if (f.rgb.defined()) {
+        const auto rflat = f.rgb.reshape({n, static_cast<int64_t>(views), -1}).contiguous();
+        if (rgb < 0) rgb = createExtendible(file, "rgb", H5T_IEEE_F32LE, {views, hsize_t(rflat.size(2))}, 1);
+        appendRows(rgb, H5T_NATIVE_FLOAT, start, n, rflat.data_ptr<float>());
+      }
+      progress.advance(n);
+    }
+    writeStringAttr(file, "encoders", encoders);
+    writeStringAttr(file, "weights_hash", hash);
+    writeStringAttr(file, "camera_rig", rig);
+    writeStringAttr(file, "samples", std::to_string(reader.size()));
+    writeStringAttr(file, "dataset", fs::absolute(dataset).string());
+  }
+  fs::rename(tmp, path);
+  return path;
+}
+
+struct FeatureCache::Impl {
+  fs::path path;
+  Handle file, rgb, depth;
+  int64_t count = 0;
+  std::vector<hsize_t> rgb_dims, depth_dims;
+};
+
+FeatureCache::FeatureCache(const fs::path& path) : impl_(std::make_unique<Impl>()) {
+  quiet();
+  impl_->path = path;
+  impl_->file = Handle(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  if (impl_->file < 0) throw core::InputError("cannot open feature cache " + path.string());
+  impl_->depth = Handle(H5Dopen2(impl_->file, "depth", H5P_DEFAULT), H5Dclose);
+  if (impl_->depth < 0) throw core::InputError("feature cache " + path.string() + " has no depth features");
+  impl_->depth_dims = dims(impl_->depth);
+  impl_->count = static_cast<int64_t>(impl_->depth_dims[0]);
+  if (H5Lexists(impl_->file, "rgb", H5P_DEFAULT) > 0) {
+    impl_->rgb = Handle(H5Dopen2(impl_->file, "rgb", H5P_DEFAULT), H5Dclose);
+    impl_->rgb_dims = dims(impl_->rgb);
+  }
+}
+FeatureCache::~FeatureCache() = default;
+FeatureCache::FeatureCache(FeatureCache&&) noexcept = default;
+int64_t FeatureCache::size() const { return impl_->count; }
+bool FeatureCache::hasRgb() const { return impl_->rgb >= 0; }
+
+model::ViewFeatures FeatureCache::read(const std::vector<int64_t>& indices, const model::PredictorOptions& o) const {
+  const int64_t v = static_cast<int64_t>(impl_->depth_dims[1]);
+  const int64_t b = static_cast<int64_t>(indices.size());
+  model::ViewFeatures f;
+  auto depth = torch::empty({b, v, static_cast<int64_t>(impl_->depth_dims[2])});
+  for (int64_t k = 0; k < b; ++k)
+    if (!readRows(impl_->depth, H5T_NATIVE_FLOAT, indices[k], 1, depth[k].data_ptr<float>()))
+      throw core::InputError("corrupt feature cache " + impl_->path.string());
+  f.depth = depth.reshape({b * v, -1});  // the predictor flattens each view
+  if (o.fusion() != "depth_only") {
+    if (!hasRgb()) throw core::InputError("feature cache " + impl_->path.string() + " has no RGB features");
+    auto rgb = torch::empty({b, v, static_cast<int64_t>(impl_->rgb_dims[2])});
+    for (int64_t k = 0; k < b; ++k)
+      if (!readRows(impl_->rgb, H5T_NATIVE_FLOAT, indices[k], 1, rgb[k].data_ptr<float>()))
+        throw core::InputError("corrupt feature cache " + impl_->path.string());
+    f.rgb = rgb.reshape({b * v, -1});
+  }
+  return f;
+}
+
+}  // namespace smartway::train

@@ -1,0 +1,40 @@
+#pragma once
+// Feature cache: the frozen encoders run once per dataset. Per-view features go to an HDF5
+// file named after the encoders and a hash of their weights,
+//   <cache_dir>/<dataset stem>.<rgb encoder>+ddppo.<weights hash>.h5
+// holding `rgb` float32 [N, V, F] (absent for depth_only), `depth` float32 [N, V, 2048] and
+// attributes naming the encoders, the hash, the dataset's camera rig and sample count. The same
+// encoders and weights reuse the file; changed weights give another hash, hence another file.
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "model/waypoint_model.h"
+
+namespace smartway::train {
+
+/// FNV-1a 64 of the encoders' parameter and buffer bytes, as 16 hex digits.
+std::string encoderWeightsHash(const model::WaypointModel& model);
+
+/// Builds the cache for `dataset` unless a valid one exists; returns its path.
+/// InputError when an existing cache was made from a dataset with another camera rig.
+std::filesystem::path ensureFeatureCache(const model::WaypointModel& model, const std::filesystem::path& dataset,
+                                         const std::filesystem::path& cache_dir, int batch_size = 8);
+
+class FeatureCache {
+ public:
+  explicit FeatureCache(const std::filesystem::path& path);
+  ~FeatureCache();
+  FeatureCache(FeatureCache&&) noexcept;
+  int64_t size() const;
+  bool hasRgb() const;
+  /// Features of `indices`, stacked as the predictor takes them: [B*V, ...].
+  model::ViewFeatures read(const std::vector<int64_t>& indices, const model::PredictorOptions& shapes) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace smartway::train
