@@ -34,7 +34,6 @@ WaypointModelConfig WaypointModelConfig::fromConfig(const core::ConfigSection& s
   if (c.fusion != "depth_only" && c.rgb_encoder == "none") s.fail("rgb_encoder", c.fusion + " fusion needs an RGB encoder");
   if (c.fusion == "cross_attention" && c.rgb_encoder == "resnet50")
     s.fail("fusion", "cross_attention fuses the 384-d DINOv2 CLS token; use a dinov2 rgb_encoder");
-  if (c.fusion == "cwp" && c.rgb_encoder != "resnet50") s.fail("fusion", "cwp fusion flattens ResNet-50 maps; use rgb_encoder: resnet50");
   return c;
 }
 

@@ -2,3 +2,4 @@
 smartway_bench(sim DEPS smartway_sim)
 smartway_bench(data DEPS smartway_data)
 smartway_bench(model DEPS smartway_model TORCH)
+smartway_bench(train DEPS smartway_train TORCH)

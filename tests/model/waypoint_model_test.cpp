@@ -30,7 +30,7 @@ TEST(WaypointModel, MissingPretrainedFileIsAClearError) {
 
 TEST(WaypointModel, FusionAndEncoderMustAgree) {
   EXPECT_THROW(parse("rgb_encoder: resnet50\nfusion: cross_attention\n"), core::ConfigError);
-  EXPECT_THROW(parse("rgb_encoder: dinov2_vits14_reg\nfusion: cwp\n"), core::ConfigError);
+  EXPECT_NO_THROW(parse("rgb_encoder: dinov2_vits14_reg\nfusion: cwp\n"));  // Table III: DINOv2 with concat
   EXPECT_THROW(parse("rgb_encoder: resnet50\nfusion: depth_only\n"), core::ConfigError);
   EXPECT_THROW(parse("fusion: concat\n"), core::ConfigError);
 }

@@ -1,0 +1,19 @@
+# SmartWay Table III ablation row: dinov2_xattn (dinov2_vits14_reg, cross_attention fusion, batch 128, occupancy weight 0).
+model:
+  rgb_encoder: dinov2_vits14_reg
+  fusion: cross_attention
+  weights:
+    rgb: checkpoints/dinov2_vits14_reg.pt
+    depth: checkpoints/ddppo_gibson_2plus.pt
+  random_init: false      # scripts/ablation.sh --random-init sets it for a run without weights
+  nms: {max_waypoints: 5}
+train:
+  train_data: data/waypoints/train.h5
+  val_data: data/waypoints/val_unseen.h5
+  epochs: 300             # the paper
+  batch_size: 128
+  lr: 1.0e-6
+  weight_decay: 0.01
+  occupancy_weight: 0
+  occupancy_loss: all
+  best_metric: open_pct

@@ -1,0 +1,39 @@
+// Training throughput of the predictor head on cached features (the train_waypoint inner
+// loop: forward, CWP MSE + occupancy BCE, backward, AdamW step), batch 128, next to
+//   /usr/bin/python3 tests/bench/train_reference.py   (the same model and loop in Python torch)
+//   build/bin/bench_train --benchmark_counters_tabular=true
+#include <ATen/Context.h>
+#include <ATen/Parallel.h>
+#include <benchmark/benchmark.h>
+#include <torch/torch.h>
+
+#include "train/trainer.h"
+
+using namespace smartway;
+
+static void run(benchmark::State& state, const std::string& fusion, int64_t rgb_dim) {
+  at::globalContext().setFlushDenormal(true);
+  at::set_num_threads(static_cast<int>(state.range(0)));
+  torch::manual_seed(0);
+  const int64_t batch = 128, views = 12;
+  model::WaypointPredictor p(model::PredictorOptions().fusion(fusion).rgb_feature_dim(rgb_dim));
+  p->train();
+  torch::optim::AdamW opt(p->parameters(), torch::optim::AdamWOptions(1e-6).weight_decay(0.01));
+  const auto rgb = torch::randn({batch * views, rgb_dim}), depth = torch::randn({batch * views, 2048});
+  const auto target = torch::rand({batch, 120, 12}) * 10, occ = (torch::rand({batch, 120, 12}) > 0.5).to(torch::kFloat);
+  train::TrainConfig cfg;
+  for (auto _ : state) {
+    opt.zero_grad();
+    auto loss = train::waypointLoss(p->forward(rgb, depth), target, occ, cfg).total;
+    loss.backward();
+    opt.step();
+  }
+  state.counters["samples/s"] = benchmark::Counter(static_cast<double>(state.iterations() * batch), benchmark::Counter::kIsRate);
+}
+
+static void BM_TrainStep_DepthOnly(benchmark::State& s) { run(s, "depth_only", 1); }
+static void BM_TrainStep_SmartWay(benchmark::State& s) { run(s, "cross_attention", 384); }
+BENCHMARK(BM_TrainStep_DepthOnly)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
+BENCHMARK(BM_TrainStep_SmartWay)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
+
+BENCHMARK_MAIN();
