@@ -158,7 +158,7 @@ WaypointWriter::WaypointWriter(const fs::path& path, const core::CameraRigConfig
   };
   for (const auto& s : specs) {
     const bool small = s.sample_shape.size() <= 2;
-    impl_->sets.emplace_back(s, createExtendible(impl_->file, s.name, s.file_type, s.sample_shape, small ? 256 : 1));
+    impl_->sets.emplace_back(s, createExtendible(impl_->file, s.name, s.file_type, s.sample_shape, small ? 32 : 1));
   }
   impl_->neighbours = createExtendible(impl_->file, "neighbour_positions", H5T_IEEE_F32LE, {3}, 1024);
   writeStringAttr(impl_->file, "schema", "smartway.waypoints");
@@ -258,7 +258,11 @@ struct WaypointReader::Impl {
 
   hid_t open(const std::string& name, const std::vector<hsize_t>& sample_shape, bool per_sample = true) {
     if (H5Lexists(file, name.c_str(), H5P_DEFAULT) <= 0) fail("missing dataset '" + name + "'");
-    Handle ds(H5Dopen2(file, name.c_str(), H5P_DEFAULT), H5Dclose);
+    // A chunk cache that holds whole chunks: random access by sample would otherwise inflate
+    // the same compressed chunk again for every sample in it.
+    Handle access(H5Pcreate(H5P_DATASET_ACCESS), H5Pclose);
+    H5Pset_chunk_cache(access, 521, 32 << 20, 1.0);
+    Handle ds(H5Dopen2(file, name.c_str(), access), H5Dclose);
     if (ds < 0) fail("cannot open dataset '" + name + "'");
     Handle space(H5Dget_space(ds), H5Sclose);
     const int rank = H5Sget_simple_extent_ndims(space);

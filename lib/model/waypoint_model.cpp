@@ -23,6 +23,7 @@ WaypointModelConfig WaypointModelConfig::fromConfig(const core::ConfigSection& s
   c.bf16_encoders = s.getChoice("precision", "fp32", {"fp32", "bf16"}) == "bf16";
   c.bf16_depth = s.getBool("depth_bf16", c.bf16_depth);
   c.bf16_predictor = s.getBool("predictor_bf16", c.bf16_predictor);
+  c.dropout = s.getBool("dropout", c.dropout);
   const auto n = s.section("nms");
   c.nms.max_waypoints = n.getInt("max_waypoints", c.nms.max_waypoints, Bounds::between(1, 1440));
   c.nms.row_window = n.getInt("row_window", c.nms.row_window, Bounds::between(0, 60));
@@ -40,6 +41,7 @@ WaypointModelConfig WaypointModelConfig::fromConfig(const core::ConfigSection& s
 PredictorOptions WaypointModelConfig::predictorOptions() const {
   PredictorOptions o;
   o.fusion(fusion).rgb_feature_dim(rgb_encoder == "resnet50" ? 2048 * 7 * 7 : 384);
+  if (!dropout) o.hidden_dropout(0.0).attention_dropout(0.0).fusion_dropout(0.0);
   return o;
 }
 

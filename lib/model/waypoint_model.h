@@ -10,6 +10,7 @@
 //     depth_bf16: false         # the depth encoder in bf16 too (GroupNorm in bf16 is ~2x slower
 //                               # than fp32 on this CPU, so it stays fp32 by default)
 //     predictor_bf16: false     # also run the predictor head in bfloat16
+//     dropout: true             # false: no dropout in the head
 //     nms: {max_waypoints: 5, row_window: 5, column_window: 7, min_score: 0, cwp_compat: false}
 //
 // The frozen encoders run in eval mode under NoGradGuard; images go in as uint8 RGB
@@ -35,6 +36,7 @@ struct WaypointModelConfig {
   bool bf16_encoders = false;  ///< RGB encoder in bfloat16
   bool bf16_depth = false;     ///< depth encoder in bfloat16
   bool bf16_predictor = false;
+  bool dropout = true;  ///< false sets every dropout of the head to 0 (exact data-parallel parity)
   NmsOptions nms;
 
   static WaypointModelConfig fromConfig(const core::ConfigSection& section);

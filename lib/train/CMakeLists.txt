@@ -1,4 +1,4 @@
 smartway_library(train
-  SOURCES baselines.cpp feature_cache.cpp trainer.cpp
+  SOURCES baselines.cpp distributed.cpp feature_cache.cpp trainer.cpp
   DEPS smartway_data smartway_model smartway_eval
   TORCH)

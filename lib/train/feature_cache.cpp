@@ -114,12 +114,14 @@ FeatureCache::FeatureCache(const fs::path& path) : impl_(std::make_unique<Impl>(
   impl_->path = path;
   impl_->file = Handle(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
   if (impl_->file < 0) throw core::InputError("cannot open feature cache " + path.string());
-  impl_->depth = Handle(H5Dopen2(impl_->file, "depth", H5P_DEFAULT), H5Dclose);
+  Handle access(H5Pcreate(H5P_DATASET_ACCESS), H5Pclose);
+  H5Pset_chunk_cache(access, 521, 16 << 20, 1.0);
+  impl_->depth = Handle(H5Dopen2(impl_->file, "depth", access), H5Dclose);
   if (impl_->depth < 0) throw core::InputError("feature cache " + path.string() + " has no depth features");
   impl_->depth_dims = dims(impl_->depth);
   impl_->count = static_cast<int64_t>(impl_->depth_dims[0]);
   if (H5Lexists(impl_->file, "rgb", H5P_DEFAULT) > 0) {
-    impl_->rgb = Handle(H5Dopen2(impl_->file, "rgb", H5P_DEFAULT), H5Dclose);
+    impl_->rgb = Handle(H5Dopen2(impl_->file, "rgb", access), H5Dclose);
     impl_->rgb_dims = dims(impl_->rgb);
   }
 }

@@ -45,19 +45,20 @@ TrainConfig TrainConfig::fromConfig(const core::ConfigSection& s) {
 }
 
 LossParts waypointLoss(const torch::Tensor& logits, const torch::Tensor& target, const torch::Tensor& occupancy,
-                       const TrainConfig& config) {
-  const int64_t b = logits.size(0);
+                       const TrainConfig& config, int64_t global_batch, double global_blocked) {
+  const double b = static_cast<double>(global_batch > 0 ? global_batch : logits.size(0));
   LossParts l;
-  l.mse = (logits - target).pow(2).sum() / static_cast<double>(b) / static_cast<double>(logits.size(1));
+  l.mse = (logits - target).pow(2).sum() / b / static_cast<double>(logits.size(1));
   if (config.occupancy_loss == "none" || config.occupancy_weight == 0) {
     l.occupancy = torch::zeros({}, logits.options());
   } else {
     const auto bce = torch::binary_cross_entropy_with_logits(logits, occupancy, {}, {}, at::Reduction::None);
     if (config.occupancy_loss == "all") {
-      l.occupancy = bce.mean();
+      l.occupancy = bce.sum() / (b * static_cast<double>(logits[0].numel()));
     } else {  // only the cells the mask calls blocked: teach "not there" without pushing free cells up
       const auto blocked = 1.0 - occupancy;
-      l.occupancy = (bce * blocked).sum() / blocked.sum().clamp_min(1.0);
+      const double count = global_blocked >= 0 ? global_blocked : blocked.sum().item<double>();
+      l.occupancy = (bce * blocked).sum() / std::max(1.0, count);
     }
   }
   l.total = l.mse + config.occupancy_weight * l.occupancy;
@@ -249,14 +250,17 @@ eval::WaypointMetrics evaluatePredictor(model::WaypointPredictor& predictor, con
 
 std::vector<EpochRecord> trainWaypointPredictor(const model::WaypointModelConfig& model_config,
                                                 const std::string& model_yaml, const TrainConfig& config,
-                                                const fs::path& out_dir, bool resume) {
+                                                const fs::path& out_dir, bool resume, const Distributed& dist) {
   const fs::path ckpt_dir = out_dir / "checkpoints";
   const fs::path cache_dir = config.cache_dir.empty() ? fs::path(config.train_data).parent_path() / "feature_cache"
                                                       : fs::path(config.cache_dir);
   auto model = buildSeededModel(model_config, config.seed);
   const std::string encoder_hash = encoderWeightsHash(*model);
+  // The leader fills the caches; the others then find and reuse them.
+  if (!dist.leader()) dist.barrier();
   const fs::path train_cache = ensureFeatureCache(*model, config.train_data, cache_dir, config.feature_batch);
   const fs::path val_cache = ensureFeatureCache(*model, config.val_data, cache_dir, config.feature_batch);
+  if (dist.leader()) dist.barrier();
   {
     const data::WaypointReader a(config.train_data), b(config.val_data);
     if (data::rigToJson(a.rig()) != data::rigToJson(b.rig()))
@@ -309,24 +313,53 @@ std::vector<EpochRecord> trainWaypointPredictor(const model::WaypointModelConfig
     EpochRecord rec;
     rec.epoch = epoch;
     for (int64_t s = 0; s < steps; ++s) {
-      const std::vector<int64_t> idx(order.begin() + s * config.batch_size,
-                                     order.begin() + std::min<int64_t>(n, (s + 1) * config.batch_size));
-      const auto feats = train_features.read(idx, predictor->options);
-      const auto batch = readTargets(train_reader, idx, false);
+      const int64_t b0 = s * config.batch_size, b1 = std::min<int64_t>(n, (s + 1) * config.batch_size);
+      // This rank's shard of the global batch (all of it in a single process).
+      const int64_t len = b1 - b0;
+      const int64_t lo = b0 + len * dist.rank() / dist.world(), hi = b0 + len * (dist.rank() + 1) / dist.world();
+      const std::vector<int64_t> idx(order.begin() + lo, order.begin() + hi);
       optimizer.zero_grad();  // every step (WZ never called it)
-      const auto logits = predictor->forward(feats.rgb, feats.depth);
-      const auto loss = waypointLoss(logits, batch.target, batch.occupancy, config);
-      const double total = loss.total.item<double>();
+      auto parts = torch::zeros({3});  // total, mse, occupancy of this shard
+      if (!idx.empty()) {
+        const auto feats = train_features.read(idx, predictor->options);
+        const auto batch = readTargets(train_reader, idx, false);
+        double blocked = -1;
+        if (dist.active() && config.occupancy_loss == "blocked") {
+          auto count = (1.0 - batch.occupancy).sum().reshape({1});
+          dist.allreduceSum({count});
+          blocked = count.item<double>();
+        }
+        const auto logits = predictor->forward(feats.rgb, feats.depth);
+        const auto loss = waypointLoss(logits, batch.target, batch.occupancy, config, len, blocked);
+        loss.total.backward();
+        parts = torch::stack({loss.total, loss.mse, loss.occupancy}).detach();
+      } else if (dist.active() && config.occupancy_loss == "blocked") {
+        auto count = torch::zeros({1});
+        dist.allreduceSum({count});  // join the collective the other ranks make
+      }
+      if (dist.active()) {
+        std::vector<torch::Tensor> grads;
+        for (auto& p : predictor->parameters()) {
+          if (!p.grad().defined()) p.mutable_grad() = torch::zeros_like(p);
+          grads.push_back(p.grad());
+        }
+        grads.push_back(parts);
+        dist.allreduceSum(grads);
+      }
+      const double total = parts[0].item<double>();
       if (!std::isfinite(total))
         throw std::runtime_error("loss is " + std::to_string(total) + " at epoch " + std::to_string(epoch) + " step " +
                                  std::to_string(s) + "; no checkpoint was written (lower lr?)");
-      loss.total.backward();
       optimizer.step();
-      const double w = static_cast<double>(idx.size()) / n;
+      const double w = static_cast<double>(len) / n;
       rec.train_loss += total * w;
-      rec.train_mse += loss.mse.item<double>() * w;
-      rec.train_occupancy += loss.occupancy.item<double>() * w;
+      rec.train_mse += parts[1].item<double>() * w;
+      rec.train_occupancy += parts[2].item<double>() * w;
       progress.advance();
+    }
+    if (!dist.leader()) {  // the leader validates and writes the run folder
+      dist.barrier();
+      continue;
     }
     rec.val = evaluatePredictor(predictor, model_config.nms, config.val_data, val_cache, config.cwp_compat_metrics,
                                 std::max(1, config.batch_size), &rec.val_loss, &config);
@@ -340,6 +373,7 @@ std::vector<EpochRecord> trainWaypointPredictor(const model::WaypointModelConfig
     if (improved) best = value, have_best = true;
     if (epoch % config.checkpoint_every != 0 && epoch != config.epochs && !improved) {
       // No checkpoint this epoch: metrics.jsonl keeps only epochs a resume can restart from.
+      dist.barrier();
       continue;
     }
     Checkpoint c{model_yaml, epoch, model::stateDict(*predictor), optimizerBytes(optimizer), encoder_hash,
@@ -355,6 +389,7 @@ std::vector<EpochRecord> trainWaypointPredictor(const model::WaypointModelConfig
     for (const auto& r : history) lines += recordJson(r).dump() + "\n";
     core::writeFileAtomic(out_dir / "metrics.jsonl", lines);
     writePlots(out_dir, history);
+    dist.barrier();
   }
   return history;
 }

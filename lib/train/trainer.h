@@ -19,6 +19,7 @@
 
 #include "eval/waypoint_metrics.h"
 #include "model/waypoint_model.h"
+#include "train/distributed.h"
 
 namespace smartway::core {
 class ConfigSection;
@@ -50,8 +51,11 @@ struct LossParts {
 };
 
 /// The training loss on logits [B, 120, 12], targets [B, 120, 12] and masks M [B, 120, 12].
+/// Under data parallelism each rank sees a shard: `global_batch` (samples in the global batch)
+/// and `global_blocked` (blocked cells in it) normalise so that the ranks' losses sum to the
+/// single-process loss; both default to this batch.
 LossParts waypointLoss(const torch::Tensor& logits, const torch::Tensor& target, const torch::Tensor& occupancy,
-                       const TrainConfig& config);
+                       const TrainConfig& config, int64_t global_batch = -1, double global_blocked = -1);
 
 struct EpochRecord {
   int epoch = 0;
@@ -66,9 +70,11 @@ double metricValue(const std::string& metric, const EpochRecord& record);
 
 /// Runs (or, with `resume`, continues) training; writes the run folder under `out_dir`.
 /// `model_yaml` is the resolved `model:` section, stored in checkpoints.
+/// With an active `dist`, every rank calls this; rank 0 validates and writes the run folder.
 std::vector<EpochRecord> trainWaypointPredictor(const model::WaypointModelConfig& model_config,
                                                 const std::string& model_yaml, const TrainConfig& config,
-                                                const std::filesystem::path& out_dir, bool resume);
+                                                const std::filesystem::path& out_dir, bool resume,
+                                                const Distributed& dist = Distributed());
 
 /// Evaluates the predictor on a dataset through its feature cache; fills logits when asked.
 eval::WaypointMetrics evaluatePredictor(model::WaypointPredictor& predictor, const model::NmsOptions& nms,
