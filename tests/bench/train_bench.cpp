@@ -16,7 +16,8 @@ static void run(benchmark::State& state, const std::string& fusion, int64_t rgb_
   at::set_num_threads(static_cast<int>(state.range(0)));
   torch::manual_seed(0);
   const int64_t batch = 128, views = 12;
-  model::WaypointPredictor p(model::PredictorOptions().fusion(fusion).rgb_feature_dim(rgb_dim));
+  // No dropout: the Python reference head has none (its layers are eval-mode references).
+  model::WaypointPredictor p(model::PredictorOptions().fusion(fusion).rgb_feature_dim(rgb_dim).hidden_dropout(0).attention_dropout(0).fusion_dropout(0));
   p->train();
   torch::optim::AdamW opt(p->parameters(), torch::optim::AdamWOptions(1e-6).weight_decay(0.01));
   const auto rgb = torch::randn({batch * views, rgb_dim}), depth = torch::randn({batch * views, 2048});
