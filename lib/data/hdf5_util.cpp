@@ -77,28 +77,33 @@ std::vector<hsize_t> dims(hid_t ds) {
   return d;
 }
 
+namespace {
+// File and memory dataspaces selecting records [at, at + rows) of `ds`.
+struct RowSelection {
+  Handle file_space, mem_space;
+};
+RowSelection selectRows(hid_t ds, hsize_t at, hsize_t rows) {
+  std::vector<hsize_t> count = dims(ds), start(count.size(), 0);
+  start[0] = at;
+  count[0] = rows;
+  RowSelection sel{Handle(H5Dget_space(ds), H5Sclose), {}};
+  H5Sselect_hyperslab(sel.file_space, H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr);
+  sel.mem_space = Handle(H5Screate_simple(static_cast<int>(count.size()), count.data(), nullptr), H5Sclose);
+  return sel;
+}
+}  // namespace
+
 void appendRows(hid_t ds, hid_t mem, hsize_t at, hsize_t rows, const void* data) {
   std::vector<hsize_t> d = dims(ds);
   d[0] = at + rows;
   check(H5Dset_extent(ds, d.data()), "extend");
-  Handle fspace(H5Dget_space(ds), H5Sclose);
-  std::vector<hsize_t> start(d.size(), 0), count = d;
-  start[0] = at;
-  count[0] = rows;
-  H5Sselect_hyperslab(fspace, H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr);
-  Handle mspace(H5Screate_simple(static_cast<int>(count.size()), count.data(), nullptr), H5Sclose);
-  check(H5Dwrite(ds, mem, mspace, fspace, H5P_DEFAULT, data), "write");
+  const RowSelection sel = selectRows(ds, at, rows);
+  check(H5Dwrite(ds, mem, sel.mem_space, sel.file_space, H5P_DEFAULT, data), "write");
 }
 
 bool readRows(hid_t ds, hid_t mem, hsize_t at, hsize_t rows, void* out) {
-  const std::vector<hsize_t> d = dims(ds);
-  Handle fspace(H5Dget_space(ds), H5Sclose);
-  std::vector<hsize_t> start(d.size(), 0), count = d;
-  start[0] = at;
-  count[0] = rows;
-  H5Sselect_hyperslab(fspace, H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr);
-  Handle mspace(H5Screate_simple(static_cast<int>(count.size()), count.data(), nullptr), H5Sclose);
-  return H5Dread(ds, mem, mspace, fspace, H5P_DEFAULT, out) >= 0;
+  const RowSelection sel = selectRows(ds, at, rows);
+  return H5Dread(ds, mem, sel.mem_space, sel.file_space, H5P_DEFAULT, out) >= 0;
 }
 
 }  // namespace smartway::data::h5
