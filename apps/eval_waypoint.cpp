@@ -16,7 +16,7 @@
 #include "core/run.h"
 #include "data/visualize.h"
 #include "data/waypoint_store.h"
-#include "eval/waypoint_metrics.h"
+#include "eval/metrics_json.h"
 #include "model/weights.h"
 #include "train/baselines.h"
 #include "train/feature_cache.h"
@@ -25,12 +25,6 @@
 using namespace smartway;
 
 namespace {
-nlohmann::json toJson(const eval::WaypointMetrics& m) {
-  return {{"num_delta_abs", m.num_delta_abs}, {"num_delta", m.num_delta},       {"open_pct", m.open_pct},
-          {"open_occ_pct", m.open_occ_pct},   {"wayscore", m.wayscore},         {"pred_distance", m.pred_distance},
-          {"chamfer", m.chamfer},             {"hausdorff", m.hausdorff},       {"num_samples", m.num_samples}};
-}
-
 std::string tableRow(const std::string& name, const eval::WaypointMetrics& m) {
   char buf[256];
   std::snprintf(buf, sizeof buf, "| %-22s | %6.2f | %6.2f | %7.2f | %7.2f | %6.2f | %5.2f | %5.2f |", name.c_str(),
@@ -72,7 +66,7 @@ int main(int argc, char** argv) {
           const auto cache = train::ensureFeatureCache(*model, data_path, dir);
           const auto m = train::evaluatePredictor(model->predictor(), cfg.nms, data_path, cache, cwp_compat, 64);
           rows.push_back({cfg.rgb_encoder + " / " + cfg.fusion, m});
-          model_metrics = toJson(m);
+          model_metrics = eval::toJson(m);
           // Waypoints of the first samples, for the pictures.
           const train::FeatureCache features(cache);
           torch::NoGradGuard no_grad;
@@ -87,9 +81,7 @@ int main(int argc, char** argv) {
         eval::WaypointMetricsAccumulator uniform(cwp_compat), free_space(cwp_compat);
         for (int64_t i = 0; i < reader.size(); ++i) {
           const auto s = reader.read(i);
-          eval::WaypointEvalSample e;
-          e.target = s.target, e.obstacle = s.obstacle, e.occupancy = s.occupancy;
-          e.source = s.position, e.yaw = s.yaw, e.neighbours = s.neighbours;
+          eval::WaypointEvalSample e = train::evalSampleOf(s);
           e.nms = train::uniformPriorMap();
           uniform.add(e);
           e.nms = train::freeSpaceMap(s, reader.rig());
@@ -108,7 +100,7 @@ int main(int argc, char** argv) {
         core::writeFileAtomic(run.outDir() / "table.md", table);
         if (!model_metrics.is_null()) core::writeJsonAtomic(run.outDir() / "metrics.json", model_metrics);
         core::writeJsonAtomic(run.outDir() / "baselines.json",
-                              {{"uniform_prior", toJson(uniform.result())}, {"free_space", toJson(free_space.result())}});
+                              {{"uniform_prior", eval::toJson(uniform.result())}, {"free_space", eval::toJson(free_space.result())}});
         return 0;
       });
 }

@@ -14,6 +14,7 @@
 #include "core/plot.h"
 #include "core/progress.h"
 #include "data/waypoint_store.h"
+#include "eval/metrics_json.h"
 #include "model/nms.h"
 #include "model/weights.h"
 #include "train/feature_cache.h"
@@ -143,6 +144,17 @@ std::unique_ptr<model::WaypointModel> buildSeededModel(const model::WaypointMode
 
 // ---- data ------------------------------------------------------------------------------------
 
+eval::WaypointEvalSample evalSampleOf(const data::WaypointSample& s) {
+  eval::WaypointEvalSample e;
+  e.target = s.target;
+  e.obstacle = s.obstacle;
+  e.occupancy = s.occupancy;
+  e.source = s.position;
+  e.yaw = s.yaw;
+  e.neighbours = s.neighbours;
+  return e;
+}
+
 namespace {
 
 struct Batch {
@@ -158,16 +170,7 @@ Batch readTargets(const data::WaypointReader& reader, const std::vector<int64_t>
     std::copy(s.target.begin(), s.target.end(), out.target[k].data_ptr<float>());
     float* occ = out.occupancy[k].data_ptr<float>();
     for (int c = 0; c < data::kCells; ++c) occ[c] = s.occupancy[c];
-    if (for_eval) {
-      eval::WaypointEvalSample e;
-      e.target = s.target;
-      e.obstacle = s.obstacle;
-      e.occupancy = s.occupancy;
-      e.source = s.position;
-      e.yaw = s.yaw;
-      e.neighbours = s.neighbours;
-      out.eval.push_back(std::move(e));
-    }
+    if (for_eval) out.eval.push_back(evalSampleOf(s));
   }
   return out;
 }
@@ -198,12 +201,10 @@ void writePlots(const fs::path& out_dir, const std::vector<EpochRecord>& history
 }
 
 nlohmann::json recordJson(const EpochRecord& r) {
-  return {{"epoch", r.epoch},           {"train_loss", r.train_loss}, {"train_mse", r.train_mse},
-          {"train_occupancy", r.train_occupancy}, {"val_loss", r.val_loss},
-          {"num_delta_abs", r.val.num_delta_abs}, {"num_delta", r.val.num_delta}, {"open_pct", r.val.open_pct},
-          {"open_occ_pct", r.val.open_occ_pct}, {"wayscore", r.val.wayscore}, {"pred_distance", r.val.pred_distance},
-          {"chamfer", r.val.chamfer}, {"hausdorff", r.val.hausdorff}, {"num_samples", r.val.num_samples},
-          {"seconds", r.seconds}};
+  nlohmann::json j = eval::toJson(r.val);
+  j.update({{"epoch", r.epoch}, {"train_loss", r.train_loss}, {"train_mse", r.train_mse},
+            {"train_occupancy", r.train_occupancy}, {"val_loss", r.val_loss}, {"seconds", r.seconds}});
+  return j;
 }
 
 EpochRecord recordFromJson(const nlohmann::json& j) {
@@ -211,10 +212,7 @@ EpochRecord recordFromJson(const nlohmann::json& j) {
   r.epoch = j.at("epoch");
   r.train_loss = j.at("train_loss"), r.train_mse = j.at("train_mse"), r.train_occupancy = j.at("train_occupancy");
   r.val_loss = j.at("val_loss");
-  r.val.num_delta_abs = j.at("num_delta_abs"), r.val.num_delta = j.at("num_delta"), r.val.open_pct = j.at("open_pct");
-  r.val.open_occ_pct = j.at("open_occ_pct"), r.val.wayscore = j.at("wayscore");
-  r.val.pred_distance = j.at("pred_distance"), r.val.chamfer = j.at("chamfer"), r.val.hausdorff = j.at("hausdorff");
-  r.val.num_samples = j.at("num_samples");
+  r.val = eval::metricsFromJson(j);
   r.seconds = j.at("seconds");
   return r;
 }

@@ -24,6 +24,9 @@
 namespace smartway::core {
 class ConfigSection;
 }
+namespace smartway::data {
+struct WaypointSample;
+}
 
 namespace smartway::train {
 
@@ -45,6 +48,9 @@ struct TrainConfig {
 
   static TrainConfig fromConfig(const core::ConfigSection& section);
 };
+
+/// The metric inputs of a stored sample (its NMS map left empty).
+eval::WaypointEvalSample evalSampleOf(const data::WaypointSample& sample);
 
 struct LossParts {
   torch::Tensor mse, occupancy, total;
