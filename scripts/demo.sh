@@ -27,7 +27,7 @@ echo "== the waypoint dataset: 16 train + 4 unseen houses (graphs, renders, heat
 
 echo "== train the waypoint predictor (configs/waypoint/demo.yaml)"
 "$BIN/train_waypoint" --config configs/waypoint/demo.yaml \
-    --set train.train_data="$OUT/waypoints/train.h5" --set train.val_data="$OUT/waypoints/val_unseen.h5" \
+    --set train.train_data="$OUT/waypoints/train.h5" --set train.val_data="$OUT/waypoints/val_seen.h5" \
     --out "$OUT/train"
 
 echo "== evaluate on the unseen houses, next to the untrained baselines"

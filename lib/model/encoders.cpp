@@ -205,4 +205,17 @@ torch::Tensor DdppoDepthEncoderImpl::forward(const torch::Tensor& depth) {
   return compression->forward(backbone->forward(F::avg_pool2d(depth, F::AvgPool2dFuncOptions(2))));
 }
 
+void zeroInitResidualBranches(torch::nn::Module& resnet) {
+  torch::NoGradGuard no_grad;
+  int zeroed = 0;
+  for (auto& item : resnet.named_parameters()) {
+    const std::string& name = item.key();
+    const auto ends_with = [&](const std::string& suffix) {
+      return name.size() >= suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0;
+    };
+    if (ends_with(".bn3.weight") || ends_with(".convs.7.weight")) item.value().zero_(), ++zeroed;
+  }
+  TORCH_CHECK(zeroed > 0, "zeroInitResidualBranches: no residual branch found in ", resnet.name());
+}
+
 }  // namespace smartway::model

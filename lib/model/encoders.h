@@ -155,4 +155,12 @@ class DdppoDepthEncoderImpl : public torch::nn::Module {
 };
 TORCH_MODULE(DdppoDepthEncoder);
 
+/// For a ResNet used frozen without pretrained weights: zeroes the scale of the last norm layer
+/// of every residual branch (torchvision's zero_init_residual), so each block starts as the
+/// identity and the trunk acts as a shallow random network. A deep random ResNet mixes its input
+/// away: on the demo data a linear probe of the obstacle map from random DD-PPO features reaches
+/// 83 % with the default init and 89 % with this one (raw pooled depth: 92 %).
+/// Works on ResNet50 (bn3) and DdppoDepthEncoder (convs.7); throws for other modules.
+void zeroInitResidualBranches(torch::nn::Module& resnet);
+
 }  // namespace smartway::model

@@ -9,6 +9,13 @@ namespace smartway::model {
 namespace nn = torch::nn;
 namespace F = torch::nn::functional;
 
+namespace {
+// LayerNorm in its parameters' dtype. Under CPU autocast (bf16 training over fp32 weights)
+// LibTorch 1.13 leaves layer_norm's input in bf16, which layer_norm rejects; normalising in
+// fp32 is also what mixed precision wants. A no-op when input and weights agree.
+torch::Tensor layerNorm(nn::LayerNorm& norm, const torch::Tensor& x) { return norm(x.to(norm->weight.scalar_type())); }
+}  // namespace
+
 torch::Tensor viewAttentionMask(int64_t views, int64_t k) {
   auto allowed = torch::zeros({views, views});
   for (int64_t r = 0; r < views; ++r)
@@ -43,9 +50,9 @@ torch::Tensor BertLayerImpl::forward(const torch::Tensor& x, const torch::Tensor
   auto scores = torch::matmul(split(query(x)), split(key(x)).transpose(-1, -2)) / std::sqrt(static_cast<double>(d));
   auto probs = attn_drop(torch::softmax(scores + mask.to(scores.dtype()), -1));
   auto ctx = torch::matmul(probs, split(value(x))).permute({0, 2, 1, 3}).reshape({b, t, h});
-  auto attended = attn_norm(hidden_drop(attn_dense(ctx)) + x);
+  auto attended = layerNorm(attn_norm, hidden_drop(attn_dense(ctx)) + x);
   auto inter = F::gelu(inter_dense(attended));
-  return out_norm(hidden_drop(out_dense(inter)) + attended);
+  return layerNorm(out_norm, hidden_drop(out_dense(inter)) + attended);
 }
 
 CrossAttentionFusionImpl::CrossAttentionFusionImpl(const PredictorOptions& o)
@@ -72,8 +79,8 @@ torch::Tensor CrossAttentionFusionImpl::forward(const torch::Tensor& rgb, const 
   auto k = key_linear(depth).permute({1, 0, 2});
   auto v = value_linear(depth).permute({1, 0, 2});
   auto attn = std::get<0>(multihead_attn->forward(q, k, v, torch::Tensor(), false, blocked)).permute({1, 0, 2});
-  auto fused = norm1(dropout1(attn) + depth);
-  return norm2(dropout2(ffn->forward(fused)) + fused);
+  auto fused = layerNorm(norm1, dropout1(attn) + depth);
+  return layerNorm(norm2, dropout2(ffn->forward(fused)) + fused);
 }
 
 WaypointPredictorImpl::WaypointPredictorImpl(PredictorOptions o) : options(o) {

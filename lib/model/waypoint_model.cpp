@@ -46,10 +46,14 @@ PredictorOptions WaypointModelConfig::predictorOptions() const {
 }
 
 namespace {
+// `frozen_resnet`: random weights start with identity residual blocks (zeroInitResidualBranches).
 void loadOrInit(torch::nn::Module& module, const std::string& path, const std::string& what, bool random_init,
-                const LoadOptions& options = {}) {
+                const LoadOptions& options = {}, bool frozen_resnet = false) {
   if (path.empty() || !std::filesystem::exists(path)) {
-    if (random_init) return;
+    if (random_init) {
+      if (frozen_resnet) zeroInitResidualBranches(module);
+      return;
+    }
     throw core::InputError(what + " weights " + (path.empty() ? "are not set" : "not found: " + path) +
                            " (set model.weights." + what + ", or model.random_init: true for random weights)");
   }
@@ -60,7 +64,7 @@ void loadOrInit(torch::nn::Module& module, const std::string& path, const std::s
 WaypointModel::WaypointModel(const WaypointModelConfig& config) : config_(config) {
   if (config.rgb_encoder == "resnet50") {
     resnet_ = ResNet50();
-    loadOrInit(*resnet_, config.rgb_weights, "rgb", config.random_init, {"", {"fc."}});
+    loadOrInit(*resnet_, config.rgb_weights, "rgb", config.random_init, {"", {"fc."}}, true);
     rgb_ = resnet_.ptr();
   } else if (config.rgb_encoder != "none") {
     dino_ = DinoV2(config.rgb_encoder == "dinov2_vits14" ? DinoV2Options::vits14() : DinoV2Options::vits14_reg());
@@ -69,7 +73,7 @@ WaypointModel::WaypointModel(const WaypointModelConfig& config) : config_(config
   }
   depth_ = DdppoDepthEncoder();
   // DD-PPO checkpoints keep the encoder under actor_critic.net.visual_encoder.
-  loadOrInit(*depth_, config.depth_weights, "depth", config.random_init, {"actor_critic.net.visual_encoder.", {}});
+  loadOrInit(*depth_, config.depth_weights, "depth", config.random_init, {"actor_critic.net.visual_encoder.", {}}, true);
   predictor_ = WaypointPredictor(config.predictorOptions());
   loadOrInit(*predictor_, config.predictor_weights, "predictor", config.random_init, {"", smartwayUnusedKeys()});
   if (rgb_) rgb_->to(config.bf16_encoders ? torch::kBFloat16 : torch::kFloat), rgb_->eval();

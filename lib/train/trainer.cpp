@@ -1,6 +1,7 @@
 #include "train/trainer.h"
 
 #include <spdlog/spdlog.h>
+#include <ATen/autocast_mode.h>
 #include <torch/torch.h>
 
 #include <fstream>
@@ -144,6 +145,41 @@ std::unique_ptr<model::WaypointModel> buildSeededModel(const model::WaypointMode
 
 // ---- data ------------------------------------------------------------------------------------
 
+namespace {
+// bf16 compute over fp32 parameters (the master weights AdamW updates): CPU autocast runs
+// linear / matmul in bfloat16 and keeps the rest in the inputs' dtype.
+class Bf16Autocast {
+ public:
+  explicit Bf16Autocast(bool enabled) : enabled_(enabled) {
+    if (!enabled_) return;
+    previous_dtype_ = at::autocast::get_autocast_cpu_dtype();
+    at::autocast::set_autocast_cpu_dtype(torch::kBFloat16);
+    at::autocast::set_cpu_enabled(true);
+  }
+  ~Bf16Autocast() {
+    if (!enabled_) return;
+    at::autocast::set_cpu_enabled(false);
+    at::autocast::set_autocast_cpu_dtype(previous_dtype_);
+    at::autocast::clear_cache();
+  }
+  Bf16Autocast(const Bf16Autocast&) = delete;
+  Bf16Autocast& operator=(const Bf16Autocast&) = delete;
+
+ private:
+  bool enabled_;
+  at::ScalarType previous_dtype_ = torch::kBFloat16;
+};
+
+}  // namespace
+
+torch::Tensor predictorLogits(model::WaypointPredictor& predictor, const model::ViewFeatures& feats, bool bf16) {
+  const Bf16Autocast autocast(bf16);
+  const auto dtype = predictor->parameters().front().scalar_type();
+  const auto rgb = feats.rgb.defined() ? feats.rgb.to(dtype) : feats.rgb;
+  return predictor->forward(rgb, feats.depth.to(dtype)).to(torch::kFloat);
+}
+
+
 eval::WaypointEvalSample evalSampleOf(const data::WaypointSample& s) {
   eval::WaypointEvalSample e;
   e.target = s.target;
@@ -221,7 +257,8 @@ EpochRecord recordFromJson(const nlohmann::json& j) {
 
 eval::WaypointMetrics evaluatePredictor(model::WaypointPredictor& predictor, const model::NmsOptions& nms,
                                         const fs::path& dataset, const fs::path& cache_path, bool cwp_compat,
-                                        int batch_size, double* mean_loss, const TrainConfig* loss_config) {
+                                        int batch_size, double* mean_loss, const TrainConfig* loss_config,
+                                        bool bf16_autocast) {
   const data::WaypointReader reader(dataset);
   const FeatureCache cache(cache_path);
   if (cache.size() != reader.size())
@@ -234,7 +271,7 @@ eval::WaypointMetrics evaluatePredictor(model::WaypointPredictor& predictor, con
     const auto idx = range(start, std::min<int64_t>(reader.size(), start + batch_size));
     const auto feats = cache.read(idx, predictor->options);
     auto batch = readTargets(reader, idx, true);
-    const auto logits = predictor->forward(feats.rgb, feats.depth);
+    const auto logits = predictorLogits(predictor, feats, bf16_autocast);
     if (loss_config) loss_sum += waypointLoss(logits, batch.target, batch.occupancy, *loss_config).total.item<double>() * idx.size();
     for (size_t k = 0; k < idx.size(); ++k) {
       const auto map = model::nmsMap(logits[static_cast<int64_t>(k)], nms).contiguous();
@@ -265,6 +302,9 @@ std::vector<EpochRecord> trainWaypointPredictor(const model::WaypointModelConfig
       throw core::InputError("train and val data were rendered with different camera rigs");
   }
   auto& predictor = model->predictor();
+  // predictor_bf16 trains with bf16 compute and fp32 master weights; checkpoints hold fp32.
+  const bool bf16 = model_config.bf16_predictor;
+  predictor->to(torch::kFloat);
   torch::optim::AdamW optimizer(predictor->parameters(),
                                 torch::optim::AdamWOptions(config.lr).weight_decay(config.weight_decay));
   std::vector<EpochRecord> history;
@@ -327,7 +367,7 @@ std::vector<EpochRecord> trainWaypointPredictor(const model::WaypointModelConfig
           dist.allreduceSum({count});
           blocked = count.item<double>();
         }
-        const auto logits = predictor->forward(feats.rgb, feats.depth);
+        const auto logits = predictorLogits(predictor, feats, bf16);
         const auto loss = waypointLoss(logits, batch.target, batch.occupancy, config, len, blocked);
         loss.total.backward();
         parts = torch::stack({loss.total, loss.mse, loss.occupancy}).detach();
@@ -360,7 +400,7 @@ std::vector<EpochRecord> trainWaypointPredictor(const model::WaypointModelConfig
       continue;
     }
     rec.val = evaluatePredictor(predictor, model_config.nms, config.val_data, val_cache, config.cwp_compat_metrics,
-                                std::max(1, config.batch_size), &rec.val_loss, &config);
+                                std::max(1, config.batch_size), &rec.val_loss, &config, bf16);
     rec.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     history.push_back(rec);
     spdlog::info("epoch {}: train {:.4f} (mse {:.4f}, occ {:.4f}) val {:.4f} | %Open {:.2f} d_C {:.3f} d_H {:.3f} |Delta| {:.2f}",

@@ -5,6 +5,7 @@
 //      + occupancy_weight x BCE-with-logits(logits, M) against the occupancy mask M (1 = free):
 //        `occupancy_loss: all` averages over every cell (SmartWay), `blocked` over the cells M
 //        marks blocked only, `none` drops the term. Both parts are logged separately.
+// `model.predictor_bf16: true` trains with bf16 compute (CPU autocast) over fp32 master weights.
 // AdamW, gradients zeroed every step (WZ forgot), seeded: the batch order of epoch e and the
 // dropout masks depend on (seed, e) only, so a resumed run continues exactly.
 //
@@ -49,6 +50,11 @@ struct TrainConfig {
   static TrainConfig fromConfig(const core::ConfigSection& section);
 };
 
+/// Float logits [B, 120, 12] of cached features whatever the predictor's dtype. `bf16_autocast`:
+/// CPU autocast in bfloat16 over fp32 parameters (how predictor_bf16 trains: fp32 master weights).
+torch::Tensor predictorLogits(model::WaypointPredictor& predictor, const model::ViewFeatures& features,
+                              bool bf16_autocast);
+
 /// The metric inputs of a stored sample (its NMS map left empty).
 eval::WaypointEvalSample evalSampleOf(const data::WaypointSample& sample);
 
@@ -82,11 +88,12 @@ std::vector<EpochRecord> trainWaypointPredictor(const model::WaypointModelConfig
                                                 const std::filesystem::path& out_dir, bool resume,
                                                 const Distributed& dist = Distributed());
 
-/// Evaluates the predictor on a dataset through its feature cache; fills logits when asked.
+/// Evaluates the predictor on a dataset through its feature cache; fills `mean_loss` when asked.
+/// `bf16_autocast`: bf16 compute over the (fp32) parameters, as training with predictor_bf16.
 eval::WaypointMetrics evaluatePredictor(model::WaypointPredictor& predictor, const model::NmsOptions& nms,
                                         const std::filesystem::path& dataset, const std::filesystem::path& cache,
                                         bool cwp_compat, int batch_size, double* mean_loss = nullptr,
-                                        const TrainConfig* loss_config = nullptr);
+                                        const TrainConfig* loss_config = nullptr, bool bf16_autocast = false);
 
 struct Checkpoint {
   std::string model_yaml;

@@ -117,6 +117,31 @@ TEST(Encoders, Bf16DeviationIsSmall) {
   EXPECT_LT(ddppo, 0.25);
 }
 
+TEST(Encoders, ZeroInitResidualBranchesZeroesTheLastNormOfEveryBlock) {
+  auto count_zeroed = [](torch::nn::Module& m, const std::string& suffix) {
+    int blocks = 0, zero = 0;
+    for (const auto& p : m.named_parameters()) {
+      const auto& n = p.key();
+      if (n.size() < suffix.size() || n.compare(n.size() - suffix.size(), suffix.size(), suffix) != 0) continue;
+      ++blocks;
+      zero += p.value().abs().max().item<double>() == 0.0;
+    }
+    return std::make_pair(blocks, zero);
+  };
+  DdppoDepthEncoder depth;
+  EXPECT_EQ(count_zeroed(*depth, ".convs.7.weight"), std::make_pair(16, 0));
+  zeroInitResidualBranches(*depth);
+  EXPECT_EQ(count_zeroed(*depth, ".convs.7.weight"), std::make_pair(16, 16));  // 3 + 4 + 6 + 3 bottlenecks
+  ResNet50 rgb;
+  zeroInitResidualBranches(*rgb);
+  EXPECT_EQ(count_zeroed(*rgb, ".bn3.weight"), std::make_pair(16, 16));
+  // Identity blocks: the trunk still maps different depth images to different features.
+  const auto a = depth->forward(torch::rand({1, 1, 256, 256})), b = depth->forward(torch::rand({1, 1, 256, 256}));
+  EXPECT_GT((a - b).abs().max().item<double>(), 1e-3);
+  torch::nn::Linear not_a_resnet(2, 2);
+  EXPECT_THROW(zeroInitResidualBranches(*not_a_resnet), c10::Error);
+}
+
 TEST(Encoders, WrongInputShapesAreClearErrors) {
   ResNet50 net;
   EXPECT_THROW(net->forward(torch::zeros({1, 1, 64, 64})), c10::Error);

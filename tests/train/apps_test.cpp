@@ -5,6 +5,7 @@
 
 #include <set>
 
+#include "core/config.h"
 #include "core/json_io.h"
 #include "fixture.h"
 #include "model/weights.h"
@@ -41,6 +42,23 @@ TEST(TrainApps, EvalWritesTheTableAndExactKeys) {
                                          "pred_distance", "chamfer", "hausdorff", "num_samples"}));
   EXPECT_TRUE(fs::exists(dir / "eval/baselines.json"));
   EXPECT_FALSE(fs::is_empty(dir / "eval/vis"));
+}
+
+TEST(TrainApps, EveryShippedWaypointConfigResolves) {
+  int checked = 0;
+  for (const auto& entry : fs::directory_iterator("configs/waypoint")) {
+    const auto cfg = core::Config::fromFile(entry.path().string(),
+                                            {"train.train_data=" + (fixture::dataDir() / "train.h5").string(),
+                                             "train.val_data=" + (fixture::dataDir() / "val_unseen.h5").string()});
+    const auto root = cfg.root();
+    root.getInt("threads", 0);
+    const auto m = model::WaypointModelConfig::fromConfig(root.section("model"));
+    TrainConfig::fromConfig(root.section("train"));
+    EXPECT_NO_THROW(cfg.checkAllKeysUsed()) << entry.path();
+    if (entry.path().stem() == "smartway_bf16") EXPECT_TRUE(m.bf16_predictor);
+    ++checked;
+  }
+  EXPECT_GE(checked, 7);
 }
 
 TEST(TrainApps, BadInputExitsTwo) {

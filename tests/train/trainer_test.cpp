@@ -1,5 +1,6 @@
 #include "train/trainer.h"
 
+#include <ATen/autocast_mode.h>
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
@@ -52,6 +53,54 @@ TEST(Trainer, TrainsWritesRunFolderAndResumesExactly) {
   for (const auto& [k, v] : a.predictor) worst = std::max(worst, (v - b.predictor.at(k)).abs().max().item<double>());
   EXPECT_LT(worst, 1e-6);
   EXPECT_NEAR(straight.back().val.open_pct, resumed.back().val.open_pct, 1e-9);
+}
+
+TEST(Trainer, Bf16PredictorTrainsOnFp32MasterWeights) {
+  smartway::testing::TempDir dir;
+  const std::string yaml = fixture::modelYaml() + "predictor_bf16: true\n";
+  const auto cfg = core::Config::fromString(yaml);
+  const auto bf16_model = model::WaypointModelConfig::fromConfig(cfg.root());
+  const auto fp32 = trainWaypointPredictor(fixture::modelConfig(), fixture::modelYaml(), fixture::trainConfig(2),
+                                           dir / "fp32", false);
+  const auto bf16 = trainWaypointPredictor(bf16_model, yaml, fixture::trainConfig(2), dir / "bf16", false);
+  EXPECT_FALSE(at::autocast::is_cpu_enabled());  // the guard restores autocast
+  ASSERT_EQ(bf16.size(), 2u);
+  // The same start and data: the first epoch's loss agrees to bf16 precision, yet not exactly.
+  EXPECT_NEAR(bf16[0].train_mse, fp32[0].train_mse, 0.05 * fp32[0].train_mse);
+  EXPECT_NE(bf16[0].train_mse, fp32[0].train_mse);
+  const auto a = loadCheckpoint(dir / "fp32/checkpoints/latest.pt"), b = loadCheckpoint(dir / "bf16/checkpoints/latest.pt");
+  double worst = 0;
+  for (const auto& [k, v] : b.predictor) {
+    ASSERT_EQ(v.scalar_type(), torch::kFloat) << k;  // master weights stay fp32
+    worst = std::max(worst, (v - a.predictor.at(k)).abs().max().item<double>());
+  }
+  EXPECT_GT(worst, 0.0);
+  // The checkpoint runs as a bf16 predictor, the way eval_waypoint loads it.
+  auto m = buildSeededModel(bf16_model, 0);
+  model::loadStateDict(*m->predictor(), b.predictor);
+  const auto cache = ensureFeatureCache(*m, fixture::dataDir() / "val_unseen.h5", dir / "cache");
+  const auto metrics = evaluatePredictor(m->predictor(), bf16_model.nms, fixture::dataDir() / "val_unseen.h5", cache,
+                                         false, 4);
+  EXPECT_GT(metrics.num_samples, 0);
+  EXPECT_NEAR(metrics.open_pct, bf16.back().val.open_pct, 15.0);
+}
+
+TEST(Trainer, Bf16AutocastRunsTheSmartWayHeadWithFp32Gradients) {
+  torch::manual_seed(0);
+  model::WaypointPredictor head(model::PredictorOptions().fusion("cross_attention").rgb_feature_dim(384).hidden_dropout(0)
+                                    .attention_dropout(0).fusion_dropout(0));
+  const model::ViewFeatures f{torch::randn({2 * 12, 384}), torch::rand({2 * 12, 128, 4, 4})};
+  const auto fp32 = predictorLogits(head, f, false);
+  const auto bf16 = predictorLogits(head, f, true);
+  ASSERT_EQ(bf16.scalar_type(), torch::kFloat);
+  const double scale = fp32.abs().max().item<double>();
+  EXPECT_GT((bf16 - fp32).abs().max().item<double>(), 0.0);  // bf16 did run
+  EXPECT_LT((bf16 - fp32).abs().max().item<double>(), 0.05 * scale);
+  bf16.sum().backward();
+  for (const auto& p : head->parameters()) {
+    ASSERT_TRUE(p.grad().defined());
+    EXPECT_EQ(p.grad().scalar_type(), torch::kFloat);
+  }
 }
 
 TEST(Trainer, NanLossStopsWithoutOverwritingCheckpoints) {
