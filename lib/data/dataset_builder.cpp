@@ -9,6 +9,7 @@
 #include "core/atomic_file.h"
 #include "core/config.h"
 #include "core/errors.h"
+#include "core/hash.h"
 #include "core/progress.h"
 #include "data/visualize.h"
 #include "data/waypoint_store.h"
@@ -75,12 +76,8 @@ std::string houseName(uint64_t seed) {
   return buf;
 }
 
-// Stable per-viewpoint hash (FNV-1a), so val_seen membership does not depend on visiting order.
-uint64_t hashId(const std::string& s) {
-  uint64_t h = 1469598103934665603ull;
-  for (char c : s) h = (h ^ static_cast<uint8_t>(c)) * 1099511628211ull;
-  return h;
-}
+// Stable per-viewpoint hash, so val_seen membership does not depend on visiting order.
+uint64_t hashId(const std::string& s) { return core::Fnv1a64().add(s).value(); }
 
 }  // namespace
 

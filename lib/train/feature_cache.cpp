@@ -7,6 +7,7 @@
 
 #include "core/errors.h"
 #include "core/progress.h"
+#include "core/hash.h"
 #include "data/hdf5_util.h"
 #include "data/waypoint_store.h"
 #include "model/weights.h"
@@ -16,20 +17,16 @@ namespace fs = std::filesystem;
 using namespace data::h5;
 
 std::string encoderWeightsHash(const model::WaypointModel& model) {
-  uint64_t h = 1469598103934665603ull;
+  core::Fnv1a64 h;
   auto mix = [&](const torch::nn::Module& m) {
     for (const auto& [name, t] : model::stateDict(m)) {
-      for (char c : name) h = (h ^ static_cast<uint8_t>(c)) * 1099511628211ull;
       const auto c = t.to(torch::kFloat).contiguous();
-      const auto* bytes = static_cast<const uint8_t*>(c.data_ptr());
-      for (size_t i = 0; i < static_cast<size_t>(c.numel()) * 4; ++i) h = (h ^ bytes[i]) * 1099511628211ull;
+      h.add(name).add(c.data_ptr(), static_cast<size_t>(c.numel()) * sizeof(float));
     }
   };
   if (model.rgbEncoder()) mix(*model.rgbEncoder());
   mix(*model.depthEncoder());
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-  return buf;
+  return h.hex();
 }
 
 fs::path ensureFeatureCache(const model::WaypointModel& model, const fs::path& dataset, const fs::path& cache_dir,
