@@ -82,7 +82,15 @@ TEST(Trainer, Bf16PredictorTrainsOnFp32MasterWeights) {
   const auto metrics = evaluatePredictor(m->predictor(), bf16_model.nms, fixture::dataDir() / "val_unseen.h5", cache,
                                          false, 4);
   EXPECT_GT(metrics.num_samples, 0);
-  EXPECT_NEAR(metrics.open_pct, bf16.back().val.open_pct, 15.0);
+  // Its logits agree with the trained master weights under autocast to bf16 precision (near-flat
+  // logits of a 2-epoch model make %Open itself too fragile to compare).
+  model::WaypointPredictor master(bf16_model.predictorOptions());
+  model::loadStateDict(*master, b.predictor);
+  master->eval();
+  torch::NoGradGuard no_grad;
+  const auto f = FeatureCache(cache).read({0, 1, 2}, master->options);
+  const auto expected = predictorLogits(master, f, true), got = predictorLogits(m->predictor(), f, false);
+  EXPECT_LT((got - expected).abs().max().item<double>(), 0.05 * expected.abs().max().item<double>());
 }
 
 TEST(Trainer, Bf16AutocastRunsTheSmartWayHeadWithFp32Gradients) {
