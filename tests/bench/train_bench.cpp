@@ -11,7 +11,7 @@
 
 using namespace smartway;
 
-static void run(benchmark::State& state, const std::string& fusion, int64_t rgb_dim) {
+static void run(benchmark::State& state, const std::string& fusion, int64_t rgb_dim, bool bf16 = false) {
   at::globalContext().setFlushDenormal(true);
   at::set_num_threads(static_cast<int>(state.range(0)));
   torch::manual_seed(0);
@@ -20,12 +20,12 @@ static void run(benchmark::State& state, const std::string& fusion, int64_t rgb_
   model::WaypointPredictor p(model::PredictorOptions().fusion(fusion).rgb_feature_dim(rgb_dim).hidden_dropout(0).attention_dropout(0).fusion_dropout(0));
   p->train();
   torch::optim::AdamW opt(p->parameters(), torch::optim::AdamWOptions(1e-6).weight_decay(0.01));
-  const auto rgb = torch::randn({batch * views, rgb_dim}), depth = torch::randn({batch * views, 2048});
+  const model::ViewFeatures features{torch::randn({batch * views, rgb_dim}), torch::randn({batch * views, 2048})};
   const auto target = torch::rand({batch, 120, 12}) * 10, occ = (torch::rand({batch, 120, 12}) > 0.5).to(torch::kFloat);
   train::TrainConfig cfg;
   for (auto _ : state) {
     opt.zero_grad();
-    auto loss = train::waypointLoss(p->forward(rgb, depth), target, occ, cfg).total;
+    auto loss = train::waypointLoss(train::predictorLogits(p, features, bf16), target, occ, cfg).total;
     loss.backward();
     opt.step();
   }
@@ -34,7 +34,12 @@ static void run(benchmark::State& state, const std::string& fusion, int64_t rgb_
 
 static void BM_TrainStep_DepthOnly(benchmark::State& s) { run(s, "depth_only", 1); }
 static void BM_TrainStep_SmartWay(benchmark::State& s) { run(s, "cross_attention", 384); }
+// predictor_bf16 training: CPU autocast in bf16 over fp32 master weights.
+static void BM_TrainStep_DepthOnlyBf16(benchmark::State& s) { run(s, "depth_only", 1, true); }
+static void BM_TrainStep_SmartWayBf16(benchmark::State& s) { run(s, "cross_attention", 384, true); }
 BENCHMARK(BM_TrainStep_DepthOnly)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
 BENCHMARK(BM_TrainStep_SmartWay)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
+BENCHMARK(BM_TrainStep_DepthOnlyBf16)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
+BENCHMARK(BM_TrainStep_SmartWayBf16)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
 
 BENCHMARK_MAIN();
