@@ -17,10 +17,11 @@ namespace smartway::train {
 /// FNV-1a 64 of the encoders' parameter and buffer bytes, as 16 hex digits.
 std::string encoderWeightsHash(const model::WaypointModel& model);
 
-/// Builds the cache for `dataset` unless a valid one exists; returns its path.
+/// Builds the cache for `dataset` unless a valid one exists (`batch_size` panoramas per encoder
+/// call); returns its path.
 /// InputError when an existing cache was made from a dataset with another camera rig.
 std::filesystem::path ensureFeatureCache(const model::WaypointModel& model, const std::filesystem::path& dataset,
-                                         const std::filesystem::path& cache_dir, int batch_size = 8);
+                                         const std::filesystem::path& cache_dir, int batch_size = 1);
 
 class FeatureCache {
  public:

@@ -44,7 +44,9 @@ struct TrainConfig {
   std::string best_metric = "open_pct"; ///< open_pct, chamfer, hausdorff, wayscore, num_delta_abs, val_loss
   bool cwp_compat_metrics = false;  ///< validation distances with WZ's mirrored predictions
   uint64_t seed = 0;
-  int feature_batch = 8;           ///< panoramas per encoder call while caching
+  /// Panoramas per encoder call while caching, [1, 1024]. One (12 views) is fastest here: 8 ran
+  /// DINOv2 3x and DD-PPO 1.6x slower per sample (activations of 96 views thrash memory).
+  int feature_batch = 1;
   int checkpoint_every = 1;        ///< epochs between checkpoints (the last epoch always writes one)
 
   static TrainConfig fromConfig(const core::ConfigSection& section);
