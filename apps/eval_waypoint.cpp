@@ -74,7 +74,7 @@ int main(int argc, char** argv) {
           for (int64_t i = 0; i < std::min<int64_t>(vis, reader.size()); ++i) {
             const auto f = features.read({i}, model->predictor()->options);
             std::vector<std::pair<int, int>> cells;
-            for (const auto& w : model->waypoints(model->predictor()->forward(f.rgb, f.depth)[0])) cells.push_back({w.row, w.column});
+            for (const auto& w : model->waypoints(model->predict(f)[0])) cells.push_back({w.row, w.column});
             picks.push_back(cells);
           }
         }

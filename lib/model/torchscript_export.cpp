@@ -43,7 +43,8 @@ torch::Tensor exportTorchScript(WaypointModel& model, bool with_encoders, const 
     const int64_t n = batch * o.num_views();
     example = {o.fusion() == "cwp" ? torch::randn({n, 2048, 7, 7}) : torch::randn({n, o.rgb_feature_dim()}),
                torch::randn({n, 128, 4, 4})};
-    fn = [&](const std::vector<torch::Tensor>& in) { return predictor->forward(in[0], in[1]); };
+    // Through predict(): float features in and float logits out also for a bf16 head.
+    fn = [&](const std::vector<torch::Tensor>& in) { return model.predict(ViewFeatures{in[0], in[1]}); };
   }
   torch::jit::Stack inputs(example.begin(), example.end());
   auto traced = torch::jit::tracer::trace(

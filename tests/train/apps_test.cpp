@@ -18,9 +18,9 @@ using smartway::testing::runCommand;
 std::string bin(const std::string& name) { return (smartway::testing::binDir() / name).string(); }
 
 // A trained run folder (one epoch) in `dir`.
-void trainOnce(const fs::path& dir) {
+void trainOnce(const fs::path& dir, const std::string& model_extra = "") {
   smartway::testing::writeText(dir / "train.yaml", "threads: 2\nmodel:\n  rgb_encoder: none\n  fusion: depth_only\n"
-                               "  random_init: true\ntrain:\n  train_data: " + (fixture::dataDir() / "train.h5").string() +
+                               "  random_init: true\n" + model_extra + "train:\n  train_data: " + (fixture::dataDir() / "train.h5").string() +
                                "\n  val_data: " + (fixture::dataDir() / "val_unseen.h5").string() +
                                "\n  epochs: 1\n  batch_size: 4\n  lr: 1.0e-4\n");
   const auto r = runCommand(bin("train_waypoint") + " --config " + (dir / "train.yaml").string() + " --out " + (dir / "run").string());
@@ -42,6 +42,22 @@ TEST(TrainApps, EvalWritesTheTableAndExactKeys) {
                                          "pred_distance", "chamfer", "hausdorff", "num_samples"}));
   EXPECT_TRUE(fs::exists(dir / "eval/baselines.json"));
   EXPECT_FALSE(fs::is_empty(dir / "eval/vis"));
+}
+
+TEST(TrainApps, Bf16CheckpointEvaluatesAndExports) {
+  smartway::testing::TempDir dir;
+  trainOnce(dir.path(), "  predictor_bf16: true\n");
+  const auto ckpt = (dir / "run/checkpoints/best.pt").string();
+  auto r = runCommand(bin("eval_waypoint") + " --checkpoint " + ckpt + " --data " +
+                      (fixture::dataDir() / "val_unseen.h5").string() + " --vis 2 --out " + (dir / "eval").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_FALSE(fs::is_empty(dir / "eval/vis"));
+  r = runCommand(bin("export_torchscript") + " --checkpoint " + ckpt + " --out " + (dir / "m.pt").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  auto m = torch::jit::load((dir / "m.pt").string());
+  const auto logits = m.forward({torch::randn({12, 1}), torch::rand({12, 128, 4, 4})}).toTensor();
+  EXPECT_EQ(logits.scalar_type(), torch::kFloat);  // float in, float out around the bf16 head
+  EXPECT_EQ(logits.sizes(), (std::vector<int64_t>{1, 120, 12}));
 }
 
 TEST(TrainApps, EveryShippedWaypointConfigResolves) {
