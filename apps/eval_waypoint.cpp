@@ -17,7 +17,6 @@
 #include "data/visualize.h"
 #include "data/waypoint_store.h"
 #include "eval/metrics_json.h"
-#include "model/weights.h"
 #include "train/baselines.h"
 #include "train/feature_cache.h"
 #include "train/trainer.h"
@@ -55,12 +54,8 @@ int main(int argc, char** argv) {
         nlohmann::json model_metrics;
         std::vector<std::vector<std::pair<int, int>>> picks;
         if (!checkpoint_path.empty()) {
-          const auto ckpt = train::loadCheckpoint(checkpoint_path);
-          const auto cfg = train::modelConfigOf(ckpt);
-          auto model = train::buildSeededModel(cfg, static_cast<uint64_t>(ckpt.seed));
-          if (train::encoderWeightsHash(*model) != ckpt.encoder_hash)
-            throw core::InputError("the encoder weights differ from those the checkpoint was trained on");
-          model::loadStateDict(*model->predictor(), ckpt.predictor);
+          auto model = train::modelFromCheckpoint(train::loadCheckpoint(checkpoint_path));
+          const auto& cfg = model->config();
           const auto dir = cache_dir.empty() ? std::filesystem::path(data_path).parent_path() / "feature_cache"
                                              : std::filesystem::path(cache_dir);
           const auto cache = train::ensureFeatureCache(*model, data_path, dir);

@@ -9,8 +9,6 @@
 #include "core/errors.h"
 #include "core/run.h"
 #include "model/torchscript_export.h"
-#include "model/weights.h"
-#include "train/feature_cache.h"
 #include "train/trainer.h"
 
 using namespace smartway;
@@ -30,11 +28,7 @@ int main(int argc, char** argv) {
         if (!run.hasOutDir()) throw core::InputError("export_torchscript needs --out FILE");
         run.finishConfig();
         output = run.outDir().string();
-        const auto ckpt = train::loadCheckpoint(checkpoint);
-        auto model = train::buildSeededModel(train::modelConfigOf(ckpt), static_cast<uint64_t>(ckpt.seed));
-        if (train::encoderWeightsHash(*model) != ckpt.encoder_hash)
-          throw core::InputError("the encoder weights differ from those the checkpoint was trained on");
-        model::loadStateDict(*model->predictor(), ckpt.predictor);
+        auto model = train::modelFromCheckpoint(train::loadCheckpoint(checkpoint));
         model::exportTorchScript(*model, with_encoders, output, batch);
         spdlog::info("wrote {} ({})", output, with_encoders ? "forward(rgb, depth)" : "forward(rgb_feats, depth_feats)");
         return 0;

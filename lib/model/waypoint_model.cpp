@@ -100,11 +100,13 @@ ViewFeatures WaypointModel::encode(const torch::Tensor& rgb_u8, const torch::Ten
   return f;
 }
 
-torch::Tensor WaypointModel::predict(const ViewFeatures& f) const {
-  if (!config_.bf16_predictor) return predictor_->forward(f.rgb, f.depth);
-  const auto rgb = f.rgb.defined() ? f.rgb.to(torch::kBFloat16) : f.rgb;
-  return predictor_->forward(rgb, f.depth.to(torch::kBFloat16)).to(torch::kFloat);
+torch::Tensor predictLogits(WaypointPredictor& predictor, const ViewFeatures& f) {
+  const auto dtype = predictor->parameters().front().scalar_type();
+  const auto rgb = f.rgb.defined() ? f.rgb.to(dtype) : f.rgb;
+  return predictor->forward(rgb, f.depth.to(dtype)).to(torch::kFloat);
 }
+
+torch::Tensor WaypointModel::predict(const ViewFeatures& f) const { return predictLogits(predictor_, f); }
 
 std::vector<Waypoint> WaypointModel::waypoints(const torch::Tensor& logits) const {
   return extractWaypoints(logits, config_.nms);

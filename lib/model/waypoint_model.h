@@ -49,6 +49,10 @@ struct ViewFeatures {
   torch::Tensor depth;  ///< [B*V, 128, 4, 4]
 };
 
+/// Float logits [B, 120, 12] of float features, whatever the head's dtype: the features are cast
+/// to the head's parameter dtype (bf16 for predictor_bf16) and the logits back to float.
+torch::Tensor predictLogits(WaypointPredictor& predictor, const ViewFeatures& features);
+
 class WaypointModel {
  public:
   /// Builds the model and loads its weights (InputError for missing or mismatched files).

@@ -128,21 +128,20 @@ int64_t FeatureCache::size() const { return impl_->count; }
 bool FeatureCache::hasRgb() const { return impl_->rgb >= 0; }
 
 model::ViewFeatures FeatureCache::read(const std::vector<int64_t>& indices, const model::PredictorOptions& o) const {
-  const int64_t v = static_cast<int64_t>(impl_->depth_dims[1]);
   const int64_t b = static_cast<int64_t>(indices.size());
+  // The rows of `indices` as [B * V, per-view features] (the predictor flattens each view).
+  auto rows = [&](const Handle& set, const std::vector<hsize_t>& d) {
+    auto out = torch::empty({b, static_cast<int64_t>(d[1]), static_cast<int64_t>(d[2])});
+    for (int64_t k = 0; k < b; ++k)
+      if (!readRows(set, H5T_NATIVE_FLOAT, indices[k], 1, out[k].data_ptr<float>()))
+        throw core::InputError("corrupt feature cache " + impl_->path.string());
+    return out.reshape({b * static_cast<int64_t>(d[1]), -1});
+  };
   model::ViewFeatures f;
-  auto depth = torch::empty({b, v, static_cast<int64_t>(impl_->depth_dims[2])});
-  for (int64_t k = 0; k < b; ++k)
-    if (!readRows(impl_->depth, H5T_NATIVE_FLOAT, indices[k], 1, depth[k].data_ptr<float>()))
-      throw core::InputError("corrupt feature cache " + impl_->path.string());
-  f.depth = depth.reshape({b * v, -1});  // the predictor flattens each view
+  f.depth = rows(impl_->depth, impl_->depth_dims);
   if (o.fusion() != "depth_only") {
     if (!hasRgb()) throw core::InputError("feature cache " + impl_->path.string() + " has no RGB features");
-    auto rgb = torch::empty({b, v, static_cast<int64_t>(impl_->rgb_dims[2])});
-    for (int64_t k = 0; k < b; ++k)
-      if (!readRows(impl_->rgb, H5T_NATIVE_FLOAT, indices[k], 1, rgb[k].data_ptr<float>()))
-        throw core::InputError("corrupt feature cache " + impl_->path.string());
-    f.rgb = rgb.reshape({b * v, -1});
+    f.rgb = rows(impl_->rgb, impl_->rgb_dims);
   }
   return f;
 }

@@ -143,6 +143,14 @@ std::unique_ptr<model::WaypointModel> buildSeededModel(const model::WaypointMode
   return std::make_unique<model::WaypointModel>(config);
 }
 
+std::unique_ptr<model::WaypointModel> modelFromCheckpoint(const Checkpoint& c) {
+  auto model = buildSeededModel(modelConfigOf(c), static_cast<uint64_t>(c.seed));
+  if (encoderWeightsHash(*model) != c.encoder_hash)
+    throw core::InputError("the encoder weights differ from those the checkpoint was trained on");
+  model::loadStateDict(*model->predictor(), c.predictor);
+  return model;
+}
+
 // ---- data ------------------------------------------------------------------------------------
 
 namespace {
@@ -174,11 +182,8 @@ class Bf16Autocast {
 
 torch::Tensor predictorLogits(model::WaypointPredictor& predictor, const model::ViewFeatures& feats, bool bf16) {
   const Bf16Autocast autocast(bf16);
-  const auto dtype = predictor->parameters().front().scalar_type();
-  const auto rgb = feats.rgb.defined() ? feats.rgb.to(dtype) : feats.rgb;
-  return predictor->forward(rgb, feats.depth.to(dtype)).to(torch::kFloat);
+  return model::predictLogits(predictor, feats);
 }
-
 
 eval::WaypointEvalSample evalSampleOf(const data::WaypointSample& s) {
   eval::WaypointEvalSample e;

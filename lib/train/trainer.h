@@ -117,4 +117,8 @@ model::WaypointModelConfig modelConfigOf(const Checkpoint& checkpoint);
 /// Seeds torch and builds the model, so random-init encoders are the same in every process.
 std::unique_ptr<model::WaypointModel> buildSeededModel(const model::WaypointModelConfig& config, uint64_t seed);
 
+/// The trained model of a checkpoint: its config, its encoders (weight files or re-seeded random
+/// init; InputError unless they hash as in training) and its predictor weights.
+std::unique_ptr<model::WaypointModel> modelFromCheckpoint(const Checkpoint& checkpoint);
+
 }  // namespace smartway::train

@@ -71,7 +71,9 @@ TEST(TrainApps, EveryShippedWaypointConfigResolves) {
     const auto m = model::WaypointModelConfig::fromConfig(root.section("model"));
     TrainConfig::fromConfig(root.section("train"));
     EXPECT_NO_THROW(cfg.checkAllKeysUsed()) << entry.path();
-    if (entry.path().stem() == "smartway_bf16") EXPECT_TRUE(m.bf16_predictor);
+    if (entry.path().stem() == "smartway_bf16") {
+      EXPECT_TRUE(m.bf16_predictor);
+    }
     ++checked;
   }
   EXPECT_GE(checked, 7);
