@@ -9,7 +9,7 @@
 #include "core/errors.h"
 #include "core/run.h"
 #include "model/torchscript_export.h"
-#include "train/trainer.h"
+#include "model/checkpoint.h"
 
 using namespace smartway;
 
@@ -28,7 +28,7 @@ int main(int argc, char** argv) {
         if (!run.hasOutDir()) throw core::InputError("export_torchscript needs --out FILE");
         run.finishConfig();
         output = run.outDir().string();
-        auto model = train::modelFromCheckpoint(train::loadCheckpoint(checkpoint));
+        auto model = model::modelFromCheckpoint(model::loadCheckpoint(checkpoint));
         model::exportTorchScript(*model, with_encoders, output, batch);
         spdlog::info("wrote {} ({})", output, with_encoders ? "forward(rgb, depth)" : "forward(rgb_feats, depth_feats)");
         return 0;

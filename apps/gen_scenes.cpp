@@ -5,13 +5,9 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
-#include <cstdio>
-
-#include "core/atomic_file.h"
 #include "core/errors.h"
 #include "core/progress.h"
 #include "core/run.h"
-#include "sim/glb_writer.h"
 #include "sim/house_generator.h"
 #include "sim/navmesh.h"
 
@@ -36,19 +32,15 @@ int main(int argc, char** argv) {
         const sim::HouseGenerator generator(house_cfg);
         core::Progress progress("gen_scenes", count, "house");
         for (int i = 0; i < count; ++i) {
-          char name[32];
-          std::snprintf(name, sizeof name, "house_%06llu", static_cast<unsigned long long>(seed + i));
-          const auto base = run.outDir() / name;
-          // Resumable: the navmesh is written last, so its presence means the house is complete.
-          if (skip_existing && std::filesystem::exists(base.string() + ".navmesh")) {
+          const std::string name = sim::houseName(seed + i);
+          // Resumable: a complete house is skipped.
+          if (skip_existing && sim::houseFilesComplete(run.outDir(), name)) {
             progress.advance();
             continue;
           }
           const sim::House house = generator.generate(seed + i, name);
           const sim::NavMesh navmesh = sim::NavMesh::build(house.scene, nav_cfg);
-          sim::writeGlb(base.string() + ".glb", house.scene);
-          core::writeFileAtomic(base.string() + ".json", house.sidecarJson());
-          navmesh.save(base.string() + ".navmesh");
+          sim::writeHouseFiles(run.outDir(), house, navmesh);
           spdlog::debug("{}: {} rooms, {} objects, {} triangles, navigable {:.1f} m^2", name, house.rooms.size(),
                         house.objects.size(), house.scene.triangleCount(), navmesh.area());
           progress.advance();

@@ -26,13 +26,13 @@ core::Vec3 parsePosition(const std::string& text) {
   std::stringstream ss(text);
   std::vector<float> v;
   for (std::string part; std::getline(ss, part, ',');) {
+    size_t used = 0;
     try {
-      size_t used = 0;
       v.push_back(std::stof(part, &used));
-      if (used != part.size()) throw std::invalid_argument(part);
     } catch (const std::exception&) {
-      throw core::InputError("--position must be x,y,z in metres, got '" + text + "'");
+      used = 0;
     }
+    if (used == 0 || used != part.size()) throw core::InputError("--position must be x,y,z in metres, got '" + text + "'");
   }
   if (v.size() != 3) throw core::InputError("--position must be x,y,z in metres, got '" + text + "'");
   return {v[0], v[1], v[2]};

@@ -7,6 +7,5 @@ weights:
   depth: checkpoints/ddppo_gibson_2plus.pt
   predictor: checkpoints/smartway_predictor.pt   # its 12 unused keys are accepted by name
 random_init: false
-precision: fp32          # bf16: encoders in bfloat16 (see README for speed and deviation)
-predictor_bf16: false
+precision: {rgb: fp32, depth: fp32, head: fp32}   # bf16 per part: see model::Precision and the README
 nms: {max_waypoints: 5}

@@ -9,11 +9,10 @@
 #   samples); the metrics level off after ~10 epochs.
 threads: 0
 model:
-  rgb_encoder: none
-  fusion: depth_only
+  include: ../model/etpnav_depth_only.yaml
+  weights: {depth: "", predictor: ""}   # random frozen DD-PPO encoder, fresh head
   random_init: true
   dropout: false
-  nms: {max_waypoints: 5}
 train:
   train_data: runs/demo/waypoints/train.h5
   val_data: runs/demo/waypoints/val_seen.h5   # choose best.pt on held-out viewpoints of the train houses

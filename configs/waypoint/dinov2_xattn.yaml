@@ -1,12 +1,8 @@
 # SmartWay Table III ablation row: dinov2_xattn (dinov2_vits14_reg, cross_attention fusion, batch 128, occupancy weight 0).
 model:
-  rgb_encoder: dinov2_vits14_reg
-  fusion: cross_attention
-  weights:
-    rgb: checkpoints/dinov2_vits14_reg.pt
-    depth: checkpoints/ddppo_gibson_2plus.pt
+  include: ../model/smartway.yaml
+  weights: {predictor: ""}  # the head is what this run trains: it starts fresh
   random_init: false      # scripts/ablation.sh --random-init sets it for a run without weights
-  nms: {max_waypoints: 5}
 train:
   train_data: data/waypoints/train.h5
   val_data: data/waypoints/val_unseen.h5

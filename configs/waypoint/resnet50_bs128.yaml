@@ -1,12 +1,8 @@
 # SmartWay Table III ablation row: resnet50_bs128 (resnet50, cwp fusion, batch 128, occupancy weight 0).
 model:
-  rgb_encoder: resnet50
-  fusion: cwp
-  weights:
-    rgb: checkpoints/resnet50_imagenet.pt
-    depth: checkpoints/ddppo_gibson_2plus.pt
+  include: ../model/cwp_resnet50.yaml
+  weights: {predictor: ""}  # the head is what this run trains: it starts fresh
   random_init: false      # scripts/ablation.sh --random-init sets it for a run without weights
-  nms: {max_waypoints: 5}
 train:
   train_data: data/waypoints/train.h5
   val_data: data/waypoints/val_unseen.h5

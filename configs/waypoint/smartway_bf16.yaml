@@ -1,5 +1,6 @@
-# The SmartWay row trained with the predictor in bf16 (CPU autocast, fp32 master weights), for the
-# ablation table's "does bf16 training change the metrics" row. Inference runs the head in bf16.
+# The SmartWay row trained with the head in bf16 (CPU autocast over fp32 master weights), for the
+# ablation table's "does bf16 training change the metrics" row. Validation, eval_waypoint and the
+# export run the head the same way (model::Precision).
 include: smartway.yaml
 model:
-  predictor_bf16: true
+  precision: {head: bf16}

@@ -31,7 +31,7 @@ void writeAtomic(const fs::path& path, const std::function<void(const fs::path&)
   } catch (const std::exception& e) {
     std::error_code ignored;
     fs::remove(tmp, ignored);
-    throw std::runtime_error("cannot write " + path.string() + ": " + e.what());
+    throw EnvironmentError("cannot write " + path.string() + ": " + e.what());
   }
 }
 
@@ -40,7 +40,7 @@ void writeFileAtomic(const fs::path& path, std::string_view bytes) {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
     out.flush();
-    if (!out) throw std::runtime_error("write to " + tmp.string() + " failed");
+    if (!out) throw EnvironmentError("write to " + tmp.string() + " failed (disk full?)");
   });
 }
 

@@ -7,7 +7,8 @@
 
 namespace smartway::core {
 
-/// Writes `bytes` to `path` atomically, creating parent folders. Throws std::runtime_error.
+/// Writes `bytes` to `path` atomically, creating parent folders. Throws core::EnvironmentError (the
+/// previous file, if any, is left untouched).
 void writeFileAtomic(const std::filesystem::path& path, std::string_view bytes);
 
 /// Calls `write(tmp)` to produce the file at a temporary path, then renames it onto `path`.

@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "core/config.h"
+#include "core/errors.h"
 #include "core/geometry.h"
 
 namespace smartway::core {
@@ -57,6 +59,51 @@ std::string CameraRigConfig::describe() const {
     << depth.height << " HFOV " << depth.hfov_deg << ", " << depth.min_depth_m << "-"
     << depth.max_depth_m << " m" << (depth.normalize ? " normalised" : " metric");
   return s.str();
+}
+
+std::string CameraRigConfig::toJson() const {
+  const nlohmann::json j = {
+      {"name", name},
+      {"num_views", num_views},
+      {"camera_height_m", camera_height_m},
+      {"rgb", {{"width", rgb.width}, {"height", rgb.height}, {"hfov_deg", rgb.hfov_deg}}},
+      {"depth",
+       {{"width", depth.width}, {"height", depth.height}, {"hfov_deg", depth.hfov_deg},
+        {"min_depth_m", depth.min_depth_m}, {"max_depth_m", depth.max_depth_m}, {"normalize", depth.normalize}}}};
+  return j.dump();
+}
+
+CameraRigConfig CameraRigConfig::fromJson(const std::string& text) {
+  CameraRigConfig rig;
+  std::string field;
+  try {
+    const auto j = nlohmann::json::parse(text);
+    auto get = [&](const nlohmann::json& obj, const std::string& prefix, const char* key, auto& out) {
+      field = prefix + key;
+      out = obj.at(key).get<std::decay_t<decltype(out)>>();
+    };
+    get(j, "", "name", rig.name);
+    get(j, "", "num_views", rig.num_views);
+    get(j, "", "camera_height_m", rig.camera_height_m);
+    const auto& r = j.at("rgb");
+    get(r, "rgb.", "width", rig.rgb.width);
+    get(r, "rgb.", "height", rig.rgb.height);
+    get(r, "rgb.", "hfov_deg", rig.rgb.hfov_deg);
+    const auto& d = j.at("depth");
+    get(d, "depth.", "width", rig.depth.width);
+    get(d, "depth.", "height", rig.depth.height);
+    get(d, "depth.", "hfov_deg", rig.depth.hfov_deg);
+    get(d, "depth.", "min_depth_m", rig.depth.min_depth_m);
+    get(d, "depth.", "max_depth_m", rig.depth.max_depth_m);
+    get(d, "depth.", "normalize", rig.depth.normalize);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError("camera rig JSON" + (field.empty() ? std::string() : " (field '" + field + "')") + ": " + e.what());
+  }
+  if (rig.num_views < 1 || rig.num_views > 72 || rig.rgb.width < 1 || rig.rgb.height < 1 || rig.depth.width < 1 ||
+      rig.depth.height < 1 || rig.rgb.width > 4096 || rig.rgb.height > 4096 || rig.depth.width > 4096 ||
+      rig.depth.height > 4096)
+    throw InputError("camera rig JSON: view count or image size out of range: " + text);
+  return rig;
 }
 
 }  // namespace smartway::core

@@ -21,6 +21,8 @@ struct CameraSpec {
 
   /// Focal length in pixels (fx = fy, square pixels).
   double focalPx() const;
+  bool operator==(const CameraSpec& o) const { return width == o.width && height == o.height && hfov_deg == o.hfov_deg; }
+  bool operator!=(const CameraSpec& o) const { return !(*this == o); }
   /// Vertical field of view implied by the aspect ratio, degrees.
   double vfovDeg() const;
   double cx() const { return width / 2.0; }
@@ -36,6 +38,12 @@ struct DepthSpec : CameraSpec {
   float encode(float z_m) const;
   /// Inverse of encode (metres).
   float decode(float stored) const;
+
+  bool operator==(const DepthSpec& o) const {
+    return CameraSpec::operator==(o) && min_depth_m == o.min_depth_m && max_depth_m == o.max_depth_m &&
+           normalize == o.normalize;
+  }
+  bool operator!=(const DepthSpec& o) const { return !(*this == o); }
 };
 
 struct CameraRigConfig {
@@ -51,6 +59,17 @@ struct CameraRigConfig {
   double viewBearingDeg(int view) const { return view * 360.0 / num_views; }
   /// One-line human description.
   std::string describe() const;
+
+  /// The JSON object datasets and caches store (every field above, same names).
+  std::string toJson() const;
+  /// Inverse of toJson. InputError naming the field for a malformed or incomplete text.
+  static CameraRigConfig fromJson(const std::string& json);
+
+  /// Same sensors: every field but the name (a renamed preset renders the same images).
+  bool operator==(const CameraRigConfig& o) const {
+    return num_views == o.num_views && camera_height_m == o.camera_height_m && rgb == o.rgb && depth == o.depth;
+  }
+  bool operator!=(const CameraRigConfig& o) const { return !(*this == o); }
 };
 
 }  // namespace smartway::core

@@ -155,6 +155,9 @@ void applyOverride(Config::State& state, const std::string& assignment) {
     if (!next.IsDefined() || next.IsNull()) {
       chain.back()[parts[i]] = YAML::Node(YAML::NodeType::Map);
       next = chain.back()[parts[i]];
+      // A section the override creates comes from the override, not from the file.
+      state.key_sources[joinPath(std::vector<std::string>(parts.begin(), parts.begin() + static_cast<long>(i) + 1))] =
+          origin;
     }
     chain.push_back(next);
   }

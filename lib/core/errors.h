@@ -1,6 +1,19 @@
 #pragma once
-// Error kinds every app maps to an exit code: bad input (a user can fix it) exits 2,
-// anything else that goes wrong at run time exits 1.
+// Layer core: config, CLI shape, logging, progress, thread pool, PolarGrid, CameraRig, images,
+// JSON, atomic writes. Never knows about scenes, datasets, networks or navigation.
+//
+// The error policy. Every app maps an exception to an exit code (core::runApp):
+//   InputError        bad input a user can fix: a wrong config key or type, a missing or corrupt
+//                     file, a malformed dataset or episode, shapes that do not fit. Exit 2. The
+//                     message names the file, key or episode.
+//   ConfigError       an InputError about the configuration; names the key path and its source.
+//   EnvironmentError  the machine failed us: a file cannot be written (disk full, permissions),
+//                     a library cannot initialise. Exit 1; the message says what failed.
+//   programmer error  a broken internal contract (wrong tensor shape between our own modules, an
+//                     impossible state): TORCH_CHECK / std::logic_error. Exit 1.
+// Anything else that escapes (std::runtime_error, c10::Error) is a runtime failure: exit 1.
+// std::invalid_argument is not used: a caller's bad argument is either an InputError (it came
+// from outside) or a programmer error (it came from our own code).
 #include <stdexcept>
 #include <string>
 
@@ -16,6 +29,12 @@ class InputError : public std::runtime_error {
 class ConfigError : public InputError {
  public:
   using InputError::InputError;
+};
+
+/// The environment failed (I/O, resources, a library that cannot initialise). Exit code 1.
+class EnvironmentError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
 };
 
 inline constexpr int kExitOk = 0;

@@ -89,7 +89,7 @@ ImageU8 hconcat(const std::vector<ImageU8>& images) {
   int width = 0;
   for (const auto& im : images) {
     if (im.height != images[0].height || im.channels != images[0].channels)
-      throw std::invalid_argument("hconcat: images differ in height or channels");
+      throw std::logic_error("hconcat: images differ in height or channels");
     width += im.width;
   }
   ImageU8 out(width, images[0].height, images[0].channels);

@@ -11,6 +11,8 @@
 //             10k - 5 ... 10k + 4 (mod 120): view 0 owns rows 115..119 and 0..4.
 //   navigation angle  counter-clockwise radians as DC / Open-Nav use: 2 pi - a * 2 pi / 120
 //             (row 0 gives 2 pi, the same direction as 0).
+#include <array>
+#include <cstdint>
 #include <optional>
 
 namespace smartway::core {
@@ -45,5 +47,13 @@ struct PolarGrid {
   /// First row of view k's sector (10k - 5, wrapped); the sector is 10 consecutive rows.
   static int firstRowOfView(int view) { return wrapRow(view * kRowsPerView - kRowsPerView / 2); }
 };
+
+/// Cells of the grid; maps are stored row-major [120][12], cell (row, column) at cellIndex.
+inline constexpr int kCells = PolarGrid::kRows * PolarGrid::kColumns;
+inline constexpr int cellIndex(int row, int column) { return row * PolarGrid::kColumns + column; }
+/// A real value per cell (heatmaps, logits, NMS maps).
+using Heatmap = std::array<float, kCells>;
+/// A 0/1 value per cell (obstacle map: 1 = blocked; occupancy mask: 1 = free).
+using CellMask = std::array<uint8_t, kCells>;
 
 }  // namespace smartway::core

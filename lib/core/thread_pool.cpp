@@ -56,6 +56,17 @@ void ThreadPool::workerLoop() {
 
 void ThreadPool::parallelFor(int n, const std::function<void(int)>& fn) {
   if (n <= 0) return;
+  // The workers serve one loop at a time. Another caller (another thread, or fn itself) runs
+  // its loop on its own thread instead of waiting: correct, and no core sits idle.
+  bool expected = false;
+  if (!busy_.compare_exchange_strong(expected, true)) {
+    for (int i = 0; i < n; ++i) fn(i);
+    return;
+  }
+  struct Release {
+    std::atomic<bool>& flag;
+    ~Release() { flag.store(false); }
+  } release{busy_};
   {
     std::lock_guard<std::mutex> lock(mutex_);
     job_ = &fn;

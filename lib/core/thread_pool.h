@@ -1,6 +1,11 @@
 #pragma once
 // A fixed set of worker threads kept alive between calls: spawning threads per frame costs
 // more than rendering the frame (engines.md). parallelFor blocks until every index is done.
+//
+// Thread safety: parallelFor may be called from several threads at once, and from inside fn.
+// The workers serve one loop at a time; a call that finds them busy runs its loop on the
+// calling thread (same results, no deadlock).
+#include <atomic>
 #include <condition_variable>
 #include <functional>
 #include <mutex>
@@ -17,7 +22,8 @@ class ThreadPool {
   ThreadPool(const ThreadPool&) = delete;
   ThreadPool& operator=(const ThreadPool&) = delete;
 
-  /// Calls fn(i) for i in [0, n), spread over the workers and the caller. Not reentrant.
+  /// Calls fn(i) for i in [0, n), spread over the workers and the caller (or on the caller
+  /// alone while another loop holds the workers).
   /// The first exception thrown by fn is rethrown here after all work stops.
   void parallelFor(int n, const std::function<void(int)>& fn);
   int size() const { return static_cast<int>(workers_.size()) + 1; }
@@ -33,6 +39,7 @@ class ThreadPool {
   int job_count_ = 0, next_ = 0, active_ = 0;
   unsigned generation_ = 0;
   bool stop_ = false;
+  std::atomic<bool> busy_{false};
   std::exception_ptr error_;
 };
 

@@ -70,12 +70,6 @@ struct SceneJob {
   SceneSource source;
 };
 
-std::string houseName(uint64_t seed) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "house_%06llu", static_cast<unsigned long long>(seed));
-  return buf;
-}
-
 // Stable per-viewpoint hash, so val_seen membership does not depend on visiting order.
 uint64_t hashId(const std::string& s) { return core::Fnv1a64().add(s).value(); }
 
@@ -86,7 +80,7 @@ DatasetStats buildWaypointDataset(const DatasetConfig& config, const fs::path& o
   DatasetStats stats;
   std::vector<SceneJob> jobs;
   for (const auto& p : config.procedural)
-    for (int i = 0; i < p.count; ++i) jobs.push_back({p.split, houseName(p.seed + i), true, p.seed + i, {}});
+    for (int i = 0; i < p.count; ++i) jobs.push_back({p.split, sim::houseName(p.seed + i), true, p.seed + i, {}});
   for (const auto& s : config.scenes) {
     if (!fs::exists(s.path)) throw core::InputError("scene file not found: " + s.path);
     jobs.push_back({s.split, s.scan.empty() ? fs::path(s.path).stem().string() : s.scan, false, 0, s});
@@ -117,9 +111,7 @@ DatasetStats buildWaypointDataset(const DatasetConfig& config, const fs::path& o
       const sim::House house = generator.generate(job.seed, job.name);
       scene = house.scene;
       navmesh.emplace(sim::NavMesh::build(scene, config.navmesh));
-      sim::writeGlb(scene_dir / (job.name + ".glb"), scene);
-      core::writeFileAtomic(scene_dir / (job.name + ".json"), house.sidecarJson());
-      navmesh->save(scene_dir / (job.name + ".navmesh"));
+      sim::writeHouseFiles(scene_dir, house, *navmesh);
     } else {
       scene = sim::loadScene(job.source.path, {sim::parseUpAxis(job.source.up_axis), 1.0});
       navmesh.emplace(sim::NavMesh::build(scene, config.navmesh));
@@ -197,7 +189,7 @@ DatasetStats buildWaypointDataset(const DatasetConfig& config, const fs::path& o
     WaypointWriter merged(out_dir / (split + ".h5"), config.camera, targets_json);
     for (const auto& p : shards) {
       const WaypointReader reader(p);
-      if (rigToJson(reader.rig()) != rigToJson(config.camera))
+      if (reader.rig() != config.camera)
         throw core::InputError("shard " + p.string() + " was rendered with another camera rig; delete " +
                                (out_dir / "shards").string() + " to rebuild");
       for (int64_t i = 0; i < reader.size(); ++i) merged.append(reader.read(i));

@@ -32,10 +32,11 @@ class NavMesh;
 namespace smartway::data {
 
 using core::Vec3;
-constexpr int kCells = core::PolarGrid::kRows * core::PolarGrid::kColumns;
-using Heatmap = std::array<float, kCells>;
-using CellMask = std::array<uint8_t, kCells>;
-inline int cellIndex(int row, int column) { return row * core::PolarGrid::kColumns + column; }
+// The cell layout is core's (core/polar_grid.h); these names refer to it.
+using core::CellMask;
+using core::cellIndex;
+using core::Heatmap;
+using core::kCells;
 
 struct TargetConfig {
   double peak = 10.0;               ///< heatmap maximum after scaling

@@ -57,39 +57,6 @@ float halfToFloat(uint16_t h) {
   return f;
 }
 
-// ---- rig JSON ---------------------------------------------------------------------------------
-
-std::string rigToJson(const core::CameraRigConfig& rig) {
-  nlohmann::json j = {{"name", rig.name},
-                      {"num_views", rig.num_views},
-                      {"camera_height_m", rig.camera_height_m},
-                      {"rgb", {{"width", rig.rgb.width}, {"height", rig.rgb.height}, {"hfov_deg", rig.rgb.hfov_deg}}},
-                      {"depth",
-                       {{"width", rig.depth.width}, {"height", rig.depth.height}, {"hfov_deg", rig.depth.hfov_deg},
-                        {"min_depth_m", rig.depth.min_depth_m}, {"max_depth_m", rig.depth.max_depth_m},
-                        {"normalize", rig.depth.normalize}}}};
-  return j.dump();
-}
-
-core::CameraRigConfig rigFromJson(const std::string& text) {
-  const auto j = nlohmann::json::parse(text);
-  core::CameraRigConfig rig;
-  rig.name = j.at("name").get<std::string>();
-  rig.num_views = j.at("num_views").get<int>();
-  rig.camera_height_m = j.at("camera_height_m").get<double>();
-  rig.rgb.width = j.at("rgb").at("width").get<int>();
-  rig.rgb.height = j.at("rgb").at("height").get<int>();
-  rig.rgb.hfov_deg = j.at("rgb").at("hfov_deg").get<double>();
-  const auto& d = j.at("depth");
-  rig.depth.width = d.at("width").get<int>();
-  rig.depth.height = d.at("height").get<int>();
-  rig.depth.hfov_deg = d.at("hfov_deg").get<double>();
-  rig.depth.min_depth_m = d.at("min_depth_m").get<double>();
-  rig.depth.max_depth_m = d.at("max_depth_m").get<double>();
-  rig.depth.normalize = d.at("normalize").get<bool>();
-  return rig;
-}
-
 // ---- HDF5 helpers -----------------------------------------------------------------------------
 
 namespace {
@@ -143,7 +110,7 @@ WaypointWriter::WaypointWriter(const fs::path& path, const core::CameraRigConfig
   if (path.has_parent_path()) fs::create_directories(path.parent_path());
   impl_->tmp = path.parent_path() / ("." + path.filename().string() + ".partial");
   impl_->file = Handle(H5Fcreate(impl_->tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
-  if (impl_->file < 0) throw std::runtime_error("HDF5: cannot create " + impl_->tmp.string());
+  if (impl_->file < 0) throw core::EnvironmentError("HDF5: cannot create " + impl_->tmp.string());
   const hsize_t v = rig.num_views;
   const std::vector<DatasetSpec> specs = {
       {"rgb", H5T_STD_U8LE, H5T_NATIVE_UINT8, {v, hsize_t(rig.rgb.height), hsize_t(rig.rgb.width), 3}},
@@ -162,7 +129,7 @@ WaypointWriter::WaypointWriter(const fs::path& path, const core::CameraRigConfig
   }
   impl_->neighbours = createExtendible(impl_->file, "neighbour_positions", H5T_IEEE_F32LE, {3}, 1024);
   writeStringAttr(impl_->file, "schema", "smartway.waypoints");
-  writeStringAttr(impl_->file, "camera_rig", rigToJson(rig));
+  writeStringAttr(impl_->file, "camera_rig", rig.toJson());
   writeStringAttr(impl_->file, "targets", targets_json);
   Handle space(H5Screate(H5S_SCALAR), H5Sclose);
   Handle attr(H5Acreate2(impl_->file, "schema_version", H5T_STD_I32LE, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
@@ -185,21 +152,21 @@ int64_t WaypointWriter::size() const { return impl_->count; }
 void WaypointWriter::append(const WaypointSample& s) {
   const auto& rig = impl_->rig;
   if (static_cast<int>(s.rgb.size()) != rig.num_views || static_cast<int>(s.depth.size()) != rig.num_views)
-    throw std::invalid_argument("WaypointWriter: sample has " + std::to_string(s.rgb.size()) + " RGB / " +
+    throw InputError("WaypointWriter: sample has " + std::to_string(s.rgb.size()) + " RGB / " +
                                 std::to_string(s.depth.size()) + " depth views, the rig has " +
                                 std::to_string(rig.num_views));
   std::vector<uint8_t> rgb;
   rgb.reserve(size_t(rig.num_views) * rig.rgb.height * rig.rgb.width * 3);
   for (const auto& im : s.rgb) {
     if (im.width != rig.rgb.width || im.height != rig.rgb.height || im.channels != 3)
-      throw std::invalid_argument("WaypointWriter: RGB view size does not match the rig");
+      throw InputError("WaypointWriter: RGB view size does not match the rig");
     rgb.insert(rgb.end(), im.data.begin(), im.data.end());
   }
   std::vector<uint16_t> depth;
   depth.reserve(size_t(rig.num_views) * rig.depth.height * rig.depth.width);
   for (const auto& im : s.depth) {
     if (im.width != rig.depth.width || im.height != rig.depth.height)
-      throw std::invalid_argument("WaypointWriter: depth view size does not match the rig");
+      throw InputError("WaypointWriter: depth view size does not match the rig");
     for (float z : im.data) depth.push_back(floatToHalf(z));
   }
   char scene[kIdLength] = {}, viewpoint[kIdLength] = {};
@@ -295,7 +262,7 @@ WaypointReader::WaypointReader(const fs::path& path) : impl_(std::make_unique<Im
   if (impl_->file < 0) impl_->fail("HDF5 cannot open it (corrupt?)");
   try {
     if (readStringAttr(impl_->file, "schema") != "smartway.waypoints") impl_->fail("schema attribute is not smartway.waypoints");
-    impl_->rig = rigFromJson(readStringAttr(impl_->file, "camera_rig"));
+    impl_->rig = core::CameraRigConfig::fromJson(readStringAttr(impl_->file, "camera_rig"));
     impl_->targets_json = readStringAttr(impl_->file, "targets");
   } catch (const InputError&) {
     throw;

@@ -78,8 +78,4 @@ class WaypointReader {
 uint16_t floatToHalf(float value);
 float halfToFloat(uint16_t bits);
 
-/// The rig as JSON text (stored in files) and back.
-std::string rigToJson(const core::CameraRigConfig& rig);
-core::CameraRigConfig rigFromJson(const std::string& json);
-
 }  // namespace smartway::data

@@ -7,7 +7,7 @@
 namespace smartway::eval {
 using core::PolarGrid;
 
-std::vector<std::pair<int, int>> candidates(const std::array<float, kCells>& nms) {
+std::vector<std::pair<int, int>> candidates(const Heatmap& nms) {
   std::vector<std::pair<int, int>> out;
   for (int a = 0; a < PolarGrid::kRows; ++a) {
     int best = -1;

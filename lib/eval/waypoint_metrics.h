@@ -23,13 +23,15 @@
 namespace smartway::eval {
 
 using core::Vec3;
-constexpr int kCells = core::PolarGrid::kRows * core::PolarGrid::kColumns;
+using core::CellMask;
+using core::Heatmap;
+using core::kCells;
 
 struct WaypointEvalSample {
-  std::array<float, kCells> nms{};       ///< NMS map: > 0 at kept cells
-  std::array<float, kCells> target{};    ///< ground-truth heatmap
-  std::array<uint8_t, kCells> obstacle{};   ///< 1 = blocked
-  std::array<uint8_t, kCells> occupancy{};  ///< 1 = free
+  Heatmap nms{};        ///< NMS map: > 0 at kept cells
+  Heatmap target{};     ///< ground-truth heatmap
+  CellMask obstacle{};  ///< 1 = blocked
+  CellMask occupancy{}; ///< 1 = free
   Vec3 source;
   double yaw = 0.0;
   std::vector<Vec3> neighbours;          ///< all ground-truth positions
@@ -42,7 +44,7 @@ struct WaypointMetrics {
 };
 
 /// Candidate cells (row, column) of one NMS map.
-std::vector<std::pair<int, int>> candidates(const std::array<float, kCells>& nms);
+std::vector<std::pair<int, int>> candidates(const Heatmap& nms);
 /// World position of a candidate cell.
 Vec3 candidatePosition(const Vec3& source, double yaw, int row, int column, bool cwp_compat = false);
 

@@ -4,9 +4,21 @@
 
 #include <cmath>
 
+#include "core/config.h"
 #include "core/polar_grid.h"
 
 namespace smartway::model {
+
+NmsOptions NmsOptions::fromConfig(const core::ConfigSection& n) {
+  using core::Bounds;
+  NmsOptions o;
+  o.max_waypoints = n.getInt("max_waypoints", o.max_waypoints, Bounds::between(1, 1440));
+  o.row_window = n.getInt("row_window", o.row_window, Bounds::between(0, 60));
+  o.column_window = n.getInt("column_window", o.column_window, Bounds::between(0, 12));
+  o.min_score = n.getDouble("min_score", o.min_score, Bounds::between(0, 1));
+  o.cwp_compat = n.getBool("cwp_compat", o.cwp_compat);
+  return o;
+}
 using core::PolarGrid;
 
 namespace {

@@ -13,15 +13,21 @@
 namespace torch {
 class Tensor;
 }
+namespace smartway::core {
+class ConfigSection;
+}
 
 namespace smartway::model {
 
 struct NmsOptions {
   int max_waypoints = 5;        ///< K, [1, 1440]
-  int row_window = 5;           ///< suppression half-height, rows (3 deg each)
-  int column_window = 7;        ///< suppression half-width, columns (0.25 m each)
-  double min_score = 0.0;       ///< drop picks whose softmax value is below this
-  bool cwp_compat = false;
+  int row_window = 5;           ///< suppression half-height, rows (3 deg each), [0, 60]
+  int column_window = 7;        ///< suppression half-width, columns (0.25 m each), [0, 12]
+  double min_score = 0.0;       ///< drop picks whose softmax value is below this, [0, 1]
+  bool cwp_compat = false;       ///< the upstream quirks above
+
+  /// Reads `nms: {max_waypoints, row_window, column_window, min_score, cwp_compat}`.
+  static NmsOptions fromConfig(const core::ConfigSection& section);
 };
 
 struct Waypoint {

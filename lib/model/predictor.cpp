@@ -16,6 +16,25 @@ namespace {
 torch::Tensor layerNorm(nn::LayerNorm& norm, const torch::Tensor& x) { return norm(x.to(norm->weight.scalar_type())); }
 }  // namespace
 
+const char* fusionName(Fusion fusion) {
+  switch (fusion) {
+    case Fusion::kCwp: return "cwp";
+    case Fusion::kCrossAttention: return "cross_attention";
+    case Fusion::kDepthOnly: return "depth_only";
+  }
+  return "?";
+}
+
+std::vector<std::string> fusionNames() {
+  return {fusionName(Fusion::kCwp), fusionName(Fusion::kCrossAttention), fusionName(Fusion::kDepthOnly)};
+}
+
+std::optional<Fusion> fusionFromName(const std::string& name) {
+  for (Fusion f : {Fusion::kCwp, Fusion::kCrossAttention, Fusion::kDepthOnly})
+    if (name == fusionName(f)) return f;
+  return std::nullopt;
+}
+
 torch::Tensor viewAttentionMask(int64_t views, int64_t k) {
   auto allowed = torch::zeros({views, views});
   for (int64_t r = 0; r < views; ++r)
@@ -84,15 +103,13 @@ torch::Tensor CrossAttentionFusionImpl::forward(const torch::Tensor& rgb, const 
 }
 
 WaypointPredictorImpl::WaypointPredictorImpl(PredictorOptions o) : options(o) {
-  const auto& fusion = o.fusion();
-  TORCH_CHECK(fusion == "cwp" || fusion == "cross_attention" || fusion == "depth_only",
-              "unknown fusion '", fusion, "' (cwp, cross_attention, depth_only)");
+  const Fusion fusion = o.fusion();
   const int64_t h = o.hidden();
-  if (fusion == "cwp")
+  if (fusion == Fusion::kCwp)
     visual_fc_rgb = register_module("visual_fc_rgb", nn::Sequential(nn::Flatten(), nn::Linear(o.rgb_feature_dim(), h), nn::ReLU(true)));
   visual_fc_depth = register_module("visual_fc_depth", nn::Sequential(nn::Flatten(), nn::Linear(o.depth_feature_dim(), h), nn::ReLU(true)));
-  if (fusion == "cwp") visual_merge = register_module("visual_merge", nn::Sequential(nn::Linear(2 * h, h), nn::ReLU(true)));
-  if (fusion == "cross_attention") pre_fuse = register_module("pre_fuse", CrossAttentionFusion(o));
+  if (fusion == Fusion::kCwp) visual_merge = register_module("visual_merge", nn::Sequential(nn::Linear(2 * h, h), nn::ReLU(true)));
+  if (fusion == Fusion::kCrossAttention) pre_fuse = register_module("pre_fuse", CrossAttentionFusion(o));
   auto trm = register_module("waypoint_TRM", std::make_shared<nn::Module>());
   auto bert = trm->register_module("bert", std::make_shared<nn::Module>());
   auto encoder = bert->register_module("encoder", std::make_shared<nn::Module>());
@@ -113,14 +130,14 @@ torch::Tensor WaypointPredictorImpl::forward(const torch::Tensor& rgb_feats, con
               depth_feats[0].numel(), " values per view, expected ", options.depth_feature_dim());
   auto depth_x = visual_fc_depth->forward(depth_feats).reshape({b, views, -1});
   torch::Tensor x;
-  if (options.fusion() == "depth_only") {
+  if (options.fusion() == Fusion::kDepthOnly) {
     x = depth_x;
   } else {
     TORCH_CHECK(rgb_feats.defined() && rgb_feats.size(0) == depth_feats.size(0) &&
                     rgb_feats[0].numel() == options.rgb_feature_dim(),
                 "RGB features must be [B*", views, ", ", options.rgb_feature_dim(), " values], got ",
                 rgb_feats.defined() ? rgb_feats.sizes() : torch::IntArrayRef{});
-    if (options.fusion() == "cwp") {
+    if (options.fusion() == Fusion::kCwp) {
       auto rgb_x = visual_fc_rgb->forward(rgb_feats).reshape({b, views, -1});
       x = visual_merge->forward(torch::cat({rgb_x, depth_x}, -1));
     } else {

@@ -2,14 +2,14 @@
 // The waypoint predictor head (CWP's BinaryDistPredictor_TRM and SmartWay's variant,
 // reference.md section 5), with the parameter names of their checkpoints:
 //
-//   fusion "cwp"              visual_fc_rgb (Flatten, Linear(100352, 768), ReLU),
+//   fusion cwp                visual_fc_rgb (Flatten, Linear(100352, 768), ReLU),
 //                             visual_fc_depth (Flatten, Linear(2048, 768), ReLU),
 //                             visual_merge (Linear(1536, 768), ReLU) on the concatenation
-//   fusion "cross_attention"  SmartWay: pre_fuse = query_linear(384 -> 768) of the DINOv2 CLS
+//   fusion cross_attention    SmartWay: pre_fuse = query_linear(384 -> 768) of the DINOv2 CLS
 //                             token, key/value_linear of the depth token, multihead_attn
 //                             (12 heads; view i sees the depth of views i-1, i, i+1), dropout,
 //                             norm1(attn + depth), ffn 768 -> 3072 -> 768, dropout, norm2
-//   fusion "depth_only"       ETPNav: visual_fc_depth alone
+//   fusion depth_only         ETPNav: visual_fc_depth alone
 // then waypoint_TRM (2 BERT layers, 768 hidden, 12 heads, GELU, LayerNorm eps 1e-12, no
 // positional embedding, view r attends to r-1, r, r+1) and vis_classifier (Linear, ReLU,
 // Linear(768, 120)) per view, reshaped to 120 x 12 and rolled by 5 rows. No sigmoid.
@@ -21,13 +21,27 @@
 #include <torch/nn/modules/normalization.h>
 #include <torch/nn/pimpl.h>
 
+#include <optional>
 #include <string>
 #include <vector>
 
 namespace smartway::model {
 
+/// How RGB and depth features meet (reference.md section 5).
+enum class Fusion {
+  kCwp,             ///< "cwp": concatenation MLP of CWP
+  kCrossAttention,  ///< "cross_attention": SmartWay's masked cross-attention
+  kDepthOnly,       ///< "depth_only": ETPNav, no RGB
+};
+/// The config name of a fusion ("cwp", "cross_attention", "depth_only").
+const char* fusionName(Fusion fusion);
+/// Every config name, in enum order.
+std::vector<std::string> fusionNames();
+/// Inverse of fusionName; std::nullopt for an unknown name.
+std::optional<Fusion> fusionFromName(const std::string& name);
+
 struct PredictorOptions {
-  TORCH_ARG(std::string, fusion) = "cwp";        ///< cwp, cross_attention, depth_only
+  TORCH_ARG(Fusion, fusion) = Fusion::kCwp;
   TORCH_ARG(int64_t, rgb_feature_dim) = 100352;  ///< 2048*7*7 (ResNet-50) or 384 (DINOv2 CLS)
   TORCH_ARG(int64_t, depth_feature_dim) = 2048;  ///< 128*4*4 (DD-PPO)
   TORCH_ARG(int64_t, hidden) = 768;

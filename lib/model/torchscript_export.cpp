@@ -41,7 +41,7 @@ torch::Tensor exportTorchScript(WaypointModel& model, bool with_encoders, const 
     fn = [&](const std::vector<torch::Tensor>& in) { return model.predict(model.encode(in[0], in[1])); };
   } else {
     const int64_t n = batch * o.num_views();
-    example = {o.fusion() == "cwp" ? torch::randn({n, 2048, 7, 7}) : torch::randn({n, o.rgb_feature_dim()}),
+    example = {o.fusion() == Fusion::kCwp ? torch::randn({n, 2048, 7, 7}) : torch::randn({n, o.rgb_feature_dim()}),
                torch::randn({n, 128, 4, 4})};
     // Through predict(): float features in and float logits out also for a bf16 head.
     fn = [&](const std::vector<torch::Tensor>& in) { return model.predict(ViewFeatures{in[0], in[1]}); };

@@ -1,5 +1,6 @@
 #include "model/waypoint_model.h"
 
+#include <ATen/autocast_mode.h>
 #include <torch/torch.h>
 
 #include <filesystem>
@@ -10,39 +11,107 @@
 
 namespace smartway::model {
 
+const char* rgbEncoderName(RgbEncoder e) {
+  switch (e) {
+    case RgbEncoder::kResNet50: return "resnet50";
+    case RgbEncoder::kDinoV2Vits14: return "dinov2_vits14";
+    case RgbEncoder::kDinoV2Vits14Reg: return "dinov2_vits14_reg";
+    case RgbEncoder::kNone: return "none";
+  }
+  return "?";
+}
+
+std::vector<std::string> rgbEncoderNames() {
+  return {rgbEncoderName(RgbEncoder::kResNet50), rgbEncoderName(RgbEncoder::kDinoV2Vits14),
+          rgbEncoderName(RgbEncoder::kDinoV2Vits14Reg), rgbEncoderName(RgbEncoder::kNone)};
+}
+
+const char* precisionName(Precision p) { return p == Precision::kBf16 ? "bf16" : "fp32"; }
+
+namespace {
+Precision readPrecision(const core::ConfigSection& s, const std::string& key) {
+  return s.getChoice(key, "fp32", {"fp32", "bf16"}) == "bf16" ? Precision::kBf16 : Precision::kFp32;
+}
+
+PrecisionConfig readPrecisionBlock(const core::ConfigSection& s) {
+  const std::string new_keys = "precision: {rgb: fp32|bf16, depth: fp32|bf16, head: fp32|bf16}";
+  if (s.has("depth_bf16")) s.fail("depth_bf16", "was replaced by precision.depth (" + new_keys + ")");
+  if (s.has("predictor_bf16")) s.fail("predictor_bf16", "was replaced by precision.head (" + new_keys + ")");
+  std::optional<core::ConfigSection> p;
+  try {
+    p = s.section("precision");
+  } catch (const core::ConfigError&) {
+    s.fail("precision", "is a section now: " + new_keys + " (the old 'precision: bf16' is precision.rgb: bf16)");
+  }
+  PrecisionConfig c;
+  c.rgb = readPrecision(*p, "rgb");
+  c.depth = readPrecision(*p, "depth");
+  c.head = readPrecision(*p, "head");
+  return c;
+}
+
+torch::Dtype dtypeOf(Precision p) { return p == Precision::kBf16 ? torch::kBFloat16 : torch::kFloat; }
+
+// bf16 compute over fp32 parameters: CPU autocast runs linear / matmul in bfloat16 and keeps
+// the rest in the inputs' dtype. The autocast state is thread-local in ATen.
+class Bf16Autocast {
+ public:
+  explicit Bf16Autocast(bool enabled) : enabled_(enabled) {
+    if (!enabled_) return;
+    previous_enabled_ = at::autocast::is_cpu_enabled();
+    previous_dtype_ = at::autocast::get_autocast_cpu_dtype();
+    at::autocast::set_autocast_cpu_dtype(torch::kBFloat16);
+    at::autocast::set_cpu_enabled(true);
+  }
+  ~Bf16Autocast() {
+    if (!enabled_) return;
+    at::autocast::set_cpu_enabled(previous_enabled_);
+    at::autocast::set_autocast_cpu_dtype(previous_dtype_);
+    if (!previous_enabled_) at::autocast::clear_cache();
+  }
+  Bf16Autocast(const Bf16Autocast&) = delete;
+  Bf16Autocast& operator=(const Bf16Autocast&) = delete;
+
+ private:
+  bool enabled_;
+  bool previous_enabled_ = false;
+  at::ScalarType previous_dtype_ = torch::kBFloat16;
+};
+}  // namespace
+
 WaypointModelConfig WaypointModelConfig::fromConfig(const core::ConfigSection& s) {
-  using core::Bounds;
   WaypointModelConfig c;
-  c.rgb_encoder = s.getChoice("rgb_encoder", c.rgb_encoder, {"resnet50", "dinov2_vits14", "dinov2_vits14_reg", "none"});
-  c.fusion = s.getChoice("fusion", c.fusion, {"cwp", "cross_attention", "depth_only"});
+  const auto encoder = s.getChoice("rgb_encoder", rgbEncoderName(c.rgb_encoder), rgbEncoderNames());
+  for (RgbEncoder e : {RgbEncoder::kResNet50, RgbEncoder::kDinoV2Vits14, RgbEncoder::kDinoV2Vits14Reg, RgbEncoder::kNone})
+    if (encoder == rgbEncoderName(e)) c.rgb_encoder = e;
+  c.fusion = *fusionFromName(s.getChoice("fusion", fusionName(c.fusion), fusionNames()));
   const auto w = s.section("weights");
   c.rgb_weights = w.getString("rgb", "");
   c.depth_weights = w.getString("depth", "");
   c.predictor_weights = w.getString("predictor", "");
   c.random_init = s.getBool("random_init", c.random_init);
-  c.bf16_encoders = s.getChoice("precision", "fp32", {"fp32", "bf16"}) == "bf16";
-  c.bf16_depth = s.getBool("depth_bf16", c.bf16_depth);
-  c.bf16_predictor = s.getBool("predictor_bf16", c.bf16_predictor);
+  c.precision = readPrecisionBlock(s);
   c.dropout = s.getBool("dropout", c.dropout);
-  const auto n = s.section("nms");
-  c.nms.max_waypoints = n.getInt("max_waypoints", c.nms.max_waypoints, Bounds::between(1, 1440));
-  c.nms.row_window = n.getInt("row_window", c.nms.row_window, Bounds::between(0, 60));
-  c.nms.column_window = n.getInt("column_window", c.nms.column_window, Bounds::between(0, 12));
-  c.nms.min_score = n.getDouble("min_score", c.nms.min_score, Bounds::between(0, 1));
-  c.nms.cwp_compat = n.getBool("cwp_compat", c.nms.cwp_compat);
+  c.nms = NmsOptions::fromConfig(s.section("nms"));
   // Cross-field rules: which encoder each fusion needs.
-  if (c.fusion == "depth_only" && c.rgb_encoder != "none") s.fail("rgb_encoder", "depth_only fusion takes rgb_encoder: none");
-  if (c.fusion != "depth_only" && c.rgb_encoder == "none") s.fail("rgb_encoder", c.fusion + " fusion needs an RGB encoder");
-  if (c.fusion == "cross_attention" && c.rgb_encoder == "resnet50")
+  const bool has_rgb = c.rgb_encoder != RgbEncoder::kNone;
+  if (c.fusion == Fusion::kDepthOnly && has_rgb) s.fail("rgb_encoder", "depth_only fusion takes rgb_encoder: none");
+  if (c.fusion != Fusion::kDepthOnly && !has_rgb)
+    s.fail("rgb_encoder", std::string(fusionName(c.fusion)) + " fusion needs an RGB encoder");
+  if (c.fusion == Fusion::kCrossAttention && c.rgb_encoder == RgbEncoder::kResNet50)
     s.fail("fusion", "cross_attention fuses the 384-d DINOv2 CLS token; use a dinov2 rgb_encoder");
   return c;
 }
 
 PredictorOptions WaypointModelConfig::predictorOptions() const {
   PredictorOptions o;
-  o.fusion(fusion).rgb_feature_dim(rgb_encoder == "resnet50" ? 2048 * 7 * 7 : 384);
+  o.fusion(fusion).rgb_feature_dim(rgb_encoder == RgbEncoder::kResNet50 ? 2048 * 7 * 7 : 384);
   if (!dropout) o.hidden_dropout(0.0).attention_dropout(0.0).fusion_dropout(0.0);
   return o;
+}
+
+std::string WaypointModelConfig::describe() const {
+  return std::string(rgbEncoderName(rgb_encoder)) + " / " + fusionName(fusion);
 }
 
 namespace {
@@ -62,12 +131,12 @@ void loadOrInit(torch::nn::Module& module, const std::string& path, const std::s
 }  // namespace
 
 WaypointModel::WaypointModel(const WaypointModelConfig& config) : config_(config) {
-  if (config.rgb_encoder == "resnet50") {
+  if (config.rgb_encoder == RgbEncoder::kResNet50) {
     resnet_ = ResNet50();
     loadOrInit(*resnet_, config.rgb_weights, "rgb", config.random_init, {"", {"fc."}}, true);
     rgb_ = resnet_.ptr();
-  } else if (config.rgb_encoder != "none") {
-    dino_ = DinoV2(config.rgb_encoder == "dinov2_vits14" ? DinoV2Options::vits14() : DinoV2Options::vits14_reg());
+  } else if (config.rgb_encoder != RgbEncoder::kNone) {
+    dino_ = DinoV2(config.rgb_encoder == RgbEncoder::kDinoV2Vits14 ? DinoV2Options::vits14() : DinoV2Options::vits14_reg());
     loadOrInit(*dino_, config.rgb_weights, "rgb", config.random_init);
     rgb_ = dino_.ptr();
   }
@@ -75,41 +144,122 @@ WaypointModel::WaypointModel(const WaypointModelConfig& config) : config_(config
   // DD-PPO checkpoints keep the encoder under actor_critic.net.visual_encoder.
   loadOrInit(*depth_, config.depth_weights, "depth", config.random_init, {"actor_critic.net.visual_encoder.", {}}, true);
   predictor_ = WaypointPredictor(config.predictorOptions());
-  loadOrInit(*predictor_, config.predictor_weights, "predictor", config.random_init, {"", smartwayUnusedKeys()});
-  if (rgb_) rgb_->to(config.bf16_encoders ? torch::kBFloat16 : torch::kFloat), rgb_->eval();
-  depth_->to(config.bf16_depth ? torch::kBFloat16 : torch::kFloat);
+  // An unset predictor file is a fresh head (what training starts from); a set one must load.
+  if (!config.predictor_weights.empty())
+    loadOrInit(*predictor_, config.predictor_weights, "predictor", config.random_init, {"", smartwayUnusedKeys()});
+  if (rgb_) rgb_->to(dtypeOf(config.precision.rgb)), rgb_->eval();
+  depth_->to(dtypeOf(config.precision.depth));
   depth_->eval();
-  predictor_->eval();
-  if (config.bf16_predictor) predictor_->to(torch::kBFloat16);
+  predictor_->eval();  // fp32 weights whatever precision.head says (see Precision)
 }
 
 ViewFeatures WaypointModel::encode(const torch::Tensor& rgb_u8, const torch::Tensor& depth) const {
   torch::NoGradGuard no_grad;
   TORCH_CHECK(depth.dim() == 4, "depth must be [B, V, H, W], got ", depth.sizes());
   const int64_t b = depth.size(0), v = depth.size(1);
-  const auto dtype = config_.bf16_encoders ? torch::kBFloat16 : torch::kFloat;
-  const auto depth_dtype = config_.bf16_depth ? torch::kBFloat16 : torch::kFloat;
   ViewFeatures f;
-  f.depth = depth_->forward(depth.reshape({b * v, 1, depth.size(2), depth.size(3)}).to(depth_dtype)).to(torch::kFloat);
+  f.depth = depth_->forward(depth.reshape({b * v, 1, depth.size(2), depth.size(3)}).to(dtypeOf(config_.precision.depth)))
+                .to(torch::kFloat);
   if (rgb_) {
     TORCH_CHECK(rgb_u8.dim() == 5 && rgb_u8.size(0) == b && rgb_u8.size(1) == v && rgb_u8.size(4) == 3,
                 "rgb must be uint8 [B, V, H, W, 3] matching depth, got ", rgb_u8.sizes());
-    const auto x = ResNet50Impl::preprocess(rgb_u8.reshape({b * v, rgb_u8.size(2), rgb_u8.size(3), 3})).to(dtype);
+    const auto x = ResNet50Impl::preprocess(rgb_u8.reshape({b * v, rgb_u8.size(2), rgb_u8.size(3), 3}))
+                       .to(dtypeOf(config_.precision.rgb));
     f.rgb = (resnet_ ? resnet_->forward(x) : dino_->forward(x)).to(torch::kFloat);
   }
   return f;
 }
 
-torch::Tensor predictLogits(WaypointPredictor& predictor, const ViewFeatures& f) {
+void WaypointModel::checkImageSizes(int views, int rgb_w, int rgb_h, int depth_w, int depth_h) const {
+  const auto o = predictor_->options;
+  auto sizes = [&] {
+    return std::to_string(views) + " views, RGB " + std::to_string(rgb_w) + "x" + std::to_string(rgb_h) + ", depth " +
+           std::to_string(depth_w) + "x" + std::to_string(depth_h);
+  };
+  if (views != o.num_views())
+    throw core::InputError("the images have " + sizes() + "; the predictor takes " + std::to_string(o.num_views()) +
+                           " views");
+  torch::NoGradGuard no_grad;
+  const auto depth_feature = depth_->forward(torch::zeros({1, 1, depth_h, depth_w}, dtypeOf(config_.precision.depth)));
+  if (depth_feature[0].numel() != o.depth_feature_dim())
+    throw core::InputError("the images have " + sizes() + ": the DD-PPO depth encoder turns a " + std::to_string(depth_w) +
+                           "x" + std::to_string(depth_h) + " view into " + std::to_string(depth_feature[0].numel()) +
+                           " values, the predictor takes " + std::to_string(o.depth_feature_dim()) +
+                           " (128 x 4 x 4, from 256x256 depth); render the depth at 256x256 or set "
+                           "eval.allow_rig_change to resize");
+  if (!rgb_) return;
+  const auto x = ResNet50Impl::preprocess(torch::zeros({1, rgb_h, rgb_w, 3}, torch::kUInt8)).to(dtypeOf(config_.precision.rgb));
+  const auto rgb_feature = resnet_ ? resnet_->forward(x) : dino_->forward(x);
+  if (rgb_feature[0].numel() != o.rgb_feature_dim())
+    throw core::InputError("the images have " + sizes() + ": the " + std::string(rgbEncoderName(config_.rgb_encoder)) +
+                           " encoder turns a " + std::to_string(rgb_w) + "x" + std::to_string(rgb_h) + " view into " +
+                           std::to_string(rgb_feature[0].numel()) + " values, the predictor takes " +
+                           std::to_string(o.rgb_feature_dim()) + " (from 224x224 RGB)");
+}
+
+torch::Tensor predictLogits(WaypointPredictor& predictor, const ViewFeatures& f, Precision head) {
+  const Bf16Autocast autocast(head == Precision::kBf16);
   const auto dtype = predictor->parameters().front().scalar_type();
   const auto rgb = f.rgb.defined() ? f.rgb.to(dtype) : f.rgb;
   return predictor->forward(rgb, f.depth.to(dtype)).to(torch::kFloat);
 }
 
-torch::Tensor WaypointModel::predict(const ViewFeatures& f) const { return predictLogits(predictor_, f); }
+torch::Tensor WaypointModel::predict(const ViewFeatures& f) const {
+  return predictLogits(predictor_, f, config_.precision.head);
+}
 
 std::vector<Waypoint> WaypointModel::waypoints(const torch::Tensor& logits) const {
   return extractWaypoints(logits, config_.nms);
+}
+
+PanoramaTensors panoramaTensors(const std::vector<core::ImageU8>& rgb, const std::vector<core::ImageF32>& depth,
+                                const std::optional<EncoderInputSize>& resize_to) {
+  if (depth.empty()) throw core::InputError("panorama has no depth views");
+  if (!rgb.empty() && rgb.size() != depth.size())
+    throw core::InputError("panorama has " + std::to_string(rgb.size()) + " RGB and " + std::to_string(depth.size()) +
+                           " depth views");
+  namespace F = torch::nn::functional;
+  auto same = [](const auto& views, const char* what) {
+    for (const auto& im : views)
+      if (im.width != views[0].width || im.height != views[0].height || im.channels != views[0].channels)
+        throw core::InputError(std::string("panorama ") + what + " views differ in size");
+  };
+  same(depth, "depth");
+  PanoramaTensors out;
+  std::vector<torch::Tensor> d;
+  for (const auto& im : depth) {
+    if (im.channels != 1) throw core::InputError("depth views must have one channel");
+    d.push_back(torch::from_blob(const_cast<float*>(im.data.data()), {im.height, im.width}, torch::kFloat));
+  }
+  out.depth = torch::stack(d);  // copies
+  if (resize_to && (depth[0].width != resize_to->depth_width || depth[0].height != resize_to->depth_height))
+    out.depth = F::interpolate(out.depth.unsqueeze(1), F::InterpolateFuncOptions()
+                                                           .size(std::vector<int64_t>{resize_to->depth_height, resize_to->depth_width})
+                                                           .mode(torch::kNearest))
+                    .squeeze(1);
+  out.depth = out.depth.unsqueeze(0).contiguous();
+  if (!rgb.empty()) {
+    same(rgb, "RGB");
+    std::vector<torch::Tensor> r;
+    for (const auto& im : rgb) {
+      if (im.channels != 3) throw core::InputError("RGB views must have three channels");
+      r.push_back(torch::from_blob(const_cast<uint8_t*>(im.data.data()), {im.height, im.width, 3}, torch::kUInt8));
+    }
+    out.rgb = torch::stack(r);
+    if (resize_to && (rgb[0].width != resize_to->rgb_width || rgb[0].height != resize_to->rgb_height)) {
+      const auto x = out.rgb.permute({0, 3, 1, 2}).to(torch::kFloat);
+      out.rgb = F::interpolate(x, F::InterpolateFuncOptions()
+                                      .size(std::vector<int64_t>{resize_to->rgb_height, resize_to->rgb_width})
+                                      .mode(torch::kBilinear)
+                                      .align_corners(false))
+                    .round()
+                    .clamp(0, 255)
+                    .to(torch::kUInt8)
+                    .permute({0, 2, 3, 1});
+    }
+    out.rgb = out.rgb.unsqueeze(0).contiguous();
+  }
+  return out;
 }
 
 }  // namespace smartway::model

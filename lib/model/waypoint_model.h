@@ -1,23 +1,32 @@
 #pragma once
+// Layer model: encoders, fusion, transformer, classifier, NMS, weight import, checkpoints
+// (LibTorch). Never touches the simulator, datasets or files other than weights and checkpoints.
+//
 // WaypointModel: encoders + predictor + NMS, configured from one YAML block:
 //
 //   model:
 //     rgb_encoder: resnet50 | dinov2_vits14 | dinov2_vits14_reg | none   (none: depth_only)
 //     fusion: cwp | cross_attention | depth_only
-//     weights: {rgb: FILE, depth: FILE, predictor: FILE}   ({name: tensor} files)
-//     random_init: false        # true: a missing weights file means random weights
-//     precision: fp32 | bf16    # the frozen RGB encoder's dtype
-//     depth_bf16: false         # the depth encoder in bf16 too (GroupNorm in bf16 is ~2x slower
-//                               # than fp32 on this CPU, so it stays fp32 by default)
-//     predictor_bf16: false     # also run the predictor head in bfloat16
+//     weights: {rgb: FILE, depth: FILE, predictor: FILE}   ({name: tensor} files; an unset
+//                               # predictor is a fresh head, what train_waypoint starts from)
+//     random_init: false        # true: a missing encoder file means random weights
+//     precision: {rgb: fp32, depth: fp32, head: fp32}      # each fp32 | bf16, see Precision
 //     dropout: true             # false: no dropout in the head
 //     nms: {max_waypoints: 5, row_window: 5, column_window: 7, min_score: 0, cwp_compat: false}
 //
 // The frozen encoders run in eval mode under NoGradGuard; images go in as uint8 RGB
-// [B, V, H, W, 3] and depth [B, V, H, W] in [0, 1].
+// [B, V, H, W, 3] and depth [B, V, H, W] in [0, 1]. Images must have the sizes the encoders
+// were built for (checkImageSizes); panoramaTensors brings another rig's images there.
+//
+// Thread safety: encode / predict / waypoints are const and may run from several threads at
+// once (LibTorch modules in eval mode under NoGradGuard keep no per-call state); training the
+// predictor (predictor()) must not overlap with them.
 #include <memory>
+#include <optional>
 #include <string>
+#include <vector>
 
+#include "core/image.h"
 #include "model/encoders.h"
 #include "model/nms.h"
 #include "model/predictor.h"
@@ -28,20 +37,48 @@ class ConfigSection;
 
 namespace smartway::model {
 
+/// The frozen RGB encoder.
+enum class RgbEncoder {
+  kResNet50,          ///< "resnet50": torchvision ResNet-50 trunk, 2048 x 7 x 7 per view
+  kDinoV2Vits14,      ///< "dinov2_vits14": 384-d CLS token
+  kDinoV2Vits14Reg,   ///< "dinov2_vits14_reg": with 4 register tokens (SmartWay's)
+  kNone,              ///< "none": no RGB (depth_only fusion)
+};
+const char* rgbEncoderName(RgbEncoder encoder);
+std::vector<std::string> rgbEncoderNames();
+
+/// Numeric precision of one part of the model.
+///   rgb, depth  the frozen encoder's weights and compute in that dtype (features are returned
+///               as float either way). GroupNorm in bf16 is slower and 11 % off on this CPU, so
+///               depth stays fp32 unless asked.
+///   head        bf16 means one thing everywhere: CPU autocast to bfloat16 (linear and matmul in
+///               bf16, LayerNorm in fp32) over fp32 weights, in training, validation,
+///               eval_waypoint, eval_vln and the TorchScript export. Checkpoints hold fp32.
+enum class Precision { kFp32, kBf16 };
+const char* precisionName(Precision precision);
+
+struct PrecisionConfig {
+  Precision rgb = Precision::kFp32;
+  Precision depth = Precision::kFp32;
+  Precision head = Precision::kFp32;
+};
+
 struct WaypointModelConfig {
-  std::string rgb_encoder = "resnet50";
-  std::string fusion = "cwp";
+  RgbEncoder rgb_encoder = RgbEncoder::kResNet50;
+  Fusion fusion = Fusion::kCwp;
   std::string rgb_weights, depth_weights, predictor_weights;
   bool random_init = false;
-  bool bf16_encoders = false;  ///< RGB encoder in bfloat16
-  bool bf16_depth = false;     ///< depth encoder in bfloat16
-  bool bf16_predictor = false;
+  PrecisionConfig precision;
   bool dropout = true;  ///< false sets every dropout of the head to 0 (exact data-parallel parity)
   NmsOptions nms;
 
+  /// Reads the block above. The keys of older versions (`precision: bf16`, `depth_bf16`,
+  /// `predictor_bf16`) are ConfigErrors naming the `precision: {rgb, depth, head}` keys.
   static WaypointModelConfig fromConfig(const core::ConfigSection& section);
   /// The predictor options these encoders imply (feature sizes, fusion).
   PredictorOptions predictorOptions() const;
+  /// "dinov2_vits14_reg / cross_attention", for tables and logs.
+  std::string describe() const;
 };
 
 struct ViewFeatures {
@@ -49,9 +86,27 @@ struct ViewFeatures {
   torch::Tensor depth;  ///< [B*V, 128, 4, 4]
 };
 
-/// Float logits [B, 120, 12] of float features, whatever the head's dtype: the features are cast
-/// to the head's parameter dtype (bf16 for predictor_bf16) and the logits back to float.
-torch::Tensor predictLogits(WaypointPredictor& predictor, const ViewFeatures& features);
+/// Float logits [B, 120, 12] of float features: `head` precision as defined above (bf16 runs
+/// under CPU autocast; the predictor's parameters stay as they are).
+torch::Tensor predictLogits(WaypointPredictor& predictor, const ViewFeatures& features, Precision head);
+
+/// A panorama as the encoders take it: rgb uint8 [1, V, H, W, 3], depth float [1, V, H, W].
+struct PanoramaTensors {
+  torch::Tensor rgb, depth;
+};
+
+/// Sizes the encoders need: RGB and depth views, pixels.
+struct EncoderInputSize {
+  int rgb_width = 224, rgb_height = 224;
+  int depth_width = 256, depth_height = 256;
+};
+
+/// Stacks one panorama's views (as rendered, or read from a dataset) into tensors. When
+/// `resize_to` is given, every view is resized there (bilinear for RGB, nearest for depth, so no
+/// depth is invented across edges): how another rig's images reach the encoders.
+/// InputError for a view count or view size that differs between views.
+PanoramaTensors panoramaTensors(const std::vector<core::ImageU8>& rgb, const std::vector<core::ImageF32>& depth,
+                                const std::optional<EncoderInputSize>& resize_to = std::nullopt);
 
 class WaypointModel {
  public:
@@ -64,6 +119,12 @@ class WaypointModel {
   torch::Tensor predict(const ViewFeatures& features) const;
   /// Waypoints of one panorama's logits [120, 12].
   std::vector<Waypoint> waypoints(const torch::Tensor& logits) const;
+
+  /// InputError, naming the sizes, unless `views` views of these sizes give the features the
+  /// predictor expects (runs the encoders once on zeros; cheap next to any real work).
+  void checkImageSizes(int views, int rgb_width, int rgb_height, int depth_width, int depth_height) const;
+  /// The sizes the encoders were trained for (224 RGB, 256 depth, square).
+  EncoderInputSize inputSize() const { return {}; }
 
   const WaypointModelConfig& config() const { return config_; }
   WaypointPredictor& predictor() { return predictor_; }

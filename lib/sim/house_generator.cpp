@@ -9,7 +9,10 @@
 #include <queue>
 #include <random>
 
+#include "core/atomic_file.h"
 #include "core/config.h"
+#include "sim/glb_writer.h"
+#include "sim/navmesh.h"
 
 namespace smartway::sim {
 namespace {
@@ -635,6 +638,22 @@ std::string House::sidecarJson() const {
     j["objects"].push_back({{"name", o.name}, {"category", o.category}, {"room", o.room},
                             {"min", vec(o.min)}, {"max", vec(o.max)}});
   return j.dump(2) + "\n";
+}
+
+std::string houseName(uint64_t seed) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "house_%06llu", static_cast<unsigned long long>(seed));
+  return buf;
+}
+
+void writeHouseFiles(const std::filesystem::path& dir, const House& house, const NavMesh& navmesh) {
+  writeGlb(dir / (house.name + ".glb"), house.scene);
+  core::writeFileAtomic(dir / (house.name + ".json"), house.sidecarJson());
+  navmesh.save(dir / (house.name + ".navmesh"));
+}
+
+bool houseFilesComplete(const std::filesystem::path& dir, const std::string& name) {
+  return std::filesystem::exists(dir / (name + ".navmesh"));
 }
 
 }  // namespace smartway::sim

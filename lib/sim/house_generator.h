@@ -85,4 +85,14 @@ class HouseGenerator {
 /// Room types the generator uses.
 const std::vector<std::string>& roomTypes();
 
+class NavMesh;
+
+/// The file stem of the house made from `seed`: "house_000042".
+std::string houseName(uint64_t seed);
+
+/// Writes DIR/<house.name>.glb, .json (sidecar) and .navmesh, each atomically, the navmesh last:
+/// its presence means the house is complete (houseFilesComplete).
+void writeHouseFiles(const std::filesystem::path& dir, const House& house, const NavMesh& navmesh);
+bool houseFilesComplete(const std::filesystem::path& dir, const std::string& name);
+
 }  // namespace smartway::sim

@@ -12,6 +12,8 @@
 #include <cstring>
 #include <fstream>
 #include <functional>
+#include <mutex>
+#include <string>
 
 #include "core/atomic_file.h"
 #include "core/config.h"
@@ -28,15 +30,104 @@ constexpr int kMaxVisited = 256;          // engines.md: smaller buffers corrupt
 constexpr char kMagic[4] = {'S', 'W', 'N', 'M'};
 constexpr uint32_t kCacheVersion = 1;
 
-// Recast logs through its context; without this override its warnings vanish.
+// Recast logs through its context; without this override its warnings vanish. The errors are
+// kept so a failed build step can say what Recast reported.
 class LoggingContext : public rcContext {
+ public:
+  std::string errors() const { return errors_.empty() ? "no message from Recast" : errors_; }
+
  protected:
   void doLog(const rcLogCategory category, const char* msg, const int) override {
-    if (category == RC_LOG_ERROR) spdlog::error("recast: {}", msg);
-    else if (category == RC_LOG_WARNING) spdlog::warn("recast: {}", msg);
-    else spdlog::debug("recast: {}", msg);
+    if (category == RC_LOG_ERROR) {
+      spdlog::error("recast: {}", msg);
+      errors_ += (errors_.empty() ? "" : "; ") + std::string(msg);
+    } else if (category == RC_LOG_WARNING) {
+      spdlog::warn("recast: {}", msg);
+    } else {
+      spdlog::debug("recast: {}", msg);
+    }
   }
+
+ private:
+  std::string errors_;
 };
+
+// Detour's status word as words: the failure and its detail bits.
+std::string statusText(dtStatus status) {
+  std::string out = dtStatusFailed(status) ? "failure" : dtStatusInProgress(status) ? "in progress" : "success";
+  const std::pair<unsigned int, const char*> details[] = {
+      {DT_WRONG_MAGIC, "wrong magic"},       {DT_WRONG_VERSION, "wrong version"},
+      {DT_OUT_OF_MEMORY, "out of memory"},   {DT_INVALID_PARAM, "invalid parameter"},
+      {DT_BUFFER_TOO_SMALL, "buffer too small"}, {DT_OUT_OF_NODES, "out of nodes"},
+      {DT_PARTIAL_RESULT, "partial result"}};
+  for (const auto& [bit, name] : details)
+    if (dtStatusDetail(status, bit)) out += std::string(", ") + name;
+  char hex[16];
+  std::snprintf(hex, sizeof hex, "0x%08x", status);
+  return out + " (status " + hex + ")";
+}
+
+// A dtNavMeshQuery keeps its search state (node pool, open list) inside the object, so two
+// threads must never use one at the same time. The pool lends each concurrent caller its own;
+// queries are made on first need and reused, so a steady state allocates nothing.
+class QueryPool {
+ public:
+  static constexpr int kMaxNodes = 65535;
+
+  class Lease {
+   public:
+    Lease(QueryPool& pool, dtNavMeshQuery* query) : pool_(pool), query_(query) {}
+    ~Lease() { pool_.giveBack(query_); }
+    Lease(const Lease&) = delete;
+    Lease& operator=(const Lease&) = delete;
+    dtNavMeshQuery* operator->() const { return query_; }
+
+   private:
+    QueryPool& pool_;
+    dtNavMeshQuery* query_;
+  };
+
+  ~QueryPool() { clear(); }
+  /// Frees every query; none may be lent out.
+  void clear() {
+    for (auto* q : all_) dtFreeNavMeshQuery(q);
+    all_.clear();
+    free_.clear();
+  }
+  void reset(const dtNavMesh* mesh) { mesh_ = mesh; }
+
+  Lease lend() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (!free_.empty()) {
+        dtNavMeshQuery* q = free_.back();
+        free_.pop_back();
+        return Lease(*this, q);
+      }
+    }
+    dtNavMeshQuery* q = dtAllocNavMeshQuery();
+    if (!q) throw core::EnvironmentError("Detour: cannot allocate a navmesh query (out of memory)");
+    const dtStatus st = q->init(mesh_, kMaxNodes);
+    if (dtStatusFailed(st)) {
+      dtFreeNavMeshQuery(q);
+      throw core::EnvironmentError("Detour: cannot initialise a navmesh query: " + statusText(st));
+    }
+    std::lock_guard<std::mutex> lock(mutex_);
+    all_.push_back(q);
+    return Lease(*this, q);
+  }
+
+ private:
+  void giveBack(dtNavMeshQuery* q) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    free_.push_back(q);
+  }
+
+  const dtNavMesh* mesh_ = nullptr;
+  std::mutex mutex_;
+  std::vector<dtNavMeshQuery*> free_, all_;
+};
+using Query = QueryPool::Lease;
 
 template <typename T, void (*Free)(T*)>
 struct Owned {
@@ -76,15 +167,15 @@ NavMeshConfig NavMeshConfig::fromConfig(const core::ConfigSection& s) {
 struct NavMesh::Impl {
   NavMeshConfig config;
   dtNavMesh* mesh = nullptr;
-  dtNavMeshQuery* query = nullptr;
-  dtQueryFilter filter;
+  mutable QueryPool queries;  // one Detour query per concurrent caller
+  dtQueryFilter filter;       // read-only after init: shared by all queries
   std::vector<int> island_of_poly;   // by polygon index in the single tile
   std::vector<double> island_area;
   int main_island = -1;
   Vec3 extents{1.0f, 2.0f, 1.0f};    // snap half extents, metres
 
   ~Impl() {
-    if (query) dtFreeNavMeshQuery(query);
+    queries.clear();  // the queries point into the mesh: free them first
     if (mesh) dtFreeNavMesh(mesh);
   }
 
@@ -93,13 +184,17 @@ struct NavMesh::Impl {
   // Takes ownership of Detour navmesh data (allocated with dtAlloc).
   void init(unsigned char* data, int size) {
     mesh = dtAllocNavMesh();
-    if (!mesh || dtStatusFailed(mesh->init(data, size, DT_TILE_FREE_DATA))) {
+    if (!mesh) {
       dtFree(data);
-      throw InputError("Detour cannot initialise the navmesh data");
+      throw core::EnvironmentError("Detour: cannot allocate the navmesh (out of memory)");
     }
-    query = dtAllocNavMeshQuery();
-    if (!query || dtStatusFailed(query->init(mesh, 65535)))
-      throw std::runtime_error("Detour cannot initialise the navmesh query");
+    const dtStatus st = mesh->init(data, size, DT_TILE_FREE_DATA);
+    if (dtStatusFailed(st)) {
+      dtFree(data);
+      throw InputError("Detour cannot initialise the navmesh data: " + statusText(st));
+    }
+    queries.reset(mesh);
+    queries.lend();  // fail here, at load time, if Detour cannot make a query at all
     filter.setIncludeFlags(kWalkFlag);
     filter.setExcludeFlags(0);
     computeIslands();
@@ -146,7 +241,7 @@ struct NavMesh::Impl {
   }
 
   // Nearest polygon and point; ref 0 on a miss (Detour returns success with ref 0).
-  dtPolyRef nearest(const Vec3& p, Vec3* out, const Vec3& half) const {
+  dtPolyRef nearest(const Query& query, const Vec3& p, Vec3* out, const Vec3& half) const {
     dtPolyRef ref = 0;
     float nearest_pt[3];
     if (dtStatusFailed(query->findNearestPoly(ptr(p), ptr(half), &filter, &ref, nearest_pt)) || !ref) return 0;
@@ -156,7 +251,7 @@ struct NavMesh::Impl {
 
   // Surface height under p on poly `ref`; falls back to p.y where Detour cannot tell
   // (points on an outer boundary edge).
-  float heightAt(dtPolyRef ref, const Vec3& p) const {
+  float heightAt(const Query& query, dtPolyRef ref, const Vec3& p) const {
     float h = p.y;
     if (dtStatusFailed(query->getPolyHeight(ref, ptr(p), &h))) return p.y;
     return h;
@@ -199,34 +294,34 @@ NavMesh NavMesh::build(const Scene& scene, const NavMeshConfig& c) {
 
   Owned<rcHeightfield, rcFreeHeightField> solid(rcAllocHeightfield());
   if (!rcCreateHeightfield(&ctx, *solid, cfg.width, cfg.height, cfg.bmin, cfg.bmax, cfg.cs, cfg.ch))
-    throw std::runtime_error("recast: cannot create the heightfield");
+    throw core::EnvironmentError("recast: cannot create the heightfield: " + ctx.errors());
   std::vector<unsigned char> areas(nt, 0);  // zeroed: rcMarkWalkableTriangles only sets
   rcMarkWalkableTriangles(&ctx, cfg.walkableSlopeAngle, verts.data(), nv, tris.data(), nt, areas.data());
   if (!rcRasterizeTriangles(&ctx, verts.data(), nv, tris.data(), areas.data(), nt, *solid, cfg.walkableClimb))
-    throw std::runtime_error("recast: rasterisation failed");
+    throw core::EnvironmentError("recast: rasterisation failed: " + ctx.errors());
   rcFilterLowHangingWalkableObstacles(&ctx, cfg.walkableClimb, *solid);
   rcFilterLedgeSpans(&ctx, cfg.walkableHeight, cfg.walkableClimb, *solid);
   rcFilterWalkableLowHeightSpans(&ctx, cfg.walkableHeight, *solid);
 
   Owned<rcCompactHeightfield, rcFreeCompactHeightfield> chf(rcAllocCompactHeightfield());
   if (!rcBuildCompactHeightfield(&ctx, cfg.walkableHeight, cfg.walkableClimb, *solid, *chf))
-    throw std::runtime_error("recast: cannot build the compact heightfield");
-  if (!rcErodeWalkableArea(&ctx, cfg.walkableRadius, *chf)) throw std::runtime_error("recast: erosion failed");
-  if (!rcBuildDistanceField(&ctx, *chf)) throw std::runtime_error("recast: distance field failed");
+    throw core::EnvironmentError("recast: cannot build the compact heightfield: " + ctx.errors());
+  if (!rcErodeWalkableArea(&ctx, cfg.walkableRadius, *chf)) throw core::EnvironmentError("recast: erosion failed: " + ctx.errors());
+  if (!rcBuildDistanceField(&ctx, *chf)) throw core::EnvironmentError("recast: distance field failed: " + ctx.errors());
   if (!rcBuildRegions(&ctx, *chf, 0, cfg.minRegionArea, cfg.mergeRegionArea))
-    throw std::runtime_error("recast: region building failed");
+    throw core::EnvironmentError("recast: region building failed: " + ctx.errors());
   Owned<rcContourSet, rcFreeContourSet> cset(rcAllocContourSet());
   if (!rcBuildContours(&ctx, *chf, cfg.maxSimplificationError, cfg.maxEdgeLen, *cset))
-    throw std::runtime_error("recast: contour building failed");
+    throw core::EnvironmentError("recast: contour building failed: " + ctx.errors());
   Owned<rcPolyMesh, rcFreePolyMesh> pmesh(rcAllocPolyMesh());
   if (!rcBuildPolyMesh(&ctx, *cset, cfg.maxVertsPerPoly, *pmesh))
-    throw std::runtime_error("recast: polygon mesh building failed");
+    throw core::EnvironmentError("recast: polygon mesh building failed: " + ctx.errors());
   if (pmesh->npolys == 0)
     throw InputError("navmesh: the scene has no navigable area (no walkable surface with " +
                      std::to_string(c.agent_height) + " m clearance)");
   Owned<rcPolyMeshDetail, rcFreePolyMeshDetail> dmesh(rcAllocPolyMeshDetail());
   if (!rcBuildPolyMeshDetail(&ctx, *pmesh, *chf, cfg.detailSampleDist, cfg.detailSampleMaxError, *dmesh))
-    throw std::runtime_error("recast: detail mesh building failed");
+    throw core::EnvironmentError("recast: detail mesh building failed: " + ctx.errors());
   // rcBuildPolyMesh leaves flags 0, which Detour's filters never include.
   for (int i = 0; i < pmesh->npolys; ++i) {
     pmesh->flags[i] = pmesh->areas[i] == RC_WALKABLE_AREA ? kWalkFlag : 0;
@@ -257,7 +352,8 @@ NavMesh NavMesh::build(const Scene& scene, const NavMeshConfig& c) {
   params.buildBvTree = true;
   unsigned char* data = nullptr;
   int size = 0;
-  if (!dtCreateNavMeshData(&params, &data, &size)) throw std::runtime_error("detour: cannot create navmesh data");
+  if (!dtCreateNavMeshData(&params, &data, &size))
+    throw core::EnvironmentError("detour: cannot create navmesh data (dtCreateNavMeshData returned false: too many vertices or polygons for one tile?)");
 
   auto impl = std::make_unique<Impl>();
   impl->config = c;
@@ -347,53 +443,62 @@ Bounds3 NavMesh::bounds() const {
 }
 
 std::optional<Vec3> NavMesh::snap(const Vec3& point) const {
+  const Query query = impl_->queries.lend();
   Vec3 out;
-  if (!impl_->nearest(point, &out, impl_->extents)) return std::nullopt;
+  if (!impl_->nearest(query, point, &out, impl_->extents)) return std::nullopt;
   return out;
 }
 
 bool NavMesh::isNavigable(const Vec3& point, double max_y_delta) const {
+  const Query query = impl_->queries.lend();
   Vec3 out;
-  const dtPolyRef ref = impl_->nearest(point, &out, {0.05f, static_cast<float>(max_y_delta), 0.05f});
+  const dtPolyRef ref = impl_->nearest(query, point, &out, {0.05f, static_cast<float>(max_y_delta), 0.05f});
   if (!ref) return false;
   return (out - point).horizontalNorm() < 0.01f && std::abs(out.y - point.y) <= max_y_delta;
 }
 
 int NavMesh::islandOf(const Vec3& point) const {
-  const dtPolyRef ref = impl_->nearest(point, nullptr, impl_->extents);
+  const Query query = impl_->queries.lend();
+  const dtPolyRef ref = impl_->nearest(query, point, nullptr, impl_->extents);
   return ref ? impl_->island_of_poly[impl_->polyIndex(ref)] : -1;
 }
 
 Vec3 NavMesh::randomPoint(std::mt19937_64& rng, int island) const {
   const int want = island < 0 ? impl_->main_island : island;
+  const Query query = impl_->queries.lend();
+  // Detour takes a plain function pointer; the generator it draws from is this thread's.
   g_random = &rng;
+  dtStatus last = DT_SUCCESS;
   // findRandomPoint samples every island by area and fails now and then: retry on ours.
   for (int attempt = 0; attempt < 1000; ++attempt) {
     dtPolyRef ref = 0;
     float pt[3];
-    if (dtStatusFailed(impl_->query->findRandomPoint(&impl_->filter, detourRandom, &ref, pt)) || !ref) continue;
+    last = query->findRandomPoint(&impl_->filter, detourRandom, &ref, pt);
+    if (dtStatusFailed(last) || !ref) continue;
     if (impl_->island_of_poly[impl_->polyIndex(ref)] == want) {
       g_random = nullptr;
       return vec(pt);
     }
   }
   g_random = nullptr;
-  throw std::runtime_error("navmesh: no random point found on island " + std::to_string(want));
+  throw std::runtime_error("navmesh: no random point found on island " + std::to_string(want) +
+                           " in 1000 tries (last Detour status: " + statusText(last) + ")");
 }
 
 std::vector<Vec3> NavMesh::shortestPath(const Vec3& a, const Vec3& b) const {
+  const Query query = impl_->queries.lend();
   Vec3 sa, sb;
-  const dtPolyRef ra = impl_->nearest(a, &sa, impl_->extents), rb = impl_->nearest(b, &sb, impl_->extents);
+  const dtPolyRef ra = impl_->nearest(query, a, &sa, impl_->extents), rb = impl_->nearest(query, b, &sb, impl_->extents);
   if (!ra || !rb) return {};
   if (impl_->island_of_poly[impl_->polyIndex(ra)] != impl_->island_of_poly[impl_->polyIndex(rb)]) return {};
   std::vector<dtPolyRef> path(kMaxPath);
   int npath = 0;
-  const dtStatus st = impl_->query->findPath(ra, rb, ptr(sa), ptr(sb), &impl_->filter, path.data(), &npath, kMaxPath);
+  const dtStatus st = query->findPath(ra, rb, ptr(sa), ptr(sb), &impl_->filter, path.data(), &npath, kMaxPath);
   // Anything but plain success (e.g. PARTIAL to the nearest reachable point) is unreachable.
   if (st != DT_SUCCESS || npath == 0 || path[npath - 1] != rb) return {};
   std::vector<float> straight(kMaxPath * 3);
   int nstraight = 0;
-  if (dtStatusFailed(impl_->query->findStraightPath(ptr(sa), ptr(sb), path.data(), npath, straight.data(),
+  if (dtStatusFailed(query->findStraightPath(ptr(sa), ptr(sb), path.data(), npath, straight.data(),
                                                     nullptr, nullptr, &nstraight, kMaxPath)))
     return {};
   std::vector<Vec3> out;
@@ -410,20 +515,22 @@ double NavMesh::geodesicDistance(const Vec3& a, const Vec3& b) const {
 }
 
 bool NavMesh::visible(const Vec3& a, const Vec3& b) const {
+  const Query query = impl_->queries.lend();
   Vec3 sa;
-  const dtPolyRef ra = impl_->nearest(a, &sa, impl_->extents);
+  const dtPolyRef ra = impl_->nearest(query, a, &sa, impl_->extents);
   if (!ra) return false;
   float t = 0, normal[3];
   std::vector<dtPolyRef> path(kMaxPath);
   int npath = 0;
-  if (dtStatusFailed(impl_->query->raycast(ra, ptr(sa), ptr(b), &impl_->filter, &t, normal, path.data(), &npath, kMaxPath)))
+  if (dtStatusFailed(query->raycast(ra, ptr(sa), ptr(b), &impl_->filter, &t, normal, path.data(), &npath, kMaxPath)))
     return false;
   return t >= 1.0f;  // FLT_MAX: the segment never leaves the mesh
 }
 
 StepResult NavMesh::tryStep(const Vec3& start, const Vec3& end, bool allow_sliding) const {
+  const Query query = impl_->queries.lend();
   Vec3 s;
-  const dtPolyRef ref = impl_->nearest(start, &s, impl_->extents);
+  const dtPolyRef ref = impl_->nearest(query, start, &s, impl_->extents);
   if (!ref) return {start, true};
   s.y = start.y;  // keep the agent's own height; Detour works on the horizontal plane
   Vec3 target = end;
@@ -432,7 +539,7 @@ StepResult NavMesh::tryStep(const Vec3& start, const Vec3& end, bool allow_slidi
     float t = 0, normal[3];
     std::vector<dtPolyRef> path(kMaxPath);
     int npath = 0;
-    if (dtStatusSucceed(impl_->query->raycast(ref, ptr(s), ptr(end), &impl_->filter, &t, normal, path.data(), &npath, kMaxPath)) &&
+    if (dtStatusSucceed(query->raycast(ref, ptr(s), ptr(end), &impl_->filter, &t, normal, path.data(), &npath, kMaxPath)) &&
         t < 1.0f) {
       const Vec3 delta = end - s;
       const float len = delta.horizontalNorm();
@@ -443,12 +550,12 @@ StepResult NavMesh::tryStep(const Vec3& start, const Vec3& end, bool allow_slidi
   float result[3];
   dtPolyRef visited[kMaxVisited];
   int nvisited = 0;
-  if (dtStatusFailed(impl_->query->moveAlongSurface(ref, ptr(s), ptr(target), &impl_->filter, result, visited,
+  if (dtStatusFailed(query->moveAlongSurface(ref, ptr(s), ptr(target), &impl_->filter, result, visited,
                                                     &nvisited, kMaxVisited)) || nvisited == 0)
     return {start, true};
   Vec3 moved = vec(result);
   // moveAlongSurface does not project y onto the surface.
-  moved.y = impl_->heightAt(visited[nvisited - 1], moved);
+  moved.y = impl_->heightAt(query, visited[nvisited - 1], moved);
   // habitat: a step the navmesh shortened is a collision.
   const Vec3 want = end - start, got = moved - start;
   const bool collided = got.dot(got) + 1e-5f < want.dot(want);

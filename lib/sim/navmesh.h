@@ -6,6 +6,11 @@
 // within `snap_half_extents_m`; points farther than that are "off the navmesh".
 // Islands are connected components of the polygon graph; the main island is the largest by
 // area (furniture tops form small islands of their own).
+//
+// Thread safety: every const method may be called from several threads at once on one NavMesh
+// (each concurrent call borrows its own Detour query object from an internal pool; the mesh
+// itself is read-only after build/load). randomPoint draws only from the caller's `rng`.
+// Moving or destroying a NavMesh while another thread queries it is not allowed.
 #include <cstdint>
 #include <filesystem>
 #include <limits>

@@ -9,6 +9,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "core/errors.h"
 #include "core/thread_pool.h"
 
 namespace smartway::sim {
@@ -104,9 +105,9 @@ struct Renderer::Impl {
 
 Renderer::Renderer(const Scene& scene, RendererOptions options)
     : impl_(std::make_unique<Impl>(options)), scene_(scene) {
-  if (scene.triangles.empty()) throw std::invalid_argument("Renderer: scene has no triangles");
+  if (scene.triangles.empty()) throw core::InputError("Renderer: the scene has no triangles");
   impl_->device = rtcNewDevice("threads=1");  // our pool parallelises; Embree builds serially
-  if (!impl_->device) throw std::runtime_error("Embree: cannot create device");
+  if (!impl_->device) throw core::EnvironmentError("Embree: cannot create device");
   rtcSetDeviceErrorFunction(impl_->device, embreeError, nullptr);
   impl_->scene = rtcNewScene(impl_->device);
   RTCGeometry geom = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);

@@ -9,6 +9,12 @@
 // RGB: base colour x texture x vertex colour, Lambert-shaded by a headlight at the camera plus
 // ambient, so people and MLLMs can read the images. Depth: metres, clipped to the spec's range
 // (misses read max_depth). Semantics: object instance (index + 1, 0 = nothing) and category id.
+//
+// Lifetime and thread safety: a Renderer keeps a reference to its Scene, which must outlive it
+// and stay unchanged (keep both in one owner). Every const render call may
+// run from several threads at once: the Embree scene is read-only after construction, each call
+// uses its own ray contexts, and the worker pool serves one call at a time while the others
+// trace on their own threads (core::ThreadPool).
 #include <memory>
 #include <vector>
 

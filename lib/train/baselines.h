@@ -7,12 +7,13 @@
 // Both return an NMS-style map: 1 at the chosen cells, 0 elsewhere.
 #include <array>
 
+#include "core/polar_grid.h"
 #include "data/waypoint_store.h"
 
 namespace smartway::train {
 
-std::array<float, data::kCells> uniformPriorMap(int k = 5);
-std::array<float, data::kCells> freeSpaceMap(const data::WaypointSample& sample, const core::CameraRigConfig& rig,
+core::Heatmap uniformPriorMap(int k = 5);
+core::Heatmap freeSpaceMap(const data::WaypointSample& sample, const core::CameraRigConfig& rig,
                                              int k = 5);
 
 }  // namespace smartway::train

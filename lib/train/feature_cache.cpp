@@ -4,64 +4,61 @@
 #include <torch/torch.h>
 
 #include <cstdio>
+#include <optional>
 
 #include "core/errors.h"
 #include "core/progress.h"
 #include "core/hash.h"
 #include "data/hdf5_util.h"
 #include "data/waypoint_store.h"
-#include "model/weights.h"
+#include "model/checkpoint.h"
 
 namespace smartway::train {
 namespace fs = std::filesystem;
 using namespace data::h5;
 
-std::string encoderWeightsHash(const model::WaypointModel& model) {
-  core::Fnv1a64 h;
-  auto mix = [&](const torch::nn::Module& m) {
-    for (const auto& [name, t] : model::stateDict(m)) {
-      const auto c = t.to(torch::kFloat).contiguous();
-      h.add(name).add(c.data_ptr(), static_cast<size_t>(c.numel()) * sizeof(float));
-    }
-  };
-  if (model.rgbEncoder()) mix(*model.rgbEncoder());
-  mix(*model.depthEncoder());
-  return h.hex();
+namespace {
+// The attributes that identify a cache file; nullopt when it cannot be read as one.
+struct CacheIdentity {
+  std::string encoders, hash, samples, rig;
+};
+std::optional<CacheIdentity> readIdentity(const fs::path& path) {
+  Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  if (file < 0) return std::nullopt;
+  try {
+    return CacheIdentity{readStringAttr(file, "encoders"), readStringAttr(file, "weights_hash"),
+                         readStringAttr(file, "samples"), readStringAttr(file, "camera_rig")};
+  } catch (const std::runtime_error&) {  // an attribute is missing: a partial or foreign file
+    return std::nullopt;
+  }
 }
+}  // namespace
 
 fs::path ensureFeatureCache(const model::WaypointModel& model, const fs::path& dataset, const fs::path& cache_dir,
                             int batch_size) {
   quiet();
   const data::WaypointReader reader(dataset);
-  const auto& cfg = model.config();
-  const std::string encoders = cfg.rgb_encoder + "+ddppo";
-  const std::string hash = encoderWeightsHash(model);
+  const std::string encoders = std::string(model::rgbEncoderName(model.config().rgb_encoder)) + "+ddppo";
+  const std::string hash = model::encoderWeightsHash(model);
   const fs::path path = cache_dir / (dataset.stem().string() + "." + encoders + "." + hash + ".h5");
-  const std::string rig = data::rigToJson(reader.rig());
+  const auto& rig = reader.rig();
   if (fs::exists(path)) {
-    Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
-    if (file >= 0) {
-      try {
-        const bool same = readStringAttr(file, "encoders") == encoders && readStringAttr(file, "weights_hash") == hash &&
-                          readStringAttr(file, "samples") == std::to_string(reader.size());
-        if (same && readStringAttr(file, "camera_rig") != rig)
-          throw core::InputError("feature cache " + path.string() + " was computed from a dataset with another camera rig (" +
-                                 readStringAttr(file, "camera_rig") + "); delete it or point cache_dir elsewhere");
-        if (same) {
-          spdlog::info("feature cache: reusing {}", path.string());
-          return path;
-        }
-      } catch (const std::runtime_error& e) {
-        if (dynamic_cast<const core::InputError*>(&e)) throw;
-      }
+    const auto id = readIdentity(path);
+    if (id && id->encoders == encoders && id->hash == hash && id->samples == std::to_string(reader.size())) {
+      if (core::CameraRigConfig::fromJson(id->rig) != rig)
+        throw core::InputError("feature cache " + path.string() + " was computed from a dataset with another camera rig (" +
+                               id->rig + "); delete it or point cache_dir elsewhere");
+      spdlog::info("feature cache: reusing {}", path.string());
+      return path;
     }
     spdlog::warn("feature cache: {} is stale or unreadable, rebuilding", path.string());
   }
+  model.checkImageSizes(rig.num_views, rig.rgb.width, rig.rgb.height, rig.depth.width, rig.depth.height);
   fs::create_directories(cache_dir);
   const fs::path tmp = cache_dir / ("." + path.filename().string() + ".partial");
   {
     Handle file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
-    if (file < 0) throw std::runtime_error("HDF5: cannot create " + tmp.string());
+    if (file < 0) throw core::EnvironmentError("HDF5: cannot create " + tmp.string());
     const hsize_t views = reader.rig().num_views;
     Handle rgb, depth;
     core::Progress progress("feature cache " + dataset.filename().string(), reader.size(), "sample");
@@ -70,13 +67,9 @@ fs::path ensureFeatureCache(const model::WaypointModel& model, const fs::path& d
       std::vector<torch::Tensor> rgbs, depths;
       for (int64_t i = start; i < start + n; ++i) {
         const auto s = reader.read(i);
-        std::vector<torch::Tensor> r, d;
-        for (const auto& im : s.rgb)
-          r.push_back(torch::from_blob(const_cast<uint8_t*>(im.data.data()), {im.height, im.width, 3}, torch::kUInt8).clone());
-        for (const auto& im : s.depth)
-          d.push_back(torch::from_blob(const_cast<float*>(im.data.data()), {im.height, im.width}, torch::kFloat).clone());
-        rgbs.push_back(torch::stack(r));
-        depths.push_back(torch::stack(d));
+        const auto pano = model::panoramaTensors(s.rgb, s.depth);
+        rgbs.push_back(pano.rgb[0]);
+        depths.push_back(pano.depth[0]);
       }
       const auto f = model.encode(torch::stack(rgbs), torch::stack(depths));
       const auto dflat = f.depth.reshape({n, static_cast<int64_t>(views), -1}).contiguous();
@@ -91,7 +84,7 @@ fs::path ensureFeatureCache(const model::WaypointModel& model, const fs::path& d
     }
     writeStringAttr(file, "encoders", encoders);
     writeStringAttr(file, "weights_hash", hash);
-    writeStringAttr(file, "camera_rig", rig);
+    writeStringAttr(file, "camera_rig", rig.toJson());
     writeStringAttr(file, "samples", std::to_string(reader.size()));
     writeStringAttr(file, "dataset", fs::absolute(dataset).string());
   }
@@ -139,7 +132,7 @@ model::ViewFeatures FeatureCache::read(const std::vector<int64_t>& indices, cons
   };
   model::ViewFeatures f;
   f.depth = rows(impl_->depth, impl_->depth_dims);
-  if (o.fusion() != "depth_only") {
+  if (o.fusion() != model::Fusion::kDepthOnly) {
     if (!hasRgb()) throw core::InputError("feature cache " + impl_->path.string() + " has no RGB features");
     f.rgb = rows(impl_->rgb, impl_->rgb_dims);
   }

@@ -1,4 +1,6 @@
 #pragma once
+// Layer train (see loss.h).
+//
 // Feature cache: the frozen encoders run once per dataset. Per-view features go to an HDF5
 // file named after the encoders and a hash of their weights,
 //   <cache_dir>/<dataset stem>.<rgb encoder>+ddppo.<weights hash>.h5
@@ -14,15 +16,14 @@
 
 namespace smartway::train {
 
-/// FNV-1a 64 of the encoders' parameter and buffer bytes, as 16 hex digits.
-std::string encoderWeightsHash(const model::WaypointModel& model);
-
 /// Builds the cache for `dataset` unless a valid one exists (`batch_size` panoramas per encoder
 /// call); returns its path.
-/// InputError when an existing cache was made from a dataset with another camera rig.
+/// InputError when an existing cache was made from a dataset with another camera rig, or when
+/// the dataset's images do not suit the encoders (WaypointModel::checkImageSizes), before any work.
 std::filesystem::path ensureFeatureCache(const model::WaypointModel& model, const std::filesystem::path& dataset,
                                          const std::filesystem::path& cache_dir, int batch_size = 1);
 
+/// Reads a cache file. Thread safety: one FeatureCache per thread (HDF5 handles are not shared).
 class FeatureCache {
  public:
   explicit FeatureCache(const std::filesystem::path& path);

@@ -15,10 +15,10 @@ namespace {
 WaypointModelConfig config(const std::string& name, bool bf16) {
   WaypointModelConfig c;
   c.random_init = true;
-  c.bf16_encoders = bf16;
-  if (name == "cwp") c.rgb_encoder = "resnet50", c.fusion = "cwp";
-  if (name == "depth_only") c.rgb_encoder = "none", c.fusion = "depth_only";
-  if (name == "smartway") c.rgb_encoder = "dinov2_vits14_reg", c.fusion = "cross_attention";
+  c.precision.rgb = bf16 ? Precision::kBf16 : Precision::kFp32;
+  if (name == "cwp") c.rgb_encoder = RgbEncoder::kResNet50, c.fusion = Fusion::kCwp;
+  if (name == "depth_only") c.rgb_encoder = RgbEncoder::kNone, c.fusion = Fusion::kDepthOnly;
+  if (name == "smartway") c.rgb_encoder = RgbEncoder::kDinoV2Vits14Reg, c.fusion = Fusion::kCrossAttention;
   return c;
 }
 

@@ -7,11 +7,12 @@
 #include <benchmark/benchmark.h>
 #include <torch/torch.h>
 
-#include "train/trainer.h"
+#include "model/waypoint_model.h"
+#include "train/loss.h"
 
 using namespace smartway;
 
-static void run(benchmark::State& state, const std::string& fusion, int64_t rgb_dim, bool bf16 = false) {
+static void run(benchmark::State& state, model::Fusion fusion, int64_t rgb_dim, bool bf16 = false) {
   at::globalContext().setFlushDenormal(true);
   at::set_num_threads(static_cast<int>(state.range(0)));
   torch::manual_seed(0);
@@ -22,21 +23,22 @@ static void run(benchmark::State& state, const std::string& fusion, int64_t rgb_
   torch::optim::AdamW opt(p->parameters(), torch::optim::AdamWOptions(1e-6).weight_decay(0.01));
   const model::ViewFeatures features{torch::randn({batch * views, rgb_dim}), torch::randn({batch * views, 2048})};
   const auto target = torch::rand({batch, 120, 12}) * 10, occ = (torch::rand({batch, 120, 12}) > 0.5).to(torch::kFloat);
-  train::TrainConfig cfg;
+  const train::LossConfig cfg;
+  const auto head = bf16 ? model::Precision::kBf16 : model::Precision::kFp32;
   for (auto _ : state) {
     opt.zero_grad();
-    auto loss = train::waypointLoss(train::predictorLogits(p, features, bf16), target, occ, cfg).total;
+    auto loss = train::waypointLoss(model::predictLogits(p, features, head), target, occ, cfg).total;
     loss.backward();
     opt.step();
   }
   state.counters["samples/s"] = benchmark::Counter(static_cast<double>(state.iterations() * batch), benchmark::Counter::kIsRate);
 }
 
-static void BM_TrainStep_DepthOnly(benchmark::State& s) { run(s, "depth_only", 1); }
-static void BM_TrainStep_SmartWay(benchmark::State& s) { run(s, "cross_attention", 384); }
+static void BM_TrainStep_DepthOnly(benchmark::State& s) { run(s, model::Fusion::kDepthOnly, 1); }
+static void BM_TrainStep_SmartWay(benchmark::State& s) { run(s, model::Fusion::kCrossAttention, 384); }
 // predictor_bf16 training: CPU autocast in bf16 over fp32 master weights.
-static void BM_TrainStep_DepthOnlyBf16(benchmark::State& s) { run(s, "depth_only", 1, true); }
-static void BM_TrainStep_SmartWayBf16(benchmark::State& s) { run(s, "cross_attention", 384, true); }
+static void BM_TrainStep_DepthOnlyBf16(benchmark::State& s) { run(s, model::Fusion::kDepthOnly, 1, true); }
+static void BM_TrainStep_SmartWayBf16(benchmark::State& s) { run(s, model::Fusion::kCrossAttention, 384, true); }
 BENCHMARK(BM_TrainStep_DepthOnly)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
 BENCHMARK(BM_TrainStep_SmartWay)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
 BENCHMARK(BM_TrainStep_DepthOnlyBf16)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);

@@ -10,7 +10,7 @@ namespace smartway::model {
 namespace {
 
 // The sizes make_parity.py uses: small hidden size, the real head count and layout.
-PredictorOptions small(const std::string& fusion, int64_t rgb_dim) {
+PredictorOptions small(Fusion fusion, int64_t rgb_dim) {
   return PredictorOptions().fusion(fusion).rgb_feature_dim(rgb_dim).hidden(96).ffn(384);
 }
 
@@ -22,7 +22,7 @@ torch::Tensor run(WaypointPredictor& p, const std::map<std::string, torch::Tenso
 
 TEST(Predictor, CwpMatchesPythonReference) {
   const auto dir = parity::files("cwp");
-  WaypointPredictor p(small("cwp", 32 * 7 * 7));
+  WaypointPredictor p(small(Fusion::kCwp, 32 * 7 * 7));
   loadStateDict(*p, dir / "cwp_weights.pt");
   const auto out = run(p, parity::io("cwp"));
   EXPECT_EQ(out.sizes(), (std::vector<int64_t>{2, 120, 12}));
@@ -34,14 +34,14 @@ TEST(Predictor, CwpCheckpointRoundTripThroughExportScript) {
   const auto r = smartway::testing::runCommand(smartway::testing::python() + " scripts/export_weights.py " +
                                                (dir / "cwp_checkpoint.pth").string() + " " + (dir / "cwp_export.pt").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  WaypointPredictor p(small("cwp", 32 * 7 * 7));
+  WaypointPredictor p(small(Fusion::kCwp, 32 * 7 * 7));
   loadStateDict(*p, dir / "cwp_export.pt");  // {'predictor': {'state_dict'}} with 'module.' prefixes
   EXPECT_LT(parity::maxAbsDiff(run(p, parity::io("cwp")), parity::io("cwp").at("output")), 1e-4);
 }
 
 TEST(Predictor, SmartwayCrossAttentionMatchesAndNamesItsUnusedKeys) {
   const auto dir = parity::files("cross_attention");
-  WaypointPredictor p(small("cross_attention", 384));
+  WaypointPredictor p(small(Fusion::kCrossAttention, 384));
   // Strict loading refuses the 12 keys SmartWay's forward never uses...
   try {
     loadStateDict(*p, dir / "cross_attention_weights.pt");
@@ -57,13 +57,13 @@ TEST(Predictor, SmartwayCrossAttentionMatchesAndNamesItsUnusedKeys) {
 
 TEST(Predictor, DepthOnlyMatchesPythonReference) {
   const auto dir = parity::files("depth_only");
-  WaypointPredictor p(small("depth_only", 1));
+  WaypointPredictor p(small(Fusion::kDepthOnly, 1));
   loadStateDict(*p, dir / "depth_only_weights.pt");
   EXPECT_LT(parity::maxAbsDiff(run(p, parity::io("depth_only")), parity::io("depth_only").at("output")), 1e-4);
 }
 
 TEST(Predictor, FullSizeShapesAndParameterNames) {
-  WaypointPredictor p(PredictorOptions().fusion("cross_attention").rgb_feature_dim(384));
+  WaypointPredictor p(PredictorOptions().fusion(Fusion::kCrossAttention).rgb_feature_dim(384));
   p->eval();
   torch::NoGradGuard no_grad;
   const auto out = p->forward(torch::randn({12, 384}), torch::randn({12, 128, 4, 4}));
@@ -84,15 +84,19 @@ TEST(Predictor, ViewMaskIsCircularNeighbours) {
 }
 
 TEST(Predictor, WrongFeatureShapesAreClearErrors) {
-  WaypointPredictor p(small("cwp", 32 * 7 * 7));
+  WaypointPredictor p(small(Fusion::kCwp, 32 * 7 * 7));
   EXPECT_THROW(p->forward(torch::randn({12, 32, 7, 7}), torch::randn({11, 128, 4, 4})), c10::Error);
   EXPECT_THROW(p->forward(torch::randn({12, 16, 7, 7}), torch::randn({12, 128, 4, 4})), c10::Error);
-  EXPECT_THROW(WaypointPredictor(PredictorOptions().fusion("concat")), c10::Error);
+}
+
+TEST(Predictor, FusionNamesRoundTrip) {
+  for (const auto& name : fusionNames()) EXPECT_EQ(fusionName(*fusionFromName(name)), name);
+  EXPECT_FALSE(fusionFromName("concat").has_value());
 }
 
 TEST(Predictor, ShapeMismatchedWeightsAreNamed) {
   const auto dir = parity::files("depth_only");
-  WaypointPredictor p(PredictorOptions().fusion("depth_only"));  // hidden 768 against a 96-wide file
+  WaypointPredictor p(PredictorOptions().fusion(Fusion::kDepthOnly));  // hidden 768 against a 96-wide file
   try {
     loadStateDict(*p, dir / "depth_only_weights.pt");
     FAIL();

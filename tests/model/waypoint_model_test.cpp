@@ -51,14 +51,14 @@ TEST(WaypointModel, SmartWayWithLoadedPredictorAndBf16) {
   smartway::testing::TempDir dir;
   torch::manual_seed(1);
   // A SmartWay-layout predictor file with its 12 unused keys next to the real ones.
-  WaypointPredictor source(PredictorOptions().fusion("cross_attention").rgb_feature_dim(384));
+  WaypointPredictor source(PredictorOptions().fusion(Fusion::kCrossAttention).rgb_feature_dim(384));
   auto sd = stateDict(*source);
   for (const auto& k : smartwayUnusedKeys()) sd[k] = torch::zeros({1});
   writeTensorDict(dir / "smartway.pt", sd);
   const auto cfg = "rgb_encoder: dinov2_vits14_reg\nfusion: cross_attention\nrandom_init: true\nweights: {predictor: " +
                    (dir / "smartway.pt").string() + "}\n";
   const WaypointModel fp32(parse(cfg));
-  const WaypointModel bf16(parse(cfg + "precision: bf16\n"));
+  const WaypointModel bf16(parse(cfg + "precision: {rgb: bf16}\n"));
   const auto rgb = torch::randint(0, 255, {1, 12, 224, 224, 3}, torch::kUInt8);
   const auto depth = torch::rand({1, 12, 256, 256});
   const auto f = fp32.encode(rgb, depth);
@@ -70,6 +70,91 @@ TEST(WaypointModel, SmartWayWithLoadedPredictorAndBf16) {
   // Random encoders differ between the two models, so compare bf16 with fp32 on one model's
   // predictor: the bf16 head on the same features stays close.
   EXPECT_EQ(bf16.encode(rgb, depth).rgb.dtype(), torch::kFloat);
+  EXPECT_EQ(bf16.rgbEncoder()->parameters().front().scalar_type(), torch::kBFloat16);
+  EXPECT_EQ(bf16.depthEncoder()->parameters().front().scalar_type(), torch::kFloat);
+}
+
+TEST(WaypointModel, PrecisionBlockAndItsOldKeys) {
+  const auto c = parse("rgb_encoder: none\nfusion: depth_only\nprecision: {depth: bf16, head: bf16}\n");
+  EXPECT_EQ(c.precision.rgb, Precision::kFp32);
+  EXPECT_EQ(c.precision.depth, Precision::kBf16);
+  EXPECT_EQ(c.precision.head, Precision::kBf16);
+  // The keys of earlier versions name their replacements.
+  for (const std::string old : {"precision: bf16\n", "depth_bf16: true\n", "predictor_bf16: true\n"}) {
+    try {
+      parse("rgb_encoder: none\nfusion: depth_only\n" + old);
+      ADD_FAILURE() << old;
+    } catch (const core::ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("precision"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("head"), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(WaypointModel, Bf16HeadIsAutocastOverFp32Weights) {
+  // One meaning everywhere: the head's weights stay fp32, its compute runs in bf16.
+  WaypointModel fp32(parse("rgb_encoder: none\nfusion: depth_only\nrandom_init: true\n"));
+  torch::manual_seed(0);
+  WaypointModel bf16(parse("rgb_encoder: none\nfusion: depth_only\nrandom_init: true\nprecision: {head: bf16}\n"));
+  EXPECT_EQ(bf16.predictor()->parameters().front().scalar_type(), torch::kFloat);
+  loadStateDict(*bf16.predictor(), stateDict(*fp32.predictor()));
+  ViewFeatures f{torch::Tensor(), torch::randn({12, 128, 4, 4})};
+  torch::NoGradGuard no_grad;
+  const auto a = fp32.predict(f), b = bf16.predict(f);
+  EXPECT_EQ(b.scalar_type(), torch::kFloat);
+  const double scale = a.abs().max().item<double>();
+  EXPECT_GT((a - b).abs().max().item<double>(), 0.0);  // bf16 did run
+  EXPECT_LT((a - b).abs().max().item<double>(), 0.05 * scale);
+}
+
+TEST(WaypointModel, Bf16AutocastRunsTheSmartWayHeadWithFp32Gradients) {
+  torch::manual_seed(0);
+  WaypointPredictor head(PredictorOptions().fusion(Fusion::kCrossAttention).rgb_feature_dim(384).hidden_dropout(0)
+                                    .attention_dropout(0).fusion_dropout(0));
+  const ViewFeatures f{torch::randn({2 * 12, 384}), torch::rand({2 * 12, 128, 4, 4})};
+  const auto fp32 = predictLogits(head, f, Precision::kFp32);
+  const auto bf16 = predictLogits(head, f, Precision::kBf16);
+  ASSERT_EQ(bf16.scalar_type(), torch::kFloat);
+  const double scale = fp32.abs().max().item<double>();
+  EXPECT_GT((bf16 - fp32).abs().max().item<double>(), 0.0);  // bf16 did run
+  EXPECT_LT((bf16 - fp32).abs().max().item<double>(), 0.05 * scale);
+  bf16.sum().backward();
+  for (const auto& p : head->parameters()) {
+    ASSERT_TRUE(p.grad().defined());
+    EXPECT_EQ(p.grad().scalar_type(), torch::kFloat);
+  }
+}
+TEST(WaypointModel, ImageSizesThatDoNotSuitTheEncodersAreNamed) {
+  const WaypointModel m(parse("rgb_encoder: none\nfusion: depth_only\nrandom_init: true\n"));
+  EXPECT_NO_THROW(m.checkImageSizes(12, 32, 32, 256, 256));  // no RGB encoder: any RGB size
+  try {
+    m.checkImageSizes(12, 32, 32, 32, 32);  // the smoke data's old depth size: 1x1 instead of 4x4
+    FAIL();
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("depth 32x32"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("2048"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(m.checkImageSizes(8, 32, 32, 256, 256), core::InputError);  // 8 views, the head takes 12
+}
+
+TEST(WaypointModel, PanoramaTensorsStackAndResize) {
+  std::vector<core::ImageU8> rgb(12, core::ImageU8(64, 48, 3, 200));
+  std::vector<core::ImageF32> depth(12, core::ImageF32(256, 160, 1, 0.5f));
+  depth[3].at(10, 20) = 0.25f;
+  const auto same = panoramaTensors(rgb, depth);
+  EXPECT_EQ(same.rgb.sizes(), (std::vector<int64_t>{1, 12, 48, 64, 3}));
+  EXPECT_EQ(same.depth.sizes(), (std::vector<int64_t>{1, 12, 160, 256}));
+  EXPECT_EQ(same.depth[0][3][20][10].item<float>(), 0.25f);
+  const auto resized = panoramaTensors(rgb, depth, EncoderInputSize{});
+  EXPECT_EQ(resized.rgb.sizes(), (std::vector<int64_t>{1, 12, 224, 224, 3}));
+  EXPECT_EQ(resized.depth.sizes(), (std::vector<int64_t>{1, 12, 256, 256}));
+  EXPECT_EQ(resized.rgb.max().item<int>(), 200);  // a flat image stays flat
+  // Nearest for depth: only stored values, none invented between them.
+  const auto values = std::get<0>(at::_unique(resized.depth[0][3]));
+  EXPECT_EQ(values.numel(), 2);
+  std::vector<core::ImageF32> ragged = depth;
+  ragged[5] = core::ImageF32(128, 128, 1);
+  EXPECT_THROW(panoramaTensors(rgb, ragged), core::InputError);
 }
 
 TEST(WaypointModel, WrongImageShapesAreClearErrors) {

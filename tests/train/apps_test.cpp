@@ -8,6 +8,7 @@
 #include "core/config.h"
 #include "core/json_io.h"
 #include "fixture.h"
+#include "model/checkpoint.h"
 #include "model/weights.h"
 
 namespace smartway::train {
@@ -46,7 +47,7 @@ TEST(TrainApps, EvalWritesTheTableAndExactKeys) {
 
 TEST(TrainApps, Bf16CheckpointEvaluatesAndExports) {
   smartway::testing::TempDir dir;
-  trainOnce(dir.path(), "  predictor_bf16: true\n");
+  trainOnce(dir.path(), "  precision: {head: bf16}\n");
   const auto ckpt = (dir / "run/checkpoints/best.pt").string();
   auto r = runCommand(bin("eval_waypoint") + " --checkpoint " + ckpt + " --data " +
                       (fixture::dataDir() / "val_unseen.h5").string() + " --vis 2 --out " + (dir / "eval").string());
@@ -72,7 +73,7 @@ TEST(TrainApps, EveryShippedWaypointConfigResolves) {
     TrainConfig::fromConfig(root.section("train"));
     EXPECT_NO_THROW(cfg.checkAllKeysUsed()) << entry.path();
     if (entry.path().stem() == "smartway_bf16") {
-      EXPECT_TRUE(m.bf16_predictor);
+      EXPECT_EQ(m.precision.head, model::Precision::kBf16);
     }
     ++checked;
   }
@@ -99,8 +100,8 @@ TEST(TrainApps, TorchScriptRunsInPythonAndCppLikeTheModel) {
   auto r = runCommand(bin("export_torchscript") + " --checkpoint " + ckpt.string() + " --out " + (dir / "model.pt").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   // The C++ model from the same checkpoint, on fixed features.
-  const auto c = loadCheckpoint(ckpt);
-  auto model = buildSeededModel(modelConfigOf(c), static_cast<uint64_t>(c.seed));
+  const auto c = model::loadCheckpoint(ckpt);
+  auto model = model::buildSeededModel(model::modelConfigOf(c), static_cast<uint64_t>(c.seed));
   model::loadStateDict(*model->predictor(), c.predictor);
   model->predictor()->eval();
   torch::manual_seed(11);

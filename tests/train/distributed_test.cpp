@@ -6,6 +6,7 @@
 #include <torch/torch.h>
 
 #include "fixture.h"
+#include "model/checkpoint.h"
 #include "train/trainer.h"
 
 namespace smartway::train {
@@ -20,7 +21,7 @@ void writeConfig(const std::filesystem::path& path, const std::string& loss) {
 }
 
 double maxParamDiff(const std::filesystem::path& a, const std::filesystem::path& b) {
-  const auto ca = loadCheckpoint(a), cb = loadCheckpoint(b);
+  const auto ca = model::loadCheckpoint(a), cb = model::loadCheckpoint(b);
   double worst = 0;
   for (const auto& [k, v] : ca.predictor) worst = std::max(worst, (v - cb.predictor.at(k)).abs().max().item<double>());
   return worst;
@@ -38,7 +39,7 @@ TEST(Distributed, TwoProcessesMatchOneWithTheSameGlobalBatch) {
     const double diff = maxParamDiff(dir / "one/checkpoints/latest.pt", dir / "two/checkpoints/latest.pt");
     EXPECT_LT(diff, 1e-5) << loss;
     // It did train: the loss was computed and logged on both sides alike.
-    EXPECT_EQ(loadCheckpoint(dir / "two/checkpoints/latest.pt").epoch, 1);
+    EXPECT_EQ(model::loadCheckpoint(dir / "two/checkpoints/latest.pt").epoch, 1);
   }
 }
 

@@ -1,0 +1,47 @@
+#pragma once
+// Layer model (see waypoint_model.h). Checkpoints of a trained waypoint predictor, and the model
+// they describe, so every layer above `model` (train, nav, the apps) loads one the same way.
+//
+// A checkpoint is a pickled dict that Python's torch.load reads: format, model config (YAML),
+// epoch, predictor weights {name: tensor} (fp32), optimizer state (LibTorch archive bytes),
+// encoder hash, metrics (JSON), best value, seed. Files are written atomically.
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <string>
+
+#include "model/waypoint_model.h"
+
+namespace smartway::model {
+
+struct Checkpoint {
+  std::string model_yaml;       ///< the resolved `model:` section
+  int epoch = 0;
+  std::map<std::string, torch::Tensor> predictor;
+  std::string optimizer_state;  ///< LibTorch archive bytes
+  std::string encoder_hash;     ///< encoderWeightsHash of the encoders it was trained on
+  std::string metrics_json;
+  double best_value = 0;
+  int64_t seed = 0;             ///< the torch seed random-init encoders were built with
+};
+
+/// Writes atomically (temp file + rename).
+void saveCheckpoint(const std::filesystem::path& path, const Checkpoint& checkpoint);
+/// InputError for a missing file or one that is not a SmartWay waypoint checkpoint.
+Checkpoint loadCheckpoint(const std::filesystem::path& path);
+
+/// The model config stored in a checkpoint (random encoders are re-created from `seed`).
+WaypointModelConfig modelConfigOf(const Checkpoint& checkpoint);
+
+/// Seeds torch and builds the model, so random-init encoders are the same in every process.
+std::unique_ptr<WaypointModel> buildSeededModel(const WaypointModelConfig& config, uint64_t seed);
+
+/// The trained model of a checkpoint: its config, its encoders (weight files or re-seeded random
+/// init; InputError unless they hash as in training) and its predictor weights.
+std::unique_ptr<WaypointModel> modelFromCheckpoint(const Checkpoint& checkpoint);
+
+/// FNV-1a 64 of the encoders' parameter and buffer bytes (as float), as 16 hex digits: which
+/// encoder weights a checkpoint or a feature cache belongs to.
+std::string encoderWeightsHash(const WaypointModel& model);
+
+}  // namespace smartway::model

@@ -1,0 +1,134 @@
+#include "train/evaluation.h"
+
+#include <spdlog/spdlog.h>
+#include <torch/torch.h>
+
+#include <cstdio>
+
+#include "core/atomic_file.h"
+#include "core/errors.h"
+#include "core/json_io.h"
+#include "data/visualize.h"
+#include "data/waypoint_store.h"
+#include "eval/metrics_json.h"
+#include "model/checkpoint.h"
+#include "model/nms.h"
+#include "train/baselines.h"
+#include "train/feature_cache.h"
+
+namespace smartway::train {
+namespace fs = std::filesystem;
+
+fs::path defaultFeatureCacheDir(const fs::path& dataset) { return dataset.parent_path() / "feature_cache"; }
+
+eval::WaypointEvalSample evalSampleOf(const data::WaypointSample& s) {
+  eval::WaypointEvalSample e;
+  e.target = s.target;
+  e.obstacle = s.obstacle;
+  e.occupancy = s.occupancy;
+  e.source = s.position;
+  e.yaw = s.yaw;
+  e.neighbours = s.neighbours;
+  return e;
+}
+
+TargetBatch readTargetBatch(const data::WaypointReader& reader, const std::vector<int64_t>& idx, bool for_eval) {
+  const int64_t b = static_cast<int64_t>(idx.size());
+  TargetBatch out{torch::empty({b, 120, 12}), torch::empty({b, 120, 12}), {}};
+  for (int64_t k = 0; k < b; ++k) {
+    const auto s = reader.read(idx[k], false);
+    std::copy(s.target.begin(), s.target.end(), out.target[k].data_ptr<float>());
+    float* occ = out.occupancy[k].data_ptr<float>();
+    for (int c = 0; c < core::kCells; ++c) occ[c] = s.occupancy[c];
+    if (for_eval) out.eval.push_back(evalSampleOf(s));
+  }
+  return out;
+}
+
+PredictorEvalResult evaluatePredictor(model::WaypointPredictor& predictor, const fs::path& dataset,
+                                      const fs::path& cache_path, const PredictorEvalOptions& o) {
+  const data::WaypointReader reader(dataset);
+  const FeatureCache cache(cache_path);
+  if (cache.size() != reader.size())
+    throw core::InputError("feature cache " + cache_path.string() + " does not match " + dataset.string());
+  torch::NoGradGuard no_grad;
+  predictor->eval();
+  eval::WaypointMetricsAccumulator acc(o.cwp_compat);
+  PredictorEvalResult result;
+  double loss_sum = 0;
+  const int64_t batch = std::max(1, o.batch_size);
+  for (int64_t start = 0; start < reader.size(); start += batch) {
+    std::vector<int64_t> idx;
+    for (int64_t i = start; i < std::min<int64_t>(reader.size(), start + batch); ++i) idx.push_back(i);
+    const auto feats = cache.read(idx, predictor->options);
+    auto targets = readTargetBatch(reader, idx, true);
+    const auto logits = model::predictLogits(predictor, feats, o.head);
+    if (o.loss)
+      loss_sum += waypointLoss(logits, targets.target, targets.occupancy, *o.loss).total.item<double>() * idx.size();
+    for (size_t k = 0; k < idx.size(); ++k) {
+      const auto map = model::nmsMap(logits[static_cast<int64_t>(k)], o.nms).contiguous();
+      auto& sample = targets.eval[k];
+      std::copy(map.data_ptr<float>(), map.data_ptr<float>() + core::kCells, sample.nms.begin());
+      acc.add(sample);
+      if (idx[k] < o.keep_candidates) result.candidates.push_back(eval::candidates(sample.nms));
+    }
+  }
+  result.metrics = acc.result();
+  result.mean_loss = reader.size() ? loss_sum / reader.size() : 0.0;
+  return result;
+}
+
+std::string waypointTable(const std::vector<WaypointEvalRow>& rows) {
+  std::string table =
+      "| method                 | |Delta| | Delta  |  %Open  | %Open(occ) | S_way  |  d_C  |  d_H  |\n"
+      "| ---------------------- | ------ | ------ | ------- | ------- | ------ | ----- | ----- |\n";
+  for (const auto& [name, m] : rows) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "| %-22s | %6.2f | %6.2f | %7.2f | %7.2f | %6.2f | %5.2f | %5.2f |\n", name.c_str(),
+                  m.num_delta_abs, m.num_delta, m.open_pct, m.open_occ_pct, m.wayscore, m.chamfer, m.hausdorff);
+    table += buf;
+  }
+  return table;
+}
+
+std::vector<WaypointEvalRow> evaluateWaypointRun(const WaypointEvalRequest& r, const fs::path& out_dir) {
+  if (!fs::exists(r.data)) throw core::InputError("data not found: " + r.data.string());
+  const data::WaypointReader reader(r.data);
+  std::vector<WaypointEvalRow> rows;
+  std::vector<std::vector<std::pair<int, int>>> picks;
+  if (!r.checkpoint.empty()) {
+    auto model = model::modelFromCheckpoint(model::loadCheckpoint(r.checkpoint));
+    const auto& cfg = model->config();
+    const auto cache = ensureFeatureCache(*model, r.data, r.cache_dir.empty() ? defaultFeatureCacheDir(r.data) : r.cache_dir);
+    PredictorEvalOptions o;
+    o.nms = cfg.nms;
+    o.head = cfg.precision.head;
+    o.cwp_compat = r.cwp_compat;
+    o.keep_candidates = r.vis;
+    auto result = evaluatePredictor(model->predictor(), r.data, cache, o);
+    rows.push_back({cfg.describe(), result.metrics});
+    picks = std::move(result.candidates);
+    core::writeJsonAtomic(out_dir / "metrics.json", eval::toJson(result.metrics));
+  }
+  eval::WaypointMetricsAccumulator uniform(r.cwp_compat), free_space(r.cwp_compat);
+  for (int64_t i = 0; i < reader.size(); ++i) {
+    const auto s = reader.read(i);
+    eval::WaypointEvalSample e = evalSampleOf(s);
+    e.nms = uniformPriorMap();
+    uniform.add(e);
+    e.nms = freeSpaceMap(s, reader.rig());
+    free_space.add(e);
+    if (i < r.vis) {
+      const auto cells = i < static_cast<int64_t>(picks.size()) ? picks[i] : eval::candidates(e.nms);
+      core::writePng(out_dir / "vis" / (s.viewpoint_id + ".png"), data::sampleOverview(s, 6, cells));
+    }
+  }
+  rows.push_back({"baseline: uniform prior", uniform.result()});
+  rows.push_back({"baseline: free space", free_space.result()});
+  core::writeFileAtomic(out_dir / "table.md", waypointTable(rows));
+  core::writeJsonAtomic(out_dir / "baselines.json",
+                        {{"uniform_prior", eval::toJson(uniform.result())}, {"free_space", eval::toJson(free_space.result())}});
+  return rows;
+}
+
+}  // namespace smartway::train

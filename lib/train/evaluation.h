@@ -1,0 +1,78 @@
+#pragma once
+// Layer train (see loss.h). Waypoint evaluation of a predictor on an HDF5 split through its
+// feature cache, next to the checkpoint-free baselines (train/baselines.h), with the metrics of
+// reference.md section 6 (eval/waypoint_metrics.h). Used by train_waypoint's validation and by
+// eval_waypoint (evaluateWaypointRun writes its whole run folder).
+#include <filesystem>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "eval/waypoint_metrics.h"
+#include "model/waypoint_model.h"
+#include "train/loss.h"
+
+namespace smartway::data {
+struct WaypointSample;
+class WaypointReader;
+}  // namespace smartway::data
+
+namespace smartway::train {
+
+/// The feature cache folder of a dataset when none is configured: <dataset's folder>/feature_cache.
+std::filesystem::path defaultFeatureCacheDir(const std::filesystem::path& dataset);
+
+/// The metric inputs of a stored sample (its NMS map left empty).
+eval::WaypointEvalSample evalSampleOf(const data::WaypointSample& sample);
+
+/// Targets and occupancy masks of `indices` as float tensors [B, 120, 12], and the metric inputs
+/// when `with_eval_samples`.
+struct TargetBatch {
+  torch::Tensor target, occupancy;
+  std::vector<eval::WaypointEvalSample> eval;
+};
+TargetBatch readTargetBatch(const data::WaypointReader& reader, const std::vector<int64_t>& indices,
+                            bool with_eval_samples);
+
+struct PredictorEvalOptions {
+  model::NmsOptions nms;
+  model::Precision head = model::Precision::kFp32;  ///< as the model config says (Precision)
+  bool cwp_compat = false;    ///< WZ's mirrored prediction positions in the distance metrics
+  int batch_size = 64;        ///< samples per predictor call, >= 1
+  const LossConfig* loss = nullptr;  ///< also compute the mean loss (validation)
+  int keep_candidates = 0;    ///< return the candidate cells of the first N samples (pictures)
+};
+
+struct PredictorEvalResult {
+  eval::WaypointMetrics metrics;
+  double mean_loss = 0;  ///< when options.loss is set
+  std::vector<std::vector<std::pair<int, int>>> candidates;  ///< first keep_candidates samples
+};
+
+/// Evaluates the predictor head on a dataset through its feature cache (eval mode, no grad).
+/// InputError when the cache does not belong to the dataset.
+PredictorEvalResult evaluatePredictor(model::WaypointPredictor& predictor, const std::filesystem::path& dataset,
+                                      const std::filesystem::path& cache, const PredictorEvalOptions& options);
+
+/// What eval_waypoint runs.
+struct WaypointEvalRequest {
+  std::filesystem::path checkpoint;  ///< "" = baselines only
+  std::filesystem::path data;        ///< the HDF5 split
+  std::filesystem::path cache_dir;   ///< "" = defaultFeatureCacheDir(data)
+  bool cwp_compat = false;
+  int vis = 8;                       ///< pictures of the first N samples
+};
+
+struct WaypointEvalRow {
+  std::string name;
+  eval::WaypointMetrics metrics;
+};
+
+/// Evaluates the checkpoint (if any) and both baselines; writes `out_dir`/metrics.json (the
+/// model), baselines.json, table.md and vis/<viewpoint>.png. Returns the rows, model first.
+std::vector<WaypointEvalRow> evaluateWaypointRun(const WaypointEvalRequest& request, const std::filesystem::path& out_dir);
+
+/// The rows in the layout of SmartWay's Table II (markdown).
+std::string waypointTable(const std::vector<WaypointEvalRow>& rows);
+
+}  // namespace smartway::train
