@@ -1,9 +1,11 @@
-# Smoke config for build_waypoint_data: two small houses, tiny images, few viewpoints.
+# Smoke config for build_waypoint_data: two small houses, tiny RGB, few viewpoints. Depth stays at
+# the 256 x 256 the DD-PPO encoder needs for its 4 x 4 grid (train_waypoint refuses other sizes).
+# Run: build/bin/build_waypoint_data --config configs/smoke/build_waypoint_data.yaml --out runs/smoke_data
 threads: 2
 camera:
   include: ../camera/r2r_habitat.yaml
   rgb: {width: 32, height: 32}
-  depth: {width: 32, height: 32}
+  depth: {width: 256, height: 256}
 house: {min_rooms: 3, max_rooms: 3}
 procedural:
   train: {count: 1, seed: 1}

@@ -1,4 +1,5 @@
 # Smoke config for render_pano: tiny images.
+# Run: build/bin/render_pano --config configs/smoke/render_pano.yaml --scene ../shared/data/scenes/habitat_test_assets/simple_room.glb --up-axis z --position=3,0.15,3 --heading 30 --out runs/smoke_pano
 threads: 1
 camera:
   include: ../camera/r2r_habitat.yaml

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "core/config.h"
+#include "core/errors.h"
 
 namespace smartway::core {
 namespace {
@@ -59,6 +60,30 @@ TEST(CameraRig, MaxDepthBelowMinIsAnError) {
 TEST(CameraRig, HfovOutOfRangeIsAnError) {
   const auto cfg = Config::fromString("rgb: {hfov_deg: 0}", "rig.yaml");
   EXPECT_THROW(CameraRigConfig::fromConfig(cfg.root()), ConfigError);
+}
+
+TEST(CameraRig, JsonRoundTripAndEquality) {
+  const auto habitat = CameraRigConfig::fromConfig(Config::fromFile("configs/camera/r2r_habitat.yaml").root());
+  const auto turtle = CameraRigConfig::fromConfig(Config::fromFile("configs/camera/turtlebot4_oakd_pro.yaml").root());
+  EXPECT_EQ(CameraRigConfig::fromJson(turtle.toJson()), turtle);
+  EXPECT_EQ(CameraRigConfig::fromJson(turtle.toJson()).name, turtle.name);
+  EXPECT_NE(habitat, turtle);
+  auto renamed = habitat;
+  renamed.name = "my_copy";
+  EXPECT_EQ(renamed, habitat);  // same sensors
+  auto wider = habitat;
+  wider.depth.hfov_deg = 100;
+  EXPECT_NE(wider, habitat);
+  EXPECT_THROW(CameraRigConfig::fromJson("{\"name\": 3}"), InputError);
+  EXPECT_THROW(CameraRigConfig::fromJson("not json"), InputError);
+  try {
+    auto j = habitat.toJson();
+    j.replace(j.find("\"height\""), 8, "\"heigth\"");
+    CameraRigConfig::fromJson(j);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("depth.height"), std::string::npos) << e.what();  // keys are sorted: depth first
+  }
 }
 
 }  // namespace

@@ -141,5 +141,15 @@ TEST(Config, InvalidYamlNamesTheFile) {
   EXPECT_TRUE(contains(msg, "broken.yaml")) << msg;
 }
 
+TEST(Config, UnknownSectionFromSetNamesTheFlag) {
+  // A whole unknown section that only --set introduced is blamed on the flag, not on the file.
+  const std::string unknown = errorOf([] {
+    Config::fromString("train: {epochs: 3}\n", "run.yaml", {"trian.epochs=4"}).checkAllKeysUsed();
+  });
+  EXPECT_TRUE(contains(unknown, "'trian' (from --set trian.epochs=4)")) << unknown;
+  const std::string empty = errorOf([] { Config::empty({"model.nested.x=1"}).checkAllKeysUsed(); });
+  EXPECT_TRUE(contains(empty, "'model' (from --set model.nested.x=1)")) << empty;
+}
+
 }  // namespace
 }  // namespace smartway::core

@@ -5,6 +5,8 @@
 #include <atomic>
 #include <set>
 #include <stdexcept>
+#include <thread>
+#include <vector>
 
 namespace smartway::core {
 namespace {
@@ -37,6 +39,22 @@ TEST(ThreadPool, FirstExceptionIsRethrownAndThePoolStaysUsable) {
   std::atomic<int> sum{0};
   pool.parallelFor(10, [&](int i) { sum += i; });
   EXPECT_EQ(sum.load(), 45);
+}
+
+TEST(ThreadPool, ConcurrentAndNestedCallersAllFinish) {
+  ThreadPool pool(2);
+  std::atomic<int> sum{0};
+  std::vector<std::thread> callers;
+  for (int t = 0; t < 4; ++t)
+    callers.emplace_back([&] {
+      for (int round = 0; round < 50; ++round) pool.parallelFor(10, [&](int i) { sum += i; });
+    });
+  for (auto& c : callers) c.join();
+  EXPECT_EQ(sum.load(), 4 * 50 * 45);
+  // fn itself may call back into the pool (it runs inline then).
+  std::atomic<int> inner{0};
+  pool.parallelFor(4, [&](int) { pool.parallelFor(3, [&](int) { ++inner; }); });
+  EXPECT_EQ(inner.load(), 12);
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 
 #include "core/config.h"
 #include "sim/navmesh.h"
+#include "testing/support.h"
 
 namespace smartway::sim {
 namespace {
@@ -71,6 +72,20 @@ TEST(HouseGenerator, ConfigBoundsAreChecked) {
   const auto ok = core::Config::fromString("min_rooms: 4\nmax_rooms: 4\n");
   const House h = HouseGenerator(HouseGeneratorConfig::fromConfig(ok.root())).generate(1, "h");
   EXPECT_EQ(h.rooms.size(), 4u);
+}
+
+TEST(HouseGenerator, HouseFilesAreWrittenOnceWithTheNavmeshLast) {
+  smartway::testing::TempDir dir;
+  EXPECT_EQ(houseName(42), "house_000042");
+  HouseGeneratorConfig c;
+  c.min_rooms = c.max_rooms = 3;
+  const House house = HouseGenerator(c).generate(42, houseName(42));
+  EXPECT_FALSE(houseFilesComplete(dir.path(), house.name));
+  writeHouseFiles(dir.path(), house, NavMesh::build(house.scene));
+  EXPECT_TRUE(houseFilesComplete(dir.path(), house.name));
+  for (const char* ext : {".glb", ".json", ".navmesh"})
+    EXPECT_TRUE(std::filesystem::exists(dir / (house.name + ext))) << ext;
+  EXPECT_EQ(NavMesh::load(dir / (house.name + ".navmesh")).polygonCount(), NavMesh::build(house.scene).polygonCount());
 }
 
 }  // namespace

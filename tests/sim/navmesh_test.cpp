@@ -2,9 +2,13 @@
 
 #include <gtest/gtest.h>
 
+#include <random>
+#include <thread>
+
 #include "core/atomic_file.h"
 #include "core/errors.h"
 #include "sim/fixtures.h"
+#include "sim/house_generator.h"
 #include "testing/support.h"
 
 namespace smartway::sim {
@@ -139,6 +143,50 @@ TEST(NavMesh, OffMeshPointsAreNotNavigable) {
   EXPECT_FALSE(nav.snap({50.f, 0.f, 0.f}).has_value());
   EXPECT_EQ(nav.islandOf({50.f, 0.f, 0.f}), -1);
   EXPECT_TRUE(std::isinf(nav.geodesicDistance({0.f, 0.f, 0.f}, {50.f, 0.f, 0.f})));
+}
+
+TEST(NavMesh, ConcurrentQueriesMatchSerialResults) {
+  HouseGeneratorConfig c;
+  c.min_rooms = c.max_rooms = 5;
+  const NavMesh nav = NavMesh::build(HouseGenerator(c).generate(3, "house").scene);
+  std::mt19937_64 rng(1);
+  std::vector<std::pair<Vec3, Vec3>> pairs;
+  for (int i = 0; i < 200; ++i) pairs.push_back({nav.randomPoint(rng), nav.randomPoint(rng)});
+  struct Answer {
+    double geodesic;
+    size_t path_points;
+    bool visible;
+    Vec3 step;
+    bool collided;
+  };
+  auto ask = [&](size_t i) {
+    const auto& [a, b] = pairs[i];
+    const auto step = nav.tryStep(a, a + (b - a) * (0.5f / std::max(0.5f, (b - a).norm())));
+    return Answer{nav.geodesicDistance(a, b), nav.shortestPath(a, b).size(), nav.visible(a, b), step.position, step.collided};
+  };
+  std::vector<Answer> serial;
+  for (size_t i = 0; i < pairs.size(); ++i) serial.push_back(ask(i));
+  std::vector<Answer> parallel(pairs.size());
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t)
+    threads.emplace_back([&, t] {
+      for (int round = 0; round < 3; ++round)
+        for (size_t i = t; i < pairs.size(); i += 4) parallel[i] = ask(i);
+    });
+  for (auto& th : threads) th.join();
+  for (size_t i = 0; i < pairs.size(); ++i) {
+    EXPECT_EQ(parallel[i].geodesic, serial[i].geodesic) << i;
+    EXPECT_EQ(parallel[i].path_points, serial[i].path_points) << i;
+    EXPECT_EQ(parallel[i].visible, serial[i].visible) << i;
+    EXPECT_EQ((parallel[i].step - serial[i].step).norm(), 0.f) << i;
+    EXPECT_EQ(parallel[i].collided, serial[i].collided) << i;
+  }
+  // Random points: each thread's own generator, the same sequence as serially.
+  std::vector<Vec3> a(20), b(20);
+  std::thread t1([&] { std::mt19937_64 r(9); for (auto& p : a) p = nav.randomPoint(r); });
+  std::thread t2([&] { std::mt19937_64 r(9); for (auto& p : b) p = nav.randomPoint(r); });
+  t1.join(), t2.join();
+  for (size_t i = 0; i < a.size(); ++i) EXPECT_EQ((a[i] - b[i]).norm(), 0.f);
 }
 
 }  // namespace
