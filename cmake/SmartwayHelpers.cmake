@@ -5,6 +5,16 @@
 function(smartway_library name)
   cmake_parse_arguments(ARG "TORCH" "" "SOURCES;DEPS" ${ARGN})
   set(target smartway_${name})
+  if(NOT name IN_LIST SMARTWAY_LAYERS)
+    message(FATAL_ERROR "lib/${name} is not a layer of lib/layers.md")
+  endif()
+  foreach(dep ${ARG_DEPS})
+    if(dep MATCHES "^smartway_(.+)$" AND CMAKE_MATCH_1 IN_LIST SMARTWAY_LAYERS
+       AND NOT CMAKE_MATCH_1 IN_LIST SMARTWAY_LAYER_USES_${name})
+      message(FATAL_ERROR "smartway_${name} may not use ${dep}: lib/layers.md lets ${name} use "
+                          "'${SMARTWAY_LAYER_USES_${name}}'")
+    endif()
+  endforeach()
   add_library(${target} STATIC ${ARG_SOURCES})
   target_include_directories(${target} PUBLIC ${PROJECT_SOURCE_DIR}/lib)
   target_link_libraries(${target} PUBLIC ${ARG_DEPS})

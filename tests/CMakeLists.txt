@@ -39,6 +39,7 @@ smartway_test(sim/house_generator DEPS smartway_sim)
 smartway_test(sim/navmesh DEPS smartway_sim)
 smartway_test(sim/renderer DEPS smartway_sim)
 smartway_test(sim/scene DEPS smartway_sim)
+smartway_test(layers/includes DEPS smartway_core)
 smartway_test(smoke/shipped_configs DEPS smartway_core)
 
 if(SMARTWAY_BUILD_BENCH)

@@ -1,4 +1,7 @@
 #pragma once
+// Layer core: config, CLI shape, logging, progress, thread pool, PolarGrid, CameraRig, images,
+// JSON, atomic writes. Never knows about scenes, datasets, networks or navigation.
+//
 // Atomic writes: the content goes to a temporary file in the target's folder, then a rename
 // puts it in place, so a reader sees either the old file or the complete new one, never half.
 #include <filesystem>

@@ -1,4 +1,7 @@
 #pragma once
+// Layer core: config, CLI shape, logging, progress, thread pool, PolarGrid, CameraRig, images,
+// JSON, atomic writes. Never knows about scenes, datasets, networks or navigation.
+//
 // CameraRig: the panorama sensor suite (reference.md section 2).
 //
 // `num_views` views, view k facing k * (360 / num_views) deg CLOCKWISE of the agent's forward

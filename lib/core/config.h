@@ -1,4 +1,7 @@
 #pragma once
+// Layer core: config, CLI shape, logging, progress, thread pool, PolarGrid, CameraRig, images,
+// JSON, atomic writes. Never knows about scenes, datasets, networks or navigation.
+//
 // Typed configuration from YAML.
 //
 // A Config is a YAML tree plus bookkeeping: which file (or which --set) each key came from and

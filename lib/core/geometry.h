@@ -1,4 +1,7 @@
 #pragma once
+// Layer core: config, CLI shape, logging, progress, thread pool, PolarGrid, CameraRig, images,
+// JSON, atomic writes. Never knows about scenes, datasets, networks or navigation.
+//
 // World frame and heading conventions, in one place (reference.md section 1).
 //
 // World: habitat convention, Y up, metres. An agent with yaw 0 faces -Z; +X is to its right.

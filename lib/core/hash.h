@@ -1,4 +1,7 @@
 #pragma once
+// Layer core: config, CLI shape, logging, progress, thread pool, PolarGrid, CameraRig, images,
+// JSON, atomic writes. Never knows about scenes, datasets, networks or navigation.
+//
 // FNV-1a (64 bit): a stable, platform-independent hash for ids and cache keys (not for security).
 #include <cstddef>
 #include <cstdint>

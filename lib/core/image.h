@@ -1,4 +1,7 @@
 #pragma once
+// Layer core: config, CLI shape, logging, progress, thread pool, PolarGrid, CameraRig, images,
+// JSON, atomic writes. Never knows about scenes, datasets, networks or navigation.
+//
 // Plain images owned by the toolkit (row-major, interleaved channels) and their file IO.
 // OpenCV stays in image.cpp; the buffers wrap into torch tensors or cv::Mat without copies.
 #include <cstdint>

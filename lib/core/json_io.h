@@ -1,4 +1,7 @@
 #pragma once
+// Layer core: config, CLI shape, logging, progress, thread pool, PolarGrid, CameraRig, images,
+// JSON, atomic writes. Never knows about scenes, datasets, networks or navigation.
+//
 // JSON files: atomic writes and reads with clear errors. Include only where JSON is needed
 // (nlohmann/json is a heavy header).
 #include <filesystem>

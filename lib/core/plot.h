@@ -1,4 +1,7 @@
 #pragma once
+// Layer core: config, CLI shape, logging, progress, thread pool, PolarGrid, CameraRig, images,
+// JSON, atomic writes. Never knows about scenes, datasets, networks or navigation.
+//
 // Minimal line plots (OpenCV drawing) for run folders: loss curves and the like.
 #include <string>
 #include <vector>

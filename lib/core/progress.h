@@ -1,4 +1,7 @@
 #pragma once
+// Layer core: config, CLI shape, logging, progress, thread pool, PolarGrid, CameraRig, images,
+// JSON, atomic writes. Never knows about scenes, datasets, networks or navigation.
+//
 // Progress line for long loops: "label 120/1000 (12.0%) 34.5 it/s ETA 0:25", logged at most
 // every `interval_s` seconds and once at the end.
 #include <chrono>

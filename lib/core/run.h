@@ -1,4 +1,7 @@
 #pragma once
+// Layer core: config, CLI shape, logging, progress, thread pool, PolarGrid, CameraRig, images,
+// JSON, atomic writes. Never knows about scenes, datasets, networks or navigation.
+//
 // The shape every app shares: --config FILE, --set KEY=VALUE (repeatable), --out DIR (the run
 // folder), --threads N (default: all cores), --log-level. An app's main is one call:
 //

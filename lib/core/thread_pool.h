@@ -1,4 +1,7 @@
 #pragma once
+// Layer core: config, CLI shape, logging, progress, thread pool, PolarGrid, CameraRig, images,
+// JSON, atomic writes. Never knows about scenes, datasets, networks or navigation.
+//
 // A fixed set of worker threads kept alive between calls: spawning threads per frame costs
 // more than rendering the frame (engines.md). parallelFor blocks until every index is done.
 //

@@ -1,4 +1,7 @@
 #pragma once
+// Layer data: navigation graphs, waypoint targets, the HDF5 dataset schema, its reader and
+// builder. Never runs a network, trains or evaluates.
+//
 // The waypoint dataset builder: scenes -> navigation graphs -> panoramas -> targets -> HDF5.
 //
 // Scenes are procedural houses (generated per split from a seed) and/or scene files the user

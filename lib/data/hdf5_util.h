@@ -1,4 +1,7 @@
 #pragma once
+// Layer data: navigation graphs, waypoint targets, the HDF5 dataset schema, its reader and
+// builder. Never runs a network, trains or evaluates.
+//
 // Small RAII and IO helpers over the HDF5 C API, shared by the waypoint store and the feature
 // cache. Internal to the toolkit: the public headers of data/ and train/ never show hid_t.
 #include <hdf5.h>

@@ -1,4 +1,7 @@
 #pragma once
+// Layer data: navigation graphs, waypoint targets, the HDF5 dataset schema, its reader and
+// builder. Never runs a network, trains or evaluates.
+//
 // NavGraph: viewpoints and their traversable edges, the source of waypoint ground truth
 // (reference.md section 3). Reads and writes the habitat connectivity-graph JSON
 //   {scan: {"nodes": {id: [x, y, z]}, "edges": {eid: {"nodes": [a, b]}}}}

@@ -1,4 +1,7 @@
 #pragma once
+// Layer data: navigation graphs, waypoint targets, the HDF5 dataset schema, its reader and
+// builder. Never runs a network, trains or evaluates.
+//
 // Per-viewpoint training targets of the waypoint predictor (reference.md sections 3 and 4),
 // as pure functions on the PolarGrid (core/polar_grid.h: row = clockwise bearing, column =
 // distance). Maps are row-major [120][12].

@@ -1,4 +1,7 @@
 #pragma once
+// Layer data: navigation graphs, waypoint targets, the HDF5 dataset schema, its reader and
+// builder. Never runs a network, trains or evaluates.
+//
 // Pictures of waypoint samples for people: the 12 RGB views side by side, and under them the
 // target heatmap, the obstacle map and the occupancy mask drawn on the same bearing axis
 // (view k's centre column is bearing k * 30 deg, 10 heatmap rows per view; distance grows

@@ -1,4 +1,7 @@
 #pragma once
+// Layer data: navigation graphs, waypoint targets, the HDF5 dataset schema, its reader and
+// builder. Never runs a network, trains or evaluates.
+//
 // WaypointStore: the HDF5 schema of waypoint samples (one file per split) and its streaming
 // reader and writer. Schema version 1, documented in the README:
 //

@@ -1,4 +1,7 @@
 #pragma once
+// Layer eval: metrics as pure functions of arrays and paths. Never reads files, renders or runs
+// networks.
+//
 // WaypointMetrics <-> JSON with the keys of metrics.json (eval_waypoint) and metrics.jsonl
 // (train_waypoint): num_delta_abs, num_delta, open_pct, open_occ_pct, wayscore, pred_distance,
 // chamfer, hausdorff, num_samples.

@@ -1,5 +1,8 @@
 #pragma once
-// Layer model (see waypoint_model.h). Checkpoints of a trained waypoint predictor, and the model
+// Layer model: encoders, fusion, transformer, NMS, weight import, checkpoints (LibTorch). Never
+// touches the simulator, datasets or any file other than weights and checkpoints.
+//
+// Checkpoints of a trained waypoint predictor, and the model
 // they describe, so every layer above `model` (train, nav, the apps) loads one the same way.
 //
 // A checkpoint is a pickled dict that Python's torch.load reads: format, model config (YAML),

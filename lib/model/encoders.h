@@ -1,4 +1,7 @@
 #pragma once
+// Layer model: encoders, fusion, transformer, NMS, weight import, checkpoints (LibTorch). Never
+// touches the simulator, datasets or any file other than weights and checkpoints.
+//
 // Frozen visual encoders of the waypoint predictor (reference.md section 5), as PyTorch C++
 // frontend modules whose parameter and buffer names match the Python state dicts they load:
 //

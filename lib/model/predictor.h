@@ -1,4 +1,7 @@
 #pragma once
+// Layer model: encoders, fusion, transformer, NMS, weight import, checkpoints (LibTorch). Never
+// touches the simulator, datasets or any file other than weights and checkpoints.
+//
 // The waypoint predictor head (CWP's BinaryDistPredictor_TRM and SmartWay's variant,
 // reference.md section 5), with the parameter names of their checkpoints:
 //

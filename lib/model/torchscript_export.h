@@ -1,4 +1,7 @@
 #pragma once
+// Layer model: encoders, fusion, transformer, NMS, weight import, checkpoints (LibTorch). Never
+// touches the simulator, datasets or any file other than weights and checkpoints.
+//
 // TorchScript export of a waypoint model by tracing (LibTorch cannot script C++ modules):
 // the parameters become attributes of a new torch::jit::Module and the traced graph its
 // forward, so Python's torch.jit.load and C++'s torch::jit::load both run it.

@@ -1,6 +1,6 @@
 #pragma once
-// Layer model: encoders, fusion, transformer, classifier, NMS, weight import, checkpoints
-// (LibTorch). Never touches the simulator, datasets or files other than weights and checkpoints.
+// Layer model: encoders, fusion, transformer, NMS, weight import, checkpoints (LibTorch). Never
+// touches the simulator, datasets or any file other than weights and checkpoints.
 //
 // WaypointModel: encoders + predictor + NMS, configured from one YAML block:
 //

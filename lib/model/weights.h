@@ -1,4 +1,7 @@
 #pragma once
+// Layer model: encoders, fusion, transformer, NMS, weight import, checkpoints (LibTorch). Never
+// touches the simulator, datasets or any file other than weights and checkpoints.
+//
 // Weight import: plain `{name: tensor}` dicts saved by Python's torch.save (what
 // scripts/export_weights.py writes), read with torch::pickle_load and checked key by key.
 //

@@ -1,4 +1,7 @@
 #pragma once
+// Layer sim: scenes (Assimp), rendering (Embree), navmesh (Recast/Detour), agent, procedural
+// houses. Never reads datasets, runs networks or follows instructions.
+//
 // HouseGenerator: procedural multi-room homes, the embedded default data of the toolkit.
 //
 // From a seed: a rectangular footprint split (binary space partition) into 3 to 8 rooms of

@@ -1,4 +1,7 @@
 #pragma once
+// Layer sim: scenes (Assimp), rendering (Embree), navmesh (Recast/Detour), agent, procedural
+// houses. Never reads datasets, runs networks or follows instructions.
+//
 // NavMesh: walkable surface of a Scene, built with Recast and queried with Detour, with
 // habitat-sim's defaults (reference.md section 2; engines.md lists the Debian build's traps).
 //

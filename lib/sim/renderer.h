@@ -1,4 +1,7 @@
 #pragma once
+// Layer sim: scenes (Assimp), rendering (Embree), navmesh (Recast/Detour), agent, procedural
+// houses. Never reads datasets, runs networks or follows instructions.
+//
 // Renderer: CPU ray casting of a Scene with Embree 3, for pinhole cameras at any pose.
 //
 // Camera frame: x right, y up, looking along -z; a camera with yaw h faces the world

@@ -1,4 +1,7 @@
 #pragma once
+// Layer sim: scenes (Assimp), rendering (Embree), navmesh (Recast/Detour), agent, procedural
+// houses. Never reads datasets, runs networks or follows instructions.
+//
 // Scene: a triangle soup in the habitat world frame (Y up, metres) with the appearance and
 // semantics the renderer needs. Loaded with Assimp from .glb/.gltf/.obj/.ply, or built by the
 // HouseGenerator. One object per mesh node: its category gives the semantic class.

@@ -1,4 +1,7 @@
 #pragma once
+// Layer train: feature cache, losses, the training loop, validation, baselines, data parallel.
+// Never renders a scene or navigates.
+//
 // Checkpoint-free waypoint baselines, so the metrics table shows what training buys:
 //   uniform     K waypoints at evenly spaced bearings (every 360/K deg), all at 2.0 m
 //   free_space  from the depth views alone: per bearing the free distance D (the occupancy

@@ -1,4 +1,7 @@
 #pragma once
+// Layer train: feature cache, losses, the training loop, validation, baselines, data parallel.
+// Never renders a scene or navigates.
+//
 // Data-parallel training over c10d's ProcessGroupGloo (CPU; a CUDA build of LibTorch could use
 // NCCL the same way). Every rank holds the whole model, takes its shard of each global batch,
 // and the gradients are summed across ranks before the optimizer step; losses are normalised

@@ -1,5 +1,6 @@
 #pragma once
-// Layer train (see loss.h).
+// Layer train: feature cache, losses, the training loop, validation, baselines, data parallel.
+// Never renders a scene or navigates.
 //
 // Feature cache: the frozen encoders run once per dataset. Per-view features go to an HDF5
 // file named after the encoders and a hash of their weights,

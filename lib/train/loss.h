@@ -1,6 +1,6 @@
 #pragma once
 // Layer train: feature cache, losses, the training loop, validation, baselines, data parallel.
-// Uses core, data, model and eval; never renders, never navigates.
+// Never renders a scene or navigates.
 //
 // The waypoint training loss (reference.md sections 4 and 5):
 //   L = MSE(logits, target) with CWP's normalisation (summed, divided by batch and by 120)

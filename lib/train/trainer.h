@@ -1,5 +1,8 @@
 #pragma once
-// Layer train (see loss.h). Training of the waypoint predictor head on cached encoder features
+// Layer train: feature cache, losses, the training loop, validation, baselines, data parallel.
+// Never renders a scene or navigates.
+//
+// Training of the waypoint predictor head on cached encoder features
 // (the encoders are frozen).
 //
 // Loss: train/loss.h. `model.precision.head: bf16` trains with bf16 compute (CPU autocast) over
