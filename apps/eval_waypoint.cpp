@@ -16,19 +16,22 @@ using namespace smartway;
 int main(int argc, char** argv) {
   train::WaypointEvalRequest request;
   std::string checkpoint, data, cache_dir;
+  bool cwp_compat = false;
   return core::runApp(
       "eval_waypoint", "Waypoint metrics of a trained predictor and the baselines", argc, argv,
       [&](CLI::App& cli) {
         cli.add_option("--checkpoint", checkpoint, "train_waypoint checkpoint (best.pt / latest.pt)");
         cli.add_option("--data", data, "HDF5 split to evaluate")->required();
         cli.add_option("--cache-dir", cache_dir, "Feature cache folder (default: <data folder>/feature_cache)");
-        cli.add_flag("--cwp-compat", request.cwp_compat, "WZ's mirrored prediction positions in the distance metrics");
+        cli.add_flag("--cwp-compat", cwp_compat,
+                     "WZ's whole evaluation protocol: its NMS, ground-truth list, mirrored positions and S_way");
         cli.add_option("--vis", request.vis, "Pictures of the first N samples in DIR/vis")->check(CLI::Range(0, 100000));
       },
       [&](core::Run& run) {
         if (!run.hasOutDir()) throw core::InputError("eval_waypoint needs --out DIR");
         run.finishConfig();
         request.checkpoint = checkpoint, request.data = data, request.cache_dir = cache_dir;
+        request.protocol = cwp_compat ? train::EvalProtocol::kCwpCompat : train::EvalProtocol::kDefault;
         std::cout << train::waypointTable(train::evaluateWaypointRun(request, run.outDir()));
         return 0;
       });

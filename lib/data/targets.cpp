@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include "core/config.h"
 #include "sim/navmesh.h"
@@ -62,34 +63,58 @@ Heatmap blurTargets(const Heatmap& ones, const TargetConfig& config) {
   return out;
 }
 
-Heatmap groundTruthHeatmap(const Vec3& source, double yaw, const std::vector<Vec3>& neighbours,
-                           const TargetConfig& config) {
-  Heatmap ones{};
+namespace {
+// WZ's target loop: each neighbour in stored order, with its row, column (column 10 for the
+// out-of-range ones in compat) and whether the "keep the farther" check lets it through.
+struct LoopStep {
+  int row;
+  std::optional<int> column;
+  bool kept;
+};
+std::vector<LoopStep> targetLoop(const Vec3& source, double yaw, const std::vector<Vec3>& neighbours, bool compat) {
+  std::vector<LoopStep> steps;
   std::array<double, kRows> kept_distance;
   kept_distance.fill(-1.0);
-  std::array<int, kRows> kept_column;
-  kept_column.fill(-1);
   for (const Vec3& n : neighbours) {
     const Vec3 rel = n - source;
     const double dist = rel.horizontalNorm();
-    const int row = PolarGrid::rowOfBearingRad(core::bearingOfVector(yaw, rel));
-    auto column = PolarGrid::columnOfDistance(dist);
-    if (!column) {
-      if (!config.cwp_compat) continue;  // outside [0.25, 3.25): no heatmap cell
-      column = kCols - 2;                 // WZ: index -2 wraps to column 10
+    LoopStep step{PolarGrid::rowOfBearingRad(core::bearingOfVector(yaw, rel)), PolarGrid::columnOfDistance(dist), false};
+    if (!step.column && compat) step.column = kCols - 2;  // WZ: index -2 wraps to column 10
+    if (step.column && dist >= kept_distance[step.row]) {  // keep the farther neighbour of a row
+      kept_distance[step.row] = dist;
+      step.kept = true;
     }
-    if (dist < kept_distance[row]) continue;  // keep the farther neighbour of a row
-    kept_distance[row] = dist;
+    steps.push_back(step);
+  }
+  return steps;
+}
+}  // namespace
+
+Heatmap groundTruthHeatmap(const Vec3& source, double yaw, const std::vector<Vec3>& neighbours,
+                           const TargetConfig& config) {
+  Heatmap ones{};
+  std::array<int, kRows> kept_column;
+  kept_column.fill(-1);
+  for (const auto& step : targetLoop(source, yaw, neighbours, config.cwp_compat)) {
+    if (!step.kept) continue;
     if (config.cwp_compat) {
-      ones[cellIndex(row, *column)] = 1.f;  // WZ never clears an earlier, nearer cell
+      ones[cellIndex(step.row, *step.column)] = 1.f;  // WZ never clears an earlier, nearer cell
     } else {
-      kept_column[row] = *column;
+      kept_column[step.row] = *step.column;
     }
   }
   if (!config.cwp_compat)
     for (int a = 0; a < kRows; ++a)
       if (kept_column[a] >= 0) ones[cellIndex(a, kept_column[a])] = 1.f;
   return blurTargets(ones, config);
+}
+
+std::vector<Vec3> cwpGroundTruthNeighbours(const Vec3& source, double yaw, const std::vector<Vec3>& neighbours) {
+  const auto steps = targetLoop(source, yaw, neighbours, true);
+  std::vector<Vec3> out;
+  for (size_t i = 0; i < steps.size(); ++i)
+    if (steps[i].kept) out.push_back(neighbours[i]);
+  return out;
 }
 
 CellMask obstacleMapFromReach(const std::array<double, kRows>& reach_m) {

@@ -59,6 +59,13 @@ struct TargetConfig {
 Heatmap groundTruthHeatmap(const Vec3& source, double yaw, const std::vector<Vec3>& neighbours,
                            const TargetConfig& config);
 
+/// WZ's ground-truth position list (reference.md section 6): the neighbours, in stored order,
+/// that survive its order-dependent "keep the farther" step of the target loop (out-of-range
+/// ones included, as its column -2 quirk lets them through); a neighbour nearer than one kept
+/// before it in the same row is not in the list. The positions CWP-compat evaluation compares
+/// with; the default evaluates against every neighbour.
+std::vector<Vec3> cwpGroundTruthNeighbours(const Vec3& source, double yaw, const std::vector<Vec3>& neighbours);
+
 /// The Gaussian step alone: blurs a 0/1 map and scales it to `config.peak`.
 Heatmap blurTargets(const Heatmap& ones, const TargetConfig& config);
 

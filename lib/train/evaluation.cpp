@@ -8,6 +8,7 @@
 #include "core/atomic_file.h"
 #include "core/errors.h"
 #include "core/json_io.h"
+#include "data/targets.h"
 #include "data/visualize.h"
 #include "data/waypoint_store.h"
 #include "eval/metrics_json.h"
@@ -21,18 +22,27 @@ namespace fs = std::filesystem;
 
 fs::path defaultFeatureCacheDir(const fs::path& dataset) { return dataset.parent_path() / "feature_cache"; }
 
-eval::WaypointEvalSample evalSampleOf(const data::WaypointSample& s) {
+const char* protocolName(EvalProtocol p) { return p == EvalProtocol::kCwpCompat ? "cwp_compat" : "default"; }
+
+model::NmsOptions protocolNms(model::NmsOptions nms, EvalProtocol protocol) {
+  nms.cwp_compat = protocol == EvalProtocol::kCwpCompat;
+  return nms;
+}
+
+eval::WaypointEvalSample evalSampleOf(const data::WaypointSample& s, EvalProtocol protocol) {
   eval::WaypointEvalSample e;
   e.target = s.target;
   e.obstacle = s.obstacle;
   e.occupancy = s.occupancy;
   e.source = s.position;
   e.yaw = s.yaw;
-  e.neighbours = s.neighbours;
+  e.neighbours = protocol == EvalProtocol::kCwpCompat ? data::cwpGroundTruthNeighbours(s.position, s.yaw, s.neighbours)
+                                                      : s.neighbours;
   return e;
 }
 
-TargetBatch readTargetBatch(const data::WaypointReader& reader, const std::vector<int64_t>& idx, bool for_eval) {
+TargetBatch readTargetBatch(const data::WaypointReader& reader, const std::vector<int64_t>& idx, bool for_eval,
+                            EvalProtocol protocol) {
   const int64_t b = static_cast<int64_t>(idx.size());
   TargetBatch out{torch::empty({b, 120, 12}), torch::empty({b, 120, 12}), {}};
   for (int64_t k = 0; k < b; ++k) {
@@ -40,7 +50,7 @@ TargetBatch readTargetBatch(const data::WaypointReader& reader, const std::vecto
     std::copy(s.target.begin(), s.target.end(), out.target[k].data_ptr<float>());
     float* occ = out.occupancy[k].data_ptr<float>();
     for (int c = 0; c < core::kCells; ++c) occ[c] = s.occupancy[c];
-    if (for_eval) out.eval.push_back(evalSampleOf(s));
+    if (for_eval) out.eval.push_back(evalSampleOf(s, protocol));
   }
   return out;
 }
@@ -53,7 +63,9 @@ PredictorEvalResult evaluatePredictor(model::WaypointPredictor& predictor, const
     throw core::InputError("feature cache " + cache_path.string() + " does not match " + dataset.string());
   torch::NoGradGuard no_grad;
   predictor->eval();
-  eval::WaypointMetricsAccumulator acc(o.cwp_compat);
+  const bool compat = o.protocol == EvalProtocol::kCwpCompat;
+  const auto nms = protocolNms(o.nms, o.protocol);
+  eval::WaypointMetricsAccumulator acc(compat);
   PredictorEvalResult result;
   double loss_sum = 0;
   const int64_t batch = std::max(1, o.batch_size);
@@ -61,12 +73,12 @@ PredictorEvalResult evaluatePredictor(model::WaypointPredictor& predictor, const
     std::vector<int64_t> idx;
     for (int64_t i = start; i < std::min<int64_t>(reader.size(), start + batch); ++i) idx.push_back(i);
     const auto feats = cache.read(idx, predictor->options);
-    auto targets = readTargetBatch(reader, idx, true);
+    auto targets = readTargetBatch(reader, idx, true, o.protocol);
     const auto logits = model::predictLogits(predictor, feats, o.head);
     if (o.loss)
       loss_sum += waypointLoss(logits, targets.target, targets.occupancy, *o.loss).total.item<double>() * idx.size();
     for (size_t k = 0; k < idx.size(); ++k) {
-      const auto map = model::nmsMap(logits[static_cast<int64_t>(k)], o.nms).contiguous();
+      const auto map = model::nmsMap(logits[static_cast<int64_t>(k)], nms).contiguous();
       auto& sample = targets.eval[k];
       std::copy(map.data_ptr<float>(), map.data_ptr<float>() + core::kCells, sample.nms.begin());
       acc.add(sample);
@@ -103,17 +115,22 @@ std::vector<WaypointEvalRow> evaluateWaypointRun(const WaypointEvalRequest& r, c
     PredictorEvalOptions o;
     o.nms = cfg.nms;
     o.head = cfg.precision.head;
-    o.cwp_compat = r.cwp_compat;
+    o.protocol = r.protocol;
     o.keep_candidates = r.vis;
     auto result = evaluatePredictor(model->predictor(), r.data, cache, o);
     rows.push_back({cfg.describe(), result.metrics});
     picks = std::move(result.candidates);
-    core::writeJsonAtomic(out_dir / "metrics.json", eval::toJson(result.metrics));
+    auto json = eval::toJson(result.metrics);
+    json["protocol"] = protocolName(r.protocol);
+    core::writeJsonAtomic(out_dir / "metrics.json", json);
   }
-  eval::WaypointMetricsAccumulator uniform(r.cwp_compat), free_space(r.cwp_compat);
+  spdlog::info("eval_waypoint: {} protocol{}", protocolName(r.protocol),
+               r.protocol == EvalProtocol::kCwpCompat ? " (WZ's NMS, ground-truth list, mirrored positions, S_way)" : "");
+  const bool compat = r.protocol == EvalProtocol::kCwpCompat;
+  eval::WaypointMetricsAccumulator uniform(compat), free_space(compat);
   for (int64_t i = 0; i < reader.size(); ++i) {
     const auto s = reader.read(i);
-    eval::WaypointEvalSample e = evalSampleOf(s);
+    eval::WaypointEvalSample e = evalSampleOf(s, r.protocol);
     e.nms = uniformPriorMap();
     uniform.add(e);
     e.nms = freeSpaceMap(s, reader.rig());
@@ -126,8 +143,9 @@ std::vector<WaypointEvalRow> evaluateWaypointRun(const WaypointEvalRequest& r, c
   rows.push_back({"baseline: uniform prior", uniform.result()});
   rows.push_back({"baseline: free space", free_space.result()});
   core::writeFileAtomic(out_dir / "table.md", waypointTable(rows));
-  core::writeJsonAtomic(out_dir / "baselines.json",
-                        {{"uniform_prior", eval::toJson(uniform.result())}, {"free_space", eval::toJson(free_space.result())}});
+  core::writeJsonAtomic(out_dir / "baselines.json", {{"protocol", protocolName(r.protocol)},
+                                                     {"uniform_prior", eval::toJson(uniform.result())},
+                                                     {"free_space", eval::toJson(free_space.result())}});
   return rows;
 }
 

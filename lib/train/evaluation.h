@@ -25,8 +25,19 @@ namespace smartway::train {
 /// The feature cache folder of a dataset when none is configured: <dataset's folder>/feature_cache.
 std::filesystem::path defaultFeatureCacheDir(const std::filesystem::path& dataset);
 
-/// The metric inputs of a stored sample (its NMS map left empty).
-eval::WaypointEvalSample evalSampleOf(const data::WaypointSample& sample);
+/// The evaluation protocol (reference.md section 6).
+///   default     corrected NMS (integer row, circular rows, no column wrap), every stored
+///               neighbour as ground truth, true prediction positions, S_way per sample
+///   cwp_compat  WZ's eval.py exactly: its NMS quirks, its ground-truth list
+///               (data::cwpGroundTruthNeighbours), x-mirrored predictions, its S_way
+/// The protocol overrides the model's own nms.cwp_compat, so a run never mixes the two.
+enum class EvalProtocol { kDefault, kCwpCompat };
+const char* protocolName(EvalProtocol protocol);
+/// The NMS options of `protocol` on top of a model's (K, windows and threshold are kept).
+model::NmsOptions protocolNms(model::NmsOptions nms, EvalProtocol protocol);
+
+/// The metric inputs of a stored sample under `protocol` (its NMS map left empty).
+eval::WaypointEvalSample evalSampleOf(const data::WaypointSample& sample, EvalProtocol protocol = EvalProtocol::kDefault);
 
 /// Targets and occupancy masks of `indices` as float tensors [B, 120, 12], and the metric inputs
 /// when `with_eval_samples`.
@@ -35,12 +46,12 @@ struct TargetBatch {
   std::vector<eval::WaypointEvalSample> eval;
 };
 TargetBatch readTargetBatch(const data::WaypointReader& reader, const std::vector<int64_t>& indices,
-                            bool with_eval_samples);
+                            bool with_eval_samples, EvalProtocol protocol = EvalProtocol::kDefault);
 
 struct PredictorEvalOptions {
-  model::NmsOptions nms;
+  model::NmsOptions nms;     ///< the model's; protocolNms applies the protocol
   model::Precision head = model::Precision::kFp32;  ///< as the model config says (Precision)
-  bool cwp_compat = false;    ///< WZ's mirrored prediction positions in the distance metrics
+  EvalProtocol protocol = EvalProtocol::kDefault;
   int batch_size = 64;        ///< samples per predictor call, >= 1
   const LossConfig* loss = nullptr;  ///< also compute the mean loss (validation)
   int keep_candidates = 0;    ///< return the candidate cells of the first N samples (pictures)
@@ -62,7 +73,7 @@ struct WaypointEvalRequest {
   std::filesystem::path checkpoint;  ///< "" = baselines only
   std::filesystem::path data;        ///< the HDF5 split
   std::filesystem::path cache_dir;   ///< "" = defaultFeatureCacheDir(data)
-  bool cwp_compat = false;
+  EvalProtocol protocol = EvalProtocol::kDefault;
   int vis = 8;                       ///< pictures of the first N samples
 };
 
@@ -72,7 +83,8 @@ struct WaypointEvalRow {
 };
 
 /// Evaluates the checkpoint (if any) and both baselines; writes `out_dir`/metrics.json (the
-/// model), baselines.json, table.md and vis/<viewpoint>.png. Returns the rows, model first.
+/// model, with "protocol"), baselines.json, table.md and vis/<viewpoint>.png. Returns the rows,
+/// model first.
 std::vector<WaypointEvalRow> evaluateWaypointRun(const WaypointEvalRequest& request, const std::filesystem::path& out_dir);
 
 /// The rows in the layout of SmartWay's Table II (markdown).

@@ -221,7 +221,7 @@ std::vector<EpochRecord> trainWaypointPredictor(const model::WaypointModelConfig
     PredictorEvalOptions val_options;
     val_options.nms = model_config.nms;
     val_options.head = head;
-    val_options.cwp_compat = config.cwp_compat_metrics;
+    val_options.protocol = config.cwp_compat_metrics ? EvalProtocol::kCwpCompat : EvalProtocol::kDefault;
     val_options.batch_size = config.batch_size;
     val_options.loss = &config.loss;
     const auto val = evaluatePredictor(predictor, config.val_data, val_cache, val_options);

@@ -38,7 +38,7 @@ struct TrainConfig {
   double weight_decay = 0.01;      ///< AdamW decoupled weight decay, >= 0
   LossConfig loss;                 ///< occupancy_weight, occupancy_loss (train/loss.h)
   std::string best_metric = "open_pct"; ///< open_pct, chamfer, hausdorff, wayscore, num_delta_abs, val_loss
-  bool cwp_compat_metrics = false;  ///< validation distances with WZ's mirrored predictions
+  bool cwp_compat_metrics = false;  ///< validate with WZ's whole protocol (train::EvalProtocol)
   uint64_t seed = 0;
   /// Panoramas per encoder call while caching, [1, 1024]. One (12 views) is fastest here: 8 ran
   /// DINOv2 3x and DD-PPO 1.6x slower per sample (activations of 96 views thrash memory).

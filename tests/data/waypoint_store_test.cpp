@@ -86,7 +86,7 @@ TEST(WaypointStore, WrongViewCountIsRejected) {
   WaypointWriter w(dir / "x.h5", tinyRig());
   auto s = sample(tinyRig(), 1);
   s.rgb.pop_back();
-  EXPECT_THROW(w.append(s), std::invalid_argument);
+  EXPECT_THROW(w.append(s), core::InputError);
 }
 
 TEST(WaypointStore, CorruptOrForeignFilesAreInputErrors) {

@@ -1,0 +1,3 @@
+smartway_library(nav
+  SOURCES episode.cpp
+  DEPS smartway_core smartway_sim smartway_eval ZLIB::ZLIB)
