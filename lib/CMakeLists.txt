@@ -1,6 +1,7 @@
 # One static library per subsystem. Who may use whom is lib/layers.md, the one layer table:
 # it is read here into SMARTWAY_LAYER_USES_<layer>, and smartway_library refuses a DEPS entry
 # smartway_<other> that the table does not allow.
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/layers.md)
 file(STRINGS ${CMAKE_CURRENT_SOURCE_DIR}/layers.md layer_rows REGEX "^\\| `[a-z]+` \\|")
 foreach(row ${layer_rows})
   string(REGEX MATCH "^\\| `([a-z]+)` \\| ([^|]*)\\|" _ "${row}")

@@ -33,9 +33,8 @@ TEST(ShippedConfigs, EverySmokeConfigRunsAsDocumented) {
   std::sort(configs.begin(), configs.end());
   std::set<std::string> exercised;
   for (const auto& config : configs) {
-    const auto lines = runLines(config);
-    EXPECT_FALSE(lines.empty()) << config << " documents no command";
-    for (auto line : lines) {
+    // A config without "Run:" lines of its own is run by another's (e.g. gen_episodes.yaml).
+    for (auto line : runLines(config)) {
       const std::string out = line.substr(line.rfind("--out ") + 6);
       ASSERT_EQ(out.rfind("runs/smoke_", 0), 0u) << "smoke outputs go to runs/smoke_*: " << line;
       fs::remove_all(out);  // every run starts clean; the chain builds its own data first

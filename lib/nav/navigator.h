@@ -1,0 +1,66 @@
+#pragma once
+// Layer nav: episodes, the navigation loop, navigators, prompts. Never trains a network or
+// writes datasets.
+//
+// The Navigator interface every navigator plugs into (the episode runner, nav/runner.h, calls
+// it once per navigator step), and the two reference navigators of Table I:
+//   random  a uniformly random choice among the candidates and STOP (the Random row)
+//   oracle  the candidate with the smallest geodesic distance to the goal, STOP once inside the
+//           success radius: an upper bound that measures the candidates, not the navigator
+// The landmark and MLLM navigators come with the MLLM issue.
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "core/geometry.h"
+
+namespace smartway::core {
+class ConfigSection;
+}
+
+namespace smartway::nav {
+
+struct Episode;
+struct SceneAssets;
+
+/// A place the agent may go next, relative to its pose.
+struct Candidate {
+  double bearing_rad = 0;   ///< clockwise from the agent's heading
+  double distance_m = 0;
+  core::Vec3 position;      ///< where the move aims (world metres)
+  float score = 0;          ///< the predictor's softmax value (graph candidates: 1)
+};
+
+/// What a navigator sees at one step.
+struct Observation {
+  int step = 0;             ///< navigator step, from 0
+  core::Vec3 position;
+  double yaw = 0;
+  std::vector<Candidate> candidates;
+};
+
+struct Decision {
+  enum class Kind { kMove, kStop } kind = Kind::kStop;
+  int candidate = -1;       ///< index into the observation's candidates for kMove
+};
+
+class Navigator {
+ public:
+  virtual ~Navigator() = default;
+  virtual std::string name() const = 0;
+  /// Called before an episode's first step. `scene` is shared and read-only.
+  virtual void beginEpisode(const Episode& episode, const SceneAssets& scene, double success_radius) {}
+  virtual Decision decide(const Observation& observation) = 0;
+};
+
+struct NavigatorConfig {
+  std::string type = "oracle";   ///< random, oracle
+  uint64_t seed = 0;             ///< random: episode e draws from (seed, e)
+  static NavigatorConfig fromConfig(const core::ConfigSection& section);
+};
+
+/// A new navigator (one per worker: navigators keep per-episode state).
+std::unique_ptr<Navigator> makeNavigator(const NavigatorConfig& config);
+
+}  // namespace smartway::nav

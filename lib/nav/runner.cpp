@@ -1,0 +1,166 @@
+#include "nav/runner.h"
+
+#include <torch/torch.h>
+
+#include <cmath>
+#include <limits>
+
+#include "core/config.h"
+#include "core/errors.h"
+#include "model/waypoint_model.h"
+
+namespace smartway::nav {
+using Clock = std::chrono::steady_clock;
+
+const char* protocolName(Protocol p) {
+  switch (p) {
+    case Protocol::kVlnce: return "vlnce";
+    case Protocol::kOpenNav: return "opennav";
+    case Protocol::kRobot: return "robot";
+  }
+  return "?";
+}
+
+RunnerConfig RunnerConfig::fromConfig(const core::ConfigSection& s, const core::ConfigSection& root) {
+  using core::Bounds;
+  RunnerConfig c;
+  const auto protocol = s.getChoice("protocol", "opennav", {"vlnce", "opennav", "robot"});
+  c.protocol = protocol == "vlnce" ? Protocol::kVlnce : protocol == "robot" ? Protocol::kRobot : Protocol::kOpenNav;
+  c.success_radius = s.getDouble("success_radius", c.protocol == Protocol::kRobot ? 2.0 : 3.0, Bounds::positive());
+  c.max_navigator_steps = s.getInt("max_navigator_steps", c.max_navigator_steps, Bounds::between(1, 1000));
+  c.max_actions = s.getInt("max_actions", c.max_actions, Bounds::between(1, 100000));
+  c.candidates = s.getChoice("candidates", "predicted", {"predicted", "graph"}) == "graph" ? CandidateSource::kGraph
+                                                                                         : CandidateSource::kPredicted;
+  c.graph_snap_m = s.getDouble("graph_snap_m", c.graph_snap_m, Bounds::positive());
+  c.rig = core::CameraRigConfig::fromConfig(root.section("camera"));
+  c.agent = sim::AgentConfig::fromConfig(root.section("agent"));
+  return c;
+}
+
+namespace {
+double seconds(Clock::time_point since) { return std::chrono::duration<double>(Clock::now() - since).count(); }
+
+Candidate towards(const core::Vec3& from, double yaw, const core::Vec3& to, float score) {
+  const core::Vec3 rel = to - from;
+  double bearing = core::bearingOfVector(yaw, rel);
+  if (bearing > core::kPi) bearing -= 2 * core::kPi;  // the shorter turn
+  return {bearing, rel.horizontalNorm(), to, score};
+}
+
+std::vector<Candidate> graphCandidates(const SceneAssets& scene, const core::Vec3& at, double yaw, double snap_m) {
+  if (!scene.graph) throw core::InputError("candidates: graph, but scene " + scene.scene_id + " has no navigation graph");
+  const auto& g = *scene.graph;
+  int node = -1;
+  double best = snap_m;
+  for (int i = 0; i < g.nodeCount(); ++i) {
+    const double d = (g.positions[i] - at).horizontalNorm();
+    if (d <= best) best = d, node = i;
+  }
+  std::vector<Candidate> out;
+  if (node < 0) return out;
+  const auto adjacency = g.adjacency();  // a temporary's element would dangle in the loop
+  for (int n : adjacency[static_cast<size_t>(node)]) out.push_back(towards(at, yaw, g.positions[n], 1.f));
+  return out;
+}
+
+std::vector<Candidate> predictedCandidates(const model::WaypointModel& model, const sim::Panorama& pano,
+                                           const core::Vec3& at, double yaw, const RunnerConfig& config,
+                                           double* encode_s) {
+  const auto t0 = Clock::now();
+  torch::NoGradGuard no_grad;
+  const auto input = model::panoramaTensors(pano.rgb, pano.depth);
+  const auto logits = model.predict(model.encode(input.rgb, input.depth));
+  *encode_s += seconds(t0);
+  std::vector<Candidate> out;
+  for (const auto& w : model.waypoints(logits[0])) {
+    double bearing = w.bearing_rad;
+    if (bearing > core::kPi) bearing -= 2 * core::kPi;
+    const core::Vec3 target = at + core::directionOfBearing(yaw, bearing) * static_cast<float>(w.distance_m);
+    out.push_back({bearing, w.distance_m, target, w.score});
+  }
+  return out;
+}
+}  // namespace
+
+EpisodeResult runEpisode(const Episode& episode, const SceneAssets& scene, const model::WaypointModel* model,
+                         Navigator& navigator, const RunnerConfig& config) {
+  const auto start = Clock::now();
+  if (config.candidates == CandidateSource::kPredicted && !model)
+    throw std::logic_error("runEpisode: predicted candidates need a waypoint model");
+  const sim::NavMesh& navmesh = *scene.navmesh;
+  sim::Agent agent(navmesh, config.agent);
+  const auto snapped = navmesh.snap(episode.start_position);
+  if (!snapped || (*snapped - episode.start_position).horizontalNorm() > 0.5f)
+    throw core::InputError("episode " + episode.id + ": the start position is off the navmesh of " + scene.scene_id);
+  agent.reset(*snapped, episode.start_yaw);
+  navigator.beginEpisode(episode, scene, config.success_radius);
+
+  EpisodeResult r;
+  r.episode_id = episode.id;
+  r.scene_id = episode.scene_id;
+  r.path.push_back(agent.position());
+  int forward_steps = 0, collided = 0;
+  const double turn_step = core::degToRad(config.agent.turn_angle_deg);
+  for (int step = 0;; ++step) {
+    const bool budget_left = config.protocol == Protocol::kVlnce ? r.actions < config.max_actions
+                                                                 : step < config.max_navigator_steps;
+    if (!budget_left) break;
+    StepRecord rec;
+    rec.position = agent.position();
+    rec.yaw = agent.yaw();
+    auto t = Clock::now();
+    if (config.candidates == CandidateSource::kPredicted) {
+      const auto pano = scene.renderer->renderPanorama(agent.position(), agent.yaw(), config.rig);
+      rec.render_s = seconds(t);
+      rec.candidates = predictedCandidates(*model, pano, agent.position(), agent.yaw(), config, &rec.encode_s);
+    } else {
+      rec.candidates = graphCandidates(scene, agent.position(), agent.yaw(), config.graph_snap_m);
+    }
+    t = Clock::now();
+    Observation obs{step, agent.position(), agent.yaw(), rec.candidates};
+    rec.decision = obs.candidates.empty() ? Decision{} : navigator.decide(obs);
+    rec.navigate_s = seconds(t);
+    if (rec.decision.kind == Decision::Kind::kStop || rec.decision.candidate < 0 ||
+        rec.decision.candidate >= static_cast<int>(rec.candidates.size())) {
+      rec.decision = Decision{};
+      r.stop_called = true;
+      r.actions += 1;
+      r.steps.push_back(rec);
+      break;
+    }
+    t = Clock::now();
+    const Candidate& c = rec.candidates[static_cast<size_t>(rec.decision.candidate)];
+    r.actions += static_cast<int>(std::ceil(std::abs(c.bearing_rad) / turn_step - 1e-9));
+    if (config.protocol == Protocol::kVlnce && r.actions >= config.max_actions) {  // turned, no step left
+      r.actions = config.max_actions;
+      r.steps.push_back(rec);
+      break;
+    }
+    for (const auto& s : agent.moveTo(c.bearing_rad, c.distance_m)) {
+      r.path.push_back(s.position);
+      ++rec.sub_steps, ++forward_steps, ++r.actions;
+      if (s.collided) ++rec.collisions, ++collided;
+      if (config.protocol == Protocol::kVlnce && r.actions >= config.max_actions) break;
+    }
+    rec.move_s = seconds(t);
+    r.steps.push_back(rec);
+  }
+  eval::VlnEpisodeInput in;
+  in.path = r.path;
+  for (const auto& p : r.path) {
+    // A point the navmesh cannot route from (a goal on another island) falls back to the
+    // straight-line distance, so NE stays a number.
+    const double d = navmesh.geodesicDistance(p, episode.goal);
+    in.distance_to_goal.push_back(std::isfinite(d) ? d : (episode.goal - p).norm());
+  }
+  in.reference = episode.gt_locations.empty() ? episode.reference_path : episode.gt_locations;
+  in.start_distance = episode.geodesic_distance > 0 ? episode.geodesic_distance : in.distance_to_goal.front();
+  in.success_radius = config.success_radius;
+  in.stop_called = r.stop_called;
+  in.forward_steps = forward_steps, in.collided_steps = collided;
+  r.metrics = eval::vlnEpisodeMetrics(in, config.successRule());
+  r.seconds = seconds(start);
+  return r;
+}
+
+}  // namespace smartway::nav

@@ -1,0 +1,86 @@
+#pragma once
+// Layer nav: episodes, the navigation loop, navigators, prompts. Never trains a network or
+// writes datasets.
+//
+// The episode runner. Per navigator step: render the panorama at the agent's pose with the
+// configured rig; get the candidates (`predicted`: the waypoint model, once per pose; `graph`:
+// the navigation graph's neighbours of the viewpoint the agent stands on, the upper bound that
+// separates predictor errors from navigator errors); ask the navigator; execute the move with
+// sim::Agent::moveTo (rotate, then 0.25 m forward sub-steps with sliding), recording every
+// sub-step and collision; stop on STOP or when the budget is spent. Then the VLN-CE metrics
+// (eval/vln_metrics.h) with geodesic distances on the scene's navmesh.
+//
+// Protocols (`protocol`):
+//   vlnce    success needs STOP and NE < 3.0; at most 500 low-level actions (15 deg turns and
+//            0.25 m steps)
+//   opennav  the zero-shot tables of Open-Nav and SmartWay: success when the final NE <= 3.0,
+//            a budget of navigator steps (default 6)
+//   robot    SmartWay's real-world protocol in simulation: as opennav with a 2.0 m radius
+//            (pair it with configs/camera/turtlebot4_oakd_pro.yaml)
+#include <chrono>
+#include <string>
+#include <vector>
+
+#include "core/camera_rig.h"
+#include "eval/vln_metrics.h"
+#include "nav/episode.h"
+#include "nav/navigator.h"
+#include "nav/scene_assets.h"
+#include "sim/agent.h"
+
+namespace smartway::core {
+class ConfigSection;
+}
+namespace smartway::model {
+class WaypointModel;
+}
+
+namespace smartway::nav {
+
+enum class Protocol { kVlnce, kOpenNav, kRobot };
+enum class CandidateSource { kPredicted, kGraph };
+
+struct RunnerConfig {
+  Protocol protocol = Protocol::kOpenNav;
+  double success_radius = 3.0;        ///< metres, > 0 (robot: 2.0 unless set)
+  int max_navigator_steps = 6;        ///< opennav / robot budget, [1, 1000]
+  int max_actions = 500;              ///< vlnce budget of low-level actions, [1, 100000]
+  CandidateSource candidates = CandidateSource::kPredicted;
+  double graph_snap_m = 1.0;          ///< graph candidates: the agent stands on a node within this
+  core::CameraRigConfig rig;
+  sim::AgentConfig agent;
+
+  /// Reads `protocol`, `success_radius`, `max_navigator_steps`, `max_actions`, `candidates` and
+  /// the `camera` and `agent` sections of `root`.
+  static RunnerConfig fromConfig(const core::ConfigSection& section, const core::ConfigSection& root);
+  eval::SuccessRule successRule() const {
+    return protocol == Protocol::kVlnce ? eval::SuccessRule::kStopInside : eval::SuccessRule::kFinalInside;
+  }
+};
+const char* protocolName(Protocol protocol);
+
+struct StepRecord {
+  core::Vec3 position;                ///< where the step began
+  double yaw = 0;
+  std::vector<Candidate> candidates;
+  Decision decision;
+  int sub_steps = 0, collisions = 0;
+  double render_s = 0, encode_s = 0, navigate_s = 0, move_s = 0;
+};
+
+struct EpisodeResult {
+  std::string episode_id, scene_id;
+  eval::VlnEpisodeMetrics metrics;
+  std::vector<core::Vec3> path;       ///< start, then every sub-step position
+  std::vector<StepRecord> steps;
+  bool stop_called = false;
+  int actions = 0;                    ///< low-level actions taken (turns of 15 deg + sub-steps)
+  double seconds = 0;
+};
+
+/// Runs one episode. `model` is needed for predicted candidates (shared, const; thread-safe).
+/// InputError for a start off the navmesh or graph candidates on a scene without a graph.
+EpisodeResult runEpisode(const Episode& episode, const SceneAssets& scene, const model::WaypointModel* model,
+                         Navigator& navigator, const RunnerConfig& config);
+
+}  // namespace smartway::nav

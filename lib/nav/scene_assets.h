@@ -1,0 +1,76 @@
+#pragma once
+// Layer nav: episodes, the navigation loop, navigators, prompts. Never trains a network or
+// writes datasets.
+//
+// SceneAssets: everything the episodes of one scene share, loaded once and then read-only: the
+// mesh, its navmesh (cached beside the mesh as <stem>.navmesh when writable), a renderer, the
+// house sidecar's rooms and objects when there is one (<stem>.json) and the navigation graph
+// when there is one (<stem>.graph.json, habitat connectivity-graph format).
+//
+// Thread safety: a SceneCache may be asked from several threads at once (one load per scene);
+// the SceneAssets it hands out are immutable and their navmesh and renderer queries are safe
+// from several threads (sim/navmesh.h, sim/renderer.h).
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "data/nav_graph.h"
+#include "sim/navmesh.h"
+#include "sim/renderer.h"
+#include "sim/scene.h"
+
+namespace smartway::nav {
+
+/// A piece of furniture or room of a house sidecar (world metres, axis-aligned boxes).
+struct SceneObjectBox {
+  std::string name, category, room;
+  core::Vec3 min, max;
+};
+struct SceneRoom {
+  std::string name, type;
+  float min_x = 0, min_z = 0, max_x = 0, max_z = 0;
+  bool contains(const core::Vec3& p) const { return p.x >= min_x && p.x <= max_x && p.z >= min_z && p.z <= max_z; }
+};
+
+struct SceneAssets {
+  std::string scene_id;
+  std::filesystem::path mesh_path;
+  sim::Scene scene;
+  std::unique_ptr<sim::NavMesh> navmesh;
+  std::unique_ptr<sim::Renderer> renderer;  ///< refers to `scene`: SceneAssets never moves
+  std::vector<SceneRoom> rooms;             ///< empty without a sidecar
+  std::vector<SceneObjectBox> objects;       ///< furniture (floor, walls and ceiling left out)
+  std::optional<data::NavGraph> graph;
+
+  /// The room holding `p`, or nullptr.
+  const SceneRoom* roomAt(const core::Vec3& p) const;
+};
+
+struct SceneCacheOptions {
+  std::filesystem::path scenes_dir;  ///< where scene ids resolve (nav::resolveScenePath)
+  sim::UpAxis up_axis = sim::UpAxis::Y;  ///< MP3D meshes are Z-up; procedural houses Y-up
+  sim::NavMeshConfig navmesh;
+  int render_threads = 1;            ///< threads of each scene's renderer
+};
+
+class SceneCache {
+ public:
+  explicit SceneCache(SceneCacheOptions options);
+  /// The scene's assets, loading them on first use. InputError for a missing or broken scene.
+  std::shared_ptr<const SceneAssets> get(const std::string& scene_id);
+
+ private:
+  SceneCacheOptions options_;
+  std::mutex mutex_;
+  std::map<std::string, std::shared_ptr<std::once_flag>> once_;
+  std::map<std::string, std::shared_ptr<const SceneAssets>> loaded_;
+};
+
+/// Loads one scene's assets (what SceneCache::get does once per scene).
+std::shared_ptr<const SceneAssets> loadSceneAssets(const std::string& scene_id, const SceneCacheOptions& options);
+
+}  // namespace smartway::nav

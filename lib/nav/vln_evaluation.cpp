@@ -1,0 +1,235 @@
+#include "nav/vln_evaluation.h"
+
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <thread>
+
+#include "core/atomic_file.h"
+#include "core/config.h"
+#include "core/errors.h"
+#include "core/json_io.h"
+#include "core/progress.h"
+#include "model/checkpoint.h"
+
+namespace smartway::nav {
+namespace fs = std::filesystem;
+
+VlnEvalConfig VlnEvalConfig::fromConfig(const core::ConfigSection& root) {
+  VlnEvalConfig c;
+  const auto e = root.section("episodes");
+  c.episodes_file = e.requireString("file");
+  c.gt_file = e.getString("gt_file", "");
+  c.scenes_dir = e.requireString("scenes_dir");
+  c.up_axis = sim::parseUpAxis(e.getChoice("up_axis", "y", {"y", "z"}));
+  c.subset.ids_file = e.getString("ids_file", "");
+  c.subset.limit = e.getInt("limit", 0, core::Bounds::atLeast(0));
+  c.checkpoint = root.getString("checkpoint", "");
+  c.runner = RunnerConfig::fromConfig(root.section("vln"), root);
+  c.navigator = NavigatorConfig::fromConfig(root.section("navigator"));
+  c.workers = root.getInt("workers", 1, core::Bounds::between(1, 256));
+  if (c.runner.candidates == CandidateSource::kPredicted && c.checkpoint.empty())
+    root.fail("checkpoint", "predicted candidates need a train_waypoint checkpoint (or set vln.candidates: graph)");
+  return c;
+}
+
+namespace {
+nlohmann::json xyz(const core::Vec3& v) { return {v.x, v.y, v.z}; }
+
+nlohmann::json episodeMetricsJson(const eval::VlnEpisodeMetrics& m) {
+  return {{"TL", m.tl}, {"NE", m.ne}, {"oracle_success", m.oracle_success}, {"success", m.success},
+          {"SPL", m.spl}, {"nDTW", m.ndtw}, {"SDTW", m.sdtw}, {"collision_rate", m.collision_rate},
+          {"collisions", m.collisions}};
+}
+
+eval::VlnEpisodeMetrics episodeMetricsFromJson(const nlohmann::json& j) {
+  eval::VlnEpisodeMetrics m;
+  m.tl = j.at("TL"), m.ne = j.at("NE"), m.oracle_success = j.at("oracle_success"), m.success = j.at("success");
+  m.spl = j.at("SPL"), m.ndtw = j.at("nDTW"), m.sdtw = j.at("SDTW"), m.collision_rate = j.at("collision_rate");
+  m.collisions = j.at("collisions");
+  return m;
+}
+
+nlohmann::json resultJson(const EpisodeResult& r) {
+  nlohmann::json path = nlohmann::json::array(), steps = nlohmann::json::array();
+  for (const auto& p : r.path) path.push_back(xyz(p));
+  for (const auto& s : r.steps) {
+    nlohmann::json cands = nlohmann::json::array();
+    for (const auto& c : s.candidates)
+      cands.push_back({{"bearing_deg", core::radToDeg(c.bearing_rad)}, {"distance_m", c.distance_m}, {"score", c.score}});
+    steps.push_back({{"position", xyz(s.position)}, {"yaw", s.yaw}, {"candidates", cands},
+                     {"action", s.decision.kind == Decision::Kind::kStop ? "stop" : "move"},
+                     {"candidate", s.decision.candidate}, {"sub_steps", s.sub_steps}, {"collisions", s.collisions},
+                     {"seconds", {{"render", s.render_s}, {"encode", s.encode_s}, {"navigate", s.navigate_s}, {"move", s.move_s}}}});
+  }
+  return {{"episode_id", r.episode_id}, {"scene_id", r.scene_id}, {"metrics", episodeMetricsJson(r.metrics)},
+          {"stop_called", r.stop_called}, {"actions", r.actions}, {"path", path}, {"steps", steps}, {"seconds", r.seconds}};
+}
+
+// Reads the finished lines of episodes.jsonl (last line per id wins); truncates a torn last
+// line (a kill during the append) so the next append starts clean.
+std::map<std::string, nlohmann::json> readDone(const fs::path& file) {
+  std::map<std::string, nlohmann::json> done;
+  if (!fs::exists(file)) return done;
+  std::string text = core::readFile(file);
+  const auto end = text.rfind('\n');
+  const size_t keep = end == std::string::npos ? 0 : end + 1;
+  if (keep != text.size()) {
+    spdlog::warn("{}: dropping a torn last line ({} bytes) from an interrupted run", file.string(), text.size() - keep);
+    fs::resize_file(file, keep);
+    text.resize(keep);
+  }
+  size_t pos = 0;
+  int line_no = 0;
+  while (pos < text.size()) {
+    const size_t nl = text.find('\n', pos);
+    const std::string line = text.substr(pos, nl - pos);
+    pos = nl + 1;
+    ++line_no;
+    if (line.empty()) continue;
+    try {
+      auto j = nlohmann::json::parse(line);
+      const std::string id = j.at("episode_id").get<std::string>();
+      done[id] = std::move(j);
+    } catch (const nlohmann::json::exception& e) {
+      throw core::InputError(file.string() + " line " + std::to_string(line_no) + " is not an episode record: " + e.what());
+    }
+  }
+  return done;
+}
+
+// One writer appends whole lines and flushes them to disk before the next.
+class JsonlAppender {
+ public:
+  explicit JsonlAppender(const fs::path& path) : path_(path) {
+    file_ = std::fopen(path.c_str(), "ab");
+    if (!file_) throw core::EnvironmentError("cannot open " + path.string() + " for appending");
+  }
+  ~JsonlAppender() {
+    if (file_) std::fclose(file_);
+  }
+  void append(const nlohmann::json& record) {
+    const std::string line = record.dump() + "\n";
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (std::fwrite(line.data(), 1, line.size(), file_) != line.size() || std::fflush(file_) != 0 || ::fsync(fileno(file_)) != 0)
+      throw core::EnvironmentError("cannot append to " + path_.string() + " (disk full?)");
+  }
+
+ private:
+  fs::path path_;
+  std::FILE* file_ = nullptr;
+  std::mutex mutex_;
+};
+}  // namespace
+
+std::string vlnTable(const std::vector<std::pair<std::string, eval::VlnMetrics>>& rows) {
+  std::string t = "| method | TL | NE | OSR | SR | SPL | nDTW | SDTW | collisions | episodes |\n"
+                  "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+  for (const auto& [name, m] : rows) {
+    char buf[512];
+    std::snprintf(buf, sizeof buf, "| %s | %.2f | %.2f | %.1f | %.1f | %.2f | %.2f | %.2f | %.2f | %lld |\n", name.c_str(), m.tl,
+                  m.ne, m.osr, m.sr, m.spl, m.ndtw, m.sdtw, m.collisions, static_cast<long long>(m.num_episodes));
+    t += buf;
+  }
+  return t;
+}
+
+VlnEvalSummary runVlnEvaluation(const VlnEvalConfig& c, const fs::path& out_dir) {
+  const auto all = loadEpisodes(c.episodes_file, c.gt_file);
+  const auto episodes = selectEpisodes(all, c.subset);
+  std::unique_ptr<model::WaypointModel> model;
+  if (c.runner.candidates == CandidateSource::kPredicted) {
+    model = model::modelFromCheckpoint(model::loadCheckpoint(c.checkpoint));
+    const auto& rig = c.runner.rig;
+    model->checkImageSizes(rig.num_views, rig.rgb.width, rig.rgb.height, rig.depth.width, rig.depth.height);
+  }
+  fs::create_directories(out_dir);
+  const fs::path jsonl = out_dir / "episodes.jsonl";
+  auto done = readDone(jsonl);
+  std::vector<const Episode*> todo;
+  VlnEvalSummary summary;
+  for (const auto& e : episodes) {
+    auto it = done.find(e.id);
+    if (it != done.end() && !it->second.contains("error")) ++summary.skipped;
+    else todo.push_back(&e);
+  }
+  if (summary.skipped) spdlog::info("eval_vln: resuming, {} of {} episodes already done", summary.skipped, episodes.size());
+  spdlog::info("eval_vln: {} episodes, protocol {}, navigator {}, {} candidates, {} worker(s)", todo.size(),
+               protocolName(c.runner.protocol), c.navigator.type,
+               c.runner.candidates == CandidateSource::kGraph ? "graph" : "predicted", c.workers);
+  SceneCacheOptions so;
+  so.scenes_dir = c.scenes_dir;
+  so.up_axis = c.up_axis;
+  so.render_threads = 1;
+  SceneCache scenes(so);
+  JsonlAppender appender(jsonl);
+  core::Progress progress("eval_vln", static_cast<int64_t>(todo.size()), "episode", 5.0);
+  std::atomic<size_t> next{0};
+  std::mutex done_mutex;
+  std::exception_ptr fatal;
+  auto worker = [&] {
+    auto navigator = makeNavigator(c.navigator);
+    while (true) {
+      const size_t i = next++;
+      if (i >= todo.size()) return;
+      const Episode& e = *todo[i];
+      nlohmann::json record;
+      try {
+        const auto scene = scenes.get(e.scene_id);
+        record = resultJson(runEpisode(e, *scene, model.get(), *navigator, c.runner));
+      } catch (const core::InputError& err) {  // this episode's input: record it, run the rest
+        spdlog::error("episode {}: {}", e.id, err.what());
+        record = {{"episode_id", e.id}, {"scene_id", e.scene_id}, {"error", err.what()}};
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(done_mutex);
+        if (!fatal) fatal = std::current_exception();
+        next = todo.size();
+        return;
+      }
+      appender.append(record);
+      {
+        std::lock_guard<std::mutex> lock(done_mutex);
+        done[e.id] = record;
+        ++summary.ran_now;
+      }
+      progress.advance();
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int w = 1; w < c.workers; ++w) threads.emplace_back(worker);
+  worker();
+  for (auto& t : threads) t.join();
+  if (fatal) std::rethrow_exception(fatal);
+  // Metrics over the selected episodes, in episode order (independent of worker timing).
+  eval::VlnMetricsAccumulator acc;
+  for (const auto& e : episodes) {
+    const auto it = done.find(e.id);
+    if (it == done.end()) continue;
+    if (it->second.contains("error")) {
+      ++summary.num_failed;
+      continue;
+    }
+    acc.add(episodeMetricsFromJson(it->second.at("metrics")));
+  }
+  summary.metrics = acc.result();
+  const auto& m = summary.metrics;
+  core::writeJsonAtomic(out_dir / "metrics.json",
+                        {{"TL", m.tl}, {"NE", m.ne}, {"OSR", m.osr}, {"SR", m.sr}, {"SPL", m.spl}, {"nDTW", m.ndtw},
+                         {"SDTW", m.sdtw}, {"collisions", m.collisions}, {"collision_count", m.collision_count},
+                         {"num_episodes", m.num_episodes}, {"num_failed", summary.num_failed},
+                         {"protocol", protocolName(c.runner.protocol)}, {"success_radius", c.runner.success_radius},
+                         {"navigator", c.navigator.type},
+                         {"candidates", c.runner.candidates == CandidateSource::kGraph ? "graph" : "predicted"},
+                         {"camera_rig", nlohmann::json::parse(c.runner.rig.toJson())}});
+  core::writeFileAtomic(out_dir / "table.md", vlnTable({{c.navigator.type, m}}));
+  return summary;
+}
+
+}  // namespace smartway::nav

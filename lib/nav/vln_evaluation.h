@@ -1,0 +1,53 @@
+#pragma once
+// Layer nav: episodes, the navigation loop, navigators, prompts. Never trains a network or
+// writes datasets.
+//
+// What eval_vln runs: a set of episodes through the runner with one navigator per worker,
+// scenes and the waypoint model shared. The run folder:
+//   episodes.jsonl  one line per finished episode, appended (and flushed) as it ends: id, scene,
+//                   metrics, the full path, the actions, candidates per step, timings, or the
+//                   error that stopped it. A rerun (after kill -9 too) skips every episode with
+//                   a result line, retries failed ones and drops a torn last line.
+//   metrics.json    TL, NE (metres), OSR, SR, SPL, nDTW, SDTW, collisions (percent),
+//                   collision_count, num_episodes, num_failed, protocol, navigator, candidates
+//   table.md        the same in the layout of SmartWay's Table I
+#include <filesystem>
+#include <string>
+
+#include "eval/vln_metrics.h"
+#include "nav/episode.h"
+#include "nav/navigator.h"
+#include "nav/runner.h"
+
+namespace smartway::core {
+class ConfigSection;
+}
+
+namespace smartway::nav {
+
+struct VlnEvalConfig {
+  std::filesystem::path episodes_file, gt_file, scenes_dir;
+  sim::UpAxis up_axis = sim::UpAxis::Y;
+  EpisodeSubset subset;
+  std::filesystem::path checkpoint;   ///< the waypoint predictor (predicted candidates)
+  RunnerConfig runner;
+  NavigatorConfig navigator;
+  int workers = 1;                    ///< episodes in parallel, [1, 256]
+
+  /// Reads `episodes: {file, gt_file, scenes_dir, up_axis, ids_file, limit}`, `vln: {...}`
+  /// (RunnerConfig), `navigator: {...}`, `checkpoint`, `workers`, and `camera` / `agent`.
+  static VlnEvalConfig fromConfig(const core::ConfigSection& root);
+};
+
+struct VlnEvalSummary {
+  eval::VlnMetrics metrics;
+  int num_failed = 0, ran_now = 0, skipped = 0;
+};
+
+/// Runs (or resumes) the evaluation into `out_dir`; see above.
+VlnEvalSummary runVlnEvaluation(const VlnEvalConfig& config, const std::filesystem::path& out_dir);
+
+/// The Table I layout (markdown) of one or more named rows.
+std::string vlnTable(const std::vector<std::pair<std::string, eval::VlnMetrics>>& rows);
+
+}  // namespace smartway::nav

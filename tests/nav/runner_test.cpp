@@ -1,0 +1,131 @@
+#include "nav/runner.h"
+
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include "core/config.h"
+#include "core/errors.h"
+#include "fixture.h"
+#include "model/waypoint_model.h"
+
+namespace smartway::nav {
+namespace {
+
+RunnerConfig graphConfig() {
+  RunnerConfig c;
+  c.candidates = CandidateSource::kGraph;
+  c.max_navigator_steps = 10;
+  return c;
+}
+
+std::shared_ptr<const SceneAssets> sceneOf(const Episode& e) {
+  SceneCacheOptions so;
+  so.scenes_dir = fixture::world().scenes();
+  return loadSceneAssets(e.scene_id, so);
+}
+
+TEST(Runner, OracleOnGraphCandidatesReachesTheGoalAndRandomDoesWorse) {
+  const auto& w = fixture::world();
+  SceneCacheOptions so;
+  so.scenes_dir = w.scenes();
+  SceneCache cache(so);
+  eval::VlnMetricsAccumulator oracle_acc, random_acc;
+  for (const auto& e : w.episodes) {
+    const auto scene = cache.get(e.scene_id);
+    auto oracle = makeNavigator({"oracle", 0});
+    const auto r = runEpisode(e, *scene, nullptr, *oracle, graphConfig());
+    oracle_acc.add(r.metrics);
+    EXPECT_EQ(r.path.front(), *scene->navmesh->snap(e.start_position));
+    int sub_steps = 0;
+    for (const auto& s : r.steps) sub_steps += s.sub_steps;
+    EXPECT_EQ(static_cast<int>(r.path.size()), 1 + sub_steps);  // every 0.25 m sub-step is recorded
+    double tl = 0;
+    for (size_t i = 1; i < r.path.size(); ++i) tl += (r.path[i] - r.path[i - 1]).norm();
+    EXPECT_NEAR(r.metrics.tl, tl, 1e-6);
+    auto random = makeNavigator({"random", 3});
+    random_acc.add(runEpisode(e, *scene, nullptr, *random, graphConfig()).metrics);
+  }
+  const auto oracle = oracle_acc.result(), random = random_acc.result();
+  EXPECT_GE(oracle.sr, 75.0);  // the graph's neighbours lead to the goal
+  EXPECT_GT(oracle.sr, random.sr);
+  EXPECT_LT(oracle.ne, random.ne);
+}
+
+TEST(Runner, PredictedCandidatesRunThePredictorOncePerStep) {
+  const auto& e = fixture::world().episodes.front();
+  const auto scene = sceneOf(e);
+  const auto cfg = core::Config::fromString("rgb_encoder: none\nfusion: depth_only\nrandom_init: true\n");
+  torch::manual_seed(0);
+  const model::WaypointModel model(model::WaypointModelConfig::fromConfig(cfg.root()));
+  RunnerConfig c;
+  c.rig.rgb = {32, 32, 90};  // depth stays 256 x 256, as the DD-PPO encoder needs
+  c.max_navigator_steps = 3;
+  auto oracle = makeNavigator({"oracle", 0});
+  const auto r = runEpisode(e, *scene, &model, *oracle, c);
+  ASSERT_FALSE(r.steps.empty());
+  for (const auto& s : r.steps) {
+    EXPECT_EQ(s.candidates.size(), 5u);  // K = 5 NMS picks
+    EXPECT_GT(s.encode_s, 0.0);
+    EXPECT_GT(s.render_s, 0.0);
+    for (const auto& cand : s.candidates) {
+      EXPECT_GE(cand.distance_m, 0.25);
+      EXPECT_LE(std::abs(cand.bearing_rad), core::kPi + 1e-9);
+    }
+  }
+  EXPECT_LE(r.steps.size(), 3u);
+}
+
+TEST(Runner, ProtocolsJudgeSuccessTheirWay) {
+  // An episode the oracle solves.
+  const Episode* found = nullptr;
+  for (const auto& ep : fixture::world().episodes) {
+    auto oracle = makeNavigator({"oracle", 0});
+    if (!found && runEpisode(ep, *sceneOf(ep), nullptr, *oracle, graphConfig()).metrics.success) found = &ep;
+  }
+  ASSERT_NE(found, nullptr);
+  const Episode& e = *found;
+  const auto scene = sceneOf(e);
+  // A navigator that never stops: opennav counts the final position, vlnce needs STOP.
+  struct Walker : Navigator {
+    std::string name() const override { return "walker"; }
+    const sim::NavMesh* nav = nullptr;
+    core::Vec3 goal;
+    void beginEpisode(const Episode& ep, const SceneAssets& s, double) override { nav = s.navmesh.get(), goal = ep.goal; }
+    Decision decide(const Observation& o) override {
+      int best = 0;
+      double bd = 1e9;
+      for (size_t i = 0; i < o.candidates.size(); ++i) {
+        const double d = nav->geodesicDistance(*nav->snap(o.candidates[i].position), goal);
+        if (d < bd) bd = d, best = static_cast<int>(i);
+      }
+      return {Decision::Kind::kMove, best};
+    }
+  } walker;
+  // The oracle's moves without its STOP: the walker chooses as the oracle does.
+  auto oracle = makeNavigator({"oracle", 0});
+  const auto stopped = runEpisode(e, *scene, nullptr, *oracle, graphConfig());
+  ASSERT_TRUE(stopped.stop_called && stopped.metrics.success);
+  auto c = graphConfig();
+  c.max_navigator_steps = static_cast<int>(stopped.steps.size()) - 1;
+  const auto open = runEpisode(e, *scene, nullptr, walker, c);
+  EXPECT_FALSE(open.stop_called);
+  EXPECT_EQ(open.path.back(), stopped.path.back());
+  c.protocol = Protocol::kVlnce;
+  c.max_actions = 500;
+  const auto vlnce = runEpisode(e, *scene, nullptr, walker, c);
+  EXPECT_FALSE(vlnce.stop_called);
+  EXPECT_FALSE(vlnce.metrics.success);
+  EXPECT_LE(vlnce.actions, 500);
+  EXPECT_TRUE(open.metrics.success) << "NE " << open.metrics.ne;
+}
+
+TEST(Runner, StartOffTheNavmeshIsAnInputError) {
+  auto e = fixture::world().episodes.front();
+  const auto scene = sceneOf(e);
+  e.start_position = {1000.f, 0.f, 1000.f};
+  auto oracle = makeNavigator({"oracle", 0});
+  EXPECT_THROW(runEpisode(e, *scene, nullptr, *oracle, graphConfig()), core::InputError);
+}
+
+}  // namespace
+}  // namespace smartway::nav

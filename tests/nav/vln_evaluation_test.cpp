@@ -1,0 +1,101 @@
+#include "nav/vln_evaluation.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <set>
+
+#include "core/json_io.h"
+#include "fixture.h"
+
+namespace smartway::nav {
+namespace {
+namespace fs = std::filesystem;
+
+VlnEvalConfig config(const std::string& navigator = "oracle") {
+  const auto& w = fixture::world();
+  VlnEvalConfig c;
+  c.episodes_file = w.dir / "val.json.gz";
+  c.gt_file = w.dir / "val_gt.json.gz";
+  c.scenes_dir = w.scenes();
+  c.runner.candidates = CandidateSource::kGraph;
+  c.runner.max_navigator_steps = 10;
+  c.navigator.type = navigator;
+  return c;
+}
+
+nlohmann::json metricsOf(const fs::path& dir) {
+  auto m = core::readJson(dir / "metrics.json");
+  return m;
+}
+
+TEST(VlnEvaluation, WritesEpisodesMetricsAndTheTable) {
+  smartway::testing::TempDir dir;
+  const auto s = runVlnEvaluation(config(), dir.path());
+  const auto n = static_cast<int64_t>(fixture::world().episodes.size());
+  EXPECT_EQ(s.metrics.num_episodes, n);
+  const auto m = metricsOf(dir.path());
+  for (const char* key : {"TL", "NE", "OSR", "SR", "SPL", "nDTW", "SDTW", "collisions", "num_episodes", "num_failed"})
+    EXPECT_TRUE(m.contains(key)) << key;
+  EXPECT_EQ(m.at("num_failed"), 0);
+  EXPECT_EQ(m.at("protocol"), "opennav");
+  std::ifstream in(dir / "episodes.jsonl");
+  int lines = 0;
+  for (std::string line; std::getline(in, line);) {
+    const auto j = nlohmann::json::parse(line);
+    EXPECT_FALSE(j.at("path").empty());
+    EXPECT_FALSE(j.at("steps").empty());
+    ++lines;
+  }
+  EXPECT_EQ(lines, n);
+  EXPECT_TRUE(fs::exists(dir / "table.md"));
+}
+
+TEST(VlnEvaluation, TwoWorkersAndAResumedRunGiveTheSameMetrics) {
+  smartway::testing::TempDir dir;
+  auto c = config("random");
+  runVlnEvaluation(c, dir / "one");
+  c.workers = 2;
+  runVlnEvaluation(c, dir / "two");
+  // Interrupted: two episodes, a torn line from a kill during an append, then the rest.
+  auto partial = c;
+  partial.subset.limit = 2;
+  runVlnEvaluation(partial, dir / "resumed");
+  { std::ofstream(dir / "resumed/episodes.jsonl", std::ios::app) << "{\"episode_id\": \"torn"; }
+  const auto s = runVlnEvaluation(c, dir / "resumed");
+  EXPECT_EQ(s.skipped, 2);
+  EXPECT_EQ(s.ran_now, static_cast<int>(fixture::world().episodes.size()) - 2);
+  const auto a = metricsOf(dir / "one"), b = metricsOf(dir / "two"), r = metricsOf(dir / "resumed");
+  for (const char* key : {"TL", "NE", "OSR", "SR", "SPL", "nDTW", "SDTW", "collisions", "num_episodes"}) {
+    EXPECT_EQ(a.at(key), b.at(key)) << key;
+    EXPECT_EQ(a.at(key), r.at(key)) << key;
+  }
+  std::ifstream in(dir / "resumed/episodes.jsonl");
+  std::set<std::string> ids;
+  for (std::string line; std::getline(in, line);) EXPECT_TRUE(ids.insert(nlohmann::json::parse(line).at("episode_id")).second);
+  EXPECT_EQ(ids.size(), fixture::world().episodes.size());  // none lost, none twice
+}
+
+TEST(VlnEvaluation, AMissingSceneFailsItsEpisodesOnly) {
+  smartway::testing::TempDir dir;
+  auto episodes = fixture::world().episodes;
+  episodes[0].scene_id = "house_999999";
+  writeEpisodes(episodes, dir / "val.json.gz", dir / "val_gt.json.gz");
+  auto c = config();
+  c.episodes_file = dir / "val.json.gz";
+  c.gt_file = dir / "val_gt.json.gz";
+  const auto s = runVlnEvaluation(c, dir / "run");
+  EXPECT_EQ(s.num_failed, 1);
+  EXPECT_EQ(s.metrics.num_episodes, static_cast<int64_t>(episodes.size()) - 1);
+  EXPECT_EQ(metricsOf(dir / "run").at("num_failed"), 1);
+  std::ifstream in(dir / "run/episodes.jsonl");
+  bool named = false;
+  for (std::string line; std::getline(in, line);) {
+    const auto j = nlohmann::json::parse(line);
+    if (j.contains("error")) named = j.at("error").get<std::string>().find("house_999999") != std::string::npos;
+  }
+  EXPECT_TRUE(named);
+}
+
+}  // namespace
+}  // namespace smartway::nav
