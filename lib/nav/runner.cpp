@@ -7,6 +7,8 @@
 
 #include "core/config.h"
 #include "core/errors.h"
+#include "core/polar_grid.h"
+#include "data/baselines.h"
 #include "model/waypoint_model.h"
 
 namespace smartway::nav {
@@ -21,6 +23,16 @@ const char* protocolName(Protocol p) {
   return "?";
 }
 
+const char* candidateSourceName(CandidateSource s) {
+  switch (s) {
+    case CandidateSource::kPredicted: return "predicted";
+    case CandidateSource::kGraph: return "graph";
+    case CandidateSource::kUniform: return "uniform";
+    case CandidateSource::kFreeSpace: return "free_space";
+  }
+  return "?";
+}
+
 RunnerConfig RunnerConfig::fromConfig(const core::ConfigSection& s, const core::ConfigSection& root) {
   using core::Bounds;
   RunnerConfig c;
@@ -29,8 +41,9 @@ RunnerConfig RunnerConfig::fromConfig(const core::ConfigSection& s, const core::
   c.success_radius = s.getDouble("success_radius", c.protocol == Protocol::kRobot ? 2.0 : 3.0, Bounds::positive());
   c.max_navigator_steps = s.getInt("max_navigator_steps", c.max_navigator_steps, Bounds::between(1, 1000));
   c.max_actions = s.getInt("max_actions", c.max_actions, Bounds::between(1, 100000));
-  c.candidates = s.getChoice("candidates", "predicted", {"predicted", "graph"}) == "graph" ? CandidateSource::kGraph
-                                                                                         : CandidateSource::kPredicted;
+  const auto source = s.getChoice("candidates", "predicted", {"predicted", "graph", "uniform", "free_space"});
+  for (auto cs : {CandidateSource::kPredicted, CandidateSource::kGraph, CandidateSource::kUniform, CandidateSource::kFreeSpace})
+    if (source == candidateSourceName(cs)) c.candidates = cs;
   c.graph_snap_m = s.getDouble("graph_snap_m", c.graph_snap_m, Bounds::positive());
   c.rig = core::CameraRigConfig::fromConfig(root.section("camera"));
   c.agent = sim::AgentConfig::fromConfig(root.section("agent"));
@@ -63,6 +76,21 @@ std::vector<Candidate> graphCandidates(const SceneAssets& scene, const core::Vec
   return out;
 }
 
+Candidate fromCell(int row, int column, const core::Vec3& at, double yaw, float score) {
+  double bearing = core::PolarGrid::bearingRadOfRow(row);
+  if (bearing > core::kPi) bearing -= 2 * core::kPi;
+  const double distance = core::PolarGrid::distanceOfColumn(column);
+  return {bearing, distance, at + core::directionOfBearing(yaw, bearing) * static_cast<float>(distance), score};
+}
+
+std::vector<Candidate> baselineCandidates(const core::Heatmap& map, const core::Vec3& at, double yaw) {
+  std::vector<Candidate> out;
+  for (int r = 0; r < core::PolarGrid::kRows; ++r)
+    for (int c = 0; c < core::PolarGrid::kColumns; ++c)
+      if (map[core::cellIndex(r, c)] > 0) out.push_back(fromCell(r, c, at, yaw, map[core::cellIndex(r, c)]));
+  return out;
+}
+
 std::vector<Candidate> predictedCandidates(const model::WaypointModel& model, const sim::Panorama& pano,
                                            const core::Vec3& at, double yaw, const RunnerConfig& config,
                                            double* encode_s) {
@@ -72,12 +100,7 @@ std::vector<Candidate> predictedCandidates(const model::WaypointModel& model, co
   const auto logits = model.predict(model.encode(input.rgb, input.depth));
   *encode_s += seconds(t0);
   std::vector<Candidate> out;
-  for (const auto& w : model.waypoints(logits[0])) {
-    double bearing = w.bearing_rad;
-    if (bearing > core::kPi) bearing -= 2 * core::kPi;
-    const core::Vec3 target = at + core::directionOfBearing(yaw, bearing) * static_cast<float>(w.distance_m);
-    out.push_back({bearing, w.distance_m, target, w.score});
-  }
+  for (const auto& w : model.waypoints(logits[0])) out.push_back(fromCell(w.row, w.column, at, yaw, w.score));
   return out;
 }
 }  // namespace
@@ -109,12 +132,20 @@ EpisodeResult runEpisode(const Episode& episode, const SceneAssets& scene, const
     rec.position = agent.position();
     rec.yaw = agent.yaw();
     auto t = Clock::now();
-    if (config.candidates == CandidateSource::kPredicted) {
-      const auto pano = scene.renderer->renderPanorama(agent.position(), agent.yaw(), config.rig);
-      rec.render_s = seconds(t);
-      rec.candidates = predictedCandidates(*model, pano, agent.position(), agent.yaw(), config, &rec.encode_s);
-    } else {
+    if (config.candidates == CandidateSource::kGraph) {
       rec.candidates = graphCandidates(scene, agent.position(), agent.yaw(), config.graph_snap_m);
+    } else {
+      // RGB only for a model that looks at it (the baselines and depth-only heads do not).
+      const bool rgb = config.candidates == CandidateSource::kPredicted && model->rgbEncoder() != nullptr;
+      const auto pano = scene.renderer->renderPanorama(agent.position(), agent.yaw(), config.rig, rgb, true);
+      rec.render_s = seconds(t);
+      if (config.candidates == CandidateSource::kPredicted) {
+        rec.candidates = predictedCandidates(*model, pano, agent.position(), agent.yaw(), config, &rec.encode_s);
+      } else {
+        const auto map = config.candidates == CandidateSource::kUniform ? data::uniformPriorMap()
+                                                                        : data::freeSpaceMap(pano.depth, config.rig);
+        rec.candidates = baselineCandidates(map, agent.position(), agent.yaw());
+      }
     }
     t = Clock::now();
     Observation obs{step, agent.position(), agent.yaw(), rec.candidates};

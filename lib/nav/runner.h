@@ -5,7 +5,8 @@
 // The episode runner. Per navigator step: render the panorama at the agent's pose with the
 // configured rig; get the candidates (`predicted`: the waypoint model, once per pose; `graph`:
 // the navigation graph's neighbours of the viewpoint the agent stands on, the upper bound that
-// separates predictor errors from navigator errors); ask the navigator; execute the move with
+// separates predictor errors from navigator errors; `uniform` / `free_space`: the untrained
+// baselines of data/baselines.h on the same panorama); ask the navigator; execute the move with
 // sim::Agent::moveTo (rotate, then 0.25 m forward sub-steps with sliding), recording every
 // sub-step and collision; stop on STOP or when the budget is spent. Then the VLN-CE metrics
 // (eval/vln_metrics.h) with geodesic distances on the scene's navmesh.
@@ -38,7 +39,10 @@ class WaypointModel;
 namespace smartway::nav {
 
 enum class Protocol { kVlnce, kOpenNav, kRobot };
-enum class CandidateSource { kPredicted, kGraph };
+/// Where the candidates come from: the trained predictor, the navigation graph (upper bound), or
+/// one of the untrained baselines of data/baselines.h (what training must beat).
+enum class CandidateSource { kPredicted, kGraph, kUniform, kFreeSpace };
+const char* candidateSourceName(CandidateSource source);
 
 struct RunnerConfig {
   Protocol protocol = Protocol::kOpenNav;

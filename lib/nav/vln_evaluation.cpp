@@ -163,7 +163,7 @@ VlnEvalSummary runVlnEvaluation(const VlnEvalConfig& c, const fs::path& out_dir)
   if (summary.skipped) spdlog::info("eval_vln: resuming, {} of {} episodes already done", summary.skipped, episodes.size());
   spdlog::info("eval_vln: {} episodes, protocol {}, navigator {}, {} candidates, {} worker(s)", todo.size(),
                protocolName(c.runner.protocol), c.navigator.type,
-               c.runner.candidates == CandidateSource::kGraph ? "graph" : "predicted", c.workers);
+               candidateSourceName(c.runner.candidates), c.workers);
   SceneCacheOptions so;
   so.scenes_dir = c.scenes_dir;
   so.up_axis = c.up_axis;
@@ -226,7 +226,7 @@ VlnEvalSummary runVlnEvaluation(const VlnEvalConfig& c, const fs::path& out_dir)
                          {"num_episodes", m.num_episodes}, {"num_failed", summary.num_failed},
                          {"protocol", protocolName(c.runner.protocol)}, {"success_radius", c.runner.success_radius},
                          {"navigator", c.navigator.type},
-                         {"candidates", c.runner.candidates == CandidateSource::kGraph ? "graph" : "predicted"},
+                         {"candidates", candidateSourceName(c.runner.candidates)},
                          {"camera_rig", nlohmann::json::parse(c.runner.rig.toJson())}});
   core::writeFileAtomic(out_dir / "table.md", vlnTable({{c.navigator.type, m}}));
   return summary;

@@ -1,4 +1,4 @@
 smartway_library(train
-  SOURCES baselines.cpp distributed.cpp evaluation.cpp feature_cache.cpp loss.cpp trainer.cpp
+  SOURCES distributed.cpp evaluation.cpp feature_cache.cpp loss.cpp trainer.cpp
   DEPS smartway_data smartway_model smartway_eval
   TORCH)

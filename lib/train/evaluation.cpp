@@ -8,13 +8,13 @@
 #include "core/atomic_file.h"
 #include "core/errors.h"
 #include "core/json_io.h"
+#include "data/baselines.h"
 #include "data/targets.h"
 #include "data/visualize.h"
 #include "data/waypoint_store.h"
 #include "eval/metrics_json.h"
 #include "model/checkpoint.h"
 #include "model/nms.h"
-#include "train/baselines.h"
 #include "train/feature_cache.h"
 
 namespace smartway::train {
@@ -131,9 +131,9 @@ std::vector<WaypointEvalRow> evaluateWaypointRun(const WaypointEvalRequest& r, c
   for (int64_t i = 0; i < reader.size(); ++i) {
     const auto s = reader.read(i);
     eval::WaypointEvalSample e = evalSampleOf(s, r.protocol);
-    e.nms = uniformPriorMap();
+    e.nms = data::uniformPriorMap();
     uniform.add(e);
-    e.nms = freeSpaceMap(s, reader.rig());
+    e.nms = data::freeSpaceMap(data::decodeDepthViews(s.depth, reader.rig().depth), reader.rig());
     free_space.add(e);
     if (i < r.vis) {
       const auto cells = i < static_cast<int64_t>(picks.size()) ? picks[i] : eval::candidates(e.nms);

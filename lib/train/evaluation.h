@@ -3,7 +3,7 @@
 // Never renders a scene or navigates.
 //
 // Waypoint evaluation of a predictor on an HDF5 split through its
-// feature cache, next to the checkpoint-free baselines (train/baselines.h), with the metrics of
+// feature cache, next to the checkpoint-free baselines (data/baselines.h), with the metrics of
 // reference.md section 6 (eval/waypoint_metrics.h). Used by train_waypoint's validation and by
 // eval_waypoint (evaluateWaypointRun writes its whole run folder).
 #include <filesystem>

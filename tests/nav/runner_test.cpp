@@ -119,6 +119,21 @@ TEST(Runner, ProtocolsJudgeSuccessTheirWay) {
   EXPECT_TRUE(open.metrics.success) << "NE " << open.metrics.ne;
 }
 
+TEST(Runner, UntrainedBaselinesGiveCandidatesFromThePanorama) {
+  const auto& e = fixture::world().episodes.front();
+  const auto scene = sceneOf(e);
+  for (const auto source : {CandidateSource::kUniform, CandidateSource::kFreeSpace}) {
+    RunnerConfig c;
+    c.candidates = source;
+    c.max_navigator_steps = 2;
+    auto oracle = makeNavigator({"oracle", 0});
+    const auto r = runEpisode(e, *scene, nullptr, *oracle, c);
+    ASSERT_FALSE(r.steps.empty()) << candidateSourceName(source);
+    EXPECT_EQ(r.steps[0].candidates.size(), 5u) << candidateSourceName(source);
+    EXPECT_GT(r.steps[0].render_s, 0.0);
+  }
+}
+
 TEST(Runner, StartOffTheNavmeshIsAnInputError) {
   auto e = fixture::world().episodes.front();
   const auto scene = sceneOf(e);

@@ -1,9 +1,11 @@
-#include "train/baselines.h"
+#include "data/baselines.h"
 
 #include <algorithm>
 #include <cmath>
 
-namespace smartway::train {
+#include "data/targets.h"
+
+namespace smartway::data {
 using core::PolarGrid;
 
 core::Heatmap uniformPriorMap(int k) {
@@ -13,11 +15,14 @@ core::Heatmap uniformPriorMap(int k) {
   return m;
 }
 
-core::Heatmap freeSpaceMap(const data::WaypointSample& sample, const core::CameraRigConfig& rig, int k) {
-  std::vector<core::ImageF32> metric = sample.depth;
-  for (auto& d : metric)
-    for (auto& z : d.data) z = rig.depth.decode(z);
-  auto free = data::obstacleDistances(metric, rig, data::TargetConfig{});
+std::vector<core::ImageF32> decodeDepthViews(std::vector<core::ImageF32> views, const core::DepthSpec& spec) {
+  for (auto& d : views)
+    for (auto& z : d.data) z = spec.decode(z);
+  return views;
+}
+
+core::Heatmap freeSpaceMap(const std::vector<core::ImageF32>& metric_depth, const core::CameraRigConfig& rig, int k) {
+  auto free = obstacleDistances(metric_depth, rig, TargetConfig{});
   core::Heatmap m{};
   for (int pick = 0; pick < k; ++pick) {
     const int row = static_cast<int>(std::max_element(free.begin(), free.end()) - free.begin());
@@ -29,4 +34,4 @@ core::Heatmap freeSpaceMap(const data::WaypointSample& sample, const core::Camer
   return m;
 }
 
-}  // namespace smartway::train
+}  // namespace smartway::data
