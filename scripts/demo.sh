@@ -40,7 +40,7 @@ echo "== export to TorchScript"
 import json, sys
 model, baselines = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))
 failed = [f"{name}: %Open {b['open_pct']:.2f} vs {model['open_pct']:.2f}, d_C {b['chamfer']:.3f} vs {model['chamfer']:.3f}"
-          for name, b in baselines.items()
+          for name, b in baselines.items() if isinstance(b, dict)  # skip "protocol"
           if not (model["open_pct"] > b["open_pct"] and model["chamfer"] < b["chamfer"])]
 if failed:
     sys.exit("demo: FAILED - the trained model does not beat the baselines on %Open and d_C:\n  " + "\n  ".join(failed))

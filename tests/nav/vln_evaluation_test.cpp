@@ -5,6 +5,8 @@
 #include <fstream>
 #include <set>
 
+#include "core/config.h"
+#include "core/errors.h"
 #include "core/json_io.h"
 #include "fixture.h"
 
@@ -95,6 +97,22 @@ TEST(VlnEvaluation, AMissingSceneFailsItsEpisodesOnly) {
     if (j.contains("error")) named = j.at("error").get<std::string>().find("house_999999") != std::string::npos;
   }
   EXPECT_TRUE(named);
+}
+
+TEST(VlnEvaluation, ShippedConfigsResolve) {
+  int checked = 0;
+  for (const char* name : {"configs/vln/embedded_oracle_graph.yaml", "configs/vln/r2r_ce_mp3d.yaml", "configs/smoke/eval_vln.yaml"}) {
+    const auto cfg = core::Config::fromFile(name);
+    cfg.root().getInt("threads", 0);
+    const auto c = VlnEvalConfig::fromConfig(cfg.root());
+    EXPECT_NO_THROW(cfg.checkAllKeysUsed()) << name;
+    EXPECT_FALSE(c.episodes_file.empty()) << name;
+    ++checked;
+  }
+  EXPECT_EQ(checked, 3);
+  // Predicted candidates without a checkpoint name the key to set.
+  const auto bad = core::Config::fromString("episodes: {file: a, scenes_dir: b}\nvln: {candidates: predicted}\n");
+  EXPECT_THROW(VlnEvalConfig::fromConfig(bad.root()), core::ConfigError);
 }
 
 }  // namespace
