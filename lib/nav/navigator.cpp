@@ -1,17 +1,21 @@
 #include "nav/navigator.h"
 
+#include <algorithm>
+#include <cctype>
 #include <limits>
+#include <set>
 
 #include "core/config.h"
 #include "core/hash.h"
 #include "nav/episode.h"
 #include "nav/scene_assets.h"
+#include "sim/scene.h"
 
 namespace smartway::nav {
 
 NavigatorConfig NavigatorConfig::fromConfig(const core::ConfigSection& s) {
   NavigatorConfig c;
-  c.type = s.getChoice("type", c.type, {"random", "oracle"});
+  c.type = s.getChoice("type", c.type, {"random", "oracle", "landmark"});
   c.seed = static_cast<uint64_t>(s.getInt("seed", 0, core::Bounds::atLeast(0)));
   return c;
 }
@@ -65,11 +69,92 @@ class OracleNavigator : public Navigator {
   double radius_ = 3.0;
 };
 
+class LandmarkNavigator : public Navigator {
+ public:
+  std::string name() const override { return "landmark"; }
+  bool wantsTags() const override { return true; }
+  void beginEpisode(const Episode& episode, const SceneAssets&, double) override {
+    landmarks_ = instructionLandmarks(episode.instruction);
+    turn_ = instructionFirstTurn(episode.instruction);
+    next_ = 0;
+    reached_last_ = false;
+  }
+  Decision decide(const Observation& o) override {
+    if (reached_last_ || o.candidates.empty()) return {Decision::Kind::kStop, -1};
+    const double deg = 180.0 / core::kPi;
+    int best = 0;
+    double best_score = -1e9;
+    for (size_t i = 0; i < o.candidates.size(); ++i) {
+      const auto& c = o.candidates[i];
+      double score = 0.1 * c.distance_m;  // all else equal, cover ground
+      for (size_t k = next_; k < landmarks_.size(); ++k)
+        if (std::find(c.tags.begin(), c.tags.end(), landmarks_[k]) != c.tags.end()) score += k == next_ ? 2.0 : 1.0;
+      const double b = c.bearing_rad * deg;
+      if (o.step == 0) {
+        if ((turn_ == "left" && b < -30) || (turn_ == "right" && b > 30) || (turn_ == "straight" && std::abs(b) < 30) ||
+            (turn_ == "around" && std::abs(b) > 135))
+          score += 1.5;
+      } else if (std::abs(b) > 150) {
+        score -= 1.0;  // do not walk back where we came from
+      }
+      if (score > best_score) best_score = score, best = static_cast<int>(i);
+    }
+    // Advance past the landmarks the chosen view shows; STOP next step after the last one.
+    const auto& tags = o.candidates[static_cast<size_t>(best)].tags;
+    while (next_ < landmarks_.size() && std::find(tags.begin(), tags.end(), landmarks_[next_]) != tags.end()) ++next_;
+    reached_last_ = !landmarks_.empty() && next_ == landmarks_.size();
+    return {Decision::Kind::kMove, best};
+  }
+
+ private:
+  std::vector<std::string> landmarks_;
+  std::string turn_;
+  size_t next_ = 0;
+  bool reached_last_ = false;
+};
+
+std::vector<std::string> words(const std::string& text) {
+  std::vector<std::string> out;
+  std::string w;
+  for (char ch : text + " ") {
+    if (std::isalpha(static_cast<unsigned char>(ch))) {
+      w += static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    } else if (!w.empty()) {
+      out.push_back(w);
+      w.clear();
+    }
+  }
+  return out;
+}
+
 }  // namespace
+
+std::vector<std::string> instructionLandmarks(const std::string& instruction) {
+  static const std::set<std::string> structure{"unknown", "floor", "wall", "ceiling", "door", "window", "stairs"};
+  std::vector<std::string> out;
+  for (const auto& w : words(instruction)) {
+    std::string singular = w.size() > 3 && w.back() == 's' ? w.substr(0, w.size() - 1) : w;
+    for (const auto& candidate : {w, singular}) {
+      const auto& names = sim::categoryNames();
+      if (std::find(names.begin(), names.end(), candidate) != names.end() && !structure.count(candidate)) {
+        out.push_back(candidate);
+        break;
+      }
+    }
+  }
+  return out;
+}
+
+std::string instructionFirstTurn(const std::string& instruction) {
+  for (const auto& w : words(instruction))
+    if (w == "left" || w == "right" || w == "around" || w == "straight") return w;
+  return "";
+}
 
 std::unique_ptr<Navigator> makeNavigator(const NavigatorConfig& c) {
   if (c.type == "random") return std::make_unique<RandomNavigator>(c.seed);
-  return std::make_unique<OracleNavigator>();
+  if (c.type == "oracle") return std::make_unique<OracleNavigator>();
+  return std::make_unique<LandmarkNavigator>();
 }
 
 }  // namespace smartway::nav

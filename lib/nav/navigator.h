@@ -5,9 +5,12 @@
 // The Navigator interface every navigator plugs into (the episode runner, nav/runner.h, calls
 // it once per navigator step), and the two reference navigators of Table I:
 //   random  a uniformly random choice among the candidates and STOP (the Random row)
-//   oracle  the candidate with the smallest geodesic distance to the goal, STOP once inside the
-//           success radius: an upper bound that measures the candidates, not the navigator
-// The landmark and MLLM navigators come with the MLLM issue.
+//   oracle    the candidate with the smallest geodesic distance to the goal, STOP once inside
+//             the success radius: an upper bound that measures the candidates, not the navigator
+//   landmark  offline and text only: matches the instruction's landmarks and first turn word
+//             to the candidates' object tags and bearings, STOP after moving to the last
+//             landmark; the default when no MLLM is configured
+// The MLLM navigator comes with the MLLM issue.
 #include <memory>
 #include <random>
 #include <string>
@@ -30,6 +33,7 @@ struct Candidate {
   double distance_m = 0;
   core::Vec3 position;      ///< where the move aims (world metres)
   float score = 0;          ///< the predictor's softmax value (graph candidates: 1)
+  std::vector<std::string> tags;  ///< object categories seen facing it, largest area first
 };
 
 /// What a navigator sees at one step.
@@ -52,15 +56,23 @@ class Navigator {
   /// Called before an episode's first step. `scene` is shared and read-only.
   virtual void beginEpisode(const Episode& episode, const SceneAssets& scene, double success_radius) {}
   virtual Decision decide(const Observation& observation) = 0;
+  /// Whether the runner should tag the candidates (a semantic render per candidate).
+  virtual bool wantsTags() const { return false; }
 };
 
 struct NavigatorConfig {
-  std::string type = "oracle";   ///< random, oracle
+  std::string type = "landmark"; ///< random, oracle, landmark
   uint64_t seed = 0;             ///< random: episode e draws from (seed, e)
   static NavigatorConfig fromConfig(const core::ConfigSection& section);
 };
 
 /// A new navigator (one per worker: navigators keep per-episode state).
 std::unique_ptr<Navigator> makeNavigator(const NavigatorConfig& config);
+
+/// The object categories the instruction names, in the order it names them (whole words of
+/// sim::categoryNames(), structure like floor and wall left out).
+std::vector<std::string> instructionLandmarks(const std::string& instruction);
+/// The first turn word of an instruction: "left", "right", "around", "straight" or "".
+std::string instructionFirstTurn(const std::string& instruction);
 
 }  // namespace smartway::nav

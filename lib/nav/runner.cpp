@@ -2,6 +2,7 @@
 
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -45,6 +46,8 @@ RunnerConfig RunnerConfig::fromConfig(const core::ConfigSection& s, const core::
   for (auto cs : {CandidateSource::kPredicted, CandidateSource::kGraph, CandidateSource::kUniform, CandidateSource::kFreeSpace})
     if (source == candidateSourceName(cs)) c.candidates = cs;
   c.graph_snap_m = s.getDouble("graph_snap_m", c.graph_snap_m, Bounds::positive());
+  c.tag_image_px = s.getInt("tag_image_px", c.tag_image_px, Bounds::between(16, 1024));
+  c.max_tags = s.getInt("max_tags", c.max_tags, Bounds::between(1, 50));
   c.rig = core::CameraRigConfig::fromConfig(root.section("camera"));
   c.agent = sim::AgentConfig::fromConfig(root.section("agent"));
   return c;
@@ -89,6 +92,29 @@ std::vector<Candidate> baselineCandidates(const core::Heatmap& map, const core::
     for (int c = 0; c < core::PolarGrid::kColumns; ++c)
       if (map[core::cellIndex(r, c)] > 0) out.push_back(fromCell(r, c, at, yaw, map[core::cellIndex(r, c)]));
   return out;
+}
+
+// The object categories a camera facing the candidate sees (the simulator's semantic render),
+// largest area first; structure (floor, walls, ceiling) left out.
+void tagCandidates(const SceneAssets& scene, const core::Vec3& at, double yaw, const RunnerConfig& config,
+                   std::vector<Candidate>& candidates) {
+  const auto& names = sim::categoryNames();
+  const core::CameraSpec camera{config.tag_image_px, config.tag_image_px, config.rig.rgb.hfov_deg};
+  for (auto& c : candidates) {
+    const sim::CameraPose pose{at + core::Vec3{0.f, static_cast<float>(config.rig.camera_height_m), 0.f}, yaw - c.bearing_rad};
+    const auto sem = scene.renderer->renderSemantic(pose, camera);
+    std::vector<int> area(names.size(), 0);
+    for (int id : sem.category.data)
+      if (id > 0 && id < static_cast<int>(area.size())) ++area[static_cast<size_t>(id)];
+    std::vector<int> ids;
+    for (size_t id = 0; id < area.size(); ++id) {
+      const auto& n = names[id];
+      if (area[id] > 0 && n != "floor" && n != "wall" && n != "ceiling" && n != "unknown") ids.push_back(static_cast<int>(id));
+    }
+    std::stable_sort(ids.begin(), ids.end(), [&](int a, int b) { return area[a] > area[b]; });
+    c.tags.clear();
+    for (size_t k = 0; k < ids.size() && static_cast<int>(k) < config.max_tags; ++k) c.tags.push_back(names[ids[k]]);
+  }
 }
 
 std::vector<Candidate> predictedCandidates(const model::WaypointModel& model, const sim::Panorama& pano,
@@ -146,6 +172,11 @@ EpisodeResult runEpisode(const Episode& episode, const SceneAssets& scene, const
                                                                         : data::freeSpaceMap(pano.depth, config.rig);
         rec.candidates = baselineCandidates(map, agent.position(), agent.yaw());
       }
+    }
+    if (navigator.wantsTags()) {
+      t = Clock::now();
+      tagCandidates(scene, agent.position(), agent.yaw(), config, rec.candidates);
+      rec.render_s += seconds(t);
     }
     t = Clock::now();
     Observation obs{step, agent.position(), agent.yaw(), rec.candidates};

@@ -53,6 +53,8 @@ struct RunnerConfig {
   double graph_snap_m = 1.0;          ///< graph candidates: the agent stands on a node within this
   core::CameraRigConfig rig;
   sim::AgentConfig agent;
+  int tag_image_px = 96;              ///< side of the semantic render that tags a candidate, [16, 1024]
+  int max_tags = 5;                   ///< categories kept per candidate, [1, 50]
 
   /// Reads `protocol`, `success_radius`, `max_navigator_steps`, `max_actions`, `candidates` and
   /// the `camera` and `agent` sections of `root`.

@@ -63,7 +63,8 @@ nlohmann::json resultJson(const EpisodeResult& r) {
   for (const auto& s : r.steps) {
     nlohmann::json cands = nlohmann::json::array();
     for (const auto& c : s.candidates)
-      cands.push_back({{"bearing_deg", core::radToDeg(c.bearing_rad)}, {"distance_m", c.distance_m}, {"score", c.score}});
+      cands.push_back({{"bearing_deg", core::radToDeg(c.bearing_rad)}, {"distance_m", c.distance_m}, {"score", c.score},
+                       {"tags", c.tags}});
     steps.push_back({{"position", xyz(s.position)}, {"yaw", s.yaw}, {"candidates", cands},
                      {"action", s.decision.kind == Decision::Kind::kStop ? "stop" : "move"},
                      {"candidate", s.decision.candidate}, {"sub_steps", s.sub_steps}, {"collisions", s.collisions},
@@ -160,6 +161,8 @@ VlnEvalSummary runVlnEvaluation(const VlnEvalConfig& c, const fs::path& out_dir)
     if (it != done.end() && !it->second.contains("error")) ++summary.skipped;
     else todo.push_back(&e);
   }
+  if (c.navigator.type == "landmark")
+    spdlog::info("eval_vln: navigator landmark (the offline text heuristic; no MLLM is configured)");
   if (summary.skipped) spdlog::info("eval_vln: resuming, {} of {} episodes already done", summary.skipped, episodes.size());
   spdlog::info("eval_vln: {} episodes, protocol {}, navigator {}, {} candidates, {} worker(s)", todo.size(),
                protocolName(c.runner.protocol), c.navigator.type,
