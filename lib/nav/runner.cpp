@@ -148,6 +148,7 @@ EpisodeResult runEpisode(const Episode& episode, const SceneAssets& scene, const
   r.episode_id = episode.id;
   r.scene_id = episode.scene_id;
   r.path.push_back(agent.position());
+  r.path_collided.push_back(false);
   int forward_steps = 0, collided = 0;
   const double turn_step = core::degToRad(config.agent.turn_angle_deg);
   for (int step = 0;; ++step) {
@@ -200,6 +201,7 @@ EpisodeResult runEpisode(const Episode& episode, const SceneAssets& scene, const
     }
     for (const auto& s : agent.moveTo(c.bearing_rad, c.distance_m)) {
       r.path.push_back(s.position);
+      r.path_collided.push_back(s.collided);
       ++rec.sub_steps, ++forward_steps, ++r.actions;
       if (s.collided) ++rec.collisions, ++collided;
       if (config.protocol == Protocol::kVlnce && r.actions >= config.max_actions) break;

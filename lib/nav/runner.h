@@ -78,6 +78,7 @@ struct EpisodeResult {
   std::string episode_id, scene_id;
   eval::VlnEpisodeMetrics metrics;
   std::vector<core::Vec3> path;       ///< start, then every sub-step position
+  std::vector<bool> path_collided;    ///< per path position: the sub-step that reached it collided
   std::vector<StepRecord> steps;
   bool stop_called = false;
   int actions = 0;                    ///< low-level actions taken (turns of 15 deg + sub-steps)

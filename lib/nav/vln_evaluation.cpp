@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cctype>
 #include <cstdio>
 #include <fstream>
 #include <map>
@@ -17,7 +18,9 @@
 #include "core/errors.h"
 #include "core/json_io.h"
 #include "core/progress.h"
+#include "core/image.h"
 #include "model/checkpoint.h"
+#include "nav/top_down.h"
 
 namespace smartway::nav {
 namespace fs = std::filesystem;
@@ -35,6 +38,7 @@ VlnEvalConfig VlnEvalConfig::fromConfig(const core::ConfigSection& root) {
   c.runner = RunnerConfig::fromConfig(root.section("vln"), root);
   c.navigator = NavigatorConfig::fromConfig(root.section("navigator"));
   c.workers = root.getInt("workers", 1, core::Bounds::between(1, 256));
+  c.vis_episodes = root.getInt("vis_episodes", c.vis_episodes, core::Bounds::between(0, 100000));
   if (c.runner.candidates == CandidateSource::kPredicted && c.checkpoint.empty())
     root.fail("checkpoint", "predicted candidates need a train_waypoint checkpoint (or set vln.candidates: graph)");
   return c;
@@ -42,6 +46,13 @@ VlnEvalConfig VlnEvalConfig::fromConfig(const core::ConfigSection& root) {
 
 namespace {
 nlohmann::json xyz(const core::Vec3& v) { return {v.x, v.y, v.z}; }
+
+// An episode id as a file name: ids come from outside and must not name another folder.
+std::string fileSafe(std::string id) {
+  for (auto& ch : id)
+    if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '_' && ch != '-') ch = '_';
+  return id.empty() ? "_" : id;
+}
 
 nlohmann::json episodeMetricsJson(const eval::VlnEpisodeMetrics& m) {
   return {{"TL", m.tl}, {"NE", m.ne}, {"oracle_success", m.oracle_success}, {"success", m.success},
@@ -186,7 +197,10 @@ VlnEvalSummary runVlnEvaluation(const VlnEvalConfig& c, const fs::path& out_dir)
       nlohmann::json record;
       try {
         const auto scene = scenes.get(e.scene_id);
-        record = resultJson(runEpisode(e, *scene, model.get(), *navigator, c.runner));
+        const auto result = runEpisode(e, *scene, model.get(), *navigator, c.runner);
+        record = resultJson(result);
+        if (static_cast<int>(i) < c.vis_episodes)
+          core::writePng(out_dir / "vis" / (fileSafe(e.id) + ".png"), topDownMap(*scene, e, result, c.runner.success_radius));
       } catch (const core::InputError& err) {  // this episode's input: record it, run the rest
         spdlog::error("episode {}: {}", e.id, err.what());
         record = {{"episode_id", e.id}, {"scene_id", e.scene_id}, {"error", err.what()}};

@@ -11,6 +11,7 @@
 //   metrics.json    TL, NE (metres), OSR, SR, SPL, nDTW, SDTW, collisions (percent),
 //                   collision_count, num_episodes, num_failed, protocol, navigator, candidates
 //   table.md        the same in the layout of SmartWay's Table I
+//   vis/<id>.png    top-down maps of the first `vis_episodes` episodes run (nav/top_down.h)
 #include <filesystem>
 #include <string>
 
@@ -33,6 +34,7 @@ struct VlnEvalConfig {
   RunnerConfig runner;
   NavigatorConfig navigator;
   int workers = 1;                    ///< episodes in parallel, [1, 256]
+  int vis_episodes = 20;              ///< top-down pictures of the first N episodes, [0, 100000]
 
   /// Reads `episodes: {file, gt_file, scenes_dir, up_axis, ids_file, limit}`, `vln: {...}`
   /// (RunnerConfig), `navigator: {...}`, `checkpoint`, `workers`, and `camera` / `agent`.

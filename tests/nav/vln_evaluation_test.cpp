@@ -51,6 +51,9 @@ TEST(VlnEvaluation, WritesEpisodesMetricsAndTheTable) {
   }
   EXPECT_EQ(lines, n);
   EXPECT_TRUE(fs::exists(dir / "table.md"));
+  int pictures = 0;
+  for (const auto& f : fs::directory_iterator(dir / "vis")) pictures += f.path().extension() == ".png";
+  EXPECT_EQ(pictures, std::min<int>(20, static_cast<int>(n)));
 }
 
 TEST(VlnEvaluation, TwoWorkersAndAResumedRunGiveTheSameMetrics) {
