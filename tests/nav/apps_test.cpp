@@ -1,0 +1,102 @@
+// gen_episodes and eval_vln through their binaries: a run killed with SIGKILL at several moments
+// and resumed ends with the metrics of an uninterrupted run, no episode lost or run twice.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <fstream>
+#include <set>
+#include <thread>
+
+#include "core/config.h"
+#include "core/json_io.h"
+#include "fixture.h"
+#include "model/checkpoint.h"
+#include "model/weights.h"
+
+namespace smartway::nav {
+namespace {
+namespace fs = std::filesystem;
+using smartway::testing::runCommand;
+
+std::string bin(const std::string& name) { return (smartway::testing::binDir() / name).string(); }
+
+// A config over the fixture's episodes with a random-init depth-only predictor's candidates
+// (slow enough per episode to be killed in the middle).
+fs::path writeConfig(const fs::path& dir) {
+  const auto& w = fixture::world();
+  const std::string yaml = "rgb_encoder: none\nfusion: depth_only\nrandom_init: true\n";
+  const auto cfg = core::Config::fromString(yaml);
+  auto m = model::buildSeededModel(model::WaypointModelConfig::fromConfig(cfg.root()), 0);
+  model::saveCheckpoint(dir / "model.pt", {yaml, 1, model::stateDict(*m->predictor()), "", model::encoderWeightsHash(*m), "{}", 0, 0});
+  smartway::testing::writeText(dir / "eval.yaml",
+                               "threads: 1\nworkers: 1\ncheckpoint: " + (dir / "model.pt").string() +
+                                   "\nepisodes:\n  file: " + (w.dir / "val.json.gz").string() +
+                                   "\n  gt_file: " + (w.dir / "val_gt.json.gz").string() +
+                                   "\n  scenes_dir: " + w.scenes().string() +
+                                   "\ncamera: {rgb: {width: 32, height: 32}}\nvln: {candidates: predicted}\nnavigator: {type: oracle}\n");
+  return dir / "eval.yaml";
+}
+
+std::vector<std::string> ids(const fs::path& jsonl) {
+  std::vector<std::string> out;
+  std::ifstream in(jsonl);
+  for (std::string line; std::getline(in, line);) {
+    const auto j = nlohmann::json::parse(line, nullptr, /*allow_exceptions=*/false);
+    if (!j.is_discarded()) out.push_back(j.at("episode_id"));  // a torn last line of a killed run
+  }
+  return out;
+}
+
+TEST(NavApps, EvalVlnKilledAndResumedLosesNothing) {
+  smartway::testing::TempDir dir;
+  const auto config = writeConfig(dir.path());
+  const std::string cmd = bin("eval_vln") + " --config " + config.string() + " --out ";
+  auto r = runCommand(cmd + (dir / "straight").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const fs::path killed = dir / "killed";
+  int kills = 0;
+  for (int delay_ms : {700, 1300, 2100}) {
+    r = runCommand("(" + cmd + killed.string() + " > " + (dir / "log.txt").string() + " 2>&1 & echo $! > " +
+                   (dir / "pid").string() + ")");
+    ASSERT_EQ(r.exit_code, 0);
+    std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
+    std::ifstream pid_file(dir / "pid");
+    pid_t pid = 0;
+    pid_file >> pid;
+    ASSERT_GT(pid, 0);
+    kills += ::kill(pid, SIGKILL) == 0;
+    for (int i = 0; i < 100 && ::kill(pid, 0) == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  EXPECT_GE(kills, 1);
+  const size_t before = fs::exists(killed / "episodes.jsonl") ? ids(killed / "episodes.jsonl").size() : 0;
+  EXPECT_LT(before, fixture::world().episodes.size());  // the kills did stop it part-way
+  r = runCommand(cmd + killed.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto a = core::readJson(dir / "straight/metrics.json"), b = core::readJson(killed / "metrics.json");
+  for (const char* key : {"TL", "NE", "OSR", "SR", "SPL", "nDTW", "SDTW", "collisions", "num_episodes", "num_failed"})
+    EXPECT_EQ(a.at(key), b.at(key)) << key;
+  const auto done = ids(killed / "episodes.jsonl");
+  EXPECT_EQ(std::set<std::string>(done.begin(), done.end()).size(), done.size());  // none twice
+  EXPECT_EQ(done.size(), fixture::world().episodes.size());                       // none lost
+}
+
+TEST(NavApps, GenEpisodesWritesVlnCeFilesAndBadInputExitsTwo) {
+  smartway::testing::TempDir dir;
+  auto r = runCommand(bin("gen_episodes") + " --config configs/smoke/gen_episodes.yaml --out " + (dir / "eps").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto episodes = loadEpisodes(dir / "eps/val_unseen.json.gz", dir / "eps/val_unseen_gt.json.gz");
+  EXPECT_GE(episodes.size(), 2u);
+  EXPECT_TRUE(fs::exists(dir / ("eps/scenes/" + episodes.front().scene_id + ".graph.json")));
+  r = runCommand(bin("eval_vln") + " --config configs/smoke/eval_vln.yaml --set episodes.file=/nonexistent.json.gz --out " +
+                 (dir / "e").string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  r = runCommand(bin("eval_vln") + " --config configs/smoke/eval_vln.yaml --set vln.protcol=vlnce --out " + (dir / "e").string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  r = runCommand(bin("eval_vln") + " --config configs/smoke/eval_vln.yaml --shard 3/2 --out " + (dir / "e").string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+}
+
+}  // namespace
+}  // namespace smartway::nav
