@@ -40,6 +40,7 @@ struct Bounds {
 
 class ConfigSection;
 
+/// Thread safety: not shared between threads: reads record which keys were used.
 class Config {
  public:
   /// Loads `path`, resolves includes and applies `overrides` ("a.b=value" each).

@@ -49,6 +49,7 @@ std::string Progress::line() const {
 }
 
 void Progress::advance(int64_t n) {
+  std::lock_guard<std::mutex> lock(mutex_);
   done_ += n;
   const auto now = Clock::now();
   if (std::chrono::duration<double>(now - last_log_).count() >= interval_s_) {
@@ -58,6 +59,7 @@ void Progress::advance(int64_t n) {
 }
 
 void Progress::finish() {
+  std::lock_guard<std::mutex> lock(mutex_);
   finished_ = true;
   spdlog::info("{} done", line());
 }

@@ -6,10 +6,13 @@
 // every `interval_s` seconds and once at the end.
 #include <chrono>
 #include <cstdint>
+#include <mutex>
 #include <string>
 
 namespace smartway::core {
 
+/// Thread safety: advance() and finish() may be called from several threads (under one lock);
+/// done(), rate() and line() are for the thread that owns the loop.
 class Progress {
  public:
   Progress(std::string label, int64_t total, std::string unit = "it", double interval_s = 2.0);
@@ -32,6 +35,7 @@ class Progress {
   double interval_s_;
   Clock::time_point start_, last_log_;
   bool finished_ = false;
+  std::mutex mutex_;
 };
 
 /// "1:02:03" / "2:03" for a number of seconds.

@@ -44,6 +44,7 @@ struct WaypointSample {
   std::vector<Vec3> neighbours;
 };
 
+/// Thread safety: one writer per file and thread.
 class WaypointWriter {
  public:
   /// Starts `path` (written to a temporary file; commit() puts it in place atomically).
@@ -59,6 +60,8 @@ class WaypointWriter {
   std::unique_ptr<Impl> impl_;
 };
 
+/// Thread safety: one reader per thread (HDF5 handles are not shared); several readers may
+/// open the same file.
 class WaypointReader {
  public:
   /// Opens and validates a file; InputError names the file and what is wrong.

@@ -30,6 +30,7 @@ void saveCheckpoint(const fs::path& path, const Checkpoint& c) {
   dict.insert("metrics", c.metrics_json);
   dict.insert("best_value", c.best_value);
   dict.insert("seed", c.seed);
+  dict.insert("camera_rig", c.camera_rig);
   const auto bytes = torch::pickle_save(dict);
   core::writeFileAtomic(path, std::string_view(bytes.data(), bytes.size()));
 }
@@ -60,6 +61,7 @@ Checkpoint loadCheckpoint(const fs::path& path) {
     c.metrics_json = d.at("metrics").toStringRef();
     c.best_value = d.at("best_value").toDouble();
     c.seed = d.at("seed").toInt();
+    if (d.contains("camera_rig")) c.camera_rig = d.at("camera_rig").toStringRef();  // absent in older files
   } catch (const c10::Error& e) {
     throw core::InputError("checkpoint " + path.string() + " has a field of the wrong type: " + e.msg());
   }
@@ -84,6 +86,29 @@ std::unique_ptr<WaypointModel> modelFromCheckpoint(const Checkpoint& c) {
     throw core::InputError("the encoder weights differ from those the checkpoint was trained on");
   loadStateDict(*model->predictor(), c.predictor);
   return model;
+}
+
+RigAdaptation adaptRig(const WaypointModel& model, const Checkpoint& c, const core::CameraRigConfig& rig,
+                       bool allow_rig_change) {
+  RigAdaptation a;
+  a.training_rig = c.camera_rig;
+  if (!c.camera_rig.empty()) {
+    const auto trained = core::CameraRigConfig::fromJson(c.camera_rig);
+    a.rig_changed = trained != rig;
+    if (a.rig_changed && !allow_rig_change)
+      throw core::InputError("the images come from another camera rig than the checkpoint was trained on (trained: " +
+                             trained.describe() + "; now: " + rig.describe() +
+                             "); set eval.allow_rig_change: true to evaluate across rigs");
+  }
+  try {
+    model.checkImageSizes(rig.num_views, rig.rgb.width, rig.rgb.height, rig.depth.width, rig.depth.height);
+  } catch (const core::InputError&) {
+    if (!allow_rig_change) throw;
+    a.resize = true;  // to the encoders' training input
+    const auto in = model.inputSize();
+    model.checkImageSizes(rig.num_views, in.rgb_width, in.rgb_height, in.depth_width, in.depth_height);
+  }
+  return a;
 }
 
 std::string encoderWeightsHash(const WaypointModel& model) {

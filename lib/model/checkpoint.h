@@ -7,12 +7,14 @@
 //
 // A checkpoint is a pickled dict that Python's torch.load reads: format, model config (YAML),
 // epoch, predictor weights {name: tensor} (fp32), optimizer state (LibTorch archive bytes),
-// encoder hash, metrics (JSON), best value, seed. Files are written atomically.
+// encoder hash, metrics (JSON), best value, seed, camera rig of the training data (JSON). Files
+// are written atomically.
 #include <filesystem>
 #include <map>
 #include <memory>
 #include <string>
 
+#include "core/camera_rig.h"
 #include "model/waypoint_model.h"
 
 namespace smartway::model {
@@ -26,6 +28,7 @@ struct Checkpoint {
   std::string metrics_json;
   double best_value = 0;
   int64_t seed = 0;             ///< the torch seed random-init encoders were built with
+  std::string camera_rig;       ///< CameraRigConfig JSON of the training data ("" = unknown, older files)
 };
 
 /// Writes atomically (temp file + rename).
@@ -42,6 +45,21 @@ std::unique_ptr<WaypointModel> buildSeededModel(const WaypointModelConfig& confi
 /// The trained model of a checkpoint: its config, its encoders (weight files or re-seeded random
 /// init; InputError unless they hash as in training) and its predictor weights.
 std::unique_ptr<WaypointModel> modelFromCheckpoint(const Checkpoint& checkpoint);
+
+/// How images of an evaluation rig reach a checkpoint's encoders (the paper trains on the habitat
+/// camera and deploys on the TurtleBot's). A rig other than the training data's is refused unless
+/// `allow_rig_change`; then images whose sizes the encoders cannot take are resized to the
+/// encoders' training input (panoramaTensors: bilinear RGB, nearest depth), as a robot's own
+/// pipeline would. A checkpoint without a recorded rig (older files) is judged by sizes alone.
+struct RigAdaptation {
+  bool rig_changed = false;     ///< the evaluation rig differs from the training rig
+  bool resize = false;          ///< images are resized to WaypointModel::inputSize()
+  std::string training_rig;     ///< JSON, "" when the checkpoint does not say
+};
+/// InputError naming both rigs when they differ and `allow_rig_change` is false, or when the
+/// images do not suit the encoders and may not be resized.
+RigAdaptation adaptRig(const WaypointModel& model, const Checkpoint& checkpoint, const core::CameraRigConfig& rig,
+                       bool allow_rig_change);
 
 /// FNV-1a 64 of the encoders' parameter and buffer bytes (as float), as 16 hex digits: which
 /// encoder weights a checkpoint or a feature cache belongs to.

@@ -122,7 +122,8 @@ std::vector<Candidate> predictedCandidates(const model::WaypointModel& model, co
                                            double* encode_s) {
   const auto t0 = Clock::now();
   torch::NoGradGuard no_grad;
-  const auto input = model::panoramaTensors(pano.rgb, pano.depth);
+  const auto input = model::panoramaTensors(pano.rgb, pano.depth,
+                                            config.resize_to_encoder_input ? std::optional(model.inputSize()) : std::nullopt);
   const auto logits = model.predict(model.encode(input.rgb, input.depth));
   *encode_s += seconds(t0);
   std::vector<Candidate> out;

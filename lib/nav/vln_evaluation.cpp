@@ -39,6 +39,7 @@ VlnEvalConfig VlnEvalConfig::fromConfig(const core::ConfigSection& root) {
   c.navigator = NavigatorConfig::fromConfig(root.section("navigator"));
   c.workers = root.getInt("workers", 1, core::Bounds::between(1, 256));
   c.vis_episodes = root.getInt("vis_episodes", c.vis_episodes, core::Bounds::between(0, 100000));
+  c.allow_rig_change = root.section("eval").getBool("allow_rig_change", false);
   if (c.runner.candidates == CandidateSource::kPredicted && c.checkpoint.empty())
     root.fail("checkpoint", "predicted candidates need a train_waypoint checkpoint (or set vln.candidates: graph)");
   return c;
@@ -157,10 +158,16 @@ VlnEvalSummary runVlnEvaluation(const VlnEvalConfig& c, const fs::path& out_dir)
   const auto all = loadEpisodes(c.episodes_file, c.gt_file);
   const auto episodes = selectEpisodes(all, c.subset);
   std::unique_ptr<model::WaypointModel> model;
-  if (c.runner.candidates == CandidateSource::kPredicted) {
-    model = model::modelFromCheckpoint(model::loadCheckpoint(c.checkpoint));
-    const auto& rig = c.runner.rig;
-    model->checkImageSizes(rig.num_views, rig.rgb.width, rig.rgb.height, rig.depth.width, rig.depth.height);
+  RunnerConfig runner = c.runner;
+  model::RigAdaptation adapted;
+  if (runner.candidates == CandidateSource::kPredicted) {
+    const auto checkpoint = model::loadCheckpoint(c.checkpoint);
+    model = model::modelFromCheckpoint(checkpoint);
+    adapted = model::adaptRig(*model, checkpoint, runner.rig, c.allow_rig_change);
+    runner.resize_to_encoder_input = adapted.resize;
+    if (adapted.rig_changed || adapted.resize)
+      spdlog::warn("eval_vln: another camera rig than training's{} (eval.allow_rig_change)",
+                   adapted.resize ? ", images resized to the encoders' input" : "");
   }
   fs::create_directories(out_dir);
   const fs::path jsonl = out_dir / "episodes.jsonl";
@@ -197,7 +204,7 @@ VlnEvalSummary runVlnEvaluation(const VlnEvalConfig& c, const fs::path& out_dir)
       nlohmann::json record;
       try {
         const auto scene = scenes.get(e.scene_id);
-        const auto result = runEpisode(e, *scene, model.get(), *navigator, c.runner);
+        const auto result = runEpisode(e, *scene, model.get(), *navigator, runner);
         record = resultJson(result);
         if (static_cast<int>(i) < c.vis_episodes)
           core::writePng(out_dir / "vis" / (fileSafe(e.id) + ".png"), topDownMap(*scene, e, result, c.runner.success_radius));
@@ -244,7 +251,11 @@ VlnEvalSummary runVlnEvaluation(const VlnEvalConfig& c, const fs::path& out_dir)
                          {"protocol", protocolName(c.runner.protocol)}, {"success_radius", c.runner.success_radius},
                          {"navigator", c.navigator.type},
                          {"candidates", candidateSourceName(c.runner.candidates)},
-                         {"camera_rig", nlohmann::json::parse(c.runner.rig.toJson())}});
+                         {"camera_rig",
+                          {{"training", adapted.training_rig.empty() ? nlohmann::json() : nlohmann::json::parse(adapted.training_rig)},
+                           {"evaluation", nlohmann::json::parse(c.runner.rig.toJson())},
+                           {"changed", adapted.rig_changed},
+                           {"resized", adapted.resize}}}});
   core::writeFileAtomic(out_dir / "table.md", vlnTable({{c.navigator.type, m}}));
   return summary;
 }

@@ -9,7 +9,8 @@
 //                   error that stopped it. A rerun (after kill -9 too) skips every episode with
 //                   a result line, retries failed ones and drops a torn last line.
 //   metrics.json    TL, NE (metres), OSR, SR, SPL, nDTW, SDTW, collisions (percent),
-//                   collision_count, num_episodes, num_failed, protocol, navigator, candidates
+//                   collision_count, num_episodes, num_failed, protocol, navigator, candidates,
+//                   camera_rig {training, evaluation, changed, resized}
 //   table.md        the same in the layout of SmartWay's Table I
 //   vis/<id>.png    top-down maps of the first `vis_episodes` episodes run (nav/top_down.h)
 #include <filesystem>
@@ -35,6 +36,7 @@ struct VlnEvalConfig {
   NavigatorConfig navigator;
   int workers = 1;                    ///< episodes in parallel, [1, 256]
   int vis_episodes = 20;              ///< top-down pictures of the first N episodes, [0, 100000]
+  bool allow_rig_change = false;      ///< eval.allow_rig_change: another camera than training's (model::adaptRig)
 
   /// Reads `episodes: {file, gt_file, scenes_dir, up_axis, ids_file, limit}`, `vln: {...}`
   /// (RunnerConfig), `navigator: {...}`, `checkpoint`, `workers`, and `camera` / `agent`.

@@ -25,6 +25,8 @@ struct AgentConfig {
   static AgentConfig fromConfig(const core::ConfigSection& section);
 };
 
+/// Thread safety: one Agent per episode and thread (it holds the pose); many Agents may share
+/// one NavMesh.
 class Agent {
  public:
   Agent(const NavMesh& navmesh, AgentConfig config = {});

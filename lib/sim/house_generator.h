@@ -75,6 +75,7 @@ struct House {
   std::string sidecarJson() const;
 };
 
+/// Thread safety: generate() is const and keeps no state; call it from any thread.
 class HouseGenerator {
  public:
   explicit HouseGenerator(HouseGeneratorConfig config = {});

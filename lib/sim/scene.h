@@ -46,6 +46,7 @@ struct Bounds3 {
   bool valid() const { return min.x <= max.x; }
 };
 
+/// A plain value; read it from any number of threads once built.
 struct Scene {
   std::vector<Vec3> vertices;
   std::vector<std::array<float, 2>> uvs;       ///< per vertex; empty when no material is textured

@@ -109,9 +109,15 @@ std::vector<WaypointEvalRow> evaluateWaypointRun(const WaypointEvalRequest& r, c
   std::vector<WaypointEvalRow> rows;
   std::vector<std::vector<std::pair<int, int>>> picks;
   if (!r.checkpoint.empty()) {
-    auto model = model::modelFromCheckpoint(model::loadCheckpoint(r.checkpoint));
+    const auto checkpoint = model::loadCheckpoint(r.checkpoint);
+    auto model = model::modelFromCheckpoint(checkpoint);
     const auto& cfg = model->config();
-    const auto cache = ensureFeatureCache(*model, r.data, r.cache_dir.empty() ? defaultFeatureCacheDir(r.data) : r.cache_dir);
+    const auto adapted = model::adaptRig(*model, checkpoint, reader.rig(), r.allow_rig_change);
+    if (adapted.rig_changed || adapted.resize)
+      spdlog::warn("eval_waypoint: evaluating across camera rigs{} (eval.allow_rig_change)",
+                   adapted.resize ? ", images resized to the encoders' input" : "");
+    const auto cache = ensureFeatureCache(*model, r.data, r.cache_dir.empty() ? defaultFeatureCacheDir(r.data) : r.cache_dir,
+                                          1, adapted.resize);
     PredictorEvalOptions o;
     o.nms = cfg.nms;
     o.head = cfg.precision.head;
@@ -122,6 +128,10 @@ std::vector<WaypointEvalRow> evaluateWaypointRun(const WaypointEvalRequest& r, c
     picks = std::move(result.candidates);
     auto json = eval::toJson(result.metrics);
     json["protocol"] = protocolName(r.protocol);
+    json["camera_rig"] = {{"training", adapted.training_rig.empty() ? nlohmann::json() : nlohmann::json::parse(adapted.training_rig)},
+                          {"evaluation", nlohmann::json::parse(reader.rig().toJson())},
+                          {"changed", adapted.rig_changed},
+                          {"resized", adapted.resize}};
     core::writeJsonAtomic(out_dir / "metrics.json", json);
   }
   spdlog::info("eval_waypoint: {} protocol{}", protocolName(r.protocol),

@@ -74,6 +74,7 @@ struct WaypointEvalRequest {
   std::filesystem::path data;        ///< the HDF5 split
   std::filesystem::path cache_dir;   ///< "" = defaultFeatureCacheDir(data)
   EvalProtocol protocol = EvalProtocol::kDefault;
+  bool allow_rig_change = false;     ///< evaluate data of another rig than training's (model::adaptRig)
   int vis = 8;                       ///< pictures of the first N samples
 };
 
@@ -83,7 +84,7 @@ struct WaypointEvalRow {
 };
 
 /// Evaluates the checkpoint (if any) and both baselines; writes `out_dir`/metrics.json (the
-/// model, with "protocol"), baselines.json, table.md and vis/<viewpoint>.png. Returns the rows,
+/// model, with "protocol" and "camera_rig": {training, evaluation, changed, resized}), baselines.json, table.md and vis/<viewpoint>.png. Returns the rows,
 /// model first.
 std::vector<WaypointEvalRow> evaluateWaypointRun(const WaypointEvalRequest& request, const std::filesystem::path& out_dir);
 

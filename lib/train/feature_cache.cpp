@@ -35,10 +35,10 @@ std::optional<CacheIdentity> readIdentity(const fs::path& path) {
 }  // namespace
 
 fs::path ensureFeatureCache(const model::WaypointModel& model, const fs::path& dataset, const fs::path& cache_dir,
-                            int batch_size) {
+                            int batch_size, bool resize) {
   quiet();
   const data::WaypointReader reader(dataset);
-  const std::string encoders = std::string(model::rgbEncoderName(model.config().rgb_encoder)) + "+ddppo";
+  const std::string encoders = std::string(model::rgbEncoderName(model.config().rgb_encoder)) + "+ddppo" + (resize ? ".resized" : "");
   const std::string hash = model::encoderWeightsHash(model);
   const fs::path path = cache_dir / (dataset.stem().string() + "." + encoders + "." + hash + ".h5");
   const auto& rig = reader.rig();
@@ -53,7 +53,9 @@ fs::path ensureFeatureCache(const model::WaypointModel& model, const fs::path& d
     }
     spdlog::warn("feature cache: {} is stale or unreadable, rebuilding", path.string());
   }
-  model.checkImageSizes(rig.num_views, rig.rgb.width, rig.rgb.height, rig.depth.width, rig.depth.height);
+  const auto in = model.inputSize();
+  if (resize) model.checkImageSizes(rig.num_views, in.rgb_width, in.rgb_height, in.depth_width, in.depth_height);
+  else model.checkImageSizes(rig.num_views, rig.rgb.width, rig.rgb.height, rig.depth.width, rig.depth.height);
   fs::create_directories(cache_dir);
   const fs::path tmp = cache_dir / ("." + path.filename().string() + ".partial");
   {
@@ -67,7 +69,7 @@ fs::path ensureFeatureCache(const model::WaypointModel& model, const fs::path& d
       std::vector<torch::Tensor> rgbs, depths;
       for (int64_t i = start; i < start + n; ++i) {
         const auto s = reader.read(i);
-        const auto pano = model::panoramaTensors(s.rgb, s.depth);
+        const auto pano = model::panoramaTensors(s.rgb, s.depth, resize ? std::optional(in) : std::nullopt);
         rgbs.push_back(pano.rgb[0]);
         depths.push_back(pano.depth[0]);
       }

@@ -110,9 +110,11 @@ std::vector<EpochRecord> trainWaypointPredictor(const model::WaypointModelConfig
                                                 const fs::path& out_dir, bool resume, const Distributed& dist) {
   const fs::path ckpt_dir = out_dir / "checkpoints";
   const fs::path cache_dir = config.cache_dir.empty() ? defaultFeatureCacheDir(config.train_data) : fs::path(config.cache_dir);
+  std::string rig_json;
   {
     const data::WaypointReader a(config.train_data), b(config.val_data);
     if (a.rig() != b.rig()) throw core::InputError("train and val data were rendered with different camera rigs");
+    rig_json = a.rig().toJson();
   }
   auto model = model::buildSeededModel(model_config, config.seed);
   const std::string encoder_hash = model::encoderWeightsHash(*model);
@@ -241,7 +243,7 @@ std::vector<EpochRecord> trainWaypointPredictor(const model::WaypointModelConfig
       continue;
     }
     model::Checkpoint c{model_yaml, epoch, model::stateDict(*predictor), optimizerBytes(optimizer), encoder_hash,
-                 recordJson(rec).dump(), best, static_cast<int64_t>(config.seed)};
+                 recordJson(rec).dump(), best, static_cast<int64_t>(config.seed), rig_json};
     model::saveCheckpoint(ckpt_dir / "latest.pt", c);
     if (improved) {  // the same bytes: a hard link, renamed into place (atomic, no second write)
       const fs::path tmp = ckpt_dir / ".best.pt.link";

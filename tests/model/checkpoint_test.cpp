@@ -49,5 +49,29 @@ TEST(Checkpoint, JunkAndOtherArchitecturesAreRejected) {
 }
 
 
+TEST(Checkpoint, AnotherRigIsRefusedUnlessAllowedThenResized) {
+  auto model = buildSeededModel(depthOnly(), 7);
+  const auto habitat = core::CameraRigConfig::fromConfig(core::Config::fromFile("configs/camera/r2r_habitat.yaml").root());
+  const auto turtle = core::CameraRigConfig::fromConfig(core::Config::fromFile("configs/camera/turtlebot4_oakd_pro.yaml").root());
+  Checkpoint c;
+  c.camera_rig = habitat.toJson();
+  const auto same = adaptRig(*model, c, habitat, false);
+  EXPECT_FALSE(same.rig_changed || same.resize);
+  try {
+    adaptRig(*model, c, turtle, false);
+    FAIL();
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("allow_rig_change"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(turtle.name), std::string::npos) << e.what();
+  }
+  const auto across = adaptRig(*model, c, turtle, true);
+  EXPECT_TRUE(across.rig_changed);
+  EXPECT_TRUE(across.resize);  // 256 x 160 depth does not give the 4 x 4 grid
+  EXPECT_EQ(across.training_rig, habitat.toJson());
+  Checkpoint old;  // no recorded rig: judged by sizes alone
+  EXPECT_THROW(adaptRig(*model, old, turtle, false), core::InputError);
+  EXPECT_FALSE(adaptRig(*model, old, habitat, false).rig_changed);
+}
+
 }  // namespace
 }  // namespace smartway::model

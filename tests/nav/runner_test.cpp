@@ -75,6 +75,26 @@ TEST(Runner, PredictedCandidatesRunThePredictorOncePerStep) {
   EXPECT_LE(r.steps.size(), 3u);
 }
 
+TEST(Runner, RobotProtocolOnTheTurtlebotRigResizesForTheEncoders) {
+  const auto& e = fixture::world().episodes.front();
+  const auto scene = sceneOf(e);
+  const auto cfg = core::Config::fromString("rgb_encoder: none\nfusion: depth_only\nrandom_init: true\n");
+  const model::WaypointModel model(model::WaypointModelConfig::fromConfig(cfg.root()));
+  const auto root = core::Config::fromString("camera: {include: " +
+                                             (smartway::testing::projectRoot() / "configs/camera/turtlebot4_oakd_pro.yaml").string() +
+                                             "}\nvln: {protocol: robot, max_navigator_steps: 2}\n");
+  RunnerConfig c = RunnerConfig::fromConfig(root.root().section("vln"), root.root());
+  EXPECT_EQ(c.success_radius, 2.0);  // the real-world threshold
+  EXPECT_EQ(c.rig.camera_height_m, 0.70);
+  c.resize_to_encoder_input = true;
+  auto oracle = makeNavigator({"oracle", 0});
+  const auto r = runEpisode(e, *scene, &model, *oracle, c);
+  ASSERT_FALSE(r.steps.empty());
+  EXPECT_EQ(r.steps[0].candidates.size(), 5u);
+  c.resize_to_encoder_input = false;  // 256 x 160 depth straight into the encoder: a shape error
+  EXPECT_ANY_THROW(runEpisode(e, *scene, &model, *oracle, c));
+}
+
 TEST(Runner, ProtocolsJudgeSuccessTheirWay) {
   // An episode the oracle solves.
   const Episode* found = nullptr;

@@ -40,7 +40,8 @@ TEST(TrainApps, EvalWritesTheTableAndExactKeys) {
   std::set<std::string> keys;
   for (const auto& [k, v] : m.items()) keys.insert(k);
   EXPECT_EQ(keys, (std::set<std::string>{"num_delta_abs", "num_delta", "open_pct", "open_occ_pct", "wayscore",
-                                         "pred_distance", "chamfer", "hausdorff", "num_samples", "protocol"}));
+                                         "pred_distance", "chamfer", "hausdorff", "num_samples", "protocol", "camera_rig"}));
+  EXPECT_FALSE(m.at("camera_rig").at("changed").get<bool>());
   EXPECT_EQ(m.at("protocol"), "default");
   EXPECT_TRUE(fs::exists(dir / "eval/baselines.json"));
   EXPECT_FALSE(fs::is_empty(dir / "eval/vis"));

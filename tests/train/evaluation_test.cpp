@@ -5,7 +5,11 @@
 
 #include <random>
 
+#include "core/config.h"
+#include "core/errors.h"
 #include "core/json_io.h"
+#include "data/dataset_builder.h"
+#include "model/weights.h"
 #include "data/waypoint_store.h"
 #include "fixture.h"
 #include "model/checkpoint.h"
@@ -166,6 +170,34 @@ TEST(Evaluation, RunWritesTheProtocolAndTheBaselines) {
   EXPECT_NE(waypointTable(rows).find("baseline: uniform prior"), std::string::npos);
   EXPECT_TRUE(fs::exists(dir / "table.md"));
   EXPECT_FALSE(fs::exists(dir / "metrics.json"));  // only a model writes it
+}
+
+// A checkpoint trained on the fixture's rig, evaluated on data of the TurtleBot rig.
+TEST(Evaluation, AnotherRigNeedsAllowRigChangeAndIsRecorded) {
+  smartway::testing::TempDir dir;
+  const auto cfg = core::Config::fromString(
+      "camera: {include: " + (smartway::testing::projectRoot() / "configs/camera/turtlebot4_oakd_pro.yaml").string() +
+      "}\nhouse: {min_rooms: 3, max_rooms: 3}\nprocedural: {val_unseen: {count: 1, seed: 500}}\n"
+      "val_seen_fraction: 0\ngraph: {max_viewpoints: 6}\nvis_samples: 0\n");
+  data::buildWaypointDataset(data::DatasetConfig::fromConfig(cfg.root()), dir / "turtle", 2);
+  auto m = model::buildSeededModel(fixture::modelConfig(), 3);
+  model::Checkpoint c{fixture::modelYaml(), 1, model::stateDict(*m->predictor()), "", model::encoderWeightsHash(*m), "{}",
+                      0, 3, data::WaypointReader(fixture::dataDir() / "train.h5").rig().toJson()};
+  model::saveCheckpoint(dir / "c.pt", c);
+  WaypointEvalRequest request;
+  request.checkpoint = dir / "c.pt";
+  request.data = dir / "turtle/val_unseen.h5";
+  request.cache_dir = dir / "cache";
+  request.vis = 0;
+  EXPECT_THROW(evaluateWaypointRun(request, dir / "refused"), core::InputError);
+  request.allow_rig_change = true;
+  const auto rows = evaluateWaypointRun(request, dir / "eval");
+  EXPECT_GT(rows.at(0).metrics.num_samples, 0);
+  const auto rig = core::readJson(dir / "eval/metrics.json").at("camera_rig");
+  EXPECT_TRUE(rig.at("changed").get<bool>());
+  EXPECT_TRUE(rig.at("resized").get<bool>());
+  EXPECT_EQ(rig.at("evaluation").at("name"), "turtlebot4_oakd_pro");
+  EXPECT_EQ(rig.at("training").at("depth").at("height"), 256);
 }
 
 }  // namespace

@@ -1,0 +1,63 @@
+#include "nav/scene_assets.h"
+
+#include <gtest/gtest.h>
+
+#include <thread>
+
+#include "core/errors.h"
+#include "fixture.h"
+
+namespace smartway::nav {
+namespace {
+namespace fs = std::filesystem;
+
+// An episode written in habitat's Y-up frame on the Z-up simple_room.glb (as MP3D's are):
+// its start and goal land on the floor slab, the box between them makes the path detour.
+TEST(SceneAssets, ZUpSceneEpisodesLandInTheYUpFrame) {
+  SMARTWAY_REQUIRE_SHARED(mesh, "scenes/habitat_test_assets/simple_room.glb");
+  smartway::testing::TempDir dir;
+  fs::create_directories(dir / "mp3d/simple_room");
+  fs::copy_file(mesh, dir / "mp3d/simple_room/simple_room.glb");
+  Episode e;
+  e.id = "1";
+  e.scene_id = "mp3d/simple_room/simple_room.glb";
+  e.start_position = {3.f, 0.15f, 3.f};
+  e.goal = {-3.f, 0.15f, -3.f};
+  writeEpisodes({e}, dir / "val.json.gz", dir / "val_gt.json.gz");
+  const auto loaded = loadEpisodes(dir / "val.json.gz", dir / "val_gt.json.gz").at(0);
+  SceneCacheOptions so;
+  so.scenes_dir = dir.path();
+  so.up_axis = sim::UpAxis::Z;
+  SceneCache cache(so);
+  const auto scene = cache.get(loaded.scene_id);
+  // The slab's top is at y = 0.146 in the Y-up world (engines.md): both points are on the floor.
+  const auto start = scene->navmesh->snap(loaded.start_position), goal = scene->navmesh->snap(loaded.goal);
+  ASSERT_TRUE(start && goal);
+  EXPECT_NEAR(start->y, 0.146f, 0.2f);
+  EXPECT_LT((*start - loaded.start_position).horizontalNorm(), 0.05f);
+  EXPECT_LT((*goal - loaded.goal).horizontalNorm(), 0.05f);
+  const double geodesic = scene->navmesh->geodesicDistance(*start, *goal);
+  EXPECT_TRUE(std::isfinite(geodesic));
+  EXPECT_GE(geodesic, (*goal - *start).norm() - 1e-3);
+  EXPECT_TRUE(scene->rooms.empty());  // no sidecar for a real scan
+  EXPECT_FALSE(scene->graph.has_value());
+}
+
+TEST(SceneAssets, CacheLoadsEachSceneOnceAcrossThreads) {
+  const auto& w = fixture::world();
+  SceneCacheOptions so;
+  so.scenes_dir = w.scenes();
+  SceneCache cache(so);
+  std::vector<std::shared_ptr<const SceneAssets>> got(6);
+  std::vector<std::thread> threads;
+  for (size_t i = 0; i < got.size(); ++i) threads.emplace_back([&, i] { got[i] = cache.get(w.episodes.front().scene_id); });
+  for (auto& t : threads) t.join();
+  for (const auto& g : got) EXPECT_EQ(g.get(), got[0].get());  // one object, shared
+  EXPECT_FALSE(got[0]->objects.empty());
+  for (const auto& o : got[0]->objects) EXPECT_NE(o.category, "wall");
+  EXPECT_TRUE(got[0]->graph.has_value());
+  EXPECT_THROW(cache.get("house_424242"), core::InputError);
+}
+
+}  // namespace
+}  // namespace smartway::nav
