@@ -32,7 +32,7 @@ int main(int argc, char** argv) {
         if (!ids.empty()) config.subset.ids_file = ids;
         if (!shard.empty()) config.subset = nav::parseShard(shard, config.subset);
         const auto summary = nav::runVlnEvaluation(config, run.outDir());
-        std::cout << nav::vlnTable({{config.navigator.type, summary.metrics}});
+        std::cout << nav::vlnTable({{config.navigator.type, summary.metrics}}, config.runner.protocol);
         if (summary.num_failed) std::cout << summary.num_failed << " episode(s) failed: see episodes.jsonl\n";
         return 0;
       });

@@ -11,7 +11,7 @@
 //         zero-shot tables) and `robot`: the final NE <= radius, STOP or not
 //   SPL   SR * d0 / max(d0, TL), d0 the start's geodesic distance to the goal
 //   nDTW  exp(-DTW(path, reference) / (|reference| * 3.0)), exact DTW with Euclidean point
-//         distances over the dense reference locations (VLN-CE's fastdtw approximates it)
+//         distances over the dense reference locations; `dtw: fast` uses FastDTW as VLN-CE does
 //   SDTW  SR * nDTW
 //   collisions  share of the 0.25 m forward sub-steps that collided (Open-Nav) and their count
 // Aggregates are means over episodes; OSR, SR, SPL, nDTW, SDTW in percent as Table I prints them.
@@ -28,6 +28,8 @@ enum class SuccessRule {
   kFinalInside,  ///< opennav / robot: final NE <= radius
 };
 
+enum class DtwMethod { kExact, kFast };
+
 struct VlnEpisodeInput {
   std::vector<core::Vec3> path;             ///< every position the agent occupied, start first
   std::vector<double> distance_to_goal;     ///< geodesic distance of each path position, metres
@@ -36,6 +38,7 @@ struct VlnEpisodeInput {
   double success_radius = 3.0;              ///< metres
   bool stop_called = false;
   int forward_steps = 0, collided_steps = 0;  ///< 0.25 m sub-steps and how many collided
+  DtwMethod dtw = DtwMethod::kExact;        ///< kFast for VLN-CE-identical nDTW
 };
 
 struct VlnEpisodeMetrics {
@@ -48,6 +51,12 @@ struct VlnEpisodeMetrics {
 
 /// Exact dynamic-time-warping distance between two paths (Euclidean point distance, 3D).
 double dtwDistance(const std::vector<core::Vec3>& a, const std::vector<core::Vec3>& b);
+/// FastDTW (Salvador & Chan), the approximation VLN-CE's nDTW calls (the `fastdtw` package,
+/// radius 1): paths halved by averaging pairs until shorter than radius + 2, exact DTW there,
+/// then DTW inside the previous path's window widened by `radius`, level by level. >= the exact
+/// DTW distance; equal on short paths.
+double fastDtwDistance(const std::vector<core::Vec3>& a, const std::vector<core::Vec3>& b, int radius = 1);
+
 
 /// The metrics of one episode. An empty path, or distances that do not match it, is a programmer
 /// error (std::logic_error): the runner builds both.

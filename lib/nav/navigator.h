@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "core/geometry.h"
+#include "core/image.h"
 
 namespace smartway::core {
 class ConfigSection;
@@ -34,6 +35,15 @@ struct Candidate {
   core::Vec3 position;      ///< where the move aims (world metres)
   float score = 0;          ///< the predictor's softmax value (graph candidates: 1)
   std::vector<std::string> tags;  ///< object categories seen facing it, largest area first
+  core::ImageU8 image;      ///< RGB facing it (the rig's RGB camera), when the navigator wants images
+};
+
+/// One earlier navigator step, as the navigator's history.
+struct HistoryEntry {
+  core::Vec3 position;      ///< where the step began
+  double yaw = 0;
+  Candidate chosen;         ///< the move taken (its image left out)
+  core::Vec3 reached;       ///< where the move ended
 };
 
 /// What a navigator sees at one step.
@@ -41,7 +51,9 @@ struct Observation {
   int step = 0;             ///< navigator step, from 0
   core::Vec3 position;
   double yaw = 0;
+  std::string instruction;
   std::vector<Candidate> candidates;
+  std::vector<HistoryEntry> history;  ///< the earlier steps, oldest first
 };
 
 struct Decision {
@@ -58,6 +70,8 @@ class Navigator {
   virtual Decision decide(const Observation& observation) = 0;
   /// Whether the runner should tag the candidates (a semantic render per candidate).
   virtual bool wantsTags() const { return false; }
+  /// Whether the runner should render an RGB image facing each candidate.
+  virtual bool wantsImages() const { return false; }
 };
 
 struct NavigatorConfig {

@@ -46,6 +46,7 @@ RunnerConfig RunnerConfig::fromConfig(const core::ConfigSection& s, const core::
   for (auto cs : {CandidateSource::kPredicted, CandidateSource::kGraph, CandidateSource::kUniform, CandidateSource::kFreeSpace})
     if (source == candidateSourceName(cs)) c.candidates = cs;
   c.graph_snap_m = s.getDouble("graph_snap_m", c.graph_snap_m, Bounds::positive());
+  c.dtw = s.getChoice("dtw", "exact", {"exact", "fast"}) == "fast" ? eval::DtwMethod::kFast : eval::DtwMethod::kExact;
   c.tag_image_px = s.getInt("tag_image_px", c.tag_image_px, Bounds::between(16, 1024));
   c.max_tags = s.getInt("max_tags", c.max_tags, Bounds::between(1, 50));
   c.rig = core::CameraRigConfig::fromConfig(root.section("camera"));
@@ -151,6 +152,7 @@ EpisodeResult runEpisode(const Episode& episode, const SceneAssets& scene, const
   r.path.push_back(agent.position());
   r.path_collided.push_back(false);
   int forward_steps = 0, collided = 0;
+  std::vector<HistoryEntry> history;
   const double turn_step = core::degToRad(config.agent.turn_angle_deg);
   for (int step = 0;; ++step) {
     const bool budget_left = config.protocol == Protocol::kVlnce ? r.actions < config.max_actions
@@ -180,8 +182,16 @@ EpisodeResult runEpisode(const Episode& episode, const SceneAssets& scene, const
       tagCandidates(scene, agent.position(), agent.yaw(), config, rec.candidates);
       rec.render_s += seconds(t);
     }
+    if (navigator.wantsImages()) {
+      t = Clock::now();
+      for (auto& cand : rec.candidates)
+        cand.image = scene.renderer->renderRgb(
+            {agent.position() + core::Vec3{0.f, static_cast<float>(config.rig.camera_height_m), 0.f}, agent.yaw() - cand.bearing_rad},
+            config.rig.rgb);
+      rec.render_s += seconds(t);
+    }
     t = Clock::now();
-    Observation obs{step, agent.position(), agent.yaw(), rec.candidates};
+    Observation obs{step, agent.position(), agent.yaw(), episode.instruction, rec.candidates, history};
     rec.decision = obs.candidates.empty() ? Decision{} : navigator.decide(obs);
     rec.navigate_s = seconds(t);
     if (rec.decision.kind == Decision::Kind::kStop || rec.decision.candidate < 0 ||
@@ -208,6 +218,10 @@ EpisodeResult runEpisode(const Episode& episode, const SceneAssets& scene, const
       if (config.protocol == Protocol::kVlnce && r.actions >= config.max_actions) break;
     }
     rec.move_s = seconds(t);
+    HistoryEntry done{rec.position, rec.yaw, c, agent.position()};
+    done.chosen.image = {};
+    history.push_back(std::move(done));
+    for (auto& cand : rec.candidates) cand.image = {};  // the record keeps numbers, not pictures
     r.steps.push_back(rec);
   }
   eval::VlnEpisodeInput in;
@@ -223,6 +237,7 @@ EpisodeResult runEpisode(const Episode& episode, const SceneAssets& scene, const
   in.success_radius = config.success_radius;
   in.stop_called = r.stop_called;
   in.forward_steps = forward_steps, in.collided_steps = collided;
+  in.dtw = config.dtw;
   r.metrics = eval::vlnEpisodeMetrics(in, config.successRule());
   r.seconds = seconds(start);
   return r;

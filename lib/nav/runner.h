@@ -53,6 +53,7 @@ struct RunnerConfig {
   double graph_snap_m = 1.0;          ///< graph candidates: the agent stands on a node within this
   core::CameraRigConfig rig;
   sim::AgentConfig agent;
+  eval::DtwMethod dtw = eval::DtwMethod::kExact;  ///< `dtw: exact | fast` (fast: VLN-CE's FastDTW)
   bool resize_to_encoder_input = false;  ///< another rig than training's (set by eval_vln from model::adaptRig)
   int tag_image_px = 96;              ///< side of the semantic render that tags a candidate, [16, 1024]
   int max_tags = 5;                   ///< categories kept per candidate, [1, 50]

@@ -142,7 +142,17 @@ class JsonlAppender {
 };
 }  // namespace
 
-std::string vlnTable(const std::vector<std::pair<std::string, eval::VlnMetrics>>& rows) {
+std::string vlnTable(const std::vector<std::pair<std::string, eval::VlnMetrics>>& rows, Protocol protocol) {
+  if (protocol == Protocol::kRobot) {
+    std::string t = "| method | SR | NE | episodes |\n| --- | --- | --- | --- |\n";
+    for (const auto& [name, m] : rows) {
+      char buf[256];
+      std::snprintf(buf, sizeof buf, "| %s | %.1f | %.2f | %lld |\n", name.c_str(), m.sr, m.ne,
+                    static_cast<long long>(m.num_episodes));
+      t += buf;
+    }
+    return t;
+  }
   std::string t = "| method | TL | NE | OSR | SR | SPL | nDTW | SDTW | collisions | episodes |\n"
                   "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
   for (const auto& [name, m] : rows) {
@@ -250,13 +260,14 @@ VlnEvalSummary runVlnEvaluation(const VlnEvalConfig& c, const fs::path& out_dir)
                          {"num_episodes", m.num_episodes}, {"num_failed", summary.num_failed},
                          {"protocol", protocolName(c.runner.protocol)}, {"success_radius", c.runner.success_radius},
                          {"navigator", c.navigator.type},
+                         {"dtw", c.runner.dtw == eval::DtwMethod::kFast ? "fast" : "exact"},
                          {"candidates", candidateSourceName(c.runner.candidates)},
                          {"camera_rig",
                           {{"training", adapted.training_rig.empty() ? nlohmann::json() : nlohmann::json::parse(adapted.training_rig)},
                            {"evaluation", nlohmann::json::parse(c.runner.rig.toJson())},
                            {"changed", adapted.rig_changed},
                            {"resized", adapted.resize}}}});
-  core::writeFileAtomic(out_dir / "table.md", vlnTable({{c.navigator.type, m}}));
+  core::writeFileAtomic(out_dir / "table.md", vlnTable({{c.navigator.type, m}}, c.runner.protocol));
   return summary;
 }
 

@@ -51,7 +51,9 @@ struct VlnEvalSummary {
 /// Runs (or resumes) the evaluation into `out_dir`; see above.
 VlnEvalSummary runVlnEvaluation(const VlnEvalConfig& config, const std::filesystem::path& out_dir);
 
-/// The Table I layout (markdown) of one or more named rows.
-std::string vlnTable(const std::vector<std::pair<std::string, eval::VlnMetrics>>& rows);
+/// The rows as markdown: SmartWay's Table I layout (TL, NE, OSR, SR, SPL, nDTW, SDTW,
+/// collisions), or for the robot protocol its Table IV layout (SR, NE).
+std::string vlnTable(const std::vector<std::pair<std::string, eval::VlnMetrics>>& rows,
+                     Protocol protocol = Protocol::kOpenNav);
 
 }  // namespace smartway::nav

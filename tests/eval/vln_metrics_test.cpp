@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 
 #include "core/json_io.h"
@@ -58,12 +59,14 @@ TEST(VlnMetrics, MatchThePythonReferenceOnTheSharedEpisodes) {
     VlnEpisodeInput base;
     for (const auto& p : gt.at(std::to_string(e.at("episode_id").get<int>())).at("locations")) base.reference.push_back(vec(p));
     base.start_distance = e.at("info").at("geodesic_distance").get<double>();
-    for (int variant = 0; variant < 3; ++variant) {
+    for (int variant = 0; variant < 4; ++variant) {
       VlnEpisodeInput in = base;
       for (const auto& p : e.at("reference_path")) in.path.push_back(vec(p));
+      if (variant == 3) in.path = base.reference;  // dense, as an agent's sub-steps are: FastDTW approximates
       if (variant > 0) {  // jitter every point; the second variant also stops early
         for (auto& p : in.path) p = p + Vec3{noise(rng), 0.f, noise(rng)};
         if (variant == 2) in.path.resize(std::max<size_t>(1, in.path.size() / 2));
+        if (variant == 3) std::reverse(in.path.begin() + static_cast<long>(in.path.size() / 3), in.path.end());
       }
       for (const auto& p : in.path) in.distance_to_goal.push_back((goal - p).norm());
       in.stop_called = u(rng) < 0.7;
@@ -89,7 +92,7 @@ TEST(VlnMetrics, MatchThePythonReferenceOnTheSharedEpisodes) {
                                                  (dir / "in.json").string() + " " + (dir / "out.json").string());
     ASSERT_EQ(r.exit_code, 0) << r.output;
     const auto ref = core::readJson(dir / "out.json");
-    int successes = 0;
+    int successes = 0, fast_differs = 0;
     VlnMetricsAccumulator acc;
     for (size_t i = 0; i < inputs.size(); ++i) {
       const auto m = vlnEpisodeMetrics(inputs[i], rule);
@@ -100,11 +103,20 @@ TEST(VlnMetrics, MatchThePythonReferenceOnTheSharedEpisodes) {
       EXPECT_EQ(m.success, w.at("success").get<bool>()) << i;
       EXPECT_NEAR(m.spl, w.at("spl").get<double>(), 1e-6) << i;
       EXPECT_NEAR(m.ndtw, w.at("ndtw").get<double>(), 1e-6) << i;
+      if (rule == SuccessRule::kStopInside) {  // FastDTW once is enough (it does not depend on the rule)
+        auto fast = inputs[i];
+        fast.dtw = DtwMethod::kFast;
+        const auto f = vlnEpisodeMetrics(fast, rule);
+        EXPECT_NEAR(f.ndtw, w.at("ndtw_fast").get<double>(), 1e-6) << i;
+        EXPECT_LE(f.ndtw, m.ndtw + 1e-12) << i;  // an approximation never beats the exact DTW
+        fast_differs += std::abs(f.ndtw - m.ndtw) > 1e-9;
+      }
       EXPECT_NEAR(m.sdtw, w.at("sdtw").get<double>(), 1e-6) << i;
       EXPECT_NEAR(m.collision_rate, w.at("collision_rate").get<double>(), 1e-12) << i;
       successes += m.success;
       acc.add(m);
     }
+    if (rule == SuccessRule::kStopInside) EXPECT_GT(fast_differs, 0);  // the approximation shows on real paths
     EXPECT_GT(successes, 20);  // both outcomes occur
     EXPECT_LT(successes, static_cast<int>(inputs.size()));
     EXPECT_EQ(acc.result().num_episodes, static_cast<int64_t>(inputs.size()));

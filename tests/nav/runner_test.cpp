@@ -41,7 +41,7 @@ TEST(Runner, OracleOnGraphCandidatesReachesTheGoalAndRandomDoesWorse) {
     EXPECT_EQ(static_cast<int>(r.path.size()), 1 + sub_steps);  // every 0.25 m sub-step is recorded
     double tl = 0;
     for (size_t i = 1; i < r.path.size(); ++i) tl += (r.path[i] - r.path[i - 1]).norm();
-    EXPECT_NEAR(r.metrics.tl, tl, 1e-6);
+    EXPECT_NEAR(r.metrics.tl, tl, 1e-4);  // float steps summed here, double in the metric
     auto random = makeNavigator({"random", 3});
     random_acc.add(runEpisode(e, *scene, nullptr, *random, graphConfig()).metrics);
   }
@@ -93,6 +93,38 @@ TEST(Runner, RobotProtocolOnTheTurtlebotRigResizesForTheEncoders) {
   EXPECT_EQ(r.steps[0].candidates.size(), 5u);
   c.resize_to_encoder_input = false;  // 256 x 160 depth straight into the encoder: a shape error
   EXPECT_ANY_THROW(runEpisode(e, *scene, &model, *oracle, c));
+}
+
+TEST(Runner, NavigatorsSeeTheInstructionHistoryAndImages) {
+  const auto& e = fixture::world().episodes.front();
+  const auto scene = sceneOf(e);
+  struct Recorder : Navigator {
+    std::string name() const override { return "recorder"; }
+    bool wantsImages() const override { return true; }
+    std::vector<Observation> seen;
+    Decision decide(const Observation& o) override {
+      seen.push_back(o);
+      return {Decision::Kind::kMove, 0};
+    }
+  } recorder;
+  RunnerConfig c;
+  c.candidates = CandidateSource::kUniform;  // always 5 candidates
+  c.rig.rgb = {48, 48, 90};
+  c.max_navigator_steps = 3;
+  const auto r = runEpisode(e, *scene, nullptr, recorder, c);
+  ASSERT_EQ(recorder.seen.size(), 3u);
+  for (size_t k = 0; k < recorder.seen.size(); ++k) {
+    const auto& o = recorder.seen[k];
+    EXPECT_EQ(o.instruction, e.instruction);
+    EXPECT_EQ(o.history.size(), k);
+    if (k > 0) EXPECT_EQ(o.history.back().reached, o.position);
+    for (const auto& cand : o.candidates) {
+      EXPECT_EQ(cand.image.width, 48);
+      EXPECT_EQ(cand.image.channels, 3);
+    }
+  }
+  for (const auto& s : r.steps)
+    for (const auto& cand : s.candidates) EXPECT_TRUE(cand.image.empty());  // records keep no pictures
 }
 
 TEST(Runner, ProtocolsJudgeSuccessTheirWay) {

@@ -104,7 +104,10 @@ TEST(VlnEvaluation, AMissingSceneFailsItsEpisodesOnly) {
 
 TEST(VlnEvaluation, ShippedConfigsResolve) {
   int checked = 0;
-  for (const char* name : {"configs/vln/embedded_oracle_graph.yaml", "configs/vln/r2r_ce_mp3d.yaml", "configs/smoke/eval_vln.yaml"}) {
+  std::vector<std::string> names{"configs/smoke/eval_vln.yaml"};
+  for (const auto& f : fs::directory_iterator("configs/vln"))
+    if (f.path().filename() != "gen_episodes.yaml") names.push_back(f.path().string());
+  for (const auto& name : names) {
     const auto cfg = core::Config::fromFile(name);
     cfg.root().getInt("threads", 0);
     const auto c = VlnEvalConfig::fromConfig(cfg.root());
@@ -112,7 +115,12 @@ TEST(VlnEvaluation, ShippedConfigsResolve) {
     EXPECT_FALSE(c.episodes_file.empty()) << name;
     ++checked;
   }
-  EXPECT_EQ(checked, 3);
+  EXPECT_EQ(checked, 6);
+  EXPECT_EQ(VlnEvalConfig::fromConfig(core::Config::fromFile("configs/vln/robot.yaml").root()).runner.success_radius, 2.0);
+  eval::VlnMetrics m;
+  m.sr = 40, m.ne = 2.5, m.num_episodes = 25;
+  EXPECT_EQ(vlnTable({{"landmark", m}}, Protocol::kRobot), "| method | SR | NE | episodes |\n| --- | --- | --- | --- |\n"
+                                                            "| landmark | 40.0 | 2.50 | 25 |\n");
   // Predicted candidates without a checkpoint name the key to set.
   const auto bad = core::Config::fromString("episodes: {file: a, scenes_dir: b}\nvln: {candidates: predicted}\n");
   EXPECT_THROW(VlnEvalConfig::fromConfig(bad.root()), core::ConfigError);

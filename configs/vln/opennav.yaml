@@ -1,0 +1,12 @@
+# The zero-shot protocol of Open-Nav and SmartWay (Table I) on the embedded default: final NE <= 3 m
+# counts, 6 navigator steps. Episodes: gen_episodes --config configs/vln/gen_episodes.yaml --out data/episodes;
+# the predictor: the demo's (scripts/demo.sh) or any train_waypoint checkpoint.
+threads: 0
+workers: 2
+checkpoint: runs/demo/train/checkpoints/best.pt
+episodes:
+  file: data/episodes/val_unseen.json.gz
+  gt_file: data/episodes/val_unseen_gt.json.gz
+  scenes_dir: data/episodes/scenes
+vln: {protocol: opennav, candidates: predicted, max_navigator_steps: 6}
+navigator: {type: landmark}   # the offline default; mllm comes with the MLLM navigator
