@@ -120,15 +120,18 @@ void tagCandidates(const SceneAssets& scene, const core::Vec3& at, double yaw, c
 
 std::vector<Candidate> predictedCandidates(const model::WaypointModel& model, const sim::Panorama& pano,
                                            const core::Vec3& at, double yaw, const RunnerConfig& config,
-                                           double* encode_s) {
-  const auto t0 = Clock::now();
+                                           double* encode_s, double* predict_s) {
+  auto t0 = Clock::now();
   torch::NoGradGuard no_grad;
   const auto input = model::panoramaTensors(pano.rgb, pano.depth,
                                             config.resize_to_encoder_input ? std::optional(model.inputSize()) : std::nullopt);
-  const auto logits = model.predict(model.encode(input.rgb, input.depth));
+  const auto features = model.encode(input.rgb, input.depth);
   *encode_s += seconds(t0);
+  t0 = Clock::now();
+  const auto logits = model.predict(features);
   std::vector<Candidate> out;
   for (const auto& w : model.waypoints(logits[0])) out.push_back(fromCell(w.row, w.column, at, yaw, w.score));
+  *predict_s += seconds(t0);
   return out;
 }
 }  // namespace
@@ -170,7 +173,7 @@ EpisodeResult runEpisode(const Episode& episode, const SceneAssets& scene, const
       const auto pano = scene.renderer->renderPanorama(agent.position(), agent.yaw(), config.rig, rgb, true);
       rec.render_s = seconds(t);
       if (config.candidates == CandidateSource::kPredicted) {
-        rec.candidates = predictedCandidates(*model, pano, agent.position(), agent.yaw(), config, &rec.encode_s);
+        rec.candidates = predictedCandidates(*model, pano, agent.position(), agent.yaw(), config, &rec.encode_s, &rec.predict_s);
       } else {
         const auto map = config.candidates == CandidateSource::kUniform ? data::uniformPriorMap()
                                                                         : data::freeSpaceMap(pano.depth, config.rig);

@@ -73,7 +73,7 @@ struct StepRecord {
   std::vector<Candidate> candidates;
   Decision decision;
   int sub_steps = 0, collisions = 0;
-  double render_s = 0, encode_s = 0, navigate_s = 0, move_s = 0;
+  double render_s = 0, encode_s = 0, predict_s = 0, navigate_s = 0, move_s = 0;  ///< seconds
 };
 
 struct EpisodeResult {

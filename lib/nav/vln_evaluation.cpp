@@ -80,7 +80,8 @@ nlohmann::json resultJson(const EpisodeResult& r) {
     steps.push_back({{"position", xyz(s.position)}, {"yaw", s.yaw}, {"candidates", cands},
                      {"action", s.decision.kind == Decision::Kind::kStop ? "stop" : "move"},
                      {"candidate", s.decision.candidate}, {"sub_steps", s.sub_steps}, {"collisions", s.collisions},
-                     {"seconds", {{"render", s.render_s}, {"encode", s.encode_s}, {"navigate", s.navigate_s}, {"move", s.move_s}}}});
+                     {"seconds", {{"render", s.render_s}, {"encode", s.encode_s}, {"predict", s.predict_s},
+                                  {"navigate", s.navigate_s}, {"move", s.move_s}}}});
   }
   return {{"episode_id", r.episode_id}, {"scene_id", r.scene_id}, {"metrics", episodeMetricsJson(r.metrics)},
           {"stop_called", r.stop_called}, {"actions", r.actions}, {"path", path}, {"steps", steps}, {"seconds", r.seconds}};

@@ -1,7 +1,7 @@
 // Episode throughput of the navigation loop: the oracle navigator with the trained-size
 // depth-only predictor's candidates (random weights: the timing does not depend on them) on
 // 8 episodes in two procedural houses, 1 and 2 workers, and where a step's time goes (render,
-// encode + predict, navigate, move). The predictor runs once per pose by construction.
+// encode, predict with NMS, navigate, move). The predictor runs once per pose by construction.
 //   build/bin/bench_nav --benchmark_counters_tabular=true
 #include <benchmark/benchmark.h>
 #include <torch/torch.h>
@@ -73,7 +73,7 @@ static void BM_EvalVln_OraclePredicted(benchmark::State& state) {
   c.workers = static_cast<int>(state.range(0));
   at::set_num_threads(static_cast<int>(std::max<int64_t>(1, 2 / state.range(0))));
   int64_t episodes = 0, steps = 0;
-  double render = 0, encode = 0, navigate = 0, move = 0;
+  double render = 0, encode = 0, predict = 0, navigate = 0, move = 0;
   for (auto _ : state) {
     const fs::path out = w.dir / ("run_" + std::to_string(episodes));
     const auto s = nav::runVlnEvaluation(c, out);
@@ -84,6 +84,7 @@ static void BM_EvalVln_OraclePredicted(benchmark::State& state) {
       for (const auto& step : record.at("steps")) {
         const auto& t = step.at("seconds");
         render += t.at("render").get<double>(), encode += t.at("encode").get<double>();
+        predict += t.at("predict").get<double>();
         navigate += t.at("navigate").get<double>(), move += t.at("move").get<double>();
         ++steps;
       }
@@ -94,6 +95,7 @@ static void BM_EvalVln_OraclePredicted(benchmark::State& state) {
   const double n = std::max<int64_t>(1, steps);
   state.counters["render_ms"] = 1000 * render / n;
   state.counters["encode_ms"] = 1000 * encode / n;
+  state.counters["predict_ms"] = 1000 * predict / n;
   state.counters["navigate_ms"] = 1000 * navigate / n;
   state.counters["move_ms"] = 1000 * move / n;
 }

@@ -66,6 +66,7 @@ TEST(Runner, PredictedCandidatesRunThePredictorOncePerStep) {
   for (const auto& s : r.steps) {
     EXPECT_EQ(s.candidates.size(), 5u);  // K = 5 NMS picks
     EXPECT_GT(s.encode_s, 0.0);
+    EXPECT_GT(s.predict_s, 0.0);
     EXPECT_GT(s.render_s, 0.0);
     for (const auto& cand : s.candidates) {
       EXPECT_GE(cand.distance_m, 0.25);
