@@ -55,5 +55,10 @@ inline double wrapTwoPi(double a) {
   a = std::fmod(a, 2 * kPi);
   return a < 0 ? a + 2 * kPi : a;
 }
+/// Wraps an angle to (-pi, pi]: a bearing as the shorter turn (positive right for bearings).
+inline double wrapPi(double a) {
+  a = wrapTwoPi(a);
+  return a > kPi ? a - 2 * kPi : a;
+}
 
 }  // namespace smartway::core

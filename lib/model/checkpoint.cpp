@@ -111,6 +111,12 @@ RigAdaptation adaptRig(const WaypointModel& model, const Checkpoint& c, const co
   return a;
 }
 
+std::string RigAdaptation::toJson(const core::CameraRigConfig& evaluation_rig) const {
+  return "{\"training\": " + (training_rig.empty() ? std::string("null") : training_rig) +
+         ", \"evaluation\": " + evaluation_rig.toJson() + ", \"changed\": " + (rig_changed ? "true" : "false") +
+         ", \"resized\": " + (resize ? "true" : "false") + "}";
+}
+
 std::string encoderWeightsHash(const WaypointModel& model) {
   core::Fnv1a64 h;
   auto mix = [&](const torch::nn::Module& m) {

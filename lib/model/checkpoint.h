@@ -55,6 +55,10 @@ struct RigAdaptation {
   bool rig_changed = false;     ///< the evaluation rig differs from the training rig
   bool resize = false;          ///< images are resized to WaypointModel::inputSize()
   std::string training_rig;     ///< JSON, "" when the checkpoint does not say
+
+  /// {"training": rig or null, "evaluation": `rig`, "changed", "resized"} as JSON text, the
+  /// `camera_rig` entry of eval_waypoint's and eval_vln's metrics.json.
+  std::string toJson(const core::CameraRigConfig& evaluation_rig) const;
 };
 /// InputError naming both rigs when they differ and `allow_rig_change` is false, or when the
 /// images do not suit the encoders and may not be resized.

@@ -31,8 +31,7 @@ EpisodeGeneratorConfig EpisodeGeneratorConfig::fromConfig(const core::ConfigSect
 double turnAngle(const std::vector<Vec3>& path, size_t i) {
   const Vec3 a = path[i] - path[i - 1], b = path[i + 1] - path[i];
   const double heading = std::atan2(-a.x, -a.z);  // habitat yaw of segment a
-  double t = core::bearingOfVector(heading, b);   // clockwise, [0, 2 pi)
-  return t > core::kPi ? t - 2 * core::kPi : t;
+  return core::wrapPi(core::bearingOfVector(heading, b));  // clockwise, right positive
 }
 
 std::string turnWord(double t) {

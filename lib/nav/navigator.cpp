@@ -130,13 +130,15 @@ std::vector<std::string> words(const std::string& text) {
 }  // namespace
 
 std::vector<std::string> instructionLandmarks(const std::string& instruction) {
-  static const std::set<std::string> structure{"unknown", "floor", "wall", "ceiling", "door", "window", "stairs"};
+  // Besides the structure, openings are passed through, not stopped at: no landmark to match.
+  static const std::set<std::string> openings{"door", "window", "stairs"};
   std::vector<std::string> out;
   for (const auto& w : words(instruction)) {
     std::string singular = w.size() > 3 && w.back() == 's' ? w.substr(0, w.size() - 1) : w;
     for (const auto& candidate : {w, singular}) {
       const auto& names = sim::categoryNames();
-      if (std::find(names.begin(), names.end(), candidate) != names.end() && !structure.count(candidate)) {
+      if (std::find(names.begin(), names.end(), candidate) != names.end() && !sim::isStructureCategory(candidate) &&
+          !openings.count(candidate)) {
         out.push_back(candidate);
         break;
       }

@@ -59,9 +59,7 @@ double seconds(Clock::time_point since) { return std::chrono::duration<double>(C
 
 Candidate towards(const core::Vec3& from, double yaw, const core::Vec3& to, float score) {
   const core::Vec3 rel = to - from;
-  double bearing = core::bearingOfVector(yaw, rel);
-  if (bearing > core::kPi) bearing -= 2 * core::kPi;  // the shorter turn
-  return {bearing, rel.horizontalNorm(), to, score};
+  return {core::wrapPi(core::bearingOfVector(yaw, rel)), rel.horizontalNorm(), to, score};
 }
 
 std::vector<Candidate> graphCandidates(const SceneAssets& scene, const core::Vec3& at, double yaw, double snap_m) {
@@ -81,8 +79,7 @@ std::vector<Candidate> graphCandidates(const SceneAssets& scene, const core::Vec
 }
 
 Candidate fromCell(int row, int column, const core::Vec3& at, double yaw, float score) {
-  double bearing = core::PolarGrid::bearingRadOfRow(row);
-  if (bearing > core::kPi) bearing -= 2 * core::kPi;
+  const double bearing = core::wrapPi(core::PolarGrid::bearingRadOfRow(row));
   const double distance = core::PolarGrid::distanceOfColumn(column);
   return {bearing, distance, at + core::directionOfBearing(yaw, bearing) * static_cast<float>(distance), score};
 }
@@ -95,6 +92,11 @@ std::vector<Candidate> baselineCandidates(const core::Heatmap& map, const core::
   return out;
 }
 
+// The rig's camera at the agent's pose, turned to face a candidate.
+sim::CameraPose facing(const core::Vec3& at, double yaw, const Candidate& c, const RunnerConfig& config) {
+  return {at + core::Vec3{0.f, static_cast<float>(config.rig.camera_height_m), 0.f}, yaw - c.bearing_rad};
+}
+
 // The object categories a camera facing the candidate sees (the simulator's semantic render),
 // largest area first; structure (floor, walls, ceiling) left out.
 void tagCandidates(const SceneAssets& scene, const core::Vec3& at, double yaw, const RunnerConfig& config,
@@ -102,15 +104,14 @@ void tagCandidates(const SceneAssets& scene, const core::Vec3& at, double yaw, c
   const auto& names = sim::categoryNames();
   const core::CameraSpec camera{config.tag_image_px, config.tag_image_px, config.rig.rgb.hfov_deg};
   for (auto& c : candidates) {
-    const sim::CameraPose pose{at + core::Vec3{0.f, static_cast<float>(config.rig.camera_height_m), 0.f}, yaw - c.bearing_rad};
-    const auto sem = scene.renderer->renderSemantic(pose, camera);
+    const auto sem = scene.renderer->renderSemantic(facing(at, yaw, c, config), camera);
     std::vector<int> area(names.size(), 0);
     for (int id : sem.category.data)
       if (id > 0 && id < static_cast<int>(area.size())) ++area[static_cast<size_t>(id)];
     std::vector<int> ids;
     for (size_t id = 0; id < area.size(); ++id) {
       const auto& n = names[id];
-      if (area[id] > 0 && n != "floor" && n != "wall" && n != "ceiling" && n != "unknown") ids.push_back(static_cast<int>(id));
+      if (area[id] > 0 && !sim::isStructureCategory(n)) ids.push_back(static_cast<int>(id));
     }
     std::stable_sort(ids.begin(), ids.end(), [&](int a, int b) { return area[a] > area[b]; });
     c.tags.clear();
@@ -188,9 +189,7 @@ EpisodeResult runEpisode(const Episode& episode, const SceneAssets& scene, const
     if (navigator.wantsImages()) {
       t = Clock::now();
       for (auto& cand : rec.candidates)
-        cand.image = scene.renderer->renderRgb(
-            {agent.position() + core::Vec3{0.f, static_cast<float>(config.rig.camera_height_m), 0.f}, agent.yaw() - cand.bearing_rad},
-            config.rig.rgb);
+        cand.image = scene.renderer->renderRgb(facing(agent.position(), agent.yaw(), cand, config), config.rig.rgb);
       rec.render_s += seconds(t);
     }
     t = Clock::now();
@@ -221,10 +220,8 @@ EpisodeResult runEpisode(const Episode& episode, const SceneAssets& scene, const
       if (config.protocol == Protocol::kVlnce && r.actions >= config.max_actions) break;
     }
     rec.move_s = seconds(t);
-    HistoryEntry done{rec.position, rec.yaw, c, agent.position()};
-    done.chosen.image = {};
-    history.push_back(std::move(done));
-    for (auto& cand : rec.candidates) cand.image = {};  // the record keeps numbers, not pictures
+    for (auto& cand : rec.candidates) cand.image = {};  // records and history keep numbers, not pictures
+    history.push_back({rec.position, rec.yaw, c, agent.position()});
     r.steps.push_back(rec);
   }
   eval::VlnEpisodeInput in;

@@ -28,7 +28,7 @@ void readSidecar(const fs::path& path, SceneAssets& a) {
     for (const auto& o : j.value("objects", nlohmann::json::array())) {
       const std::string category = o.at("category");
       // The building itself is no landmark: nobody says "stop next to the ceiling".
-      if (category == "floor" || category == "ceiling" || category == "wall" || category.empty()) continue;
+      if (sim::isStructureCategory(category)) continue;
       a.objects.push_back({o.at("name"), category, o.at("room"), vec3(o.at("min")), vec3(o.at("max"))});
     }
   } catch (const nlohmann::json::exception& e) {

@@ -6,11 +6,9 @@
 #include <atomic>
 #include <cctype>
 #include <cstdio>
-#include <fstream>
 #include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
-#include <set>
 #include <thread>
 
 #include "core/atomic_file.h"
@@ -263,11 +261,7 @@ VlnEvalSummary runVlnEvaluation(const VlnEvalConfig& c, const fs::path& out_dir)
                          {"navigator", c.navigator.type},
                          {"dtw", c.runner.dtw == eval::DtwMethod::kFast ? "fast" : "exact"},
                          {"candidates", candidateSourceName(c.runner.candidates)},
-                         {"camera_rig",
-                          {{"training", adapted.training_rig.empty() ? nlohmann::json() : nlohmann::json::parse(adapted.training_rig)},
-                           {"evaluation", nlohmann::json::parse(c.runner.rig.toJson())},
-                           {"changed", adapted.rig_changed},
-                           {"resized", adapted.resize}}}});
+                         {"camera_rig", nlohmann::json::parse(adapted.toJson(c.runner.rig))}});
   core::writeFileAtomic(out_dir / "table.md", vlnTable({{c.navigator.type, m}}, c.runner.protocol));
   return summary;
 }

@@ -17,6 +17,10 @@ namespace smartway::sim {
 namespace fs = std::filesystem;
 using core::InputError;
 
+bool isStructureCategory(const std::string& name) {
+  return name.empty() || name == "unknown" || name == "floor" || name == "wall" || name == "ceiling";
+}
+
 const std::vector<std::string>& categoryNames() {
   // Structure first, then the HouseGenerator catalogue, then common MP3D classes.
   static const std::vector<std::string> names = {

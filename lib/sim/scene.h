@@ -22,6 +22,8 @@ using core::Vec3;
 
 /// Semantic classes the toolkit knows (index = category id; 0 = unknown / background).
 const std::vector<std::string>& categoryNames();
+/// The building itself (floor, wall, ceiling, unknown or no category): never a landmark or tag.
+bool isStructureCategory(const std::string& name);
 /// Category id of a name ("chair", "chair_3", "Chair.001" -> chair); 0 when unknown.
 int categoryIdOf(const std::string& name);
 

@@ -128,10 +128,7 @@ std::vector<WaypointEvalRow> evaluateWaypointRun(const WaypointEvalRequest& r, c
     picks = std::move(result.candidates);
     auto json = eval::toJson(result.metrics);
     json["protocol"] = protocolName(r.protocol);
-    json["camera_rig"] = {{"training", adapted.training_rig.empty() ? nlohmann::json() : nlohmann::json::parse(adapted.training_rig)},
-                          {"evaluation", nlohmann::json::parse(reader.rig().toJson())},
-                          {"changed", adapted.rig_changed},
-                          {"resized", adapted.resize}};
+    json["camera_rig"] = nlohmann::json::parse(adapted.toJson(reader.rig()));
     core::writeJsonAtomic(out_dir / "metrics.json", json);
   }
   spdlog::info("eval_waypoint: {} protocol{}", protocolName(r.protocol),

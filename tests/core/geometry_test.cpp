@@ -30,6 +30,14 @@ TEST(Geometry, BearingOfVectorInvertsDirection) {
     }
 }
 
+TEST(Geometry, WrapPiGivesTheShorterTurn) {
+  EXPECT_NEAR(wrapPi(1.5 * kPi), -0.5 * kPi, 1e-12);
+  EXPECT_NEAR(wrapPi(-0.25 * kPi), -0.25 * kPi, 1e-12);
+  EXPECT_NEAR(wrapPi(kPi), kPi, 1e-12);    // half a turn stays positive: (-pi, pi]
+  EXPECT_NEAR(wrapPi(-kPi), kPi, 1e-12);
+  EXPECT_NEAR(wrapPi(4 * kPi + 0.1), 0.1, 1e-12);
+}
+
 TEST(Geometry, QuaternionYaw) {
   // Rotation of 90 deg about +Y: q = [0, sin 45, 0, cos 45].
   EXPECT_NEAR(yawOfQuaternion(0.70710678, 0.70710678), kPi / 2, 1e-6);
