@@ -9,7 +9,8 @@ PACKAGES=(
   libopencv-dev libeigen3-dev libhdf5-dev libyaml-cpp-dev libspdlog-dev libfmt-dev
   libcurl4-openssl-dev libgtest-dev libgmock-dev libbenchmark-dev
   libembree-dev libassimp-dev librecast-dev
-  nlohmann-json3-dev libcli11-dev libsqlite3-dev zlib1g-dev libgloo-dev
+  nlohmann-json3-dev libcli11-dev libsqlite3-dev zlib1g-dev libgloo-dev libssl-dev libcpp-httplib-dev
+  chromium
   python3 python3-numpy python3-torch python3-torchvision python3-h5py python3-scipy
 )
 

@@ -5,6 +5,13 @@ add_library(smartway_testing STATIC testing/support.cpp)
 target_include_directories(smartway_testing PUBLIC ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(smartway_testing PUBLIC GTest::gtest)
 
+# A scripted OpenAI-compatible server on loopback (cpp-httplib) for the LLM tests and benchmark.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+add_library(smartway_llm_server STATIC testing/llm_server.cpp)
+target_include_directories(smartway_llm_server PUBLIC ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(smartway_llm_server PUBLIC PkgConfig::HTTPLIB nlohmann_json::nlohmann_json Threads::Threads)
+
 # One line per test file: tests/<layer>/<file>_test.cpp.
 smartway_test(core/atomic_file DEPS smartway_core)
 smartway_test(core/camera_rig DEPS smartway_core)
@@ -36,6 +43,9 @@ smartway_test(train/evaluation DEPS smartway_train TORCH)
 smartway_test(train/feature_cache DEPS smartway_train TORCH)
 smartway_test(train/loss DEPS smartway_train TORCH)
 smartway_test(train/trainer DEPS smartway_train TORCH)
+smartway_test(llm/chat DEPS smartway_llm)
+smartway_test(llm/client DEPS smartway_llm smartway_llm_server)
+smartway_test(llm/response_cache DEPS smartway_llm)
 smartway_test(nav/apps DEPS smartway_nav TORCH)
 smartway_test(nav/episode DEPS smartway_nav TORCH)
 smartway_test(nav/episode_generator DEPS smartway_nav TORCH)
