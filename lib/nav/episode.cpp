@@ -1,5 +1,7 @@
 #include "nav/episode.h"
 
+#include <cctype>
+
 #include <zlib.h>
 
 #include <fstream>
@@ -198,6 +200,13 @@ fs::path resolveScenePath(const std::string& scene_id, const fs::path& scenes_di
   std::string tried;
   for (const auto& c : candidates) tried += (tried.empty() ? "" : ", ") + c.string();
   throw InputError("scene '" + scene_id + "' not found (looked for " + tried + ")");
+}
+
+std::string episodeFileName(const std::string& id) {
+  std::string out = id;
+  for (auto& ch : out)
+    if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '_' && ch != '-') ch = '_';
+  return out.empty() ? "_" : out;
 }
 
 }  // namespace smartway::nav

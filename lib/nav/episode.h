@@ -55,6 +55,10 @@ std::vector<Episode> selectEpisodes(const std::vector<Episode>& episodes, const 
 /// Parses "i/n" (0 <= i < n). InputError otherwise.
 EpisodeSubset parseShard(const std::string& text, EpisodeSubset subset = {});
 
+/// An episode id as a file name (ids come from outside and must not name another folder): every
+/// character but letters, digits, '_' and '-' becomes '_'.
+std::string episodeFileName(const std::string& id);
+
 /// The mesh of `scene_id` under `scenes_dir`: "mp3d/<scan>/<scan>.glb" is looked up as given and
 /// as "<scan>/<scan>.glb"; a procedural house id "house_000042" as "house_000042.glb". InputError
 /// when the file is missing or the id would leave `scenes_dir` (absolute paths, "..").

@@ -8,15 +8,39 @@
 #include "core/config.h"
 #include "core/hash.h"
 #include "nav/episode.h"
+#include "nav/mllm_navigator.h"
 #include "nav/scene_assets.h"
 #include "sim/scene.h"
 
 namespace smartway::nav {
 
+const char* decisionName(Decision::Kind kind) {
+  switch (kind) {
+    case Decision::Kind::kMove: return "move";
+    case Decision::Kind::kStop: return "stop";
+    case Decision::Kind::kBacktrack: return "backtrack";
+  }
+  return "?";
+}
+
+NavigatorStats& NavigatorStats::operator+=(const NavigatorStats& o) {
+  llm_calls += o.llm_calls, cache_hits += o.cache_hits, reasks += o.reasks, fallbacks += o.fallbacks;
+  backtracks += o.backtracks, prompt_tokens += o.prompt_tokens, completion_tokens += o.completion_tokens;
+  cost_usd += o.cost_usd, llm_seconds += o.llm_seconds;
+  return *this;
+}
+
 NavigatorConfig NavigatorConfig::fromConfig(const core::ConfigSection& s) {
   NavigatorConfig c;
-  c.type = s.getChoice("type", c.type, {"random", "oracle", "landmark"});
+  c.type = s.getChoice("type", c.type, {"random", "oracle", "landmark", "mllm"});
   c.seed = static_cast<uint64_t>(s.getInt("seed", 0, core::Bounds::atLeast(0)));
+  c.tagger = TaggerConfig::fromConfig(s.section("tagger"));
+  c.prompts = s.getString("prompts", c.prompts);
+  const auto backtrack = s.getChoice("backtrack", "last", {"last", "off", "any"});
+  c.backtrack = backtrack == "off" ? BacktrackMode::kOff : backtrack == "any" ? BacktrackMode::kAny : BacktrackMode::kLast;
+  c.fallback = s.getChoice("fallback", "stop", {"stop", "forward"}) == "forward" ? Fallback::kForward : Fallback::kStop;
+  c.images = s.getBool("images", c.images);
+  c.trace_images = s.getBool("trace_images", c.trace_images);
   return c;
 }
 
@@ -71,8 +95,9 @@ class OracleNavigator : public Navigator {
 
 class LandmarkNavigator : public Navigator {
  public:
+  explicit LandmarkNavigator(std::shared_ptr<const Tagger> tagger) : tagger_(std::move(tagger)) {}
   std::string name() const override { return "landmark"; }
-  bool wantsTags() const override { return true; }
+  const Tagger* tagger() const override { return tagger_.get(); }
   void beginEpisode(const Episode& episode, const SceneAssets&, double) override {
     landmarks_ = instructionLandmarks(episode.instruction);
     turn_ = instructionFirstTurn(episode.instruction);
@@ -107,6 +132,7 @@ class LandmarkNavigator : public Navigator {
   }
 
  private:
+  std::shared_ptr<const Tagger> tagger_;
   std::vector<std::string> landmarks_;
   std::string turn_;
   size_t next_ = 0;
@@ -153,10 +179,15 @@ std::string instructionFirstTurn(const std::string& instruction) {
   return "";
 }
 
-std::unique_ptr<Navigator> makeNavigator(const NavigatorConfig& c) {
+std::unique_ptr<Navigator> makeNavigator(const NavigatorConfig& c, const NavigatorContext& context) {
   if (c.type == "random") return std::make_unique<RandomNavigator>(c.seed);
   if (c.type == "oracle") return std::make_unique<OracleNavigator>();
-  return std::make_unique<LandmarkNavigator>();
+  std::shared_ptr<const Tagger> tagger = context.tagger ? context.tagger : std::shared_ptr<const Tagger>(makeTagger(c.tagger));
+  if (c.type == "mllm") {
+    if (!context.llm) throw std::logic_error("makeNavigator: the mllm navigator needs an llm::Client");
+    return std::make_unique<MllmNavigator>(c, context.llm, tagger, context.trace_dir);
+  }
+  return std::make_unique<LandmarkNavigator>(tagger);
 }
 
 }  // namespace smartway::nav

@@ -10,7 +10,8 @@
 //   landmark  offline and text only: matches the instruction's landmarks and first turn word
 //             to the candidates' object tags and bearings, STOP after moving to the last
 //             landmark; the default when no MLLM is configured
-// The MLLM navigator comes with the MLLM issue.
+//   mllm      SmartWay's MLLM navigator (nav/mllm_navigator.h), through an llm::Client
+#include <filesystem>
 #include <memory>
 #include <random>
 #include <string>
@@ -18,9 +19,13 @@
 
 #include "core/geometry.h"
 #include "core/image.h"
+#include "nav/tagger.h"
 
 namespace smartway::core {
 class ConfigSection;
+}
+namespace smartway::llm {
+class Client;
 }
 
 namespace smartway::nav {
@@ -42,8 +47,9 @@ struct Candidate {
 struct HistoryEntry {
   core::Vec3 position;      ///< where the step began
   double yaw = 0;
-  Candidate chosen;         ///< the move taken (its image left out)
+  Candidate chosen;         ///< the move taken (its image left out); a backtrack: towards its target
   core::Vec3 reached;       ///< where the move ended
+  bool backtrack = false;   ///< the step went back to an earlier viewpoint
 };
 
 /// What a navigator sees at one step.
@@ -57,8 +63,18 @@ struct Observation {
 };
 
 struct Decision {
-  enum class Kind { kMove, kStop } kind = Kind::kStop;
-  int candidate = -1;       ///< index into the observation's candidates for kMove
+  enum class Kind { kMove, kStop, kBacktrack } kind = Kind::kStop;
+  int candidate = -1;       ///< kMove: index into the observation's candidates
+  int backtrack_to = -1;    ///< kBacktrack: return to where history step k began
+};
+const char* decisionName(Decision::Kind kind);
+
+/// Per-episode counters of a navigator (all zero for the offline ones).
+struct NavigatorStats {
+  int64_t llm_calls = 0, cache_hits = 0, reasks = 0, fallbacks = 0, backtracks = 0;
+  int64_t prompt_tokens = 0, completion_tokens = 0;
+  double cost_usd = 0, llm_seconds = 0;
+  NavigatorStats& operator+=(const NavigatorStats& other);
 };
 
 class Navigator {
@@ -68,20 +84,51 @@ class Navigator {
   /// Called before an episode's first step. `scene` is shared and read-only.
   virtual void beginEpisode(const Episode& episode, const SceneAssets& scene, double success_radius) {}
   virtual Decision decide(const Observation& observation) = 0;
-  /// Whether the runner should tag the candidates (a semantic render per candidate).
-  virtual bool wantsTags() const { return false; }
+  /// The tagger the runner should tag the candidates with, or null for no tags.
+  virtual const Tagger* tagger() const { return nullptr; }
   /// Whether the runner should render an RGB image facing each candidate.
   virtual bool wantsImages() const { return false; }
+  /// Counters of the episode since beginEpisode.
+  virtual NavigatorStats episodeStats() const { return {}; }
 };
+
+enum class BacktrackMode {
+  kOff,    ///< no backtrack option (Table IV's "without backtrack" row)
+  kLast,   ///< "Move back to last position in an opposite direction" (SmartWay)
+  kAny,    ///< also "Move back to place k" for every earlier viewpoint (beyond the paper)
+};
+/// What the MLLM navigator does when a reply stays unusable after one re-ask.
+enum class Fallback { kStop, kForward };
 
 struct NavigatorConfig {
-  std::string type = "landmark"; ///< random, oracle, landmark
+  std::string type = "landmark"; ///< random, oracle, landmark, mllm
   uint64_t seed = 0;             ///< random: episode e draws from (seed, e)
+  TaggerConfig tagger;           ///< landmark and mllm: the candidates' object tags
+  // mllm only:
+  std::string prompts = "configs/prompts/smartway";  ///< the template folder (nav/prompt.h)
+  BacktrackMode backtrack = BacktrackMode::kLast;    ///< `backtrack: last | off | any`
+  Fallback fallback = Fallback::kStop;               ///< `fallback: stop | forward` (forward-most candidate)
+  bool images = true;            ///< send each candidate's RGB image
+  bool trace_images = true;      ///< keep the sent images beside the traces
+  /// Reads the `navigator` section (`tagger` is a subsection).
   static NavigatorConfig fromConfig(const core::ConfigSection& section);
+  /// The defaults of a navigator type.
+  static NavigatorConfig ofType(const std::string& type, uint64_t seed = 0) {
+    NavigatorConfig c;
+    c.type = type, c.seed = seed;
+    return c;
+  }
 };
 
-/// A new navigator (one per worker: navigators keep per-episode state).
-std::unique_ptr<Navigator> makeNavigator(const NavigatorConfig& config);
+/// What a run shares among its navigators.
+struct NavigatorContext {
+  std::shared_ptr<llm::Client> llm;       ///< mllm: the one client of the run
+  std::shared_ptr<const Tagger> tagger;   ///< the one tagger of the run (made from config when null)
+  std::filesystem::path trace_dir;        ///< mllm: traces/<episode>.jsonl go here ("" = none)
+};
+
+/// A new navigator (one per worker: navigators keep per-episode state). mllm needs context.llm.
+std::unique_ptr<Navigator> makeNavigator(const NavigatorConfig& config, const NavigatorContext& context = {});
 
 /// The object categories the instruction names, in the order it names them (whole words of
 /// sim::categoryNames(), structure like floor and wall left out).

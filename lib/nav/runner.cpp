@@ -47,8 +47,6 @@ RunnerConfig RunnerConfig::fromConfig(const core::ConfigSection& s, const core::
     if (source == candidateSourceName(cs)) c.candidates = cs;
   c.graph_snap_m = s.getDouble("graph_snap_m", c.graph_snap_m, Bounds::positive());
   c.dtw = s.getChoice("dtw", "exact", {"exact", "fast"}) == "fast" ? eval::DtwMethod::kFast : eval::DtwMethod::kExact;
-  c.tag_image_px = s.getInt("tag_image_px", c.tag_image_px, Bounds::between(16, 1024));
-  c.max_tags = s.getInt("max_tags", c.max_tags, Bounds::between(1, 50));
   c.rig = core::CameraRigConfig::fromConfig(root.section("camera"));
   c.agent = sim::AgentConfig::fromConfig(root.section("agent"));
   return c;
@@ -59,7 +57,7 @@ double seconds(Clock::time_point since) { return std::chrono::duration<double>(C
 
 Candidate towards(const core::Vec3& from, double yaw, const core::Vec3& to, float score) {
   const core::Vec3 rel = to - from;
-  return {core::wrapPi(core::bearingOfVector(yaw, rel)), rel.horizontalNorm(), to, score};
+  return {core::wrapPi(core::bearingOfVector(yaw, rel)), rel.horizontalNorm(), to, score, {}, {}};
 }
 
 std::vector<Candidate> graphCandidates(const SceneAssets& scene, const core::Vec3& at, double yaw, double snap_m) {
@@ -81,7 +79,7 @@ std::vector<Candidate> graphCandidates(const SceneAssets& scene, const core::Vec
 Candidate fromCell(int row, int column, const core::Vec3& at, double yaw, float score) {
   const double bearing = core::wrapPi(core::PolarGrid::bearingRadOfRow(row));
   const double distance = core::PolarGrid::distanceOfColumn(column);
-  return {bearing, distance, at + core::directionOfBearing(yaw, bearing) * static_cast<float>(distance), score};
+  return {bearing, distance, at + core::directionOfBearing(yaw, bearing) * static_cast<float>(distance), score, {}, {}};
 }
 
 std::vector<Candidate> baselineCandidates(const core::Heatmap& map, const core::Vec3& at, double yaw) {
@@ -95,28 +93,6 @@ std::vector<Candidate> baselineCandidates(const core::Heatmap& map, const core::
 // The rig's camera at the agent's pose, turned to face a candidate.
 sim::CameraPose facing(const core::Vec3& at, double yaw, const Candidate& c, const RunnerConfig& config) {
   return {at + core::Vec3{0.f, static_cast<float>(config.rig.camera_height_m), 0.f}, yaw - c.bearing_rad};
-}
-
-// The object categories a camera facing the candidate sees (the simulator's semantic render),
-// largest area first; structure (floor, walls, ceiling) left out.
-void tagCandidates(const SceneAssets& scene, const core::Vec3& at, double yaw, const RunnerConfig& config,
-                   std::vector<Candidate>& candidates) {
-  const auto& names = sim::categoryNames();
-  const core::CameraSpec camera{config.tag_image_px, config.tag_image_px, config.rig.rgb.hfov_deg};
-  for (auto& c : candidates) {
-    const auto sem = scene.renderer->renderSemantic(facing(at, yaw, c, config), camera);
-    std::vector<int> area(names.size(), 0);
-    for (int id : sem.category.data)
-      if (id > 0 && id < static_cast<int>(area.size())) ++area[static_cast<size_t>(id)];
-    std::vector<int> ids;
-    for (size_t id = 0; id < area.size(); ++id) {
-      const auto& n = names[id];
-      if (area[id] > 0 && !sim::isStructureCategory(n)) ids.push_back(static_cast<int>(id));
-    }
-    std::stable_sort(ids.begin(), ids.end(), [&](int a, int b) { return area[a] > area[b]; });
-    c.tags.clear();
-    for (size_t k = 0; k < ids.size() && static_cast<int>(k) < config.max_tags; ++k) c.tags.push_back(names[ids[k]]);
-  }
 }
 
 std::vector<Candidate> predictedCandidates(const model::WaypointModel& model, const sim::Panorama& pano,
@@ -181,22 +157,59 @@ EpisodeResult runEpisode(const Episode& episode, const SceneAssets& scene, const
         rec.candidates = baselineCandidates(map, agent.position(), agent.yaw());
       }
     }
-    if (navigator.wantsTags()) {
-      t = Clock::now();
-      tagCandidates(scene, agent.position(), agent.yaw(), config, rec.candidates);
-      rec.render_s += seconds(t);
-    }
-    if (navigator.wantsImages()) {
+    const Tagger* tagger = navigator.tagger();
+    if (navigator.wantsImages() || (tagger && tagger->needsImage())) {
       t = Clock::now();
       for (auto& cand : rec.candidates)
         cand.image = scene.renderer->renderRgb(facing(agent.position(), agent.yaw(), cand, config), config.rig.rgb);
+      rec.render_s += seconds(t);
+    }
+    if (tagger) {
+      t = Clock::now();
+      for (auto& cand : rec.candidates)
+        cand.tags = tagger->tags({&scene, facing(agent.position(), agent.yaw(), cand, config), config.rig.rgb.hfov_deg,
+                                  cand.image.empty() ? nullptr : &cand.image});
       rec.render_s += seconds(t);
     }
     t = Clock::now();
     Observation obs{step, agent.position(), agent.yaw(), episode.instruction, rec.candidates, history};
     rec.decision = obs.candidates.empty() ? Decision{} : navigator.decide(obs);
     rec.navigate_s = seconds(t);
-    if (rec.decision.kind == Decision::Kind::kStop || rec.decision.candidate < 0 ||
+    if (rec.decision.kind == Decision::Kind::kBacktrack && rec.decision.backtrack_to >= 0 &&
+        rec.decision.backtrack_to < static_cast<int>(history.size())) {
+      t = Clock::now();
+      const core::Vec3 from = agent.position();
+      rec.backtrack_target = history[static_cast<size_t>(rec.decision.backtrack_to)].position;
+      const auto corners = navmesh.shortestPath(from, rec.backtrack_target);
+      bool out_of_budget = false;
+      for (size_t k = 1; k < corners.size() && !out_of_budget; ++k) {
+        const Candidate leg = towards(agent.position(), agent.yaw(), corners[k], 0.f);
+        r.actions += static_cast<int>(std::ceil(std::abs(leg.bearing_rad) / turn_step - 1e-9));
+        for (const auto& s : agent.moveTo(leg.bearing_rad, leg.distance_m)) {
+          r.path.push_back(s.position);
+          r.path_collided.push_back(s.collided);
+          ++rec.sub_steps, ++forward_steps, ++r.actions;
+          if (s.collided) ++rec.collisions, ++collided;
+          if (config.protocol == Protocol::kVlnce && r.actions >= config.max_actions) out_of_budget = true;
+          if (out_of_budget) break;
+        }
+      }
+      // Face away from where the agent was: along the way it came back.
+      const core::Vec3 away = rec.backtrack_target - from;
+      if (away.horizontalNorm() > 1e-3) {
+        const double turn = core::wrapPi(core::bearingOfVector(agent.yaw(), away));
+        r.actions += static_cast<int>(std::ceil(std::abs(turn) / turn_step - 1e-9));
+        agent.reset(agent.position(), agent.yaw() - turn);
+      }
+      rec.move_s = seconds(t);
+      for (auto& cand : rec.candidates) cand.image = {};
+      HistoryEntry entry{rec.position, rec.yaw, towards(from, rec.yaw, rec.backtrack_target, 0.f), agent.position(), true};
+      history.push_back(entry);
+      r.steps.push_back(rec);
+      if (out_of_budget) break;
+      continue;
+    }
+    if (rec.decision.kind != Decision::Kind::kMove || rec.decision.candidate < 0 ||
         rec.decision.candidate >= static_cast<int>(rec.candidates.size())) {
       rec.decision = Decision{};
       r.stop_called = true;
@@ -221,7 +234,7 @@ EpisodeResult runEpisode(const Episode& episode, const SceneAssets& scene, const
     }
     rec.move_s = seconds(t);
     for (auto& cand : rec.candidates) cand.image = {};  // records and history keep numbers, not pictures
-    history.push_back({rec.position, rec.yaw, c, agent.position()});
+    history.push_back({rec.position, rec.yaw, c, agent.position(), false});
     r.steps.push_back(rec);
   }
   eval::VlnEpisodeInput in;
@@ -239,6 +252,7 @@ EpisodeResult runEpisode(const Episode& episode, const SceneAssets& scene, const
   in.forward_steps = forward_steps, in.collided_steps = collided;
   in.dtw = config.dtw;
   r.metrics = eval::vlnEpisodeMetrics(in, config.successRule());
+  r.navigator = navigator.episodeStats();
   r.seconds = seconds(start);
   return r;
 }

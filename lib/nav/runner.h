@@ -8,7 +8,9 @@
 // separates predictor errors from navigator errors; `uniform` / `free_space`: the untrained
 // baselines of data/baselines.h on the same panorama); ask the navigator; execute the move with
 // sim::Agent::moveTo (rotate, then 0.25 m forward sub-steps with sliding), recording every
-// sub-step and collision; stop on STOP or when the budget is spent. Then the VLN-CE metrics
+// sub-step and collision; a backtrack walks the navmesh's shortest path back to the earlier
+// viewpoint and then faces away from where the agent was; stop on STOP or when the budget is
+// spent. Candidates are tagged by the navigator's tagger (nav/tagger.h) when it has one. Then the VLN-CE metrics
 // (eval/vln_metrics.h) with geodesic distances on the scene's navmesh.
 //
 // Protocols (`protocol`):
@@ -55,8 +57,6 @@ struct RunnerConfig {
   sim::AgentConfig agent;
   eval::DtwMethod dtw = eval::DtwMethod::kExact;  ///< `dtw: exact | fast` (fast: VLN-CE's FastDTW)
   bool resize_to_encoder_input = false;  ///< another rig than training's (set by eval_vln from model::adaptRig)
-  int tag_image_px = 96;              ///< side of the semantic render that tags a candidate, [16, 1024]
-  int max_tags = 5;                   ///< categories kept per candidate, [1, 50]
 
   /// Reads `protocol`, `success_radius`, `max_navigator_steps`, `max_actions`, `candidates` and
   /// the `camera` and `agent` sections of `root`.
@@ -72,6 +72,7 @@ struct StepRecord {
   double yaw = 0;
   std::vector<Candidate> candidates;
   Decision decision;
+  core::Vec3 backtrack_target;        ///< kBacktrack: the viewpoint returned to
   int sub_steps = 0, collisions = 0;
   double render_s = 0, encode_s = 0, predict_s = 0, navigate_s = 0, move_s = 0;  ///< seconds
 };
@@ -84,6 +85,7 @@ struct EpisodeResult {
   std::vector<StepRecord> steps;
   bool stop_called = false;
   int actions = 0;                    ///< low-level actions taken (turns of 15 deg + sub-steps)
+  NavigatorStats navigator;           ///< the navigator's counters (LLM calls, tokens, cost, ...)
   double seconds = 0;
 };
 

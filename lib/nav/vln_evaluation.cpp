@@ -17,6 +17,7 @@
 #include "core/json_io.h"
 #include "core/progress.h"
 #include "core/image.h"
+#include "llm/client.h"
 #include "model/checkpoint.h"
 #include "nav/top_down.h"
 
@@ -35,6 +36,7 @@ VlnEvalConfig VlnEvalConfig::fromConfig(const core::ConfigSection& root) {
   c.checkpoint = root.getString("checkpoint", "");
   c.runner = RunnerConfig::fromConfig(root.section("vln"), root);
   c.navigator = NavigatorConfig::fromConfig(root.section("navigator"));
+  if (c.navigator.type == "mllm") c.llm = llm::ClientConfig::fromConfig(root.section("llm"));
   c.workers = root.getInt("workers", 1, core::Bounds::between(1, 256));
   c.vis_episodes = root.getInt("vis_episodes", c.vis_episodes, core::Bounds::between(0, 100000));
   c.allow_rig_change = root.section("eval").getBool("allow_rig_change", false);
@@ -45,13 +47,6 @@ VlnEvalConfig VlnEvalConfig::fromConfig(const core::ConfigSection& root) {
 
 namespace {
 nlohmann::json xyz(const core::Vec3& v) { return {v.x, v.y, v.z}; }
-
-// An episode id as a file name: ids come from outside and must not name another folder.
-std::string fileSafe(std::string id) {
-  for (auto& ch : id)
-    if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '_' && ch != '-') ch = '_';
-  return id.empty() ? "_" : id;
-}
 
 nlohmann::json episodeMetricsJson(const eval::VlnEpisodeMetrics& m) {
   return {{"TL", m.tl}, {"NE", m.ne}, {"oracle_success", m.oracle_success}, {"success", m.success},
@@ -67,6 +62,22 @@ eval::VlnEpisodeMetrics episodeMetricsFromJson(const nlohmann::json& j) {
   return m;
 }
 
+nlohmann::json statsJson(const NavigatorStats& s) {
+  return {{"llm_calls", s.llm_calls}, {"cache_hits", s.cache_hits}, {"reasks", s.reasks}, {"fallbacks", s.fallbacks},
+          {"backtracks", s.backtracks}, {"prompt_tokens", s.prompt_tokens}, {"completion_tokens", s.completion_tokens},
+          {"cost_usd", s.cost_usd}, {"llm_seconds", s.llm_seconds}};
+}
+
+NavigatorStats statsFromJson(const nlohmann::json& j) {
+  NavigatorStats s;
+  if (!j.is_object()) return s;  // records of runs before navigator stats
+  s.llm_calls = j.value("llm_calls", 0), s.cache_hits = j.value("cache_hits", 0), s.reasks = j.value("reasks", 0);
+  s.fallbacks = j.value("fallbacks", 0), s.backtracks = j.value("backtracks", 0);
+  s.prompt_tokens = j.value("prompt_tokens", 0), s.completion_tokens = j.value("completion_tokens", 0);
+  s.cost_usd = j.value("cost_usd", 0.0), s.llm_seconds = j.value("llm_seconds", 0.0);
+  return s;
+}
+
 nlohmann::json resultJson(const EpisodeResult& r) {
   nlohmann::json path = nlohmann::json::array(), steps = nlohmann::json::array();
   for (const auto& p : r.path) path.push_back(xyz(p));
@@ -76,13 +87,18 @@ nlohmann::json resultJson(const EpisodeResult& r) {
       cands.push_back({{"bearing_deg", core::radToDeg(c.bearing_rad)}, {"distance_m", c.distance_m}, {"score", c.score},
                        {"tags", c.tags}});
     steps.push_back({{"position", xyz(s.position)}, {"yaw", s.yaw}, {"candidates", cands},
-                     {"action", s.decision.kind == Decision::Kind::kStop ? "stop" : "move"},
-                     {"candidate", s.decision.candidate}, {"sub_steps", s.sub_steps}, {"collisions", s.collisions},
+                     {"action", decisionName(s.decision.kind)}, {"candidate", s.decision.candidate}, {"sub_steps", s.sub_steps}, {"collisions", s.collisions},
                      {"seconds", {{"render", s.render_s}, {"encode", s.encode_s}, {"predict", s.predict_s},
                                   {"navigate", s.navigate_s}, {"move", s.move_s}}}});
   }
-  return {{"episode_id", r.episode_id}, {"scene_id", r.scene_id}, {"metrics", episodeMetricsJson(r.metrics)},
-          {"stop_called", r.stop_called}, {"actions", r.actions}, {"path", path}, {"steps", steps}, {"seconds", r.seconds}};
+  nlohmann::json j{{"episode_id", r.episode_id}, {"scene_id", r.scene_id}, {"metrics", episodeMetricsJson(r.metrics)},
+                   {"stop_called", r.stop_called}, {"actions", r.actions}, {"path", path}, {"steps", steps},
+                   {"navigator", statsJson(r.navigator)}, {"seconds", r.seconds}};
+  for (size_t i = 0; i < r.steps.size(); ++i)
+    if (r.steps[i].decision.kind == Decision::Kind::kBacktrack)
+      j["steps"][i]["backtrack_to"] = {{"history_step", r.steps[i].decision.backtrack_to},
+                                       {"position", xyz(r.steps[i].backtrack_target)}};
+  return j;
 }
 
 // Reads the finished lines of episodes.jsonl (last line per id wins); truncates a torn last
@@ -194,6 +210,14 @@ VlnEvalSummary runVlnEvaluation(const VlnEvalConfig& c, const fs::path& out_dir)
   spdlog::info("eval_vln: {} episodes, protocol {}, navigator {}, {} candidates, {} worker(s)", todo.size(),
                protocolName(c.runner.protocol), c.navigator.type,
                candidateSourceName(c.runner.candidates), c.workers);
+  NavigatorContext context;
+  context.tagger = makeTagger(c.navigator.tagger);  // one per run (a tagging model loads once)
+  if (c.navigator.type == "mllm") {
+    context.llm = std::make_shared<llm::Client>(c.llm);
+    context.trace_dir = out_dir / "traces";
+    spdlog::info("eval_vln: navigator mllm, model {} at {} (cache: {})", c.llm.model, c.llm.base_url,
+                 c.llm.cache == llm::CacheMode::kRead ? "read" : c.llm.cache == llm::CacheMode::kOff ? "off" : "write");
+  }
   SceneCacheOptions so;
   so.scenes_dir = c.scenes_dir;
   so.up_axis = c.up_axis;
@@ -205,7 +229,7 @@ VlnEvalSummary runVlnEvaluation(const VlnEvalConfig& c, const fs::path& out_dir)
   std::mutex done_mutex;
   std::exception_ptr fatal;
   auto worker = [&] {
-    auto navigator = makeNavigator(c.navigator);
+    auto navigator = makeNavigator(c.navigator, context);
     while (true) {
       const size_t i = next++;
       if (i >= todo.size()) return;
@@ -216,10 +240,23 @@ VlnEvalSummary runVlnEvaluation(const VlnEvalConfig& c, const fs::path& out_dir)
         const auto result = runEpisode(e, *scene, model.get(), *navigator, runner);
         record = resultJson(result);
         if (static_cast<int>(i) < c.vis_episodes)
-          core::writePng(out_dir / "vis" / (fileSafe(e.id) + ".png"), topDownMap(*scene, e, result, c.runner.success_radius));
+          core::writePng(out_dir / "vis" / (episodeFileName(e.id) + ".png"), topDownMap(*scene, e, result, c.runner.success_radius));
       } catch (const core::InputError& err) {  // this episode's input: record it, run the rest
         spdlog::error("episode {}: {}", e.id, err.what());
         record = {{"episode_id", e.id}, {"scene_id", e.scene_id}, {"error", err.what()}};
+      } catch (const llm::LlmError& err) {
+        // A request that failed (retries spent, too large, refused) fails this episode; a rerun
+        // retries it. A fatal one (key, quota, URL, cache miss) would fail every episode: stop.
+        spdlog::error("episode {}: LLM: {}", e.id, err.what());
+        record = {{"episode_id", e.id}, {"scene_id", e.scene_id}, {"error", std::string("LLM: ") + err.what()},
+                  {"error_kind", llm::failureKindName(err.kind())}};
+        if (err.kind() == llm::FailureKind::kFatal) {
+          appender.append(record);
+          std::lock_guard<std::mutex> lock(done_mutex);
+          if (!fatal) fatal = std::make_exception_ptr(core::InputError(std::string("LLM: ") + err.what()));
+          next = todo.size();
+          return;
+        }
       } catch (...) {
         std::lock_guard<std::mutex> lock(done_mutex);
         if (!fatal) fatal = std::current_exception();
@@ -242,6 +279,7 @@ VlnEvalSummary runVlnEvaluation(const VlnEvalConfig& c, const fs::path& out_dir)
   if (fatal) std::rethrow_exception(fatal);
   // Metrics over the selected episodes, in episode order (independent of worker timing).
   eval::VlnMetricsAccumulator acc;
+  NavigatorStats stats;
   for (const auto& e : episodes) {
     const auto it = done.find(e.id);
     if (it == done.end()) continue;
@@ -250,7 +288,9 @@ VlnEvalSummary runVlnEvaluation(const VlnEvalConfig& c, const fs::path& out_dir)
       continue;
     }
     acc.add(episodeMetricsFromJson(it->second.at("metrics")));
+    stats += statsFromJson(it->second.value("navigator", nlohmann::json()));
   }
+  summary.navigator = stats;
   summary.metrics = acc.result();
   const auto& m = summary.metrics;
   core::writeJsonAtomic(out_dir / "metrics.json",
@@ -261,7 +301,13 @@ VlnEvalSummary runVlnEvaluation(const VlnEvalConfig& c, const fs::path& out_dir)
                          {"navigator", c.navigator.type},
                          {"dtw", c.runner.dtw == eval::DtwMethod::kFast ? "fast" : "exact"},
                          {"candidates", candidateSourceName(c.runner.candidates)},
-                         {"camera_rig", nlohmann::json::parse(adapted.toJson(c.runner.rig))}});
+                         {"camera_rig", nlohmann::json::parse(adapted.toJson(c.runner.rig))},
+                         {"navigator_stats", statsJson(stats)},
+                         {"llm", c.navigator.type == "mllm" ? nlohmann::json{{"model", c.llm.model}, {"base_url", c.llm.base_url},
+                                                                             {"prompt_tokens", stats.prompt_tokens},
+                                                                             {"completion_tokens", stats.completion_tokens},
+                                                                             {"cost_usd", stats.cost_usd}}
+                                                            : nlohmann::json()}});
   core::writeFileAtomic(out_dir / "table.md", vlnTable({{c.navigator.type, m}}, c.runner.protocol));
   return summary;
 }

@@ -5,18 +5,23 @@
 // What eval_vln runs: a set of episodes through the runner with one navigator per worker,
 // scenes and the waypoint model shared. The run folder:
 //   episodes.jsonl  one line per finished episode, appended (and flushed) as it ends: id, scene,
-//                   metrics, the full path, the actions, candidates per step, timings, or the
-//                   error that stopped it. A rerun (after kill -9 too) skips every episode with
+//                   metrics, the full path, the actions, candidates per step, timings, the
+//                   navigator's counters (LLM calls, tokens, cost_usd, re-asks, fallbacks,
+//                   backtracks), or the error that stopped it (an LLM failure names its kind; a
+//                   fatal one, such as a refused key, stops the run with exit code 2). A rerun (after kill -9 too) skips every episode with
 //                   a result line, retries failed ones and drops a torn last line.
 //   metrics.json    TL, NE (metres), OSR, SR, SPL, nDTW, SDTW, collisions (percent),
 //                   collision_count, num_episodes, num_failed, protocol, navigator, candidates,
-//                   camera_rig {training, evaluation, changed, resized}
+//                   camera_rig {training, evaluation, changed, resized}, navigator_stats, llm
+//                   {model, base_url, prompt_tokens, completion_tokens, cost_usd}
+//   traces/         mllm: per episode the prompts and replies of every step (nav/mllm_navigator.h)
 //   table.md        the same in the layout of SmartWay's Table I
 //   vis/<id>.png    top-down maps of the first `vis_episodes` episodes run (nav/top_down.h)
 #include <filesystem>
 #include <string>
 
 #include "eval/vln_metrics.h"
+#include "llm/client.h"
 #include "nav/episode.h"
 #include "nav/navigator.h"
 #include "nav/runner.h"
@@ -34,6 +39,7 @@ struct VlnEvalConfig {
   std::filesystem::path checkpoint;   ///< the waypoint predictor (predicted candidates)
   RunnerConfig runner;
   NavigatorConfig navigator;
+  llm::ClientConfig llm;              ///< navigator.type mllm: the `llm` section
   int workers = 1;                    ///< episodes in parallel, [1, 256]
   int vis_episodes = 20;              ///< top-down pictures of the first N episodes, [0, 100000]
   bool allow_rig_change = false;      ///< eval.allow_rig_change: another camera than training's (model::adaptRig)
@@ -45,6 +51,7 @@ struct VlnEvalConfig {
 
 struct VlnEvalSummary {
   eval::VlnMetrics metrics;
+  NavigatorStats navigator;           ///< summed over the finished episodes
   int num_failed = 0, ran_now = 0, skipped = 0;
 };
 

@@ -32,7 +32,7 @@ TEST(Runner, OracleOnGraphCandidatesReachesTheGoalAndRandomDoesWorse) {
   eval::VlnMetricsAccumulator oracle_acc, random_acc;
   for (const auto& e : w.episodes) {
     const auto scene = cache.get(e.scene_id);
-    auto oracle = makeNavigator({"oracle", 0});
+    auto oracle = makeNavigator(NavigatorConfig::ofType("oracle", 0));
     const auto r = runEpisode(e, *scene, nullptr, *oracle, graphConfig());
     oracle_acc.add(r.metrics);
     EXPECT_EQ(r.path.front(), *scene->navmesh->snap(e.start_position));
@@ -42,7 +42,7 @@ TEST(Runner, OracleOnGraphCandidatesReachesTheGoalAndRandomDoesWorse) {
     double tl = 0;
     for (size_t i = 1; i < r.path.size(); ++i) tl += (r.path[i] - r.path[i - 1]).norm();
     EXPECT_NEAR(r.metrics.tl, tl, 1e-4);  // float steps summed here, double in the metric
-    auto random = makeNavigator({"random", 3});
+    auto random = makeNavigator(NavigatorConfig::ofType("random", 3));
     random_acc.add(runEpisode(e, *scene, nullptr, *random, graphConfig()).metrics);
   }
   const auto oracle = oracle_acc.result(), random = random_acc.result();
@@ -60,7 +60,7 @@ TEST(Runner, PredictedCandidatesRunThePredictorOncePerStep) {
   RunnerConfig c;
   c.rig.rgb = {32, 32, 90};  // depth stays 256 x 256, as the DD-PPO encoder needs
   c.max_navigator_steps = 3;
-  auto oracle = makeNavigator({"oracle", 0});
+  auto oracle = makeNavigator(NavigatorConfig::ofType("oracle", 0));
   const auto r = runEpisode(e, *scene, &model, *oracle, c);
   ASSERT_FALSE(r.steps.empty());
   for (const auto& s : r.steps) {
@@ -88,7 +88,7 @@ TEST(Runner, RobotProtocolOnTheTurtlebotRigResizesForTheEncoders) {
   EXPECT_EQ(c.success_radius, 2.0);  // the real-world threshold
   EXPECT_EQ(c.rig.camera_height_m, 0.70);
   c.resize_to_encoder_input = true;
-  auto oracle = makeNavigator({"oracle", 0});
+  auto oracle = makeNavigator(NavigatorConfig::ofType("oracle", 0));
   const auto r = runEpisode(e, *scene, &model, *oracle, c);
   ASSERT_FALSE(r.steps.empty());
   EXPECT_EQ(r.steps[0].candidates.size(), 5u);
@@ -105,7 +105,7 @@ TEST(Runner, NavigatorsSeeTheInstructionHistoryAndImages) {
     std::vector<Observation> seen;
     Decision decide(const Observation& o) override {
       seen.push_back(o);
-      return {Decision::Kind::kMove, 0};
+      return {Decision::Kind::kMove, 0, -1};
     }
   } recorder;
   RunnerConfig c;
@@ -118,7 +118,9 @@ TEST(Runner, NavigatorsSeeTheInstructionHistoryAndImages) {
     const auto& o = recorder.seen[k];
     EXPECT_EQ(o.instruction, e.instruction);
     EXPECT_EQ(o.history.size(), k);
-    if (k > 0) EXPECT_EQ(o.history.back().reached, o.position);
+    if (k > 0) {
+      EXPECT_EQ(o.history.back().reached, o.position);
+    }
     for (const auto& cand : o.candidates) {
       EXPECT_EQ(cand.image.width, 48);
       EXPECT_EQ(cand.image.channels, 3);
@@ -132,7 +134,7 @@ TEST(Runner, ProtocolsJudgeSuccessTheirWay) {
   // An episode the oracle solves.
   const Episode* found = nullptr;
   for (const auto& ep : fixture::world().episodes) {
-    auto oracle = makeNavigator({"oracle", 0});
+    auto oracle = makeNavigator(NavigatorConfig::ofType("oracle", 0));
     if (!found && runEpisode(ep, *sceneOf(ep), nullptr, *oracle, graphConfig()).metrics.success) found = &ep;
   }
   ASSERT_NE(found, nullptr);
@@ -155,7 +157,7 @@ TEST(Runner, ProtocolsJudgeSuccessTheirWay) {
     }
   } walker;
   // The oracle's moves without its STOP: the walker chooses as the oracle does.
-  auto oracle = makeNavigator({"oracle", 0});
+  auto oracle = makeNavigator(NavigatorConfig::ofType("oracle", 0));
   const auto stopped = runEpisode(e, *scene, nullptr, *oracle, graphConfig());
   ASSERT_TRUE(stopped.stop_called && stopped.metrics.success);
   auto c = graphConfig();
@@ -179,7 +181,7 @@ TEST(Runner, UntrainedBaselinesGiveCandidatesFromThePanorama) {
     RunnerConfig c;
     c.candidates = source;
     c.max_navigator_steps = 2;
-    auto oracle = makeNavigator({"oracle", 0});
+    auto oracle = makeNavigator(NavigatorConfig::ofType("oracle", 0));
     const auto r = runEpisode(e, *scene, nullptr, *oracle, c);
     ASSERT_FALSE(r.steps.empty()) << candidateSourceName(source);
     EXPECT_EQ(r.steps[0].candidates.size(), 5u) << candidateSourceName(source);
@@ -191,7 +193,7 @@ TEST(Runner, StartOffTheNavmeshIsAnInputError) {
   auto e = fixture::world().episodes.front();
   const auto scene = sceneOf(e);
   e.start_position = {1000.f, 0.f, 1000.f};
-  auto oracle = makeNavigator({"oracle", 0});
+  auto oracle = makeNavigator(NavigatorConfig::ofType("oracle", 0));
   EXPECT_THROW(runEpisode(e, *scene, nullptr, *oracle, graphConfig()), core::InputError);
 }
 

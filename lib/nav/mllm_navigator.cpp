@@ -1,0 +1,186 @@
+#include "nav/mllm_navigator.h"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "core/atomic_file.h"
+#include "core/errors.h"
+#include "llm/client.h"
+#include "nav/episode.h"
+#include "nav/reply_parser.h"
+
+namespace smartway::nav {
+namespace fs = std::filesystem;
+
+MllmNavigator::MllmNavigator(NavigatorConfig config, std::shared_ptr<llm::Client> client,
+                             std::shared_ptr<const Tagger> tagger, fs::path trace_dir)
+    : config_(std::move(config)), client_(std::move(client)), tagger_(std::move(tagger)),
+      templates_(PromptTemplates::load(config_.prompts)), trace_dir_(std::move(trace_dir)) {}
+
+MllmNavigator::~MllmNavigator() {
+  if (trace_) std::fclose(trace_);
+}
+
+void MllmNavigator::beginEpisode(const Episode& episode, const SceneAssets&, double) { begin(episode.id); }
+
+void MllmNavigator::begin(const std::string& episode_id) {
+  plan_.clear();
+  history_.clear();
+  describe_pending_ = false;
+  stats_ = {};
+  episode_file_ = episodeFileName(episode_id);
+  if (trace_) std::fclose(trace_), trace_ = nullptr;
+  if (!trace_dir_.empty()) {
+    fs::create_directories(trace_dir_);
+    // A rerun of an episode (resume after a failure) starts its trace afresh.
+    trace_ = std::fopen((trace_dir_ / (episode_file_ + ".jsonl")).c_str(), "wb");
+    if (!trace_) throw core::EnvironmentError("cannot write the trace " + (trace_dir_ / (episode_file_ + ".jsonl")).string());
+  }
+}
+
+namespace {
+// What the agent sees where it stands: the candidates' tags, most frequent first.
+std::string sceneDescription(const Observation& o) {
+  std::vector<std::pair<std::string, int>> counts;
+  for (const auto& c : o.candidates)
+    for (const auto& t : c.tags) {
+      auto it = std::find_if(counts.begin(), counts.end(), [&](const auto& p) { return p.first == t; });
+      if (it == counts.end()) counts.push_back({t, 1});
+      else ++it->second;
+    }
+  std::stable_sort(counts.begin(), counts.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
+  if (counts.empty()) return "arrived at a place with no objects recognised";
+  std::string s = "arrived where you see: ";
+  for (size_t i = 0; i < counts.size() && i < 8; ++i) s += (i ? ", " : "") + counts[i].first;
+  return s;
+}
+
+int forwardMost(const Observation& o) {
+  int best = -1;
+  for (size_t i = 0; i < o.candidates.size(); ++i)
+    if (best < 0 || std::abs(o.candidates[i].bearing_rad) < std::abs(o.candidates[static_cast<size_t>(best)].bearing_rad))
+      best = static_cast<int>(i);
+  return best;
+}
+}  // namespace
+
+Decision MllmNavigator::decide(const Observation& o) {
+  if (describe_pending_ && !history_.empty()) history_.back() += "; " + sceneDescription(o);
+  describe_pending_ = false;
+  const auto options = actionOptions(o, config_.backtrack);
+  std::vector<std::vector<uint8_t>> images(o.candidates.size());
+  const auto& lc = client_->config();
+  if (config_.images)
+    for (size_t i = 0; i < o.candidates.size(); ++i)
+      if (!o.candidates[i].image.empty())
+        images[i] = core::encodeRgb(o.candidates[i].image, lc.image_format == "png" ? ".png" : ".jpg", lc.jpeg_quality);
+  auto prompt = buildStepPrompt(templates_, o, plan_, history_, options, images, lc.imageMime(), lc.max_images);
+  std::vector<std::string> option_texts;
+  for (const auto& opt : prompt.options) option_texts.push_back(opt.text);
+
+  nlohmann::json trace{{"step", o.step}, {"prompt", prompt.text}};
+  nlohmann::json image_files = nlohmann::json::array();
+  if (trace_ && config_.trace_images) {
+    for (const char letter : prompt.image_letters) {
+      const auto& opt = prompt.options[static_cast<size_t>(letter - 'A')];
+      const std::string name = episode_file_ + "/step" + std::to_string(o.step) + "_" + letter + (lc.image_format == "png" ? ".png" : ".jpg");
+      const auto& bytes = images[static_cast<size_t>(opt.candidate)];
+      core::writeFileAtomic(trace_dir_ / name, std::string(bytes.begin(), bytes.end()));
+      image_files.push_back(name);
+    }
+  }
+  trace["images"] = image_files;
+
+  nlohmann::json replies = nlohmann::json::array();
+  auto ask = [&](const llm::ChatRequest& request) {
+    const auto r = client_->complete(request);
+    ++stats_.llm_calls;
+    stats_.cache_hits += r.cached;
+    stats_.prompt_tokens += r.reply.prompt_tokens, stats_.completion_tokens += r.reply.completion_tokens;
+    stats_.cost_usd += r.cost_usd, stats_.llm_seconds += r.latency_s;
+    replies.push_back({{"text", r.reply.content}, {"prompt_tokens", r.reply.prompt_tokens},
+                       {"completion_tokens", r.reply.completion_tokens}, {"cost_usd", r.cost_usd},
+                       {"latency_s", r.latency_s}, {"cached", r.cached}, {"attempts", r.attempts}});
+    return r.reply.content;
+  };
+  std::string reply = ask(prompt.request);
+  auto parsed = parseReply(reply, option_texts);
+  if (!parsed.ok) {
+    ++stats_.reasks;
+    llm::ChatRequest again = prompt.request;
+    again.messages.push_back({"assistant", {llm::ContentPart::ofText(reply)}});
+    again.messages.push_back({"user", {llm::ContentPart::ofText(retryText(templates_, parsed.error, option_texts.size()))}});
+    trace["reask_error"] = parsed.error;
+    reply = ask(again);
+    parsed = parseReply(reply, option_texts);
+  }
+  Decision d;
+  std::string how = parsed.how;
+  int option = parsed.option;
+  if (!parsed.ok) {
+    ++stats_.fallbacks;
+    const int forward = forwardMost(o);
+    if (config_.fallback == Fallback::kForward && forward >= 0) {
+      option = static_cast<int>(std::find_if(prompt.options.begin(), prompt.options.end(), [&](const ActionOption& a) {
+                                   return a.kind == ActionOption::Kind::kMove && a.candidate == forward;
+                                 }) - prompt.options.begin());
+    } else {
+      option = static_cast<int>(std::find_if(prompt.options.begin(), prompt.options.end(), [](const ActionOption& a) {
+                                   return a.kind == ActionOption::Kind::kStop;
+                                 }) - prompt.options.begin());
+    }
+    how = "fallback";
+    trace["fallback_error"] = parsed.error;
+  }
+  const auto& chosen = prompt.options[static_cast<size_t>(option)];
+  if (chosen.kind == ActionOption::Kind::kMove) d = {Decision::Kind::kMove, chosen.candidate, -1};
+  else if (chosen.kind == ActionOption::Kind::kBacktrack) d = {Decision::Kind::kBacktrack, -1, chosen.history_index}, ++stats_.backtracks;
+  if (!parsed.plan.empty()) plan_ = parsed.plan;
+  if (d.kind != Decision::Kind::kStop) {
+    history_.push_back("Step " + std::to_string(history_.size() + 1) + ": " +
+                       (d.kind == Decision::Kind::kBacktrack ? chosen.text : chosen.text.substr(0, chosen.text.find(';'))));
+    describe_pending_ = true;
+  }
+  trace["replies"] = replies;
+  trace["action"] = {{"letter", std::string(1, optionLetter(static_cast<size_t>(option)))}, {"kind", decisionName(d.kind)},
+                     {"text", chosen.text}, {"how", how}};
+  trace["thought"] = parsed.thought;
+  trace["planning"] = plan_;
+  if (trace_) {
+    const std::string line = trace.dump() + "\n";
+    if (std::fwrite(line.data(), 1, line.size(), trace_) != line.size() || std::fflush(trace_) != 0)
+      throw core::EnvironmentError("cannot append to the trace of episode " + episode_file_ + " (disk full?)");
+  }
+  return d;
+}
+
+std::string MllmNavigator::saveState() const {
+  const auto& s = stats_;
+  return nlohmann::json{{"plan", plan_}, {"history", history_}, {"describe_pending", describe_pending_},
+                        {"stats", {{"llm_calls", s.llm_calls}, {"cache_hits", s.cache_hits}, {"reasks", s.reasks},
+                                   {"fallbacks", s.fallbacks}, {"backtracks", s.backtracks},
+                                   {"prompt_tokens", s.prompt_tokens}, {"completion_tokens", s.completion_tokens},
+                                   {"cost_usd", s.cost_usd}, {"llm_seconds", s.llm_seconds}}}}
+      .dump();
+}
+
+void MllmNavigator::restoreState(const std::string& text) {
+  try {
+    const auto j = nlohmann::json::parse(text);
+    plan_ = j.at("plan").get<std::string>();
+    history_ = j.at("history").get<std::vector<std::string>>();
+    describe_pending_ = j.at("describe_pending").get<bool>();
+    const auto& s = j.at("stats");
+    stats_.llm_calls = s.at("llm_calls"), stats_.cache_hits = s.at("cache_hits"), stats_.reasks = s.at("reasks");
+    stats_.fallbacks = s.at("fallbacks"), stats_.backtracks = s.at("backtracks");
+    stats_.prompt_tokens = s.at("prompt_tokens"), stats_.completion_tokens = s.at("completion_tokens");
+    stats_.cost_usd = s.at("cost_usd"), stats_.llm_seconds = s.at("llm_seconds");
+  } catch (const nlohmann::json::exception& e) {
+    throw core::InputError(std::string("not a navigator state: ") + e.what());
+  }
+}
+
+}  // namespace smartway::nav

@@ -1,0 +1,63 @@
+#pragma once
+// Layer nav: episodes, the navigation loop, navigators, prompts. Never trains a network or
+// writes datasets.
+//
+// SmartWay's MLLM navigator: each step it builds the history-aware single-expert prompt
+// (nav/prompt.h) from the instruction, its previous plan, its history (the action taken per
+// step and the objects seen where it led) and the lettered options with images; asks the
+// llm::Client; reads the reply (nav/reply_parser.h), re-asking once with the error when it is
+// unusable, then falling back (navigator.fallback); keeps the reply's New Planning for the next
+// step. Backtrack options return to earlier viewpoints (navigator.backtrack).
+// Traces: with a trace folder, `<episode>.jsonl` gets one line per step (prompt text, image
+// files, raw replies, parsed action, tokens, cost, latency) and `<episode>/` the images sent.
+// LLM failures (llm::LlmError) propagate: the runner's caller records the episode as failed.
+//
+// Thread safety: one navigator per worker; the shared llm::Client and Tagger are thread-safe.
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "nav/navigator.h"
+#include "nav/prompt.h"
+
+namespace smartway::nav {
+
+class MllmNavigator : public Navigator {
+ public:
+  MllmNavigator(NavigatorConfig config, std::shared_ptr<llm::Client> client, std::shared_ptr<const Tagger> tagger,
+                std::filesystem::path trace_dir = {});
+  ~MllmNavigator() override;
+
+  std::string name() const override { return "mllm"; }
+  void beginEpisode(const Episode& episode, const SceneAssets& scene, double success_radius) override;
+  /// As beginEpisode, without a simulator (the robot step interface).
+  void begin(const std::string& episode_id);
+  Decision decide(const Observation& observation) override;
+  const Tagger* tagger() const override { return tagger_.get(); }
+  bool wantsImages() const override { return config_.images; }
+  NavigatorStats episodeStats() const override { return stats_; }
+
+  /// The memory carried between steps (plan, history lines, counters) as JSON text, and back:
+  /// navigate_step keeps it in its state file. InputError for text that is not such a state.
+  std::string saveState() const;
+  void restoreState(const std::string& json);
+  const std::string& plan() const { return plan_; }
+  const std::vector<std::string>& historyLines() const { return history_; }
+
+ private:
+  NavigatorConfig config_;
+  std::shared_ptr<llm::Client> client_;
+  std::shared_ptr<const Tagger> tagger_;
+  PromptTemplates templates_;
+  std::filesystem::path trace_dir_;
+  std::string episode_file_;
+  std::FILE* trace_ = nullptr;
+  std::string plan_;
+  std::vector<std::string> history_;   ///< one line per step taken
+  bool describe_pending_ = false;      ///< the last history line waits for "what was seen there"
+  NavigatorStats stats_;
+};
+
+}  // namespace smartway::nav

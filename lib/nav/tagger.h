@@ -1,0 +1,68 @@
+#pragma once
+// Layer nav: episodes, the navigation loop, navigators, prompts. Never trains a network or
+// writes datasets.
+//
+// Object tags for a candidate (the words a navigator matches to the instruction), behind one
+// interface, so the simulator's ground truth and a robot's tagging model are interchangeable:
+//   semantic     the categories a camera facing the candidate sees in the simulator's semantic
+//                render, largest area first, structure (floor, walls, ceiling) left out
+//   none         no tags
+//   torchscript  a user-supplied multi-label tagging model (e.g. RAM, exported with
+//                torch.jit.trace / script) applied to the candidate's RGB image: input
+//                [1, 3, input_px, input_px] float RGB normalised with ImageNet's mean and std,
+//                output [1, L] logits (or a tuple whose first element is), `labels` a text file
+//                with the L label names one per line; tags are the labels whose sigmoid reaches
+//                `threshold`, highest first
+//
+// Thread safety: tags() may be called from several threads (the TorchScript tagger serialises
+// its forward passes).
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/camera_rig.h"
+#include "core/image.h"
+#include "sim/renderer.h"
+
+namespace smartway::core {
+class ConfigSection;
+}
+
+namespace smartway::nav {
+
+struct SceneAssets;
+
+struct TaggerConfig {
+  std::string type = "semantic";   ///< semantic, none or torchscript
+  int max_tags = 5;                ///< tags kept per candidate, [1, 50]
+  int image_px = 96;               ///< semantic: side of the render, [16, 1024]
+  std::string model, labels;       ///< torchscript: the .pt file and its label list
+  int input_px = 384;              ///< torchscript: the model's input side (RAM: 384), [16, 2048]
+  double threshold = 0.5;          ///< torchscript: sigmoid score to keep a label, [0, 1]
+
+  /// Reads a `tagger` section. ConfigError for torchscript without model or labels.
+  static TaggerConfig fromConfig(const core::ConfigSection& section);
+};
+
+/// What a tagger may look at for one candidate.
+struct TagView {
+  const SceneAssets* scene = nullptr;  ///< null on a robot
+  sim::CameraPose pose;                ///< the camera facing the candidate (simulator)
+  double hfov_deg = 90;                ///< the rig's RGB field of view
+  const core::ImageU8* image = nullptr;  ///< RGB facing the candidate, when rendered or captured
+};
+
+class Tagger {
+ public:
+  virtual ~Tagger() = default;
+  virtual std::string name() const = 0;
+  /// Whether tags() needs TagView::image (the runner renders it then).
+  virtual bool needsImage() const { return false; }
+  /// Tags, most salient first. InputError when the view lacks what the tagger needs.
+  virtual std::vector<std::string> tags(const TagView& view) const = 0;
+};
+
+/// InputError for a model or label file that is missing, unloadable or of another size.
+std::unique_ptr<Tagger> makeTagger(const TaggerConfig& config);
+
+}  // namespace smartway::nav
