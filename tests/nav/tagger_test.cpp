@@ -1,0 +1,90 @@
+#include "nav/tagger.h"
+
+#include <gtest/gtest.h>
+
+#include "core/config.h"
+#include "core/errors.h"
+#include "nav/fixture.h"
+#include "nav/scene_assets.h"
+#include "sim/scene.h"
+#include "testing/support.h"
+
+namespace smartway::nav {
+namespace {
+
+TEST(Tagger, SemanticTagsAreObjectsLargestFirstWithoutStructure) {
+  const auto& e = fixture::world().episodes.front();
+  SceneCacheOptions so;
+  so.scenes_dir = fixture::world().scenes();
+  const auto scene = loadSceneAssets(e.scene_id, so);
+  TaggerConfig c;
+  c.max_tags = 3;
+  const auto tagger = makeTagger(c);
+  int tagged = 0;
+  for (int k = 0; k < 12; ++k) {
+    const sim::CameraPose pose{e.start_position + core::Vec3{0, 1.25f, 0}, k * core::kPi / 6};
+    const auto tags = tagger->tags({scene.get(), pose, 90, nullptr});
+    EXPECT_LE(tags.size(), 3u);
+    for (const auto& t : tags) EXPECT_FALSE(sim::isStructureCategory(t)) << t;
+    tagged += !tags.empty();
+  }
+  EXPECT_GT(tagged, 0) << "no view of the house shows an object";
+  EXPECT_THROW(tagger->tags({nullptr, {}, 90, nullptr}), core::InputError);  // a robot has no semantic render
+  EXPECT_TRUE(makeTagger([] { TaggerConfig n; n.type = "none"; return n; }())->tags({scene.get(), {}, 90, nullptr}).empty());
+}
+
+// A tagging model exported from Python: scores "red thing" by how red the image is, "green
+// thing" by how green, "never" always low.
+void exportTaggingModel(const std::filesystem::path& pt, const std::filesystem::path& labels, int n_labels) {
+  const std::string script =
+      "import torch, sys\n"
+      "class M(torch.nn.Module):\n"
+      "    def forward(self, x):\n"
+      "        r = x[:, 0].mean(); g = x[:, 1].mean()\n"
+      "        return (torch.stack([r - g, g - r, torch.tensor(-5.0)]) * 10).unsqueeze(0)\n"
+      "torch.jit.script(M()).save(sys.argv[1])\n";
+  smartway::testing::writeText(pt.string() + ".py", script);
+  const auto r = smartway::testing::runCommand(smartway::testing::python() + " " + pt.string() + ".py " + pt.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::string text;
+  for (int i = 0; i < n_labels; ++i) text += std::vector<std::string>{"red thing", "green thing", "never", "extra"}[i] + "\n";
+  smartway::testing::writeText(labels, text);
+}
+
+TEST(Tagger, TorchScriptModelTagsTheCandidateImage) {
+  smartway::testing::TempDir dir;
+  exportTaggingModel(dir / "tagger.pt", dir / "labels.txt", 3);
+  TaggerConfig c;
+  c.type = "torchscript", c.model = (dir / "tagger.pt").string(), c.labels = (dir / "labels.txt").string();
+  c.input_px = 32;
+  const auto tagger = makeTagger(c);
+  EXPECT_TRUE(tagger->needsImage());
+  core::ImageU8 red(40, 30, 3, 0), green(40, 30, 3, 0);
+  for (int y = 0; y < 30; ++y)
+    for (int x = 0; x < 40; ++x) red.at(x, y, 0) = 230, green.at(x, y, 1) = 230;
+  EXPECT_EQ(tagger->tags({nullptr, {}, 90, &red}), std::vector<std::string>{"red thing"});
+  EXPECT_EQ(tagger->tags({nullptr, {}, 90, &green}), std::vector<std::string>{"green thing"});
+  EXPECT_THROW(tagger->tags({nullptr, {}, 90, nullptr}), core::InputError);
+}
+
+TEST(Tagger, AModelAndLabelListThatDisagreeAreRefused) {
+  smartway::testing::TempDir dir;
+  exportTaggingModel(dir / "tagger.pt", dir / "labels.txt", 4);
+  TaggerConfig c;
+  c.type = "torchscript", c.model = (dir / "tagger.pt").string(), c.labels = (dir / "labels.txt").string();
+  c.input_px = 32;
+  try {
+    makeTagger(c);
+    FAIL();
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("outputs 3 scores but"), std::string::npos) << e.what();
+  }
+  smartway::testing::writeText(dir / "junk.pt", "not a model");
+  c.model = (dir / "junk.pt").string();
+  EXPECT_THROW(makeTagger(c), core::InputError);
+  const auto cfg = core::Config::fromString("tagger: {type: torchscript}");
+  EXPECT_THROW(TaggerConfig::fromConfig(cfg.root().section("tagger")), core::ConfigError);
+}
+
+}  // namespace
+}  // namespace smartway::nav
