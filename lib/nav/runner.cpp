@@ -95,23 +95,31 @@ sim::CameraPose facing(const core::Vec3& at, double yaw, const Candidate& c, con
   return {at + core::Vec3{0.f, static_cast<float>(config.rig.camera_height_m), 0.f}, yaw - c.bearing_rad};
 }
 
-std::vector<Candidate> predictedCandidates(const model::WaypointModel& model, const sim::Panorama& pano,
-                                           const core::Vec3& at, double yaw, const RunnerConfig& config,
-                                           double* encode_s, double* predict_s) {
+}  // namespace
+
+std::vector<Candidate> panoramaCandidates(CandidateSource source, const model::WaypointModel* model,
+                                          const std::vector<core::ImageU8>& rgb, const std::vector<core::ImageF32>& depth,
+                                          const RunnerConfig& config, const core::Vec3& at, double yaw, double* encode_s,
+                                          double* predict_s) {
+  if (source == CandidateSource::kGraph) throw std::logic_error("panoramaCandidates: graph candidates need the scene's graph");
+  if (source != CandidateSource::kPredicted) {
+    const auto map = source == CandidateSource::kUniform ? data::uniformPriorMap() : data::freeSpaceMap(depth, config.rig);
+    return baselineCandidates(map, at, yaw);
+  }
+  if (!model) throw std::logic_error("panoramaCandidates: predicted candidates need a waypoint model");
   auto t0 = Clock::now();
   torch::NoGradGuard no_grad;
-  const auto input = model::panoramaTensors(pano.rgb, pano.depth,
-                                            config.resize_to_encoder_input ? std::optional(model.inputSize()) : std::nullopt);
-  const auto features = model.encode(input.rgb, input.depth);
-  *encode_s += seconds(t0);
+  const auto input = model::panoramaTensors(rgb, depth,
+                                            config.resize_to_encoder_input ? std::optional(model->inputSize()) : std::nullopt);
+  const auto features = model->encode(input.rgb, input.depth);
+  if (encode_s) *encode_s += seconds(t0);
   t0 = Clock::now();
-  const auto logits = model.predict(features);
+  const auto logits = model->predict(features);
   std::vector<Candidate> out;
-  for (const auto& w : model.waypoints(logits[0])) out.push_back(fromCell(w.row, w.column, at, yaw, w.score));
-  *predict_s += seconds(t0);
+  for (const auto& w : model->waypoints(logits[0])) out.push_back(fromCell(w.row, w.column, at, yaw, w.score));
+  if (predict_s) *predict_s += seconds(t0);
   return out;
 }
-}  // namespace
 
 EpisodeResult runEpisode(const Episode& episode, const SceneAssets& scene, const model::WaypointModel* model,
                          Navigator& navigator, const RunnerConfig& config) {
@@ -149,13 +157,8 @@ EpisodeResult runEpisode(const Episode& episode, const SceneAssets& scene, const
       const bool rgb = config.candidates == CandidateSource::kPredicted && model->rgbEncoder() != nullptr;
       const auto pano = scene.renderer->renderPanorama(agent.position(), agent.yaw(), config.rig, rgb, true);
       rec.render_s = seconds(t);
-      if (config.candidates == CandidateSource::kPredicted) {
-        rec.candidates = predictedCandidates(*model, pano, agent.position(), agent.yaw(), config, &rec.encode_s, &rec.predict_s);
-      } else {
-        const auto map = config.candidates == CandidateSource::kUniform ? data::uniformPriorMap()
-                                                                        : data::freeSpaceMap(pano.depth, config.rig);
-        rec.candidates = baselineCandidates(map, agent.position(), agent.yaw());
-      }
+      rec.candidates = panoramaCandidates(config.candidates, model, pano.rgb, pano.depth, config, agent.position(),
+                                          agent.yaw(), &rec.encode_s, &rec.predict_s);
     }
     const Tagger* tagger = navigator.tagger();
     if (navigator.wantsImages() || (tagger && tagger->needsImage())) {

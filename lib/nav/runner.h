@@ -89,6 +89,13 @@ struct EpisodeResult {
   double seconds = 0;
 };
 
+/// The candidates of a panorama's views at pose (at, yaw): predicted (needs `model`), uniform or
+/// free_space (graph candidates need the scene: runEpisode). Adds encode / predict seconds.
+std::vector<Candidate> panoramaCandidates(CandidateSource source, const model::WaypointModel* model,
+                                          const std::vector<core::ImageU8>& rgb, const std::vector<core::ImageF32>& depth,
+                                          const RunnerConfig& config, const core::Vec3& at, double yaw,
+                                          double* encode_s = nullptr, double* predict_s = nullptr);
+
 /// Runs one episode. `model` is needed for predicted candidates (shared, const; thread-safe).
 /// InputError for a start off the navmesh or graph candidates on a scene without a graph.
 EpisodeResult runEpisode(const Episode& episode, const SceneAssets& scene, const model::WaypointModel* model,

@@ -14,6 +14,7 @@
 #include "fixture.h"
 #include "model/checkpoint.h"
 #include "model/weights.h"
+#include "testing/llm_server.h"
 
 namespace smartway::nav {
 namespace {
@@ -96,6 +97,40 @@ TEST(NavApps, GenEpisodesWritesVlnCeFilesAndBadInputExitsTwo) {
   EXPECT_EQ(r.exit_code, 2) << r.output;
   r = runCommand(bin("eval_vln") + " --config configs/smoke/eval_vln.yaml --shard 3/2 --out " + (dir / "e").string());
   EXPECT_EQ(r.exit_code, 2) << r.output;
+}
+
+TEST(NavApps, NavigateStepPrintsTheActionAndBadInputExits2) {
+  smartway::testing::TempDir dir;
+  const auto& e = fixture::world().episodes.front();
+  SceneCacheOptions so;
+  so.scenes_dir = fixture::world().scenes();
+  const auto scene = loadSceneAssets(e.scene_id, so);
+  const auto rig = core::CameraRigConfig::fromConfig(core::Config::fromFile("configs/camera/turtlebot4_oakd_pro.yaml").root());
+  const auto pano = scene->renderer->renderPanorama(e.start_position, e.start_yaw, rig, true, true);
+  char name[32];
+  for (int k = 0; k < 12; ++k) {
+    std::snprintf(name, sizeof name, "rgb_%02d.png", k);
+    core::writePng(dir / "pano" / name, pano.rgb[static_cast<size_t>(k)]);
+    std::snprintf(name, sizeof name, "depth_%02d.png", k);
+    core::writeDepthPng16(dir / "pano" / name, pano.depth[static_cast<size_t>(k)]);
+  }
+  smartway::testing::LlmTestServer server({smartway::testing::chatReply("Action: A")});
+  const std::string cmd = bin("navigate_step") + " --config configs/robot/navigate_step.yaml --set candidates=free_space" +
+                          " --set llm.base_url=" + server.baseUrl() + " --set llm.cache=off" +
+                          " --state " + (dir / "ep.json").string() + " --instruction 'go to the sofa' --images ";
+  auto r = runCommand("env -u OPENAI_API_KEY " + cmd + (dir / "pano").string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;  // no key in the environment: a clear error, nothing sent
+  EXPECT_NE(r.output.find("OPENAI_API_KEY is not set"), std::string::npos) << r.output;
+  EXPECT_EQ(server.requestCount(), 0);
+  r = runCommand(cmd + (dir / "pano").string() + " --set \"llm.api_key_env=''\"");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto last = r.output.substr(r.output.rfind("{\"action\""));
+  const auto j = nlohmann::json::parse(last.substr(0, last.find('\n')));
+  EXPECT_EQ(j.at("action"), "move");
+  EXPECT_TRUE(j.contains("rotate_angle_rad"));
+  r = runCommand(cmd + (dir / "nowhere").string() + " --set \"llm.api_key_env=''\"");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("rgb_00"), std::string::npos) << r.output;
 }
 
 }  // namespace

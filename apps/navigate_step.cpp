@@ -1,0 +1,32 @@
+// navigate_step: one SmartWay step on a robot's captured panorama (nav/robot_step.h).
+//   navigate_step --config configs/robot/navigate_step.yaml --images DIR --instruction TEXT --state F
+// prints the action as one JSON line, {"action": "move", "bearing_deg": ..., "distance_m": ...,
+// "rotate_angle_rad": ...}, "backtrack" (the same fields) or "stop", and updates the state file.
+#include <CLI/CLI.hpp>
+
+#include <iostream>
+
+#include "core/errors.h"
+#include "core/run.h"
+#include "nav/robot_step.h"
+
+using namespace smartway;
+
+int main(int argc, char** argv) {
+  std::string images, instruction, state, trace;
+  return core::runApp(
+      "navigate_step", "One navigator step on a robot's 12 RGB + 12 depth views; prints the action as JSON", argc, argv,
+      [&](CLI::App& cli) {
+        cli.add_option("--images", images, "Folder with rgb_00..rgb_11 (.png/.jpg) and depth_00..depth_11 (16-bit mm .png)")->required();
+        cli.add_option("--instruction", instruction, "The instruction (needed for the first step; later steps check it)");
+        cli.add_option("--state", state, "The episode's state file (created on the first step)")->required();
+        cli.add_option("--trace", trace, "Folder for the step's prompt/reply trace");
+      },
+      [&](core::Run& run) {
+        const auto config = nav::RobotStepConfig::fromConfig(run.root());
+        run.finishConfig();
+        const auto action = nav::navigateStep(config, images, instruction, state, trace);
+        std::cout << action.toJson() << std::endl;
+        return 0;
+      });
+}

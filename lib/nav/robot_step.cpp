@@ -1,0 +1,214 @@
+#include "nav/robot_step.h"
+
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+
+#include "core/atomic_file.h"
+#include "core/config.h"
+#include "core/errors.h"
+#include "core/image.h"
+#include "model/checkpoint.h"
+#include "model/waypoint_model.h"
+#include "nav/mllm_navigator.h"
+
+namespace smartway::nav {
+namespace fs = std::filesystem;
+
+RobotStepConfig RobotStepConfig::fromConfig(const core::ConfigSection& root) {
+  RobotStepConfig c;
+  c.checkpoint = root.getString("checkpoint", "");
+  const auto source = root.getChoice("candidates", "predicted", {"predicted", "free_space", "uniform"});
+  c.candidates = source == "free_space" ? CandidateSource::kFreeSpace
+                 : source == "uniform"  ? CandidateSource::kUniform
+                                        : CandidateSource::kPredicted;
+  c.runner.rig = core::CameraRigConfig::fromConfig(root.section("camera"));
+  c.runner.candidates = c.candidates;
+  const auto nav = root.section("navigator");
+  c.navigator = NavigatorConfig::fromConfig(nav);
+  if (!nav.has("type")) c.navigator.type = "mllm";
+  if (!nav.section("tagger").has("type")) c.navigator.tagger.type = "none";
+  if (c.navigator.type != "mllm") nav.fail("type", "on a robot the navigator is mllm; " + c.navigator.type + " needs the simulator");
+  if (c.navigator.tagger.type == "semantic")
+    nav.section("tagger").fail("type", "a robot has no semantic render: use torchscript (a tagging model) or none");
+  c.llm = llm::ClientConfig::fromConfig(root.section("llm"));
+  c.allow_rig_change = root.section("eval").getBool("allow_rig_change", false);
+  if (c.candidates == CandidateSource::kPredicted && c.checkpoint.empty())
+    root.fail("checkpoint", "predicted candidates need a train_waypoint checkpoint (or candidates: free_space)");
+  return c;
+}
+
+std::string RobotAction::toJson() const {
+  nlohmann::json j{{"action", decisionName(kind)}, {"step", step}};
+  if (kind != Decision::Kind::kStop)
+    j["bearing_deg"] = bearing_deg, j["distance_m"] = distance_m, j["rotate_angle_rad"] = -core::degToRad(bearing_deg);
+  return j.dump();
+}
+
+namespace {
+nlohmann::json xyz(const core::Vec3& v) { return {v.x, v.y, v.z}; }
+core::Vec3 vec3(const nlohmann::json& j) { return {j.at(0).get<float>(), j.at(1).get<float>(), j.at(2).get<float>()}; }
+
+fs::path viewFile(const fs::path& dir, const std::string& stem, std::initializer_list<const char*> exts) {
+  for (const char* ext : exts)
+    if (fs::is_regular_file(dir / (stem + ext))) return dir / (stem + ext);
+  std::string tried;
+  for (const char* ext : exts) tried += std::string(tried.empty() ? "" : " or ") + stem + ext;
+  throw core::InputError("navigate_step: " + dir.string() + " lacks " + tried + " (12 RGB views rgb_00..rgb_11 and 12 depth views depth_00..depth_11)");
+}
+
+struct State {
+  std::string instruction;
+  int step = 0;
+  bool done = false;
+  core::Vec3 position;
+  double yaw = 0;
+  std::vector<HistoryEntry> history;
+  std::string navigator;  // MllmNavigator::saveState
+};
+
+State readState(const fs::path& file) {
+  State s;
+  try {
+    const auto j = nlohmann::json::parse(core::readFile(file));
+    if (j.at("format").get<std::string>() != "smartway.navigate_step.v1") throw core::InputError("unknown format");
+    s.instruction = j.at("instruction").get<std::string>();
+    s.step = j.at("step").get<int>();
+    s.done = j.at("done").get<bool>();
+    s.position = vec3(j.at("pose").at("position"));
+    s.yaw = j.at("pose").at("yaw").get<double>();
+    for (const auto& h : j.at("history")) {
+      HistoryEntry e;
+      e.position = vec3(h.at("position"));
+      e.yaw = h.at("yaw").get<double>();
+      e.reached = vec3(h.at("reached"));
+      e.chosen.bearing_rad = core::degToRad(h.at("bearing_deg").get<double>());
+      e.chosen.distance_m = h.at("distance_m").get<double>();
+      e.backtrack = h.at("backtrack").get<bool>();
+      s.history.push_back(e);
+    }
+    s.navigator = j.at("navigator").dump();
+    if (s.step < 0 || static_cast<size_t>(s.step) != s.history.size() + (s.done ? 1 : 0))
+      throw core::InputError("step " + std::to_string(s.step) + " does not match its history");
+  } catch (const nlohmann::json::exception& e) {
+    throw core::InputError("navigate_step: " + file.string() + " is not a navigate_step state file: " + e.what());
+  } catch (const core::InputError& e) {
+    throw core::InputError("navigate_step: " + file.string() + " is not a navigate_step state file: " + e.what());
+  }
+  return s;
+}
+
+void writeState(const fs::path& file, const State& s) {
+  nlohmann::json history = nlohmann::json::array();
+  for (const auto& h : s.history)
+    history.push_back({{"position", xyz(h.position)}, {"yaw", h.yaw}, {"reached", xyz(h.reached)},
+                       {"bearing_deg", core::radToDeg(h.chosen.bearing_rad)}, {"distance_m", h.chosen.distance_m},
+                       {"backtrack", h.backtrack}});
+  const nlohmann::json j{{"format", "smartway.navigate_step.v1"}, {"instruction", s.instruction}, {"step", s.step},
+                         {"done", s.done}, {"pose", {{"position", xyz(s.position)}, {"yaw", s.yaw}}},
+                         {"history", history}, {"navigator", s.navigator.empty() ? nlohmann::json::object() : nlohmann::json::parse(s.navigator)}};
+  core::writeFileAtomic(file, j.dump(2) + "\n");
+}
+}  // namespace
+
+RobotAction navigateStep(const RobotStepConfig& c, const fs::path& images_dir, const std::string& instruction,
+                         const fs::path& state_file, const fs::path& trace_dir) {
+  State state;
+  const bool resume = fs::exists(state_file);
+  if (resume) {
+    state = readState(state_file);
+    if (!instruction.empty() && instruction != state.instruction)
+      throw core::InputError("navigate_step: " + state_file.string() + " belongs to another instruction (\"" +
+                             state.instruction.substr(0, 60) + "\"); delete it to start a new episode");
+    if (state.done)
+      throw core::InputError("navigate_step: the episode in " + state_file.string() +
+                             " already stopped; delete the state file to start a new one");
+  } else {
+    if (instruction.empty()) throw core::InputError("navigate_step: a new episode needs --instruction");
+    state.instruction = instruction;
+  }
+  const int views = c.runner.rig.num_views;
+  std::vector<core::ImageU8> rgb;
+  std::vector<core::ImageF32> depth;
+  char stem[32];
+  for (int k = 0; k < views; ++k) {
+    std::snprintf(stem, sizeof stem, "rgb_%02d", k);
+    rgb.push_back(core::readRgb(viewFile(images_dir, stem, {".png", ".jpg", ".jpeg"})));
+    std::snprintf(stem, sizeof stem, "depth_%02d", k);
+    depth.push_back(core::readDepthPng16(viewFile(images_dir, stem, {".png"})));
+  }
+  for (int k = 0; k < views; ++k)
+    if (rgb[k].width != c.runner.rig.rgb.width || rgb[k].height != c.runner.rig.rgb.height ||
+        depth[k].width != c.runner.rig.depth.width || depth[k].height != c.runner.rig.depth.height)
+      throw core::InputError("navigate_step: view " + std::to_string(k) + " is RGB " + std::to_string(rgb[k].width) + "x" +
+                             std::to_string(rgb[k].height) + ", depth " + std::to_string(depth[k].width) + "x" +
+                             std::to_string(depth[k].height) + "; the camera config says RGB " +
+                             std::to_string(c.runner.rig.rgb.width) + "x" + std::to_string(c.runner.rig.rgb.height) +
+                             ", depth " + std::to_string(c.runner.rig.depth.width) + "x" + std::to_string(c.runner.rig.depth.height));
+
+  RunnerConfig runner = c.runner;
+  std::unique_ptr<model::WaypointModel> model;
+  if (c.candidates == CandidateSource::kPredicted) {
+    const auto checkpoint = model::loadCheckpoint(c.checkpoint);
+    model = model::modelFromCheckpoint(checkpoint);
+    runner.resize_to_encoder_input = model::adaptRig(*model, checkpoint, runner.rig, c.allow_rig_change).resize;
+  }
+  Observation o;
+  o.step = state.step;
+  o.position = state.position;
+  o.yaw = state.yaw;
+  o.instruction = state.instruction;
+  o.history = state.history;
+  o.candidates = panoramaCandidates(c.candidates, model.get(), rgb, depth, runner, state.position, state.yaw);
+  // Each candidate's picture: the captured view nearest its bearing.
+  auto tagger = makeTagger(c.navigator.tagger);
+  for (auto& cand : o.candidates) {
+    const double deg = core::radToDeg(cand.bearing_rad);
+    const int k = ((static_cast<int>(std::lround(deg / (360.0 / views))) % views) + views) % views;
+    cand.image = rgb[static_cast<size_t>(k)];
+    cand.tags = tagger->tags({nullptr, {}, runner.rig.rgb.hfov_deg, &cand.image});
+  }
+
+  MllmNavigator navigator(c.navigator, std::make_shared<llm::Client>(c.llm), std::shared_ptr<const Tagger>(std::move(tagger)),
+                          trace_dir);
+  navigator.begin("robot_step_" + std::to_string(state.step));  // one trace file per step
+  if (resume) navigator.restoreState(state.navigator);
+  const Decision d = o.candidates.empty() ? Decision{} : navigator.decide(o);
+
+  RobotAction action;
+  action.step = state.step;
+  action.kind = d.kind;
+  HistoryEntry entry{state.position, state.yaw, {}, {}, false};
+  if (d.kind == Decision::Kind::kMove) {
+    const auto& cand = o.candidates.at(static_cast<size_t>(d.candidate));
+    action.bearing_deg = core::radToDeg(cand.bearing_rad), action.distance_m = cand.distance_m;
+    entry.chosen = cand;
+    entry.chosen.image = {};
+  } else if (d.kind == Decision::Kind::kBacktrack) {
+    // Straight back to where that step began (the robot drove straight there), then it faces
+    // away from where it was, which is the direction it drove.
+    const core::Vec3 target = state.history.at(static_cast<size_t>(d.backtrack_to)).position;
+    const core::Vec3 rel = target - state.position;
+    action.bearing_deg = core::radToDeg(core::wrapPi(core::bearingOfVector(state.yaw, rel)));
+    action.distance_m = rel.horizontalNorm();
+    entry.chosen.bearing_rad = core::degToRad(action.bearing_deg), entry.chosen.distance_m = action.distance_m;
+    entry.backtrack = true;
+  }
+  if (d.kind == Decision::Kind::kStop) {
+    state.done = true;
+  } else {
+    const double b = core::degToRad(action.bearing_deg);
+    state.position = state.position + core::directionOfBearing(state.yaw, b) * static_cast<float>(action.distance_m);
+    state.yaw = core::wrapPi(state.yaw - b);
+    entry.reached = state.position;
+    state.history.push_back(entry);
+  }
+  ++state.step;
+  state.navigator = navigator.saveState();
+  writeState(state_file, state);
+  return action;
+}
+
+}  // namespace smartway::nav
