@@ -1,6 +1,6 @@
 // Episode throughput of the navigation loop: the oracle navigator with the trained-size
 // depth-only predictor's candidates (random weights: the timing does not depend on them) on
-// 8 episodes in two procedural houses, 1 and 2 workers, and where a step's time goes (render,
+// 16 episodes in two procedural houses, 1 and 2 workers, and where a step's time goes (render,
 // encode, predict with NMS, navigate, move). The predictor runs once per pose by construction.
 //   build/bin/bench_nav --benchmark_counters_tabular=true
 #include <benchmark/benchmark.h>
@@ -20,6 +20,7 @@
 #include "nav/episode_generator.h"
 #include "nav/vln_evaluation.h"
 #include "sim/house_generator.h"
+#include "testing/llm_server.h"
 
 using namespace smartway;
 namespace fs = std::filesystem;
@@ -44,7 +45,7 @@ struct World {
       so.scenes_dir = dir / "scenes";
       const auto assets = nav::loadSceneAssets(house.name, so);
       nav::EpisodeGeneratorConfig ec;
-      ec.episodes_per_scene = 4;
+      ec.episodes_per_scene = 8;
       const auto found = nav::generateEpisodes(*assets, *assets->graph, ec, rng);
       episodes.insert(episodes.end(), found.begin(), found.end());
     }
@@ -100,5 +101,49 @@ static void BM_EvalVln_OraclePredicted(benchmark::State& state) {
   state.counters["move_ms"] = 1000 * move / n;
 }
 BENCHMARK(BM_EvalVln_OraclePredicted)->Arg(1)->Arg(2)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(2);
+
+// The MLLM navigator against a loopback OpenAI-compatible server that answers after 500 ms (as
+// GPT-4o roughly does), on 16 episodes of 6 steps with the predictor's candidates and their
+// images: the LLM wait must not hold a core, so 8 workers should run at least 6x one worker.
+// Second argument: 0 graph candidates (the LLM wait alone), 1 the predictor's (with its ~90 ms
+// of CPU a step, which two cores bound at 8 workers).
+static void BM_EvalVln_MllmLoopback500ms(benchmark::State& state) {
+  auto& w = world();
+  smartway::testing::LlmTestServer server(
+      [](const std::string&, int) {
+        auto r = smartway::testing::chatReply("Action: A", 1500, 40);
+        r.delay_s = 0.5;
+        return r;
+      },
+      32);
+  nav::VlnEvalConfig c;
+  c.episodes_file = w.dir / "val.json.gz";
+  c.gt_file = w.dir / "val_gt.json.gz";
+  c.scenes_dir = w.dir / "scenes";
+  c.checkpoint = w.checkpoint;
+  c.runner.candidates = state.range(1) ? nav::CandidateSource::kPredicted : nav::CandidateSource::kGraph;
+  c.navigator.type = "mllm";
+  c.llm.base_url = server.baseUrl();
+  c.llm.api_key_env = "";
+  c.llm.cache = llm::CacheMode::kOff;
+  c.llm.max_concurrency = 16;
+  c.vis_episodes = 0;
+  c.workers = static_cast<int>(state.range(0));
+  at::set_num_threads(1);
+  int64_t episodes = 0, calls = 0;
+  for (auto _ : state) {
+    const fs::path out = w.dir / ("mllm_run_" + std::to_string(episodes));
+    const auto s = nav::runVlnEvaluation(c, out);
+    episodes += s.ran_now;
+    calls += s.navigator.llm_calls;
+    fs::remove_all(out);
+  }
+  state.counters["episodes_per_min"] = benchmark::Counter(static_cast<double>(episodes) * 60.0, benchmark::Counter::kIsRate);
+  state.counters["llm_calls"] = static_cast<double>(calls);
+}
+BENCHMARK(BM_EvalVln_MllmLoopback500ms)
+    ->ArgNames({"workers", "predicted"})
+    ->Args({1, 0})->Args({2, 0})->Args({4, 0})->Args({8, 0})->Args({1, 1})->Args({8, 1})
+    ->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
 
 BENCHMARK_MAIN();
