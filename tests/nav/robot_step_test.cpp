@@ -78,6 +78,15 @@ TEST(RobotStep, MoveBacktrackStopThroughTheStateFile) {
   EXPECT_TRUE(fs::exists(dir / "traces" / "robot_step_0.jsonl"));
 }
 
+TEST(RobotStep, TheShippedConfigResolves) {
+  const auto cfg = core::Config::fromFile("configs/robot/navigate_step.yaml");
+  const auto c = RobotStepConfig::fromConfig(cfg.root());
+  EXPECT_NO_THROW(cfg.checkAllKeysUsed());
+  EXPECT_EQ(c.runner.rig.camera_height_m, 0.70);
+  EXPECT_EQ(c.navigator.tagger.type, "none");
+  EXPECT_EQ(c.llm.base_url, "https://api.openai.com/v1");
+}
+
 TEST(RobotStep, BadInputIsRefusedAndTheStateKept) {
   smartway::testing::TempDir dir;
   capturePanorama(dir / "pano");

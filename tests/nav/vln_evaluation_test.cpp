@@ -115,8 +115,16 @@ TEST(VlnEvaluation, ShippedConfigsResolve) {
     EXPECT_FALSE(c.episodes_file.empty()) << name;
     ++checked;
   }
-  EXPECT_EQ(checked, 6);
+  EXPECT_EQ(checked, 8);
   EXPECT_EQ(VlnEvalConfig::fromConfig(core::Config::fromFile("configs/vln/robot.yaml").root()).runner.success_radius, 2.0);
+  const auto mllm = VlnEvalConfig::fromConfig(core::Config::fromFile("configs/vln/mllm.yaml").root());
+  EXPECT_EQ(mllm.navigator.type, "mllm");
+  EXPECT_EQ(mllm.llm.model, "gpt-4o-2024-08-06");
+  EXPECT_EQ(mllm.llm.api_key_env, "OPENAI_API_KEY");
+  const auto local = VlnEvalConfig::fromConfig(core::Config::fromFile("configs/vln/mllm_local.yaml").root());
+  EXPECT_EQ(local.llm.base_url, "http://localhost:8000/v1");
+  EXPECT_EQ(local.llm.api_key_env, "");
+  EXPECT_FALSE(local.llm.structured_output);
   eval::VlnMetrics m;
   m.sr = 40, m.ne = 2.5, m.num_episodes = 25;
   EXPECT_EQ(vlnTable({{"landmark", m}}, Protocol::kRobot), "| method | SR | NE | episodes |\n| --- | --- | --- | --- |\n"
