@@ -8,33 +8,48 @@ bash scripts/build.sh
 OUT=${OUT:-runs/demo}
 mkdir -p "$OUT"
 BIN=build/bin
+: > "$OUT/commands.jsonl"
+
+# Runs one stage and records its command and wall time in $OUT/commands.jsonl (the report's
+# "what ran" table: the exact command that reproduces each number).
+stage() {
+  local name=$1; shift
+  local t0; t0=$(date +%s.%N)
+  "$@"
+  /usr/bin/python3 - "$OUT/commands.jsonl" "$name" "$t0" "$(date +%s.%N)" "$@" <<'PY'
+import json, shlex, sys
+path, name, t0, t1, cmd = sys.argv[1], sys.argv[2], float(sys.argv[3]), float(sys.argv[4]), sys.argv[5:]
+with open(path, "a") as f:
+    f.write(json.dumps({"stage": name, "command": " ".join(shlex.quote(c) for c in cmd), "seconds": round(t1 - t0, 2)}) + "\n")
+PY
+}
 
 echo "== toolkit"
-"$BIN/smartway_info" --config configs/smoke/smartway_info.yaml --out "$OUT/info"
+stage "toolkit" "$BIN/smartway_info" --config configs/smoke/smartway_info.yaml --out "$OUT/info"
 
 echo "== procedural houses"
-"$BIN/gen_scenes" --config configs/sim/houses.yaml --count 4 --seed 100 --out "$OUT/houses"
+stage "procedural houses" "$BIN/gen_scenes" --config configs/sim/houses.yaml --count 4 --seed 100 --out "$OUT/houses"
 
 echo "== a panorama in the first house's first room"
 point=$(python3 -c "import json,sys; p=json.load(open(sys.argv[1]))['rooms'][0]['navigable_point']; print(','.join(map(str,p)))" "$OUT/houses/house_000100.json")
-"$BIN/render_pano" --scene "$OUT/houses/house_000100.glb" --position="$point" --heading 0 --out "$OUT/pano"
+stage "panorama" "$BIN/render_pano" --scene "$OUT/houses/house_000100.glb" --position="$point" --heading 0 --out "$OUT/pano"
 echo "demo: houses in $OUT/houses (*.glb open in any glTF viewer)"
 
 echo "== the waypoint dataset: 16 train + 4 unseen houses (graphs, renders, heatmaps, obstacle maps, occupancy)"
-"$BIN/build_waypoint_data" --config configs/data/synthetic.yaml \
+stage "waypoint data" "$BIN/build_waypoint_data" --config configs/data/synthetic.yaml \
     --set procedural.train.count=16 --set procedural.val_unseen.count=4 --set graph.max_viewpoints=30 \
     --out "$OUT/waypoints"
 
 echo "== train the waypoint predictor (configs/waypoint/demo.yaml)"
-"$BIN/train_waypoint" --config configs/waypoint/demo.yaml \
+stage "train" "$BIN/train_waypoint" --config configs/waypoint/demo.yaml \
     --set train.train_data="$OUT/waypoints/train.h5" --set train.val_data="$OUT/waypoints/val_seen.h5" \
     --out "$OUT/train"
 
 echo "== evaluate on the unseen houses, next to the untrained baselines"
-"$BIN/eval_waypoint" --checkpoint "$OUT/train/checkpoints/best.pt" --data "$OUT/waypoints/val_unseen.h5" --out "$OUT/eval"
+stage "eval_waypoint" "$BIN/eval_waypoint" --checkpoint "$OUT/train/checkpoints/best.pt" --data "$OUT/waypoints/val_unseen.h5" --out "$OUT/eval"
 
 echo "== export to TorchScript"
-"$BIN/export_torchscript" --checkpoint "$OUT/train/checkpoints/best.pt" --out "$OUT/waypoint_predictor.pt"
+stage "export" "$BIN/export_torchscript" --checkpoint "$OUT/train/checkpoints/best.pt" --out "$OUT/waypoint_predictor.pt"
 
 /usr/bin/python3 - "$OUT/eval/metrics.json" "$OUT/eval/baselines.json" <<'PY'
 import json, sys
@@ -46,4 +61,43 @@ if failed:
     sys.exit("demo: FAILED - the trained model does not beat the baselines on %Open and d_C:\n  " + "\n  ".join(failed))
 print("demo: the trained model beats both baselines on %Open and d_C")
 PY
-echo "demo: done. Look at $OUT/pano/strip.png, $OUT/waypoints/vis/*.png, $OUT/train/loss.png, $OUT/eval/vis/*.png"
+echo "== navigation episodes in 4 unseen houses (seeds 900+)"
+stage "gen_episodes" "$BIN/gen_episodes" --config configs/vln/gen_episodes.yaml --set houses.count=4 --out "$OUT/episodes"
+
+# The default navigator: the MLLM one when a key or a server is configured, else the landmark
+# heuristic. SMARTWAY_VLN_CONFIG=configs/vln/mllm_local.yaml (a local server) or OPENAI_API_KEY
+# (GPT-4o, configs/vln/mllm.yaml) select it.
+DEFAULT_CONFIG=configs/vln/opennav.yaml
+DEFAULT_NAV=landmark
+if [[ -n "${SMARTWAY_VLN_CONFIG:-}" ]]; then DEFAULT_CONFIG=$SMARTWAY_VLN_CONFIG; DEFAULT_NAV=mllm
+elif [[ -n "${OPENAI_API_KEY:-}" ]]; then DEFAULT_CONFIG=configs/vln/mllm.yaml; DEFAULT_NAV=mllm; fi
+echo "demo: default navigator: $DEFAULT_NAV ($DEFAULT_CONFIG)"
+vln() {  # vln <name> <config> <navigator> <candidates>
+  stage "eval_vln $1" "$BIN/eval_vln" --config "$2" --set navigator.type="$3" --set vln.candidates="$4" \
+      --set checkpoint="$OUT/train/checkpoints/best.pt" --set episodes.file="$OUT/episodes/val_unseen.json.gz" \
+      --set episodes.gt_file="$OUT/episodes/val_unseen_gt.json.gz" --set episodes.scenes_dir="$OUT/episodes/scenes" \
+      --set vis_episodes=8 --out "$OUT/vln/$1"
+}
+echo "== eval_vln: navigators on the trained predictor's candidates, the oracle on untrained and graph candidates"
+vln oracle_predicted configs/vln/opennav.yaml oracle predicted
+vln random_predicted configs/vln/opennav.yaml random predicted
+vln "${DEFAULT_NAV}_predicted" "$DEFAULT_CONFIG" "$DEFAULT_NAV" predicted
+vln oracle_uniform configs/vln/opennav.yaml oracle uniform
+vln oracle_free_space configs/vln/opennav.yaml oracle free_space
+vln oracle_graph configs/vln/opennav.yaml oracle graph
+
+/usr/bin/python3 - "$OUT/vln" <<'PY'
+import json, sys
+sr = {name: json.load(open(f"{sys.argv[1]}/{name}/metrics.json"))["SR"] for name in
+      ("oracle_predicted", "oracle_uniform", "oracle_free_space")}
+failed = [f"{n}: SR {sr[n]:.1f} vs trained {sr['oracle_predicted']:.1f}" for n in ("oracle_uniform", "oracle_free_space")
+          if not sr["oracle_predicted"] > sr[n]]
+if failed:
+    sys.exit("demo: FAILED - the oracle's SR on the trained candidates is not above the untrained ones:\n  " + "\n  ".join(failed))
+print(f"demo: the oracle reaches SR {sr['oracle_predicted']:.1f} on the trained candidates, "
+      f"{sr['oracle_uniform']:.1f} / {sr['oracle_free_space']:.1f} on the untrained ones")
+PY
+
+echo "== the report"
+"$BIN/make_report" --run "$OUT"
+echo "demo: done. Open $OUT/report.html in a browser ($OUT/report.md for terminals)."

@@ -14,6 +14,7 @@ target_link_libraries(smartway_llm_server PUBLIC PkgConfig::HTTPLIB nlohmann_jso
 
 # One line per test file: tests/<layer>/<file>_test.cpp.
 smartway_test(core/atomic_file DEPS smartway_core)
+smartway_test(core/base64 DEPS smartway_core)
 smartway_test(core/camera_rig DEPS smartway_core)
 smartway_test(core/config DEPS smartway_core)
 smartway_test(core/geometry DEPS smartway_core)
@@ -64,6 +65,7 @@ smartway_test(sim/house_generator DEPS smartway_sim)
 smartway_test(sim/navmesh DEPS smartway_sim)
 smartway_test(sim/renderer DEPS smartway_sim)
 smartway_test(sim/scene DEPS smartway_sim)
+smartway_test(report/report DEPS smartway_report smartway_nav smartway_llm_server TORCH)
 smartway_test(layers/includes DEPS smartway_core)
 smartway_test(smoke/shipped_configs DEPS smartway_core)
 

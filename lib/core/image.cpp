@@ -84,6 +84,16 @@ std::vector<uint8_t> encodeRgb(const ImageU8& image, const std::string& ext, int
   return out;
 }
 
+ImageU8 resizeImage(const ImageU8& image, int width, int height) {
+  if (image.empty() || width <= 0 || height <= 0) throw std::logic_error("resizeImage: empty image or size");
+  const int type = image.channels == 3 ? CV_8UC3 : CV_8UC1;
+  const cv::Mat in(image.height, image.width, type, const_cast<uint8_t*>(image.data.data()));
+  ImageU8 out(width, height, image.channels);
+  cv::Mat dst(height, width, type, out.data.data());
+  cv::resize(in, dst, dst.size(), 0, 0, width < image.width ? cv::INTER_AREA : cv::INTER_LINEAR);
+  return out;
+}
+
 ImageU8 hconcat(const std::vector<ImageU8>& images) {
   if (images.empty()) return {};
   int width = 0;

@@ -42,6 +42,8 @@ ImageF32 readDepthPng16(const std::filesystem::path& path);
 ImageU8 decodeRgb(const uint8_t* bytes, size_t size);
 /// Encodes RGB as PNG or JPEG (`ext` ".png" / ".jpg") into memory.
 std::vector<uint8_t> encodeRgb(const ImageU8& image, const std::string& ext, int jpeg_quality = 90);
+/// Resizes with area averaging (shrinking) or bilinear interpolation (growing).
+ImageU8 resizeImage(const ImageU8& image, int width, int height);
 /// Places images side by side (same height and channels).
 ImageU8 hconcat(const std::vector<ImageU8>& images);
 

@@ -187,16 +187,31 @@ DatasetStats buildWaypointDataset(const DatasetConfig& config, const fs::path& o
     }
     if (shards.empty()) continue;
     WaypointWriter merged(out_dir / (split + ".h5"), config.camera, targets_json);
+    int64_t waypoints = 0;
     for (const auto& p : shards) {
       const WaypointReader reader(p);
       if (reader.rig() != config.camera)
         throw core::InputError("shard " + p.string() + " was rendered with another camera rig; delete " +
                                (out_dir / "shards").string() + " to rebuild");
-      for (int64_t i = 0; i < reader.size(); ++i) merged.append(reader.read(i));
+      for (int64_t i = 0; i < reader.size(); ++i) {
+        auto sample = reader.read(i);
+        waypoints += static_cast<int64_t>(sample.neighbours.size());
+        merged.append(sample);
+      }
     }
     stats.samples_per_split[split] = merged.size();
+    stats.waypoints_per_viewpoint[split] = merged.size() ? static_cast<double>(waypoints) / merged.size() : 0.0;
     merged.commit();
   }
+  for (const auto& job : jobs) {
+    const fs::path p = out_dir / "graphs" / (job.name + ".json");
+    if (!fs::exists(p)) continue;
+    for (const auto& [scan, g] : readNavGraphs(p)) {
+      stats.graph_viewpoints += g.nodeCount();
+      stats.graph_edges += static_cast<int64_t>(g.edges.size());
+    }
+  }
+  stats.graph_mean_degree = stats.graph_viewpoints ? 2.0 * static_cast<double>(stats.graph_edges) / stats.graph_viewpoints : 0.0;
   stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return stats;
 }

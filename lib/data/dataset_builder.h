@@ -61,6 +61,11 @@ struct DatasetStats {
   int scenes = 0, scenes_skipped = 0;
   int viewpoints = 0, kept = 0, dropped_no_target = 0, dropped_low_peak = 0;
   std::map<std::string, int64_t> samples_per_split;
+  /// Of the written graphs (all scenes, resumed ones too): mean edges per viewpoint.
+  double graph_mean_degree = 0;
+  int64_t graph_viewpoints = 0, graph_edges = 0;
+  /// Of the written samples: mean ground-truth waypoints per viewpoint (MP3D: about 3.6), per split.
+  std::map<std::string, double> waypoints_per_viewpoint;
   double seconds = 0;
 };
 

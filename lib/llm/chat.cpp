@@ -2,6 +2,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/base64.h"
+
 namespace smartway::llm {
 using nlohmann::ordered_json;
 
@@ -12,25 +14,6 @@ const char* failureKindName(FailureKind kind) {
     case FailureKind::kFatal: return "fatal";
   }
   return "?";
-}
-
-std::string base64Encode(const uint8_t* data, size_t size) {
-  static constexpr char kAlphabet[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  out.reserve((size + 2) / 3 * 4);
-  size_t i = 0;
-  for (; i + 2 < size; i += 3) {
-    const uint32_t v = (uint32_t{data[i]} << 16) | (uint32_t{data[i + 1]} << 8) | data[i + 2];
-    out += kAlphabet[v >> 18], out += kAlphabet[(v >> 12) & 63], out += kAlphabet[(v >> 6) & 63], out += kAlphabet[v & 63];
-  }
-  if (i + 1 == size) {
-    const uint32_t v = uint32_t{data[i]} << 16;
-    out += kAlphabet[v >> 18], out += kAlphabet[(v >> 12) & 63], out += "==";
-  } else if (i + 2 == size) {
-    const uint32_t v = (uint32_t{data[i]} << 16) | (uint32_t{data[i + 1]} << 8);
-    out += kAlphabet[v >> 18], out += kAlphabet[(v >> 12) & 63], out += kAlphabet[(v >> 6) & 63], out += '=';
-  }
-  return out;
 }
 
 int imageCount(const ChatRequest& request) {
@@ -52,7 +35,7 @@ std::string requestBody(const ChatRequest& request, const RequestOptions& option
       for (const auto& p : m.content) {
         if (p.isImage())
           parts.push_back({{"type", "image_url"},
-                           {"image_url", {{"url", "data:" + p.mime + ";base64," + base64Encode(p.image.data(), p.image.size())},
+                           {"image_url", {{"url", "data:" + p.mime + ";base64," + core::base64Encode(p.image.data(), p.image.size())},
                                           {"detail", options.image_detail}}}});
         else
           parts.push_back({{"type", "text"}, {"text", p.text}});

@@ -82,8 +82,6 @@ ChatReply parseChatResponse(const std::string& body);
 /// The `error.code` / `error.type` of an error body ("insufficient_quota"), or "".
 std::string errorCodeOf(const std::string& body);
 
-std::string base64Encode(const uint8_t* data, size_t size);
-
 /// The number of images in a request.
 int imageCount(const ChatRequest& request);
 

@@ -60,6 +60,12 @@ Candidate towards(const core::Vec3& from, double yaw, const core::Vec3& to, floa
   return {core::wrapPi(core::bearingOfVector(yaw, rel)), rel.horizontalNorm(), to, score, {}, {}};
 }
 
+core::ImageU8 panoramaStrip(const std::vector<core::ImageU8>& views, int px) {
+  std::vector<core::ImageU8> small;
+  for (const auto& v : views) small.push_back(core::resizeImage(v, std::max(1, px * v.width / std::max(1, v.height)), px));
+  return core::hconcat(small);
+}
+
 std::vector<Candidate> graphCandidates(const SceneAssets& scene, const core::Vec3& at, double yaw, double snap_m) {
   if (!scene.graph) throw core::InputError("candidates: graph, but scene " + scene.scene_id + " has no navigation graph");
   const auto& g = *scene.graph;
@@ -152,11 +158,17 @@ EpisodeResult runEpisode(const Episode& episode, const SceneAssets& scene, const
     auto t = Clock::now();
     if (config.candidates == CandidateSource::kGraph) {
       rec.candidates = graphCandidates(scene, agent.position(), agent.yaw(), config.graph_snap_m);
+      if (config.keep_panorama_px > 0)
+        rec.panorama = panoramaStrip(scene.renderer->renderPanorama(agent.position(), agent.yaw(), config.rig, true, false).rgb,
+                                     config.keep_panorama_px);
     } else {
-      // RGB only for a model that looks at it (the baselines and depth-only heads do not).
-      const bool rgb = config.candidates == CandidateSource::kPredicted && model->rgbEncoder() != nullptr;
+      // RGB only for a model that looks at it (the baselines and depth-only heads do not) or a
+      // panorama kept for the report.
+      const bool rgb = (config.candidates == CandidateSource::kPredicted && model->rgbEncoder() != nullptr) ||
+                       config.keep_panorama_px > 0;
       const auto pano = scene.renderer->renderPanorama(agent.position(), agent.yaw(), config.rig, rgb, true);
       rec.render_s = seconds(t);
+      if (config.keep_panorama_px > 0) rec.panorama = panoramaStrip(pano.rgb, config.keep_panorama_px);
       rec.candidates = panoramaCandidates(config.candidates, model, pano.rgb, pano.depth, config, agent.position(),
                                           agent.yaw(), &rec.encode_s, &rec.predict_s);
     }

@@ -57,6 +57,8 @@ struct RunnerConfig {
   sim::AgentConfig agent;
   eval::DtwMethod dtw = eval::DtwMethod::kExact;  ///< `dtw: exact | fast` (fast: VLN-CE's FastDTW)
   bool resize_to_encoder_input = false;  ///< another rig than training's (set by eval_vln from model::adaptRig)
+  int keep_panorama_px = 0;           ///< > 0: keep each step's RGB views side by side, this many pixels
+                                      ///< high (the report's episode viewer; eval_vln sets it for vis episodes)
 
   /// Reads `protocol`, `success_radius`, `max_navigator_steps`, `max_actions`, `candidates` and
   /// the `camera` and `agent` sections of `root`.
@@ -73,6 +75,7 @@ struct StepRecord {
   std::vector<Candidate> candidates;
   Decision decision;
   core::Vec3 backtrack_target;        ///< kBacktrack: the viewpoint returned to
+  core::ImageU8 panorama;             ///< keep_panorama_px > 0: views 0..11 left to right (view 0 = ahead)
   int sub_steps = 0, collisions = 0;
   double render_s = 0, encode_s = 0, predict_s = 0, navigate_s = 0, move_s = 0;  ///< seconds
 };

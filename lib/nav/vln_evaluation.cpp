@@ -39,6 +39,7 @@ VlnEvalConfig VlnEvalConfig::fromConfig(const core::ConfigSection& root) {
   if (c.navigator.type == "mllm") c.llm = llm::ClientConfig::fromConfig(root.section("llm"));
   c.workers = root.getInt("workers", 1, core::Bounds::between(1, 256));
   c.vis_episodes = root.getInt("vis_episodes", c.vis_episodes, core::Bounds::between(0, 100000));
+  c.vis_panorama_px = root.getInt("vis_panorama_px", c.vis_panorama_px, core::Bounds::between(0, 1024));
   c.allow_rig_change = root.section("eval").getBool("allow_rig_change", false);
   if (c.runner.candidates == CandidateSource::kPredicted && c.checkpoint.empty())
     root.fail("checkpoint", "predicted candidates need a train_waypoint checkpoint (or set vln.candidates: graph)");
@@ -237,10 +238,21 @@ VlnEvalSummary runVlnEvaluation(const VlnEvalConfig& c, const fs::path& out_dir)
       nlohmann::json record;
       try {
         const auto scene = scenes.get(e.scene_id);
-        const auto result = runEpisode(e, *scene, model.get(), *navigator, runner);
+        const bool vis = static_cast<int>(i) < c.vis_episodes;
+        RunnerConfig episode_runner = runner;
+        if (vis) episode_runner.keep_panorama_px = c.vis_panorama_px;
+        const auto result = runEpisode(e, *scene, model.get(), *navigator, episode_runner);
         record = resultJson(result);
-        if (static_cast<int>(i) < c.vis_episodes)
-          core::writePng(out_dir / "vis" / (episodeFileName(e.id) + ".png"), topDownMap(*scene, e, result, c.runner.success_radius));
+        record["instruction"] = e.instruction;
+        if (vis) {
+          const std::string name = episodeFileName(e.id);
+          core::writePng(out_dir / "vis" / (name + ".png"), topDownMap(*scene, e, result, c.runner.success_radius));
+          for (size_t k = 0; k < result.steps.size(); ++k)
+            if (!result.steps[k].panorama.empty()) {
+              const auto jpg = core::encodeRgb(result.steps[k].panorama, ".jpg", 80);
+              core::writeFileAtomic(out_dir / "vis" / name / ("step" + std::to_string(k) + ".jpg"), std::string(jpg.begin(), jpg.end()));
+            }
+        }
       } catch (const core::InputError& err) {  // this episode's input: record it, run the rest
         spdlog::error("episode {}: {}", e.id, err.what());
         record = {{"episode_id", e.id}, {"scene_id", e.scene_id}, {"error", err.what()}};

@@ -16,7 +16,8 @@
 //                   {model, base_url, prompt_tokens, completion_tokens, cost_usd}
 //   traces/         mllm: per episode the prompts and replies of every step (nav/mllm_navigator.h)
 //   table.md        the same in the layout of SmartWay's Table I
-//   vis/<id>.png    top-down maps of the first `vis_episodes` episodes run (nav/top_down.h)
+//   vis/<id>.png    top-down maps of the first `vis_episodes` episodes run (nav/top_down.h), and
+//   vis/<id>/step<k>.jpg  their steps' RGB panoramas, views 0..11 left to right (`vis_panorama_px` high)
 #include <filesystem>
 #include <string>
 
@@ -42,6 +43,7 @@ struct VlnEvalConfig {
   llm::ClientConfig llm;              ///< navigator.type mllm: the `llm` section
   int workers = 1;                    ///< episodes in parallel, [1, 256]
   int vis_episodes = 20;              ///< top-down pictures of the first N episodes, [0, 100000]
+  int vis_panorama_px = 96;           ///< their steps' panoramas, this many pixels high (0: none), [0, 1024]
   bool allow_rig_change = false;      ///< eval.allow_rig_change: another camera than training's (model::adaptRig)
 
   /// Reads `episodes: {file, gt_file, scenes_dir, up_axis, ids_file, limit}`, `vln: {...}`

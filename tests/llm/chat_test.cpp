@@ -7,18 +7,6 @@
 namespace smartway::llm {
 namespace {
 
-std::string b64(const std::string& s) { return base64Encode(reinterpret_cast<const uint8_t*>(s.data()), s.size()); }
-
-TEST(Chat, Base64MatchesRfc4648Vectors) {
-  EXPECT_EQ(b64(""), "");
-  EXPECT_EQ(b64("f"), "Zg==");
-  EXPECT_EQ(b64("fo"), "Zm8=");
-  EXPECT_EQ(b64("foo"), "Zm9v");
-  EXPECT_EQ(b64("foob"), "Zm9vYg==");
-  EXPECT_EQ(b64("fooba"), "Zm9vYmE=");
-  EXPECT_EQ(b64("foobar"), "Zm9vYmFy");
-}
-
 TEST(Chat, RequestBodyIsTheOpenAiLayoutWithImagesAsDataUrls) {
   ChatRequest req;
   req.messages.push_back({"system", {ContentPart::ofText("You are a robot.")}});

@@ -1,0 +1,3 @@
+smartway_library(report
+  SOURCES report.cpp
+  DEPS smartway_core)

@@ -1,0 +1,147 @@
+// The report through a real headless browser (Debian's chromium): it renders without script
+// errors, its tables hold the values of the run's metrics.json files, and choosing another
+// episode in the viewer changes what is shown.
+#include "report/report.h"
+
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "core/atomic_file.h"
+#include "core/errors.h"
+#include "core/json_io.h"
+#include "nav/fixture.h"
+#include "nav/vln_evaluation.h"
+#include "testing/llm_server.h"
+#include "testing/support.h"
+
+namespace smartway::report {
+namespace {
+namespace fs = std::filesystem;
+using smartway::testing::runCommand;
+
+// A run folder as the demo leaves it: two real eval_vln runs (one with the MLLM navigator and
+// its traces) and the waypoint files the demo's earlier stages write.
+struct DemoRun {
+  smartway::testing::TempDir dir;
+  DemoRun() {
+    const auto& w = nav::fixture::world();
+    nav::VlnEvalConfig c;
+    c.episodes_file = w.dir / "val.json.gz";
+    c.gt_file = w.dir / "val_gt.json.gz";
+    c.scenes_dir = w.scenes();
+    c.runner.candidates = nav::CandidateSource::kGraph;
+    c.runner.max_navigator_steps = 4;
+    c.runner.rig.rgb = {64, 64, 90};
+    c.subset.limit = 3;
+    c.vis_episodes = 3;
+    c.vis_panorama_px = 32;
+    c.navigator.type = "oracle";
+    nav::runVlnEvaluation(c, dir / "vln" / "oracle_graph");
+    smartway::testing::LlmTestServer server({smartway::testing::chatReply("Action: A", 700, 20)});
+    c.navigator = nav::NavigatorConfig::ofType("mllm");
+    c.navigator.tagger.image_px = 32;
+    c.llm.base_url = server.baseUrl();
+    c.llm.api_key_env = "";
+    c.llm.cache = llm::CacheMode::kOff;
+    nav::runVlnEvaluation(c, dir / "vln" / "mllm_graph");
+    core::writeJsonAtomic(dir / "eval" / "metrics.json", {{"num_delta_abs", 1.25}, {"open_pct", 81.5}, {"wayscore", 0.71},
+                                                          {"chamfer", 0.93}, {"hausdorff", 2.4}, {"num_samples", 66}});
+    core::writeJsonAtomic(dir / "eval" / "baselines.json",
+                          {{"uniform_prior", {{"num_delta_abs", 2.0}, {"open_pct", 29.1}, {"chamfer", 1.52}}}, {"protocol", "default"}});
+    core::writeJsonAtomic(dir / "waypoints" / "metrics.json", {{"samples_per_split", {{"train", 400}}},
+                                                               {"waypoints_per_viewpoint", {{"train", 3.45}}},
+                                                               {"graph", {{"viewpoints", 500}, {"mean_degree", 3.6}}}});
+    smartway::testing::writeText(dir / "commands.jsonl", "{\"stage\": \"eval_vln oracle\", \"command\": \"build/bin/eval_vln --config x\", \"seconds\": 12.5}\n");
+  }
+};
+
+std::string dumpDom(const fs::path& html, const std::string& hash, const fs::path& profile, std::string* log) {
+  const std::string cmd = "chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run "
+                          "--disable-background-networking --disable-component-update --disable-sync "
+                          "--enable-logging=stderr --v=0 --user-data-dir=" + profile.string() +
+                          " --virtual-time-budget=10000 --dump-dom 'file://" + fs::absolute(html).string() + hash + "'";
+  const auto r = runCommand(cmd + " 2>" + (profile / "stderr.txt").string());
+  *log = fs::exists(profile / "stderr.txt") ? core::readFile(profile / "stderr.txt") : "";
+  EXPECT_EQ(r.exit_code, 0) << *log;
+  return r.output;
+}
+
+std::string rowOf(const std::string& dom, const std::string& run) {
+  const size_t a = dom.find("<tr data-run=\"" + run + "\"");
+  if (a == std::string::npos) return "";
+  return dom.substr(a, dom.find("</tr>", a) - a);
+}
+
+std::string cell(const nlohmann::json& m, const char* key, int decimals) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, m.at(key).get<double>());
+  return std::string("data-key=\"") + key + "\">" + buf + "</td>";
+}
+
+std::string instructionShown(const std::string& dom) {
+  const std::string open = "id=\"episode-instruction\">";
+  const size_t a = dom.find(open);
+  if (a == std::string::npos) return "";
+  return dom.substr(a + open.size(), dom.find("</p>", a) - a - open.size());
+}
+
+TEST(Report, RendersInChromiumWithTheRunsNumbersAndAWorkingViewer) {
+  ASSERT_EQ(runCommand("command -v chromium").exit_code, 0) << "chromium is missing: scripts/install_deps.sh installs it";
+  DemoRun run;
+  ReportConfig c;
+  c.run_dir = run.dir.path();
+  const auto s = writeReport(c);
+  EXPECT_EQ(s.navigation_rows, 2);
+  EXPECT_EQ(s.waypoint_rows, 2);
+  EXPECT_EQ(s.viewer_episodes, 6);
+  const fs::path html = run.dir / "report.html";
+  EXPECT_EQ(core::readFile(html).find("http"), std::string::npos) << "the report must not load anything from a network";
+
+  smartway::testing::TempDir profile;
+  std::string log;
+  const std::string dom = dumpDom(html, "", profile.path(), &log);
+  EXPECT_NE(dom.find("data-rendered=\"yes\""), std::string::npos) << log;
+  EXPECT_NE(dom.find("<p id=\"errors\"></p>"), std::string::npos) << dom.substr(0, 2000);
+  EXPECT_EQ(log.find("Uncaught"), std::string::npos) << log;
+
+  for (const char* name : {"oracle_graph", "mllm_graph"}) {
+    const auto m = core::readJson(run.dir / "vln" / name / "metrics.json");
+    const std::string row = rowOf(dom, name);
+    ASSERT_FALSE(row.empty()) << name;
+    EXPECT_NE(row.find(cell(m, "SR", 1)), std::string::npos) << row;
+    EXPECT_NE(row.find(cell(m, "NE", 2)), std::string::npos) << row;
+    EXPECT_NE(row.find(cell(m, "SPL", 2)), std::string::npos) << row;
+    EXPECT_NE(row.find(cell(m, "nDTW", 2)), std::string::npos) << row;
+  }
+  const auto wp = core::readJson(run.dir / "eval" / "metrics.json");
+  EXPECT_NE(rowOf(dom, "trained").find(cell(wp, "open_pct", 2)), std::string::npos);
+  EXPECT_NE(rowOf(dom, "trained").find(cell(wp, "chamfer", 2)), std::string::npos);
+  EXPECT_NE(rowOf(dom, "published_nav_smartway").find("29.0"), std::string::npos);  // Table I, marked published
+  EXPECT_NE(dom.find("mean degree 3.60"), std::string::npos);
+
+  // The viewer: the first episode, then another one chosen through the selector.
+  const std::string first = instructionShown(dom);
+  const std::string other_dom = dumpDom(html, "#episode=4", profile.path(), &log);
+  const std::string other = instructionShown(other_dom);
+  const auto& episodes = nav::fixture::world().episodes;
+  EXPECT_FALSE(first.empty());
+  EXPECT_NE(first, other);
+  EXPECT_NE(first.find(episodes[0].instruction.substr(0, 20)), std::string::npos) << first;
+  EXPECT_NE(other_dom.find("mllm_graph / " + episodes[1].id), std::string::npos);
+  EXPECT_NE(other_dom.find("Instruction: "), std::string::npos) << "the MLLM run's prompt is shown";
+  EXPECT_NE(other_dom.find("class=\"marker"), std::string::npos) << "candidates drawn over the panorama";
+  EXPECT_NE(other_dom.find("data-rendered=\"yes\""), std::string::npos);
+
+  const std::string md = core::readFile(run.dir / "report.md");
+  EXPECT_NE(md.find("| oracle_graph (oracle / graph) |"), std::string::npos) << md;
+}
+
+TEST(Report, AFolderThatIsNotARunIsAnInputError) {
+  ReportConfig c;
+  c.run_dir = "/nonexistent/run";
+  EXPECT_THROW(writeReport(c), core::InputError);
+}
+
+}  // namespace
+}  // namespace smartway::report
