@@ -37,7 +37,7 @@ echo "demo: houses in $OUT/houses (*.glb open in any glTF viewer)"
 
 echo "== the waypoint dataset: 16 train + 4 unseen houses (graphs, renders, heatmaps, obstacle maps, occupancy)"
 stage "waypoint data" "$BIN/build_waypoint_data" --config configs/data/synthetic.yaml \
-    --set procedural.train.count=16 --set procedural.val_unseen.count=4 --set graph.max_viewpoints=30 \
+    --set procedural.train.count=16 --set procedural.val_unseen.count=4 \
     --out "$OUT/waypoints"
 
 echo "== train the waypoint predictor (configs/waypoint/demo.yaml)"
@@ -72,30 +72,38 @@ DEFAULT_NAV=landmark
 if [[ -n "${SMARTWAY_VLN_CONFIG:-}" ]]; then DEFAULT_CONFIG=$SMARTWAY_VLN_CONFIG; DEFAULT_NAV=mllm
 elif [[ -n "${OPENAI_API_KEY:-}" ]]; then DEFAULT_CONFIG=configs/vln/mllm.yaml; DEFAULT_NAV=mllm; fi
 echo "demo: default navigator: $DEFAULT_NAV ($DEFAULT_CONFIG)"
-vln() {  # vln <name> <config> <navigator> <candidates>
+vln() {  # vln <name> <config> <navigator> <candidates> <protocol>
   stage "eval_vln $1" "$BIN/eval_vln" --config "$2" --set navigator.type="$3" --set vln.candidates="$4" \
-      --set checkpoint="$OUT/train/checkpoints/best.pt" --set episodes.file="$OUT/episodes/val_unseen.json.gz" \
-      --set episodes.gt_file="$OUT/episodes/val_unseen_gt.json.gz" --set episodes.scenes_dir="$OUT/episodes/scenes" \
-      --set vis_episodes=8 --out "$OUT/vln/$1"
+      --set vln.protocol="$5" --set checkpoint="$OUT/train/checkpoints/best.pt" \
+      --set episodes.file="$OUT/episodes/val_unseen.json.gz" --set episodes.gt_file="$OUT/episodes/val_unseen_gt.json.gz" \
+      --set episodes.scenes_dir="$OUT/episodes/scenes" --set vis_episodes=8 --out "$OUT/vln/$1"
 }
-echo "== eval_vln: navigators on the trained predictor's candidates, the oracle on untrained and graph candidates"
-vln oracle_predicted configs/vln/opennav.yaml oracle predicted
-vln random_predicted configs/vln/opennav.yaml random predicted
-vln "${DEFAULT_NAV}_predicted" "$DEFAULT_CONFIG" "$DEFAULT_NAV" predicted
-vln oracle_uniform configs/vln/opennav.yaml oracle uniform
-vln oracle_free_space configs/vln/opennav.yaml oracle free_space
-vln oracle_graph configs/vln/opennav.yaml oracle graph
+echo "== eval_vln, zero-shot protocol (opennav, 6 navigator steps): navigators on the trained predictor's candidates"
+vln oracle_predicted configs/vln/opennav.yaml oracle predicted opennav
+vln random_predicted configs/vln/opennav.yaml random predicted opennav
+vln "${DEFAULT_NAV}_predicted" "$DEFAULT_CONFIG" "$DEFAULT_NAV" predicted opennav
+vln oracle_uniform configs/vln/opennav.yaml oracle uniform opennav
+vln oracle_free_space configs/vln/opennav.yaml oracle free_space opennav
+vln oracle_graph configs/vln/opennav.yaml oracle graph opennav
+# The candidates' quality: the oracle under VLN-CE's own protocol (STOP inside 3 m, 500 low-level
+# actions), where a 6-step budget does not reward long hops over navigable ones.
+echo "== eval_vln, VLN-CE protocol: the oracle on trained, untrained and graph candidates"
+vln vlnce_oracle_predicted configs/vln/opennav.yaml oracle predicted vlnce
+vln vlnce_oracle_uniform configs/vln/opennav.yaml oracle uniform vlnce
+vln vlnce_oracle_free_space configs/vln/opennav.yaml oracle free_space vlnce
+vln vlnce_oracle_graph configs/vln/opennav.yaml oracle graph vlnce
 
 /usr/bin/python3 - "$OUT/vln" <<'PY'
 import json, sys
-sr = {name: json.load(open(f"{sys.argv[1]}/{name}/metrics.json"))["SR"] for name in
-      ("oracle_predicted", "oracle_uniform", "oracle_free_space")}
-failed = [f"{n}: SR {sr[n]:.1f} vs trained {sr['oracle_predicted']:.1f}" for n in ("oracle_uniform", "oracle_free_space")
-          if not sr["oracle_predicted"] > sr[n]]
+sr = {name: json.load(open(f"{sys.argv[1]}/vlnce_oracle_{name}/metrics.json"))["SR"] for name in
+      ("predicted", "uniform", "free_space")}
+failed = [f"{n}: SR {sr[n]:.1f} vs trained {sr['predicted']:.1f}" for n in ("uniform", "free_space")
+          if not sr["predicted"] > sr[n]]
 if failed:
-    sys.exit("demo: FAILED - the oracle's SR on the trained candidates is not above the untrained ones:\n  " + "\n  ".join(failed))
-print(f"demo: the oracle reaches SR {sr['oracle_predicted']:.1f} on the trained candidates, "
-      f"{sr['oracle_uniform']:.1f} / {sr['oracle_free_space']:.1f} on the untrained ones")
+    sys.exit("demo: FAILED - the oracle's SR on the trained candidates is not above the untrained ones (VLN-CE protocol):\n  "
+             + "\n  ".join(failed))
+print(f"demo: the oracle reaches SR {sr['predicted']:.1f} on the trained candidates, "
+      f"{sr['uniform']:.1f} (uniform) / {sr['free_space']:.1f} (free space) on the untrained ones (VLN-CE protocol)")
 PY
 
 echo "== the report"

@@ -9,9 +9,9 @@ procedural:
   val_unseen: {count: 6, seed: 100000}
 val_seen_fraction: 0.1
 graph:
-  spacing_m: 2.0        # MP3D-like viewpoint spacing
+  spacing_m: 1.3        # 3.7 ground-truth waypoints per viewpoint, mean degree 3.6 (MP3D: about 3.6)
   max_edge_m: 3.25
-  max_viewpoints: 60
+  max_viewpoints: 200   # no cap in these houses (about 37 viewpoints each)
 targets:
   cwp_compat: false     # true reproduces WZ's column-10 quirk
   occupancy_min_height_m: 0.1

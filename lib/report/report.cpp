@@ -246,11 +246,19 @@ const char* kScript = R"JS(
   D.episodes.forEach(function (ep, i) {
     var o = el('option', ep.run + ' / ' + ep.id); o.value = String(i); select.appendChild(o);
   });
-  select.addEventListener('change', function () { show(Number(select.value)); history.replaceState(null, '', '#episode=' + select.value); });
+  select.addEventListener('change', function () {
+    show(Number(select.value));
+    history.replaceState(null, '', '#episode=' + select.value + (/only=viewer/.test(location.hash) ? '&only=viewer' : ''));
+  });
   var m = /episode=(\d+)/.exec(location.hash);
   var start = m ? Math.min(Number(m[1]), Math.max(0, D.episodes.length - 1)) : 0;
   select.value = String(start);
   select.dispatchEvent(new Event('change'));
+  // #...&only=viewer shows the viewer alone (for screenshots).
+  if (/only=viewer/.test(location.hash))
+    Array.prototype.forEach.call(document.body.children, function (c) {
+      if (c.id !== 'viewer-section' && c.tagName !== 'SCRIPT') c.style.display = 'none';
+    });
   document.body.setAttribute('data-rendered', errors.length ? 'with-errors' : 'yes');
 })();
 )JS";
@@ -324,7 +332,8 @@ ReportSummary writeReport(const ReportConfig& c) {
     auto m = core::readJson(dir / "metrics.json");
     const std::string name = dir.filename().string();
     if (m.contains("llm") && m["llm"].is_object()) m["cost_usd"] = m["llm"].value("cost_usd", 0.0);
-    nav.push_back({name, name + " (" + m.value("navigator", "?") + " / " + m.value("candidates", "?") + ")", m, false});
+    nav.push_back({name, name + " (" + m.value("navigator", "?") + " / " + m.value("candidates", "?") + " / " +
+                             m.value("protocol", "?") + ")", m, false});
     double hfov = 90;
     if (m.contains("camera_rig")) hfov = m["camera_rig"].value("evaluation", json::object()).value("rgb", json::object()).value("hfov_deg", 90.0);
     for (auto& ep : viewerEpisodes(dir, name, hfov, c.episodes_per_run)) episodes.push_back(ep);
@@ -333,7 +342,7 @@ ReportSummary writeReport(const ReportConfig& c) {
   summary.navigation_rows = static_cast<int>(nav.size());
   summary.viewer_episodes = static_cast<int>(episodes.size());
   for (auto& r : publishedNavRows()) nav.push_back(r);
-  md += "## Navigation (Table I layout, unseen houses, opennav protocol)\n\n" + mdTable(kNavColumns, nav) + "\n";
+  md += "## Navigation (Table I layout, unseen houses)\n\n" + mdTable(kNavColumns, nav) + "\n";
   md += "Published rows are SmartWay's (MP3D, GPT-4o), for scale only: these are procedural houses with generated "
         "instructions.\n";
 
@@ -364,7 +373,8 @@ ReportSummary writeReport(const ReportConfig& c) {
          "<h2>Navigation (Table I layout, unseen houses)</h2>" + htmlTable("navigation-table", kNavColumns, nav) +
          "<p>Published rows are SmartWay's (MP3D val-unseen, GPT-4o), beside for scale: these runs are procedural houses "
          "with generated instructions.</p>" + vln_configs + figures +
-         "<h2>Episode viewer</h2><p><label>Episode <select id=\"episode-select\"></select></label></p><div id=\"episode-view\"></div>"
+         "<section id=\"viewer-section\"><h2>Episode viewer</h2><p><label>Episode <select id=\"episode-select\"></select></label></p>"
+         "<div id=\"episode-view\"></div></section>"
          "<script type=\"application/json\" id=\"report-data\">" + data_json + "</script><script>" + kScript +
          "</script></body></html>\n";
   core::writeFileAtomic(run / "report.html", html);

@@ -134,7 +134,7 @@ TEST(Report, RendersInChromiumWithTheRunsNumbersAndAWorkingViewer) {
   EXPECT_NE(other_dom.find("data-rendered=\"yes\""), std::string::npos);
 
   const std::string md = core::readFile(run.dir / "report.md");
-  EXPECT_NE(md.find("| oracle_graph (oracle / graph) |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| oracle_graph (oracle / graph / opennav) |"), std::string::npos) << md;
 }
 
 TEST(Report, AFolderThatIsNotARunIsAnInputError) {
