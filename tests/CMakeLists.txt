@@ -69,6 +69,15 @@ smartway_test(report/report DEPS smartway_report smartway_nav smartway_llm_serve
 smartway_test(layers/includes DEPS smartway_core)
 smartway_test(smoke/shipped_configs DEPS smartway_core)
 
+# The parsers of outside input under libFuzzer (+ ASan, UBSan), 10 s each; scripts/fuzz.sh runs
+# them longer. The corpus it grows stays in build-fuzz/.
+find_program(SMARTWAY_CLANGXX clang++)
+if(SMARTWAY_CLANGXX)
+  add_test(NAME Fuzz.ParsersSurviveShortRuns COMMAND ${PROJECT_SOURCE_DIR}/scripts/fuzz.sh --seconds 10
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(Fuzz.ParsersSurviveShortRuns PROPERTIES TIMEOUT 600)
+endif()
+
 if(SMARTWAY_BUILD_BENCH)
   add_subdirectory(bench)
 endif()

@@ -58,12 +58,21 @@ std::string joinPath(const std::vector<std::string>& parts, const std::string& l
   throw ConfigError("config error in " + state.sourceOf(dotted) + ": key '" + dotted + "': " + what);
 }
 
+// A map key as text. YAML allows a list or a map as a key ("[a, b]: 1"); a config does not.
+std::string keyText(const YAML::Node& key, const std::string& source, const std::string& prefix) {
+  if (!key.IsScalar())
+    throw ConfigError("config error in " + (source.empty() ? std::string("<config>") : source) + ": a key" +
+                      (prefix.empty() ? std::string(" at the top level") : " under '" + prefix + "'") +
+                      " is a list or a map; keys must be plain words");
+  return key.Scalar();
+}
+
 void recordSources(const YAML::Node& node, const std::string& prefix, const std::string& source,
                    std::map<std::string, std::string>& sources) {
   if (!prefix.empty()) sources[prefix] = source;
   if (!node.IsMap()) return;
   for (const auto& kv : node) {
-    const std::string key = kv.first.as<std::string>();
+    const std::string key = keyText(kv.first, source, prefix);
     recordSources(kv.second, prefix.empty() ? key : prefix + "." + key, source, sources);
   }
 }
@@ -73,7 +82,7 @@ YAML::Node merge(const YAML::Node& base, const YAML::Node& over) {
   if (!base.IsMap() || !over.IsMap()) return YAML::Clone(over);
   YAML::Node out = YAML::Clone(base);
   for (const auto& kv : over) {
-    const std::string key = kv.first.as<std::string>();
+    const std::string key = keyText(kv.first, "", "");
     out[key] = out[key] ? merge(out[key], kv.second) : YAML::Clone(kv.second);
   }
   return out;
@@ -115,7 +124,7 @@ YAML::Node resolveIncludes(const YAML::Node& node, const fs::path& base_dir, con
     result = resolveIncludes(included, inc.parent_path(), inc.string(), prefix, sources, depth + 1);
   }
   for (const auto& kv : node) {
-    const std::string key = kv.first.as<std::string>();
+    const std::string key = keyText(kv.first, source, prefix);
     if (key == "include") continue;
     const std::string path = prefix.empty() ? key : prefix + "." + key;
     recordSources(kv.second, path, source, sources);
@@ -178,7 +187,7 @@ std::shared_ptr<Config::State> makeState(const YAML::Node& raw, const std::strin
 void collectUnused(const YAML::Node& node, const std::string& prefix, const Config::State& state,
                    std::vector<std::string>& out) {
   for (const auto& kv : node) {
-    const std::string key = kv.first.as<std::string>();
+    const std::string key = keyText(kv.first, "", prefix);
     const std::string path = prefix.empty() ? key : prefix + "." + key;
     if (!state.used.count(path)) {
       out.push_back(path);
@@ -334,7 +343,7 @@ std::vector<std::string> ConfigSection::keys() const {
   std::vector<std::string> out;
   YAML::Node here = lookup(state_->tree, path_);
   if (here.IsMap())
-    for (const auto& kv : here) out.push_back(kv.first.as<std::string>());
+    for (const auto& kv : here) out.push_back(keyText(kv.first, "", joinPath(path_, "")));
   return out;
 }
 

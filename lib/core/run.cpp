@@ -1,5 +1,12 @@
 #include "core/run.h"
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+
 #include <ATen/Parallel.h>
 #include <CLI/CLI.hpp>
 #include <spdlog/sinks/basic_file_sink.h>
@@ -38,6 +45,27 @@ void setupLogging(const std::string& level, const fs::path& log_file) {
 }
 
 namespace {
+// Takes DIR/.lock for this process (see Run). Returns the descriptor to keep open.
+int lockRunFolder(const fs::path& dir, const std::string& app) {
+  fs::create_directories(dir);
+  const fs::path path = dir / ".lock";
+  const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd < 0) throw EnvironmentError("cannot create " + path.string() + ": " + std::strerror(errno));
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    char holder[128] = {0};
+    const ssize_t n = ::pread(fd, holder, sizeof holder - 1, 0);
+    ::close(fd);
+    std::string who = n > 0 ? std::string(holder, static_cast<size_t>(n)) : "another process";
+    while (!who.empty() && (who.back() == '\n' || who.back() == ' ')) who.pop_back();
+    throw InputError("run folder " + dir.string() + " is in use by " + who +
+                     "; wait for it to finish or choose another --out");
+  }
+  const std::string me = "pid " + std::to_string(::getpid()) + " (" + app + ")\n";
+  if (::ftruncate(fd, 0) != 0 || ::pwrite(fd, me.data(), me.size(), 0) != static_cast<ssize_t>(me.size()))
+    spdlog::warn("cannot record the pid in {}", path.string());
+  return fd;
+}
+
 Config loadConfig(const CommonOptions& o) {
   return o.config_path.empty() ? Config::empty(o.overrides) : Config::fromFile(o.config_path, o.overrides);
 }
@@ -46,6 +74,7 @@ Config loadConfig(const CommonOptions& o) {
 Run::Run(const CommonOptions& options, std::string app_name)
     : app_name_(std::move(app_name)), config_(loadConfig(options)), out_dir_(options.out_dir),
       out_is_file_(options.out_is_file) {
+  if (!out_dir_.empty() && !out_is_file_) lock_fd_ = lockRunFolder(out_dir_, app_name_);
   setupLogging(options.log_level, out_dir_.empty() || options.out_is_file ? fs::path() : out_dir_ / "log.txt");
   // --threads wins over the config's `threads`; both default to all cores.
   const int from_config = config_.root().getInt("threads", 0, Bounds::between(0, 1024));
@@ -53,6 +82,10 @@ Run::Run(const CommonOptions& options, std::string app_name)
   spdlog::info("{}: config {}, {} thread(s){}", app_name_,
                options.config_path.empty() ? "<defaults>" : options.config_path, threads_,
                out_dir_.empty() ? "" : ", run folder " + out_dir_.string());
+}
+
+Run::~Run() {
+  if (lock_fd_ >= 0) ::close(lock_fd_);  // releases the flock
 }
 
 void Run::finishConfig() {

@@ -34,10 +34,16 @@ struct CommonOptions {
   bool out_is_file = false;            ///< the app's --out names one output file, not a run folder
 };
 
-/// A started run: the loaded config, the run folder and the thread count in effect.
+/// A started run: the loaded config, the run folder and the thread count in effect. A run folder
+/// has one writer: the Run holds an advisory lock on DIR/.lock (flock, released by the kernel when
+/// the process ends, so a killed run leaves no stale lock); a second process on the same folder
+/// gets an InputError naming the holder's pid.
 class Run {
  public:
   Run(const CommonOptions& options, std::string app_name);
+  ~Run();
+  Run(const Run&) = delete;
+  Run& operator=(const Run&) = delete;
 
   const Config& config() const { return config_; }
   ConfigSection root() const { return config_.root(); }
@@ -56,6 +62,7 @@ class Run {
   std::filesystem::path out_dir_;
   bool out_is_file_ = false;
   int threads_ = 1;
+  int lock_fd_ = -1;
 };
 
 /// Parses the CLI (common flags plus those `add_flags` adds), starts the Run and calls `body`.

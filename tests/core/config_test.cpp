@@ -151,5 +151,10 @@ TEST(Config, UnknownSectionFromSetNamesTheFlag) {
   EXPECT_TRUE(contains(empty, "'model' (from --set model.nested.x=1)")) << empty;
 }
 
+TEST(Config, AListOrMapAsAKeyIsAConfigError) {  // found by tests/fuzz/config_fuzz.cpp
+  for (const std::string yaml : {"[z b]: 1\n", "a: {? [1, 2] : 3}\n", "x: {y: 1, {k: v}: 2}\n"})
+    EXPECT_THROW(Config::fromString(yaml), ConfigError) << yaml;
+}
+
 }  // namespace
 }  // namespace smartway::core

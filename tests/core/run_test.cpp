@@ -62,5 +62,36 @@ TEST(Run, ThreadsFlagSetsTorchThreads) {
   EXPECT_THROW(applyThreadCount(-1), InputError);
 }
 
+TEST(Run, ARunFolderHasOneWriterAndAKilledWriterLeavesNoStaleLock) {
+  smartway::testing::TempDir dir;
+  CommonOptions o;
+  o.out_dir = (dir / "run").string();
+  {
+    core::Run first(o, "first");
+    try {
+      core::Run second(o, "second");
+      FAIL() << "two writers on one run folder";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("in use by pid"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("(first)"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_NO_THROW(core::Run again(o, "again"));  // released with the first Run
+  // Another process holds the lock, then dies by SIGKILL: the app refuses, then runs.
+  const std::string lock = (dir / "run" / ".lock").string();
+  const std::string log = (dir / "holder.log").string();
+  const auto holder = runCommand(smartway::testing::python() + " -c \"import fcntl, time; f = open('" + lock +
+                                 "', 'a'); fcntl.flock(f, fcntl.LOCK_EX); print('locked', flush=True); time.sleep(60)\" > " + log +
+                                 " 2>&1 & echo $! > " + (dir / "pid").string() + "; for i in $(seq 100); do grep -q locked " +
+                                 log + " && break; sleep 0.05; done");
+  ASSERT_EQ(holder.exit_code, 0) << holder.output;
+  auto r = runCommand(info() + " --config configs/smoke/smartway_info.yaml --out " + (dir / "run").string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("is in use by"), std::string::npos) << r.output;
+  ASSERT_EQ(runCommand("kill -9 $(cat " + (dir / "pid").string() + "); sleep 0.3").exit_code, 0);
+  r = runCommand(info() + " --config configs/smoke/smartway_info.yaml --out " + (dir / "run").string());
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+}
+
 }  // namespace
 }  // namespace smartway::core
