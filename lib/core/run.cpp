@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 
 #include <ATen/Parallel.h>
@@ -45,9 +46,14 @@ void setupLogging(const std::string& level, const fs::path& log_file) {
 }
 
 namespace {
-// Takes DIR/.lock for this process (see Run). Returns the descriptor to keep open.
+// Takes DIR/.lock for this process (see Run). Returns the descriptor to keep open, or -1 for a
+// worker the lock holder started itself (data-parallel training's ranks share its folder): the
+// holder leaves SMARTWAY_RUN_LOCK=<pid>:<dir> in its environment for its children.
 int lockRunFolder(const fs::path& dir, const std::string& app) {
   fs::create_directories(dir);
+  const std::string key = fs::weakly_canonical(dir).string();
+  if (const char* held = std::getenv("SMARTWAY_RUN_LOCK"))
+    if (std::string(held) == std::to_string(::getppid()) + ":" + key) return -1;
   const fs::path path = dir / ".lock";
   const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
   if (fd < 0) throw EnvironmentError("cannot create " + path.string() + ": " + std::strerror(errno));
@@ -63,6 +69,7 @@ int lockRunFolder(const fs::path& dir, const std::string& app) {
   const std::string me = "pid " + std::to_string(::getpid()) + " (" + app + ")\n";
   if (::ftruncate(fd, 0) != 0 || ::pwrite(fd, me.data(), me.size(), 0) != static_cast<ssize_t>(me.size()))
     spdlog::warn("cannot record the pid in {}", path.string());
+  ::setenv("SMARTWAY_RUN_LOCK", (std::to_string(::getpid()) + ":" + key).c_str(), 1);
   return fd;
 }
 

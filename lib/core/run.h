@@ -37,7 +37,8 @@ struct CommonOptions {
 /// A started run: the loaded config, the run folder and the thread count in effect. A run folder
 /// has one writer: the Run holds an advisory lock on DIR/.lock (flock, released by the kernel when
 /// the process ends, so a killed run leaves no stale lock); a second process on the same folder
-/// gets an InputError naming the holder's pid.
+/// gets an InputError naming the holder's pid. Processes the holder starts itself (data-parallel
+/// workers) share its folder.
 class Run {
  public:
   Run(const CommonOptions& options, std::string app_name);
