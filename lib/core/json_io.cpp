@@ -34,7 +34,7 @@ nlohmann::json readJson(const fs::path& path) {
   const std::string text = path.extension() == ".gz" ? readGzip(path) : readFile(path);
   try {
     return nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // parse errors, and numbers out of range (1e832)
     throw InputError("invalid JSON in " + path.string() + ": " + e.what());
   }
 }

@@ -39,5 +39,11 @@ TEST(JsonIo, CorruptGzipIsInputError) {
   EXPECT_THROW(readJson(dir / "x.json.gz"), InputError);
 }
 
+TEST(JsonIo, ANumberOutOfRangeIsAnInputError) {  // found by tests/fuzz/episodes_fuzz.cpp
+  smartway::testing::TempDir dir;
+  smartway::testing::writeText(dir / "big.json", "{\"x\": 10.45E832092285}");
+  EXPECT_THROW(readJson(dir / "big.json"), InputError);
+}
+
 }  // namespace
 }  // namespace smartway::core

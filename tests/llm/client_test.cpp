@@ -37,6 +37,17 @@ ClientConfig configFor(const LlmTestServer& server, const smartway::testing::Tem
   return c;
 }
 
+// The error complete() raises: its kind and the words its message must hold.
+void expectFailure(Client& client, const ChatRequest& request, FailureKind kind, const std::vector<std::string>& words) {
+  try {
+    client.complete(request);
+    ADD_FAILURE() << "no error";
+  } catch (const LlmError& e) {
+    EXPECT_EQ(e.kind(), kind) << e.what();
+    for (const auto& w : words) EXPECT_NE(std::string(e.what()).find(w), std::string::npos) << w << " not in: " << e.what();
+  }
+}
+
 double secondsSince(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 TEST(Client, SendsTheKeyAsBearerAndCountsTokensAndCost) {
@@ -103,14 +114,7 @@ TEST(Client, GivesUpAfterMaxRetriesQuotingTheLastAnswer) {
   auto c = configFor(server, dir);
   c.max_retries = 2;
   Client client(c);
-  try {
-    client.complete(hello());
-    FAIL();
-  } catch (const LlmError& e) {
-    EXPECT_EQ(e.kind(), FailureKind::kTransient);
-    EXPECT_NE(std::string(e.what()).find("maintenance"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("3 attempt"), std::string::npos) << e.what();
-  }
+  expectFailure(client, hello(), FailureKind::kTransient, {"maintenance", "3 attempt"});
   EXPECT_EQ(server.requestCount(), 3);
   EXPECT_EQ(client.total().failures, 1);
 }
@@ -124,13 +128,7 @@ TEST(Client, ASlowAnswerPastTheTimeoutIsRetriedThenReported) {
   c.timeout_s = 0.4;
   c.max_retries = 1;
   Client client(c);
-  try {
-    client.complete(hello());
-    FAIL();
-  } catch (const LlmError& e) {
-    EXPECT_EQ(e.kind(), FailureKind::kTransient);
-    EXPECT_NE(std::string(e.what()).find("timeout_s"), std::string::npos) << e.what();
-  }
+  expectFailure(client, hello(), FailureKind::kTransient, {"timeout_s"});
   EXPECT_EQ(client.complete(hello()).reply.content, "on time");
 }
 
@@ -144,14 +142,7 @@ TEST(Client, AuthQuotaAndNotFoundAreFatalWithoutRetry) {
   for (const auto& [reply, hint] : cases) {
     LlmTestServer server({reply});
     Client client(configFor(server, dir));
-    try {
-      client.complete(hello());
-      FAIL() << reply.status;
-    } catch (const LlmError& e) {
-      EXPECT_EQ(e.kind(), FailureKind::kFatal) << e.what();
-      EXPECT_EQ(e.httpStatus(), reply.status);
-      EXPECT_NE(std::string(e.what()).find(hint), std::string::npos) << e.what();
-    }
+    expectFailure(client, hello(), FailureKind::kFatal, {hint, "HTTP " + std::to_string(reply.status)});
     EXPECT_EQ(server.requestCount(), 1) << "retried a final error " << reply.status;
   }
 }
@@ -160,13 +151,7 @@ TEST(Client, ATooLargeRequestFailsThatRequestOnly) {
   smartway::testing::TempDir dir;
   LlmTestServer server({{413, "Request Entity Too Large", "text/plain"}});
   Client client(configFor(server, dir));
-  try {
-    client.complete(hello());
-    FAIL();
-  } catch (const LlmError& e) {
-    EXPECT_EQ(e.kind(), FailureKind::kRequest);
-    EXPECT_NE(std::string(e.what()).find("max_images"), std::string::npos) << e.what();
-  }
+  expectFailure(client, hello(), FailureKind::kRequest, {"max_images"});
   auto c = configFor(server, dir);
   c.max_images = 1;
   Client capped(c);
@@ -191,13 +176,7 @@ TEST(Client, AWrongBaseUrlSaysWhatCannotBeReached) {
   c.max_retries = 1;
   c.retry_base_s = 0.01;
   Client client(c);
-  try {
-    client.complete(hello());
-    FAIL();
-  } catch (const LlmError& e) {
-    EXPECT_NE(std::string(e.what()).find("cannot reach"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("base_url"), std::string::npos) << e.what();
-  }
+  expectFailure(client, hello(), FailureKind::kTransient, {"cannot reach", "base_url"});
 }
 
 TEST(Client, CacheReplaysWithoutTheServerAndReadModeFailsOnAMiss) {
@@ -222,13 +201,7 @@ TEST(Client, CacheReplaysWithoutTheServerAndReadModeFailsOnAMiss) {
   EXPECT_EQ(r.reply.prompt_tokens, 50);
   ChatRequest other = hello();
   other.messages[0].content[0].text = "hello again";
-  try {
-    replay.complete(other);
-    FAIL();
-  } catch (const LlmError& e) {
-    EXPECT_EQ(e.kind(), FailureKind::kFatal);
-    EXPECT_NE(std::string(e.what()).find("cache: read"), std::string::npos) << e.what();
-  }
+  expectFailure(replay, other, FailureKind::kFatal, {"cache: read"});
   // Another parameter is another request.
   c.temperature = 0.5;
   Client warmer(c);

@@ -51,13 +51,17 @@ void exportTaggingModel(const std::filesystem::path& pt, const std::filesystem::
   smartway::testing::writeText(labels, text);
 }
 
-TEST(Tagger, TorchScriptModelTagsTheCandidateImage) {
-  smartway::testing::TempDir dir;
-  exportTaggingModel(dir / "tagger.pt", dir / "labels.txt", 3);
+TaggerConfig torchscriptConfig(const smartway::testing::TempDir& dir) {
   TaggerConfig c;
   c.type = "torchscript", c.model = (dir / "tagger.pt").string(), c.labels = (dir / "labels.txt").string();
   c.input_px = 32;
-  const auto tagger = makeTagger(c);
+  return c;
+}
+
+TEST(Tagger, TorchScriptModelTagsTheCandidateImage) {
+  smartway::testing::TempDir dir;
+  exportTaggingModel(dir / "tagger.pt", dir / "labels.txt", 3);
+  const auto tagger = makeTagger(torchscriptConfig(dir));
   EXPECT_TRUE(tagger->needsImage());
   core::ImageU8 red(40, 30, 3, 0), green(40, 30, 3, 0);
   for (int y = 0; y < 30; ++y)
@@ -70,9 +74,7 @@ TEST(Tagger, TorchScriptModelTagsTheCandidateImage) {
 TEST(Tagger, AModelAndLabelListThatDisagreeAreRefused) {
   smartway::testing::TempDir dir;
   exportTaggingModel(dir / "tagger.pt", dir / "labels.txt", 4);
-  TaggerConfig c;
-  c.type = "torchscript", c.model = (dir / "tagger.pt").string(), c.labels = (dir / "labels.txt").string();
-  c.input_px = 32;
+  auto c = torchscriptConfig(dir);
   try {
     makeTagger(c);
     FAIL();
