@@ -22,4 +22,8 @@ void writeAtomic(const std::filesystem::path& path,
 /// Reads a whole file; throws InputError naming the path when it cannot be read.
 std::string readFile(const std::filesystem::path& path);
 
+/// `name` as one safe file name (names from outside, such as episode ids, must not name another
+/// folder): every character but letters, digits, '_' and '-' becomes '_'; "" becomes "_".
+std::string safeFileName(const std::string& name);
+
 }  // namespace smartway::core

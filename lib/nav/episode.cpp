@@ -202,11 +202,6 @@ fs::path resolveScenePath(const std::string& scene_id, const fs::path& scenes_di
   throw InputError("scene '" + scene_id + "' not found (looked for " + tried + ")");
 }
 
-std::string episodeFileName(const std::string& id) {
-  std::string out = id;
-  for (auto& ch : out)
-    if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '_' && ch != '-') ch = '_';
-  return out.empty() ? "_" : out;
-}
+std::string episodeFileName(const std::string& id) { return core::safeFileName(id); }
 
 }  // namespace smartway::nav

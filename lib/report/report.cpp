@@ -145,9 +145,7 @@ json viewerEpisodes(const fs::path& run, const std::string& run_name, double hfo
   for (const auto& record : readJsonl(run / "episodes.jsonl")) {
     if (static_cast<int>(out.size()) >= limit) break;
     if (record.contains("error")) continue;
-    std::string file = record.at("episode_id").get<std::string>();
-    for (auto& ch : file)
-      if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '_' && ch != '-') ch = '_';
+    const std::string file = core::safeFileName(record.at("episode_id").get<std::string>());  // as eval_vln names them
     const std::string map = dataUrl(run / "vis" / (file + ".png"));
     if (map.empty()) continue;
     const auto traces = readJsonl(run / "traces" / (file + ".jsonl"));
