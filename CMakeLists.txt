@@ -19,6 +19,9 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 
 option(SMARTWAY_BUILD_TESTS "Build unit tests" ON)
 option(SMARTWAY_BUILD_BENCH "Build Google Benchmark binaries" ON)
+# AddressSanitizer + UndefinedBehaviorSanitizer on everything we compile (scripts/build.sh
+# --sanitize builds build-sanitize/ with it). Any UB finding aborts, so a test cannot pass over one.
+option(SMARTWAY_SANITIZE "Build with ASan + UBSan" OFF)
 
 # ccache: the PCH needs the sloppiness settings or every torch object misses the cache.
 find_program(CCACHE_PROGRAM ccache)
@@ -30,6 +33,10 @@ if(CCACHE_PROGRAM)
 endif()
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+if(SMARTWAY_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_SOURCE_DIR}/cmake)
 include(SmartwayDeps)

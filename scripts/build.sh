@@ -1,10 +1,20 @@
 #!/usr/bin/env bash
-# Configures and builds build/ (Release) with Ninja when present. Used by test.sh and demo.sh.
+# Configures and builds with Ninja when present. Used by test.sh and demo.sh.
+#   scripts/build.sh              build/           (Release)
+#   scripts/build.sh --sanitize   build-sanitize/  (ASan + UBSan + asserts at -O1 -g1, no benchmarks: -O1 and
+#                                 line tables only keep the build within CI's time on 2 cores)
 set -euo pipefail
 cd "$(dirname "$0")/.."
+dir=build
+options=(-DCMAKE_BUILD_TYPE=Release)
+if [[ "${1:-}" == "--sanitize" ]]; then
+  dir=build-sanitize
+  options=(-DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1"
+           -DSMARTWAY_SANITIZE=ON -DSMARTWAY_BUILD_BENCH=OFF)
+fi
 generator=()
-if command -v ninja >/dev/null && [[ ! -f build/CMakeCache.txt || -f build/build.ninja ]]; then
+if command -v ninja >/dev/null && [[ ! -f $dir/CMakeCache.txt || -f $dir/build.ninja ]]; then
   generator=(-G Ninja)
 fi
-cmake -S . -B build "${generator[@]}" -DCMAKE_BUILD_TYPE=Release >/dev/null
-cmake --build build -j "$(nproc)"
+cmake -S . -B "$dir" "${generator[@]}" "${options[@]}" >/dev/null
+cmake --build "$dir" -j "$(nproc)"

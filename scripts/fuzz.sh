@@ -1,10 +1,14 @@
 #!/usr/bin/env bash
 # Fuzzes the parsers of outside input with clang's libFuzzer (+ AddressSanitizer and UBSan):
 #   scripts/fuzz.sh [--seconds N] [harness ...]     (default 60 s each, all harnesses)
-# Harnesses (tests/fuzz/<name>_fuzz.cpp): reply_parser (MLLM replies), chat_response (OpenAI
-# response bodies), config (YAML with --set), episodes (VLN-CE episode + gt JSON). Seeds are
-# tests/fuzz/corpus/<name>/; new inputs go to build-fuzz/corpus/<name>/ (not the repository). A
-# crash leaves build-fuzz/crash-* and fails the script; add the input to the seed corpus with the fix.
+# Harnesses (tests/fuzz/<name>_fuzz.cpp), one per parser of outside input: reply_parser (MLLM
+# replies), chat_response (OpenAI response bodies), config (YAML with --set), episodes (VLN-CE
+# episode + gt JSON), nav_graph (connectivity graphs), robot_state (navigate_step's state file),
+# waypoint_reader (HDF5 waypoint files), checkpoint (checkpoints and {name: tensor} weights).
+# Seeds are tests/fuzz/corpus/<name>/; new inputs go to build-fuzz/corpus/<name>/ (not the
+# repository). A crash leaves build-fuzz/<name>-crash-* and fails the script; add the input to
+# the seed corpus with the fix. Only our sources are instrumented; HDF5 and LibTorch run as the
+# Debian libraries (a crash inside them is reported as theirs).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SECONDS_EACH=60
@@ -15,16 +19,24 @@ while (($#)); do
     *) HARNESSES+=("$1"); shift ;;
   esac
 done
-((${#HARNESSES[@]})) || HARNESSES=(reply_parser chat_response config episodes)
+((${#HARNESSES[@]})) || HARNESSES=(reply_parser chat_response config episodes nav_graph robot_state waypoint_reader checkpoint)
 command -v clang++ >/dev/null || { echo "fuzz: clang++ is missing (apt-get install clang)"; exit 1; }
 
+CORE="lib/core/atomic_file.cpp lib/core/fault.cpp"
 declare -A SOURCES=(
   [reply_parser]="lib/nav/reply_parser.cpp"
   [chat_response]="lib/llm/chat.cpp lib/core/base64.cpp"
-  [config]="lib/core/config.cpp lib/core/atomic_file.cpp"
-  [episodes]="lib/nav/episode.cpp lib/core/json_io.cpp lib/core/atomic_file.cpp"
+  [config]="lib/core/config.cpp $CORE"
+  [episodes]="lib/nav/episode.cpp lib/core/json_io.cpp $CORE"
+  [nav_graph]="lib/data/nav_graph_io.cpp lib/core/json_io.cpp $CORE"
+  [robot_state]="lib/nav/robot_state.cpp lib/core/json_io.cpp $CORE"
+  [waypoint_reader]="lib/data/waypoint_store.cpp lib/data/hdf5_util.cpp lib/core/camera_rig.cpp lib/core/config.cpp $CORE"
+  [checkpoint]="lib/model/checkpoint_file.cpp lib/model/weights.cpp $CORE"
 )
-declare -A LIBS=([reply_parser]="" [chat_response]="" [config]="-lyaml-cpp -lfmt" [episodes]="-lz")
+HDF5="-I/usr/include/hdf5/serial -L/usr/lib/x86_64-linux-gnu/hdf5/serial -lhdf5"
+TORCH="-I/usr/include/torch/csrc/api/include -ltorch -ltorch_cpu -lc10"
+declare -A LIBS=([reply_parser]="" [chat_response]="" [config]="-lyaml-cpp -lfmt" [episodes]="-lz" [nav_graph]="-lz"
+                 [robot_state]="-lz" [waypoint_reader]="$HDF5 -lyaml-cpp -lfmt" [checkpoint]="$TORCH -lspdlog -lfmt")
 OUT=build-fuzz
 mkdir -p "$OUT"
 FLAGS="-std=c++17 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -Ilib"
@@ -32,8 +44,11 @@ status=0
 for h in "${HARNESSES[@]}"; do
   [[ -n "${SOURCES[$h]:-}" ]] || { echo "fuzz: unknown harness $h"; exit 2; }
   bin="$OUT/${h}_fuzz"
-  # shellcheck disable=SC2086
-  clang++ $FLAGS "tests/fuzz/${h}_fuzz.cpp" ${SOURCES[$h]} ${LIBS[$h]} -o "$bin"
+  # Rebuilt only when a source or header changed (the torch harness takes minutes to compile).
+  if [[ ! -x "$bin" ]] || [[ -n "$(find lib "tests/fuzz/${h}_fuzz.cpp" scripts/fuzz.sh -newer "$bin" \( -name '*.cpp' -o -name '*.h' -o -name fuzz.sh \) -print -quit)" ]]; then
+    # shellcheck disable=SC2086
+    clang++ $FLAGS "tests/fuzz/${h}_fuzz.cpp" ${SOURCES[$h]} ${LIBS[$h]} -o "$bin"
+  fi
   mkdir -p "$OUT/corpus/$h"
   log="$OUT/$h.log"
   if "$bin" "$OUT/corpus/$h" "tests/fuzz/corpus/$h" -max_total_time="$SECONDS_EACH" -max_len=65536 -timeout=10 \

@@ -1,8 +1,11 @@
 #include "core/atomic_file.h"
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
+#include <cstring>
 #include <cctype>
 #include <cstdio>
 #include <fstream>
@@ -10,6 +13,7 @@
 #include <stdexcept>
 
 #include "core/errors.h"
+#include "core/fault.h"
 
 namespace smartway::core {
 namespace fs = std::filesystem;
@@ -29,6 +33,7 @@ void writeAtomic(const fs::path& path, const std::function<void(const fs::path&)
     write(tmp);
     if (!fs::exists(tmp)) throw std::runtime_error("writer produced no file");
     fs::rename(tmp, path);
+    killPoint("renamed:" + path.filename().string());
   } catch (const std::exception& e) {
     std::error_code ignored;
     fs::remove(tmp, ignored);
@@ -38,10 +43,34 @@ void writeAtomic(const fs::path& path, const std::function<void(const fs::path&)
 
 void writeFileAtomic(const fs::path& path, std::string_view bytes) {
   writeAtomic(path, [&](const fs::path& tmp) {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    out.flush();
-    if (!out) throw EnvironmentError("write to " + tmp.string() + " failed (disk full?)");
+    // POSIX calls rather than a stream: the error says why (ENOSPC, EFBIG, EDQUOT), and fsync
+    // puts the bytes on disk before the rename makes them the file (a power cut then leaves the
+    // old file or the new one, not an empty one).
+    const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (fd < 0) throw EnvironmentError("cannot create " + tmp.string() + ": " + std::strerror(errno));
+    const std::string kill_point = "write:" + path.filename().string();
+    size_t done = 0;
+    bool halfway = false;
+    while (done < bytes.size()) {
+      // Two halves, so a kill test can stop the process with half the bytes on disk.
+      const size_t chunk = !halfway ? (bytes.size() + 1) / 2 - done : bytes.size() - done;
+      const ssize_t n = ::write(fd, bytes.data() + done, chunk);
+      if (n < 0 && errno == EINTR) continue;
+      if (n < 0) {
+        const int err = errno;
+        ::close(fd);
+        throw EnvironmentError("write to " + tmp.string() + " failed after " + std::to_string(done) + " of " +
+                               std::to_string(bytes.size()) + " bytes: " + std::strerror(err));
+      }
+      done += static_cast<size_t>(n);
+      if (!halfway && done >= (bytes.size() + 1) / 2) {
+        halfway = true;
+        killPoint(kill_point);
+      }
+    }
+    const int synced = ::fsync(fd) == 0 ? 0 : errno;
+    const int closed = ::close(fd) == 0 ? 0 : errno;
+    if (synced || closed) throw EnvironmentError("cannot flush " + tmp.string() + ": " + std::strerror(synced ? synced : closed));
   });
 }
 

@@ -19,7 +19,14 @@ std::string readGzip(const fs::path& path) {
   std::string out;
   char buf[1 << 16];
   int n;
-  while ((n = gzread(f, buf, sizeof buf)) > 0) out.append(buf, static_cast<size_t>(n));
+  while ((n = gzread(f, buf, sizeof buf)) > 0) {
+    out.append(buf, static_cast<size_t>(n));
+    if (out.size() > kMaxInflatedJsonBytes) {
+      gzclose(f);
+      throw InputError(path.string() + " inflates past " + std::to_string(kMaxInflatedJsonBytes >> 20) +
+                       " MiB; refusing it (a corrupt or hostile file?)");
+    }
+  }
   int err = 0;
   const char* msg = gzerror(f, &err);
   const std::string why = (n < 0 || err < 0) ? std::string(msg ? msg : "read error") : "";
@@ -37,6 +44,15 @@ nlohmann::json readJson(const fs::path& path) {
   } catch (const nlohmann::json::exception& e) {  // parse errors, and numbers out of range (1e832)
     throw InputError("invalid JSON in " + path.string() + ": " + e.what());
   }
+}
+
+nlohmann::json vec3Json(const Vec3& v) { return {v.x, v.y, v.z}; }
+
+Vec3 vec3FromJson(const nlohmann::json& j, const std::string& what) {
+  bool ok = j.is_array() && j.size() == 3;
+  for (size_t i = 0; ok && i < 3; ++i) ok = j[i].is_number() && std::isfinite(j[i].get<float>());
+  if (!ok) throw InputError(what + " must be [x, y, z] of finite numbers, got " + j.dump().substr(0, 80));
+  return {j[0].get<float>(), j[1].get<float>(), j[2].get<float>()};
 }
 
 }  // namespace smartway::core

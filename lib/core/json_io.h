@@ -6,12 +6,22 @@
 // (nlohmann/json is a heavy header).
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <string>
+
+#include "core/geometry.h"
 
 namespace smartway::core {
 
 /// Writes `value` pretty-printed to `path` atomically.
 void writeJsonAtomic(const std::filesystem::path& path, const nlohmann::json& value);
 /// Reads a JSON file (plain or .gz); InputError naming the file on a missing file or bad JSON.
+/// A .gz that inflates past this many bytes is refused (a decompression bomb), not read.
+inline constexpr size_t kMaxInflatedJsonBytes = size_t{2} << 30;
 nlohmann::json readJson(const std::filesystem::path& path);
+
+/// A point as [x, y, z].
+nlohmann::json vec3Json(const Vec3& v);
+/// A point from [x, y, z]; InputError "<what> must be [x, y, z] of finite numbers" otherwise.
+Vec3 vec3FromJson(const nlohmann::json& j, const std::string& what);
 
 }  // namespace smartway::core

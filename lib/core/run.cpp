@@ -1,6 +1,7 @@
 #include "core/run.h"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/file.h>
 #include <unistd.h>
 
@@ -73,6 +74,24 @@ int lockRunFolder(const fs::path& dir, const std::string& app) {
   return fd;
 }
 
+// Removes the temporaries (".<name>.tmp.<pid>.<n>", see writeAtomic) that killed processes left in
+// the run folder and its subfolders. A live pid's are kept: it may be a worker still writing.
+void removeStaleTemporaries(const fs::path& dir) {
+  std::error_code ec;
+  for (fs::recursive_directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    if (it.depth() >= 1) it.disable_recursion_pending();
+    const std::string name = it->path().filename().string();
+    const auto tmp = name.rfind(".tmp.");
+    if (name.empty() || name[0] != '.' || tmp == std::string::npos || !it->is_regular_file(ec)) continue;
+    const long pid = std::strtol(name.c_str() + tmp + 5, nullptr, 10);
+    if (pid > 0 && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) {
+      std::error_code ignored;
+      fs::remove(it->path(), ignored);
+      spdlog::debug("removed {} (left by a killed process)", it->path().string());
+    }
+  }
+}
+
 Config loadConfig(const CommonOptions& o) {
   return o.config_path.empty() ? Config::empty(o.overrides) : Config::fromFile(o.config_path, o.overrides);
 }
@@ -81,7 +100,10 @@ Config loadConfig(const CommonOptions& o) {
 Run::Run(const CommonOptions& options, std::string app_name)
     : app_name_(std::move(app_name)), config_(loadConfig(options)), out_dir_(options.out_dir),
       out_is_file_(options.out_is_file) {
-  if (!out_dir_.empty() && !out_is_file_) lock_fd_ = lockRunFolder(out_dir_, app_name_);
+  if (!out_dir_.empty() && !out_is_file_) {
+    lock_fd_ = lockRunFolder(out_dir_, app_name_);
+    if (lock_fd_ >= 0) removeStaleTemporaries(out_dir_);
+  }
   setupLogging(options.log_level, out_dir_.empty() || options.out_is_file ? fs::path() : out_dir_ / "log.txt");
   // --threads wins over the config's `threads`; both default to all cores.
   const int from_config = config_.root().getInt("threads", 0, Bounds::between(0, 1024));
@@ -125,6 +147,8 @@ int runApp(const std::string& name, const std::string& description, int argc, ch
     cli.exit(e);
     return kExitBadInput;
   }
+  // A write past `ulimit -f` then fails with EFBIG and a message, instead of SIGXFSZ killing us.
+  ::signal(SIGXFSZ, SIG_IGN);
   try {
     Run run(options, name);
     return body(run);

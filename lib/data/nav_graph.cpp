@@ -3,8 +3,6 @@
 #include <algorithm>
 
 #include "core/config.h"
-#include "core/errors.h"
-#include "core/json_io.h"
 #include "sim/navmesh.h"
 
 namespace smartway::data {
@@ -52,50 +50,6 @@ NavGraph buildNavGraph(const sim::NavMesh& navmesh, const std::string& scan, con
         g.edges.push_back({a, b});
     }
   return g;
-}
-
-std::map<std::string, NavGraph> readNavGraphs(const std::filesystem::path& path) {
-  const auto j = core::readJson(path);
-  auto bad = [&](const std::string& why) { return core::InputError("bad connectivity graph " + path.string() + ": " + why); };
-  if (!j.is_object()) throw bad("top level must map scan ids to graphs");
-  std::map<std::string, NavGraph> out;
-  for (const auto& [scan, body] : j.items()) {
-    if (!body.contains("nodes") || !body["nodes"].is_object()) throw bad("scan '" + scan + "' has no 'nodes' map");
-    NavGraph g;
-    g.scan = scan;
-    std::map<std::string, int> index;
-    for (const auto& [id, pos] : body["nodes"].items()) {
-      if (!pos.is_array() || pos.size() != 3 || !pos[0].is_number())
-        throw bad("node '" + id + "' of scan '" + scan + "' is not [x, y, z]");
-      index[id] = g.nodeCount();
-      g.ids.push_back(id);
-      g.positions.push_back({pos[0].get<float>(), pos[1].get<float>(), pos[2].get<float>()});
-    }
-    if (body.contains("edges")) {
-      for (const auto& [eid, edge] : body["edges"].items()) {
-        if (!edge.contains("nodes") || !edge["nodes"].is_array() || edge["nodes"].size() != 2)
-          throw bad("edge '" + eid + "' of scan '" + scan + "' needs \"nodes\": [a, b]");
-        const auto a = index.find(edge["nodes"][0].get<std::string>());
-        const auto b = index.find(edge["nodes"][1].get<std::string>());
-        if (a == index.end() || b == index.end()) throw bad("edge '" + eid + "' names an unknown node");
-        g.edges.push_back({a->second, b->second});
-      }
-    }
-    out[scan] = std::move(g);
-  }
-  return out;
-}
-
-void writeNavGraphs(const std::filesystem::path& path, const std::vector<NavGraph>& graphs) {
-  nlohmann::json j = nlohmann::json::object();
-  for (const auto& g : graphs) {
-    nlohmann::json nodes = nlohmann::json::object(), edges = nlohmann::json::object();
-    for (int i = 0; i < g.nodeCount(); ++i) nodes[g.ids[i]] = {g.positions[i].x, g.positions[i].y, g.positions[i].z};
-    for (size_t e = 0; e < g.edges.size(); ++e)
-      edges[std::to_string(e)] = {{"nodes", {g.ids[g.edges[e].first], g.ids[g.edges[e].second]}}};
-    j[g.scan] = {{"nodes", nodes}, {"edges", edges}};
-  }
-  core::writeJsonAtomic(path, j);
 }
 
 }  // namespace smartway::data

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/errors.h"
+#include "core/fault.h"
 
 namespace smartway::data {
 namespace fs = std::filesystem;
@@ -191,6 +192,7 @@ void WaypointWriter::append(const WaypointSample& s) {
   }
   impl_->offsets.push_back(impl_->neighbour_count);
   ++impl_->count;
+  core::killPoint("append:" + impl_->path.filename().string());
 }
 
 void WaypointWriter::commit() {
@@ -206,6 +208,7 @@ void WaypointWriter::commit() {
   impl_->file.reset();
   fs::rename(impl_->tmp, impl_->path);
   impl_->committed = true;
+  core::killPoint("renamed:" + impl_->path.filename().string());
 }
 
 // ---- reader -----------------------------------------------------------------------------------
@@ -305,9 +308,16 @@ WaypointReader::WaypointReader(const fs::path& path) : impl_(std::make_unique<Im
     hsize_t n = 0;
     H5Sget_simple_extent_dims(space, &n, nullptr);
     if (static_cast<int64_t>(n) != impl_->count + 1) impl_->fail("neighbour_offsets must have N + 1 entries");
+    // A header can claim any extent for no storage: bound N before allocating for it.
+    if (impl_->count > kMaxSamples) impl_->fail(std::to_string(impl_->count) + " samples is past the limit (corrupt?)");
     impl_->offsets.resize(n);
     if (H5Dread(ds, H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, impl_->offsets.data()) < 0)
       impl_->fail("cannot read neighbour_offsets");
+    Handle positions(H5Dget_space(impl_->sets.at("neighbour_positions")), H5Sclose);
+    hsize_t dims[2] = {0, 0};
+    H5Sget_simple_extent_dims(positions, dims, nullptr);
+    if (impl_->offsets.front() != 0 || impl_->offsets.back() != static_cast<int64_t>(dims[0]))
+      impl_->fail("neighbour_offsets must run from 0 to the " + std::to_string(dims[0]) + " neighbour_positions");
     for (size_t i = 1; i < n; ++i)
       if (impl_->offsets[i] < impl_->offsets[i - 1]) impl_->fail("neighbour_offsets decrease");
   }

@@ -32,6 +32,8 @@
 namespace smartway::data {
 
 inline constexpr int kSchemaVersion = 1;
+/// The most samples a file may hold: a corrupt header cannot make the reader allocate for more.
+inline constexpr int64_t kMaxSamples = int64_t{1} << 27;
 
 struct WaypointSample {
   std::string scene_id, viewpoint_id;

@@ -35,6 +35,8 @@ struct Checkpoint {
 void saveCheckpoint(const std::filesystem::path& path, const Checkpoint& checkpoint);
 /// InputError for a missing file or one that is not a SmartWay waypoint checkpoint.
 Checkpoint loadCheckpoint(const std::filesystem::path& path);
+/// loadCheckpoint on a file's bytes; `source` names it in errors.
+Checkpoint parseCheckpoint(const std::string& bytes, const std::string& source);
 
 /// The model config stored in a checkpoint (random encoders are re-created from `seed`).
 WaypointModelConfig modelConfigOf(const Checkpoint& checkpoint);

@@ -20,22 +20,27 @@ const std::vector<std::string>& smartwayUnusedKeys() {
   return keys;
 }
 
+c10::IValue unpickle(const std::string& bytes, const std::string& what) {
+  try {
+    return torch::pickle_load(std::vector<char>(bytes.begin(), bytes.end()));
+  } catch (const std::exception& e) {
+    throw InputError(what + ": " + std::string(e.what()).substr(0, 300));
+  }
+}
+
 std::map<std::string, torch::Tensor> readTensorDict(const fs::path& path) {
   if (!fs::exists(path)) throw InputError("weights file not found: " + path.string());
-  const std::string bytes = core::readFile(path);
-  torch::IValue value;
-  try {
-    value = torch::pickle_load(std::vector<char>(bytes.begin(), bytes.end()));
-  } catch (const std::exception& e) {
-    throw InputError("cannot read weights " + path.string() + " (expected torch.save({name: tensor})): " +
-                     std::string(e.what()).substr(0, 300));
-  }
+  return parseTensorDict(core::readFile(path), path.string());
+}
+
+std::map<std::string, torch::Tensor> parseTensorDict(const std::string& bytes, const std::string& source) {
+  const torch::IValue value = unpickle(bytes, "cannot read weights " + source + " (expected torch.save({name: tensor}))");
   if (!value.isGenericDict())
-    throw InputError("weights " + path.string() + " are not a {name: tensor} dict; convert with scripts/export_weights.py");
+    throw InputError("weights " + source + " are not a {name: tensor} dict; convert with scripts/export_weights.py");
   std::map<std::string, torch::Tensor> out;
   for (const auto& item : value.toGenericDict()) {
     if (!item.key().isString() || !item.value().isTensor())
-      throw InputError("weights " + path.string() + " hold a non-tensor entry; convert with scripts/export_weights.py");
+      throw InputError("weights " + source + " hold a non-tensor entry; convert with scripts/export_weights.py");
     out[item.key().toStringRef()] = item.value().toTensor();
   }
   return out;

@@ -14,6 +14,9 @@
 #include <string>
 #include <vector>
 
+namespace c10 {
+struct IValue;
+}
 namespace torch {
 class Tensor;
 namespace nn {
@@ -35,6 +38,10 @@ struct LoadReport {
 
 /// Reads a `{name: tensor}` file. InputError when missing, unreadable or not such a dict.
 std::map<std::string, torch::Tensor> readTensorDict(const std::filesystem::path& path);
+/// readTensorDict on a file's bytes; `source` names it in errors.
+std::map<std::string, torch::Tensor> parseTensorDict(const std::string& bytes, const std::string& source);
+/// torch::pickle_load of a file's bytes (torch.save's zip format); InputError `what` + why otherwise.
+c10::IValue unpickle(const std::string& bytes, const std::string& what);
 /// Writes a `{name: tensor}` file that Python's torch.load reads (atomically).
 void writeTensorDict(const std::filesystem::path& path, const std::map<std::string, torch::Tensor>& tensors);
 

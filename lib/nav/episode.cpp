@@ -23,18 +23,11 @@ struct Malformed : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-core::Vec3 vec3(const nlohmann::json& j, const std::string& what) {
-  if (!j.is_array() || j.size() != 3) throw Malformed(what + " must be [x, y, z]");
-  for (const auto& v : j)
-    if (!v.is_number()) throw Malformed(what + " must hold numbers");
-  return {j[0].get<float>(), j[1].get<float>(), j[2].get<float>()};
-}
-
 std::vector<core::Vec3> path(const nlohmann::json& j, const std::string& what) {
   if (!j.is_array()) throw Malformed(what + " must be a list of [x, y, z]");
   std::vector<core::Vec3> out;
   out.reserve(j.size());
-  for (const auto& p : j) out.push_back(vec3(p, what));
+  for (const auto& p : j) out.push_back(core::vec3FromJson(p, what));
   return out;
 }
 
@@ -49,7 +42,7 @@ Episode parseEpisode(const nlohmann::json& e) {
   ep.id = idText(e.at("episode_id"));
   if (e.contains("trajectory_id") && e.at("trajectory_id").is_number_integer()) ep.trajectory_id = e.at("trajectory_id");
   ep.scene_id = e.at("scene_id").get<std::string>();
-  ep.start_position = vec3(e.at("start_position"), "start_position");
+  ep.start_position = core::vec3FromJson(e.at("start_position"), "start_position");
   const auto& q = e.at("start_rotation");
   if (!q.is_array() || q.size() != 4) throw Malformed("start_rotation must be [x, y, z, w]");
   for (int k = 0; k < 4; ++k) ep.start_rotation[k] = q.at(k).get<double>();
@@ -58,7 +51,7 @@ Episode parseEpisode(const nlohmann::json& e) {
     ep.geodesic_distance = e.at("info").at("geodesic_distance").get<double>();
   const auto& goals = e.at("goals");
   if (!goals.is_array() || goals.empty()) throw Malformed("goals must hold at least one goal");
-  ep.goal = vec3(goals.at(0).at("position"), "goals[0].position");
+  ep.goal = core::vec3FromJson(goals.at(0).at("position"), "goals[0].position");
   if (goals.at(0).contains("radius") && !goals.at(0).at("radius").is_null()) ep.goal_radius = goals.at(0).at("radius").get<double>();
   if (e.contains("reference_path")) ep.reference_path = path(e.at("reference_path"), "reference_path");
   ep.instruction = e.at("instruction").at("instruction_text").get<std::string>();
@@ -75,7 +68,6 @@ void writeGzip(const fs::path& path, const std::string& text) {
   });
 }
 
-nlohmann::json xyz(const core::Vec3& v) { return {v.x, v.y, v.z}; }
 }  // namespace
 
 std::vector<Episode> loadEpisodes(const fs::path& file, const fs::path& gt_file) {
@@ -120,8 +112,8 @@ void writeEpisodes(const std::vector<Episode>& episodes, const fs::path& file, c
   nlohmann::json list = nlohmann::json::array(), gt = nlohmann::json::object();
   for (const auto& ep : episodes) {
     nlohmann::json ref = nlohmann::json::array(), loc = nlohmann::json::array();
-    for (const auto& p : ep.reference_path) ref.push_back(xyz(p));
-    for (const auto& p : ep.gt_locations) loc.push_back(xyz(p));
+    for (const auto& p : ep.reference_path) ref.push_back(core::vec3Json(p));
+    for (const auto& p : ep.gt_locations) loc.push_back(core::vec3Json(p));
     nlohmann::json id;
     try {
       id = std::stoll(ep.id);  // numeric ids stay numbers, as in VLN-CE
@@ -131,10 +123,10 @@ void writeEpisodes(const std::vector<Episode>& episodes, const fs::path& file, c
     list.push_back({{"episode_id", id},
                     {"trajectory_id", ep.trajectory_id},
                     {"scene_id", ep.scene_id},
-                    {"start_position", xyz(ep.start_position)},
+                    {"start_position", core::vec3Json(ep.start_position)},
                     {"start_rotation", ep.start_rotation},
                     {"info", {{"geodesic_distance", ep.geodesic_distance}}},
-                    {"goals", {{{"position", xyz(ep.goal)}, {"radius", ep.goal_radius}}}},
+                    {"goals", {{{"position", core::vec3Json(ep.goal)}, {"radius", ep.goal_radius}}}},
                     {"reference_path", ref},
                     {"instruction", {{"instruction_text", ep.instruction}, {"instruction_tokens", nlohmann::json::array()}}}});
     gt[ep.id] = {{"locations", loc}, {"actions", ep.gt_actions}, {"forward_steps", ep.gt_forward_steps}};

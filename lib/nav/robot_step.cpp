@@ -13,6 +13,7 @@
 #include "model/checkpoint.h"
 #include "model/waypoint_model.h"
 #include "nav/mllm_navigator.h"
+#include "nav/robot_state.h"
 
 namespace smartway::nav {
 namespace fs = std::filesystem;
@@ -48,8 +49,6 @@ std::string RobotAction::toJson() const {
 }
 
 namespace {
-nlohmann::json xyz(const core::Vec3& v) { return {v.x, v.y, v.z}; }
-core::Vec3 vec3(const nlohmann::json& j) { return {j.at(0).get<float>(), j.at(1).get<float>(), j.at(2).get<float>()}; }
 
 fs::path viewFile(const fs::path& dir, const std::string& stem, std::initializer_list<const char*> exts) {
   for (const char* ext : exts)
@@ -59,66 +58,14 @@ fs::path viewFile(const fs::path& dir, const std::string& stem, std::initializer
   throw core::InputError("navigate_step: " + dir.string() + " lacks " + tried + " (12 RGB views rgb_00..rgb_11 and 12 depth views depth_00..depth_11)");
 }
 
-struct State {
-  std::string instruction;
-  int step = 0;
-  bool done = false;
-  core::Vec3 position;
-  double yaw = 0;
-  std::vector<HistoryEntry> history;
-  std::string navigator;  // MllmNavigator::saveState
-};
-
-State readState(const fs::path& file) {
-  State s;
-  try {
-    const auto j = nlohmann::json::parse(core::readFile(file));
-    if (j.at("format").get<std::string>() != "smartway.navigate_step.v1") throw core::InputError("unknown format");
-    s.instruction = j.at("instruction").get<std::string>();
-    s.step = j.at("step").get<int>();
-    s.done = j.at("done").get<bool>();
-    s.position = vec3(j.at("pose").at("position"));
-    s.yaw = j.at("pose").at("yaw").get<double>();
-    for (const auto& h : j.at("history")) {
-      HistoryEntry e;
-      e.position = vec3(h.at("position"));
-      e.yaw = h.at("yaw").get<double>();
-      e.reached = vec3(h.at("reached"));
-      e.chosen.bearing_rad = core::degToRad(h.at("bearing_deg").get<double>());
-      e.chosen.distance_m = h.at("distance_m").get<double>();
-      e.backtrack = h.at("backtrack").get<bool>();
-      s.history.push_back(e);
-    }
-    s.navigator = j.at("navigator").dump();
-    if (s.step < 0 || static_cast<size_t>(s.step) != s.history.size() + (s.done ? 1 : 0))
-      throw core::InputError("step " + std::to_string(s.step) + " does not match its history");
-  } catch (const nlohmann::json::exception& e) {
-    throw core::InputError("navigate_step: " + file.string() + " is not a navigate_step state file: " + e.what());
-  } catch (const core::InputError& e) {
-    throw core::InputError("navigate_step: " + file.string() + " is not a navigate_step state file: " + e.what());
-  }
-  return s;
-}
-
-void writeState(const fs::path& file, const State& s) {
-  nlohmann::json history = nlohmann::json::array();
-  for (const auto& h : s.history)
-    history.push_back({{"position", xyz(h.position)}, {"yaw", h.yaw}, {"reached", xyz(h.reached)},
-                       {"bearing_deg", core::radToDeg(h.chosen.bearing_rad)}, {"distance_m", h.chosen.distance_m},
-                       {"backtrack", h.backtrack}});
-  const nlohmann::json j{{"format", "smartway.navigate_step.v1"}, {"instruction", s.instruction}, {"step", s.step},
-                         {"done", s.done}, {"pose", {{"position", xyz(s.position)}, {"yaw", s.yaw}}},
-                         {"history", history}, {"navigator", s.navigator.empty() ? nlohmann::json::object() : nlohmann::json::parse(s.navigator)}};
-  core::writeFileAtomic(file, j.dump(2) + "\n");
-}
 }  // namespace
 
 RobotAction navigateStep(const RobotStepConfig& c, const fs::path& images_dir, const std::string& instruction,
                          const fs::path& state_file, const fs::path& trace_dir) {
-  State state;
+  RobotState state;
   const bool resume = fs::exists(state_file);
   if (resume) {
-    state = readState(state_file);
+    state = readRobotState(state_file);
     if (!instruction.empty() && instruction != state.instruction)
       throw core::InputError("navigate_step: " + state_file.string() + " belongs to another instruction (\"" +
                              state.instruction.substr(0, 60) + "\"); delete it to start a new episode");
@@ -174,7 +121,7 @@ RobotAction navigateStep(const RobotStepConfig& c, const fs::path& images_dir, c
   MllmNavigator navigator(c.navigator, std::make_shared<llm::Client>(c.llm), std::shared_ptr<const Tagger>(std::move(tagger)),
                           trace_dir);
   navigator.begin("robot_step_" + std::to_string(state.step));  // one trace file per step
-  if (resume) navigator.restoreState(state.navigator);
+  if (resume && !state.navigator.empty()) navigator.restoreState(state.navigator);
   const Decision d = o.candidates.empty() ? Decision{} : navigator.decide(o);
 
   RobotAction action;
@@ -207,7 +154,7 @@ RobotAction navigateStep(const RobotStepConfig& c, const fs::path& images_dir, c
   }
   ++state.step;
   state.navigator = navigator.saveState();
-  writeState(state_file, state);
+  writeRobotState(state_file, state);
   return action;
 }
 

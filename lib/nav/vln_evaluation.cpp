@@ -5,7 +5,9 @@
 
 #include <atomic>
 #include <cctype>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -14,6 +16,7 @@
 #include "core/atomic_file.h"
 #include "core/config.h"
 #include "core/errors.h"
+#include "core/fault.h"
 #include "core/json_io.h"
 #include "core/progress.h"
 #include "core/image.h"
@@ -47,7 +50,6 @@ VlnEvalConfig VlnEvalConfig::fromConfig(const core::ConfigSection& root) {
 }
 
 namespace {
-nlohmann::json xyz(const core::Vec3& v) { return {v.x, v.y, v.z}; }
 
 nlohmann::json episodeMetricsJson(const eval::VlnEpisodeMetrics& m) {
   return {{"TL", m.tl}, {"NE", m.ne}, {"oracle_success", m.oracle_success}, {"success", m.success},
@@ -81,13 +83,13 @@ NavigatorStats statsFromJson(const nlohmann::json& j) {
 
 nlohmann::json resultJson(const EpisodeResult& r) {
   nlohmann::json path = nlohmann::json::array(), steps = nlohmann::json::array();
-  for (const auto& p : r.path) path.push_back(xyz(p));
+  for (const auto& p : r.path) path.push_back(core::vec3Json(p));
   for (const auto& s : r.steps) {
     nlohmann::json cands = nlohmann::json::array();
     for (const auto& c : s.candidates)
       cands.push_back({{"bearing_deg", core::radToDeg(c.bearing_rad)}, {"distance_m", c.distance_m}, {"score", c.score},
                        {"tags", c.tags}});
-    steps.push_back({{"position", xyz(s.position)}, {"yaw", s.yaw}, {"candidates", cands},
+    steps.push_back({{"position", core::vec3Json(s.position)}, {"yaw", s.yaw}, {"candidates", cands},
                      {"action", decisionName(s.decision.kind)}, {"candidate", s.decision.candidate}, {"sub_steps", s.sub_steps}, {"collisions", s.collisions},
                      {"seconds", {{"render", s.render_s}, {"encode", s.encode_s}, {"predict", s.predict_s},
                                   {"navigate", s.navigate_s}, {"move", s.move_s}}}});
@@ -98,7 +100,7 @@ nlohmann::json resultJson(const EpisodeResult& r) {
   for (size_t i = 0; i < r.steps.size(); ++i)
     if (r.steps[i].decision.kind == Decision::Kind::kBacktrack)
       j["steps"][i]["backtrack_to"] = {{"history_step", r.steps[i].decision.backtrack_to},
-                                       {"position", xyz(r.steps[i].backtrack_target)}};
+                                       {"position", core::vec3Json(r.steps[i].backtrack_target)}};
   return j;
 }
 
@@ -137,7 +139,7 @@ std::map<std::string, nlohmann::json> readDone(const fs::path& file) {
 // One writer appends whole lines and flushes them to disk before the next.
 class JsonlAppender {
  public:
-  explicit JsonlAppender(const fs::path& path) : path_(path) {
+  explicit JsonlAppender(const fs::path& path) : path_(path), kill_point_("append:" + path.filename().string()) {
     file_ = std::fopen(path.c_str(), "ab");
     if (!file_) throw core::EnvironmentError("cannot open " + path.string() + " for appending");
   }
@@ -146,13 +148,20 @@ class JsonlAppender {
   }
   void append(const nlohmann::json& record) {
     const std::string line = record.dump() + "\n";
+    const size_t half = line.size() / 2;  // two writes, so a kill test can tear a line
     std::lock_guard<std::mutex> lock(mutex_);
-    if (std::fwrite(line.data(), 1, line.size(), file_) != line.size() || std::fflush(file_) != 0 || ::fsync(fileno(file_)) != 0)
-      throw core::EnvironmentError("cannot append to " + path_.string() + " (disk full?)");
+    bool ok = std::fwrite(line.data(), 1, half, file_) == half && std::fflush(file_) == 0;
+    if (ok) core::killPoint(kill_point_);
+    ok = ok && std::fwrite(line.data() + half, 1, line.size() - half, file_) == line.size() - half &&
+         std::fflush(file_) == 0 && ::fsync(fileno(file_)) == 0;
+    if (!ok)
+      throw core::EnvironmentError("cannot append to " + path_.string() + ": " + std::strerror(errno) +
+                                   " (the torn line is dropped when the run resumes)");
   }
 
  private:
   fs::path path_;
+  std::string kill_point_;
   std::FILE* file_ = nullptr;
   std::mutex mutex_;
 };

@@ -11,6 +11,7 @@
 #include "core/atomic_file.h"
 #include "core/config.h"
 #include "core/errors.h"
+#include "core/fault.h"
 #include "core/plot.h"
 #include "core/progress.h"
 #include "data/waypoint_store.h"
@@ -103,6 +104,14 @@ EpochRecord recordFromJson(const nlohmann::json& j) {
   return r;
 }
 
+// metrics.jsonl (one line per epoch, atomically replaced) and loss.png.
+void writeHistory(const fs::path& out_dir, const std::vector<EpochRecord>& history) {
+  std::string lines;
+  for (const auto& r : history) lines += recordJson(r).dump() + "\n";
+  core::writeFileAtomic(out_dir / "metrics.jsonl", lines);
+  writePlots(out_dir, history);
+}
+
 }  // namespace
 
 std::vector<EpochRecord> trainWaypointPredictor(const model::WaypointModelConfig& model_config,
@@ -147,12 +156,23 @@ std::vector<EpochRecord> trainWaypointPredictor(const model::WaypointModelConfig
     first_epoch = c.epoch + 1;
     best = c.best_value;
     have_best = true;
+    // The epochs before the checkpoint's from metrics.jsonl, its own from the checkpoint: a kill
+    // between the checkpoint's rename and metrics.jsonl's leaves the file one epoch behind.
     std::ifstream lines(out_dir / "metrics.jsonl");
+    int line_no = 0;
     for (std::string line; std::getline(lines, line);) {
+      ++line_no;
       if (line.empty()) continue;
-      const auto r = recordFromJson(nlohmann::json::parse(line));
-      if (r.epoch <= c.epoch) history.push_back(r);
+      try {
+        const auto r = recordFromJson(nlohmann::json::parse(line));
+        if (r.epoch < c.epoch) history.push_back(r);
+      } catch (const nlohmann::json::exception& e) {
+        throw core::InputError((out_dir / "metrics.jsonl").string() + " line " + std::to_string(line_no) +
+                               " is not an epoch record: " + e.what());
+      }
     }
+    history.push_back(recordFromJson(nlohmann::json::parse(c.metrics_json)));
+    writeHistory(out_dir, history);
     spdlog::info("resuming after epoch {} ({} = {:.4f})", c.epoch, config.best_metric, best);
   }
   const data::WaypointReader train_reader(config.train_data);
@@ -244,17 +264,21 @@ std::vector<EpochRecord> trainWaypointPredictor(const model::WaypointModelConfig
     }
     model::Checkpoint c{model_yaml, epoch, model::stateDict(*predictor), optimizerBytes(optimizer), encoder_hash,
                  recordJson(rec).dump(), best, static_cast<int64_t>(config.seed), rig_json};
-    model::saveCheckpoint(ckpt_dir / "latest.pt", c);
-    if (improved) {  // the same bytes: a hard link, renamed into place (atomic, no second write)
-      const fs::path tmp = ckpt_dir / ".best.pt.link";
-      fs::remove(tmp);
-      fs::create_hard_link(ckpt_dir / "latest.pt", tmp);
-      fs::rename(tmp, ckpt_dir / "best.pt");
+    // The new checkpoint lands as best.pt (a hard link: the same bytes, no second write) before
+    // it lands as latest.pt: a kill in between leaves latest.pt one epoch behind, and the resume
+    // replays that epoch exactly, rather than a latest.pt that is ahead of a stale best.pt.
+    const fs::path next = ckpt_dir / ".next.pt";
+    model::saveCheckpoint(next, c);
+    if (improved) {
+      const fs::path link = ckpt_dir / ".best.pt.link";
+      fs::remove(link);
+      fs::create_hard_link(next, link);
+      fs::rename(link, ckpt_dir / "best.pt");
+      core::killPoint("renamed:best.pt");
     }
-    std::string lines;
-    for (const auto& r : history) lines += recordJson(r).dump() + "\n";
-    core::writeFileAtomic(out_dir / "metrics.jsonl", lines);
-    writePlots(out_dir, history);
+    fs::rename(next, ckpt_dir / "latest.pt");
+    core::killPoint("renamed:latest.pt");
+    writeHistory(out_dir, history);
     dist.barrier();
   }
   return history;

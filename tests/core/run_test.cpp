@@ -2,6 +2,7 @@
 #include "core/run.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include "core/atomic_file.h"
 #include "testing/support.h"
@@ -91,6 +92,24 @@ TEST(Run, ARunFolderHasOneWriterAndAKilledWriterLeavesNoStaleLock) {
   ASSERT_EQ(runCommand("kill -9 $(cat " + (dir / "pid").string() + "); sleep 0.3").exit_code, 0);
   r = runCommand(info() + " --config configs/smoke/smartway_info.yaml --out " + (dir / "run").string());
   EXPECT_EQ(r.exit_code, 0) << r.output;
+}
+
+TEST(Run, TemporariesOfDeadProcessesAreRemovedAndLiveOnesKept) {
+  smartway::testing::TempDir dir;
+  // A pid that is certainly dead: a child that has exited and been reaped.
+  const auto r = runCommand("sh -c 'echo $$'");
+  const std::string dead = r.output.substr(0, r.output.find('\n'));
+  const std::string live = std::to_string(::getpid());
+  for (const auto& name : {"out/.metrics.json.tmp." + dead + ".0", "out/checkpoints/.latest.pt.tmp." + dead + ".3",
+                           "out/.log.tmp." + live + ".0", std::string("out/keep.tmp.1.2")})
+    smartway::testing::writeText(dir / name, "x");
+  CommonOptions o;
+  o.out_dir = (dir / "out").string();
+  { core::Run run(o, "test"); }
+  EXPECT_FALSE(std::filesystem::exists(dir / ("out/.metrics.json.tmp." + dead + ".0")));
+  EXPECT_FALSE(std::filesystem::exists(dir / ("out/checkpoints/.latest.pt.tmp." + dead + ".3")));
+  EXPECT_TRUE(std::filesystem::exists(dir / ("out/.log.tmp." + live + ".0")));  // its writer may still run
+  EXPECT_TRUE(std::filesystem::exists(dir / "out/keep.tmp.1.2"));              // not one of ours
 }
 
 }  // namespace

@@ -26,10 +26,32 @@ TEST(Weights, RoundTripAndPythonReadsIt) {
   const auto report = loadStateDict(b, dir / "w.pt");
   EXPECT_EQ(report.loaded, 7);  // fc.weight, fc.bias, bn.{weight, bias, running_mean, running_var, num_batches_tracked}
   EXPECT_TRUE(torch::equal(a.fc->weight, b.fc->weight));
+  // Full unpickling: torch::pickle_save tags its typed dicts (torch.jit._pickle.restore_type_tag),
+  // which 1.13's weights_only loader refuses; the file is this test's own.
   const auto r = smartway::testing::runCommand(
       smartway::testing::python() + " -c \"import torch; d = torch.load('" + (dir / "w.pt").string() +
       "'); assert d['fc.weight'].shape == (2, 3), d.keys(); print(sorted(d))\"");
   EXPECT_EQ(r.exit_code, 0) << r.output;
+}
+
+// A checkpoint that pickles a Python object (as habitat's DD-PPO ones pickle their config): the
+// export script's safe loader refuses it, and takes it only with --trust-pickle.
+TEST(Weights, ExportScriptRefusesPickledObjectsUnlessTrusted) {
+  smartway::testing::TempDir dir;
+  smartway::testing::writeText(dir / "make.py",
+                               "import argparse, sys, torch\n"
+                               "torch.save({'state_dict': {'actor_critic.net.visual_encoder.w': torch.ones(2)},\n"
+                               "            'config': argparse.Namespace(lr=1)}, sys.argv[1])\n");
+  const std::string py = smartway::testing::python();
+  ASSERT_EQ(smartway::testing::runCommand(py + " " + (dir / "make.py").string() + " " + (dir / "in.pth").string()).exit_code, 0);
+  const std::string cmd = py + " " + (smartway::testing::projectRoot() / "scripts/export_weights.py").string() + " " + (dir / "in.pth").string() + " " + (dir / "out.pt").string();
+  auto r = smartway::testing::runCommand(cmd);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--trust-pickle"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "out.pt"));
+  r = smartway::testing::runCommand(cmd + " --trust-pickle");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(readTensorDict(dir / "out.pt").size(), 1u);
 }
 
 TEST(Weights, ProblemsAreNamed) {

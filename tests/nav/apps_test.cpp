@@ -9,6 +9,7 @@
 #include <set>
 #include <thread>
 
+#include "core/atomic_file.h"
 #include "core/config.h"
 #include "core/json_io.h"
 #include "fixture.h"
@@ -58,6 +59,12 @@ TEST(NavApps, EvalVlnKilledAndResumedLosesNothing) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const fs::path killed = dir / "killed";
   int kills = 0;
+  {  // half of the second episode's line is in episodes.jsonl
+    smartway::testing::BackgroundProcess p(cmd + killed.string(), dir / "log.txt", {"SMARTWAY_KILL_AT=append:episodes.jsonl@2"});
+    ASSERT_EQ(p.waitFor(120), 128 + SIGKILL) << core::readFile(dir / "log.txt");
+    ++kills;
+    EXPECT_EQ(ids(killed / "episodes.jsonl").size(), 1u);
+  }
   for (int delay_ms : {700, 1300, 2100}) {
     r = runCommand("(" + cmd + killed.string() + " > " + (dir / "log.txt").string() + " 2>&1 & echo $! > " +
                    (dir / "pid").string() + ")");
@@ -70,7 +77,7 @@ TEST(NavApps, EvalVlnKilledAndResumedLosesNothing) {
     kills += ::kill(pid, SIGKILL) == 0;
     for (int i = 0; i < 100 && ::kill(pid, 0) == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
-  EXPECT_GE(kills, 1);
+  EXPECT_GE(kills, 2);
   const size_t before = fs::exists(killed / "episodes.jsonl") ? ids(killed / "episodes.jsonl").size() : 0;
   EXPECT_LT(before, fixture::world().episodes.size());  // the kills did stop it part-way
   r = runCommand(cmd + killed.string());
@@ -81,6 +88,45 @@ TEST(NavApps, EvalVlnKilledAndResumedLosesNothing) {
   const auto done = ids(killed / "episodes.jsonl");
   EXPECT_EQ(std::set<std::string>(done.begin(), done.end()).size(), done.size());  // none twice
   EXPECT_EQ(done.size(), fixture::world().episodes.size());                       // none lost
+}
+
+TEST(NavApps, GenEpisodesKilledAndRerunWritesTheSameFiles) {
+  smartway::testing::TempDir dir;
+  const std::string cmd = bin("gen_episodes") + " --config configs/smoke/gen_episodes.yaml --out ";
+  auto r = runCommand(cmd + (dir / "straight").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const fs::path killed = dir / "killed";
+  // Atomic writes in order: config.yaml, then per house graph, .glb, .json, .navmesh, then the
+  // episodes and their ground truth. Killed: the first house's graph landed but not its scene;
+  // its .glb but not its navmesh; half of the second house's graph on disk; the episodes
+  // written but not their ground truth.
+  int kills = 0;
+  for (const char* point : {"renamed:*@2", "renamed:*@3", "write:*@6", "renamed:val_unseen.json.gz@1"}) {
+    smartway::testing::BackgroundProcess p(cmd + killed.string(), dir / "log.txt", {std::string("SMARTWAY_KILL_AT=") + point});
+    EXPECT_EQ(p.waitFor(120), 128 + SIGKILL) << point << "\n" << core::readFile(dir / "log.txt");
+    ++kills;
+    EXPECT_FALSE(fs::exists(killed / "metrics.json")) << point;
+  }
+  {
+    smartway::testing::BackgroundProcess p(cmd + killed.string(), dir / "log.txt");
+    std::this_thread::sleep_for(std::chrono::milliseconds(400));
+    kills += p.kill();
+  }
+  EXPECT_GE(kills, 4);
+  r = runCommand(cmd + killed.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  int compared = 0;
+  for (const auto& f : fs::recursive_directory_iterator(dir / "straight")) {
+    const auto rel = fs::relative(f.path(), dir / "straight");
+    if (!f.is_regular_file() || rel == "log.txt" || rel == "metrics.json" || rel == ".lock") continue;
+    ASSERT_TRUE(fs::exists(killed / rel)) << rel;
+    EXPECT_EQ(core::readFile(f.path()), core::readFile(killed / rel)) << rel;  // byte for byte
+    ++compared;
+  }
+  EXPECT_GE(compared, 10);
+  EXPECT_EQ(core::readJson(dir / "straight/metrics.json").at("episodes"), core::readJson(killed / "metrics.json").at("episodes"));
+  for (const auto& f : fs::recursive_directory_iterator(killed))
+    EXPECT_EQ(f.path().filename().string().find(".tmp."), std::string::npos) << f.path();
 }
 
 TEST(NavApps, GenEpisodesWritesVlnCeFilesAndBadInputExitsTwo) {

@@ -1,13 +1,16 @@
 #include "testing/support.h"
 
+#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <array>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <random>
+#include <thread>
 
 namespace smartway::testing {
 namespace fs = std::filesystem;
@@ -56,6 +59,41 @@ CommandResult runCommand(const std::string& command_line) {
 std::string python() {
   if (const char* env = std::getenv("SMARTWAY_PYTHON")) return env;
   return fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+}
+
+BackgroundProcess::BackgroundProcess(const std::string& command_line, const fs::path& log,
+                                     const std::vector<std::string>& env) {
+  const std::string script = "exec " + command_line + " >> '" + log.string() + "' 2>&1";
+  pid_ = ::fork();
+  if (pid_ == 0) {
+    for (const auto& e : env) ::putenv(const_cast<char*>(e.c_str()));
+    ::execl("/bin/sh", "sh", "-c", script.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+}
+
+BackgroundProcess::~BackgroundProcess() { kill(); }
+
+int BackgroundProcess::waitFor(double timeout_s) {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  while (status_ < 0 && pid_ > 0) {
+    int status = 0;
+    const pid_t r = ::waitpid(pid_, &status, WNOHANG);
+    if (r == pid_) {
+      status_ = WIFEXITED(status) ? WEXITSTATUS(status) : WIFSIGNALED(status) ? 128 + WTERMSIG(status) : 255;
+      break;
+    }
+    if (r < 0 || std::chrono::steady_clock::now() >= until) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return status_;
+}
+
+bool BackgroundProcess::kill() {
+  if (pid_ <= 0 || status_ >= 0) return false;
+  if (waitFor(0) >= 0) return false;  // it had ended by itself
+  ::kill(pid_, SIGKILL);
+  return waitFor(30) == 128 + SIGKILL;
 }
 
 void writeText(const fs::path& path, const std::string& text) {

@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace smartway::testing {
 
@@ -36,6 +37,27 @@ CommandResult runCommand(const std::string& command_line);
 /// The Python with Debian's python3-torch/h5py/scipy: $SMARTWAY_PYTHON, else /usr/bin/python3
 /// (a pyenv or venv python3 earlier on PATH lacks the apt packages).
 std::string python();
+/// A command line run in the background (by /bin/sh, which execs it, so pid() is the command's
+/// own), stdout and stderr to `log`, with `env` ("NAME=value") added to its environment. The kill
+/// tests use it: start, wait a while or until it kills itself, SIGKILL, resume.
+class BackgroundProcess {
+ public:
+  BackgroundProcess(const std::string& command_line, const std::filesystem::path& log,
+                    const std::vector<std::string>& env = {});
+  ~BackgroundProcess();  // kills and reaps it if it still runs
+  BackgroundProcess(const BackgroundProcess&) = delete;
+  BackgroundProcess& operator=(const BackgroundProcess&) = delete;
+  /// Waits up to `timeout_s` for it to end. Returns its exit code, 128 + the signal that ended it,
+  /// or -1 if it still runs.
+  int waitFor(double timeout_s);
+  /// SIGKILLs it if it still runs and reaps it. Returns true if the kill ended it.
+  bool kill();
+
+ private:
+  int pid_ = -1;
+  int status_ = -1;  // set once reaped
+};
+
 /// Writes text to a file (creating folders).
 void writeText(const std::filesystem::path& path, const std::string& text);
 

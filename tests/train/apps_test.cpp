@@ -3,8 +3,16 @@
 #include <torch/script.h>
 #include <torch/torch.h>
 
-#include <set>
+#include <signal.h>
 
+#include <chrono>
+#include <fstream>
+#include <random>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "core/atomic_file.h"
 #include "core/config.h"
 #include "core/json_io.h"
 #include "fixture.h"
@@ -122,6 +130,120 @@ TEST(TrainApps, TorchScriptRunsInPythonAndCppLikeTheModel) {
   smartway::testing::writeText(dir / "check.py", script);
   r = runCommand(smartway::testing::python() + " " + (dir / "check.py").string());
   EXPECT_EQ(r.exit_code, 0) << r.output;
+}
+
+// The train_waypoint command line for a 4-epoch run in `dir`/`name` with its feature cache in
+// `dir`/`name`_cache (so a kill can also land while the cache is built).
+std::string trainCommand(const fs::path& dir, const std::string& name) {
+  smartway::testing::writeText(dir / (name + ".yaml"),
+                               "threads: 2\nmodel:\n  rgb_encoder: none\n  fusion: depth_only\n  random_init: true\n"
+                               "train:\n  train_data: " + (fixture::dataDir() / "train.h5").string() +
+                               "\n  val_data: " + (fixture::dataDir() / "val_unseen.h5").string() +
+                               "\n  cache_dir: " + (dir / (name + "_cache")).string() +
+                               "\n  epochs: 4\n  batch_size: 4\n  lr: 1.0e-4\n  seed: 5\n");
+  return bin("train_waypoint") + " --config " + (dir / (name + ".yaml")).string() + " --out " + (dir / name).string();
+}
+
+// metrics.jsonl's records without their wall-clock seconds.
+std::vector<nlohmann::json> epochRecords(const fs::path& run) {
+  std::vector<nlohmann::json> out;
+  std::ifstream in(run / "metrics.jsonl");
+  for (std::string line; std::getline(in, line);) {
+    auto j = nlohmann::json::parse(line);
+    j.erase("seconds");
+    out.push_back(j);
+  }
+  return out;
+}
+
+// AdamW's state per predictor parameter, in parameter order: step, exp_avg, exp_avg_sq. (The
+// archive's bytes name each state by the parameter's address in the process that wrote it, so
+// they differ between processes; the state itself must not.)
+std::vector<torch::Tensor> adamwState(const model::Checkpoint& c) {
+  auto m = model::buildSeededModel(model::modelConfigOf(c), static_cast<uint64_t>(c.seed));
+  model::loadStateDict(*m->predictor(), c.predictor);
+  torch::optim::AdamW optimizer(m->predictor()->parameters());
+  std::istringstream ss(c.optimizer_state);
+  torch::serialize::InputArchive archive;
+  archive.load_from(ss);
+  optimizer.load(archive);
+  std::vector<torch::Tensor> out;
+  for (const auto& p : m->predictor()->parameters()) {
+    const auto& s = static_cast<const torch::optim::AdamWParamState&>(
+        *optimizer.state().at(c10::guts::to_string(p.unsafeGetTensorImpl())));
+    out.insert(out.end(), {torch::full({1}, static_cast<double>(s.step()), torch::kDouble), s.exp_avg(), s.exp_avg_sq()});
+  }
+  return out;
+}
+
+void expectSameCheckpoint(const fs::path& a_path, const fs::path& b_path) {
+  const auto a = model::loadCheckpoint(a_path), b = model::loadCheckpoint(b_path);
+  EXPECT_EQ(a.epoch, b.epoch) << b_path;
+  EXPECT_EQ(a.best_value, b.best_value) << b_path;
+  ASSERT_EQ(a.predictor.size(), b.predictor.size());
+  for (const auto& [k, v] : a.predictor) EXPECT_TRUE(torch::equal(v, b.predictor.at(k))) << k << " in " << b_path;
+  const auto sa = adamwState(a), sb = adamwState(b);
+  ASSERT_EQ(sa.size(), sb.size());
+  for (size_t i = 0; i < sa.size(); ++i) EXPECT_TRUE(torch::equal(sa[i], sb[i])) << "AdamW state " << i << " in " << b_path;
+}
+
+TEST(TrainApps, KilledAnywhereItResumesToTheSameBits) {
+  smartway::testing::TempDir dir;
+  auto r = runCommand(trainCommand(dir.path(), "straight"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  // Kill points first (each kills the run it is given to, at a moment a timer cannot hit), then
+  // timers at random moments; every run but the first resumes.
+  const std::string killed = trainCommand(dir.path(), "killed");
+  const std::vector<std::string> points = {
+      "renamed:best.pt@1",       // epoch 1's checkpoint is best.pt but not yet latest.pt
+      "renamed:latest.pt@1",     // epoch 1's checkpoint landed, metrics.jsonl not yet written
+      "write:.next.pt@1",        // half of epoch 2's checkpoint is on disk
+      "write:metrics.jsonl@1"};  // epoch 2's checkpoint landed, half of metrics.jsonl written
+  int kills = 0;
+  for (size_t i = 0; i < points.size(); ++i) {
+    smartway::testing::BackgroundProcess p(killed + (i ? " --resume" : ""), dir / "killed.log",
+                                           {"SMARTWAY_KILL_AT=" + points[i]});
+    EXPECT_EQ(p.waitFor(300), 128 + SIGKILL) << points[i] << "\n" << core::readFile(dir / "killed.log");
+    ++kills;
+  }
+  std::mt19937 rng(17);
+  for (int i = 0; i < 3; ++i) {
+    smartway::testing::BackgroundProcess p(killed + " --resume", dir / "killed.log");
+    std::this_thread::sleep_for(std::chrono::milliseconds(std::uniform_int_distribution<int>(500, 4000)(rng)));
+    kills += p.kill();
+  }
+  EXPECT_GE(kills, 5);
+  r = runCommand(killed + " --resume");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  expectSameCheckpoint(dir / "straight/checkpoints/latest.pt", dir / "killed/checkpoints/latest.pt");
+  expectSameCheckpoint(dir / "straight/checkpoints/best.pt", dir / "killed/checkpoints/best.pt");
+  const auto straight = epochRecords(dir / "straight"), resumed = epochRecords(dir / "killed");
+  ASSERT_EQ(resumed.size(), 4u);  // each epoch once
+  for (size_t e = 0; e < resumed.size(); ++e) EXPECT_EQ(resumed[e], straight[e]) << "epoch " << e + 1;
+  for (const auto& entry : fs::recursive_directory_iterator(dir / "killed"))  // no temporaries left behind
+    EXPECT_EQ(entry.path().filename().string().find(".tmp."), std::string::npos) << entry.path();
+}
+
+TEST(TrainApps, AFullDiskStopsTheRunAndKeepsTheLastCheckpoint) {
+  smartway::testing::TempDir dir;
+  const std::string cmd = trainCommand(dir.path(), "run");
+  auto r = runCommand(cmd + " --set train.epochs=1");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto latest = dir / "run/checkpoints/latest.pt";
+  const std::string before = core::readFile(latest), metrics_before = core::readFile(dir / "run/metrics.jsonl");
+  // A file-size limit below the checkpoint's size: the next checkpoint cannot be written.
+  const auto limit_kb = fs::file_size(latest) / 2048;
+  r = runCommand("ulimit -f " + std::to_string(limit_kb) + "; " + cmd + " --resume --set train.epochs=2");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("cannot write " + (dir / "run/checkpoints/.next.pt").string()), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("File too large"), std::string::npos) << r.output;
+  EXPECT_EQ(core::readFile(latest), before);
+  EXPECT_EQ(core::readFile(dir / "run/metrics.jsonl"), metrics_before);
+  EXPECT_EQ(model::loadCheckpoint(latest).epoch, 1);
+  r = runCommand(cmd + " --resume --set train.epochs=2");  // with room again it goes on
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(model::loadCheckpoint(latest).epoch, 2);
+  EXPECT_EQ(epochRecords(dir / "run").size(), 2u);
 }
 
 }  // namespace
