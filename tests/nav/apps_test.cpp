@@ -90,6 +90,33 @@ TEST(NavApps, EvalVlnKilledAndResumedLosesNothing) {
   EXPECT_EQ(done.size(), fixture::world().episodes.size());                       // none lost
 }
 
+TEST(NavApps, EvalVlnOnAFullDiskStopsAndKeepsTheEpisodesItHad) {
+  smartway::testing::TempDir dir;
+  const auto config = writeConfig(dir.path());
+  const std::string cmd = bin("eval_vln") + " --config " + config.string() + " --out ";
+  const fs::path run = dir / "run";
+  {  // two episodes in episodes.jsonl
+    smartway::testing::BackgroundProcess p(cmd + run.string(), dir / "log.txt", {"SMARTWAY_KILL_AT=append:episodes.jsonl@3"});
+    ASSERT_EQ(p.waitFor(120), 128 + SIGKILL) << core::readFile(dir / "log.txt");
+  }
+  const std::string before = core::readFile(run / "episodes.jsonl");
+  const std::string kept = before.substr(0, before.rfind('\n') + 1);  // the two whole lines
+  ASSERT_EQ(ids(run / "episodes.jsonl").size(), 2u);
+  // The next episode's line cannot fit under the file-size limit.
+  const auto limit_kb = (kept.size() + 1023) / 1024;
+  auto r = runCommand("bash -c 'ulimit -f " + std::to_string(limit_kb) + "; exec " + cmd + run.string() + "'");  // bash: KiB
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("cannot append to " + (run / "episodes.jsonl").string() + ": File too large"), std::string::npos)
+      << r.output;
+  EXPECT_EQ(core::readFile(run / "episodes.jsonl").substr(0, kept.size()), kept);  // the finished episodes intact
+  EXPECT_FALSE(fs::exists(run / "metrics.json"));
+  r = runCommand(cmd + run.string());  // with room again it finishes, each episode once
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto done = ids(run / "episodes.jsonl");
+  EXPECT_EQ(std::set<std::string>(done.begin(), done.end()).size(), fixture::world().episodes.size());
+  EXPECT_EQ(done.size(), fixture::world().episodes.size());
+}
+
 TEST(NavApps, GenEpisodesKilledAndRerunWritesTheSameFiles) {
   smartway::testing::TempDir dir;
   const std::string cmd = bin("gen_episodes") + " --config configs/smoke/gen_episodes.yaml --out ";

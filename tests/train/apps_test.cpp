@@ -233,7 +233,7 @@ TEST(TrainApps, AFullDiskStopsTheRunAndKeepsTheLastCheckpoint) {
   const std::string before = core::readFile(latest), metrics_before = core::readFile(dir / "run/metrics.jsonl");
   // A file-size limit below the checkpoint's size: the next checkpoint cannot be written.
   const auto limit_kb = fs::file_size(latest) / 2048;
-  r = runCommand("ulimit -f " + std::to_string(limit_kb) + "; " + cmd + " --resume --set train.epochs=2");
+  r = runCommand("bash -c 'ulimit -f " + std::to_string(limit_kb) + "; exec " + cmd + " --resume --set train.epochs=2'");  // bash: KiB
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_NE(r.output.find("cannot write " + (dir / "run/checkpoints/.next.pt").string()), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("File too large"), std::string::npos) << r.output;

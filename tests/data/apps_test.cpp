@@ -1,0 +1,76 @@
+// build_waypoint_data through its binary: killed with SIGKILL at chosen and random moments and
+// rerun, it ends with the datasets of an uninterrupted run and takes no partial file as finished.
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <chrono>
+#include <thread>
+
+#include "core/atomic_file.h"
+#include "testing/support.h"
+
+namespace smartway::data {
+namespace {
+namespace fs = std::filesystem;
+using smartway::testing::runCommand;
+
+// Every dataset and attribute of two HDF5 files, compared in h5py (the files' bytes differ:
+// HDF5 stamps object headers with their creation time).
+std::string compareHdf5(const fs::path& a, const fs::path& b) {
+  const auto r = runCommand(smartway::testing::python() + " -c \"\n"
+                            "import h5py, numpy as np, sys\n"
+                            "fa, fb = h5py.File('" + a.string() + "', 'r'), h5py.File('" + b.string() + "', 'r')\n"
+                            "assert sorted(fa.keys()) == sorted(fb.keys()), (list(fa), list(fb))\n"
+                            "assert dict(fa.attrs) == dict(fb.attrs)\n"
+                            "for k in fa:\n"
+                            "    assert np.array_equal(fa[k][()], fb[k][()]), k\n"
+                            "print('equal', len(fa['yaw']))\n\" 2>&1");
+  return r.exit_code == 0 ? "" : r.output;
+}
+
+TEST(DataApps, BuildWaypointDataKilledAndRerunWritesTheSameData) {
+  smartway::testing::TempDir dir;
+  const std::string cmd =
+      (smartway::testing::binDir() / "build_waypoint_data").string() + " --config configs/smoke/build_waypoint_data.yaml --out ";
+  auto r = runCommand(cmd + (dir / "straight").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const fs::path killed = dir / "killed";
+  // Killed: half of an atomic write on disk (the first house's scene files); in the middle of the
+  // train shard; the train shard landed but not its val_seen shard; train.h5 merged, the other
+  // splits not.
+  int kills = 0;
+  for (const char* point : {"write:*@3", "append:house_000001.h5@4", "renamed:house_000001.h5@1", "renamed:train.h5@1"}) {
+    smartway::testing::BackgroundProcess p(cmd + killed.string(), dir / "log.txt", {std::string("SMARTWAY_KILL_AT=") + point});
+    EXPECT_EQ(p.waitFor(300), 128 + SIGKILL) << point << "\n" << core::readFile(dir / "log.txt");
+    ++kills;
+    EXPECT_FALSE(fs::exists(killed / "metrics.json")) << point;
+  }
+  for (int ms : {300, 1500}) {  // and at moments nobody chose
+    smartway::testing::BackgroundProcess p(cmd + killed.string(), dir / "log.txt");
+    std::this_thread::sleep_for(std::chrono::milliseconds(ms));
+    kills += p.kill();
+  }
+  EXPECT_GE(kills, 5);
+  r = runCommand(cmd + killed.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const char* split : {"train.h5", "val_seen.h5", "val_unseen.h5"}) {
+    ASSERT_TRUE(fs::exists(killed / split)) << split;
+    EXPECT_EQ(compareHdf5(dir / "straight" / split, killed / split), "") << split;
+  }
+  int compared = 0;
+  for (const char* sub : {"graphs", "scenes"})
+    for (const auto& f : fs::directory_iterator(dir / "straight" / sub)) {
+      const auto rel = fs::relative(f.path(), dir / "straight");
+      ASSERT_TRUE(fs::exists(killed / rel)) << rel;
+      EXPECT_EQ(core::readFile(f.path()), core::readFile(killed / rel)) << rel;  // byte for byte
+      ++compared;
+    }
+  EXPECT_GE(compared, 6);
+  for (const auto& f : fs::recursive_directory_iterator(killed)) {  // no temporaries left behind
+    const std::string name = f.path().filename().string();
+    EXPECT_TRUE(name.find(".tmp.") == std::string::npos && name.find(".partial") == std::string::npos) << f.path();
+  }
+}
+
+}  // namespace
+}  // namespace smartway::data
