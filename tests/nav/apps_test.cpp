@@ -106,7 +106,11 @@ TEST(NavApps, EvalVlnOnAFullDiskStopsAndKeepsTheEpisodesItHad) {
   const auto limit_kb = (kept.size() + 1023) / 1024;
   auto r = runCommand("bash -c 'ulimit -f " + std::to_string(limit_kb) + "; exec " + cmd + run.string() + "'");  // bash: KiB
   EXPECT_EQ(r.exit_code, 1) << r.output;
-  EXPECT_NE(r.output.find("cannot append to " + (run / "episodes.jsonl").string() + ": File too large"), std::string::npos)
+  // The first write over the limit is the next episode's trajectory image or its line: the
+  // message names the file and the reason.
+  EXPECT_NE(r.output.find("File too large"), std::string::npos) << r.output;
+  EXPECT_TRUE(r.output.find("cannot append to " + (run / "episodes.jsonl").string()) != std::string::npos ||
+              r.output.find("cannot write " + (run / "vis").string()) != std::string::npos)
       << r.output;
   EXPECT_EQ(core::readFile(run / "episodes.jsonl").substr(0, kept.size()), kept);  // the finished episodes intact
   EXPECT_FALSE(fs::exists(run / "metrics.json"));
