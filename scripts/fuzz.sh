@@ -31,13 +31,20 @@ declare -A SOURCES=(
   [nav_graph]="lib/data/nav_graph_io.cpp lib/core/json_io.cpp $CORE"
   [robot_state]="lib/nav/robot_state.cpp lib/core/json_io.cpp $CORE"
   [waypoint_reader]="lib/data/waypoint_store.cpp lib/data/hdf5_util.cpp lib/core/camera_rig.cpp lib/core/config.cpp $CORE"
-  [checkpoint]="lib/model/checkpoint_file.cpp lib/model/weights.cpp $CORE"
+  [checkpoint]="lib/model/checkpoint_file.cpp lib/model/weights.cpp lib/model/torch_archive.cpp $CORE"
 )
 HDF5="-I/usr/include/hdf5/serial -L/usr/lib/x86_64-linux-gnu/hdf5/serial -lhdf5"
 TORCH="-I/usr/include/torch/csrc/api/include -ltorch -ltorch_cpu -lc10"
 declare -A LIBS=([reply_parser]="" [chat_response]="" [config]="-lyaml-cpp -lfmt" [episodes]="-lz" [nav_graph]="-lz"
                  [robot_state]="-lz" [waypoint_reader]="$HDF5 -lyaml-cpp -lfmt" [checkpoint]="$TORCH -lspdlog -lfmt")
+# HDF5 asks malloc for as much as a corrupt 32-bit length says (up to 4 GiB) before it reads
+# and rejects the block; the memory is never touched, so the real limit stays -rss_limit_mb, and
+# an impossible size returns NULL (HDF5's error path) as it does outside ASan.
+declare -A EXTRA=([waypoint_reader]="-malloc_limit_mb=4100")
+declare -A EXTRA_ASAN=([waypoint_reader]=":allocator_may_return_null=1")
 OUT=build-fuzz
+# Leaks inside third-party libraries (each entry says which and why); ours are fixed instead.
+export LSAN_OPTIONS="suppressions=$PWD/tests/sanitizer/lsan.supp:print_suppressions=0"
 mkdir -p "$OUT"
 FLAGS="-std=c++17 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -Ilib"
 status=0
@@ -51,12 +58,14 @@ for h in "${HARNESSES[@]}"; do
   fi
   mkdir -p "$OUT/corpus/$h"
   log="$OUT/$h.log"
-  if "$bin" "$OUT/corpus/$h" "tests/fuzz/corpus/$h" -max_total_time="$SECONDS_EACH" -max_len=65536 -timeout=10 \
-       -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$OUT/$h-" >"$log" 2>&1; then
+  # shellcheck disable=SC2086
+  if ASAN_OPTIONS="${ASAN_OPTIONS:-}${EXTRA_ASAN[$h]:-}" "$bin" "$OUT/corpus/$h" "tests/fuzz/corpus/$h" \
+       -max_total_time="$SECONDS_EACH" -max_len=65536 -timeout=10 -rss_limit_mb=2048 ${EXTRA[$h]:-} \
+       -print_final_stats=1 -artifact_prefix="$OUT/$h-" >"$log" 2>&1; then
     runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo "?")
     echo "fuzz: $h: $runs executions in ${SECONDS_EACH} s, no crash"
   else
-    echo "fuzz: $h FAILED (see $log; the input is $OUT/$h-crash-*)"
+    echo "fuzz: $h FAILED (see $log; the input is $OUT/$h-{crash,leak,oom,timeout}-*)"
     tail -30 "$log"
     status=1
   fi

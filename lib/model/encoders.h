@@ -14,6 +14,7 @@
 //                     2x average pooling in front and compression to 128 x 4 x 4, under the
 //                     names of `actor_critic.net.visual_encoder.*` (prefix stripped).
 #include <torch/nn/module.h>
+#include <torch/nn/modules/batchnorm.h>
 #include <torch/nn/modules/container/sequential.h>
 #include <torch/nn/modules/conv.h>
 #include <torch/nn/modules/linear.h>

@@ -13,8 +13,11 @@
 // picks that land in a padding row are dropped.
 #include <vector>
 
+namespace at {
+class Tensor;  // torch::Tensor is at::Tensor (a using-declaration in torch)
+}
 namespace torch {
-class Tensor;
+using at::Tensor;
 }
 namespace smartway::core {
 class ConfigSection;

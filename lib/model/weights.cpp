@@ -7,6 +7,7 @@
 
 #include "core/atomic_file.h"
 #include "core/errors.h"
+#include "model/torch_archive.h"
 
 namespace smartway::model {
 namespace fs = std::filesystem;
@@ -21,6 +22,7 @@ const std::vector<std::string>& smartwayUnusedKeys() {
 }
 
 c10::IValue unpickle(const std::string& bytes, const std::string& what) {
+  checkTorchArchive(bytes, what);  // LibTorch's reader would allocate whatever the file claims
   try {
     return torch::pickle_load(std::vector<char>(bytes.begin(), bytes.end()));
   } catch (const std::exception& e) {

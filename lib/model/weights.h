@@ -17,8 +17,11 @@
 namespace c10 {
 struct IValue;
 }
+namespace at {
+class Tensor;  // torch::Tensor is at::Tensor (a using-declaration in torch)
+}
 namespace torch {
-class Tensor;
+using at::Tensor;
 namespace nn {
 class Module;
 }

@@ -14,8 +14,11 @@
 #include <string>
 #include <vector>
 
+namespace at {
+class Tensor;  // torch::Tensor is at::Tensor (a using-declaration in torch)
+}
 namespace torch {
-class Tensor;
+using at::Tensor;
 }
 
 namespace smartway::train {

@@ -7,11 +7,9 @@
 //     + occupancy_weight x BCE-with-logits(logits, M) against the occupancy mask M (1 = free):
 //       `all` averages over every cell (SmartWay), `blocked` over the cells M marks blocked only,
 //       `none` drops the term. Both parts are returned separately for the logs.
+#include <torch/types.h>  // LossParts holds tensors
 #include <string>
 
-namespace torch {
-class Tensor;
-}
 namespace smartway::core {
 class ConfigSection;
 }

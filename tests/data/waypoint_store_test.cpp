@@ -110,6 +110,24 @@ TEST(WaypointStore, CorruptOrForeignFilesAreInputErrors) {
       core::InputError);
 }
 
+TEST(WaypointStore, FilesTheFuzzerFoundAreInputErrors) {
+  // Mutated files from tests/fuzz/corpus/waypoint_reader that once leaked inside HDF5 or asked
+  // it for 4 GiB: each must still end as an InputError.
+  int checked = 0;
+  for (const auto& f : std::filesystem::directory_iterator(smartway::testing::projectRoot() / "tests/fuzz/corpus/waypoint_reader")) {
+    if (f.path().filename() == "two_samples.h5") continue;
+    EXPECT_THROW(
+        {
+          const WaypointReader r(f.path());
+          for (int64_t i = 0; i < r.size(); ++i) r.read(i, true);
+        },
+        core::InputError)
+        << f.path();
+    ++checked;
+  }
+  EXPECT_GE(checked, 2);
+}
+
 TEST(WaypointStore, WrongSchemaFromH5pyIsInputError) {
   smartway::testing::TempDir dir;
   const std::string script =

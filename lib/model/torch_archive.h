@@ -1,0 +1,22 @@
+#pragma once
+// Layer model: encoders, fusion, transformer, NMS, weight import, checkpoints (LibTorch). Never
+// touches the simulator, datasets or any file other than weights and checkpoints.
+//
+// A structural check of torch.save's zip archives before LibTorch's reader sees them. LibTorch
+// 1.13 trusts sizes in the file: miniz allocates each record's declared uncompressed size, and
+// the unpickler allocates (and zero-fills) a string as long as its 4-byte length prefix says,
+// before finding that the bytes are not there. A 1 KiB hostile file could make it touch 4 GiB
+// per string. The check needs no torch: every zip entry must be stored (torch.save never
+// compresses) and lie inside the file, and every length-prefixed argument of each data.pkl
+// pickle must fit in the bytes that remain.
+#include <string>
+#include <string_view>
+
+namespace smartway::model {
+
+/// Throws core::InputError("<what>: <reason>") when `bytes` is not a well-formed torch.save zip
+/// archive in the sense above. Opcodes it does not know end its pickle walk (LibTorch then
+/// rejects them itself).
+void checkTorchArchive(std::string_view bytes, const std::string& what);
+
+}  // namespace smartway::model
