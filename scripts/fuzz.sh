@@ -4,7 +4,7 @@
 # Harnesses (tests/fuzz/<name>_fuzz.cpp), one per parser of outside input: reply_parser (MLLM
 # replies), chat_response (OpenAI response bodies), config (YAML with --set), episodes (VLN-CE
 # episode + gt JSON), nav_graph (connectivity graphs), robot_state (navigate_step's state file),
-# waypoint_reader (HDF5 waypoint files), checkpoint (checkpoints and {name: tensor} weights).
+# waypoint_reader (HDF5 waypoint files, edited through the HDF5 API), checkpoint (checkpoints and {name: tensor} weights).
 # Seeds are tests/fuzz/corpus/<name>/; new inputs go to build-fuzz/corpus/<name>/ (not the
 # repository). A crash leaves build-fuzz/<name>-crash-* and fails the script; add the input to
 # the seed corpus with the fix. Only our sources are instrumented; HDF5 and LibTorch run as the
@@ -37,11 +37,9 @@ HDF5="-I/usr/include/hdf5/serial -L/usr/lib/x86_64-linux-gnu/hdf5/serial -lhdf5"
 TORCH="-I/usr/include/torch/csrc/api/include -ltorch -ltorch_cpu -lc10"
 declare -A LIBS=([reply_parser]="" [chat_response]="" [config]="-lyaml-cpp -lfmt" [episodes]="-lz" [nav_graph]="-lz"
                  [robot_state]="-lz" [waypoint_reader]="$HDF5 -lyaml-cpp -lfmt" [checkpoint]="$TORCH -lspdlog -lfmt")
-# HDF5 asks malloc for as much as a corrupt 32-bit length says (up to 4 GiB) before it reads
-# and rejects the block; the memory is never touched, so the real limit stays -rss_limit_mb, and
-# an impossible size returns NULL (HDF5's error path) as it does outside ASan.
-declare -A EXTRA=([waypoint_reader]="-malloc_limit_mb=4100")
-declare -A EXTRA_ASAN=([waypoint_reader]=":allocator_may_return_null=1")
+# Per-harness libFuzzer flags and ASAN_OPTIONS. checkpoint: full malloc stacks, so the LibTorch
+# leak in lsan.supp is matched by its function name (libtorch has no frame pointers).
+declare -A EXTRA=() EXTRA_ASAN=([checkpoint]=":fast_unwind_on_malloc=0")
 OUT=build-fuzz
 # Leaks inside third-party libraries (each entry says which and why); ours are fixed instead.
 export LSAN_OPTIONS="suppressions=$PWD/tests/sanitizer/lsan.supp:print_suppressions=0"

@@ -81,7 +81,7 @@ if(SMARTWAY_CLANGXX)
   set_tests_properties(Fuzz.ParsersSurviveShortRuns PROPERTIES TIMEOUT 600)
 endif()
 
-# The binary fuzz seeds (tests/fuzz/corpus/{waypoint_reader,checkpoint}), written by the real
+# The binary fuzz seeds (tests/fuzz/corpus/checkpoint), written by the real
 # writers; built only on demand: cmake --build build --target make_fuzz_seeds
 add_executable(make_fuzz_seeds EXCLUDE_FROM_ALL ${PROJECT_SOURCE_DIR}/tests/fuzz/make_seeds.cpp)
 target_link_libraries(make_fuzz_seeds PRIVATE smartway_data smartway_model)

@@ -1,4 +1,4 @@
-// Writes the binary seed files of the fuzz corpora (tests/fuzz/corpus/{waypoint_reader,checkpoint})
+// Writes the binary seed files of the fuzz corpora (tests/fuzz/corpus/checkpoint; waypoint_reader_fuzz writes its own template file)
 // with the real writers, small enough for libFuzzer's -max_len:
 //   cmake --build build --target make_fuzz_seeds && build/bin/make_fuzz_seeds tests/fuzz/corpus
 #include <torch/torch.h>
@@ -7,7 +7,7 @@
 #include <filesystem>
 
 #include "core/atomic_file.h"
-#include "data/waypoint_store.h"
+#include "core/camera_rig.h"
 #include "model/checkpoint.h"
 #include "model/weights.h"
 
@@ -23,19 +23,6 @@ int main(int argc, char** argv) {
   rig.num_views = 2;
   rig.rgb = {2, 2, 90};
   rig.depth.width = rig.depth.height = 2;
-  data::WaypointWriter writer(corpus / "waypoint_reader/two_samples.h5", rig, "{\"mode\": \"smartway\"}");
-  for (int i = 0; i < 2; ++i) {
-    data::WaypointSample s;
-    s.scene_id = "scene";
-    s.viewpoint_id = "vp" + std::to_string(i);
-    s.position = {float(i), 0.f, 1.f};
-    s.rgb.assign(2, core::ImageU8(2, 2, 3));
-    s.depth.assign(2, core::ImageF32(2, 2, 1));
-    s.target[5] = 1.f;
-    s.neighbours = {{1.f, 0.f, 0.f}};
-    writer.append(s);
-  }
-  writer.commit();
   torch::manual_seed(0);
   const std::map<std::string, torch::Tensor> weights{{"fc.weight", torch::randn({2, 3})}, {"fc.bias", torch::zeros({2})}};
   // checkpoint_fuzz reads the first byte as the parser's pick (odd: checkpoint) and the rest as the file.
