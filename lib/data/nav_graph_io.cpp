@@ -11,7 +11,9 @@ std::map<std::string, NavGraph> readNavGraphs(const std::filesystem::path& path)
   auto bad = [&](const std::string& why) { return core::InputError("bad connectivity graph " + path.string() + ": " + why); };
   if (!j.is_object()) throw bad("top level must map scan ids to graphs");
   std::map<std::string, NavGraph> out;
-  for (const auto& [scan, body] : j.items()) {
+  for (const auto& graph : j.items()) {
+    const std::string scan = graph.key();  // named: C++17 lambdas cannot capture structured bindings
+    const auto& body = graph.value();
     if (!body.is_object() || !body.contains("nodes") || !body["nodes"].is_object())
       throw bad("scan '" + scan + "' has no 'nodes' map");
     NavGraph g;
@@ -29,7 +31,9 @@ std::map<std::string, NavGraph> readNavGraphs(const std::filesystem::path& path)
     if (body.contains("edges")) {
       const auto& edges = body["edges"];
       if (!edges.is_object()) throw bad("'edges' of scan '" + scan + "' must map edge ids to {\"nodes\": [a, b]}");
-      for (const auto& [eid, edge] : edges.items()) {
+      for (const auto& item : edges.items()) {
+        const std::string eid = item.key();
+        const auto& edge = item.value();
         auto endpoint = [&](size_t k) {
           const auto& name = edge["nodes"][k];
           if (!name.is_string()) throw bad("edge '" + eid + "' of scan '" + scan + "': node names must be strings");
