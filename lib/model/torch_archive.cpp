@@ -55,7 +55,12 @@ void walkPickle(const Bytes& b, const std::string& name) {
       case '.': return;  // STOP
       case 0x80: case 'K': case 'q': case 'h': case 0x82: need(i, 1, "an argument"); i += 1; break;
       case 'M': case 0x83: need(i, 2, "an argument"); i += 2; break;
-      case 'J': case 'r': case 'j': case 0x84: need(i, 4, "an argument"); i += 4; break;
+      case 'r':  // LONG_BINPUT: LibTorch resizes its memo table to the index (16 bytes per slot)
+        need(i, 4, "an argument");
+        if (arg.le(i, 4) > p.size()) fail(at, "memo index " + std::to_string(arg.le(i, 4)) + " in a pickle of " + std::to_string(p.size()) + " bytes");
+        i += 4;
+        break;
+      case 'J': case 'j': case 0x84: need(i, 4, "an argument"); i += 4; break;
       case 'G': need(i, 8, "a float"); i += 8; break;
       case 0x95: need(i, 8, "a frame length"); need(i + 8, arg.le(i, 8), "a frame"); i += 8; break;
       case 0x8a: case 'U': case 0x8c: case 'C': length(1); break;

@@ -43,6 +43,9 @@ TEST(TorchArchive, AStringLongerThanTheFileIsRefusedBeforeLibTorchAllocatesIt) {
   const std::string hostile = corpusFile("torch_pickle_1gib_string");
   EXPECT_NE(messageOf(hostile).find("claims 1308622851 bytes"), std::string::npos) << messageOf(hostile);
   EXPECT_THROW(parseTensorDict(hostile, "w.pt"), core::InputError);
+  // And one whose LONG_BINPUT memo index would make LibTorch resize its memo table to 26 GB.
+  const std::string memo = corpusFile("torch_pickle_26gb_memo");
+  EXPECT_NE(messageOf(memo).find("memo index 1661166452"), std::string::npos) << messageOf(memo);
 }
 
 TEST(TorchArchive, CompressedTruncatedAndForeignFilesAreRefused) {
