@@ -42,10 +42,9 @@ void walkPickle(const Bytes& b, const std::string& name) {
   while (i < p.size()) {
     const size_t at = i;
     const auto op = static_cast<uint8_t>(p[i++]);
-    const Bytes arg{p, b.what};
     auto length = [&](int width) {  // reads a length prefix and skips the bytes it covers
       need(i, uint64_t(width), "a length prefix");
-      uint64_t n = arg.le(i, width);
+      const uint64_t n = b.le(i, width);
       if (width == 4 && (op == 'T' || op == 0x8b) && (n & 0x80000000u)) fail(at, "a negative length");
       i += width;
       need(i, n, "a string or number");
@@ -55,14 +54,16 @@ void walkPickle(const Bytes& b, const std::string& name) {
       case '.': return;  // STOP
       case 0x80: case 'K': case 'q': case 'h': case 0x82: need(i, 1, "an argument"); i += 1; break;
       case 'M': case 0x83: need(i, 2, "an argument"); i += 2; break;
-      case 'r':  // LONG_BINPUT: LibTorch resizes its memo table to the index (16 bytes per slot)
+      case 'r': {  // LONG_BINPUT: LibTorch resizes its memo table to the index (16 bytes per slot)
         need(i, 4, "an argument");
-        if (arg.le(i, 4) > p.size()) fail(at, "memo index " + std::to_string(arg.le(i, 4)) + " in a pickle of " + std::to_string(p.size()) + " bytes");
+        const uint64_t index = b.le(i, 4);
+        if (index > p.size()) fail(at, "memo index " + std::to_string(index) + " in a pickle of " + std::to_string(p.size()) + " bytes");
         i += 4;
         break;
+      }
       case 'J': case 'j': case 0x84: need(i, 4, "an argument"); i += 4; break;
       case 'G': need(i, 8, "a float"); i += 8; break;
-      case 0x95: need(i, 8, "a frame length"); need(i + 8, arg.le(i, 8), "a frame"); i += 8; break;
+      case 0x95: need(i, 8, "a frame length"); need(i + 8, b.le(i, 8), "a frame"); i += 8; break;
       case 0x8a: case 'U': case 0x8c: case 'C': length(1); break;
       case 0x8b: case 'T': case 'X': case 'B': length(4); break;
       case 0x8d: case 0x8e: case 0x96: length(8); break;

@@ -3,9 +3,6 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 
-#include <chrono>
-#include <thread>
-
 #include "core/atomic_file.h"
 #include "testing/support.h"
 
@@ -40,16 +37,13 @@ TEST(DataApps, BuildWaypointDataKilledAndRerunWritesTheSameData) {
   // splits not.
   int kills = 0;
   for (const char* point : {"write:*@3", "append:house_000001.h5@4", "renamed:house_000001.h5@1", "renamed:train.h5@1"}) {
-    smartway::testing::BackgroundProcess p(cmd + killed.string(), dir / "log.txt", {std::string("SMARTWAY_KILL_AT=") + point});
-    EXPECT_EQ(p.waitFor(300), 128 + SIGKILL) << point << "\n" << core::readFile(dir / "log.txt");
+    EXPECT_EQ(smartway::testing::runToKillPoint(cmd + killed.string(), dir / "log.txt", point, 300), 128 + SIGKILL)
+        << point << "\n" << core::readFile(dir / "log.txt");
     ++kills;
     EXPECT_FALSE(fs::exists(killed / "metrics.json")) << point;
   }
-  for (int ms : {300, 1500}) {  // and at moments nobody chose
-    smartway::testing::BackgroundProcess p(cmd + killed.string(), dir / "log.txt");
-    std::this_thread::sleep_for(std::chrono::milliseconds(ms));
-    kills += p.kill();
-  }
+  // And at moments nobody chose.
+  for (int ms : {300, 1500}) kills += smartway::testing::killAfter(cmd + killed.string(), dir / "log.txt", ms);
   EXPECT_GE(kills, 5);
   r = runCommand(cmd + killed.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;

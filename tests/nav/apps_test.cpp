@@ -2,12 +2,9 @@
 // and resumed ends with the metrics of an uninterrupted run, no episode lost or run twice.
 #include <gtest/gtest.h>
 #include <signal.h>
-#include <unistd.h>
 
-#include <chrono>
 #include <fstream>
 #include <set>
-#include <thread>
 
 #include "core/atomic_file.h"
 #include "core/config.h"
@@ -60,23 +57,13 @@ TEST(NavApps, EvalVlnKilledAndResumedLosesNothing) {
   const fs::path killed = dir / "killed";
   int kills = 0;
   {  // half of the second episode's line is in episodes.jsonl
-    smartway::testing::BackgroundProcess p(cmd + killed.string(), dir / "log.txt", {"SMARTWAY_KILL_AT=append:episodes.jsonl@2"});
-    ASSERT_EQ(p.waitFor(120), 128 + SIGKILL) << core::readFile(dir / "log.txt");
+    ASSERT_EQ(smartway::testing::runToKillPoint(cmd + killed.string(), dir / "log.txt", "append:episodes.jsonl@2", 120),
+              128 + SIGKILL)
+        << core::readFile(dir / "log.txt");
     ++kills;
     EXPECT_EQ(ids(killed / "episodes.jsonl").size(), 1u);
   }
-  for (int delay_ms : {700, 1300, 2100}) {
-    r = runCommand("(" + cmd + killed.string() + " > " + (dir / "log.txt").string() + " 2>&1 & echo $! > " +
-                   (dir / "pid").string() + ")");
-    ASSERT_EQ(r.exit_code, 0);
-    std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
-    std::ifstream pid_file(dir / "pid");
-    pid_t pid = 0;
-    pid_file >> pid;
-    ASSERT_GT(pid, 0);
-    kills += ::kill(pid, SIGKILL) == 0;
-    for (int i = 0; i < 100 && ::kill(pid, 0) == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
+  for (int delay_ms : {700, 1300, 2100}) kills += smartway::testing::killAfter(cmd + killed.string(), dir / "log.txt", delay_ms);
   EXPECT_GE(kills, 2);
   const size_t before = fs::exists(killed / "episodes.jsonl") ? ids(killed / "episodes.jsonl").size() : 0;
   EXPECT_LT(before, fixture::world().episodes.size());  // the kills did stop it part-way
@@ -96,8 +83,8 @@ TEST(NavApps, EvalVlnOnAFullDiskStopsAndKeepsTheEpisodesItHad) {
   const std::string cmd = bin("eval_vln") + " --config " + config.string() + " --out ";
   const fs::path run = dir / "run";
   {  // two episodes in episodes.jsonl
-    smartway::testing::BackgroundProcess p(cmd + run.string(), dir / "log.txt", {"SMARTWAY_KILL_AT=append:episodes.jsonl@3"});
-    ASSERT_EQ(p.waitFor(120), 128 + SIGKILL) << core::readFile(dir / "log.txt");
+    ASSERT_EQ(smartway::testing::runToKillPoint(cmd + run.string(), dir / "log.txt", "append:episodes.jsonl@3", 120), 128 + SIGKILL)
+        << core::readFile(dir / "log.txt");
   }
   const std::string before = core::readFile(run / "episodes.jsonl");
   const std::string kept = before.substr(0, before.rfind('\n') + 1);  // the two whole lines
@@ -133,16 +120,12 @@ TEST(NavApps, GenEpisodesKilledAndRerunWritesTheSameFiles) {
   // written but not their ground truth.
   int kills = 0;
   for (const char* point : {"renamed:*@2", "renamed:*@3", "write:*@6", "renamed:val_unseen.json.gz@1"}) {
-    smartway::testing::BackgroundProcess p(cmd + killed.string(), dir / "log.txt", {std::string("SMARTWAY_KILL_AT=") + point});
-    EXPECT_EQ(p.waitFor(120), 128 + SIGKILL) << point << "\n" << core::readFile(dir / "log.txt");
+    EXPECT_EQ(smartway::testing::runToKillPoint(cmd + killed.string(), dir / "log.txt", point, 120), 128 + SIGKILL)
+        << point << "\n" << core::readFile(dir / "log.txt");
     ++kills;
     EXPECT_FALSE(fs::exists(killed / "metrics.json")) << point;
   }
-  {
-    smartway::testing::BackgroundProcess p(cmd + killed.string(), dir / "log.txt");
-    std::this_thread::sleep_for(std::chrono::milliseconds(400));
-    kills += p.kill();
-  }
+  kills += smartway::testing::killAfter(cmd + killed.string(), dir / "log.txt", 400);
   EXPECT_GE(kills, 4);
   r = runCommand(cmd + killed.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;

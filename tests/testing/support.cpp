@@ -96,6 +96,17 @@ bool BackgroundProcess::kill() {
   return waitFor(30) == 128 + SIGKILL;
 }
 
+int runToKillPoint(const std::string& command_line, const fs::path& log, const std::string& kill_at, double timeout_s) {
+  BackgroundProcess p(command_line, log, {"SMARTWAY_KILL_AT=" + kill_at});
+  return p.waitFor(timeout_s);
+}
+
+bool killAfter(const std::string& command_line, const fs::path& log, int delay_ms) {
+  BackgroundProcess p(command_line, log);
+  std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
+  return p.kill();
+}
+
 void writeText(const fs::path& path, const std::string& text) {
   if (path.has_parent_path()) fs::create_directories(path.parent_path());
   std::ofstream(path) << text;

@@ -58,6 +58,15 @@ class BackgroundProcess {
   int status_ = -1;  // set once reaped
 };
 
+/// Runs `command_line` (stdout and stderr to `log`) with SMARTWAY_KILL_AT=`kill_at` (core/fault.h)
+/// and waits up to `timeout_s`: its exit code, 128 + SIGKILL when the kill point ended it, or -1
+/// if it still ran (it is then killed).
+int runToKillPoint(const std::string& command_line, const std::filesystem::path& log, const std::string& kill_at,
+                   double timeout_s);
+/// Starts `command_line` and SIGKILLs it after `delay_ms`: true if the kill ended it, false if it
+/// had already finished.
+bool killAfter(const std::string& command_line, const std::filesystem::path& log, int delay_ms);
+
 /// Writes text to a file (creating folders).
 void writeText(const std::filesystem::path& path, const std::string& text);
 

@@ -5,12 +5,10 @@
 
 #include <signal.h>
 
-#include <chrono>
 #include <fstream>
 #include <random>
 #include <set>
 #include <sstream>
-#include <thread>
 
 #include "core/atomic_file.h"
 #include "core/config.h"
@@ -201,17 +199,13 @@ TEST(TrainApps, KilledAnywhereItResumesToTheSameBits) {
       "write:metrics.jsonl@1"};  // epoch 2's checkpoint landed, half of metrics.jsonl written
   int kills = 0;
   for (size_t i = 0; i < points.size(); ++i) {
-    smartway::testing::BackgroundProcess p(killed + (i ? " --resume" : ""), dir / "killed.log",
-                                           {"SMARTWAY_KILL_AT=" + points[i]});
-    EXPECT_EQ(p.waitFor(300), 128 + SIGKILL) << points[i] << "\n" << core::readFile(dir / "killed.log");
+    EXPECT_EQ(smartway::testing::runToKillPoint(killed + (i ? " --resume" : ""), dir / "killed.log", points[i], 300), 128 + SIGKILL)
+        << points[i] << "\n" << core::readFile(dir / "killed.log");
     ++kills;
   }
   std::mt19937 rng(17);
-  for (int i = 0; i < 3; ++i) {
-    smartway::testing::BackgroundProcess p(killed + " --resume", dir / "killed.log");
-    std::this_thread::sleep_for(std::chrono::milliseconds(std::uniform_int_distribution<int>(500, 4000)(rng)));
-    kills += p.kill();
-  }
+  for (int i = 0; i < 3; ++i)
+    kills += smartway::testing::killAfter(killed + " --resume", dir / "killed.log", std::uniform_int_distribution<int>(500, 4000)(rng));
   EXPECT_GE(kills, 5);
   r = runCommand(killed + " --resume");
   ASSERT_EQ(r.exit_code, 0) << r.output;
