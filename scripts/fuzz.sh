@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Fuzzes the parsers of outside input with clang's libFuzzer (+ AddressSanitizer and UBSan):
-#   scripts/fuzz.sh [--seconds N] [harness ...]     (default 60 s each, all harnesses)
+#   scripts/fuzz.sh [--seconds N] [--runs N] [harness ...]   (default 60 s each, all harnesses;
+#   --runs stops a harness after N executions, --seconds still caps it)
 # Harnesses (tests/fuzz/<name>_fuzz.cpp), one per parser of outside input: reply_parser (MLLM
 # replies), chat_response (OpenAI response bodies), config (YAML with --set), episodes (VLN-CE
 # episode + gt JSON), nav_graph (connectivity graphs), robot_state (navigate_step's state file),
@@ -12,10 +13,12 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SECONDS_EACH=60
+RUNS=-1
 HARNESSES=()
 while (($#)); do
   case "$1" in
     --seconds) SECONDS_EACH=$2; shift 2 ;;
+    --runs) RUNS=$2; shift 2 ;;
     *) HARNESSES+=("$1"); shift ;;
   esac
 done
@@ -36,10 +39,9 @@ declare -A SOURCES=(
 HDF5="-I/usr/include/hdf5/serial -L/usr/lib/x86_64-linux-gnu/hdf5/serial -lhdf5"
 TORCH="-I/usr/include/torch/csrc/api/include -ltorch -ltorch_cpu -lc10"
 declare -A LIBS=([reply_parser]="" [chat_response]="" [config]="-lyaml-cpp -lfmt" [episodes]="-lz" [nav_graph]="-lz"
-                 [robot_state]="-lz" [waypoint_reader]="$HDF5 -lyaml-cpp -lfmt" [checkpoint]="$TORCH -lspdlog -lfmt")
-# Per-harness libFuzzer flags and ASAN_OPTIONS. checkpoint: full malloc stacks, so the LibTorch
-# leak in lsan.supp is matched by its function name (libtorch has no frame pointers).
-declare -A EXTRA=() EXTRA_ASAN=([checkpoint]=":fast_unwind_on_malloc=0")
+                 [robot_state]="-lz" [waypoint_reader]="$HDF5 -lyaml-cpp -lfmt" [checkpoint]="$TORCH -lspdlog -lfmt -lz")
+# Per-harness libFuzzer flags and ASAN_OPTIONS (none needed at present).
+declare -A EXTRA=() EXTRA_ASAN=()
 OUT=build-fuzz
 # Leaks inside third-party libraries (each entry says which and why); ours are fixed instead.
 export LSAN_OPTIONS="suppressions=$PWD/tests/sanitizer/lsan.supp:print_suppressions=0"
@@ -58,10 +60,11 @@ for h in "${HARNESSES[@]}"; do
   log="$OUT/$h.log"
   # shellcheck disable=SC2086
   if ASAN_OPTIONS="${ASAN_OPTIONS:-}${EXTRA_ASAN[$h]:-}" "$bin" "$OUT/corpus/$h" "tests/fuzz/corpus/$h" \
-       -max_total_time="$SECONDS_EACH" -max_len=65536 -timeout=10 -rss_limit_mb=2048 ${EXTRA[$h]:-} \
+       -max_total_time="$SECONDS_EACH" -runs="$RUNS" -max_len=65536 -timeout=10 -rss_limit_mb=2048 ${EXTRA[$h]:-} \
        -print_final_stats=1 -artifact_prefix="$OUT/$h-" >"$log" 2>&1; then
     runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo "?")
-    echo "fuzz: $h: $runs executions in ${SECONDS_EACH} s, no crash"
+    took=$(grep -o 'Done [0-9]* runs in [0-9]* second' "$log" | grep -o '[0-9]* second' | grep -o '[0-9]*' || echo "?")
+    echo "fuzz: $h: $runs executions in $took s, no crash"
   else
     echo "fuzz: $h FAILED (see $log; the input is $OUT/$h-{crash,leak,oom,timeout}-*)"
     tail -30 "$log"

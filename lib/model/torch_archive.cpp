@@ -1,6 +1,13 @@
 #include "model/torch_archive.h"
 
+#include <zlib.h>
+
+#include <caffe2/serialize/versions.h>  // constants only: no torch
+
 #include <cstdint>
+#include <cctype>
+#include <map>
+#include <set>
 #include <string>
 
 #include "core/errors.h"
@@ -92,27 +99,76 @@ void checkTorchArchive(std::string_view data, const std::string& what) {
     if (eocd == lowest) b.fail("truncated (no zip directory)");
     --eocd;
   }
-  const uint64_t entries = b.le(eocd + 10, 2), cd_offset = b.le(eocd + 16, 4);
-  if (entries == 0xFFFF || cd_offset == 0xFFFFFFFF)
+  uint64_t entries = b.le(eocd + 10, 2), cd_offset = b.le(eocd + 16, 4);
+  // A zip64 locator right before it (torch.save always writes one): LibTorch's miniz then takes
+  // the entry count and directory offset from the zip64 record, so this check must too.
+  if (eocd >= 20 + 56 && b.signature(eocd - 20, "PK\x06\x07")) {
+    const uint64_t record = b.le(eocd - 20 + 8, 8);
+    if (record <= data.size() - 56 && b.signature(record, "PK\x06\x06")) {
+      entries = b.le(record + 32, 8);
+      cd_offset = b.le(record + 48, 8);
+    }
+  }
+  if (entries >= 0xFFFF || cd_offset >= 0xFFFFFFFF)
     b.fail("a zip64 archive (over 4 GiB or 65535 entries), larger than any checkpoint this toolkit writes or reads");
   if (cd_offset > eocd) b.fail("the zip directory starts past its end");
+  if (entries == 0) b.fail("an empty zip archive");
+  std::map<std::string, std::string_view> records;  // name -> stored bytes
+  std::map<std::string, uint64_t> crcs;
+  std::set<std::string> folded_names;
+  std::string first;
   size_t at = cd_offset;
   for (uint64_t e = 0; e < entries; ++e) {
     if (!b.signature(at, "PK\x01\x02")) b.fail("zip directory entry " + std::to_string(e) + " is corrupt");
     const uint64_t method = b.le(at + 10, 2), packed = b.le(at + 20, 4), size = b.le(at + 24, 4);
     const uint64_t name_len = b.le(at + 28, 2), extra_len = b.le(at + 30, 2), comment_len = b.le(at + 32, 2);
-    const uint64_t local = b.le(at + 42, 4);
+    const uint64_t crc = b.le(at + 16, 4), local = b.le(at + 42, 4);
     if (at + 46 + name_len > data.size()) b.fail("truncated (a zip entry name)");
     const std::string name(data.substr(at + 46, name_len));
-    if (method != 0 || packed != size) b.fail("zip entry '" + name + "' is compressed (torch.save stores entries uncompressed)");
+    if (b.le(at + 8, 2) & (1 | 32 | 64)) b.fail("zip entry '" + name + "' is encrypted");
+    // miniz reads a directory entry (name ending in '/', or the DOS directory attribute) as empty
+    if ((!name.empty() && name.back() == '/') || (b.le(at + 38, 4) & 0x10)) b.fail("zip entry '" + name + "' is a directory");
+    const bool pickle = name.size() > 4 && name.compare(name.size() - 4, 4, ".pkl") == 0;  // data.pkl, constants.pkl
+    const bool version = name.size() >= 7 && name.compare(name.size() - 7, 7, "version") == 0;
+    if ((pickle || version) && (method != 0 || packed != size))
+      b.fail("zip entry '" + name + "' is compressed (torch.save stores its pickles uncompressed)");
+    // Other entries (TorchScript's code) may be deflated; miniz allocates the declared size, so it
+    // must be one deflate can reach (at most 1032:1).
+    if (method != 0 && (method != 8 || size > 1032 * packed + 1024))
+      b.fail("zip entry '" + name + "' is compressed with method " + std::to_string(method) + " to " + std::to_string(packed) +
+             " bytes from " + std::to_string(size));
+    if (method == 0 && packed != size) b.fail("zip entry '" + name + "' is stored with two sizes");
     if (!b.signature(local, "PK\x03\x04")) b.fail("zip entry '" + name + "' has no local header");
     const uint64_t start = local + 30 + b.le(local + 26, 2) + b.le(local + 28, 2);
-    if (start > cd_offset || size > cd_offset - start)
-      b.fail("zip entry '" + name + "' claims " + std::to_string(size) + " bytes, more than the file holds");
-    const bool pickle = name == "data.pkl" || (name.size() > 9 && name.compare(name.size() - 9, 9, "/data.pkl") == 0);
-    if (pickle) walkPickle(Bytes{data.substr(start, size), what}, name);
+    if (start > cd_offset || packed > cd_offset - start)
+      b.fail("zip entry '" + name + "' claims " + std::to_string(packed) + " bytes, more than the file holds");
+    if (pickle) walkPickle(Bytes{data.substr(start, packed), what}, name);
+    if (e == 0) first = name;
+    std::string folded = name;  // LibTorch looks records up ignoring case
+    for (char& c : folded) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    if (!folded_names.insert(folded).second) b.fail("zip entry '" + name + "' appears twice");
+    records.emplace(name, data.substr(start, packed));
+    crcs.emplace(name, crc);
     at += 46 + name_len + extra_len + comment_len;
   }
+  // What LibTorch's reader constructor checks, checked here first: when its constructor throws,
+  // the half-built reader leaks miniz's state (every bad file would leak a few hundred bytes).
+  const size_t slash = first.find('/');
+  if (slash == std::string::npos) b.fail("zip entry '" + first + "' is not in the archive's folder");
+  const std::string folder = first.substr(0, slash + 1);
+  auto version = records.find(folder + ".data/version");
+  if (version == records.end()) version = records.find(folder + "version");
+  if (version == records.end()) b.fail("no " + folder + "version record");
+  const std::string_view text = version->second;
+  const uLong crc = ::crc32(::crc32(0L, Z_NULL, 0), reinterpret_cast<const Bytef*>(text.data()), static_cast<uInt>(text.size()));
+  if (crc != crcs.at(version->first)) b.fail("zip entry '" + version->first + "' fails its CRC");
+  const std::string_view digits = text.substr(0, text.find_last_not_of('\n') + 1);
+  const bool numeric = !digits.empty() && digits.size() <= 4 && digits.find_first_not_of("0123456789") == std::string_view::npos;
+  const uint64_t number = numeric ? std::stoull(std::string(digits)) : 0;
+  if (number < caffe2::serialize::kMinSupportedFileFormatVersion || number > caffe2::serialize::kMaxSupportedFileFormatVersion)
+    b.fail("file format version '" + std::string(text.substr(0, 16)) + "' (this LibTorch reads " +
+           std::to_string(caffe2::serialize::kMinSupportedFileFormatVersion) + " to " +
+           std::to_string(caffe2::serialize::kMaxSupportedFileFormatVersion) + ")");
 }
 
 }  // namespace smartway::model

@@ -8,7 +8,9 @@
 // before finding that the bytes are not there. A 1 KiB hostile file could make it touch 4 GiB
 // per string. The check needs no torch: every zip entry must be stored (torch.save never
 // compresses) and lie inside the file, and every length-prefixed argument of each data.pkl
-// pickle must fit in the bytes that remain.
+// pickle must fit in the bytes that remain. It also checks what LibTorch's reader constructor
+// would throw on (no folder, no valid version record, duplicate names), because a throwing
+// constructor leaks miniz's state.
 #include <string>
 #include <string_view>
 

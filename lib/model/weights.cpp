@@ -21,13 +21,59 @@ const std::vector<std::string>& smartwayUnusedKeys() {
   return keys;
 }
 
+namespace {
+// LibTorch 1.13 rebuilds a pickled tensor with whatever sizes, strides and offset the file says,
+// over a storage of whatever length the file holds: a 1-byte storage can carry a [10^6] view,
+// and reading it reads past the buffer (found by the checkpoint fuzzer). So every tensor in an
+// unpickled value must lie inside its storage.
+void checkTensorsInsideStorage(const c10::IValue& root, const std::string& what) {
+  std::vector<std::pair<c10::IValue, int>> todo{{root, 0}};  // (value, nesting depth)
+  while (!todo.empty()) {
+    const auto [v, depth] = todo.back();
+    todo.pop_back();
+    if (depth > 64) throw InputError(what + ": values nested more than 64 deep");
+    if (v.isGenericDict()) {
+      for (const auto& item : v.toGenericDict()) {
+        todo.emplace_back(item.key(), depth + 1);
+        todo.emplace_back(item.value(), depth + 1);
+      }
+    } else if (v.isList()) {
+      for (const auto& item : v.toListRef()) todo.emplace_back(item, depth + 1);
+    } else if (v.isTuple()) {
+      for (const auto& item : v.toTupleRef().elements()) todo.emplace_back(item, depth + 1);
+    } else if (v.isTensor()) {
+      const auto& t = v.toTensor();
+      if (t.layout() != torch::kStrided || !t.has_storage()) throw InputError(what + ": a tensor that is not dense");
+      if (t.numel() == 0) continue;
+      // One past the highest element the view touches, in elements (128-bit: no product of two
+      // int64 overflows, and the sum stops growing once it exceeds the storage).
+      using Wide = unsigned __int128;
+      const Wide capacity = t.storage().nbytes() / t.element_size();
+      bool valid = t.storage_offset() >= 0;
+      Wide end = valid ? Wide(t.storage_offset()) + 1 : 0;
+      for (int64_t d = 0; d < t.dim() && valid; ++d) {
+        valid = t.stride(d) >= 0 && t.size(d) > 0;
+        if (valid) end += Wide(t.size(d) - 1) * Wide(t.stride(d));
+        valid = valid && end <= capacity;
+      }
+      if (!valid || end > capacity)
+        throw InputError(what + ": a tensor of shape " + c10::str(t.sizes()) + " does not fit in its storage of " +
+                         std::to_string(t.storage().nbytes()) + " bytes");
+    }
+  }
+}
+}  // namespace
+
 c10::IValue unpickle(const std::string& bytes, const std::string& what) {
   checkTorchArchive(bytes, what);  // LibTorch's reader would allocate whatever the file claims
+  c10::IValue value;
   try {
-    return torch::pickle_load(std::vector<char>(bytes.begin(), bytes.end()));
+    value = torch::pickle_load(std::vector<char>(bytes.begin(), bytes.end()));
   } catch (const std::exception& e) {
     throw InputError(what + ": " + std::string(e.what()).substr(0, 300));
   }
+  checkTensorsInsideStorage(value, what);
+  return value;
 }
 
 std::map<std::string, torch::Tensor> readTensorDict(const fs::path& path) {

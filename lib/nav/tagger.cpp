@@ -7,12 +7,15 @@
 #include <fstream>
 #include <mutex>
 
+#include "core/atomic_file.h"
 #include "core/config.h"
 #include "core/errors.h"
+#include "model/torch_archive.h"
 #include "nav/scene_assets.h"
 #include "sim/scene.h"
 
 namespace smartway::nav {
+namespace fs = std::filesystem;
 
 TaggerConfig TaggerConfig::fromConfig(const core::ConfigSection& s) {
   using core::Bounds;
@@ -73,6 +76,10 @@ class TorchScriptTagger : public Tagger {
       if (!line.empty()) labels_.push_back(line);
     }
     if (labels_.empty()) throw core::InputError("tagger.labels: " + c_.labels + " lists no labels");
+    // A TorchScript model is a program: only trusted files belong here. The archive check still
+    // stops a corrupt or truncated file from making LibTorch allocate what it claims.
+    if (!fs::exists(c_.model)) throw core::InputError("tagger.model: " + c_.model + " not found");
+    model::checkTorchArchive(core::readFile(c_.model), "tagger.model " + c_.model);
     try {
       module_ = torch::jit::load(c_.model);
     } catch (const c10::Error& e) {

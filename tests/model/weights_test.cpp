@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include "core/atomic_file.h"
 #include "core/errors.h"
 #include "testing/support.h"
 
@@ -93,6 +94,27 @@ TEST(Weights, BadFilesAreInputErrors) {
                                                (dir / "nontensor.pt").string() + "')\"");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_THROW(readTensorDict(dir / "nontensor.pt"), core::InputError);
+}
+
+// Views are kept as Python saved them (offset and strides into a larger storage); a view that
+// claims more than its storage holds is refused (found by the checkpoint fuzzer: LibTorch 1.13
+// rebuilt it and the reader copied past the buffer).
+TEST(Weights, ViewsInsideTheirStorageLoadAndOthersAreRefused) {
+  smartway::testing::TempDir dir;
+  const auto r = smartway::testing::runCommand(
+      smartway::testing::python() + " -c \"import torch; t = torch.arange(12.).view(3, 4); torch.save({'v': t[:, 1:3], 'w': t}, '" +
+      (dir / "views.pt").string() + "')\"");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto d = readTensorDict(dir / "views.pt");
+  EXPECT_TRUE(torch::equal(d.at("v"), torch::arange(12.).view({3, 4}).slice(1, 1, 3)));
+  const std::string hostile =
+      core::readFile(smartway::testing::projectRoot() / "tests/fuzz/corpus/checkpoint/torch_tensor_past_storage").substr(1);
+  try {
+    unpickle(hostile, "c.pt");
+    FAIL() << "a view past its storage was accepted";
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("does not fit in its storage"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "core/atomic_file.h"
 #include "core/config.h"
 #include "core/errors.h"
 #include "nav/fixture.h"
@@ -84,6 +85,17 @@ TEST(Tagger, AModelAndLabelListThatDisagreeAreRefused) {
   smartway::testing::writeText(dir / "junk.pt", "not a model");
   c.model = (dir / "junk.pt").string();
   EXPECT_THROW(makeTagger(c), core::InputError);
+  // A truncated model stops at the archive check, before LibTorch reads it.
+  const std::string model = core::readFile(dir / "tagger.pt");
+  smartway::testing::writeText(dir / "cut.pt", model.substr(0, model.size() - 200));
+  c.model = (dir / "cut.pt").string();
+  try {
+    makeTagger(c);
+    FAIL();
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("tagger.model"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("truncated"), std::string::npos) << e.what();
+  }
   const auto cfg = core::Config::fromString("tagger: {type: torchscript}");
   EXPECT_THROW(TaggerConfig::fromConfig(cfg.root().section("tagger")), core::ConfigError);
 }
