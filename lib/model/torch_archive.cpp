@@ -4,11 +4,12 @@
 
 #include <caffe2/serialize/versions.h>  // constants only: no torch
 
-#include <cstdint>
 #include <cctype>
+#include <cstdint>
 #include <map>
 #include <set>
 #include <string>
+#include <vector>
 
 #include "core/errors.h"
 
@@ -29,8 +30,11 @@ struct Bytes {
   bool signature(size_t at, const char* sig) const { return at <= data.size() && data.substr(at, 4) == std::string_view(sig, 4); }
 };
 
-// Walks one pickle (protocols 0-5): every length-prefixed argument must fit in what remains and
-// every newline-terminated one must have its newline.
+// Walks one pickle (protocols 0-5) the way pickletools does, without building values: every
+// length-prefixed argument fits in what remains, every newline-terminated one has its newline,
+// every opcode finds the items it pops (above the topmost mark, and a mark where it needs one),
+// every memo get names a slot put before, and STOP leaves exactly one value. LibTorch 1.13's
+// unpickler checks none of the stack: a TUPLE2 on a one-item stack freed a wild pointer.
 void walkPickle(const Bytes& b, const std::string& name) {
   const std::string_view p = b.data;
   auto fail = [&](size_t at, const std::string& why) { b.fail(name + ", pickle byte " + std::to_string(at) + ": " + why); };
@@ -39,13 +43,16 @@ void walkPickle(const Bytes& b, const std::string& name) {
     if (n > p.size() - at)
       fail(at, std::string(kind) + " claims " + std::to_string(n) + " bytes, " + std::to_string(p.size() - at) + " remain");
   };
-  auto lines = [&](int count) {
-    for (int k = 0; k < count; ++k) {
-      const size_t nl = p.find('\n', i);
-      if (nl == std::string_view::npos) fail(i, "an argument without its newline");
-      i = nl + 1;
-    }
+  auto line = [&]() {  // a newline-terminated argument
+    const size_t nl = p.find('\n', i);
+    if (nl == std::string_view::npos) fail(i, "an argument without its newline");
+    const std::string_view text = p.substr(i, nl - i);
+    i = nl + 1;
+    return text;
   };
+  // The stack as counts: items above each mark (marks.size() + 1 groups; the last is the top).
+  std::vector<uint64_t> groups{0};
+  std::set<uint64_t> memo;
   while (i < p.size()) {
     const size_t at = i;
     const auto op = static_cast<uint8_t>(p[i++]);
@@ -57,33 +64,80 @@ void walkPickle(const Bytes& b, const std::string& name) {
       need(i, n, "a string or number");
       i += n;
     };
+    auto fixed = [&](size_t n) {  // an argument of n bytes; returns it little-endian (n <= 8)
+      need(i, n, "an argument");
+      const uint64_t v = b.le(i, int(n));
+      i += n;
+      return v;
+    };
+    auto pops = [&](uint64_t n, uint64_t pushes) {
+      if (groups.back() < n)
+        fail(at, "opcode 0x" + std::string(1, "0123456789abcdef"[op >> 4]) + "0123456789abcdef"[op & 15] + " pops " +
+                     std::to_string(n) + " items, the stack holds " + std::to_string(groups.back()) + " above its mark");
+      groups.back() = groups.back() - n + pushes;
+    };
+    auto toMark = [&](uint64_t below, uint64_t pushes) {  // pops to the topmost mark and the mark
+      if (groups.size() < 2) fail(at, "an opcode that needs a mark, with none on the stack");
+      groups.pop_back();
+      pops(below, below + pushes);
+    };
+    auto put = [&](uint64_t index) {
+      if (index > p.size()) fail(at, "memo index " + std::to_string(index) + " in a pickle of " + std::to_string(p.size()) + " bytes");
+      pops(1, 1);
+      memo.insert(index);
+    };
+    auto get = [&](uint64_t index) {
+      if (!memo.count(index)) fail(at, "memo slot " + std::to_string(index) + " read before it is written");
+      pops(0, 1);
+    };
+    auto decimal = [&](std::string_view text) {
+      if (text.empty() || text.size() > 18 || text.find_first_not_of("0123456789") != std::string_view::npos)
+        fail(at, "a memo index that is not a number");
+      return std::stoull(std::string(text));
+    };
     switch (op) {
-      case '.': return;  // STOP
-      case 0x80: case 'K': case 'q': case 'h': case 0x82: need(i, 1, "an argument"); i += 1; break;
-      case 'M': case 0x83: need(i, 2, "an argument"); i += 2; break;
-      case 'r': {  // LONG_BINPUT: LibTorch resizes its memo table to the index (16 bytes per slot)
-        need(i, 4, "an argument");
-        const uint64_t index = b.le(i, 4);
-        if (index > p.size()) fail(at, "memo index " + std::to_string(index) + " in a pickle of " + std::to_string(p.size()) + " bytes");
-        i += 4;
+      case '.':  // STOP
+        if (groups.size() != 1 || groups.back() != 1) fail(at, "STOP with the stack not holding exactly one value");
+        return;
+      case 0x80: fixed(1); break;                                   // PROTO
+      case 0x95: { const uint64_t n = fixed(8); need(i, n, "a frame"); break; }  // FRAME
+      case '(': groups.push_back(0); break;                          // MARK
+      case 'K': case 0x82: fixed(1); pops(0, 1); break;             // BININT1, EXT1
+      case 'M': case 0x83: fixed(2); pops(0, 1); break;             // BININT2, EXT2
+      case 'J': case 0x84: fixed(4); pops(0, 1); break;             // BININT, EXT4
+      case 'G': fixed(8); pops(0, 1); break;                        // BINFLOAT
+      case 0x8a: case 'U': case 0x8c: case 'C': length(1); pops(0, 1); break;
+      case 0x8b: case 'T': case 'X': case 'B': length(4); pops(0, 1); break;
+      case 0x8d: case 0x8e: case 0x96: length(8); pops(0, 1); break;
+      case 'I': case 'L': case 'F': case 'S': case 'V': case 'P': line(); pops(0, 1); break;
+      case 'c': line(); line(); pops(0, 1); break;                  // GLOBAL
+      case 'N': case 0x88: case 0x89: case ']': case ')': case '}': case 0x8f: case 0x97: pops(0, 1); break;
+      case 'q': put(fixed(1)); break;                               // BINPUT
+      case 'r': put(fixed(4)); break;                               // LONG_BINPUT: LibTorch resizes its memo to it
+      case 'p': put(decimal(line())); break;                        // PUT
+      case 0x94: put(memo.size()); break;                           // MEMOIZE
+      case 'h': get(fixed(1)); break;                               // BINGET
+      case 'j': get(fixed(4)); break;                               // LONG_BINGET
+      case 'g': get(decimal(line())); break;                        // GET
+      case '0': pops(1, 0); break;                                  // POP
+      case '1': toMark(0, 0); break;                                // POP_MARK
+      case '2': pops(1, 2); break;                                  // DUP
+      case 'Q': case 0x85: case 0x98: pops(1, 1); break;            // BINPERSID, TUPLE1, READONLY_BUFFER
+      case 0x86: case 'R': case 0x81: case 0x93: pops(2, 1); break; // TUPLE2, REDUCE, NEWOBJ, STACK_GLOBAL
+      case 0x87: case 0x92: pops(3, 1); break;                      // TUPLE3, NEWOBJ_EX
+      case 'a': case 'b': pops(2, 1); break;                        // APPEND, BUILD
+      case 's': pops(3, 1); break;                                  // SETITEM
+      case 't': case 'l': case 'd': case 0x91: toMark(0, 1); break; // TUPLE, LIST, DICT, FROZENSET
+      case 'i': line(); line(); toMark(0, 1); break;                // INST
+      case 'o':                                                     // OBJ: its class is the mark's first item
+        if (groups.back() < 1) fail(at, "OBJ without a class above its mark");
+        toMark(0, 1);
         break;
-      }
-      case 'J': case 'j': case 0x84: need(i, 4, "an argument"); i += 4; break;
-      case 'G': need(i, 8, "a float"); i += 8; break;
-      case 0x95: need(i, 8, "a frame length"); need(i + 8, b.le(i, 8), "a frame"); i += 8; break;
-      case 0x8a: case 'U': case 0x8c: case 'C': length(1); break;
-      case 0x8b: case 'T': case 'X': case 'B': length(4); break;
-      case 0x8d: case 0x8e: case 0x96: length(8); break;
-      case 'c': case 'i': lines(2); break;
-      case 'I': case 'L': case 'F': case 'S': case 'V': case 'p': case 'g': case 'P': lines(1); break;
-      case 'N': case 0x88: case 0x89: case '(': case '0': case '1': case '2': case ']': case ')': case '}':
-      case 0x8f: case 'a': case 'e': case 'l': case 'd': case 's': case 'u': case 't': case 0x85: case 0x86:
-      case 0x87: case 'R': case 'b': case 0x81: case 0x92: case 0x93: case 0x94: case 'Q': case 0x90:
-      case 0x91: case 'o': case 0x97: case 0x98:
-        break;
-      default: return;  // not a pickle opcode: LibTorch's unpickler refuses it
+      case 'e': case 'u': case 0x90: toMark(1, 0); break;           // APPENDS, SETITEMS, ADDITEMS
+      default: fail(at, "not a pickle opcode");
     }
   }
+  fail(i, "the pickle ends without STOP");
 }
 
 }  // namespace
@@ -128,8 +182,13 @@ void checkTorchArchive(std::string_view data, const std::string& what) {
     if (b.le(at + 8, 2) & (1 | 32 | 64)) b.fail("zip entry '" + name + "' is encrypted");
     // miniz reads a directory entry (name ending in '/', or the DOS directory attribute) as empty
     if ((!name.empty() && name.back() == '/') || (b.le(at + 38, 4) & 0x10)) b.fail("zip entry '" + name + "' is a directory");
-    const bool pickle = name.size() > 4 && name.compare(name.size() - 4, 4, ".pkl") == 0;  // data.pkl, constants.pkl
-    const bool version = name.size() >= 7 && name.compare(name.size() - 7, 7, "version") == 0;
+    std::string folded = name;  // LibTorch looks records up ignoring case ("data.pkL" is its data.pkl)
+    for (char& c : folded) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    const auto endsWith = [&](std::string_view end) {
+      return folded.size() >= end.size() && folded.compare(folded.size() - end.size(), end.size(), end) == 0;
+    };
+    const bool pickle = endsWith(".pkl");  // data.pkl, constants.pkl
+    const bool version = endsWith("version");
     if ((pickle || version) && (method != 0 || packed != size))
       b.fail("zip entry '" + name + "' is compressed (torch.save stores its pickles uncompressed)");
     // Other entries (TorchScript's code) may be deflated; miniz allocates the declared size, so it
@@ -144,8 +203,6 @@ void checkTorchArchive(std::string_view data, const std::string& what) {
       b.fail("zip entry '" + name + "' claims " + std::to_string(packed) + " bytes, more than the file holds");
     if (pickle) walkPickle(Bytes{data.substr(start, packed), what}, name);
     if (e == 0) first = name;
-    std::string folded = name;  // LibTorch looks records up ignoring case
-    for (char& c : folded) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
     if (!folded_names.insert(folded).second) b.fail("zip entry '" + name + "' appears twice");
     records.emplace(name, data.substr(start, packed));
     crcs.emplace(name, crc);

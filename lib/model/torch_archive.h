@@ -17,8 +17,8 @@
 namespace smartway::model {
 
 /// Throws core::InputError("<what>: <reason>") when `bytes` is not a well-formed torch.save zip
-/// archive in the sense above. Opcodes it does not know end its pickle walk (LibTorch then
-/// rejects them itself).
+/// archive in the sense above, or when a pickle in it is malformed (walkPickle in the .cpp: lengths,
+/// stack, memo and STOP checked as pickletools does).
 void checkTorchArchive(std::string_view bytes, const std::string& what);
 
 }  // namespace smartway::model

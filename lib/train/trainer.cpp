@@ -16,9 +16,10 @@
 #include "core/progress.h"
 #include "data/waypoint_store.h"
 #include "eval/metrics_json.h"
-#include "model/nms.h"
-#include "model/weights.h"
 #include "model/checkpoint.h"
+#include "model/nms.h"
+#include "model/torch_archive.h"
+#include "model/weights.h"
 #include "train/evaluation.h"
 #include "train/feature_cache.h"
 
@@ -149,10 +150,17 @@ std::vector<EpochRecord> trainWaypointPredictor(const model::WaypointModelConfig
     if (c.encoder_hash != encoder_hash)
       throw core::InputError("--resume: the encoders' weights differ from the checkpoint's");
     model::loadStateDict(*predictor, c.predictor);
-    std::istringstream ss(c.optimizer_state);
-    torch::serialize::InputArchive archive;
-    archive.load_from(ss);
-    optimizer.load(archive);
+    // An archive of its own (torch::serialize::OutputArchive), checked like any torch file.
+    model::checkTorchArchive(c.optimizer_state, "--resume: the optimizer state in " + (ckpt_dir / "latest.pt").string());
+    try {
+      std::istringstream ss(c.optimizer_state);
+      torch::serialize::InputArchive archive;
+      archive.load_from(ss);
+      optimizer.load(archive);
+    } catch (const c10::Error& e) {
+      throw core::InputError("--resume: " + (ckpt_dir / "latest.pt").string() + " holds an unreadable optimizer state: " +
+                             e.what_without_backtrace());
+    }
     first_epoch = c.epoch + 1;
     best = c.best_value;
     have_best = true;
@@ -171,7 +179,11 @@ std::vector<EpochRecord> trainWaypointPredictor(const model::WaypointModelConfig
                                " is not an epoch record: " + e.what());
       }
     }
-    history.push_back(recordFromJson(nlohmann::json::parse(c.metrics_json)));
+    try {
+      history.push_back(recordFromJson(nlohmann::json::parse(c.metrics_json)));
+    } catch (const nlohmann::json::exception& e) {
+      throw core::InputError("--resume: " + (ckpt_dir / "latest.pt").string() + " holds no epoch record: " + e.what());
+    }
     writeHistory(out_dir, history);
     spdlog::info("resuming after epoch {} ({} = {:.4f})", c.epoch, config.best_metric, best);
   }

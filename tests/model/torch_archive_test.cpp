@@ -69,6 +69,28 @@ TEST(TorchArchive, AStringLongerThanTheFileIsRefusedBeforeLibTorchAllocatesIt) {
   // And one whose LONG_BINPUT memo index would make LibTorch resize its memo table to 26 GB.
   const std::string memo = corpusFile("torch_pickle_26gb_memo");
   EXPECT_NE(messageOf(memo).find("memo index 1661166452"), std::string::npos) << messageOf(memo);
+  // The pickle named "data.pkL": LibTorch finds it ignoring case, so the walk must too.
+  const std::string renamed = corpusFile("torch_pickle_name_case");
+  EXPECT_NE(messageOf(renamed).find("data.pkL, pickle byte"), std::string::npos) << messageOf(renamed);
+}
+
+// LibTorch's unpickler trusts the stack: the fuzzer's pickle ending in TUPLE2 over one value
+// made it free a wild pointer. The walk keeps pickletools' stack discipline instead.
+TEST(TorchArchive, APickleThatPopsWhatIsNotThereIsRefused) {
+  const std::string short_stack = corpusFile("torch_pickle_short_stack");
+  EXPECT_NE(messageOf(short_stack).find("pops 2 items, the stack holds 1"), std::string::npos) << messageOf(short_stack);
+  EXPECT_THROW(parseTensorDict(short_stack, "w.pt"), core::InputError);
+  smartway::testing::TempDir dir;
+  const std::string good = libtorchArchive(dir.path());
+  const Entry pickle = entryOf(good, "data.pkl");
+  ASSERT_EQ(good[pickle.start + pickle.size - 1], '.');
+  std::string cases[] = {good, good, good};
+  cases[0][pickle.start + pickle.size - 1] = ')';  // STOP replaced: a second value, and no STOP
+  ASSERT_EQ(good[pickle.start + pickle.size - 3], 'q');  // the last BINPUT, before STOP
+  cases[1][pickle.start + pickle.size - 3] = 'h';  // now a BINGET of the slot it was to write
+  cases[2][pickle.start + 2] = 'e';                // APPENDS with no mark
+  const char* expected[] = {"ends without STOP", "memo slot", "needs a mark"};
+  for (int k = 0; k < 3; ++k) EXPECT_NE(messageOf(cases[k]).find(expected[k]), std::string::npos) << k << ": " << messageOf(cases[k]);
 }
 
 TEST(TorchArchive, CompressedTruncatedAndForeignFilesAreRefused) {

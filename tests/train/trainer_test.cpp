@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include "core/atomic_file.h"
 #include "core/errors.h"
 #include "fixture.h"
 #include "model/weights.h"
@@ -37,6 +38,32 @@ TEST(Trainer, TrainsWritesRunFolderAndResumesExactly) {
   for (const auto& [k, v] : a.predictor) worst = std::max(worst, (v - b.predictor.at(k)).abs().max().item<double>());
   EXPECT_LT(worst, 1e-6);
   EXPECT_NEAR(straight.back().val.open_pct, resumed.back().val.open_pct, 1e-9);
+}
+
+// A checkpoint is outside input on --resume too: a corrupt epoch record or optimizer state is
+// bad input (exit 2), named, and the checkpoint is left as it was.
+TEST(Trainer, ACorruptCheckpointStopsTheResumeAsBadInput) {
+  smartway::testing::TempDir dir;
+  trainWaypointPredictor(fixture::modelConfig(), fixture::modelYaml(), fixture::trainConfig(1), dir / "run", false);
+  const fs::path latest = dir / "run/checkpoints/latest.pt";
+  const model::Checkpoint good = model::loadCheckpoint(latest);
+  const auto resumeFails = [&](const model::Checkpoint& c, const std::string& expected) {
+    model::saveCheckpoint(latest, c);
+    const std::string before = core::readFile(latest);
+    try {
+      trainWaypointPredictor(fixture::modelConfig(), fixture::modelYaml(), fixture::trainConfig(2), dir / "run", true);
+      ADD_FAILURE() << "resumed from a corrupt checkpoint";
+    } catch (const core::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
+    }
+    EXPECT_EQ(core::readFile(latest), before);
+  };
+  model::Checkpoint bad_record = good;
+  bad_record.metrics_json = "{\"epoch\": 1";
+  resumeFails(bad_record, "holds no epoch record");
+  model::Checkpoint bad_optimizer = good;
+  bad_optimizer.optimizer_state = "not an archive";
+  resumeFails(bad_optimizer, "optimizer state");
 }
 
 TEST(Trainer, Bf16HeadTrainsOnFp32MasterWeights) {
