@@ -9,7 +9,9 @@
 #include <spdlog/spdlog.h>
 
 #include <cmath>
+#include <cstddef>
 #include <cstring>
+#include <limits>
 #include <fstream>
 #include <functional>
 #include <mutex>
@@ -51,6 +53,66 @@ class LoggingContext : public rcContext {
  private:
   std::string errors_;
 };
+
+// Detour trusts tile data: it lays its arrays out from the header's counts and follows every
+// index in them without a bounds check. A cache file from elsewhere is checked against the
+// layout dtCreateNavMeshData writes (one tile, no off-mesh connections) before Detour sees it.
+// Returns why it is not such a tile, or "" when it is.
+std::string tileDataProblem(const unsigned char* data, size_t size) {
+  if (size < sizeof(dtMeshHeader)) return "shorter than a tile header";
+  dtMeshHeader h;
+  std::memcpy(&h, data, sizeof h);
+  if (h.magic != DT_NAVMESH_MAGIC || h.version != DT_NAVMESH_VERSION) return "not Detour tile data of version " + std::to_string(DT_NAVMESH_VERSION);
+  if (h.x != 0 || h.y != 0 || h.layer != 0 || h.offMeshConCount != 0) return "not a single tile without off-mesh links";
+  for (const int count : {h.polyCount, h.vertCount, h.maxLinkCount, h.detailMeshCount, h.detailVertCount, h.detailTriCount, h.bvNodeCount})
+    if (count < 0) return "a negative count";
+  if (h.polyCount == 0 || h.detailMeshCount != h.polyCount) return "polygon and detail mesh counts disagree";
+  const auto align4 = [](uint64_t n) { return (n + 3) & ~uint64_t(3); };
+  const uint64_t offsets[] = {
+      align4(sizeof(dtMeshHeader)),
+      align4(sizeof(float) * 3 * uint64_t(h.vertCount)),
+      align4(sizeof(dtPoly) * uint64_t(h.polyCount)),
+      align4(sizeof(dtLink) * uint64_t(h.maxLinkCount)),
+      align4(sizeof(dtPolyDetail) * uint64_t(h.detailMeshCount)),
+      align4(sizeof(float) * 3 * uint64_t(h.detailVertCount)),
+      align4(4 * uint64_t(h.detailTriCount)),
+      align4(sizeof(dtBVNode) * uint64_t(h.bvNodeCount))};
+  uint64_t at[8], total = 0;
+  for (int k = 0; k < 8; ++k) at[k] = total, total += offsets[k];
+  if (total != size) return "its counts describe " + std::to_string(total) + " bytes, the file holds " + std::to_string(size);
+  const auto* polys = reinterpret_cast<const dtPoly*>(data + at[2]);
+  const auto* details = reinterpret_cast<const dtPolyDetail*>(data + at[4]);
+  const unsigned char* tris = data + at[6];
+  for (int i = 0; i < h.polyCount; ++i) {
+    dtPoly poly;
+    dtPolyDetail detail;
+    std::memcpy(&poly, polys + i, sizeof poly);
+    std::memcpy(&detail, details + i, sizeof detail);
+    if (poly.vertCount < 3 || poly.vertCount > DT_VERTS_PER_POLYGON || poly.getType() != DT_POLYTYPE_GROUND)
+      return "polygon " + std::to_string(i) + " is not a ground polygon of 3 to 6 vertices";
+    for (int j = 0; j < poly.vertCount; ++j) {
+      const bool external = poly.neis[j] & DT_EXT_LINK;
+      if (poly.verts[j] >= h.vertCount || (!external && poly.neis[j] > h.polyCount))
+        return "polygon " + std::to_string(i) + " names a vertex or neighbour that is not there";
+    }
+    if (uint64_t(detail.vertBase) + detail.vertCount > uint64_t(h.detailVertCount) ||
+        uint64_t(detail.triBase) + detail.triCount > uint64_t(h.detailTriCount))
+      return "detail mesh " + std::to_string(i) + " runs past the detail arrays";
+    for (unsigned t = 0; t < detail.triCount; ++t)
+      for (int k = 0; k < 3; ++k)
+        if (tris[4 * (uint64_t(detail.triBase) + t) + k] >= poly.vertCount + detail.vertCount)
+          return "detail triangle of polygon " + std::to_string(i) + " names a vertex that is not there";
+  }
+  const auto* nodes = reinterpret_cast<const dtBVNode*>(data + at[7]);
+  for (int n = 0; n < h.bvNodeCount; ++n) {
+    int index;
+    std::memcpy(&index, reinterpret_cast<const unsigned char*>(nodes + n) + offsetof(dtBVNode, i), sizeof index);
+    // A leaf names a polygon; an inner node's escape index skips its subtree.
+    if (index >= h.polyCount || (index < 0 && (index == std::numeric_limits<int>::min() || n + int64_t(-index) > h.bvNodeCount)))
+      return "bounding-volume node " + std::to_string(n) + " points outside the tree";
+  }
+  return "";
+}
 
 // Detour's status word as words: the failure and its detail bits.
 std::string statusText(dtStatus status) {
@@ -406,6 +468,8 @@ NavMesh NavMesh::load(const fs::path& path) {
   take(f.data(), nfields * sizeof(double));
   take(&size, 4);
   if (pos + size != bytes.size()) throw fail("data size does not match the file");
+  if (const std::string problem = tileDataProblem(reinterpret_cast<const unsigned char*>(bytes.data()) + pos, size); !problem.empty())
+    throw fail("its Detour tile: " + problem);
   auto* data = static_cast<unsigned char*>(dtAlloc(size, DT_ALLOC_PERM));
   std::memcpy(data, bytes.data() + pos, size);
   auto impl = std::make_unique<Impl>();

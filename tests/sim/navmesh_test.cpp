@@ -1,7 +1,10 @@
 #include "sim/navmesh.h"
 
+#include <DetourNavMesh.h>
 #include <gtest/gtest.h>
 
+#include <cstddef>
+#include <cstring>
 #include <random>
 #include <thread>
 
@@ -96,6 +99,39 @@ TEST(NavMesh, CorruptCacheIsInputError) {
   const std::string bytes = core::readFile(dir / "ok.navmesh");
   smartway::testing::writeText(dir / "cut.navmesh", bytes.substr(0, bytes.size() / 2));
   EXPECT_THROW(NavMesh::load(dir / "cut.navmesh"), core::InputError);
+}
+
+// Detour follows the tile's counts and indices without bounds checks, so a cache from elsewhere
+// is checked first: each corruption below would make it read outside the tile.
+TEST(NavMesh, CorruptTileDataIsRefusedBeforeDetourReadsIt) {
+  smartway::testing::TempDir dir;
+  NavMesh::build(fixtures::wallScene()).save(dir / "ok.navmesh");
+  const std::string good = core::readFile(dir / "ok.navmesh");
+  const size_t tile = 4 + 4 + 4 + 13 * sizeof(double) + 4;  // magic, version, config block, data size
+  dtMeshHeader h;
+  std::memcpy(&h, good.data() + tile, sizeof h);
+  ASSERT_EQ(h.magic, DT_NAVMESH_MAGIC);
+  ASSERT_GT(h.bvNodeCount, 0);
+  const size_t polys = tile + 4 * ((sizeof(dtMeshHeader) + 3) / 4) + 4 * ((12 * size_t(h.vertCount) + 3) / 4);
+  const size_t nodes = good.size() - sizeof(dtBVNode) * size_t(h.bvNodeCount);
+  const auto corrupt = [&](const std::string& name, size_t at, const void* value, size_t n, const std::string& expected) {
+    std::string bytes = good;
+    std::memcpy(bytes.data() + at, value, n);
+    smartway::testing::writeText(dir / name, bytes);
+    try {
+      NavMesh::load(dir / name);
+      ADD_FAILURE() << name << " loaded";
+    } catch (const core::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
+    }
+  };
+  const int more_polys = h.polyCount + 1000, more_verts = h.vertCount + 1;
+  corrupt("polys.navmesh", tile + offsetof(dtMeshHeader, polyCount), &more_polys, 4, "polygon and detail mesh counts disagree");
+  corrupt("verts.navmesh", tile + offsetof(dtMeshHeader, vertCount), &more_verts, 4, "counts describe");
+  const unsigned short far_vertex = 0xfff0;
+  corrupt("vertex.navmesh", polys + offsetof(dtPoly, verts), &far_vertex, 2, "names a vertex or neighbour");
+  const int far_poly = h.polyCount + 5;
+  corrupt("node.navmesh", nodes + offsetof(dtBVNode, i), &far_poly, 4, "bounding-volume node 0");
 }
 
 TEST(NavMesh, SceneWithoutNavigableAreaIsInputError) {
