@@ -11,9 +11,9 @@
 #include <cmath>
 #include <cstddef>
 #include <cstring>
-#include <limits>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <mutex>
 #include <string>
 
@@ -80,6 +80,20 @@ std::string tileDataProblem(const unsigned char* data, size_t size) {
   uint64_t at[8], total = 0;
   for (int k = 0; k < 8; ++k) at[k] = total, total += offsets[k];
   if (total != size) return "its counts describe " + std::to_string(total) + " bytes, the file holds " + std::to_string(size);
+  // Coordinates inside the tile's bounds (within 1 m), and those within 1000 km: Detour's
+  // closest-edge search starts at FLT_MAX and dereferences a null edge when every distance is
+  // infinite or NaN (found by the navmesh fuzzer).
+  for (int axis = 0; axis < 3; ++axis)
+    if (!(std::fabs(h.bmin[axis]) <= 1e6f && std::fabs(h.bmax[axis]) <= 1e6f && h.bmin[axis] <= h.bmax[axis]))
+      return "tile bounds that are not finite, ordered and within 1000 km";
+  for (const int section : {1, 5}) {  // vertices, detail vertices
+    const uint64_t count = section == 1 ? h.vertCount : h.detailVertCount;
+    for (uint64_t k = 0; k < 3 * count; ++k) {
+      float v;
+      std::memcpy(&v, data + at[section] + 4 * k, 4);
+      if (!(v >= h.bmin[k % 3] - 1.0f && v <= h.bmax[k % 3] + 1.0f)) return "a vertex outside the tile's bounds";
+    }
+  }
   const auto* polys = reinterpret_cast<const dtPoly*>(data + at[2]);
   const auto* details = reinterpret_cast<const dtPolyDetail*>(data + at[4]);
   const unsigned char* tris = data + at[6];
@@ -98,10 +112,19 @@ std::string tileDataProblem(const unsigned char* data, size_t size) {
     if (uint64_t(detail.vertBase) + detail.vertCount > uint64_t(h.detailVertCount) ||
         uint64_t(detail.triBase) + detail.triCount > uint64_t(h.detailTriCount))
       return "detail mesh " + std::to_string(i) + " runs past the detail arrays";
-    for (unsigned t = 0; t < detail.triCount; ++t)
-      for (int k = 0; k < 3; ++k)
-        if (tris[4 * (uint64_t(detail.triBase) + t) + k] >= poly.vertCount + detail.vertCount)
-          return "detail triangle of polygon " + std::to_string(i) + " names a vertex that is not there";
+    // Triangles of three different vertices that exist, at least one edge flagged as the
+    // polygon's boundary: Detour's closest-edge search dereferences a null edge when it finds no
+    // edge to start from (found by the navmesh fuzzer).
+    bool boundary = false;
+    for (unsigned t = 0; t < detail.triCount; ++t) {
+      const unsigned char* tri = tris + 4 * (uint64_t(detail.triBase) + t);
+      for (int k = 0; k < 3; ++k) {
+        if (tri[k] >= poly.vertCount + detail.vertCount || tri[k] == tri[(k + 1) % 3])
+          return "detail triangle of polygon " + std::to_string(i) + " names a vertex that is not there, or one twice";
+        boundary = boundary || (dtGetDetailTriEdgeFlags(tri[3], k) & DT_DETAIL_EDGE_BOUNDARY);
+      }
+    }
+    if (!boundary) return "polygon " + std::to_string(i) + " has no detail edge on its boundary";
   }
   const auto* nodes = reinterpret_cast<const dtBVNode*>(data + at[7]);
   for (int n = 0; n < h.bvNodeCount; ++n) {

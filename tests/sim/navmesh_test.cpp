@@ -132,6 +132,10 @@ TEST(NavMesh, CorruptTileDataIsRefusedBeforeDetourReadsIt) {
   corrupt("vertex.navmesh", polys + offsetof(dtPoly, verts), &far_vertex, 2, "names a vertex or neighbour");
   const int far_poly = h.polyCount + 5;
   corrupt("node.navmesh", nodes + offsetof(dtBVNode, i), &far_poly, 4, "bounding-volume node 0");
+  // What the navmesh fuzzer found crashing Detour's queries (a null edge in its closest-point
+  // search), each now refused at load.
+  for (const char* found : {"detour_null_edge_1", "detour_null_edge_2", "detour_null_boundary_edge"})
+    EXPECT_THROW(NavMesh::load(smartway::testing::projectRoot() / "tests/fuzz/corpus/navmesh" / found), core::InputError) << found;
 }
 
 TEST(NavMesh, SceneWithoutNavigableAreaIsInputError) {
