@@ -78,14 +78,20 @@ find_program(SMARTWAY_CLANGXX clang++)
 if(SMARTWAY_CLANGXX)
   add_test(NAME Fuzz.ParsersSurviveShortRuns COMMAND ${PROJECT_SOURCE_DIR}/scripts/fuzz.sh --seconds 10
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-  set_tests_properties(Fuzz.ParsersSurviveShortRuns PROPERTIES TIMEOUT 600)
+  # From a clean clone it first compiles the nine harnesses (about 8 minutes on 2 cores).
+  set_tests_properties(Fuzz.ParsersSurviveShortRuns PROPERTIES TIMEOUT 1500)
 endif()
 
-# The binary fuzz seeds (tests/fuzz/corpus/checkpoint), written by the real
-# writers; built only on demand: cmake --build build --target make_fuzz_seeds
-add_executable(make_fuzz_seeds EXCLUDE_FROM_ALL ${PROJECT_SOURCE_DIR}/tests/fuzz/make_seeds.cpp)
+# The binary fuzz seeds (tests/fuzz/corpus/checkpoint), written by the real writers
+# (build/bin/make_fuzz_seeds tests/fuzz/corpus); the test fails when the committed seeds are not
+# what today's writers write, byte for byte.
+add_executable(make_fuzz_seeds ${PROJECT_SOURCE_DIR}/tests/fuzz/make_seeds.cpp)
 target_link_libraries(make_fuzz_seeds PRIVATE smartway_data smartway_model)
 smartway_use_torch(make_fuzz_seeds)
+add_test(NAME FuzzSeeds.TheCommittedSeedsAreWhatTheWritersWrite
+         COMMAND bash -c "dir=$(mktemp -d) && mkdir -p $dir/checkpoint && $<TARGET_FILE:make_fuzz_seeds> $dir >/dev/null && \
+                          for f in tensor_dict.pt checkpoint.pt; do cmp $dir/checkpoint/$f ${PROJECT_SOURCE_DIR}/tests/fuzz/corpus/checkpoint/$f || exit 1; done; \
+                          rm -rf $dir")
 
 if(SMARTWAY_BUILD_BENCH)
   add_subdirectory(bench)
