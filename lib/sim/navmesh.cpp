@@ -126,6 +126,37 @@ std::string tileDataProblem(const unsigned char* data, size_t size) {
     }
     if (!boundary) return "polygon " + std::to_string(i) + " has no detail edge on its boundary";
   }
+  // Convex polygons (in the ground plane) whose shared edges agree both ways: Detour's raycast
+  // walks from polygon to neighbour until the ray ends and loops forever when the adjacency
+  // has a cycle it can go round (found by the navmesh fuzzer).
+  const auto polyAt = [&](int i) {
+    dtPoly poly;
+    std::memcpy(&poly, polys + i, sizeof poly);
+    return poly;
+  };
+  const auto xz = [&](unsigned short v, int axis) {
+    float f;
+    std::memcpy(&f, data + at[1] + 4 * (3 * uint64_t(v) + axis), 4);
+    return double(f);
+  };
+  for (int i = 0; i < h.polyCount; ++i) {
+    const dtPoly poly = polyAt(i);
+    const int n = poly.vertCount;
+    bool left = false, right = false;
+    for (int j = 0; j < n; ++j) {
+      const unsigned short a = poly.verts[j], b = poly.verts[(j + 1) % n], c = poly.verts[(j + 2) % n];
+      const double turn = (xz(b, 0) - xz(a, 0)) * (xz(c, 2) - xz(b, 2)) - (xz(b, 2) - xz(a, 2)) * (xz(c, 0) - xz(b, 0));
+      left = left || turn > 0, right = right || turn < 0;
+      if (poly.neis[j] == 0 || (poly.neis[j] & DT_EXT_LINK)) continue;
+      const int k = poly.neis[j] - 1;
+      const dtPoly other = polyAt(k);
+      bool back = false;
+      for (int m = 0; m < other.vertCount && !back && k != i; ++m)
+        back = other.neis[m] == i + 1 && other.verts[m] == b && other.verts[(m + 1) % other.vertCount] == a;
+      if (!back) return "polygon " + std::to_string(i) + "'s neighbour " + std::to_string(k) + " does not share that edge back";
+    }
+    if (left && right) return "polygon " + std::to_string(i) + " is not convex";
+  }
   const auto* nodes = reinterpret_cast<const dtBVNode*>(data + at[7]);
   for (int n = 0; n < h.bvNodeCount; ++n) {
     int index;
