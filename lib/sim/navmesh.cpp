@@ -522,6 +522,11 @@ NavMesh NavMesh::load(const fs::path& path) {
   take(f.data(), nfields * sizeof(double));
   take(&size, 4);
   if (pos + size != bytes.size()) throw fail("data size does not match the file");
+  // The build settings it was made with, in their units (metres, degrees, cells): finite and
+  // within what NavMeshConfig allows.
+  for (const double v : f)
+    if (!(v >= 0 && v <= 1e6)) throw fail("a build setting that is not a number from 0 to 1e6");
+  if (f[10] != std::floor(f[10]) || f[10] < 3 || f[10] > 6) throw fail("verts_per_poly is not 3 to 6");
   if (const std::string problem = tileDataProblem(reinterpret_cast<const unsigned char*>(bytes.data()) + pos, size); !problem.empty())
     throw fail("its Detour tile: " + problem);
   auto* data = static_cast<unsigned char*>(dtAlloc(size, DT_ALLOC_PERM));
