@@ -134,8 +134,7 @@ TEST(NavMesh, CorruptTileDataIsRefusedBeforeDetourReadsIt) {
   corrupt("node.navmesh", nodes + offsetof(dtBVNode, i), &far_poly, 4, "bounding-volume node 0");
   // What the navmesh fuzzer found crashing Detour's queries (a null edge in its closest-point
   // search), hanging them (a raycast going round a broken adjacency) or a NaN build setting (UB
-  // casting it), each refused at load; and
-  // the fuzzer's seed, a generated house, still loads.
+  // casting it), each refused at load; and the fuzzer's seed, a generated house, still loads.
   EXPECT_GT(NavMesh::load(smartway::testing::projectRoot() / "tests/fuzz/corpus/navmesh/house.navmesh").polygonCount(), 0);
   for (const char* found : {"detour_null_edge_1", "detour_null_edge_2", "detour_null_boundary_edge", "detour_raycast_loop",
                             "nan_build_setting"})
