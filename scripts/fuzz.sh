@@ -43,8 +43,6 @@ TORCH="-I/usr/include/torch/csrc/api/include -ltorch -ltorch_cpu -lc10"
 declare -A LIBS=([reply_parser]="" [chat_response]="" [config]="-lyaml-cpp -lfmt" [episodes]="-lz" [nav_graph]="-lz"
                  [robot_state]="-lz" [waypoint_reader]="$HDF5 -lyaml-cpp -lfmt" [checkpoint]="$TORCH -lspdlog -lfmt -lz"
                  [navmesh]="-I/usr/include/recastnavigation -I/usr/include/opencv4 -lDetour -lRecast -lassimp -lopencv_core -lopencv_imgproc -lopencv_imgcodecs -lz -lspdlog -lfmt -lyaml-cpp")
-# Per-harness libFuzzer flags and ASAN_OPTIONS (none needed at present).
-declare -A EXTRA=() EXTRA_ASAN=()
 OUT=build-fuzz
 # Leaks inside third-party libraries (each entry says which and why); ours are fixed instead.
 export LSAN_OPTIONS="suppressions=$PWD/tests/sanitizer/lsan.supp:print_suppressions=0"
@@ -61,9 +59,8 @@ for h in "${HARNESSES[@]}"; do
   fi
   mkdir -p "$OUT/corpus/$h"
   log="$OUT/$h.log"
-  # shellcheck disable=SC2086
-  if ASAN_OPTIONS="${ASAN_OPTIONS:-}${EXTRA_ASAN[$h]:-}" "$bin" "$OUT/corpus/$h" "tests/fuzz/corpus/$h" \
-       -max_total_time="$SECONDS_EACH" -runs="$RUNS" -max_len=65536 -timeout=10 -rss_limit_mb=2048 ${EXTRA[$h]:-} \
+  if "$bin" "$OUT/corpus/$h" "tests/fuzz/corpus/$h" \
+       -max_total_time="$SECONDS_EACH" -runs="$RUNS" -max_len=65536 -timeout=10 -rss_limit_mb=2048 \
        -print_final_stats=1 -artifact_prefix="$OUT/$h-" >"$log" 2>&1; then
     runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo "?")
     took=$(grep -o 'Done [0-9]* runs in [0-9]* second' "$log" | grep -o '[0-9]* second' | grep -o '[0-9]*' || echo "?")

@@ -167,8 +167,11 @@ void checkTorchArchive(std::string_view data, const std::string& what) {
     b.fail("a zip64 archive (over 4 GiB or 65535 entries), larger than any checkpoint this toolkit writes or reads");
   if (cd_offset > eocd) b.fail("the zip directory starts past its end");
   if (entries == 0) b.fail("an empty zip archive");
-  std::map<std::string, std::string_view> records;  // name -> stored bytes
-  std::map<std::string, uint64_t> crcs;
+  struct Record {
+    std::string_view bytes;  // as stored (only stored records are read below)
+    uint64_t crc;
+  };
+  std::map<std::string, Record> records;
   std::set<std::string> folded_names;
   std::string first;
   size_t at = cd_offset;
@@ -204,8 +207,7 @@ void checkTorchArchive(std::string_view data, const std::string& what) {
     if (pickle) walkPickle(Bytes{data.substr(start, packed), what}, name);
     if (e == 0) first = name;
     if (!folded_names.insert(folded).second) b.fail("zip entry '" + name + "' appears twice");
-    records.emplace(name, data.substr(start, packed));
-    crcs.emplace(name, crc);
+    records.emplace(name, Record{data.substr(start, packed), crc});
     at += 46 + name_len + extra_len + comment_len;
   }
   // What LibTorch's reader constructor checks, checked here first: when its constructor throws,
@@ -216,9 +218,9 @@ void checkTorchArchive(std::string_view data, const std::string& what) {
   auto version = records.find(folder + ".data/version");
   if (version == records.end()) version = records.find(folder + "version");
   if (version == records.end()) b.fail("no " + folder + "version record");
-  const std::string_view text = version->second;
+  const std::string_view text = version->second.bytes;
   const uLong crc = ::crc32(::crc32(0L, Z_NULL, 0), reinterpret_cast<const Bytef*>(text.data()), static_cast<uInt>(text.size()));
-  if (crc != crcs.at(version->first)) b.fail("zip entry '" + version->first + "' fails its CRC");
+  if (crc != version->second.crc) b.fail("zip entry '" + version->first + "' fails its CRC");
   const std::string_view digits = text.substr(0, text.find_last_not_of('\n') + 1);
   const bool numeric = !digits.empty() && digits.size() <= 4 && digits.find_first_not_of("0123456789") == std::string_view::npos;
   const uint64_t number = numeric ? std::stoull(std::string(digits)) : 0;

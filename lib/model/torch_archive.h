@@ -6,11 +6,12 @@
 // 1.13 trusts sizes in the file: miniz allocates each record's declared uncompressed size, and
 // the unpickler allocates (and zero-fills) a string as long as its 4-byte length prefix says,
 // before finding that the bytes are not there. A 1 KiB hostile file could make it touch 4 GiB
-// per string. The check needs no torch: every zip entry must be stored (torch.save never
-// compresses) and lie inside the file, and every length-prefixed argument of each data.pkl
-// pickle must fit in the bytes that remain. It also checks what LibTorch's reader constructor
-// would throw on (no folder, no valid version record, duplicate names), because a throwing
-// constructor leaks miniz's state.
+// per string. The check needs no torch: every zip entry must lie inside the file, pickles and
+// the version record stored (torch.save never compresses them), other entries deflated at most
+// as far as deflate can reach, and every length-prefixed argument of each pickle must fit in the
+// bytes that remain. It also checks what LibTorch's reader constructor would throw on (no
+// folder, no valid version record, duplicate names), because a throwing constructor leaks
+// miniz's state.
 #include <string>
 #include <string_view>
 

@@ -95,12 +95,16 @@ std::string tileDataProblem(const unsigned char* data, size_t size) {
     }
   }
   const auto* polys = reinterpret_cast<const dtPoly*>(data + at[2]);
+  const auto polyAt = [&](int i) {  // copied out: the file's bytes need not be aligned
+    dtPoly poly;
+    std::memcpy(&poly, polys + i, sizeof poly);
+    return poly;
+  };
   const auto* details = reinterpret_cast<const dtPolyDetail*>(data + at[4]);
   const unsigned char* tris = data + at[6];
   for (int i = 0; i < h.polyCount; ++i) {
-    dtPoly poly;
+    const dtPoly poly = polyAt(i);
     dtPolyDetail detail;
-    std::memcpy(&poly, polys + i, sizeof poly);
     std::memcpy(&detail, details + i, sizeof detail);
     if (poly.vertCount < 3 || poly.vertCount > DT_VERTS_PER_POLYGON || poly.getType() != DT_POLYTYPE_GROUND)
       return "polygon " + std::to_string(i) + " is not a ground polygon of 3 to 6 vertices";
@@ -129,11 +133,6 @@ std::string tileDataProblem(const unsigned char* data, size_t size) {
   // Convex polygons (in the ground plane) whose shared edges agree both ways: Detour's raycast
   // walks from polygon to neighbour until the ray ends and loops forever when the adjacency
   // has a cycle it can go round (found by the navmesh fuzzer).
-  const auto polyAt = [&](int i) {
-    dtPoly poly;
-    std::memcpy(&poly, polys + i, sizeof poly);
-    return poly;
-  };
   const auto xz = [&](unsigned short v, int axis) {
     float f;
     std::memcpy(&f, data + at[1] + 4 * (3 * uint64_t(v) + axis), 4);

@@ -143,22 +143,23 @@ std::vector<EpochRecord> trainWaypointPredictor(const model::WaypointModelConfig
   double best = 0;
   bool have_best = false;
   if (resume && fs::exists(ckpt_dir / "latest.pt")) {
-    const model::Checkpoint c = model::loadCheckpoint(ckpt_dir / "latest.pt");
+    const std::string latest = (ckpt_dir / "latest.pt").string();
+    const model::Checkpoint c = model::loadCheckpoint(latest);
     const auto stored = model::modelConfigOf(c);
     if (stored.fusion != model_config.fusion || stored.rgb_encoder != model_config.rgb_encoder)
-      throw core::InputError("--resume: " + (ckpt_dir / "latest.pt").string() + " holds another architecture");
+      throw core::InputError("--resume: " + latest + " holds another architecture");
     if (c.encoder_hash != encoder_hash)
       throw core::InputError("--resume: the encoders' weights differ from the checkpoint's");
     model::loadStateDict(*predictor, c.predictor);
     // An archive of its own (torch::serialize::OutputArchive), checked like any torch file.
-    model::checkTorchArchive(c.optimizer_state, "--resume: the optimizer state in " + (ckpt_dir / "latest.pt").string());
+    model::checkTorchArchive(c.optimizer_state, "--resume: the optimizer state in " + latest);
     try {
       std::istringstream ss(c.optimizer_state);
       torch::serialize::InputArchive archive;
       archive.load_from(ss);
       optimizer.load(archive);
     } catch (const c10::Error& e) {
-      throw core::InputError("--resume: " + (ckpt_dir / "latest.pt").string() + " holds an unreadable optimizer state: " +
+      throw core::InputError("--resume: " + latest + " holds an unreadable optimizer state: " +
                              e.what_without_backtrace());
     }
     first_epoch = c.epoch + 1;
@@ -182,7 +183,7 @@ std::vector<EpochRecord> trainWaypointPredictor(const model::WaypointModelConfig
     try {
       history.push_back(recordFromJson(nlohmann::json::parse(c.metrics_json)));
     } catch (const nlohmann::json::exception& e) {
-      throw core::InputError("--resume: " + (ckpt_dir / "latest.pt").string() + " holds no epoch record: " + e.what());
+      throw core::InputError("--resume: " + latest + " holds no epoch record: " + e.what());
     }
     writeHistory(out_dir, history);
     spdlog::info("resuming after epoch {} ({} = {:.4f})", c.epoch, config.best_metric, best);
