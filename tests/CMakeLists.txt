@@ -76,7 +76,8 @@ smartway_test(smoke/shipped_configs DEPS smartway_core)
 # them longer. The corpus it grows stays in build-fuzz/.
 find_program(SMARTWAY_CLANGXX clang++)
 if(SMARTWAY_CLANGXX)
-  add_test(NAME Fuzz.ParsersSurviveShortRuns COMMAND ${PROJECT_SOURCE_DIR}/scripts/fuzz.sh --seconds 10
+  # --runs as the README's long run gives it; the 10 s cap ends every harness first.
+  add_test(NAME Fuzz.ParsersSurviveShortRuns COMMAND ${PROJECT_SOURCE_DIR}/scripts/fuzz.sh --seconds 10 --runs 1000000
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   # From a clean clone it first compiles the nine harnesses (about 8 minutes on 2 cores).
   set_tests_properties(Fuzz.ParsersSurviveShortRuns PROPERTIES TIMEOUT 1500)
