@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Fuzzes the parsers of outside input with clang's libFuzzer (+ AddressSanitizer and UBSan):
-#   scripts/fuzz.sh [--seconds N] [--runs N] [harness ...]   (default 60 s each, all harnesses;
-#   --runs stops a harness after N executions, --seconds still caps it)
+#   scripts/fuzz.sh [--seconds N] [--runs N] [--seed N] [harness ...]   (default 60 s each, all
+#   harnesses; --runs stops a harness after N executions, --seconds still caps it; --seed fixes
+#   libFuzzer's random seed, so a run from the same corpus tries the same inputs: ctest's short
+#   run uses --seed 1, so its verdict follows the code, not luck. Default: a new seed each run)
 # Harnesses (tests/fuzz/<name>_fuzz.cpp), one per parser of outside input: reply_parser (MLLM
 # replies), chat_response (OpenAI response bodies), config (YAML with --set), episodes (VLN-CE
 # episode + gt JSON), nav_graph (connectivity graphs), robot_state (navigate_step's state file),
@@ -15,11 +17,13 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 SECONDS_EACH=60
 RUNS=-1
+SEED=0  # libFuzzer's "pick one"
 HARNESSES=()
 while (($#)); do
   case "$1" in
     --seconds) SECONDS_EACH=$2; shift 2 ;;
     --runs) RUNS=$2; shift 2 ;;
+    --seed) SEED=$2; shift 2 ;;
     *) HARNESSES+=("$1"); shift ;;
   esac
 done
@@ -60,13 +64,13 @@ for h in "${HARNESSES[@]}"; do
   mkdir -p "$OUT/corpus/$h"
   log="$OUT/$h.log"
   if "$bin" "$OUT/corpus/$h" "tests/fuzz/corpus/$h" \
-       -max_total_time="$SECONDS_EACH" -runs="$RUNS" -max_len=65536 -timeout=10 -rss_limit_mb=2048 \
+       -max_total_time="$SECONDS_EACH" -runs="$RUNS" -seed="$SEED" -max_len=65536 -timeout=10 -rss_limit_mb=2048 \
        -print_final_stats=1 -artifact_prefix="$OUT/$h-" >"$log" 2>&1; then
     runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo "?")
     took=$(grep -o 'Done [0-9]* runs in [0-9]* second' "$log" | grep -o '[0-9]* second' | grep -o '[0-9]*' || echo "?")
-    echo "fuzz: $h: $runs executions in $took s, no crash"
+    echo "fuzz: $h: $runs executions in $took s (seed $(grep -o 'Seed: [0-9]*' "$log" | grep -o '[0-9]*$' || echo "?")), no crash"
   else
-    echo "fuzz: $h FAILED (see $log; the input is $OUT/$h-{crash,leak,oom,timeout}-*)"
+    echo "fuzz: $h FAILED (see $log; the input is $OUT/$h-{crash,leak,oom,timeout}-*; seed $(grep -o 'Seed: [0-9]*' "$log" | grep -o '[0-9]*$' || echo "?"))"
     tail -30 "$log"
     status=1
   fi

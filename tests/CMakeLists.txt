@@ -72,12 +72,13 @@ smartway_test(report/report DEPS smartway_report smartway_nav smartway_llm_serve
 smartway_test(layers/includes DEPS smartway_core)
 smartway_test(smoke/shipped_configs DEPS smartway_core)
 
-# The parsers of outside input under libFuzzer (+ ASan, UBSan), 10 s each; scripts/fuzz.sh runs
-# them longer. The corpus it grows stays in build-fuzz/.
+# The parsers of outside input under libFuzzer (+ ASan, UBSan), 10 s each from a fixed seed (a
+# reproducible gate: the same inputs each run from a clean clone); scripts/fuzz.sh runs them
+# longer with new seeds. The corpus it grows stays in build-fuzz/.
 find_program(SMARTWAY_CLANGXX clang++)
 if(SMARTWAY_CLANGXX)
   # --runs as the README's long run gives it; the 10 s cap ends every harness first.
-  add_test(NAME Fuzz.ParsersSurviveShortRuns COMMAND ${PROJECT_SOURCE_DIR}/scripts/fuzz.sh --seconds 10 --runs 1000000
+  add_test(NAME Fuzz.ParsersSurviveShortRuns COMMAND ${PROJECT_SOURCE_DIR}/scripts/fuzz.sh --seconds 10 --runs 1000000 --seed 1
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   # From a clean clone it first compiles the nine harnesses (about 8 minutes on 2 cores).
   set_tests_properties(Fuzz.ParsersSurviveShortRuns PROPERTIES TIMEOUT 1500)

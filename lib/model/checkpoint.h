@@ -6,9 +6,10 @@
 // they describe, so every layer above `model` (train, nav, the apps) loads one the same way.
 //
 // A checkpoint is a pickled dict that Python's torch.load reads: format, model config (YAML),
-// epoch, predictor weights {name: tensor} (fp32), optimizer state (LibTorch archive bytes),
-// encoder hash, metrics (JSON), best value, seed, camera rig of the training data (JSON). Files
-// are written atomically.
+// epoch, predictor weights {name: tensor} (fp32), optimizer state {name: tensor}, encoder hash,
+// metrics (JSON), best value, seed, camera rig of the training data (JSON): data only, read with
+// the checks of model::unpickle. Files are written atomically. Format v1 (older files) kept the
+// optimizer state as a LibTorch (TorchScript) archive; it still loads, without that state.
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -23,12 +24,13 @@ struct Checkpoint {
   std::string model_yaml;       ///< the resolved `model:` section
   int epoch = 0;
   std::map<std::string, torch::Tensor> predictor;
-  std::string optimizer_state;  ///< LibTorch archive bytes
+  std::map<std::string, torch::Tensor> optimizer;  ///< AdamW state, "<parameter>/<field>" (train/trainer.cpp)
   std::string encoder_hash;     ///< encoderWeightsHash of the encoders it was trained on
   std::string metrics_json;
   double best_value = 0;
   int64_t seed = 0;             ///< the torch seed random-init encoders were built with
   std::string camera_rig;       ///< CameraRigConfig JSON of the training data ("" = unknown, older files)
+  int format_version = 2;       ///< as read; 1: an older file, `optimizer` left empty (its archive is not read)
 };
 
 /// Writes atomically (temp file + rename).

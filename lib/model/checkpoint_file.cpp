@@ -11,20 +11,28 @@ namespace smartway::model {
 namespace fs = std::filesystem;
 
 namespace {
-constexpr const char* kCheckpointFormat = "smartway.waypoint_checkpoint.v1";
+constexpr const char* kCheckpointFormat = "smartway.waypoint_checkpoint.v2";
+constexpr const char* kCheckpointFormatV1 = "smartway.waypoint_checkpoint.v1";  // optimizer: archive bytes
+
+c10::Dict<std::string, torch::Tensor> tensorDict(const std::map<std::string, torch::Tensor>& tensors) {
+  c10::Dict<std::string, torch::Tensor> dict;
+  for (const auto& [k, v] : tensors) dict.insert(k, v.detach().cpu().contiguous());
+  return dict;
 }
+std::map<std::string, torch::Tensor> tensorMap(const c10::IValue& value) {
+  std::map<std::string, torch::Tensor> out;
+  for (const auto& item : value.toGenericDict()) out[item.key().toStringRef()] = item.value().toTensor();
+  return out;
+}
+}  // namespace
 
 void saveCheckpoint(const fs::path& path, const Checkpoint& c) {
-  c10::Dict<std::string, torch::Tensor> weights;
-  for (const auto& [k, v] : c.predictor) weights.insert(k, v.detach().cpu().contiguous());
   c10::impl::GenericDict dict(c10::StringType::get(), c10::AnyType::get());
   dict.insert("format", std::string(kCheckpointFormat));
   dict.insert("model_config", c.model_yaml);
   dict.insert("epoch", static_cast<int64_t>(c.epoch));
-  dict.insert("predictor", weights);
-  const auto opt = torch::from_blob(const_cast<char*>(c.optimizer_state.data()),
-                                    {static_cast<int64_t>(c.optimizer_state.size())}, torch::kUInt8).clone();
-  dict.insert("optimizer", opt);
+  dict.insert("predictor", tensorDict(c.predictor));
+  dict.insert("optimizer", tensorDict(c.optimizer));
   dict.insert("encoder_hash", c.encoder_hash);
   dict.insert("metrics", c.metrics_json);
   dict.insert("best_value", c.best_value);
@@ -45,18 +53,16 @@ Checkpoint parseCheckpoint(const std::string& bytes, const std::string& source) 
   Checkpoint c;
   try {  // c10::Error: a key or value of the wrong type anywhere in the dict
     const auto d = v.toGenericDict();
-    if (!d.contains("format") || !d.at("format").isString() || d.at("format").toStringRef() != kCheckpointFormat)
+    const std::string format = d.contains("format") && d.at("format").isString() ? d.at("format").toStringRef() : "";
+    if (format != kCheckpointFormat && format != kCheckpointFormatV1)
       throw core::InputError("not a SmartWay waypoint checkpoint (format key): " + source);
+    c.format_version = format == kCheckpointFormat ? 2 : 1;
     for (const char* key : {"model_config", "epoch", "predictor", "optimizer", "encoder_hash", "metrics", "best_value", "seed"})
       if (!d.contains(key)) throw core::InputError("checkpoint " + source + " lacks '" + key + "' (written by another version?)");
     c.model_yaml = d.at("model_config").toStringRef();
     c.epoch = static_cast<int>(d.at("epoch").toInt());
-    for (const auto& item : d.at("predictor").toGenericDict()) c.predictor[item.key().toStringRef()] = item.value().toTensor();
-    const auto opt = d.at("optimizer").toTensor();
-    if (opt.scalar_type() != torch::kByte || opt.dim() != 1)
-      throw core::InputError("checkpoint " + source + ": 'optimizer' is not a 1-D uint8 tensor");
-    const auto bytes_of_opt = opt.contiguous();
-    c.optimizer_state.assign(static_cast<const char*>(bytes_of_opt.data_ptr()), static_cast<size_t>(bytes_of_opt.numel()));
+    c.predictor = tensorMap(d.at("predictor"));
+    if (c.format_version >= 2) c.optimizer = tensorMap(d.at("optimizer"));
     c.encoder_hash = d.at("encoder_hash").toStringRef();
     c.metrics_json = d.at("metrics").toStringRef();
     c.best_value = d.at("best_value").toDouble();

@@ -33,8 +33,9 @@ struct Bytes {
 // Walks one pickle (protocols 0-5) the way pickletools does, without building values: every
 // length-prefixed argument fits in what remains, every newline-terminated one has its newline,
 // every opcode finds the items it pops (above the topmost mark, and a mark where it needs one),
-// every memo get names a slot put before, and STOP leaves exactly one value. LibTorch 1.13's
-// unpickler checks none of the stack: a TUPLE2 on a one-item stack freed a wild pointer.
+// dicts are built from (key, value) pairs, every memo get names a slot put before, and STOP
+// leaves exactly one value. LibTorch 1.13's unpickler checks none of the stack: a TUPLE2 on a
+// one-item stack freed a wild pointer, an odd SETITEMS read a value from past the stack's end.
 void walkPickle(const Bytes& b, const std::string& name) {
   const std::string_view p = b.data;
   auto fail = [&](size_t at, const std::string& why) { b.fail(name + ", pickle byte " + std::to_string(at) + ": " + why); };
@@ -80,6 +81,12 @@ void walkPickle(const Bytes& b, const std::string& name) {
       if (groups.size() < 2) fail(at, "an opcode that needs a mark, with none on the stack");
       groups.pop_back();
       pops(below, below + pushes);
+    };
+    // DICT and SETITEMS take (key, value) pairs above their mark. Python refuses an odd count;
+    // LibTorch 1.13 reads the missing value from past its stack's end (found by the fuzzer).
+    auto pairs = [&]() {
+      if (groups.size() >= 2 && groups.back() % 2 != 0)
+        fail(at, "a dict built from " + std::to_string(groups.back()) + " items, not (key, value) pairs");
     };
     auto put = [&](uint64_t index) {
       if (index > p.size()) fail(at, "memo index " + std::to_string(index) + " in a pickle of " + std::to_string(p.size()) + " bytes");
@@ -127,13 +134,15 @@ void walkPickle(const Bytes& b, const std::string& name) {
       case 0x87: case 0x92: pops(3, 1); break;                      // TUPLE3, NEWOBJ_EX
       case 'a': case 'b': pops(2, 1); break;                        // APPEND, BUILD
       case 's': pops(3, 1); break;                                  // SETITEM
-      case 't': case 'l': case 'd': case 0x91: toMark(0, 1); break; // TUPLE, LIST, DICT, FROZENSET
+      case 't': case 'l': case 0x91: toMark(0, 1); break;           // TUPLE, LIST, FROZENSET
+      case 'd': pairs(); toMark(0, 1); break;                       // DICT
       case 'i': line(); line(); toMark(0, 1); break;                // INST
       case 'o':                                                     // OBJ: its class is the mark's first item
         if (groups.back() < 1) fail(at, "OBJ without a class above its mark");
         toMark(0, 1);
         break;
-      case 'e': case 'u': case 0x90: toMark(1, 0); break;           // APPENDS, SETITEMS, ADDITEMS
+      case 'e': case 0x90: toMark(1, 0); break;                     // APPENDS, ADDITEMS
+      case 'u': pairs(); toMark(1, 0); break;                       // SETITEMS
       default: fail(at, "not a pickle opcode");
     }
   }

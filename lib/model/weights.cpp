@@ -2,8 +2,13 @@
 
 #include <torch/torch.h>
 
+#include <torch/csrc/jit/serialization/storage_context.h>
+#include <torch/csrc/jit/serialization/unpickler.h>
+
+#include <cstring>
 #include <fstream>
 #include <sstream>
+#include <unordered_map>
 
 #include "core/atomic_file.h"
 #include "core/errors.h"
@@ -22,11 +27,16 @@ const std::vector<std::string>& smartwayUnusedKeys() {
 }
 
 namespace {
+// The bytes each storage's record holds, by the storage's data pointer (LibTorch sizes a storage
+// by the element count the pickle claims, not by the record it reads: a 16-byte record can back
+// a storage said to hold 10^6 bytes, found by the checkpoint fuzzer).
+using RecordBytes = std::unordered_map<const void*, size_t>;
+
 // LibTorch 1.13 rebuilds a pickled tensor with whatever sizes, strides and offset the file says,
-// over a storage of whatever length the file holds: a 1-byte storage can carry a [10^6] view,
-// and reading it reads past the buffer (found by the checkpoint fuzzer). So every tensor in an
-// unpickled value must lie inside its storage.
-void checkTensorsInsideStorage(const c10::IValue& root, const std::string& what) {
+// over whatever storage the file says: a 1-byte storage can carry a [10^6] view, and reading it
+// reads past the buffer (found by the checkpoint fuzzer). So every storage must be backed by
+// its record and every tensor must lie inside its storage.
+void checkTensorsInsideStorage(const c10::IValue& root, const RecordBytes& records, const std::string& what) {
   std::vector<std::pair<c10::IValue, int>> todo{{root, 0}};  // (value, nesting depth)
   while (!todo.empty()) {
     const auto [v, depth] = todo.back();
@@ -44,6 +54,11 @@ void checkTensorsInsideStorage(const c10::IValue& root, const std::string& what)
     } else if (v.isTensor()) {
       const auto& t = v.toTensor();
       if (t.layout() != torch::kStrided || !t.has_storage()) throw InputError(what + ": a tensor that is not dense");
+      const auto record = records.find(t.storage().data());
+      const size_t backed = record == records.end() ? 0 : record->second;
+      if (t.storage().nbytes() > backed)
+        throw InputError(what + ": a storage said to hold " + std::to_string(t.storage().nbytes()) +
+                         " bytes, its record holds " + std::to_string(backed));
       if (t.numel() == 0) continue;
       // One past the highest element the view touches, in elements (128-bit: no product of two
       // int64 overflows, and the sum stops growing once it exceeds the storage).
@@ -62,17 +77,56 @@ void checkTensorsInsideStorage(const c10::IValue& root, const std::string& what)
     }
   }
 }
+
+// The file's bytes as LibTorch's zip reader sees them, without a copy.
+class BytesReadAdapter final : public caffe2::serialize::ReadAdapterInterface {
+ public:
+  explicit BytesReadAdapter(const std::string& bytes) : bytes_(bytes) {}
+  size_t size() const override { return bytes_.size(); }
+  size_t read(uint64_t pos, void* buf, size_t n, const char* /*what*/) const override {
+    if (pos >= bytes_.size()) return 0;
+    n = std::min<size_t>(n, bytes_.size() - pos);
+    std::memcpy(buf, bytes_.data() + pos, n);
+    return n;
+  }
+
+ private:
+  const std::string& bytes_;
+};
 }  // namespace
 
+// What torch::pickle_load does (LibTorch's readArchiveAndTensors), with two changes: each
+// storage record is read once however many tensors name it (as Python's torch.load does; LibTorch
+// reads it again per tensor, so a small file could ask for any multiple of itself), and the
+// bytes each record holds are kept for checkTensorsInsideStorage.
 c10::IValue unpickle(const std::string& bytes, const std::string& what) {
   checkTorchArchive(bytes, what);  // LibTorch's reader would allocate whatever the file claims
   c10::IValue value;
+  RecordBytes records;
   try {
-    value = torch::pickle_load(std::vector<char>(bytes.begin(), bytes.end()));
+    caffe2::serialize::PyTorchStreamReader reader(std::make_shared<BytesReadAdapter>(bytes));
+    const auto [pickle, pickle_size] = reader.getRecord("data.pkl");
+    size_t consumed = 0;
+    auto read = [&, data = static_cast<const char*>(pickle.get()), size = pickle_size](char* out, size_t n) {
+      n = std::min(n, size - consumed);
+      std::memcpy(out, data + consumed, n);
+      consumed += n;
+      return n;
+    };
+    auto readRecord = [&](const std::string& key) {
+      auto [data, size] = reader.getRecord("data/" + key);
+      records[data.get()] = size;
+      return std::move(data);
+    };
+    torch::jit::Unpickler unpickler(read, nullptr, nullptr, readRecord, c10::nullopt, /*use_storage_device=*/false,
+                                    torch::jit::Unpickler::defaultTypeParser,
+                                    std::make_shared<torch::jit::DeserializationStorageContext>());
+    unpickler.set_version(reader.version());
+    value = unpickler.parse_ivalue();
   } catch (const std::exception& e) {
     throw InputError(what + ": " + std::string(e.what()).substr(0, 300));
   }
-  checkTensorsInsideStorage(value, what);
+  checkTensorsInsideStorage(value, records, what);
   return value;
 }
 

@@ -3,7 +3,8 @@
 // touches the simulator, datasets or any file other than weights and checkpoints.
 //
 // Weight import: plain `{name: tensor}` dicts saved by Python's torch.save (what
-// scripts/export_weights.py writes), read with torch::pickle_load and checked key by key.
+// scripts/export_weights.py writes), read as torch::pickle_load would (see unpickle) and checked
+// key by key.
 //
 // Loading is strict: every parameter and buffer of the module must be in the file with the
 // same shape, and every key in the file must be used, except keys the caller names as ignored
@@ -43,7 +44,9 @@ struct LoadReport {
 std::map<std::string, torch::Tensor> readTensorDict(const std::filesystem::path& path);
 /// readTensorDict on a file's bytes; `source` names it in errors.
 std::map<std::string, torch::Tensor> parseTensorDict(const std::string& bytes, const std::string& source);
-/// torch::pickle_load of a file's bytes (torch.save's zip format); InputError `what` + why otherwise.
+/// torch::pickle_load of a file's bytes (torch.save's zip format), checked as outside input: the
+/// archive and pickle (checkTorchArchive), each storage against its record, each tensor inside
+/// its storage. InputError `what` + why otherwise.
 c10::IValue unpickle(const std::string& bytes, const std::string& what);
 /// Writes a `{name: tensor}` file that Python's torch.load reads (atomically).
 void writeTensorDict(const std::filesystem::path& path, const std::map<std::string, torch::Tensor>& tensors);

@@ -18,7 +18,6 @@
 #include "eval/metrics_json.h"
 #include "model/checkpoint.h"
 #include "model/nms.h"
-#include "model/torch_archive.h"
 #include "model/weights.h"
 #include "train/evaluation.h"
 #include "train/feature_cache.h"
@@ -69,12 +68,58 @@ std::vector<int64_t> range(int64_t from, int64_t to) {
   return v;
 }
 
-std::string optimizerBytes(torch::optim::AdamW& opt) {
-  torch::serialize::OutputArchive archive;
-  opt.save(archive);
-  std::ostringstream ss;
-  archive.save_to(ss);
-  return ss.str();
+// AdamW's state as plain tensors, "<parameter>/<field>" (step as an int64 scalar), so a checkpoint
+// is data that model::unpickle checks, not a TorchScript archive (which LibTorch loads as a
+// program, trusting its storages). Parameters that never stepped have no entries.
+std::map<std::string, torch::Tensor> adamwState(torch::optim::AdamW& opt, const torch::nn::Module& predictor) {
+  std::map<std::string, torch::Tensor> out;
+  for (const auto& p : predictor.named_parameters()) {
+    const auto found = opt.state().find(c10::guts::to_string(p.value().unsafeGetTensorImpl()));
+    if (found == opt.state().end()) continue;
+    const auto& s = static_cast<const torch::optim::AdamWParamState&>(*found->second);
+    out[p.key() + "/step"] = torch::tensor(s.step(), torch::kInt64);
+    out[p.key() + "/exp_avg"] = s.exp_avg();
+    out[p.key() + "/exp_avg_sq"] = s.exp_avg_sq();
+    if (s.max_exp_avg_sq().defined()) out[p.key() + "/max_exp_avg_sq"] = s.max_exp_avg_sq();
+  }
+  return out;
+}
+
+// The inverse, checked as outside input: every entry names a parameter and a field, each state is
+// whole, each moment has its parameter's shape and dtype, each step is a positive count.
+void restoreAdamwState(torch::optim::AdamW& opt, const torch::nn::Module& predictor,
+                       const std::map<std::string, torch::Tensor>& state, const std::string& source) {
+  const auto bad = [&](const std::string& why) { throw core::InputError("--resume: the optimizer state in " + source + " " + why); };
+  const auto params = predictor.named_parameters();
+  std::map<std::string, std::unique_ptr<torch::optim::AdamWParamState>> restored;
+  for (const auto& [key, tensor] : state) {
+    const size_t slash = key.rfind('/');
+    const std::string name = key.substr(0, slash == std::string::npos ? 0 : slash), field = key.substr(slash + 1);
+    const torch::Tensor* param = slash == std::string::npos ? nullptr : params.find(name);
+    if (!param) bad("names no parameter of this model: '" + key + "'");
+    auto& s = restored[name];
+    if (!s) s = std::make_unique<torch::optim::AdamWParamState>();
+    if (field == "step") {
+      if (tensor.scalar_type() != torch::kInt64 || tensor.dim() != 0 || tensor.item<int64_t>() < 1)
+        bad("has a step that is not a positive int64 count: '" + key + "'");
+      s->step(tensor.item<int64_t>());
+      continue;
+    }
+    if (field != "exp_avg" && field != "exp_avg_sq" && field != "max_exp_avg_sq") bad("has an unknown field: '" + key + "'");
+    if (tensor.sizes() != param->sizes() || tensor.scalar_type() != param->scalar_type())
+      bad("has '" + key + "' of shape " + c10::str(tensor.sizes()) + " " + std::string(c10::toString(tensor.scalar_type())) +
+          ", its parameter is " + c10::str(param->sizes()) + " " + std::string(c10::toString(param->scalar_type())));
+    torch::Tensor own = tensor.clone();  // AdamW updates it in place: never shared with another entry
+    if (field == "exp_avg") s->exp_avg(own);
+    else if (field == "exp_avg_sq") s->exp_avg_sq(own);
+    else s->max_exp_avg_sq(own);
+  }
+  opt.state().clear();
+  for (auto& [name, s] : restored) {
+    if (s->step() == 0 || !s->exp_avg().defined() || !s->exp_avg_sq().defined())
+      bad("holds part of the state of '" + name + "' (step, exp_avg and exp_avg_sq go together)");
+    opt.state()[c10::guts::to_string(params[name].unsafeGetTensorImpl())] = std::move(s);
+  }
 }
 
 void writePlots(const fs::path& out_dir, const std::vector<EpochRecord>& history) {
@@ -145,23 +190,18 @@ std::vector<EpochRecord> trainWaypointPredictor(const model::WaypointModelConfig
   if (resume && fs::exists(ckpt_dir / "latest.pt")) {
     const std::string latest = (ckpt_dir / "latest.pt").string();
     const model::Checkpoint c = model::loadCheckpoint(latest);
+    if (c.format_version < 2)
+      throw core::InputError("--resume: " + latest + " was written by an older SmartWay (checkpoint format v" +
+                             std::to_string(c.format_version) +
+                             "), whose optimizer state is a TorchScript archive this version does not load; "
+                             "start the run afresh in a new folder (the checkpoint still evaluates and exports)");
     const auto stored = model::modelConfigOf(c);
     if (stored.fusion != model_config.fusion || stored.rgb_encoder != model_config.rgb_encoder)
       throw core::InputError("--resume: " + latest + " holds another architecture");
     if (c.encoder_hash != encoder_hash)
       throw core::InputError("--resume: the encoders' weights differ from the checkpoint's");
     model::loadStateDict(*predictor, c.predictor);
-    // An archive of its own (torch::serialize::OutputArchive), checked like any torch file.
-    model::checkTorchArchive(c.optimizer_state, "--resume: the optimizer state in " + latest);
-    try {
-      std::istringstream ss(c.optimizer_state);
-      torch::serialize::InputArchive archive;
-      archive.load_from(ss);
-      optimizer.load(archive);
-    } catch (const c10::Error& e) {
-      throw core::InputError("--resume: " + latest + " holds an unreadable optimizer state: " +
-                             e.what_without_backtrace());
-    }
+    restoreAdamwState(optimizer, *predictor, c.optimizer, latest);
     first_epoch = c.epoch + 1;
     best = c.best_value;
     have_best = true;
@@ -275,7 +315,7 @@ std::vector<EpochRecord> trainWaypointPredictor(const model::WaypointModelConfig
       dist.barrier();
       continue;
     }
-    model::Checkpoint c{model_yaml, epoch, model::stateDict(*predictor), optimizerBytes(optimizer), encoder_hash,
+    model::Checkpoint c{model_yaml, epoch, model::stateDict(*predictor), adamwState(optimizer, *predictor), encoder_hash,
                  recordJson(rec).dump(), best, static_cast<int64_t>(config.seed), rig_json};
     // The new checkpoint lands as best.pt (a hard link: the same bytes, no second write) before
     // it lands as latest.pt: a kill in between leaves latest.pt one epoch behind, and the resume

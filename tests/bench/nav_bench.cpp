@@ -53,7 +53,7 @@ struct World {
     const std::string yaml = "rgb_encoder: none\nfusion: depth_only\nrandom_init: true\n";
     const auto cfg = core::Config::fromString(yaml);
     auto model = model::buildSeededModel(model::WaypointModelConfig::fromConfig(cfg.root()), 0);
-    model::saveCheckpoint(checkpoint, {yaml, 1, model::stateDict(*model->predictor()), "", model::encoderWeightsHash(*model), "{}", 0, 0});
+    model::saveCheckpoint(checkpoint, {yaml, 1, model::stateDict(*model->predictor()), {}, model::encoderWeightsHash(*model), "{}", 0, 0});
   }
   ~World() { fs::remove_all(dir); }
 };

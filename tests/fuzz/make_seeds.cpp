@@ -32,7 +32,10 @@ int main(int argc, char** argv) {
   };
   model::writeTensorDict(corpus / "tensor_dict.pt", weights);
   prefixed(corpus / "tensor_dict.pt", 0);
-  model::Checkpoint c{"rgb_encoder: none\nfusion: depth_only\n", 3, weights, std::string(16, '\x01'), "hash",
+  const std::map<std::string, torch::Tensor> adamw{{"fc.bias/step", torch::tensor(int64_t{3})},
+                                                   {"fc.bias/exp_avg", torch::ones({2})},
+                                                   {"fc.bias/exp_avg_sq", torch::full({2}, 0.5)}};
+  model::Checkpoint c{"rgb_encoder: none\nfusion: depth_only\n", 3, weights, adamw, "hash",
                       "{\"epoch\": 3}", 0.5, 7, rig.toJson()};
   model::saveCheckpoint(corpus / "checkpoint.pt", c);
   prefixed(corpus / "checkpoint.pt", 1);

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include "core/atomic_file.h"
 #include "core/config.h"
 #include "core/errors.h"
 #include "model/weights.h"
@@ -22,11 +23,21 @@ TEST(Checkpoint, RoundTripRebuildsTheTrainedModel) {
   auto trained = buildSeededModel(depthOnly(), 7);
   for (auto& p : trained->predictor()->parameters()) p.data().uniform_(-0.1, 0.1);
   Checkpoint c{"rgb_encoder: none\nfusion: depth_only\nrandom_init: true\n", 4, stateDict(*trained->predictor()),
-               "optimizer bytes", encoderWeightsHash(*trained), "{}", 1.5, 7};
+               {{"head.weight/step", torch::tensor(int64_t{12})}, {"head.weight/exp_avg", torch::randn({2, 3})}},
+               encoderWeightsHash(*trained), "{}", 1.5, 7};
   saveCheckpoint(dir / "c.pt", c);
   const auto back = loadCheckpoint(dir / "c.pt");
   EXPECT_EQ(back.epoch, 4);
-  EXPECT_EQ(back.optimizer_state, "optimizer bytes");
+  EXPECT_EQ(back.format_version, 2);
+  ASSERT_EQ(back.optimizer.size(), 2u);
+  for (const auto& [k, v] : c.optimizer) EXPECT_TRUE(torch::equal(back.optimizer.at(k), v)) << k;
+  // Python reads it too (full unpickling: pickle_save tags its typed dicts, see weights_test).
+  const auto py = smartway::testing::runCommand(
+      smartway::testing::python() + " -c \"import torch; c = torch.load('" + (dir / "c.pt").string() +
+      "'); assert c['format'] == 'smartway.waypoint_checkpoint.v2'; assert c['optimizer']['head.weight/step'].item() == 12; "
+      "print(c['epoch'], sorted(c['optimizer']))\"");
+  EXPECT_EQ(py.exit_code, 0) << py.output;
+  EXPECT_NE(py.output.find("4 ['head.weight/exp_avg', 'head.weight/step']"), std::string::npos) << py.output;
   EXPECT_EQ(back.best_value, 1.5);
   auto model = modelFromCheckpoint(back);
   const ViewFeatures f{torch::Tensor(), torch::randn({12, 128, 4, 4})};
@@ -71,6 +82,41 @@ TEST(Checkpoint, AnotherRigIsRefusedUnlessAllowedThenResized) {
   Checkpoint old;  // no recorded rig: judged by sizes alone
   EXPECT_THROW(adaptRig(*model, old, turtle, false), core::InputError);
   EXPECT_FALSE(adaptRig(*model, old, habitat, false).rig_changed);
+}
+
+// A format-v1 file (an older SmartWay's; its optimizer state a TorchScript archive) still loads
+// for evaluation and export, without the optimizer state (the trainer refuses to resume it).
+TEST(Checkpoint, AFormatV1FileLoadsWithoutItsOptimizerState) {
+  const std::string v1 = core::readFile(smartway::testing::projectRoot() / "tests/fuzz/corpus/checkpoint/checkpoint_v1.pt");
+  const Checkpoint c = parseCheckpoint(v1.substr(1), "v1.pt");
+  EXPECT_EQ(c.format_version, 1);
+  EXPECT_EQ(c.epoch, 3);
+  EXPECT_TRUE(c.optimizer.empty());
+  EXPECT_EQ(c.predictor.size(), 2u);
+}
+
+// Every committed input of the checkpoint fuzzer, read as the harness reads it (its first byte
+// picks the parser): each loads or is refused as bad input, never anything else (under the
+// sanitizers in scripts/test.sh's second stage, that includes no bad read).
+TEST(Checkpoint, EveryFuzzCorpusFileLoadsOrIsRefusedAsBadInput) {
+  int refused = 0, files = 0;
+  for (const auto& entry : fs::directory_iterator(smartway::testing::projectRoot() / "tests/fuzz/corpus/checkpoint")) {
+    const std::string input = core::readFile(entry.path());
+    ASSERT_FALSE(input.empty()) << entry.path();
+    ++files;
+    try {
+      if (input[0] & 1) {
+        parseCheckpoint(input.substr(1), entry.path().filename());
+      } else {
+        parseTensorDict(input.substr(1), entry.path().filename());
+      }
+    } catch (const core::InputError&) {
+      ++refused;
+    }
+  }
+  EXPECT_GE(files, 15);
+  // All but the seeds: checkpoint.pt, checkpoint_v1.pt, tensor_dict.pt, python_tensor_dict.pt.
+  EXPECT_EQ(refused, files - 4);
 }
 
 }  // namespace

@@ -80,6 +80,10 @@ TEST(TorchArchive, APickleThatPopsWhatIsNotThereIsRefused) {
   const std::string short_stack = corpusFile("torch_pickle_short_stack");
   EXPECT_NE(messageOf(short_stack).find("pops 2 items, the stack holds 1"), std::string::npos) << messageOf(short_stack);
   EXPECT_THROW(parseTensorDict(short_stack, "w.pt"), core::InputError);
+  // {"a": <missing>}: LibTorch's SETITEMS read the missing value from past its stack's end.
+  const std::string odd_setitems = corpusFile("torch_pickle_odd_setitems");
+  EXPECT_NE(messageOf(odd_setitems).find("a dict built from 1 items"), std::string::npos) << messageOf(odd_setitems);
+  EXPECT_THROW(parseTensorDict(odd_setitems, "w.pt"), core::InputError);
   smartway::testing::TempDir dir;
   const std::string good = libtorchArchive(dir.path());
   const Entry pickle = entryOf(good, "data.pkl");

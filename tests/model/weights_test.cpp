@@ -96,6 +96,18 @@ TEST(Weights, BadFilesAreInputErrors) {
   EXPECT_THROW(readTensorDict(dir / "nontensor.pt"), core::InputError);
 }
 
+std::string corpusFile(const std::string& name) {  // without the harness's parser selector byte
+  return core::readFile(smartway::testing::projectRoot() / "tests/fuzz/corpus/checkpoint" / name).substr(1);
+}
+std::string messageOf(const std::string& bytes) {
+  try {
+    unpickle(bytes, "c.pt");
+  } catch (const core::InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
 // Views are kept as Python saved them (offset and strides into a larger storage); a view that
 // claims more than its storage holds is refused (found by the checkpoint fuzzer: LibTorch 1.13
 // rebuilt it and the reader copied past the buffer).
@@ -107,14 +119,14 @@ TEST(Weights, ViewsInsideTheirStorageLoadAndOthersAreRefused) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto d = readTensorDict(dir / "views.pt");
   EXPECT_TRUE(torch::equal(d.at("v"), torch::arange(12.).view({3, 4}).slice(1, 1, 3)));
-  const std::string hostile =
-      core::readFile(smartway::testing::projectRoot() / "tests/fuzz/corpus/checkpoint/torch_tensor_past_storage").substr(1);
-  try {
-    unpickle(hostile, "c.pt");
-    FAIL() << "a view past its storage was accepted";
-  } catch (const core::InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("does not fit in its storage"), std::string::npos) << e.what();
-  }
+  // Both name one storage record: it is read once and shared, as Python's torch.load does.
+  EXPECT_EQ(d.at("v").storage().data(), d.at("w").storage().data());
+  EXPECT_NE(messageOf(corpusFile("torch_tensor_past_storage")).find("does not fit in its storage"), std::string::npos)
+      << messageOf(corpusFile("torch_tensor_past_storage"));
+  // A storage said to hold more than its record: LibTorch sized it by the pickle's claim and the
+  // checkpoint reader copied past the record's 16 bytes (found by the fuzzer).
+  const std::string past_record = messageOf(corpusFile("torch_storage_past_record"));
+  EXPECT_NE(past_record.find("its record holds 16"), std::string::npos) << past_record;
 }
 
 }  // namespace

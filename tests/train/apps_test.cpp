@@ -154,35 +154,15 @@ std::vector<nlohmann::json> epochRecords(const fs::path& run) {
   return out;
 }
 
-// AdamW's state per predictor parameter, in parameter order: step, exp_avg, exp_avg_sq. (The
-// archive's bytes name each state by the parameter's address in the process that wrote it, so
-// they differ between processes; the state itself must not.)
-std::vector<torch::Tensor> adamwState(const model::Checkpoint& c) {
-  auto m = model::buildSeededModel(model::modelConfigOf(c), static_cast<uint64_t>(c.seed));
-  model::loadStateDict(*m->predictor(), c.predictor);
-  torch::optim::AdamW optimizer(m->predictor()->parameters());
-  std::istringstream ss(c.optimizer_state);
-  torch::serialize::InputArchive archive;
-  archive.load_from(ss);
-  optimizer.load(archive);
-  std::vector<torch::Tensor> out;
-  for (const auto& p : m->predictor()->parameters()) {
-    const auto& s = static_cast<const torch::optim::AdamWParamState&>(
-        *optimizer.state().at(c10::guts::to_string(p.unsafeGetTensorImpl())));
-    out.insert(out.end(), {torch::full({1}, static_cast<double>(s.step()), torch::kDouble), s.exp_avg(), s.exp_avg_sq()});
-  }
-  return out;
-}
-
 void expectSameCheckpoint(const fs::path& a_path, const fs::path& b_path) {
   const auto a = model::loadCheckpoint(a_path), b = model::loadCheckpoint(b_path);
   EXPECT_EQ(a.epoch, b.epoch) << b_path;
   EXPECT_EQ(a.best_value, b.best_value) << b_path;
   ASSERT_EQ(a.predictor.size(), b.predictor.size());
   for (const auto& [k, v] : a.predictor) EXPECT_TRUE(torch::equal(v, b.predictor.at(k))) << k << " in " << b_path;
-  const auto sa = adamwState(a), sb = adamwState(b);
-  ASSERT_EQ(sa.size(), sb.size());
-  for (size_t i = 0; i < sa.size(); ++i) EXPECT_TRUE(torch::equal(sa[i], sb[i])) << "AdamW state " << i << " in " << b_path;
+  ASSERT_FALSE(a.optimizer.empty());
+  ASSERT_EQ(a.optimizer.size(), b.optimizer.size());  // AdamW's state: step and moments per parameter
+  for (const auto& [k, v] : a.optimizer) EXPECT_TRUE(torch::equal(v, b.optimizer.at(k))) << "AdamW state " << k << " in " << b_path;
 }
 
 TEST(TrainApps, KilledAnywhereItResumesToTheSameBits) {

@@ -181,7 +181,7 @@ TEST(Evaluation, AnotherRigNeedsAllowRigChangeAndIsRecorded) {
       "val_seen_fraction: 0\ngraph: {max_viewpoints: 6}\nvis_samples: 0\n");
   data::buildWaypointDataset(data::DatasetConfig::fromConfig(cfg.root()), dir / "turtle", 2);
   auto m = model::buildSeededModel(fixture::modelConfig(), 3);
-  model::Checkpoint c{fixture::modelYaml(), 1, model::stateDict(*m->predictor()), "", model::encoderWeightsHash(*m), "{}",
+  model::Checkpoint c{fixture::modelYaml(), 1, model::stateDict(*m->predictor()), {}, model::encoderWeightsHash(*m), "{}",
                       0, 3, data::WaypointReader(fixture::dataDir() / "train.h5").rig().toJson()};
   model::saveCheckpoint(dir / "c.pt", c);
   WaypointEvalRequest request;

@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include <functional>
+
 #include "core/atomic_file.h"
 #include "core/errors.h"
 #include "fixture.h"
@@ -61,9 +63,29 @@ TEST(Trainer, ACorruptCheckpointStopsTheResumeAsBadInput) {
   model::Checkpoint bad_record = good;
   bad_record.metrics_json = "{\"epoch\": 1";
   resumeFails(bad_record, "holds no epoch record");
-  model::Checkpoint bad_optimizer = good;
-  bad_optimizer.optimizer_state = "not an archive";
-  resumeFails(bad_optimizer, "optimizer state");
+  ASSERT_FALSE(good.optimizer.empty());
+  const std::string some = good.optimizer.begin()->first;  // "<parameter>/<field>"
+  const std::string param = some.substr(0, some.rfind('/'));
+  const auto corrupted = [&](const std::function<void(std::map<std::string, torch::Tensor>&)>& edit) {
+    model::Checkpoint c = good;
+    edit(c.optimizer);
+    return c;
+  };
+  resumeFails(corrupted([&](auto& s) { s["no.such.parameter/exp_avg"] = torch::zeros({1}); }), "names no parameter");
+  resumeFails(corrupted([&](auto& s) { s[param + "/exp_avg"] = torch::zeros({1, 2, 3}); }), "of shape [1, 2, 3]");
+  resumeFails(corrupted([&](auto& s) { s[param + "/step"] = torch::tensor(int64_t{0}); }), "not a positive int64");
+  resumeFails(corrupted([&](auto& s) { s.erase(param + "/exp_avg_sq"); }), "holds part of the state");
+  resumeFails(corrupted([&](auto& s) { s[param + "/momentum"] = torch::zeros({1}); }), "unknown field");
+  // A format-v1 file (optimizer state as a TorchScript archive) is refused before anything else.
+  const std::string v1 = core::readFile(smartway::testing::projectRoot() / "tests/fuzz/corpus/checkpoint/checkpoint_v1.pt");
+  core::writeFileAtomic(latest, v1.substr(1));
+  try {
+    trainWaypointPredictor(fixture::modelConfig(), fixture::modelYaml(), fixture::trainConfig(2), dir / "run", true);
+    ADD_FAILURE() << "resumed from a v1 checkpoint";
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("older SmartWay (checkpoint format v1)"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(core::readFile(latest), v1.substr(1));
 }
 
 TEST(Trainer, Bf16HeadTrainsOnFp32MasterWeights) {
