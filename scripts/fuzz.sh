@@ -63,14 +63,17 @@ for h in "${HARNESSES[@]}"; do
   fi
   mkdir -p "$OUT/corpus/$h"
   log="$OUT/$h.log"
-  if "$bin" "$OUT/corpus/$h" "tests/fuzz/corpus/$h" \
-       -max_total_time="$SECONDS_EACH" -runs="$RUNS" -seed="$SEED" -max_len=65536 -timeout=10 -rss_limit_mb=2048 \
-       -print_final_stats=1 -artifact_prefix="$OUT/$h-" >"$log" 2>&1; then
+  ok=1
+  "$bin" "$OUT/corpus/$h" "tests/fuzz/corpus/$h" \
+    -max_total_time="$SECONDS_EACH" -runs="$RUNS" -seed="$SEED" -max_len=65536 -timeout=10 -rss_limit_mb=2048 \
+    -print_final_stats=1 -artifact_prefix="$OUT/$h-" >"$log" 2>&1 || ok=0
+  used_seed=$(grep -o 'Seed: [0-9]*' "$log" | grep -o '[0-9]*$' || echo "?")  # libFuzzer's pick when --seed is 0
+  if ((ok)); then
     runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo "?")
     took=$(grep -o 'Done [0-9]* runs in [0-9]* second' "$log" | grep -o '[0-9]* second' | grep -o '[0-9]*' || echo "?")
-    echo "fuzz: $h: $runs executions in $took s (seed $(grep -o 'Seed: [0-9]*' "$log" | grep -o '[0-9]*$' || echo "?")), no crash"
+    echo "fuzz: $h: $runs executions in $took s (seed $used_seed), no crash"
   else
-    echo "fuzz: $h FAILED (see $log; the input is $OUT/$h-{crash,leak,oom,timeout}-*; seed $(grep -o 'Seed: [0-9]*' "$log" | grep -o '[0-9]*$' || echo "?"))"
+    echo "fuzz: $h FAILED (see $log; the input is $OUT/$h-{crash,leak,oom,timeout}-*; seed $used_seed)"
     tail -30 "$log"
     status=1
   fi

@@ -14,15 +14,11 @@ namespace {
 constexpr const char* kCheckpointFormat = "smartway.waypoint_checkpoint.v2";
 constexpr const char* kCheckpointFormatV1 = "smartway.waypoint_checkpoint.v1";  // optimizer: archive bytes
 
+// A {name: tensor} dict to nest in the checkpoint's dict (as writeTensorDict stores one alone).
 c10::Dict<std::string, torch::Tensor> tensorDict(const std::map<std::string, torch::Tensor>& tensors) {
   c10::Dict<std::string, torch::Tensor> dict;
   for (const auto& [k, v] : tensors) dict.insert(k, v.detach().cpu().contiguous());
   return dict;
-}
-std::map<std::string, torch::Tensor> tensorMap(const c10::IValue& value) {
-  std::map<std::string, torch::Tensor> out;
-  for (const auto& item : value.toGenericDict()) out[item.key().toStringRef()] = item.value().toTensor();
-  return out;
 }
 }  // namespace
 
@@ -61,8 +57,8 @@ Checkpoint parseCheckpoint(const std::string& bytes, const std::string& source) 
       if (!d.contains(key)) throw core::InputError("checkpoint " + source + " lacks '" + key + "' (written by another version?)");
     c.model_yaml = d.at("model_config").toStringRef();
     c.epoch = static_cast<int>(d.at("epoch").toInt());
-    c.predictor = tensorMap(d.at("predictor"));
-    if (c.format_version >= 2) c.optimizer = tensorMap(d.at("optimizer"));
+    c.predictor = tensorMapOf(d.at("predictor"), "checkpoint " + source + ": 'predictor' values");
+    if (c.format_version >= 2) c.optimizer = tensorMapOf(d.at("optimizer"), "checkpoint " + source + ": 'optimizer' values");
     c.encoder_hash = d.at("encoder_hash").toStringRef();
     c.metrics_json = d.at("metrics").toStringRef();
     c.best_value = d.at("best_value").toDouble();

@@ -135,17 +135,23 @@ std::map<std::string, torch::Tensor> readTensorDict(const fs::path& path) {
   return parseTensorDict(core::readFile(path), path.string());
 }
 
-std::map<std::string, torch::Tensor> parseTensorDict(const std::string& bytes, const std::string& source) {
-  const torch::IValue value = unpickle(bytes, "cannot read weights " + source + " (expected torch.save({name: tensor}))");
-  if (!value.isGenericDict())
-    throw InputError("weights " + source + " are not a {name: tensor} dict; convert with scripts/export_weights.py");
+std::map<std::string, torch::Tensor> tensorMapOf(const c10::IValue& value, const std::string& what) {
+  if (!value.isGenericDict()) throw InputError(what + " are not a {name: tensor} dict");
   std::map<std::string, torch::Tensor> out;
   for (const auto& item : value.toGenericDict()) {
-    if (!item.key().isString() || !item.value().isTensor())
-      throw InputError("weights " + source + " hold a non-tensor entry; convert with scripts/export_weights.py");
+    if (!item.key().isString() || !item.value().isTensor()) throw InputError(what + " hold a non-tensor entry");
     out[item.key().toStringRef()] = item.value().toTensor();
   }
   return out;
+}
+
+std::map<std::string, torch::Tensor> parseTensorDict(const std::string& bytes, const std::string& source) {
+  const torch::IValue value = unpickle(bytes, "cannot read weights " + source + " (expected torch.save({name: tensor}))");
+  try {
+    return tensorMapOf(value, "weights " + source);
+  } catch (const InputError& e) {
+    throw InputError(std::string(e.what()) + "; convert with scripts/export_weights.py");
+  }
 }
 
 void writeTensorDict(const fs::path& path, const std::map<std::string, torch::Tensor>& tensors) {

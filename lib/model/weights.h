@@ -50,6 +50,9 @@ std::map<std::string, torch::Tensor> parseTensorDict(const std::string& bytes, c
 c10::IValue unpickle(const std::string& bytes, const std::string& what);
 /// Writes a `{name: tensor}` file that Python's torch.load reads (atomically).
 void writeTensorDict(const std::filesystem::path& path, const std::map<std::string, torch::Tensor>& tensors);
+/// The `{name: tensor}` map of an unpickled value; InputError "`what` are not a {name: tensor}
+/// dict" or "`what` hold a non-tensor entry" otherwise.
+std::map<std::string, torch::Tensor> tensorMapOf(const c10::IValue& value, const std::string& what);
 
 /// Copies the tensors into `module`'s parameters and buffers; InputError listing missing,
 /// unexpected and shape-mismatched keys.

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <fstream>
 #include <mutex>
+#include <sstream>
 
 #include "core/atomic_file.h"
 #include "core/config.h"
@@ -78,10 +79,13 @@ class TorchScriptTagger : public Tagger {
     if (labels_.empty()) throw core::InputError("tagger.labels: " + c_.labels + " lists no labels");
     // A TorchScript model is a program: only trusted files belong here. The archive check still
     // stops a corrupt or truncated file from making LibTorch allocate what it claims.
+    // The model is loaded from the bytes checked (one read, and no other file can come between).
     if (!fs::exists(c_.model)) throw core::InputError("tagger.model: " + c_.model + " not found");
-    model::checkTorchArchive(core::readFile(c_.model), "tagger.model " + c_.model);
+    const std::string bytes = core::readFile(c_.model);
+    model::checkTorchArchive(bytes, "tagger.model " + c_.model);
     try {
-      module_ = torch::jit::load(c_.model);
+      std::istringstream in_bytes(bytes);
+      module_ = torch::jit::load(in_bytes);
     } catch (const c10::Error& e) {
       throw core::InputError("tagger.model: cannot load " + c_.model + " as TorchScript: " + e.what_without_backtrace());
     }

@@ -6,7 +6,6 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <random>
-#include <sstream>
 
 #include "core/atomic_file.h"
 #include "core/config.h"
@@ -68,13 +67,16 @@ std::vector<int64_t> range(int64_t from, int64_t to) {
   return v;
 }
 
+// The key LibTorch's optimizers give a parameter's state: its TensorImpl's address.
+std::string optimizerStateKey(const torch::Tensor& param) { return c10::guts::to_string(param.unsafeGetTensorImpl()); }
+
 // AdamW's state as plain tensors, "<parameter>/<field>" (step as an int64 scalar), so a checkpoint
 // is data that model::unpickle checks, not a TorchScript archive (which LibTorch loads as a
 // program, trusting its storages). Parameters that never stepped have no entries.
 std::map<std::string, torch::Tensor> adamwState(torch::optim::AdamW& opt, const torch::nn::Module& predictor) {
   std::map<std::string, torch::Tensor> out;
   for (const auto& p : predictor.named_parameters()) {
-    const auto found = opt.state().find(c10::guts::to_string(p.value().unsafeGetTensorImpl()));
+    const auto found = opt.state().find(optimizerStateKey(p.value()));
     if (found == opt.state().end()) continue;
     const auto& s = static_cast<const torch::optim::AdamWParamState&>(*found->second);
     out[p.key() + "/step"] = torch::tensor(s.step(), torch::kInt64);
@@ -118,7 +120,7 @@ void restoreAdamwState(torch::optim::AdamW& opt, const torch::nn::Module& predic
   for (auto& [name, s] : restored) {
     if (s->step() == 0 || !s->exp_avg().defined() || !s->exp_avg_sq().defined())
       bad("holds part of the state of '" + name + "' (step, exp_avg and exp_avg_sq go together)");
-    opt.state()[c10::guts::to_string(params[name].unsafeGetTensorImpl())] = std::move(s);
+    opt.state()[optimizerStateKey(params[name])] = std::move(s);
   }
 }
 

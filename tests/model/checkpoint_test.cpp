@@ -87,8 +87,7 @@ TEST(Checkpoint, AnotherRigIsRefusedUnlessAllowedThenResized) {
 // A format-v1 file (an older SmartWay's; its optimizer state a TorchScript archive) still loads
 // for evaluation and export, without the optimizer state (the trainer refuses to resume it).
 TEST(Checkpoint, AFormatV1FileLoadsWithoutItsOptimizerState) {
-  const std::string v1 = core::readFile(smartway::testing::projectRoot() / "tests/fuzz/corpus/checkpoint/checkpoint_v1.pt");
-  const Checkpoint c = parseCheckpoint(v1.substr(1), "v1.pt");
+  const Checkpoint c = parseCheckpoint(smartway::testing::checkpointFuzzInput("checkpoint_v1.pt"), "v1.pt");
   EXPECT_EQ(c.format_version, 1);
   EXPECT_EQ(c.epoch, 3);
   EXPECT_TRUE(c.optimizer.empty());
@@ -100,7 +99,7 @@ TEST(Checkpoint, AFormatV1FileLoadsWithoutItsOptimizerState) {
 // sanitizers in scripts/test.sh's second stage, that includes no bad read).
 TEST(Checkpoint, EveryFuzzCorpusFileLoadsOrIsRefusedAsBadInput) {
   int refused = 0, files = 0;
-  for (const auto& entry : fs::directory_iterator(smartway::testing::projectRoot() / "tests/fuzz/corpus/checkpoint")) {
+  for (const auto& entry : fs::directory_iterator(smartway::testing::fuzzCorpus("checkpoint"))) {
     const std::string input = core::readFile(entry.path());
     ASSERT_FALSE(input.empty()) << entry.path();
     ++files;

@@ -28,8 +28,12 @@ std::string libtorchArchive(const fs::path& dir) {
   writeTensorDict(dir / "w.pt", {{"fc.weight", torch::randn({2, 3})}, {"fc.bias", torch::zeros({2})}});
   return core::readFile(dir / "w.pt");
 }
-std::string corpusFile(const std::string& name) {
-  return core::readFile(smartway::testing::projectRoot() / "tests/fuzz/corpus/checkpoint" / name).substr(1);
+using smartway::testing::checkpointFuzzInput;
+// A fuzzer's input the archive check refuses for `why`, and so the weights reader too.
+void expectRefused(const std::string& corpus_name, const std::string& why) {
+  const std::string input = checkpointFuzzInput(corpus_name);
+  EXPECT_NE(messageOf(input).find(why), std::string::npos) << corpus_name << ": " << messageOf(input);
+  EXPECT_THROW(parseTensorDict(input, "w.pt"), core::InputError) << corpus_name;
 }
 
 // The central-directory entry of the record whose name ends with `suffix`, and where its bytes are.
@@ -57,33 +61,25 @@ void fixCrc(std::string& zip, const Entry& e) {
 TEST(TorchArchive, ArchivesFromLibTorchAndPythonPass) {
   smartway::testing::TempDir dir;
   EXPECT_EQ(messageOf(libtorchArchive(dir.path())), "");
-  EXPECT_EQ(messageOf(corpusFile("python_tensor_dict.pt")), "");
+  EXPECT_EQ(messageOf(checkpointFuzzInput("python_tensor_dict.pt")), "");
 }
 
 TEST(TorchArchive, AStringLongerThanTheFileIsRefusedBeforeLibTorchAllocatesIt) {
   // Found by the checkpoint fuzzer: a BINUNICODE claiming 1.3 GB in a 1 KiB file, which
   // LibTorch's unpickler would zero-fill before noticing.
-  const std::string hostile = corpusFile("torch_pickle_1gib_string");
-  EXPECT_NE(messageOf(hostile).find("claims 1308622851 bytes"), std::string::npos) << messageOf(hostile);
-  EXPECT_THROW(parseTensorDict(hostile, "w.pt"), core::InputError);
+  expectRefused("torch_pickle_1gib_string", "claims 1308622851 bytes");
   // And one whose LONG_BINPUT memo index would make LibTorch resize its memo table to 26 GB.
-  const std::string memo = corpusFile("torch_pickle_26gb_memo");
-  EXPECT_NE(messageOf(memo).find("memo index 1661166452"), std::string::npos) << messageOf(memo);
+  expectRefused("torch_pickle_26gb_memo", "memo index 1661166452");
   // The pickle named "data.pkL": LibTorch finds it ignoring case, so the walk must too.
-  const std::string renamed = corpusFile("torch_pickle_name_case");
-  EXPECT_NE(messageOf(renamed).find("data.pkL, pickle byte"), std::string::npos) << messageOf(renamed);
+  expectRefused("torch_pickle_name_case", "data.pkL, pickle byte");
 }
 
 // LibTorch's unpickler trusts the stack: the fuzzer's pickle ending in TUPLE2 over one value
 // made it free a wild pointer. The walk keeps pickletools' stack discipline instead.
 TEST(TorchArchive, APickleThatPopsWhatIsNotThereIsRefused) {
-  const std::string short_stack = corpusFile("torch_pickle_short_stack");
-  EXPECT_NE(messageOf(short_stack).find("pops 2 items, the stack holds 1"), std::string::npos) << messageOf(short_stack);
-  EXPECT_THROW(parseTensorDict(short_stack, "w.pt"), core::InputError);
+  expectRefused("torch_pickle_short_stack", "pops 2 items, the stack holds 1");
   // {"a": <missing>}: LibTorch's SETITEMS read the missing value from past its stack's end.
-  const std::string odd_setitems = corpusFile("torch_pickle_odd_setitems");
-  EXPECT_NE(messageOf(odd_setitems).find("a dict built from 1 items"), std::string::npos) << messageOf(odd_setitems);
-  EXPECT_THROW(parseTensorDict(odd_setitems, "w.pt"), core::InputError);
+  expectRefused("torch_pickle_odd_setitems", "a dict built from 1 items");
   smartway::testing::TempDir dir;
   const std::string good = libtorchArchive(dir.path());
   const Entry pickle = entryOf(good, "data.pkl");
@@ -152,12 +148,12 @@ TEST(TorchArchive, WhatLibTorchsReaderConstructorRefusesIsRefusedFirst) {
     if (flat[i] == '/') flat[i] = '_';
   EXPECT_NE(messageOf(flat).find("not in the archive's folder"), std::string::npos) << messageOf(flat);
   // What the fuzzer found leaking before this check.
-  EXPECT_NE(messageOf(corpusFile("torch_zip_init_leak")), "");
-  EXPECT_NE(messageOf(corpusFile("torch_zip_init_leak_2")), "");
+  EXPECT_NE(messageOf(checkpointFuzzInput("torch_zip_init_leak")), "");
+  EXPECT_NE(messageOf(checkpointFuzzInput("torch_zip_init_leak_2")), "");
   // A zip64 record that disagrees with the 32-bit directory (miniz believes the zip64 one).
-  EXPECT_NE(messageOf(corpusFile("torch_zip64_directory_leak")), "");
+  EXPECT_NE(messageOf(checkpointFuzzInput("torch_zip64_directory_leak")), "");
   // The version record flagged as a DOS directory, which miniz reads as empty.
-  EXPECT_NE(messageOf(corpusFile("torch_zip_directory_leak")).find("is a directory"), std::string::npos);
+  EXPECT_NE(messageOf(checkpointFuzzInput("torch_zip_directory_leak")).find("is a directory"), std::string::npos);
 }
 
 }  // namespace

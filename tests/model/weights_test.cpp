@@ -96,9 +96,6 @@ TEST(Weights, BadFilesAreInputErrors) {
   EXPECT_THROW(readTensorDict(dir / "nontensor.pt"), core::InputError);
 }
 
-std::string corpusFile(const std::string& name) {  // without the harness's parser selector byte
-  return core::readFile(smartway::testing::projectRoot() / "tests/fuzz/corpus/checkpoint" / name).substr(1);
-}
 std::string messageOf(const std::string& bytes) {
   try {
     unpickle(bytes, "c.pt");
@@ -121,11 +118,11 @@ TEST(Weights, ViewsInsideTheirStorageLoadAndOthersAreRefused) {
   EXPECT_TRUE(torch::equal(d.at("v"), torch::arange(12.).view({3, 4}).slice(1, 1, 3)));
   // Both name one storage record: it is read once and shared, as Python's torch.load does.
   EXPECT_EQ(d.at("v").storage().data(), d.at("w").storage().data());
-  EXPECT_NE(messageOf(corpusFile("torch_tensor_past_storage")).find("does not fit in its storage"), std::string::npos)
-      << messageOf(corpusFile("torch_tensor_past_storage"));
+  EXPECT_NE(messageOf(smartway::testing::checkpointFuzzInput("torch_tensor_past_storage")).find("does not fit in its storage"), std::string::npos)
+      << messageOf(smartway::testing::checkpointFuzzInput("torch_tensor_past_storage"));
   // A storage said to hold more than its record: LibTorch sized it by the pickle's claim and the
   // checkpoint reader copied past the record's 16 bytes (found by the fuzzer).
-  const std::string past_record = messageOf(corpusFile("torch_storage_past_record"));
+  const std::string past_record = messageOf(smartway::testing::checkpointFuzzInput("torch_storage_past_record"));
   EXPECT_NE(past_record.find("its record holds 16"), std::string::npos) << past_record;
 }
 

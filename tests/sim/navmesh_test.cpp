@@ -135,10 +135,10 @@ TEST(NavMesh, CorruptTileDataIsRefusedBeforeDetourReadsIt) {
   // What the navmesh fuzzer found crashing Detour's queries (a null edge in its closest-point
   // search), hanging them (a raycast going round a broken adjacency) or a NaN build setting (UB
   // casting it), each refused at load; and the fuzzer's seed, a generated house, still loads.
-  EXPECT_GT(NavMesh::load(smartway::testing::projectRoot() / "tests/fuzz/corpus/navmesh/house.navmesh").polygonCount(), 0);
+  EXPECT_GT(NavMesh::load(smartway::testing::fuzzCorpus("navmesh") / "house.navmesh").polygonCount(), 0);
   for (const char* found : {"detour_null_edge_1", "detour_null_edge_2", "detour_null_boundary_edge", "detour_raycast_loop",
                             "nan_build_setting"})
-    EXPECT_THROW(NavMesh::load(smartway::testing::projectRoot() / "tests/fuzz/corpus/navmesh" / found), core::InputError) << found;
+    EXPECT_THROW(NavMesh::load(smartway::testing::fuzzCorpus("navmesh") / found), core::InputError) << found;
 }
 
 TEST(NavMesh, SceneWithoutNavigableAreaIsInputError) {

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <random>
 #include <thread>
 
@@ -42,6 +43,16 @@ fs::path projectRoot() {
 fs::path sharedData(const std::string& relative) {
   const fs::path p = projectRoot() / ".." / "shared" / "data" / relative;
   return fs::exists(p) ? p : fs::path();
+}
+
+fs::path fuzzCorpus(const std::string& harness) { return projectRoot() / "tests/fuzz/corpus" / harness; }
+
+std::string checkpointFuzzInput(const std::string& name) {
+  const fs::path path = fuzzCorpus("checkpoint") / name;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) ADD_FAILURE() << "cannot read " << path;
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return bytes.empty() ? bytes : bytes.substr(1);
 }
 
 CommandResult runCommand(const std::string& command_line) {

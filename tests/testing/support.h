@@ -27,6 +27,11 @@ std::filesystem::path binDir();
 std::filesystem::path projectRoot();
 /// ../shared/data/<relative>, or empty when ../shared is absent.
 std::filesystem::path sharedData(const std::string& relative);
+/// tests/fuzz/corpus/<harness>: the fuzzers' committed inputs, which unit tests replay.
+std::filesystem::path fuzzCorpus(const std::string& harness);
+/// A checkpoint fuzz input as its parser sees it: the file without its first byte (which picks
+/// the harness's parser: odd, checkpoint; even, {name: tensor} weights).
+std::string checkpointFuzzInput(const std::string& name);
 
 struct CommandResult {
   int exit_code = -1;

@@ -77,15 +77,15 @@ TEST(Trainer, ACorruptCheckpointStopsTheResumeAsBadInput) {
   resumeFails(corrupted([&](auto& s) { s.erase(param + "/exp_avg_sq"); }), "holds part of the state");
   resumeFails(corrupted([&](auto& s) { s[param + "/momentum"] = torch::zeros({1}); }), "unknown field");
   // A format-v1 file (optimizer state as a TorchScript archive) is refused before anything else.
-  const std::string v1 = core::readFile(smartway::testing::projectRoot() / "tests/fuzz/corpus/checkpoint/checkpoint_v1.pt");
-  core::writeFileAtomic(latest, v1.substr(1));
+  const std::string v1 = smartway::testing::checkpointFuzzInput("checkpoint_v1.pt");
+  core::writeFileAtomic(latest, v1);
   try {
     trainWaypointPredictor(fixture::modelConfig(), fixture::modelYaml(), fixture::trainConfig(2), dir / "run", true);
     ADD_FAILURE() << "resumed from a v1 checkpoint";
   } catch (const core::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("older SmartWay (checkpoint format v1)"), std::string::npos) << e.what();
   }
-  EXPECT_EQ(core::readFile(latest), v1.substr(1));
+  EXPECT_EQ(core::readFile(latest), v1);
 }
 
 TEST(Trainer, Bf16HeadTrainsOnFp32MasterWeights) {
