@@ -7,7 +7,7 @@ eval: {allow_rig_change: true}   # the demo predictor was trained on the habitat
 candidates: predicted            # predicted | free_space | uniform
 navigator:
   type: mllm
-  prompts: configs/prompts/smartway
+  prompts: configs/prompts/plus
   backtrack: last
   fallback: stop
   tagger: {type: none}           # or {type: torchscript, model: ram.pt, labels: ram_labels.txt}

@@ -5,7 +5,7 @@
 include: opennav.yaml
 navigator:
   type: mllm
-  prompts: configs/prompts/smartway
+  prompts: configs/prompts/plus
   backtrack: last           # last | off | any (also "move back to place k")
   fallback: stop            # after an unusable reply and one re-ask: stop | forward
   images: true

@@ -6,16 +6,20 @@
 // distances the caller measured on the navmesh (this layer knows no navmesh):
 //   TL    path length: sum of the Euclidean lengths of the agent's steps, metres
 //   NE    geodesic distance from the final position to the goal, metres
-//   OSR   some visited position was within the success radius (geodesic)
-//   SR    success: `vlnce` protocol: STOP called and NE < radius; `opennav` (Open-Nav / SmartWay
-//         zero-shot tables) and `robot`: the final NE <= radius, STOP or not
+//   OSR   some measured position was within the success radius (geodesic)
+//   SR    success (MetricRules: with or without STOP, `<` or `<=` the radius)
 //   SPL   SR * d0 / max(d0, TL), d0 the start's geodesic distance to the goal
-//   nDTW  exp(-DTW(path, reference) / (|reference| * 3.0)), exact DTW with Euclidean point
-//         distances over the dense reference locations; `dtw: fast` uses FastDTW as VLN-CE does
+//   nDTW  exp(-DTW(path, reference) / (|reference| * 3.0)), DTW with Euclidean point distances
+//         over the dense reference locations: exact, or the `fastdtw` package's approximation in
+//         either of its two implementations (they break ties differently)
 //   SDTW  SR * nDTW
+// Which positions count for NE / OSR, `<` or `<=`, STOP or not and which DTW: MetricRules, one
+// rule set per protocol family (nav/runner.h names the upstream file of each rule).
 //   collisions  share of the 0.25 m forward sub-steps that collided (Open-Nav) and their count
 // Aggregates are means over episodes; OSR, SR, SPL, nDTW, SDTW in percent as Table I prints them.
 #include <cstdint>
+#include <optional>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -23,22 +27,35 @@
 
 namespace smartway::eval {
 
-enum class SuccessRule {
-  kStopInside,   ///< vlnce: STOP called and NE < radius
-  kFinalInside,  ///< opennav / robot: final NE <= radius
+enum class DtwMethod {
+  kExact,      ///< exact DTW (ours: the quantity fastdtw approximates)
+  kFastdtw,    ///< `fastdtw` 0.3.x as `pip install` builds it: the Cython extension (_fastdtw.pyx):
+               ///< its y-bounds window, ties to the diagonal, then left, then up
+  kFastdtwPy,  ///< the same package's pure-Python fallback (fastdtw.py): a set-built window, ties
+               ///< up, then left, then diagonal
 };
+const char* dtwMethodName(DtwMethod method);
+/// "exact", "fastdtw" or "fastdtw_py"; nullopt for another name.
+std::optional<DtwMethod> dtwMethodOf(const std::string& name);
 
-enum class DtwMethod { kExact, kFast };
+/// How one protocol family turns a path into metrics.
+struct MetricRules {
+  bool success_needs_stop = true;  ///< SR needs the last action to be STOP
+  bool inclusive = false;          ///< `d <= radius` (else `d < radius`) for SR and OSR
+  bool endpoints_only = false;     ///< NE / OSR at the start and each move's end (else every position)
+  bool dtw_drop_repeats = false;   ///< nDTW over the path with a position equal to the previous dropped
+  DtwMethod dtw = DtwMethod::kExact;
+};
 
 struct VlnEpisodeInput {
   std::vector<core::Vec3> path;             ///< every position the agent occupied, start first
   std::vector<double> distance_to_goal;     ///< geodesic distance of each path position, metres
+  std::vector<int> move_ends;               ///< path indices where each navigator move ended
   std::vector<core::Vec3> reference;        ///< dense ground-truth locations (~0.25 m apart)
   double start_distance = 0;                ///< d0, geodesic, metres
   double success_radius = 3.0;              ///< metres
   bool stop_called = false;
   int forward_steps = 0, collided_steps = 0;  ///< 0.25 m sub-steps and how many collided
-  DtwMethod dtw = DtwMethod::kExact;        ///< kFast for VLN-CE-identical nDTW
 };
 
 struct VlnEpisodeMetrics {
@@ -51,16 +68,23 @@ struct VlnEpisodeMetrics {
 
 /// Exact dynamic-time-warping distance between two paths (Euclidean point distance, 3D).
 double dtwDistance(const std::vector<core::Vec3>& a, const std::vector<core::Vec3>& b);
-/// FastDTW (Salvador & Chan), the approximation VLN-CE's nDTW calls (the `fastdtw` package,
-/// radius 1): paths halved by averaging pairs until shorter than radius + 2, exact DTW there,
-/// then DTW inside the previous path's window widened by `radius`, level by level. >= the exact
-/// DTW distance; equal on short paths.
-double fastDtwDistance(const std::vector<core::Vec3>& a, const std::vector<core::Vec3>& b, int radius = 1);
+
+struct DtwResult {
+  double distance = 0;
+  std::vector<std::pair<int, int>> path;  ///< the warping path, (index in a, index in b)
+};
+/// FastDTW (Salvador & Chan) as the `fastdtw` package computes it (kFastdtw or kFastdtwPy; what
+/// VLN-CE and SmartWay call, radius 1): paths halved by averaging pairs (in double) until shorter
+/// than radius + 2, full DTW there, then DTW inside the coarser path's window widened by
+/// `radius`, level by level. >= the exact DTW distance; equal on short paths.
+DtwResult fastDtw(const std::vector<core::Vec3>& a, const std::vector<core::Vec3>& b, DtwMethod variant, int radius = 1);
+/// The DTW distance by `method` (kExact: dtwDistance).
+double dtwDistanceBy(const std::vector<core::Vec3>& a, const std::vector<core::Vec3>& b, DtwMethod method);
 
 
 /// The metrics of one episode. An empty path, or distances that do not match it, is a programmer
 /// error (std::logic_error): the runner builds both.
-VlnEpisodeMetrics vlnEpisodeMetrics(const VlnEpisodeInput& input, SuccessRule rule);
+VlnEpisodeMetrics vlnEpisodeMetrics(const VlnEpisodeInput& input, const MetricRules& rules);
 
 /// Means over episodes, with the keys of eval_vln's metrics.json.
 struct VlnMetrics {

@@ -26,7 +26,7 @@ int imageCount(const ChatRequest& request) {
 std::string requestBody(const ChatRequest& request, const RequestOptions& options) {
   ordered_json messages = ordered_json::array();
   for (const auto& m : request.messages) {
-    const bool text_only = m.content.size() == 1 && !m.content[0].isImage();
+    const bool text_only = m.content.size() == 1 && !m.content[0].isImage() && !m.as_parts;
     ordered_json msg{{"role", m.role}};
     if (text_only) {
       msg["content"] = m.content[0].text;  // the plain form every server takes
@@ -45,8 +45,11 @@ std::string requestBody(const ChatRequest& request, const RequestOptions& option
     messages.push_back(std::move(msg));
   }
   ordered_json body{{"model", options.model}, {"messages", std::move(messages)},
-                    {"temperature", options.temperature}, {"max_tokens", options.max_tokens}};
-  if (options.structured_output && !request.json_schema.empty())
+                    {"temperature", options.temperature},
+                    {"max_tokens", request.max_tokens > 0 ? request.max_tokens : options.max_tokens}};
+  if (request.json_object)
+    body["response_format"] = {{"type", "json_object"}};
+  else if (options.structured_output && !request.json_schema.empty())
     body["response_format"] = {{"type", "json_schema"},
                                {"json_schema", {{"name", request.schema_name}, {"strict", true},
                                                 {"schema", ordered_json::parse(request.json_schema)}}}};

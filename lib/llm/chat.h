@@ -46,6 +46,7 @@ struct ContentPart {
 struct Message {
   std::string role;                ///< system, user or assistant
   std::vector<ContentPart> content;
+  bool as_parts = false;           ///< send a list of parts even for one text (SmartWay's user message)
 };
 
 struct ChatRequest {
@@ -53,6 +54,8 @@ struct ChatRequest {
   /// A JSON schema (as JSON text) for `response_format: json_schema`, or empty for free text.
   std::string json_schema;
   std::string schema_name = "reply";
+  bool json_object = false;        ///< `response_format: {"type": "json_object"}` (no schema; SmartWay's)
+  int max_tokens = 0;              ///< > 0: this request's cap instead of RequestOptions::max_tokens
 };
 
 /// What a request is sent with (from llm::ClientConfig).

@@ -17,8 +17,10 @@ namespace fs = std::filesystem;
 
 MllmNavigator::MllmNavigator(NavigatorConfig config, std::shared_ptr<llm::Client> client,
                              std::shared_ptr<const Tagger> tagger, fs::path trace_dir)
-    : config_(std::move(config)), client_(std::move(client)), tagger_(std::move(tagger)),
-      templates_(PromptTemplates::load(config_.prompts)), trace_dir_(std::move(trace_dir)) {}
+    : config_(std::move(config)), client_(std::move(client)), tagger_(std::move(tagger)), trace_dir_(std::move(trace_dir)) {
+  if (config_.style == PromptStyle::kSmartway) smartway_.emplace(SmartwayPhrases::load(config_.prompts));
+  else templates_ = PromptTemplates::load(config_.prompts);
+}
 
 MllmNavigator::~MllmNavigator() {
   if (trace_) std::fclose(trace_);
@@ -31,6 +33,7 @@ void MllmNavigator::begin(const std::string& episode_id) {
   history_.clear();
   describe_pending_ = false;
   stats_ = {};
+  if (smartway_) smartway_->reset();
   episode_file_ = episodeFileName(episode_id);
   if (trace_) std::fclose(trace_), trace_ = nullptr;
   if (!trace_dir_.empty()) {
@@ -67,46 +70,106 @@ int forwardMost(const Observation& o) {
 }
 }  // namespace
 
+std::string MllmNavigator::ask(const llm::ChatRequest& request, nlohmann::json& replies) {
+  const auto r = client_->complete(request);
+  ++stats_.llm_calls;
+  stats_.cache_hits += r.cached;
+  stats_.prompt_tokens += r.reply.prompt_tokens, stats_.completion_tokens += r.reply.completion_tokens;
+  stats_.cost_usd += r.cost_usd, stats_.llm_seconds += r.latency_s;
+  replies.push_back({{"text", r.reply.content}, {"prompt_tokens", r.reply.prompt_tokens},
+                     {"completion_tokens", r.reply.completion_tokens}, {"cost_usd", r.cost_usd},
+                     {"latency_s", r.latency_s}, {"cached", r.cached}, {"attempts", r.attempts}});
+  return r.reply.content;
+}
+
+nlohmann::json MllmNavigator::traceImages(int step, const std::vector<std::string>& labels, const std::vector<std::vector<uint8_t>>& images) {
+  nlohmann::json files = nlohmann::json::array();
+  if (!trace_ || !config_.trace_images) return files;
+  const char* ext = client_->config().image_format == "png" ? ".png" : ".jpg";
+  for (size_t k = 0; k < labels.size() && k < images.size(); ++k) {
+    const std::string name = episode_file_ + "/step" + std::to_string(step) + "_" + labels[k] + ext;
+    core::writeFileAtomic(trace_dir_ / name, std::string(images[k].begin(), images[k].end()));
+    files.push_back(name);
+  }
+  return files;
+}
+
+void MllmNavigator::writeTrace(const nlohmann::json& trace) {
+  if (!trace_) return;
+  const std::string line = trace.dump() + "\n";
+  if (std::fwrite(line.data(), 1, line.size(), trace_) != line.size() || std::fflush(trace_) != 0)
+    throw core::EnvironmentError("cannot append to the trace of episode " + episode_file_ + " (disk full?)");
+}
+
+namespace {
+std::vector<std::vector<uint8_t>> encodedImages(const Observation& o, const llm::ClientConfig& lc, bool enabled) {
+  std::vector<std::vector<uint8_t>> images(o.candidates.size());
+  if (!enabled) return images;
+  for (size_t i = 0; i < o.candidates.size(); ++i)
+    if (!o.candidates[i].image.empty())
+      images[i] = core::encodeRgb(o.candidates[i].image, lc.image_format == "png" ? ".png" : ".jpg", lc.jpeg_quality);
+  return images;
+}
+}  // namespace
+
 Decision MllmNavigator::decide(const Observation& o) {
+  return config_.style == PromptStyle::kSmartway ? decideSmartway(o) : decidePlus(o);
+}
+
+Decision MllmNavigator::decideSmartway(const Observation& o) {
+  const auto& lc = client_->config();
+  const auto images = encodedImages(o, lc, config_.images);
+  const double last_move_m = o.history.empty() ? 0.0 : o.history.back().chosen.distance_m;
+  const auto step = smartway_->build(o, config_.backtrack != BacktrackMode::kOff, last_move_m, images, lc.imageMime());
+  nlohmann::json trace{{"step", o.step}, {"style", "smartway"}, {"prompt", step.text}, {"options", step.options}};
+  std::vector<std::string> labels;
+  std::vector<std::vector<uint8_t>> sent;
+  for (const int place : step.image_places) labels.push_back("place" + std::to_string(place));
+  for (const auto& part : step.request.messages.back().content)
+    if (part.isImage()) sent.push_back(part.image);
+  trace["images"] = traceImages(o.step, labels, sent);
+  trace["image_places"] = step.image_places;
+  nlohmann::json replies = nlohmann::json::array();
+  const std::string reply = ask(step.request, replies);
+  const auto out = smartway_->read(step, reply);
+  if (!out.exact) {
+    ++stats_.fallbacks;
+    trace["index0_rule"] = out.note;  // upstream's parse_json_action: index 0
+  }
+  if (out.decision.kind == Decision::Kind::kReverse) ++stats_.backtracks;
+  trace["replies"] = replies;
+  trace["action"] = {{"letter", out.option >= 0 ? std::string(1, optionLetter(static_cast<size_t>(out.option))) : ""},
+                     {"kind", decisionName(out.decision.kind)},
+                     {"text", out.option >= 0 ? step.options[static_cast<size_t>(out.option)].substr(3) : ""},
+                     {"how", out.exact ? "letter" : "index0"}};
+  trace["thought"] = out.thought;
+  trace["planning"] = out.plan;
+  trace["history"] = smartway_->history();
+  writeTrace(trace);
+  return out.decision;
+}
+
+Decision MllmNavigator::decidePlus(const Observation& o) {
   if (describe_pending_ && !history_.empty()) history_.back() += "; " + sceneDescription(o);
   describe_pending_ = false;
   const auto options = actionOptions(o, config_.backtrack);
-  std::vector<std::vector<uint8_t>> images(o.candidates.size());
   const auto& lc = client_->config();
-  if (config_.images)
-    for (size_t i = 0; i < o.candidates.size(); ++i)
-      if (!o.candidates[i].image.empty())
-        images[i] = core::encodeRgb(o.candidates[i].image, lc.image_format == "png" ? ".png" : ".jpg", lc.jpeg_quality);
+  const auto images = encodedImages(o, lc, config_.images);
   auto prompt = buildStepPrompt(templates_, o, plan_, history_, options, images, lc.imageMime(), lc.max_images);
   std::vector<std::string> option_texts;
   for (const auto& opt : prompt.options) option_texts.push_back(opt.text);
 
   nlohmann::json trace{{"step", o.step}, {"prompt", prompt.text}};
-  nlohmann::json image_files = nlohmann::json::array();
-  if (trace_ && config_.trace_images) {
-    for (const char letter : prompt.image_letters) {
-      const auto& opt = prompt.options[static_cast<size_t>(letter - 'A')];
-      const std::string name = episode_file_ + "/step" + std::to_string(o.step) + "_" + letter + (lc.image_format == "png" ? ".png" : ".jpg");
-      const auto& bytes = images[static_cast<size_t>(opt.candidate)];
-      core::writeFileAtomic(trace_dir_ / name, std::string(bytes.begin(), bytes.end()));
-      image_files.push_back(name);
-    }
+  std::vector<std::vector<uint8_t>> sent;
+  std::vector<std::string> labels;
+  for (const char letter : prompt.image_letters) {
+    sent.push_back(images[static_cast<size_t>(prompt.options[static_cast<size_t>(letter - 'A')].candidate)]);
+    labels.push_back(std::string(1, letter));
   }
-  trace["images"] = image_files;
+  trace["images"] = traceImages(o.step, labels, sent);
 
   nlohmann::json replies = nlohmann::json::array();
-  auto ask = [&](const llm::ChatRequest& request) {
-    const auto r = client_->complete(request);
-    ++stats_.llm_calls;
-    stats_.cache_hits += r.cached;
-    stats_.prompt_tokens += r.reply.prompt_tokens, stats_.completion_tokens += r.reply.completion_tokens;
-    stats_.cost_usd += r.cost_usd, stats_.llm_seconds += r.latency_s;
-    replies.push_back({{"text", r.reply.content}, {"prompt_tokens", r.reply.prompt_tokens},
-                       {"completion_tokens", r.reply.completion_tokens}, {"cost_usd", r.cost_usd},
-                       {"latency_s", r.latency_s}, {"cached", r.cached}, {"attempts", r.attempts}});
-    return r.reply.content;
-  };
-  std::string reply = ask(prompt.request);
+  std::string reply = ask(prompt.request, replies);
   auto parsed = parseReply(reply, option_texts);
   if (!parsed.ok) {
     ++stats_.reasks;
@@ -114,7 +177,7 @@ Decision MllmNavigator::decide(const Observation& o) {
     again.messages.push_back({"assistant", {llm::ContentPart::ofText(reply)}});
     again.messages.push_back({"user", {llm::ContentPart::ofText(retryText(templates_, parsed.error, option_texts.size()))}});
     trace["reask_error"] = parsed.error;
-    reply = ask(again);
+    reply = ask(again, replies);
     parsed = parseReply(reply, option_texts);
   }
   Decision d;
@@ -131,6 +194,7 @@ Decision MllmNavigator::decide(const Observation& o) {
       option = static_cast<int>(std::find_if(prompt.options.begin(), prompt.options.end(), [](const ActionOption& a) {
                                    return a.kind == ActionOption::Kind::kStop;
                                  }) - prompt.options.begin());
+      if (option == static_cast<int>(prompt.options.size())) option = 0;  // the protocol takes no STOP yet
     }
     how = "fallback";
     trace["fallback_error"] = parsed.error;
@@ -149,17 +213,14 @@ Decision MllmNavigator::decide(const Observation& o) {
                      {"text", chosen.text}, {"how", how}};
   trace["thought"] = parsed.thought;
   trace["planning"] = plan_;
-  if (trace_) {
-    const std::string line = trace.dump() + "\n";
-    if (std::fwrite(line.data(), 1, line.size(), trace_) != line.size() || std::fflush(trace_) != 0)
-      throw core::EnvironmentError("cannot append to the trace of episode " + episode_file_ + " (disk full?)");
-  }
+  writeTrace(trace);
   return d;
 }
 
 std::string MllmNavigator::saveState() const {
   const auto& s = stats_;
   return nlohmann::json{{"plan", plan_}, {"history", history_}, {"describe_pending", describe_pending_},
+                        {"smartway", smartway_ ? smartway_->save() : std::string()},
                         {"stats", {{"llm_calls", s.llm_calls}, {"cache_hits", s.cache_hits}, {"reasks", s.reasks},
                                    {"fallbacks", s.fallbacks}, {"backtracks", s.backtracks},
                                    {"prompt_tokens", s.prompt_tokens}, {"completion_tokens", s.completion_tokens},
@@ -173,6 +234,7 @@ void MllmNavigator::restoreState(const std::string& text) {
     plan_ = j.at("plan").get<std::string>();
     history_ = j.at("history").get<std::vector<std::string>>();
     describe_pending_ = j.at("describe_pending").get<bool>();
+    if (smartway_) smartway_->restore(j.at("smartway").get<std::string>());
     const auto& s = j.at("stats");
     stats_.llm_calls = s.at("llm_calls"), stats_.cache_hits = s.at("cache_hits"), stats_.reasks = s.at("reasks");
     stats_.fallbacks = s.at("fallbacks"), stats_.backtracks = s.at("backtracks");

@@ -16,11 +16,14 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <nlohmann/json_fwd.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "nav/navigator.h"
 #include "nav/prompt.h"
+#include "nav/smartway_prompt.h"
 
 namespace smartway::nav {
 
@@ -36,7 +39,10 @@ class MllmNavigator : public Navigator {
   void begin(const std::string& episode_id);
   Decision decide(const Observation& observation) override;
   const Tagger* tagger() const override { return tagger_.get(); }
-  bool wantsImages() const override { return config_.images; }
+  CandidateImages candidateImages() const override {
+    if (!config_.images) return CandidateImages::kNone;
+    return config_.style == PromptStyle::kSmartway ? CandidateImages::kNearestView : CandidateImages::kFacing;
+  }
   NavigatorStats episodeStats() const override { return stats_; }
 
   /// The memory carried between steps (plan, history lines, counters) as JSON text, and back:
@@ -47,10 +53,19 @@ class MllmNavigator : public Navigator {
   const std::vector<std::string>& historyLines() const { return history_; }
 
  private:
+  Decision decidePlus(const Observation& observation);
+  Decision decideSmartway(const Observation& observation);
+  /// Writes the images a step sent beside the trace; returns their file names.
+  nlohmann::json traceImages(int step, const std::vector<std::string>& labels, const std::vector<std::vector<uint8_t>>& images);
+  /// One request through the client, counted in stats_ and recorded in `replies`.
+  std::string ask(const llm::ChatRequest& request, nlohmann::json& replies);
+  void writeTrace(const nlohmann::json& trace);
+
   NavigatorConfig config_;
   std::shared_ptr<llm::Client> client_;
   std::shared_ptr<const Tagger> tagger_;
-  PromptTemplates templates_;
+  PromptTemplates templates_;                      ///< style plus
+  std::optional<SmartwayDialogue> smartway_;       ///< style smartway
   std::filesystem::path trace_dir_;
   std::string episode_file_;
   std::FILE* trace_ = nullptr;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <limits>
 #include <set>
 
@@ -19,8 +20,18 @@ const char* decisionName(Decision::Kind kind) {
     case Decision::Kind::kMove: return "move";
     case Decision::Kind::kStop: return "stop";
     case Decision::Kind::kBacktrack: return "backtrack";
+    case Decision::Kind::kReverse: return "reverse";
   }
   return "?";
+}
+
+const char* promptStyleName(PromptStyle style) { return style == PromptStyle::kSmartway ? "smartway" : "plus"; }
+
+int nearestView(double bearing_rad, int views) {
+  // (row + 5) // 10 with row = round(bearing / 3 deg) mod 120: half-way goes clockwise.
+  double sector = core::radToDeg(bearing_rad) / (360.0 / views);
+  const int k = static_cast<int>(std::floor(sector + 0.5 + 1e-9));
+  return ((k % views) + views) % views;
 }
 
 NavigatorStats& NavigatorStats::operator+=(const NavigatorStats& o) {
@@ -35,7 +46,8 @@ NavigatorConfig NavigatorConfig::fromConfig(const core::ConfigSection& s) {
   c.type = s.getChoice("type", c.type, {"random", "oracle", "landmark", "mllm"});
   c.seed = static_cast<uint64_t>(s.getInt("seed", 0, core::Bounds::atLeast(0)));
   c.tagger = TaggerConfig::fromConfig(s.section("tagger"));
-  c.prompts = s.getString("prompts", c.prompts);
+  c.style = s.getChoice("style", "plus", {"plus", "smartway"}) == "smartway" ? PromptStyle::kSmartway : PromptStyle::kPlus;
+  c.prompts = s.getString("prompts", std::string("configs/prompts/") + promptStyleName(c.style));
   const auto backtrack = s.getChoice("backtrack", "last", {"last", "off", "any"});
   c.backtrack = backtrack == "off" ? BacktrackMode::kOff : backtrack == "any" ? BacktrackMode::kAny : BacktrackMode::kLast;
   c.fallback = s.getChoice("fallback", "stop", {"stop", "forward"}) == "forward" ? Fallback::kForward : Fallback::kStop;
@@ -56,7 +68,7 @@ class RandomNavigator : public Navigator {
   }
   Decision decide(const Observation& o) override {
     const int n = static_cast<int>(o.candidates.size());
-    const int pick = std::uniform_int_distribution<int>(0, n)(rng_);  // n = STOP
+    const int pick = std::uniform_int_distribution<int>(0, o.stop_allowed ? n : n - 1)(rng_);  // n = STOP
     if (pick == n) return {Decision::Kind::kStop, -1};
     return {Decision::Kind::kMove, pick};
   }
@@ -75,7 +87,7 @@ class OracleNavigator : public Navigator {
     radius_ = success_radius;
   }
   Decision decide(const Observation& o) override {
-    if (navmesh_->geodesicDistance(o.position, goal_) < radius_) return {Decision::Kind::kStop, -1};
+    if (o.stop_allowed && navmesh_->geodesicDistance(o.position, goal_) < radius_) return {Decision::Kind::kStop, -1};
     int best = -1;
     double best_d = std::numeric_limits<double>::infinity();
     for (size_t i = 0; i < o.candidates.size(); ++i) {
@@ -105,7 +117,7 @@ class LandmarkNavigator : public Navigator {
     reached_last_ = false;
   }
   Decision decide(const Observation& o) override {
-    if (reached_last_ || o.candidates.empty()) return {Decision::Kind::kStop, -1};
+    if ((reached_last_ && o.stop_allowed) || o.candidates.empty()) return {Decision::Kind::kStop, -1};
     const double deg = 180.0 / core::kPi;
     int best = 0;
     double best_score = -1e9;

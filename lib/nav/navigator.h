@@ -60,10 +60,14 @@ struct Observation {
   std::string instruction;
   std::vector<Candidate> candidates;
   std::vector<HistoryEntry> history;  ///< the earlier steps, oldest first
+  bool stop_allowed = true; ///< the protocol takes a STOP now (smartway: from the third decision on)
 };
 
 struct Decision {
-  enum class Kind { kMove, kStop, kBacktrack } kind = Kind::kStop;
+  /// kBacktrack walks the navmesh's shortest path to where history step `backtrack_to` began;
+  /// kReverse is SmartWay's blind backtrack: turn around and walk the last move's distance
+  /// (Policy: a pseudo candidate at angle pi, one_stage_prompt_manager.py), sliding as any move.
+  enum class Kind { kMove, kStop, kBacktrack, kReverse } kind = Kind::kStop;
   int candidate = -1;       ///< kMove: index into the observation's candidates
   int backtrack_to = -1;    ///< kBacktrack: return to where history step k began
 };
@@ -77,6 +81,22 @@ struct NavigatorStats {
   NavigatorStats& operator+=(const NavigatorStats& other);
 };
 
+/// A candidate's picture: none, a render facing its exact bearing (ours), or the fixed panorama
+/// view nearest its bearing, two candidates in one 30-degree sector sharing it (SmartWay:
+/// Policy_ViewSelection_VLNBERT.py, `img_idxes = (angle_idxes + 5) // 10`, 12 -> 0).
+enum class CandidateImages { kNone, kFacing, kNearestView };
+/// The panorama view (0..views-1) nearest a clockwise bearing, ties (a bearing half-way between
+/// two views) to the clockwise one, as upstream's integer rounding does.
+int nearestView(double bearing_rad, int views = 12);
+
+/// The prompt rules of the MLLM navigator (`navigator.style`).
+enum class PromptStyle {
+  kPlus,      ///< ours: numbers in the options, score order, tolerant parser with one re-ask,
+              ///< exact navmesh backtrack, strict json_schema
+  kSmartway,  ///< SmartWay-Code 97af4df as it runs (nav/smartway_prompt.h)
+};
+const char* promptStyleName(PromptStyle style);
+
 class Navigator {
  public:
   virtual ~Navigator() = default;
@@ -86,8 +106,8 @@ class Navigator {
   virtual Decision decide(const Observation& observation) = 0;
   /// The tagger the runner should tag the candidates with, or null for no tags.
   virtual const Tagger* tagger() const { return nullptr; }
-  /// Whether the runner should render an RGB image facing each candidate.
-  virtual bool wantsImages() const { return false; }
+  /// What picture of each candidate the runner should attach (Candidate::image).
+  virtual CandidateImages candidateImages() const { return CandidateImages::kNone; }
   /// Counters of the episode since beginEpisode.
   virtual NavigatorStats episodeStats() const { return {}; }
 };
@@ -105,7 +125,8 @@ struct NavigatorConfig {
   uint64_t seed = 0;             ///< random: episode e draws from (seed, e)
   TaggerConfig tagger;           ///< landmark and mllm: the candidates' object tags
   // mllm only:
-  std::string prompts = "configs/prompts/smartway";  ///< the template folder (nav/prompt.h)
+  PromptStyle style = PromptStyle::kPlus;             ///< `style: plus | smartway`
+  std::string prompts = "configs/prompts/plus";      ///< the template folder (default: configs/prompts/<style>)
   BacktrackMode backtrack = BacktrackMode::kLast;    ///< `backtrack: last | off | any`
   Fallback fallback = Fallback::kStop;               ///< `fallback: stop | forward` (forward-most candidate)
   bool images = true;            ///< send each candidate's RGB image

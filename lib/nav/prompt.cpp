@@ -80,7 +80,7 @@ std::vector<ActionOption> actionOptions(const Observation& o, BacktrackMode back
     }
     out.push_back({ActionOption::Kind::kMove, static_cast<int>(i), -1, text});
   }
-  out.push_back({ActionOption::Kind::kStop, -1, -1, "Stop"});
+  if (o.stop_allowed) out.push_back({ActionOption::Kind::kStop, -1, -1, "Stop"});
   if (backtrack != BacktrackMode::kOff && !o.history.empty()) {
     const int last = static_cast<int>(o.history.size()) - 1;
     out.push_back({ActionOption::Kind::kBacktrack, -1, last, "Move back to last position in an opposite direction"});

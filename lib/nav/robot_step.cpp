@@ -112,9 +112,7 @@ RobotAction navigateStep(const RobotStepConfig& c, const fs::path& images_dir, c
   // Each candidate's picture: the captured view nearest its bearing.
   auto tagger = makeTagger(c.navigator.tagger);
   for (auto& cand : o.candidates) {
-    const double deg = core::radToDeg(cand.bearing_rad);
-    const int k = ((static_cast<int>(std::lround(deg / (360.0 / views))) % views) + views) % views;
-    cand.image = rgb[static_cast<size_t>(k)];
+    cand.image = rgb[static_cast<size_t>(nearestView(cand.bearing_rad, views))];
     cand.tags = tagger->tags({nullptr, {}, runner.rig.rgb.hfov_deg, &cand.image});
   }
 
@@ -141,6 +139,11 @@ RobotAction navigateStep(const RobotStepConfig& c, const fs::path& images_dir, c
     action.bearing_deg = core::radToDeg(core::wrapPi(core::bearingOfVector(state.yaw, rel)));
     action.distance_m = rel.horizontalNorm();
     entry.chosen.bearing_rad = core::degToRad(action.bearing_deg), entry.chosen.distance_m = action.distance_m;
+    entry.backtrack = true;
+  } else if (d.kind == Decision::Kind::kReverse) {
+    // SmartWay's blind backtrack: turn around, drive the last move's distance.
+    action.bearing_deg = 180.0, action.distance_m = state.history.empty() ? 0.0 : state.history.back().chosen.distance_m;
+    entry.chosen.bearing_rad = core::kPi, entry.chosen.distance_m = action.distance_m;
     entry.backtrack = true;
   }
   if (d.kind == Decision::Kind::kStop) {

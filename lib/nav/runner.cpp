@@ -20,6 +20,7 @@ const char* protocolName(Protocol p) {
     case Protocol::kVlnce: return "vlnce";
     case Protocol::kOpenNav: return "opennav";
     case Protocol::kRobot: return "robot";
+    case Protocol::kSmartway: return "smartway";
   }
   return "?";
 }
@@ -37,19 +38,44 @@ const char* candidateSourceName(CandidateSource s) {
 RunnerConfig RunnerConfig::fromConfig(const core::ConfigSection& s, const core::ConfigSection& root) {
   using core::Bounds;
   RunnerConfig c;
-  const auto protocol = s.getChoice("protocol", "opennav", {"vlnce", "opennav", "robot"});
-  c.protocol = protocol == "vlnce" ? Protocol::kVlnce : protocol == "robot" ? Protocol::kRobot : Protocol::kOpenNav;
+  const auto protocol = s.getChoice("protocol", "opennav", {"vlnce", "opennav", "robot", "smartway"});
+  for (auto p : {Protocol::kVlnce, Protocol::kOpenNav, Protocol::kRobot, Protocol::kSmartway})
+    if (protocol == protocolName(p)) c.protocol = p;
+  const bool smartway = c.protocol == Protocol::kSmartway;
   c.success_radius = s.getDouble("success_radius", c.protocol == Protocol::kRobot ? 2.0 : 3.0, Bounds::positive());
-  c.max_navigator_steps = s.getInt("max_navigator_steps", c.max_navigator_steps, Bounds::between(1, 1000));
+  // smartway: MAX_EPISODE_STEPS 20 (Discrete-Continuous-VLN vlnce_task.yaml, Open-Nav vlnce_task_bertidx.yaml).
+  c.max_navigator_steps = s.getInt("max_navigator_steps", smartway ? 20 : c.max_navigator_steps, Bounds::between(1, 1000));
+  // smartway: base_il_trainer.py `if step >= 2: a_t_stop = ...`, else no STOP.
+  c.stop_from_step = s.getInt("stop_from_step", smartway ? 2 : 0, Bounds::between(0, 1000));
   c.max_actions = s.getInt("max_actions", c.max_actions, Bounds::between(1, 100000));
   const auto source = s.getChoice("candidates", "predicted", {"predicted", "graph", "uniform", "free_space"});
   for (auto cs : {CandidateSource::kPredicted, CandidateSource::kGraph, CandidateSource::kUniform, CandidateSource::kFreeSpace})
     if (source == candidateSourceName(cs)) c.candidates = cs;
   c.graph_snap_m = s.getDouble("graph_snap_m", c.graph_snap_m, Bounds::positive());
-  c.dtw = s.getChoice("dtw", "exact", {"exact", "fast"}) == "fast" ? eval::DtwMethod::kFast : eval::DtwMethod::kExact;
+  // smartway: base_il_trainer.py calls fastdtw; vlnce: VLN-CE's NDTW measure with FDTW: True.
+  const bool upstream_dtw = smartway || c.protocol == Protocol::kVlnce;
+  c.dtw = *eval::dtwMethodOf(s.getChoice("dtw", upstream_dtw ? "fastdtw" : "exact", {"exact", "fastdtw", "fastdtw_py"}));
   c.rig = core::CameraRigConfig::fromConfig(root.section("camera"));
   c.agent = sim::AgentConfig::fromConfig(root.section("agent"));
   return c;
+}
+
+eval::MetricRules RunnerConfig::metricRules() const {
+  eval::MetricRules r;
+  r.dtw = dtw;
+  switch (protocol) {
+    case Protocol::kSmartway:  // base_il_trainer.py's metric block over the Position measure
+      r.success_needs_stop = true, r.inclusive = true, r.endpoints_only = true, r.dtw_drop_repeats = false;
+      break;
+    case Protocol::kVlnce:  // habitat-lab v0.1.7 Success / OracleSuccess, VLN-CE NDTW
+      r.success_needs_stop = true, r.inclusive = false, r.endpoints_only = false, r.dtw_drop_repeats = true;
+      break;
+    case Protocol::kOpenNav:
+    case Protocol::kRobot:  // ours (see the header)
+      r.success_needs_stop = false, r.inclusive = true, r.endpoints_only = false, r.dtw_drop_repeats = false;
+      break;
+  }
+  return r;
 }
 
 namespace {
@@ -96,9 +122,9 @@ std::vector<Candidate> baselineCandidates(const core::Heatmap& map, const core::
   return out;
 }
 
-// The rig's camera at the agent's pose, turned to face a candidate.
-sim::CameraPose facing(const core::Vec3& at, double yaw, const Candidate& c, const RunnerConfig& config) {
-  return {at + core::Vec3{0.f, static_cast<float>(config.rig.camera_height_m), 0.f}, yaw - c.bearing_rad};
+// The rig's camera at the agent's pose, turned to a clockwise bearing.
+sim::CameraPose facing(const core::Vec3& at, double yaw, double bearing_rad, const RunnerConfig& config) {
+  return {at + core::Vec3{0.f, static_cast<float>(config.rig.camera_height_m), 0.f}, yaw - bearing_rad};
 }
 
 }  // namespace
@@ -127,6 +153,42 @@ std::vector<Candidate> panoramaCandidates(CandidateSource source, const model::W
   return out;
 }
 
+namespace {
+// Walks a move (turn, then 0.25 m sub-steps with sliding), recording every sub-step; false when
+// the vlnce action budget ran out on the way.
+bool walk(sim::Agent& agent, double bearing_rad, double distance_m, const RunnerConfig& config, EpisodeResult& r,
+          StepRecord& rec, int& forward_steps, int& collided) {
+  const double turn_step = core::degToRad(config.agent.turn_angle_deg);
+  r.actions += static_cast<int>(std::ceil(std::abs(bearing_rad) / turn_step - 1e-9));
+  const bool counted = config.protocol == Protocol::kVlnce;
+  if (counted && r.actions >= config.max_actions) {  // turned, no step left
+    r.actions = config.max_actions;
+    return false;
+  }
+  for (const auto& s : agent.moveTo(bearing_rad, distance_m)) {
+    r.path.push_back(s.position);
+    r.path_collided.push_back(s.collided);
+    ++rec.sub_steps, ++forward_steps, ++r.actions;
+    if (s.collided) ++rec.collisions, ++collided;
+    if (counted && r.actions >= config.max_actions) return false;
+  }
+  return true;
+}
+
+// The candidate upstream's index 0 names: the first in ascending clockwise angle.
+int firstClockwise(const std::vector<Candidate>& candidates) {
+  int best = -1;
+  double best_deg = 1e9;
+  for (size_t i = 0; i < candidates.size(); ++i) {
+    double deg = std::fmod(core::radToDeg(candidates[i].bearing_rad), 360.0);
+    if (deg < 0) deg += 360.0;
+    if (deg >= 360.0 - 1e-9) deg = 0;
+    if (deg < best_deg) best_deg = deg, best = static_cast<int>(i);
+  }
+  return best;
+}
+}  // namespace
+
 EpisodeResult runEpisode(const Episode& episode, const SceneAssets& scene, const model::WaypointModel* model,
                          Navigator& navigator, const RunnerConfig& config) {
   const auto start = Clock::now();
@@ -148,6 +210,7 @@ EpisodeResult runEpisode(const Episode& episode, const SceneAssets& scene, const
   int forward_steps = 0, collided = 0;
   std::vector<HistoryEntry> history;
   const double turn_step = core::degToRad(config.agent.turn_angle_deg);
+  const CandidateImages images = navigator.candidateImages();
   for (int step = 0;; ++step) {
     const bool budget_left = config.protocol == Protocol::kVlnce ? r.actions < config.max_actions
                                                                  : step < config.max_navigator_steps;
@@ -156,72 +219,95 @@ EpisodeResult runEpisode(const Episode& episode, const SceneAssets& scene, const
     rec.position = agent.position();
     rec.yaw = agent.yaw();
     auto t = Clock::now();
+    std::vector<core::ImageU8> views;
     if (config.candidates == CandidateSource::kGraph) {
       rec.candidates = graphCandidates(scene, agent.position(), agent.yaw(), config.graph_snap_m);
-      if (config.keep_panorama_px > 0)
-        rec.panorama = panoramaStrip(scene.renderer->renderPanorama(agent.position(), agent.yaw(), config.rig, true, false).rgb,
-                                     config.keep_panorama_px);
+      if (config.keep_panorama_px > 0 || images == CandidateImages::kNearestView)
+        views = scene.renderer->renderPanorama(agent.position(), agent.yaw(), config.rig, true, false).rgb;
     } else {
-      // RGB only for a model that looks at it (the baselines and depth-only heads do not) or a
-      // panorama kept for the report.
+      // RGB only for a model that looks at it (the baselines and depth-only heads do not), a
+      // navigator shown the views, or a panorama kept for the report.
       const bool rgb = (config.candidates == CandidateSource::kPredicted && model->rgbEncoder() != nullptr) ||
-                       config.keep_panorama_px > 0;
-      const auto pano = scene.renderer->renderPanorama(agent.position(), agent.yaw(), config.rig, rgb, true);
+                       config.keep_panorama_px > 0 || images == CandidateImages::kNearestView;
+      auto pano = scene.renderer->renderPanorama(agent.position(), agent.yaw(), config.rig, rgb, true);
       rec.render_s = seconds(t);
-      if (config.keep_panorama_px > 0) rec.panorama = panoramaStrip(pano.rgb, config.keep_panorama_px);
       rec.candidates = panoramaCandidates(config.candidates, model, pano.rgb, pano.depth, config, agent.position(),
                                           agent.yaw(), &rec.encode_s, &rec.predict_s);
+      views = std::move(pano.rgb);
     }
+    if (config.keep_panorama_px > 0) rec.panorama = panoramaStrip(views, config.keep_panorama_px);
+    const int view_count = config.rig.num_views;
+    // Where each candidate is seen from: its exact bearing, or the nearest fixed view's.
+    auto lookBearing = [&](const Candidate& cand) {
+      return images == CandidateImages::kNearestView ? nearestView(cand.bearing_rad, view_count) * 2 * core::kPi / view_count
+                                                     : cand.bearing_rad;
+    };
     const Tagger* tagger = navigator.tagger();
-    if (navigator.wantsImages() || (tagger && tagger->needsImage())) {
-      t = Clock::now();
-      for (auto& cand : rec.candidates)
-        cand.image = scene.renderer->renderRgb(facing(agent.position(), agent.yaw(), cand, config), config.rig.rgb);
-      rec.render_s += seconds(t);
-    }
-    if (tagger) {
-      t = Clock::now();
-      for (auto& cand : rec.candidates)
-        cand.tags = tagger->tags({&scene, facing(agent.position(), agent.yaw(), cand, config), config.rig.rgb.hfov_deg,
-                                  cand.image.empty() ? nullptr : &cand.image});
-      rec.render_s += seconds(t);
-    }
     t = Clock::now();
-    Observation obs{step, agent.position(), agent.yaw(), episode.instruction, rec.candidates, history};
-    rec.decision = obs.candidates.empty() ? Decision{} : navigator.decide(obs);
+    if (images == CandidateImages::kNearestView) {
+      for (auto& cand : rec.candidates) cand.image = views.at(static_cast<size_t>(nearestView(cand.bearing_rad, view_count)));
+    } else if (images == CandidateImages::kFacing || (tagger && tagger->needsImage())) {
+      for (auto& cand : rec.candidates)
+        cand.image = scene.renderer->renderRgb(facing(agent.position(), agent.yaw(), cand.bearing_rad, config), config.rig.rgb);
+    }
+    if (tagger)
+      for (auto& cand : rec.candidates)
+        cand.tags = tagger->tags({&scene, facing(agent.position(), agent.yaw(), lookBearing(cand), config), config.rig.rgb.hfov_deg,
+                                  cand.image.empty() ? nullptr : &cand.image});
+    rec.render_s += seconds(t);
+    t = Clock::now();
+    Observation obs{step, agent.position(), agent.yaw(), episode.instruction, rec.candidates, history,
+                    step >= config.stop_from_step};
+    if (obs.candidates.empty()) {
+      // Nowhere to go: the episode ends; a STOP only where the protocol takes one now.
+      r.stop_called = obs.stop_allowed;
+      r.actions += obs.stop_allowed;
+      r.steps.push_back(rec);
+      break;
+    }
+    rec.decision = navigator.decide(obs);
     rec.navigate_s = seconds(t);
+    if (rec.decision.kind == Decision::Kind::kStop && !obs.stop_allowed)
+      rec.decision = {Decision::Kind::kMove, firstClockwise(rec.candidates), -1};  // upstream's index 0 (ours for offline navigators)
+    if (rec.decision.kind == Decision::Kind::kReverse && !history.empty()) {
+      // SmartWay's blind backtrack: a pseudo candidate at angle pi and the last move's distance.
+      t = Clock::now();
+      const double distance = history.back().chosen.distance_m;
+      const bool in_budget = walk(agent, core::kPi, distance, config, r, rec, forward_steps, collided);
+      rec.move_s = seconds(t);
+      r.move_ends.push_back(static_cast<int>(r.path.size()) - 1);
+      rec.backtrack_target = agent.position();
+      for (auto& cand : rec.candidates) cand.image = {};
+      history.push_back({rec.position, rec.yaw, {core::kPi, distance, agent.position(), 0.f, {}, {}}, agent.position(), true});
+      r.steps.push_back(rec);
+      if (!in_budget) break;
+      continue;
+    }
     if (rec.decision.kind == Decision::Kind::kBacktrack && rec.decision.backtrack_to >= 0 &&
         rec.decision.backtrack_to < static_cast<int>(history.size())) {
       t = Clock::now();
       const core::Vec3 from = agent.position();
       rec.backtrack_target = history[static_cast<size_t>(rec.decision.backtrack_to)].position;
       const auto corners = navmesh.shortestPath(from, rec.backtrack_target);
-      bool out_of_budget = false;
-      for (size_t k = 1; k < corners.size() && !out_of_budget; ++k) {
+      bool in_budget = true;
+      for (size_t k = 1; k < corners.size() && in_budget; ++k) {
         const Candidate leg = towards(agent.position(), agent.yaw(), corners[k], 0.f);
-        r.actions += static_cast<int>(std::ceil(std::abs(leg.bearing_rad) / turn_step - 1e-9));
-        for (const auto& s : agent.moveTo(leg.bearing_rad, leg.distance_m)) {
-          r.path.push_back(s.position);
-          r.path_collided.push_back(s.collided);
-          ++rec.sub_steps, ++forward_steps, ++r.actions;
-          if (s.collided) ++rec.collisions, ++collided;
-          if (config.protocol == Protocol::kVlnce && r.actions >= config.max_actions) out_of_budget = true;
-          if (out_of_budget) break;
-        }
+        in_budget = walk(agent, leg.bearing_rad, leg.distance_m, config, r, rec, forward_steps, collided);
       }
       // Face away from where the agent was: along the way it came back.
       const core::Vec3 away = rec.backtrack_target - from;
-      if (away.horizontalNorm() > 1e-3) {
+      if (in_budget && away.horizontalNorm() > 1e-3) {
         const double turn = core::wrapPi(core::bearingOfVector(agent.yaw(), away));
         r.actions += static_cast<int>(std::ceil(std::abs(turn) / turn_step - 1e-9));
         agent.reset(agent.position(), agent.yaw() - turn);
       }
       rec.move_s = seconds(t);
+      r.move_ends.push_back(static_cast<int>(r.path.size()) - 1);
       for (auto& cand : rec.candidates) cand.image = {};
       HistoryEntry entry{rec.position, rec.yaw, towards(from, rec.yaw, rec.backtrack_target, 0.f), agent.position(), true};
       history.push_back(entry);
       r.steps.push_back(rec);
-      if (out_of_budget) break;
+      if (!in_budget) break;
       continue;
     }
     if (rec.decision.kind != Decision::Kind::kMove || rec.decision.candidate < 0 ||
@@ -234,23 +320,13 @@ EpisodeResult runEpisode(const Episode& episode, const SceneAssets& scene, const
     }
     t = Clock::now();
     const Candidate& c = rec.candidates[static_cast<size_t>(rec.decision.candidate)];
-    r.actions += static_cast<int>(std::ceil(std::abs(c.bearing_rad) / turn_step - 1e-9));
-    if (config.protocol == Protocol::kVlnce && r.actions >= config.max_actions) {  // turned, no step left
-      r.actions = config.max_actions;
-      r.steps.push_back(rec);
-      break;
-    }
-    for (const auto& s : agent.moveTo(c.bearing_rad, c.distance_m)) {
-      r.path.push_back(s.position);
-      r.path_collided.push_back(s.collided);
-      ++rec.sub_steps, ++forward_steps, ++r.actions;
-      if (s.collided) ++rec.collisions, ++collided;
-      if (config.protocol == Protocol::kVlnce && r.actions >= config.max_actions) break;
-    }
+    const bool in_budget = walk(agent, c.bearing_rad, c.distance_m, config, r, rec, forward_steps, collided);
     rec.move_s = seconds(t);
+    r.move_ends.push_back(static_cast<int>(r.path.size()) - 1);
     for (auto& cand : rec.candidates) cand.image = {};  // records and history keep numbers, not pictures
     history.push_back({rec.position, rec.yaw, c, agent.position(), false});
     r.steps.push_back(rec);
+    if (!in_budget) break;
   }
   eval::VlnEpisodeInput in;
   in.path = r.path;
@@ -260,13 +336,17 @@ EpisodeResult runEpisode(const Episode& episode, const SceneAssets& scene, const
     const double d = navmesh.geodesicDistance(p, episode.goal);
     in.distance_to_goal.push_back(std::isfinite(d) ? d : (episode.goal - p).norm());
   }
+  r.path_distance = in.distance_to_goal;
+  in.move_ends = r.move_ends;
   in.reference = episode.gt_locations.empty() ? episode.reference_path : episode.gt_locations;
-  in.start_distance = episode.geodesic_distance > 0 ? episode.geodesic_distance : in.distance_to_goal.front();
+  // smartway (`gt_length = distance[0]`) and vlnce (habitat's SPL) take d0 at reset; opennav the
+  // episode file's.
+  const bool d0_at_reset = config.protocol == Protocol::kSmartway || config.protocol == Protocol::kVlnce;
+  in.start_distance = !d0_at_reset && episode.geodesic_distance > 0 ? episode.geodesic_distance : in.distance_to_goal.front();
   in.success_radius = config.success_radius;
   in.stop_called = r.stop_called;
   in.forward_steps = forward_steps, in.collided_steps = collided;
-  in.dtw = config.dtw;
-  r.metrics = eval::vlnEpisodeMetrics(in, config.successRule());
+  r.metrics = eval::vlnEpisodeMetrics(in, config.metricRules());
   r.navigator = navigator.episodeStats();
   r.seconds = seconds(start);
   return r;

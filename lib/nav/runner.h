@@ -13,11 +13,20 @@
 // spent. Candidates are tagged by the navigator's tagger (nav/tagger.h) when it has one. Then the VLN-CE metrics
 // (eval/vln_metrics.h) with geodesic distances on the scene's navmesh.
 //
-// Protocols (`protocol`):
-//   vlnce    success needs STOP and NE < 3.0; at most 500 low-level actions (15 deg turns and
-//            0.25 m steps)
-//   opennav  the zero-shot tables of Open-Nav and SmartWay: success when the final NE <= 3.0,
-//            a budget of navigator steps (default 6)
+// Protocols (`protocol`; the README's protocol table gives every rule and its upstream file):
+//   smartway SmartWay-Code 97af4df's eval loop (vlnce_baselines/common/base_il_trainer.py):
+//            success = the last action is STOP and the final distance <= 3.0; NE and OSR (<=)
+//            on the distances its Position measure records (the start and each move's end);
+//            STOP only from the third decision (`if step >= 2`); at most 20 env steps, one per
+//            move and one for STOP (MAX_EPISODE_STEPS of the parent task configs); nDTW by
+//            fastdtw over the dense path, repeats kept; SPL's d0 the geodesic at reset
+//   vlnce    VLN-CE's measures (habitat_extensions/measures.py, habitat-lab v0.1.7 nav.py):
+//            success needs STOP and NE < 3.0; OSR < 3.0 at every position; nDTW by fastdtw with
+//            a position equal to the previous one dropped; SPL's d0 the geodesic at reset; at
+//            most 500 low-level actions (15 deg turns and 0.25 m steps)
+//   opennav  ours, after the Open-Nav / ETPNav eval loops' `distances[-1] <= 3.`: success when
+//            the final NE <= 3.0 without STOP, OSR (<) at every position, a budget of navigator
+//            steps (default 6, ours), exact DTW
 //   robot    SmartWay's real-world protocol in simulation: as opennav with a 2.0 m radius
 //            (pair it with configs/camera/turtlebot4_oakd_pro.yaml)
 #include <chrono>
@@ -40,7 +49,7 @@ class WaypointModel;
 
 namespace smartway::nav {
 
-enum class Protocol { kVlnce, kOpenNav, kRobot };
+enum class Protocol { kVlnce, kOpenNav, kRobot, kSmartway };
 /// Where the candidates come from: the trained predictor, the navigation graph (upper bound), or
 /// one of the untrained baselines of data/baselines.h (what training must beat).
 enum class CandidateSource { kPredicted, kGraph, kUniform, kFreeSpace };
@@ -49,13 +58,14 @@ const char* candidateSourceName(CandidateSource source);
 struct RunnerConfig {
   Protocol protocol = Protocol::kOpenNav;
   double success_radius = 3.0;        ///< metres, > 0 (robot: 2.0 unless set)
-  int max_navigator_steps = 6;        ///< opennav / robot budget, [1, 1000]
+  int max_navigator_steps = 6;        ///< opennav / robot / smartway budget (smartway: 20), [1, 1000]
   int max_actions = 500;              ///< vlnce budget of low-level actions, [1, 100000]
   CandidateSource candidates = CandidateSource::kPredicted;
   double graph_snap_m = 1.0;          ///< graph candidates: the agent stands on a node within this
   core::CameraRigConfig rig;
   sim::AgentConfig agent;
-  eval::DtwMethod dtw = eval::DtwMethod::kExact;  ///< `dtw: exact | fast` (fast: VLN-CE's FastDTW)
+  eval::DtwMethod dtw = eval::DtwMethod::kExact;  ///< `dtw: exact | fastdtw | fastdtw_py` (smartway, vlnce: fastdtw)
+  int stop_from_step = 0;             ///< the first decision that may STOP (smartway: 2)
   bool resize_to_encoder_input = false;  ///< another rig than training's (set by eval_vln from model::adaptRig)
   int keep_panorama_px = 0;           ///< > 0: keep each step's RGB views side by side, this many pixels
                                       ///< high (the report's episode viewer; eval_vln sets it for vis episodes)
@@ -63,9 +73,8 @@ struct RunnerConfig {
   /// Reads `protocol`, `success_radius`, `max_navigator_steps`, `max_actions`, `candidates` and
   /// the `camera` and `agent` sections of `root`.
   static RunnerConfig fromConfig(const core::ConfigSection& section, const core::ConfigSection& root);
-  eval::SuccessRule successRule() const {
-    return protocol == Protocol::kVlnce ? eval::SuccessRule::kStopInside : eval::SuccessRule::kFinalInside;
-  }
+  /// The protocol's metric rules with this config's DTW.
+  eval::MetricRules metricRules() const;
 };
 const char* protocolName(Protocol protocol);
 
@@ -85,6 +94,8 @@ struct EpisodeResult {
   eval::VlnEpisodeMetrics metrics;
   std::vector<core::Vec3> path;       ///< start, then every sub-step position
   std::vector<bool> path_collided;    ///< per path position: the sub-step that reached it collided
+  std::vector<double> path_distance;  ///< geodesic distance to the goal of every path position
+  std::vector<int> move_ends;         ///< path index where each move ended (the protocol's measured points)
   std::vector<StepRecord> steps;
   bool stop_called = false;
   int actions = 0;                    ///< low-level actions taken (turns of 15 deg + sub-steps)

@@ -81,6 +81,17 @@ NavigatorStats statsFromJson(const nlohmann::json& j) {
   return s;
 }
 
+// Which rule set produced metrics.json, spelled out so a reader needs no source.
+nlohmann::json metricRulesJson(const RunnerConfig& runner) {
+  const auto rules = runner.metricRules();
+  return {{"rule_set", protocolName(runner.protocol)}, {"success_needs_stop", rules.success_needs_stop},
+          {"radius_inclusive", rules.inclusive}, {"distances_at", rules.endpoints_only ? "start_and_move_ends" : "every_position"},
+          {"dtw", eval::dtwMethodName(rules.dtw)}, {"dtw_drop_repeats", rules.dtw_drop_repeats},
+          {"stop_from_step", runner.stop_from_step},
+          {"budget", runner.protocol == Protocol::kVlnce ? std::to_string(runner.max_actions) + " actions"
+                                                         : std::to_string(runner.max_navigator_steps) + " navigator steps"}};
+}
+
 nlohmann::json resultJson(const EpisodeResult& r) {
   nlohmann::json path = nlohmann::json::array(), steps = nlohmann::json::array();
   for (const auto& p : r.path) path.push_back(core::vec3Json(p));
@@ -95,10 +106,11 @@ nlohmann::json resultJson(const EpisodeResult& r) {
                                   {"navigate", s.navigate_s}, {"move", s.move_s}}}});
   }
   nlohmann::json j{{"episode_id", r.episode_id}, {"scene_id", r.scene_id}, {"metrics", episodeMetricsJson(r.metrics)},
-                   {"stop_called", r.stop_called}, {"actions", r.actions}, {"path", path}, {"steps", steps},
+                   {"stop_called", r.stop_called}, {"actions", r.actions}, {"path", path},
+                   {"path_distance", r.path_distance}, {"move_ends", r.move_ends}, {"steps", steps},
                    {"navigator", statsJson(r.navigator)}, {"seconds", r.seconds}};
   for (size_t i = 0; i < r.steps.size(); ++i)
-    if (r.steps[i].decision.kind == Decision::Kind::kBacktrack)
+    if (r.steps[i].decision.kind == Decision::Kind::kBacktrack || r.steps[i].decision.kind == Decision::Kind::kReverse)
       j["steps"][i]["backtrack_to"] = {{"history_step", r.steps[i].decision.backtrack_to},
                                        {"position", core::vec3Json(r.steps[i].backtrack_target)}};
   return j;
@@ -320,7 +332,9 @@ VlnEvalSummary runVlnEvaluation(const VlnEvalConfig& c, const fs::path& out_dir)
                          {"num_episodes", m.num_episodes}, {"num_failed", summary.num_failed},
                          {"protocol", protocolName(c.runner.protocol)}, {"success_radius", c.runner.success_radius},
                          {"navigator", c.navigator.type},
-                         {"dtw", c.runner.dtw == eval::DtwMethod::kFast ? "fast" : "exact"},
+                         {"dtw", eval::dtwMethodName(c.runner.dtw)},
+                         {"metric_rules", metricRulesJson(c.runner)},
+                         {"navigator_style", promptStyleName(c.navigator.style)},
                          {"candidates", candidateSourceName(c.runner.candidates)},
                          {"camera_rig", nlohmann::json::parse(adapted.toJson(c.runner.rig))},
                          {"navigator_stats", statsJson(stats)},

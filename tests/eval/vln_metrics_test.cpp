@@ -14,6 +14,17 @@ using core::Vec3;
 
 Vec3 vec(const nlohmann::json& j) { return {j.at(0).get<float>(), j.at(1).get<float>(), j.at(2).get<float>()}; }
 
+// The three rule families of nav/runner.h.
+MetricRules vlnceRules() { return {true, false, false, true, DtwMethod::kExact}; }
+MetricRules opennavRules() { return {false, true, false, false, DtwMethod::kExact}; }
+MetricRules smartwayRules() { return {true, true, true, false, DtwMethod::kExact}; }
+
+nlohmann::json pointsJson(const std::vector<Vec3>& v) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& p : v) out.push_back({p.x, p.y, p.z});
+  return out;
+}
+
 TEST(VlnMetrics, StraightRunToTheGoal) {
   VlnEpisodeInput in;
   for (int i = 0; i <= 8; ++i) in.path.push_back({0.f, 0.f, -0.5f * i}), in.distance_to_goal.push_back(5.0 - 0.5 * i);
@@ -21,7 +32,7 @@ TEST(VlnMetrics, StraightRunToTheGoal) {
   in.start_distance = 5.0;
   in.stop_called = true;
   in.forward_steps = 16, in.collided_steps = 4;
-  const auto m = vlnEpisodeMetrics(in, SuccessRule::kStopInside);
+  const auto m = vlnEpisodeMetrics(in, vlnceRules());
   EXPECT_NEAR(m.tl, 4.0, 1e-6);
   EXPECT_NEAR(m.ne, 1.0, 1e-12);
   EXPECT_TRUE(m.success && m.oracle_success);
@@ -29,10 +40,74 @@ TEST(VlnMetrics, StraightRunToTheGoal) {
   EXPECT_NEAR(m.ndtw, 1.0, 1e-12);         // the reference itself
   EXPECT_NEAR(m.collision_rate, 0.25, 1e-12);
   in.stop_called = false;  // vlnce needs STOP; opennav judges the final position
-  EXPECT_FALSE(vlnEpisodeMetrics(in, SuccessRule::kStopInside).success);
-  EXPECT_TRUE(vlnEpisodeMetrics(in, SuccessRule::kFinalInside).success);
-  EXPECT_EQ(vlnEpisodeMetrics(in, SuccessRule::kStopInside).sdtw, 0.0);
-  EXPECT_THROW(vlnEpisodeMetrics(VlnEpisodeInput{}, SuccessRule::kStopInside), std::logic_error);
+  EXPECT_FALSE(vlnEpisodeMetrics(in, vlnceRules()).success);
+  EXPECT_FALSE(vlnEpisodeMetrics(in, smartwayRules()).success);  // smartway: STOP and <= 3
+  EXPECT_TRUE(vlnEpisodeMetrics(in, opennavRules()).success);
+  EXPECT_EQ(vlnEpisodeMetrics(in, vlnceRules()).sdtw, 0.0);
+  EXPECT_THROW(vlnEpisodeMetrics(VlnEpisodeInput{}, vlnceRules()), std::logic_error);
+}
+
+// The rules that differ between families: `<` or `<=`, which points count for OSR, repeats in nDTW.
+TEST(VlnMetrics, RuleSetsDifferWhereUpstreamDoes) {
+  VlnEpisodeInput in;
+  // Start 5 m away, pass exactly 3.0 m at a sub-step inside a move, end at 4 m after STOP.
+  const std::vector<double> d{5.0, 4.0, 3.0, 3.5, 4.0, 4.0};
+  for (size_t i = 0; i < d.size(); ++i) in.path.push_back({0.f, 0.f, -0.25f * std::min<size_t>(i, 4)}), in.distance_to_goal.push_back(d[i]);
+  in.move_ends = {3, 5};  // two moves: sub-steps 1..3, then 4..5 (the last one blocked)
+  in.reference = {{0, 0, 0}, {0, 0, -0.5f}};  // the repeated end point costs 0.5 m more
+  in.start_distance = 5.0;
+  in.stop_called = true;
+  EXPECT_FALSE(vlnEpisodeMetrics(in, vlnceRules()).oracle_success);   // 3.0 is not < 3
+  EXPECT_TRUE(vlnEpisodeMetrics(in, opennavRules()).oracle_success);  // every position, <=
+  EXPECT_FALSE(vlnEpisodeMetrics(in, smartwayRules()).oracle_success); // only the move ends count
+  in.move_ends = {2, 5};
+  EXPECT_TRUE(vlnEpisodeMetrics(in, smartwayRules()).oracle_success);
+  in.distance_to_goal.back() = 3.0;
+  EXPECT_TRUE(vlnEpisodeMetrics(in, smartwayRules()).success);
+  EXPECT_FALSE(vlnEpisodeMetrics(in, vlnceRules()).success);
+  // The blocked last sub-step repeats a position: VLN-CE's nDTW drops it, SmartWay's keeps it.
+  EXPECT_GT(vlnEpisodeMetrics(in, vlnceRules()).ndtw, vlnEpisodeMetrics(in, smartwayRules()).ndtw);
+  in.move_ends = {9};
+  EXPECT_THROW(vlnEpisodeMetrics(in, smartwayRules()), std::logic_error);
+}
+
+// fastdtw both ways, against the transcriptions of the package's two files: distance and warping
+// path identical on random paths shaped like VLN ones (0.25 m steps, lingering, blocked repeats),
+// and the two implementations disagree on some of them (ties).
+TEST(VlnMetrics, FastdtwMatchesBothUpstreamImplementations) {
+  std::mt19937_64 rng(21);
+  std::uniform_int_distribution<int> length(1, 60), move(0, 3);
+  std::vector<std::pair<std::vector<Vec3>, std::vector<Vec3>>> pairs;
+  auto walk = [&](int n) {
+    std::vector<Vec3> p{{0.f, 0.f, 0.f}};
+    const Vec3 steps[] = {{0.25f, 0.f, 0.f}, {0.f, 0.f, -0.25f}, {0.f, 0.f, 0.f}, {-0.25f, 0.f, 0.f}};
+    for (int i = 1; i < n; ++i) p.push_back(p.back() + steps[move(rng)]);
+    return p;
+  };
+  for (int k = 0; k < 300; ++k) pairs.push_back({walk(length(rng)), walk(length(rng))});
+  nlohmann::json in = nlohmann::json::array();
+  for (const auto& [a, b] : pairs) in.push_back({{"a", pointsJson(a)}, {"b", pointsJson(b)}});
+  smartway::testing::TempDir dir;
+  core::writeJsonAtomic(dir / "in.json", in);
+  const auto r = smartway::testing::runCommand(smartway::testing::python() + " tests/eval/fastdtw_reference.py " +
+                                               (dir / "in.json").string() + " " + (dir / "out.json").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto want = core::readJson(dir / "out.json");
+  int differ = 0;
+  for (size_t k = 0; k < pairs.size(); ++k) {
+    for (const auto& [method, key] : {std::pair{DtwMethod::kFastdtw, "cy"}, std::pair{DtwMethod::kFastdtwPy, "py"}}) {
+      const auto got = fastDtw(pairs[k].first, pairs[k].second, method);
+      EXPECT_NEAR(got.distance, want[k][key][0].get<double>(), 1e-9) << k << " " << key;
+      std::vector<std::pair<int, int>> path;
+      for (const auto& c : want[k][key][1]) path.push_back({c[0].get<int>(), c[1].get<int>()});
+      EXPECT_EQ(got.path, path) << k << " " << key;
+      EXPECT_GE(got.distance, dtwDistance(pairs[k].first, pairs[k].second) - 1e-9);
+    }
+    differ += want[k]["cy"] != want[k]["py"];
+  }
+  EXPECT_GT(differ, 0);  // the tie order shows
+  EXPECT_EQ(dtwMethodOf("fastdtw"), DtwMethod::kFastdtw);
+  EXPECT_EQ(dtwMethodOf("fast"), std::nullopt);
 }
 
 TEST(VlnMetrics, DtwIsExact) {
@@ -71,10 +146,12 @@ TEST(VlnMetrics, MatchThePythonReferenceOnTheSharedEpisodes) {
       for (const auto& p : in.path) in.distance_to_goal.push_back((goal - p).norm());
       in.stop_called = u(rng) < 0.7;
       in.forward_steps = 10 + int(u(rng) * 40), in.collided_steps = int(u(rng) * 10);
+      for (int k = 1; k < static_cast<int>(in.path.size()); k += 1 + int(u(rng) * 4)) in.move_ends.push_back(k);
+      in.move_ends.push_back(static_cast<int>(in.path.size()) - 1);
       inputs.push_back(in);
     }
   }
-  for (const auto rule : {SuccessRule::kStopInside, SuccessRule::kFinalInside}) {
+  for (const auto& rules : {vlnceRules(), opennavRules(), smartwayRules()}) {
     nlohmann::json list = nlohmann::json::array();
     for (const auto& in : inputs) {
       nlohmann::json path = nlohmann::json::array(), ref = nlohmann::json::array();
@@ -83,11 +160,13 @@ TEST(VlnMetrics, MatchThePythonReferenceOnTheSharedEpisodes) {
       list.push_back({{"path", path}, {"distance_to_goal", in.distance_to_goal}, {"reference", ref},
                       {"start_distance", in.start_distance}, {"success_radius", in.success_radius},
                       {"stop_called", in.stop_called}, {"forward_steps", in.forward_steps},
-                      {"collided_steps", in.collided_steps}});
+                      {"collided_steps", in.collided_steps}, {"move_ends", in.move_ends}});
     }
     smartway::testing::TempDir dir;
     core::writeJsonAtomic(dir / "in.json",
-                          {{"episodes", list}, {"rule", rule == SuccessRule::kStopInside ? "stop_inside" : "final_inside"}});
+                          {{"episodes", list},
+                           {"rules", {{"success_needs_stop", rules.success_needs_stop}, {"inclusive", rules.inclusive},
+                                      {"endpoints_only", rules.endpoints_only}, {"dtw_drop_repeats", rules.dtw_drop_repeats}}}});
     const auto r = smartway::testing::runCommand(smartway::testing::python() + " tests/eval/vln_metrics_reference.py " +
                                                  (dir / "in.json").string() + " " + (dir / "out.json").string());
     ASSERT_EQ(r.exit_code, 0) << r.output;
@@ -95,7 +174,7 @@ TEST(VlnMetrics, MatchThePythonReferenceOnTheSharedEpisodes) {
     int successes = 0, fast_differs = 0;
     VlnMetricsAccumulator acc;
     for (size_t i = 0; i < inputs.size(); ++i) {
-      const auto m = vlnEpisodeMetrics(inputs[i], rule);
+      const auto m = vlnEpisodeMetrics(inputs[i], rules);
       const auto& w = ref.at(i);
       EXPECT_NEAR(m.tl, w.at("tl").get<double>(), 1e-6) << i;
       EXPECT_NEAR(m.ne, w.at("ne").get<double>(), 1e-6) << i;
@@ -103,11 +182,11 @@ TEST(VlnMetrics, MatchThePythonReferenceOnTheSharedEpisodes) {
       EXPECT_EQ(m.success, w.at("success").get<bool>()) << i;
       EXPECT_NEAR(m.spl, w.at("spl").get<double>(), 1e-6) << i;
       EXPECT_NEAR(m.ndtw, w.at("ndtw").get<double>(), 1e-6) << i;
-      if (rule == SuccessRule::kStopInside) {  // FastDTW once is enough (it does not depend on the rule)
-        auto fast = inputs[i];
-        fast.dtw = DtwMethod::kFast;
-        const auto f = vlnEpisodeMetrics(fast, rule);
-        EXPECT_NEAR(f.ndtw, w.at("ndtw_fast").get<double>(), 1e-6) << i;
+      for (const auto& [method, key] : {std::pair{DtwMethod::kFastdtw, "ndtw_fastdtw"}, std::pair{DtwMethod::kFastdtwPy, "ndtw_fastdtw_py"}}) {
+        auto fast_rules = rules;
+        fast_rules.dtw = method;
+        const auto f = vlnEpisodeMetrics(inputs[i], fast_rules);
+        EXPECT_NEAR(f.ndtw, w.at(key).get<double>(), 1e-6) << i;
         EXPECT_LE(f.ndtw, m.ndtw + 1e-12) << i;  // an approximation never beats the exact DTW
         fast_differs += std::abs(f.ndtw - m.ndtw) > 1e-9;
       }
@@ -116,7 +195,7 @@ TEST(VlnMetrics, MatchThePythonReferenceOnTheSharedEpisodes) {
       successes += m.success;
       acc.add(m);
     }
-    if (rule == SuccessRule::kStopInside) EXPECT_GT(fast_differs, 0);  // the approximation shows on real paths
+    EXPECT_GT(fast_differs, 0);  // the approximation shows on real paths
     EXPECT_GT(successes, 20);  // both outcomes occur
     EXPECT_LT(successes, static_cast<int>(inputs.size()));
     EXPECT_EQ(acc.result().num_episodes, static_cast<int64_t>(inputs.size()));

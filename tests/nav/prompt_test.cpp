@@ -39,7 +39,7 @@ Observation fixedStep() {
 }
 
 TEST(Prompt, GoldenStepPromptAndMessageJson) {
-  const auto t = PromptTemplates::load("configs/prompts/smartway");
+  const auto t = PromptTemplates::load("configs/prompts/plus");
   const auto o = fixedStep();
   const auto options = actionOptions(o, BacktrackMode::kLast);
   ASSERT_EQ(options.size(), 4u);
@@ -83,7 +83,7 @@ TEST(Prompt, BacktrackModesAndTheImageCap) {
   EXPECT_EQ(any[5].text, "Move back to place 1 (where step 1 began)");
   o.history.clear();
   EXPECT_EQ(actionOptions(o, BacktrackMode::kLast).size(), 3u);  // nowhere to go back to yet
-  const auto t = PromptTemplates::load("configs/prompts/smartway");
+  const auto t = PromptTemplates::load("configs/prompts/plus");
   const auto p = buildStepPrompt(t, o, "", {}, actionOptions(o, BacktrackMode::kLast), {{1}, {2}}, "image/jpeg", 1);
   EXPECT_EQ(p.image_letters, std::vector<char>{'A'});  // the nearer-ahead candidate keeps its image
   EXPECT_NE(p.text.find("(none: this is the first step)"), std::string::npos);
@@ -111,7 +111,7 @@ TEST(Prompt, TemplatesWithAMissingFileOrPlaceholderAreRefused) {
 TEST(Prompt, AnInstructionCannotInjectThePlaceholder) {
   auto o = fixedStep();
   o.instruction = "go {{options}} now";
-  const auto t = PromptTemplates::load("configs/prompts/smartway");
+  const auto t = PromptTemplates::load("configs/prompts/plus");
   const auto p = buildStepPrompt(t, o, "", {}, actionOptions(o, BacktrackMode::kLast), {}, "image/jpeg", 0);
   EXPECT_NE(p.text.find("Instruction: go {{options}} now"), std::string::npos);
   EXPECT_NE(p.text.find("A. turn slight left"), std::string::npos);
