@@ -145,8 +145,8 @@ SmartwayStep SmartwayDialogue::build(const Observation& o, bool backtrack_enable
                                      const std::vector<std::vector<uint8_t>>& images, const std::string& image_mime) const {
   SmartwayStep s;
   s.t = o.step;
-  // Candidates in ascending clockwise angle (heatmap rows 0..119); a stable sort keeps equal
-  // bearings in the order they came.
+  // Candidates as `batch_output_map.nonzero()` lists them: ascending clockwise angle (heatmap row),
+  // then ascending distance (column) within a row.
   std::vector<int> order(o.candidates.size());
   std::iota(order.begin(), order.end(), 0);
   auto clockwise = [&](int i) {
@@ -154,7 +154,11 @@ SmartwayStep SmartwayDialogue::build(const Observation& o, bool backtrack_enable
     if (deg < 0) deg += 360.0;
     return deg >= 360.0 - 1e-9 ? 0.0 : deg;
   };
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return clockwise(a) < clockwise(b); });
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    const double da = clockwise(a), db = clockwise(b);
+    if (std::abs(da - db) > 1e-6) return da < db;
+    return o.candidates[static_cast<size_t>(a)].distance_m < o.candidates[static_cast<size_t>(b)].distance_m;
+  });
 
   int place = next_place_ + 1;  // next_place_ is where the agent stands
   std::vector<std::string> prompts;

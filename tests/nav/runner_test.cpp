@@ -101,7 +101,7 @@ TEST(Runner, NavigatorsSeeTheInstructionHistoryAndImages) {
   const auto scene = sceneOf(e);
   struct Recorder : Navigator {
     std::string name() const override { return "recorder"; }
-    bool wantsImages() const override { return true; }
+    CandidateImages candidateImages() const override { return CandidateImages::kFacing; }
     std::vector<Observation> seen;
     Decision decide(const Observation& o) override {
       seen.push_back(o);
@@ -197,5 +197,66 @@ TEST(Runner, StartOffTheNavmeshIsAnInputError) {
   EXPECT_THROW(runEpisode(e, *scene, nullptr, *oracle, graphConfig()), core::InputError);
 }
 
+}  // namespace
+}  // namespace smartway::nav
+
+namespace smartway::nav {
+namespace {
+// The smartway protocol (base_il_trainer.py): no STOP before the third decision (a STOP then is
+// upstream's index 0, the first clockwise candidate), STOP ends the episode after, success
+// needs it; the blind reverse walks the last move back; nearest-view images are panorama views.
+TEST(Runner, SmartwayProtocolRules) {
+  const auto& e = fixture::world().episodes.front();
+  const auto scene = sceneOf(e);
+  struct Script : Navigator {
+    std::string name() const override { return "script"; }
+    CandidateImages candidateImages() const override { return CandidateImages::kNearestView; }
+    std::vector<Observation> seen;
+    std::vector<Decision> plan;
+    Decision decide(const Observation& o) override {
+      seen.push_back(o);
+      return plan.at(seen.size() - 1);
+    }
+  } script;
+  script.plan = {{Decision::Kind::kStop, -1, -1}, {Decision::Kind::kReverse, -1, -1}, {Decision::Kind::kStop, -1, -1}};
+  const auto cfg = core::Config::fromString("vln: {protocol: smartway, candidates: uniform}\ncamera: {rgb: {width: 32, height: 32}}\n");
+  RunnerConfig c = RunnerConfig::fromConfig(cfg.root().section("vln"), cfg.root());
+  EXPECT_EQ(c.max_navigator_steps, 20);
+  EXPECT_EQ(c.stop_from_step, 2);
+  EXPECT_EQ(c.dtw, eval::DtwMethod::kFastdtw);
+  const auto r = runEpisode(e, *scene, nullptr, script, c);
+  ASSERT_EQ(script.seen.size(), 3u);
+  EXPECT_FALSE(script.seen[0].stop_allowed);
+  EXPECT_FALSE(script.seen[1].stop_allowed);
+  EXPECT_TRUE(script.seen[2].stop_allowed);
+  // Step 0's STOP became a move to the first candidate clockwise.
+  ASSERT_EQ(r.steps[0].decision.kind, Decision::Kind::kMove);
+  double first = 1e9;
+  for (const auto& cand : r.steps[0].candidates) {
+    double deg = std::fmod(core::radToDeg(cand.bearing_rad) + 360.0, 360.0);
+    first = std::min(first, deg >= 360.0 - 1e-9 ? 0.0 : deg);
+  }
+  const auto& moved = r.steps[0].candidates[static_cast<size_t>(r.steps[0].decision.candidate)];
+  EXPECT_NEAR(std::fmod(core::radToDeg(moved.bearing_rad) + 360.0, 360.0), first, 1e-6);
+  // Step 1 reversed it: back near the start (sliding may shorten either leg), facing back.
+  ASSERT_EQ(r.steps[1].decision.kind, Decision::Kind::kReverse);
+  EXPECT_LT((script.seen[2].position - script.seen[0].position).horizontalNorm(), 0.3f);
+  EXPECT_TRUE(script.seen[2].history.back().backtrack);
+  EXPECT_TRUE(r.stop_called);
+  ASSERT_EQ(r.move_ends.size(), 2u);
+  EXPECT_EQ(r.path_distance.size(), r.path.size());
+  // Images: candidate k's picture is the panorama view nearest its bearing.
+  const auto pano = scene->renderer->renderPanorama(script.seen[0].position, script.seen[0].yaw, c.rig, true, false);
+  for (const auto& cand : script.seen[0].candidates)
+    EXPECT_EQ(cand.image.data, pano.rgb.at(static_cast<size_t>(nearestView(cand.bearing_rad))).data);
+}
+
+TEST(Runner, NearestViewRoundsHalfWayClockwise) {
+  // Policy_ViewSelection_VLNBERT.py: (row + 5) // 10, 12 -> 0, for every heatmap row.
+  for (int row = 0; row < 120; ++row)
+    EXPECT_EQ(nearestView(core::degToRad(3.0 * row)), ((row + 5) / 10) % 12) << row;
+  EXPECT_EQ(nearestView(core::degToRad(-15.0)), 0);
+  EXPECT_EQ(nearestView(core::degToRad(-16.0)), 11);
+}
 }  // namespace
 }  // namespace smartway::nav
