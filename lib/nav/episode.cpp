@@ -14,6 +14,13 @@
 #include "core/json_io.h"
 
 namespace smartway::nav {
+namespace {
+// Where R2R-CE files come from, for a user whose path is wrong (our files: gen_episodes).
+constexpr const char* kEpisodeSources =
+    " (R2R-CE: the 100 zero-shot episodes and their gt file from YanyuanQiao/Open-Nav, MIT; all of "
+    "R2R-CE from jacobkrantz/VLN-CE's R2R_VLNCE_v1-2_preprocessed; the embedded default: gen_episodes)";
+}  // namespace
+
 namespace fs = std::filesystem;
 using core::InputError;
 
@@ -71,7 +78,8 @@ void writeGzip(const fs::path& path, const std::string& text) {
 }  // namespace
 
 std::vector<Episode> loadEpisodes(const fs::path& file, const fs::path& gt_file) {
-  if (!fs::exists(file)) throw InputError("episode file not found: " + file.string());
+  if (!fs::exists(file))
+    throw InputError("episode file not found: " + file.string() + kEpisodeSources);
   const auto root = core::readJson(file);
   if (!root.is_object() || !root.contains("episodes") || !root.at("episodes").is_array())
     throw InputError("episode file " + file.string() + " has no \"episodes\" list");
@@ -90,7 +98,8 @@ std::vector<Episode> loadEpisodes(const fs::path& file, const fs::path& gt_file)
       throw InputError("episode file " + file.string() + ": episode id " + out.back().id + " appears twice");
   }
   if (gt_file.empty()) return out;
-  if (!fs::exists(gt_file)) throw InputError("ground-truth file not found: " + gt_file.string());
+  if (!fs::exists(gt_file))
+    throw InputError("ground-truth file not found: " + gt_file.string() + kEpisodeSources);
   const auto gt = core::readJson(gt_file);
   if (!gt.is_object()) throw InputError("ground-truth file " + gt_file.string() + " is not a map of episode ids");
   for (auto& ep : out) {

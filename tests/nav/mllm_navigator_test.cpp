@@ -5,6 +5,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "core/config.h"
 #include "core/errors.h"
 #include "core/json_io.h"
 #include "fixture.h"
@@ -254,5 +255,76 @@ TEST(MllmNavigator, ARefusedKeyStopsTheRunWithABadInputError) {
   EXPECT_EQ(nlohmann::json::parse(line).at("error_kind"), "fatal");
 }
 
+}  // namespace
+}  // namespace smartway::nav
+
+namespace smartway::nav {
+namespace {
+// A smartway run (protocol and style) through eval_vln's runner against a loopback server:
+// every request has upstream's shape, stop is absent from the first two requests of every
+// episode and option A from the third, and success implies STOP in every record.
+TEST(MllmNavigator, SmartwayRunSendsUpstreamShapedRequests) {
+  const auto& w = fixture::world();
+  smartway::testing::TempDir dir;
+  // Step 0: B, step 1: the last option (a backtrack when offered), step 2 on: a reply that is not
+  // JSON (upstream's index 0: STOP).
+  LlmTestServer server([](const std::string& body, int) {
+    const auto text = nlohmann::json::parse(body)["messages"][1]["content"].back()["text"].get<std::string>();
+    if (text.find("Action options (step 0)") != std::string::npos) return chatReply(R"({"Thought": "t", "New Planning": "p", "Action": "B"})");
+    if (text.find("Action options (step 1)") != std::string::npos) {
+      const auto last = text.rfind("', '");
+      const char letter = last == std::string::npos ? 'A' : text[last + 4];
+      return chatReply(std::string(R"({"Thought": "t", "Action": ")") + letter + "\"}");
+    }
+    return chatReply("I would stop here.");
+  });
+  VlnEvalConfig c;
+  c.episodes_file = w.dir / "val.json.gz";
+  c.gt_file = w.dir / "val_gt.json.gz";
+  c.scenes_dir = w.scenes();
+  const auto cfg = core::Config::fromString("vln: {protocol: smartway, candidates: uniform}\ncamera: {rgb: {width: 48, height: 48}}\n");
+  c.runner = RunnerConfig::fromConfig(cfg.root().section("vln"), cfg.root());
+  c.navigator = mllmConfig();
+  c.navigator.style = PromptStyle::kSmartway;
+  c.navigator.prompts = "configs/prompts/smartway";
+  c.llm = clientConfig(server, dir / "cache.sqlite");
+  c.subset.limit = 3;
+  c.workers = 1;  // requests in episode order
+  c.vis_episodes = 0;
+  const auto s = runVlnEvaluation(c, dir / "run");
+  EXPECT_EQ(s.num_failed, 0);
+  const auto bodies = server.bodies();
+  ASSERT_EQ(bodies.size(), 9u);  // three decisions per episode
+  int t = -1;
+  for (const auto& b : bodies) {
+    const auto j = nlohmann::json::parse(b);
+    const auto text = j["messages"][1]["content"].back()["text"].get<std::string>();
+    t = text.find("Action options (step 0)") != std::string::npos ? 0 : t + 1;
+    EXPECT_NE(text.find("Action options (step " + std::to_string(t) + "): ['A. "), std::string::npos) << text;
+    EXPECT_EQ(text.find("'A. stop'") != std::string::npos, t >= 2) << text;
+    EXPECT_EQ(j["response_format"], nlohmann::json({{"type", "json_object"}}));
+    EXPECT_EQ(j["max_tokens"], 600);
+    EXPECT_TRUE(j["messages"][0]["content"].is_string());
+    const auto& parts = j["messages"][1]["content"];
+    for (size_t k = 0; k + 1 < parts.size(); k += 2) {
+      EXPECT_EQ(parts[k]["text"].get<std::string>().rfind("Image ", 0), 0u);
+      EXPECT_EQ(parts[k + 1]["type"], "image_url");
+      EXPECT_EQ(parts[k + 1]["image_url"]["detail"], "low");
+    }
+  }
+  std::ifstream in(dir / "run" / "episodes.jsonl");
+  int records = 0;
+  for (std::string line; std::getline(in, line); ++records) {
+    const auto j = nlohmann::json::parse(line);
+    if (j["metrics"]["success"].get<bool>()) EXPECT_TRUE(j["stop_called"].get<bool>()) << line;
+    EXPECT_EQ(j["steps"][1]["action"], "reverse");  // offered at step 1 and taken
+    EXPECT_EQ(j["path_distance"].size(), j["path"].size());
+  }
+  EXPECT_EQ(records, 3);
+  const auto metrics = core::readJson(dir / "run" / "metrics.json");
+  EXPECT_EQ(metrics["metric_rules"]["rule_set"], "smartway");
+  EXPECT_EQ(metrics["dtw"], "fastdtw");
+  EXPECT_EQ(metrics["navigator_style"], "smartway");
+}
 }  // namespace
 }  // namespace smartway::nav

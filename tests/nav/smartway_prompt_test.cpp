@@ -252,7 +252,7 @@ TEST(SmartwayPrompt, ImportPromptsFromAnUpstreamShapedCheckout) {
   EXPECT_EQ(p.system.substr(0, 64), "STANDIN role. STANDIN places with IDs. STANDIN images each step.");
   EXPECT_NE(p.system.find("STANDIN history block.  \n        **STANDIN proof** line two.\nSTANDIN planning block."),
             std::string::npos);
-  EXPECT_EQ(p.system.substr(p.system.size() - 26), "output: `\"Action\": \"A\"`.");
+  EXPECT_EQ(p.system.substr(p.system.size() - 24), "output: `\"Action\": \"A\"`.");
   EXPECT_EQ(p.stop, "STANDIN-stop");
   EXPECT_EQ(p.backtrack, "STANDIN back option");
   EXPECT_EQ(p.forward, "w-forward");

@@ -115,7 +115,14 @@ TEST(VlnEvaluation, ShippedConfigsResolve) {
     EXPECT_FALSE(c.episodes_file.empty()) << name;
     ++checked;
   }
-  EXPECT_EQ(checked, 8);
+  EXPECT_EQ(checked, 10);
+  const auto smartway = VlnEvalConfig::fromConfig(core::Config::fromFile("configs/vln/smartway.yaml").root());
+  EXPECT_EQ(smartway.runner.protocol, Protocol::kSmartway);
+  EXPECT_EQ(smartway.runner.max_navigator_steps, 20);
+  EXPECT_EQ(smartway.navigator.style, PromptStyle::kSmartway);
+  EXPECT_EQ(smartway.llm.jpeg_quality, 75);
+  EXPECT_EQ(VlnEvalConfig::fromConfig(core::Config::fromFile("configs/vln/smartway_r2r_ce.yaml").root()).runner.protocol,
+            Protocol::kSmartway);
   EXPECT_EQ(VlnEvalConfig::fromConfig(core::Config::fromFile("configs/vln/robot.yaml").root()).runner.success_radius, 2.0);
   const auto mllm = VlnEvalConfig::fromConfig(core::Config::fromFile("configs/vln/mllm.yaml").root());
   EXPECT_EQ(mllm.navigator.type, "mllm");
