@@ -44,6 +44,12 @@ ImageU8 decodeRgb(const uint8_t* bytes, size_t size);
 std::vector<uint8_t> encodeRgb(const ImageU8& image, const std::string& ext, int jpeg_quality = 90);
 /// Resizes with area averaging (shrinking) or bilinear interpolation (growing).
 ImageU8 resizeImage(const ImageU8& image, int width, int height);
+/// Resizes as Pillow's Image.resize(..., BICUBIC) does for 8-bit images (Resample.c: the a = -0.5
+/// cubic widened by the scale when shrinking, 22-bit fixed-point weights, the horizontal pass
+/// rounded to 8 bits before the vertical one), so Hugging Face image processors' inputs match.
+ImageU8 resizeBicubicPillow(const ImageU8& image, int width, int height);
+/// The centre `width` x `height` window (top-left at ((W - w) / 2, (H - h) / 2), integer division).
+ImageU8 centerCrop(const ImageU8& image, int width, int height);
 /// Places images side by side (same height and channels).
 ImageU8 hconcat(const std::vector<ImageU8>& images);
 

@@ -1,5 +1,7 @@
 #include "model/waypoint_model.h"
 
+#include <cstring>
+
 #include <ATen/autocast_mode.h>
 #include <torch/torch.h>
 
@@ -85,6 +87,8 @@ WaypointModelConfig WaypointModelConfig::fromConfig(const core::ConfigSection& s
   for (RgbEncoder e : {RgbEncoder::kResNet50, RgbEncoder::kDinoV2Vits14, RgbEncoder::kDinoV2Vits14Reg, RgbEncoder::kNone})
     if (encoder == rgbEncoderName(e)) c.rgb_encoder = e;
   c.fusion = *fusionFromName(s.getChoice("fusion", fusionName(c.fusion), fusionNames()));
+  c.rgb_preprocess = s.getChoice("rgb_preprocess", "direct", {"direct", "hf_dinov2"}) == "hf_dinov2" ? RgbPreprocess::kHfDinov2
+                                                                                                   : RgbPreprocess::kDirect;
   const auto w = s.section("weights");
   c.rgb_weights = w.getString("rgb", "");
   c.depth_weights = w.getString("depth", "");
@@ -153,6 +157,24 @@ WaypointModel::WaypointModel(const WaypointModelConfig& config) : config_(config
   predictor_->eval();  // fp32 weights whatever precision.head says (see Precision)
 }
 
+torch::Tensor hfDinov2Resize(const torch::Tensor& rgb_u8) {
+  TORCH_CHECK(rgb_u8.dim() == 4 && rgb_u8.size(3) == 3 && rgb_u8.scalar_type() == torch::kUInt8,
+              "hfDinov2Resize takes uint8 [N, H, W, 3], got ", rgb_u8.sizes());
+  const auto src = rgb_u8.contiguous();
+  const int n = static_cast<int>(src.size(0)), h = static_cast<int>(src.size(1)), w = static_cast<int>(src.size(2));
+  // transformers' get_resize_output_image_size(shortest_edge=256): the long edge int(256 * long / short).
+  const int rw = w <= h ? 256 : static_cast<int>(256.0 * w / h), rh = w <= h ? static_cast<int>(256.0 * h / w) : 256;
+  auto out = torch::empty({n, 224, 224, 3}, torch::kUInt8);
+  const size_t bytes = static_cast<size_t>(h) * w * 3;
+  for (int i = 0; i < n; ++i) {
+    core::ImageU8 view(w, h, 3);
+    std::memcpy(view.data.data(), src.data_ptr<uint8_t>() + i * bytes, bytes);
+    const auto cropped = core::centerCrop(core::resizeBicubicPillow(view, rw, rh), 224, 224);
+    std::memcpy(out.data_ptr<uint8_t>() + static_cast<size_t>(i) * 224 * 224 * 3, cropped.data.data(), cropped.data.size());
+  }
+  return out;
+}
+
 ViewFeatures WaypointModel::encode(const torch::Tensor& rgb_u8, const torch::Tensor& depth) const {
   torch::NoGradGuard no_grad;
   TORCH_CHECK(depth.dim() == 4, "depth must be [B, V, H, W], got ", depth.sizes());
@@ -163,8 +185,9 @@ ViewFeatures WaypointModel::encode(const torch::Tensor& rgb_u8, const torch::Ten
   if (rgb_) {
     TORCH_CHECK(rgb_u8.dim() == 5 && rgb_u8.size(0) == b && rgb_u8.size(1) == v && rgb_u8.size(4) == 3,
                 "rgb must be uint8 [B, V, H, W, 3] matching depth, got ", rgb_u8.sizes());
-    const auto x = ResNet50Impl::preprocess(rgb_u8.reshape({b * v, rgb_u8.size(2), rgb_u8.size(3), 3}))
-                       .to(dtypeOf(config_.precision.rgb));
+    auto views = rgb_u8.reshape({b * v, rgb_u8.size(2), rgb_u8.size(3), 3});
+    if (config_.rgb_preprocess == RgbPreprocess::kHfDinov2) views = hfDinov2Resize(views);
+    const auto x = ResNet50Impl::preprocess(views).to(dtypeOf(config_.precision.rgb));
     f.rgb = (resnet_ ? resnet_->forward(x) : dino_->forward(x)).to(torch::kFloat);
   }
   return f;
@@ -188,7 +211,9 @@ void WaypointModel::checkImageSizes(int views, int rgb_w, int rgb_h, int depth_w
                            " (128 x 4 x 4, from 256x256 depth); render the depth at 256x256 or set "
                            "eval.allow_rig_change to resize");
   if (!rgb_) return;
-  const auto x = ResNet50Impl::preprocess(torch::zeros({1, rgb_h, rgb_w, 3}, torch::kUInt8)).to(dtypeOf(config_.precision.rgb));
+  auto view = torch::zeros({1, rgb_h, rgb_w, 3}, torch::kUInt8);
+  if (config_.rgb_preprocess == RgbPreprocess::kHfDinov2) view = hfDinov2Resize(view);
+  const auto x = ResNet50Impl::preprocess(view).to(dtypeOf(config_.precision.rgb));
   const auto rgb_feature = resnet_ ? resnet_->forward(x) : dino_->forward(x);
   if (rgb_feature[0].numel() != o.rgb_feature_dim())
     throw core::InputError("the images have " + sizes() + ": the " + std::string(rgbEncoderName(config_.rgb_encoder)) +

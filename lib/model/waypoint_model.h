@@ -63,8 +63,17 @@ struct PrecisionConfig {
   Precision head = Precision::kFp32;
 };
 
+/// How RGB views reach the RGB encoder (`rgb_preprocess`).
+enum class RgbPreprocess {
+  kDirect,    ///< the rendered view as is, ImageNet-normalised
+  kHfDinov2,  ///< Hugging Face's facebook/dinov2-small processor, as SmartWay-Code feeds DINOv2
+              ///< (base_il_trainer.py's DINO_processor): Pillow bicubic resize of the short edge to
+              ///< 256, centre crop 224, then ImageNet normalisation
+};
+
 struct WaypointModelConfig {
   RgbEncoder rgb_encoder = RgbEncoder::kResNet50;
+  RgbPreprocess rgb_preprocess = RgbPreprocess::kDirect;
   Fusion fusion = Fusion::kCwp;
   std::string rgb_weights, depth_weights, predictor_weights;
   bool random_init = false;
@@ -89,6 +98,10 @@ struct ViewFeatures {
 /// Float logits [B, 120, 12] of float features: `head` precision as defined above (bf16 runs
 /// under CPU autocast; the predictor's parameters stay as they are).
 torch::Tensor predictLogits(WaypointPredictor& predictor, const ViewFeatures& features, Precision head);
+
+/// uint8 RGB [N, H, W, 3] through the Hugging Face DINOv2 processor's resize and crop: uint8
+/// [N, 224, 224, 3] (normalisation follows in the encoder's preprocess).
+torch::Tensor hfDinov2Resize(const torch::Tensor& rgb_u8);
 
 /// A panorama as the encoders take it: rgb uint8 [1, V, H, W, 3], depth float [1, V, H, W].
 struct PanoramaTensors {

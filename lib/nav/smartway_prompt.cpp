@@ -160,6 +160,7 @@ SmartwayStep SmartwayDialogue::build(const Observation& o, bool backtrack_enable
     return o.candidates[static_cast<size_t>(a)].distance_m < o.candidates[static_cast<size_t>(b)].distance_m;
   });
 
+  s.order = order;
   int place = next_place_ + 1;  // next_place_ is where the agent stands
   std::vector<std::string> prompts;
   std::vector<int> targets;

@@ -77,6 +77,7 @@ struct SmartwayStep {
   std::vector<std::string> options;          ///< "A. ..." in letter order
   /// Per option: >= 0 candidate index in the observation, kStopOption, kReverseOption.
   std::vector<int> option_target;
+  std::vector<int> order;                    ///< the observation's candidates in option order
   std::vector<int> image_places;             ///< the Place id of each image sent, in order
   int places_used = 0;                       ///< Place ids this decision takes (read() commits them)
   static constexpr int kStopOption = -1, kReverseOption = -2;

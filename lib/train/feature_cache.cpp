@@ -38,7 +38,10 @@ fs::path ensureFeatureCache(const model::WaypointModel& model, const fs::path& d
                             int batch_size, bool resize) {
   quiet();
   const data::WaypointReader reader(dataset);
-  const std::string encoders = std::string(model::rgbEncoderName(model.config().rgb_encoder)) + "+ddppo" + (resize ? ".resized" : "");
+  // The RGB input rule changes the features, so it names the cache too.
+  const bool hf = model.config().rgb_preprocess == model::RgbPreprocess::kHfDinov2 && model.config().rgb_encoder != model::RgbEncoder::kNone;
+  const std::string encoders = std::string(model::rgbEncoderName(model.config().rgb_encoder)) + (hf ? "-hf" : "") + "+ddppo" +
+                               (resize ? ".resized" : "");
   const std::string hash = model::encoderWeightsHash(model);
   const fs::path path = cache_dir / (dataset.stem().string() + "." + encoders + "." + hash + ".h5");
   const auto& rig = reader.rig();

@@ -3,7 +3,10 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include <cstring>
+
 #include "core/config.h"
+#include "core/atomic_file.h"
 #include "core/errors.h"
 #include "model/weights.h"
 #include "testing/support.h"
@@ -163,5 +166,36 @@ TEST(WaypointModel, WrongImageShapesAreClearErrors) {
   EXPECT_THROW(m.encode(torch::zeros({1, 12, 224, 224}, torch::kUInt8), torch::zeros({1, 12, 256, 256})), c10::Error);
 }
 
+}  // namespace
+}  // namespace smartway::model
+
+namespace smartway::model {
+namespace {
+// rgb_preprocess: hf_dinov2 is the DINOv2 processor's resize and crop: Pillow bicubic to 256 x 256,
+// centre 224 (transformers BitImageProcessor on a 224 view), byte for byte against Pillow.
+TEST(WaypointModel, HfDinov2InputIsPillowResizeAndCentreCrop) {
+  EXPECT_EQ(parse("rgb_encoder: dinov2_vits14\nfusion: cross_attention\nrgb_preprocess: hf_dinov2\n").rgb_preprocess,
+            RgbPreprocess::kHfDinov2);
+  EXPECT_EQ(parse("rgb_encoder: resnet50\n").rgb_preprocess, RgbPreprocess::kDirect);
+  EXPECT_THROW(parse("rgb_preprocess: pil\n"), core::ConfigError);
+  torch::manual_seed(3);
+  const auto views = torch::randint(0, 256, {2, 224, 224, 3}, torch::kUInt8);
+  const auto out = hfDinov2Resize(views);
+  ASSERT_EQ(out.sizes(), (std::vector<int64_t>{2, 224, 224, 3}));
+  smartway::testing::TempDir dir;
+  const auto raw = views.contiguous();
+  core::writeFileAtomic(dir / "in.raw", std::string(reinterpret_cast<const char*>(raw.data_ptr<uint8_t>()), raw.numel()));
+  const auto r = smartway::testing::runCommand(
+      smartway::testing::python() +
+      " -c \"from PIL import Image; import sys; d = open(sys.argv[1], 'rb').read(); n = 224 * 224 * 3; "
+      "open(sys.argv[2], 'wb').write(b''.join(Image.frombytes('RGB', (224, 224), d[i * n:(i + 1) * n])"
+      ".resize((256, 256), Image.BICUBIC).crop((16, 16, 240, 240)).tobytes() for i in range(2)))\" " +
+      (dir / "in.raw").string() + " " + (dir / "out.raw").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string want = core::readFile(dir / "out.raw");
+  ASSERT_EQ(want.size(), static_cast<size_t>(out.numel()));
+  EXPECT_EQ(std::memcmp(want.data(), out.data_ptr<uint8_t>(), want.size()), 0);
+  EXPECT_THROW(hfDinov2Resize(torch::zeros({1, 3, 8, 8}, torch::kUInt8)), c10::Error);
+}
 }  // namespace
 }  // namespace smartway::model

@@ -6,7 +6,9 @@
 #include <nlohmann/json.hpp>
 
 #include "core/config.h"
+#include "core/atomic_file.h"
 #include "core/errors.h"
+#include "core/geometry.h"
 #include "core/json_io.h"
 #include "fixture.h"
 #include "llm/client.h"
@@ -312,15 +314,53 @@ TEST(MllmNavigator, SmartwayRunSendsUpstreamShapedRequests) {
       EXPECT_EQ(parts[k + 1]["image_url"]["detail"], "low");
     }
   }
+  // Every body equals what the golden-tested builder (tests/nav/smartway_prompt_test.cpp) makes
+  // from that step's inputs as the run recorded them: candidates, tags, the JPEGs in the traces.
+  const auto episodes = loadEpisodes(c.episodes_file, c.gt_file);
   std::ifstream in(dir / "run" / "episodes.jsonl");
   int records = 0;
+  size_t body = 0;
   for (std::string line; std::getline(in, line); ++records) {
     const auto j = nlohmann::json::parse(line);
     if (j["metrics"]["success"].get<bool>()) EXPECT_TRUE(j["stop_called"].get<bool>()) << line;
     EXPECT_EQ(j["steps"][1]["action"], "reverse");  // offered at step 1 and taken
     EXPECT_EQ(j["path_distance"].size(), j["path"].size());
+    const auto id = j["episode_id"].get<std::string>();
+    const auto episode = std::find_if(episodes.begin(), episodes.end(), [&](const Episode& e) { return e.id == id; });
+    ASSERT_NE(episode, episodes.end());
+    SmartwayDialogue dialogue(SmartwayPhrases::load("configs/prompts/smartway"));
+    std::ifstream trace(dir / "run" / "traces" / (episodeFileName(id) + ".jsonl"));
+    double last_move = 0;
+    int t = 0;
+    for (std::string tl; std::getline(trace, tl); ++t, ++body) {
+      const auto tj = nlohmann::json::parse(tl);
+      const auto& rec = j["steps"][static_cast<size_t>(t)];
+      Observation o;
+      o.step = t;
+      o.instruction = episode->instruction;
+      o.stop_allowed = t >= 2;
+      for (const auto& cj : rec["candidates"]) {
+        Candidate cand;
+        cand.bearing_rad = core::degToRad(cj["bearing_deg"].get<double>());
+        cand.distance_m = cj["distance_m"].get<double>();
+        cand.tags = cj["tags"].get<std::vector<std::string>>();
+        o.candidates.push_back(cand);
+      }
+      const auto order = dialogue.build(o, true, last_move, {}, "image/jpeg").order;
+      std::vector<std::vector<uint8_t>> images(o.candidates.size());
+      for (size_t k = 0; k < tj["images"].size(); ++k) {
+        const std::string bytes = core::readFile(dir / "run" / "traces" / tj["images"][k].get<std::string>());
+        images[static_cast<size_t>(order[k])] = std::vector<uint8_t>(bytes.begin(), bytes.end());
+      }
+      const auto step = dialogue.build(o, true, last_move, images, "image/jpeg");
+      ASSERT_LT(body, bodies.size());
+      EXPECT_EQ(llm::requestBody(step.request, c.llm.requestOptions()), bodies[body]) << id << " step " << t;
+      dialogue.read(step, tj["replies"][0]["text"].get<std::string>());
+      if (rec["action"] == "move") last_move = o.candidates[rec["candidate"].get<size_t>()].distance_m;
+    }
   }
   EXPECT_EQ(records, 3);
+  EXPECT_EQ(body, bodies.size());
   const auto metrics = core::readJson(dir / "run" / "metrics.json");
   EXPECT_EQ(metrics["metric_rules"]["rule_set"], "smartway");
   EXPECT_EQ(metrics["dtw"], "fastdtw");
