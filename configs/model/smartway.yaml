@@ -2,10 +2,11 @@
 # masked cross-attention fusion.
 rgb_encoder: dinov2_vits14_reg
 fusion: cross_attention
+rgb_preprocess: hf_dinov2   # SmartWay-Code feeds DINOv2 through HF's dinov2-small processor (256 bicubic, crop 224)
 weights:
   rgb: checkpoints/dinov2_vits14_reg.pt
   depth: checkpoints/ddppo_gibson_2plus.pt
   predictor: checkpoints/smartway_predictor.pt   # its 12 unused keys are accepted by name
 random_init: false
 precision: {rgb: fp32, depth: fp32, head: fp32}   # bf16 per part: see model::Precision and the README
-nms: {max_waypoints: 5}
+nms: {max_waypoints: 5, cwp_compat: true}   # upstream's NMS (utils.py), as the released predictor was used

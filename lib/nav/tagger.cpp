@@ -4,6 +4,7 @@
 #include <torch/torch.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <fstream>
 #include <mutex>
 #include <sstream>
@@ -22,12 +23,15 @@ TaggerConfig TaggerConfig::fromConfig(const core::ConfigSection& s) {
   using core::Bounds;
   TaggerConfig c;
   c.type = s.getChoice("type", c.type, {"semantic", "none", "torchscript"});
-  c.max_tags = s.getInt("max_tags", c.max_tags, Bounds::between(1, 50));
+  c.max_tags = s.getInt("max_tags", c.max_tags, Bounds::between(0, 50));
   c.image_px = s.getInt("image_px", c.image_px, Bounds::between(16, 1024));
   c.model = s.getString("model", "");
   c.labels = s.getString("labels", "");
   c.input_px = s.getInt("input_px", c.input_px, Bounds::between(16, 2048));
   c.threshold = s.getDouble("threshold", c.threshold, Bounds::between(0, 1));
+  c.thresholds = s.getString("thresholds", "");
+  c.delete_list = s.getString("delete", "");
+  c.label_order = s.getChoice("order", "score", {"score", "label_list"}) == "label_list";
   if (c.type == "torchscript" && c.model.empty()) s.fail("model", "the torchscript tagger needs its .pt file");
   if (c.type == "torchscript" && c.labels.empty()) s.fail("labels", "the torchscript tagger needs its label list (one per line)");
   return c;
@@ -59,7 +63,7 @@ class SemanticTagger : public Tagger {
       if (area[id] > 0 && !sim::isStructureCategory(names[id])) ids.push_back(static_cast<int>(id));
     std::stable_sort(ids.begin(), ids.end(), [&](int a, int b) { return area[a] > area[b]; });
     std::vector<std::string> out;
-    for (size_t k = 0; k < ids.size() && static_cast<int>(k) < c_.max_tags; ++k) out.push_back(names[ids[k]]);
+    for (size_t k = 0; k < ids.size() && (c_.max_tags == 0 || static_cast<int>(k) < c_.max_tags); ++k) out.push_back(names[ids[k]]);
     return out;
   }
 
@@ -70,13 +74,29 @@ class SemanticTagger : public Tagger {
 class TorchScriptTagger : public Tagger {
  public:
   explicit TorchScriptTagger(TaggerConfig c) : c_(std::move(c)) {
-    std::ifstream in(c_.labels);
-    if (!in) throw core::InputError("tagger.labels: cannot read " + c_.labels);
-    for (std::string line; std::getline(in, line);) {
-      while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) line.pop_back();
-      if (!line.empty()) labels_.push_back(line);
-    }
+    labels_ = lines(c_.labels, "tagger.labels");
     if (labels_.empty()) throw core::InputError("tagger.labels: " + c_.labels + " lists no labels");
+    thresholds_.assign(labels_.size(), static_cast<float>(c_.threshold));
+    if (!c_.thresholds.empty()) {
+      const auto t = lines(c_.thresholds, "tagger.thresholds");
+      if (t.size() > labels_.size())
+        throw core::InputError("tagger.thresholds: " + c_.thresholds + " has " + std::to_string(t.size()) + " lines for " +
+                               std::to_string(labels_.size()) + " labels");
+      for (size_t i = 0; i < t.size(); ++i) {
+        char* end = nullptr;
+        const double value = std::strtod(t[i].c_str(), &end);
+        thresholds_[i] = static_cast<float>(value);
+        if (end == t[i].c_str() || *end != '\0' || !(value >= 0 && value <= 1))
+          throw core::InputError("tagger.thresholds: " + c_.thresholds + " line " + std::to_string(i + 1) + " is not a number in [0, 1]: " + t[i]);
+      }
+    }
+    deleted_.assign(labels_.size(), false);
+    if (!c_.delete_list.empty())
+      for (const auto& name : lines(c_.delete_list, "tagger.delete")) {
+        const auto it = std::find(labels_.begin(), labels_.end(), name);
+        if (it == labels_.end()) throw core::InputError("tagger.delete: " + name + " is not in " + c_.labels);
+        deleted_[static_cast<size_t>(it - labels_.begin())] = true;
+      }
     // A TorchScript model is a program: only trusted files belong here. The archive check still
     // stops a corrupt or truncated file from making LibTorch allocate what it claims.
     // The model is loaded from the bytes checked (one read, and no other file can come between).
@@ -112,11 +132,17 @@ class TorchScriptTagger : public Tagger {
     const auto scores = torch::sigmoid(logits((x - mean) / stdev));
     std::vector<std::pair<float, int>> kept;
     const auto acc = scores.accessor<float, 1>();
-    for (int i = 0; i < acc.size(0); ++i)
-      if (acc[i] >= c_.threshold) kept.push_back({acc[i], i});
-    std::stable_sort(kept.begin(), kept.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+    for (int i = 0; i < acc.size(0); ++i) {
+      const auto k = static_cast<size_t>(i);
+      // RAM++: sigmoid(logits) > class_threshold, deleted tags zeroed, tag-list order.
+      const bool over = c_.label_order ? acc[i] > thresholds_[k] : acc[i] >= thresholds_[k];
+      if (over && !deleted_[k]) kept.push_back({acc[i], i});
+    }
+    if (!c_.label_order)
+      std::stable_sort(kept.begin(), kept.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
     std::vector<std::string> out;
-    for (size_t k = 0; k < kept.size() && static_cast<int>(k) < c_.max_tags; ++k) out.push_back(labels_[kept[k].second]);
+    for (size_t k = 0; k < kept.size() && (c_.max_tags == 0 || static_cast<int>(k) < c_.max_tags); ++k)
+      out.push_back(labels_[static_cast<size_t>(kept[k].second)]);
     return out;
   }
 
@@ -139,8 +165,21 @@ class TorchScriptTagger : public Tagger {
     return t;
   }
 
+  static std::vector<std::string> lines(const std::string& file, const std::string& key) {
+    std::ifstream in(file);
+    if (!in) throw core::InputError(key + ": cannot read " + file);
+    std::vector<std::string> out;
+    for (std::string line; std::getline(in, line);) {
+      while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) line.pop_back();
+      if (!line.empty()) out.push_back(line);
+    }
+    return out;
+  }
+
   TaggerConfig c_;
   std::vector<std::string> labels_;
+  std::vector<float> thresholds_;  ///< float32, as RAM++ compares them
+  std::vector<bool> deleted_;
   mutable torch::jit::script::Module module_;
   mutable std::mutex mutex_;
 };

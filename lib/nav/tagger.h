@@ -12,7 +12,11 @@
 //                [1, 3, input_px, input_px] float RGB normalised with ImageNet's mean and std,
 //                output [1, L] logits (or a tuple whose first element is), `labels` a text file
 //                with the L label names one per line; tags are the labels whose sigmoid reaches
-//                `threshold`, highest first
+//                `threshold` (or its line of `thresholds`), highest first, at most `max_tags`.
+//                RAM++ as SmartWay uses it (recognize-anything ram_plus.py generate_tag):
+//                `order: label_list` (tag-list order, sigmoid strictly above the class threshold),
+//                `thresholds` its per-class file, `delete` its deleted tags, `max_tags: 0` (no
+//                cap); scripts/export_ram.py writes all four files from a RAM++ checkpoint
 //
 // Thread safety: tags() may be called from several threads (the TorchScript tagger serialises
 // its forward passes).
@@ -34,11 +38,14 @@ struct SceneAssets;
 
 struct TaggerConfig {
   std::string type = "semantic";   ///< semantic, none or torchscript
-  int max_tags = 5;                ///< tags kept per candidate, [1, 50]
+  int max_tags = 5;                ///< tags kept per candidate, [0, 50]; 0: all
   int image_px = 96;               ///< semantic: side of the render, [16, 1024]
   std::string model, labels;       ///< torchscript: the .pt file and its label list
   int input_px = 384;              ///< torchscript: the model's input side (RAM: 384), [16, 2048]
   double threshold = 0.5;          ///< torchscript: sigmoid score to keep a label, [0, 1]
+  std::string thresholds;          ///< torchscript: per-label thresholds, one per line in label order ("" = none)
+  std::string delete_list;         ///< torchscript `delete`: label names never output, one per line ("" = none)
+  bool label_order = false;        ///< torchscript `order: label_list | score`: RAM++'s order and `>` rule
 
   /// Reads a `tagger` section. ConfigError for torchscript without model or labels.
   static TaggerConfig fromConfig(const core::ConfigSection& section);

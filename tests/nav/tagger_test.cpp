@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <random>
+#include <set>
+
 #include "core/atomic_file.h"
 #include "core/config.h"
 #include "core/errors.h"
@@ -100,5 +104,63 @@ TEST(Tagger, AModelAndLabelListThatDisagreeAreRefused) {
   EXPECT_THROW(TaggerConfig::fromConfig(cfg.root().section("tagger")), core::ConfigError);
 }
 
+}  // namespace
+}  // namespace smartway::nav
+
+namespace smartway::nav {
+namespace {
+// RAM++ as SmartWay uses it: scripts/export_ram.py on a stand-in with RAM++'s interface, then the
+// TorchScript tagger with its tag list, per-class thresholds, delete list, tag-list order and no
+// cap gives exactly the stand-in's own generate_tag string (joined " | " as the prompt joins
+// tags), on images preprocessed as SmartWay does (/255, bilinear to 384, ImageNet normalisation).
+TEST(Tagger, RamPlusExportTagsAsGenerateTagDoes) {
+  smartway::testing::TempDir dir;
+  const auto r = smartway::testing::runCommand(smartway::testing::python() +
+                                               " scripts/export_ram.py --module tests/nav/data/ram_standin.py --out " +
+                                               (dir / "ram").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto cfg = core::Config::fromString("type: torchscript\nmodel: " + (dir / "ram.pt").string() + "\nlabels: " +
+                                            (dir / "ram_tags.txt").string() + "\nthresholds: " + (dir / "ram_thresholds.txt").string() +
+                                            "\ndelete: " + (dir / "ram_delete.txt").string() + "\norder: label_list\nmax_tags: 0\n");
+  const auto tagger = makeTagger(TaggerConfig::fromConfig(cfg.root()));
+  std::mt19937 rng(11);
+  std::string script = "import sys, torch, torch.nn.functional as F; sys.path.insert(0, 'tests/nav/data'); import ram_standin; "
+                       "from PIL import Image; import numpy as np; m = ram_standin.ram_plus(); m.eval(); out = []\n";
+  std::vector<std::string> got;
+  std::set<std::string> distinct;
+  for (int k = 0; k < 6; ++k) {
+    core::ImageU8 img(40 + 8 * k, 40 + 8 * k, 3);
+    for (auto& v : img.data) v = static_cast<uint8_t>(std::min<int>(255, static_cast<int>(rng() % 256) * (k + 1) / 4));
+    const auto png = dir / ("view" + std::to_string(k) + ".png");
+    core::writePng(png, img);
+    std::string joined;
+    for (const auto& t : tagger->tags({nullptr, {}, 90, &img})) joined += (joined.empty() ? "" : " | ") + t;
+    got.push_back(joined);
+    distinct.insert(joined);
+    script += "x = torch.from_numpy(np.array(Image.open('" + png.string() +
+              "').convert('RGB'))).permute(2, 0, 1).float().unsqueeze(0) / 255.0\n"
+              "x = F.interpolate(x, size=(384, 384), mode='bilinear', align_corners=False)\n"
+              "x = (x - torch.tensor([0.485, 0.456, 0.406]).view(1, 3, 1, 1)) / torch.tensor([0.229, 0.224, 0.225]).view(1, 3, 1, 1)\n"
+              "with torch.no_grad(): out.append(m.generate_tag(x)[0][0])\n";
+  }
+  script += "open(sys.argv[1], 'w').write('\\n'.join(out) + '\\n')\n";
+  core::writeFileAtomic(dir / "reference.py", script);
+  const auto ref = smartway::testing::runCommand(smartway::testing::python() + " " + (dir / "reference.py").string() + " " +
+                                                 (dir / "want.txt").string());
+  ASSERT_EQ(ref.exit_code, 0) << ref.output;
+  std::ifstream in(dir / "want.txt");
+  for (const auto& g : got) {
+    std::string want;
+    std::getline(in, want);
+    EXPECT_EQ(g, want);
+    EXPECT_EQ(g.find("thing3"), std::string::npos);  // deleted
+  }
+  EXPECT_GE(distinct.size(), 3u);  // the images change the tags
+  // A threshold file longer than the tag list, or a deleted tag not in it, is bad input.
+  core::writeFileAtomic(dir / "bad_delete.txt", "nothing\n");
+  const auto bad = core::Config::fromString("type: torchscript\nmodel: " + (dir / "ram.pt").string() + "\nlabels: " +
+                                            (dir / "ram_tags.txt").string() + "\ndelete: " + (dir / "bad_delete.txt").string() + "\n");
+  EXPECT_THROW(makeTagger(TaggerConfig::fromConfig(bad.root())), core::InputError);
+}
 }  // namespace
 }  // namespace smartway::nav
