@@ -3,11 +3,13 @@
 #   scripts/build.sh              build/           (Release)
 #   scripts/build.sh --sanitize   build-sanitize/  (ASan + UBSan + asserts at -O1 -g1, no benchmarks: -O1 and
 #                                 line tables only keep the build within CI's time on 2 cores)
+#   scripts/build.sh [--sanitize] --target T...   only those targets (test.sh's sanitized stage)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 dir=build
 options=(-DCMAKE_BUILD_TYPE=Release)
 if [[ "${1:-}" == "--sanitize" ]]; then
+  shift
   dir=build-sanitize
   options=(-DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1"
            -DSMARTWAY_SANITIZE=ON -DSMARTWAY_BUILD_BENCH=OFF)
@@ -17,4 +19,4 @@ if command -v ninja >/dev/null && [[ ! -f $dir/CMakeCache.txt || -f $dir/build.n
   generator=(-G Ninja)
 fi
 cmake -S . -B "$dir" "${generator[@]}" "${options[@]}" >/dev/null
-cmake --build "$dir" -j "$(nproc)"
+cmake --build "$dir" -j "$(nproc)" "$@"

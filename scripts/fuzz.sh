@@ -52,15 +52,33 @@ OUT=build-fuzz
 export LSAN_OPTIONS="suppressions=$PWD/tests/sanitizer/lsan.supp:print_suppressions=0"
 mkdir -p "$OUT"
 FLAGS="-std=c++17 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -Ilib"
-status=0
 for h in "${HARNESSES[@]}"; do
   [[ -n "${SOURCES[$h]:-}" ]] || { echo "fuzz: unknown harness $h"; exit 2; }
+done
+# Compiles first, one clang++ per stale harness in parallel (each is one single-threaded
+# compile of all its sources; the torch one takes minutes), then runs them one by one.
+# Rebuilt only when a source or header changed.
+stale() {
+  local bin="$OUT/${1}_fuzz"
+  [[ ! -x "$bin" ]] || [[ -n "$(find lib "tests/fuzz/${1}_fuzz.cpp" scripts/fuzz.sh -newer "$bin" \( -name '*.cpp' -o -name '*.h' -o -name fuzz.sh \) -print -quit)" ]]
+}
+built=()
+for h in "${HARNESSES[@]}"; do
+  stale "$h" || continue
+  while (($(jobs -rp | wc -l) >= $(nproc))); do wait -n || true; done
+  rm -f "$OUT/$h.build.ok"
+  # shellcheck disable=SC2086
+  (clang++ $FLAGS "tests/fuzz/${h}_fuzz.cpp" ${SOURCES[$h]} ${LIBS[$h]} -o "$OUT/${h}_fuzz.tmp" &&
+     mv "$OUT/${h}_fuzz.tmp" "$OUT/${h}_fuzz" && touch "$OUT/$h.build.ok") >"$OUT/$h.build.log" 2>&1 &
+  built+=("$h")
+done
+wait
+for h in "${built[@]}"; do
+  [[ -f "$OUT/$h.build.ok" ]] || { echo "fuzz: building $h failed:"; cat "$OUT/$h.build.log"; exit 1; }
+done
+status=0
+for h in "${HARNESSES[@]}"; do
   bin="$OUT/${h}_fuzz"
-  # Rebuilt only when a source or header changed (the torch harness takes minutes to compile).
-  if [[ ! -x "$bin" ]] || [[ -n "$(find lib "tests/fuzz/${h}_fuzz.cpp" scripts/fuzz.sh -newer "$bin" \( -name '*.cpp' -o -name '*.h' -o -name fuzz.sh \) -print -quit)" ]]; then
-    # shellcheck disable=SC2086
-    clang++ $FLAGS "tests/fuzz/${h}_fuzz.cpp" ${SOURCES[$h]} ${LIBS[$h]} -o "$bin"
-  fi
   mkdir -p "$OUT/corpus/$h"
   log="$OUT/$h.log"
   ok=1

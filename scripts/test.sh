@@ -14,10 +14,18 @@ bash scripts/build.sh
 if (($#)) || [[ "${SMARTWAY_SANITIZE:-1}" == 0 ]]; then exit 0; fi
 
 # Left to stage 1 (README, Reliability): the fuzzers (already under ASan + UBSan, built by
-# clang), and end-to-end runs that train or evaluate real networks for minutes, where the
-# sanitizers would only slow LibTorch's own (uninstrumented) kernels.
-SANITIZE_SKIP='^(Fuzz\.|ShippedConfigs\.|TrainApps\.KilledAnywhere)'
-bash scripts/build.sh --sanitize
+# clang) and the committed-seed check, and the tests whose time goes to LibTorch's own
+# (uninstrumented) kernels: whole training runs through train_waypoint (TrainApps), two-process
+# training (Distributed), encoder parity with torchvision / torch.hub (Encoders) and the smoke
+# configs. Their binaries are not built there either.
+SANITIZE_SKIP='^(Fuzz\.|FuzzSeeds\.|ShippedConfigs\.|TrainApps\.|Distributed\.|Encoders\.)'
+SANITIZE_SKIP_BINARIES=(test_train_apps test_train_distributed test_model_encoders test_smoke_shipped_configs)
+targets=()
+for t in $(sed -n 's|^smartway_test(\([^ )]*\).*|test_\1|p' tests/CMakeLists.txt | tr / _) apps/*.cpp; do
+  t=$(basename "$t" .cpp)
+  [[ " ${SANITIZE_SKIP_BINARIES[*]} " == *" $t "* ]] || targets+=("$t")
+done
+bash scripts/build.sh --sanitize --target "${targets[@]}"
 root=$PWD
 export ASAN_OPTIONS="detect_leaks=1:check_initialization_order=1:strict_init_order=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"

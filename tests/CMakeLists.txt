@@ -82,8 +82,10 @@ if(SMARTWAY_CLANGXX)
   # --runs as the README's long run gives it; the 10 s cap ends every harness first.
   add_test(NAME Fuzz.ParsersSurviveShortRuns COMMAND ${PROJECT_SOURCE_DIR}/scripts/fuzz.sh --seconds 10 --runs 1000000 --seed 1
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-  # From a clean clone it first compiles the nine harnesses (about 8 minutes on 2 cores).
-  set_tests_properties(Fuzz.ParsersSurviveShortRuns PROPERTIES TIMEOUT 1500)
+  # From a clean clone it first compiles the nine harnesses (about 4 minutes on 2 cores, one
+  # clang++ per core); a high COST makes ctest start it first, beside the other tests, instead
+  # of alone at the end.
+  set_tests_properties(Fuzz.ParsersSurviveShortRuns PROPERTIES TIMEOUT 1500 COST 100000)
 endif()
 
 # The binary fuzz seeds (tests/fuzz/corpus/checkpoint), written by the real writers
