@@ -72,9 +72,9 @@ DEFAULT_NAV=landmark
 if [[ -n "${SMARTWAY_VLN_CONFIG:-}" ]]; then DEFAULT_CONFIG=$SMARTWAY_VLN_CONFIG; DEFAULT_NAV=mllm
 elif [[ -n "${OPENAI_API_KEY:-}" ]]; then DEFAULT_CONFIG=configs/vln/mllm.yaml; DEFAULT_NAV=mllm; fi
 echo "demo: default navigator: $DEFAULT_NAV ($DEFAULT_CONFIG)"
-vln() {  # vln <name> <config> <navigator> <candidates> <protocol>
+vln() {  # vln <name> <config> <navigator> <candidates> <protocol> [--set ...]
   stage "eval_vln $1" "$BIN/eval_vln" --config "$2" --set navigator.type="$3" --set vln.candidates="$4" \
-      --set vln.protocol="$5" --set checkpoint="$OUT/train/checkpoints/best.pt" \
+      --set vln.protocol="$5" "${@:6}" --set checkpoint="$OUT/train/checkpoints/best.pt" \
       --set episodes.file="$OUT/episodes/val_unseen.json.gz" --set episodes.gt_file="$OUT/episodes/val_unseen_gt.json.gz" \
       --set episodes.scenes_dir="$OUT/episodes/scenes" --set vis_episodes=8 --out "$OUT/vln/$1"
 }
@@ -85,6 +85,17 @@ vln "${DEFAULT_NAV}_predicted" "$DEFAULT_CONFIG" "$DEFAULT_NAV" predicted openna
 vln oracle_uniform configs/vln/opennav.yaml oracle uniform opennav
 vln oracle_free_space configs/vln/opennav.yaml oracle free_space opennav
 vln oracle_graph configs/vln/opennav.yaml oracle graph opennav
+# SmartWay's own rules (configs/vln/smartway.yaml: STOP from the third decision and needed for
+# success, 20 env steps, NE / OSR at the move ends); the MLLM navigator with SmartWay's prompt
+# style when a key is set.
+echo "== eval_vln, SmartWay protocol (smartway, 20 env steps)"
+SW_CONFIG=configs/vln/opennav.yaml
+SW_SETS=(--set vln.max_navigator_steps=20)
+if [[ -n "${SMARTWAY_VLN_CONFIG:-}" ]]; then SW_CONFIG=$SMARTWAY_VLN_CONFIG
+  SW_SETS+=(--set navigator.style=smartway --set navigator.prompts=configs/prompts/smartway)
+elif [[ -n "${OPENAI_API_KEY:-}" ]]; then SW_CONFIG=configs/vln/smartway.yaml; fi
+vln smartway_oracle_predicted configs/vln/opennav.yaml oracle predicted smartway --set vln.max_navigator_steps=20
+vln "smartway_${DEFAULT_NAV}_predicted" "$SW_CONFIG" "$DEFAULT_NAV" predicted smartway "${SW_SETS[@]}"
 # The candidates' quality: the oracle under VLN-CE's own protocol (STOP inside 3 m, 500 low-level
 # actions), where a 6-step budget does not reward long hops over navigable ones.
 echo "== eval_vln, VLN-CE protocol: the oracle on trained, untrained and graph candidates"

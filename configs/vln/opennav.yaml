@@ -1,4 +1,5 @@
-# The zero-shot protocol of Open-Nav and SmartWay (Table I) on the embedded default: final NE <= 3 m
+# The Open-Nav-family zero-shot protocol on the embedded default (README "Protocols"; SmartWay's own is
+# configs/vln/smartway.yaml): final NE <= 3 m
 # counts, 6 navigator steps. Episodes: gen_episodes --config configs/vln/gen_episodes.yaml --out data/episodes;
 # the predictor: the demo's (scripts/demo.sh) or any train_waypoint checkpoint.
 threads: 0

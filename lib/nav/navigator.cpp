@@ -27,6 +27,12 @@ const char* decisionName(Decision::Kind kind) {
 
 const char* promptStyleName(PromptStyle style) { return style == PromptStyle::kSmartway ? "smartway" : "plus"; }
 
+double clockwiseDegrees(double bearing_rad) {
+  double deg = std::fmod(core::radToDeg(bearing_rad), 360.0);
+  if (deg < 0) deg += 360.0;
+  return deg >= 360.0 - 1e-9 ? 0.0 : deg;
+}
+
 int nearestView(double bearing_rad, int views) {
   // (row + 5) // 10 with row = round(bearing / 3 deg) mod 120: half-way goes clockwise.
   double sector = core::radToDeg(bearing_rad) / (360.0 / views);

@@ -88,6 +88,9 @@ enum class CandidateImages { kNone, kFacing, kNearestView };
 /// The panorama view (0..views-1) nearest a clockwise bearing, ties (a bearing half-way between
 /// two views) to the clockwise one, as upstream's integer rounding does.
 int nearestView(double bearing_rad, int views = 12);
+/// A clockwise bearing in degrees in [0, 360) (a hair below 360 is 0): the key of upstream's
+/// candidate order (ascending heatmap row).
+double clockwiseDegrees(double bearing_rad);
 
 /// The prompt rules of the MLLM navigator (`navigator.style`).
 enum class PromptStyle {

@@ -180,9 +180,7 @@ int firstClockwise(const std::vector<Candidate>& candidates) {
   int best = -1;
   double best_deg = 1e9;
   for (size_t i = 0; i < candidates.size(); ++i) {
-    double deg = std::fmod(core::radToDeg(candidates[i].bearing_rad), 360.0);
-    if (deg < 0) deg += 360.0;
-    if (deg >= 360.0 - 1e-9) deg = 0;
+    const double deg = clockwiseDegrees(candidates[i].bearing_rad);
     if (deg < best_deg) best_deg = deg, best = static_cast<int>(i);
   }
   return best;

@@ -99,8 +99,7 @@ std::string pythonListRepr(const std::vector<std::string>& items) {
 namespace {
 // The heatmap row of a bearing on the 3-degree grid, or -1.
 int rowOf(double bearing_rad) {
-  double deg = std::fmod(core::radToDeg(bearing_rad), 360.0);
-  if (deg < 0) deg += 360.0;
+  const double deg = clockwiseDegrees(bearing_rad);
   const double row = std::round(deg / 3.0);
   if (std::abs(row * 3.0 - deg) > 1e-6) return -1;
   return static_cast<int>(row) % 120;
@@ -119,8 +118,7 @@ double upstreamCounterClockwiseDeg(double bearing_rad) {
     const float ccw = static_cast<float>(2 * M_PI) - a;
     return static_cast<double>(ccw) * (180.0 / M_PI);
   }
-  double deg = std::fmod(core::radToDeg(bearing_rad), 360.0);
-  if (deg < 0) deg += 360.0;
+  const double deg = clockwiseDegrees(bearing_rad);
   return deg == 0 ? 360.0 : 360.0 - deg;
 }
 
@@ -149,11 +147,7 @@ SmartwayStep SmartwayDialogue::build(const Observation& o, bool backtrack_enable
   // then ascending distance (column) within a row.
   std::vector<int> order(o.candidates.size());
   std::iota(order.begin(), order.end(), 0);
-  auto clockwise = [&](int i) {
-    double deg = std::fmod(core::radToDeg(o.candidates[static_cast<size_t>(i)].bearing_rad), 360.0);
-    if (deg < 0) deg += 360.0;
-    return deg >= 360.0 - 1e-9 ? 0.0 : deg;
-  };
+  auto clockwise = [&](int i) { return clockwiseDegrees(o.candidates[static_cast<size_t>(i)].bearing_rad); };
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
     const double da = clockwise(a), db = clockwise(b);
     if (std::abs(da - db) > 1e-6) return da < db;

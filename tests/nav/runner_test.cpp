@@ -232,12 +232,9 @@ TEST(Runner, SmartwayProtocolRules) {
   // Step 0's STOP became a move to the first candidate clockwise.
   ASSERT_EQ(r.steps[0].decision.kind, Decision::Kind::kMove);
   double first = 1e9;
-  for (const auto& cand : r.steps[0].candidates) {
-    double deg = std::fmod(core::radToDeg(cand.bearing_rad) + 360.0, 360.0);
-    first = std::min(first, deg >= 360.0 - 1e-9 ? 0.0 : deg);
-  }
+  for (const auto& cand : r.steps[0].candidates) first = std::min(first, clockwiseDegrees(cand.bearing_rad));
   const auto& moved = r.steps[0].candidates[static_cast<size_t>(r.steps[0].decision.candidate)];
-  EXPECT_NEAR(std::fmod(core::radToDeg(moved.bearing_rad) + 360.0, 360.0), first, 1e-6);
+  EXPECT_NEAR(clockwiseDegrees(moved.bearing_rad), first, 1e-6);
   // Step 1 reversed it: back near the start (sliding may shorten either leg), facing back.
   ASSERT_EQ(r.steps[1].decision.kind, Decision::Kind::kReverse);
   EXPECT_LT((script.seen[2].position - script.seen[0].position).horizontalNorm(), 0.3f);

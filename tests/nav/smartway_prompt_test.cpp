@@ -45,19 +45,12 @@ TEST(SmartwayPrompt, PythonRepr) {
 TEST(SmartwayPrompt, TurnWordsOnUpstreamAngles) {
   const auto& p = phrases();
   auto turn = [&](int row) { return smartwayTurn(p, core::degToRad(3.0 * row)); };
-  EXPECT_EQ(turn(0), "go forward");
-  EXPECT_EQ(turn(10), "go forward");
-  EXPECT_EQ(turn(11), "turn slight right");
-  EXPECT_EQ(turn(30), "turn slight right");
-  EXPECT_EQ(turn(31), "turn sharp right");
-  EXPECT_EQ(turn(50), "turn sharp right");
-  EXPECT_EQ(turn(51), "turn around");
-  EXPECT_EQ(turn(70), "turn around");
-  EXPECT_EQ(turn(71), "turn sharp left");
-  EXPECT_EQ(turn(90), "turn sharp left");
-  EXPECT_EQ(turn(91), "turn slight left");
-  EXPECT_EQ(turn(109), "turn slight left");
-  EXPECT_EQ(turn(110), "go forward");
+  const std::vector<std::pair<int, std::string>> boundaries{
+      {0, "go forward"},         {10, "go forward"},       {11, "turn slight right"}, {30, "turn slight right"},
+      {31, "turn sharp right"},  {50, "turn sharp right"}, {51, "turn around"},       {70, "turn around"},
+      {71, "turn sharp left"},   {90, "turn sharp left"},  {91, "turn slight left"},  {109, "turn slight left"},
+      {110, "go forward"}};
+  for (const auto& [row, word] : boundaries) EXPECT_EQ(turn(row), word) << row;
   EXPECT_EQ(smartwayTurn(p, core::kPi), "turn around");
   // The float32 angles themselves, against torch (the same 1.13 as upstream's environment).
   smartway::testing::TempDir dir;

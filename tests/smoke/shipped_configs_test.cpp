@@ -23,8 +23,15 @@ std::vector<std::string> runLines(const fs::path& config) {
 }
 
 TEST(ShippedConfigs, EverySmokeConfigRunsAsDocumented) {
-  if (smartway::testing::sharedData("scenes/habitat_test_assets/simple_room.glb").empty())
-    GTEST_SKIP() << "render_pano's documented command reads ../shared/data";
+  const auto assets = smartway::testing::sharedData("scenes/habitat_test_assets");
+  if (assets.empty()) GTEST_SKIP() << "render_pano's documented command needs habitat's test assets (../shared/data here)";
+  // The documented place of the assets is data/scenes/habitat_test_assets (a user puts them
+  // there); the test links it to the shared copy when it is not there yet.
+  const fs::path documented = "data/scenes/habitat_test_assets";
+  if (!fs::exists(documented)) {
+    fs::create_directories(documented.parent_path());
+    fs::create_directory_symlink(fs::absolute(assets), documented);
+  }
   // The commands say build/bin/...; point that at this build's binaries.
   const fs::path build = smartway::testing::binDir().parent_path();
   ASSERT_TRUE(fs::exists(build / "bin")) << build;
