@@ -7,6 +7,7 @@
 #include <iostream>
 
 #include "core/camera_rig.h"
+#include "core/cpu.h"
 #include "core/json_io.h"
 #include "core/polar_grid.h"
 #include "core/run.h"
@@ -26,13 +27,23 @@ int main(int argc, char** argv) {
                   << PolarGrid::kColumnStepM << " m per column, range [" << PolarGrid::kMinDistanceM
                   << ", " << PolarGrid::kMaxDistanceM << ") m\n"
                   << "threads      " << run.threads() << "\n";
+        // What precision `auto` picks follows from this line (model::Precision): the RGB
+        // encoder in bf16 only where bf16 is native; depth and head in fp32.
+        const CpuInfo cpu = cpuInfo();
+        std::cout << "cpu          " << (cpu.brand.empty() ? cpu.vendor : cpu.brand) << ": " << cpu.isa() << "\n"
+                  << "bf16         " << (cpu.native_bf16 ? "native" : "emulated (30-70x slower than fp32)") << " ("
+                  << cpu.bf16_source << "); precision auto: rgb " << (cpu.native_bf16 ? "bf16" : "fp32")
+                  << ", depth fp32, head fp32\n";
         if (run.hasOutDir()) {
           nlohmann::json info = {{"version", SMARTWAY_VERSION},
                                  {"camera_rig", rig.name},
                                  {"rgb", {rig.rgb.width, rig.rgb.height, rig.rgb.hfov_deg}},
                                  {"depth", {rig.depth.width, rig.depth.height, rig.depth.hfov_deg}},
                                  {"camera_height_m", rig.camera_height_m},
-                                 {"threads", run.threads()}};
+                                 {"threads", run.threads()},
+                                 {"cpu", {{"brand", cpu.brand}, {"isa", cpu.isa()}, {"native_bf16", cpu.native_bf16},
+                                          {"bf16_source", cpu.bf16_source}}},
+                                 {"precision_auto", {{"rgb", cpu.native_bf16 ? "bf16" : "fp32"}, {"depth", "fp32"}, {"head", "fp32"}}}};
           writeJsonAtomic(run.outDir() / "info.json", info);
           spdlog::info("wrote {}", (run.outDir() / "info.json").string());
         }

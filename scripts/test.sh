@@ -30,4 +30,5 @@ root=$PWD
 export ASAN_OPTIONS="detect_leaks=1:check_initialization_order=1:strict_init_order=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 export LSAN_OPTIONS="suppressions=$root/tests/sanitizer/lsan.supp:print_suppressions=0"
-(cd build-sanitize && ctest --output-on-failure --timeout 1200 -j "$(nproc)" -E "$SANITIZE_SKIP")
+# Test binaries left unbuilt register a *_NOT_BUILT placeholder test: skipped too.
+(cd build-sanitize && ctest --output-on-failure --timeout 1200 -j "$(nproc)" -E "$SANITIZE_SKIP|_NOT_BUILT\$")

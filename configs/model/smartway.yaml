@@ -8,5 +8,5 @@ weights:
   depth: checkpoints/ddppo_gibson_2plus.pt
   predictor: checkpoints/smartway_predictor.pt   # its 12 unused keys are accepted by name
 random_init: false
-precision: {rgb: fp32, depth: fp32, head: fp32}   # bf16 per part: see model::Precision and the README
+precision: {rgb: auto, depth: auto, head: auto}   # auto: bf16 encoders where the CPU has native bf16 (README "Precision")
 nms: {max_waypoints: 5, cwp_compat: true}   # upstream's NMS (utils.py), as the released predictor was used

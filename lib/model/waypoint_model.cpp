@@ -3,11 +3,13 @@
 #include <cstring>
 
 #include <ATen/autocast_mode.h>
+#include <spdlog/spdlog.h>
 #include <torch/torch.h>
 
 #include <filesystem>
 
 #include "core/config.h"
+#include "core/cpu.h"
 #include "core/errors.h"
 #include "model/weights.h"
 
@@ -31,12 +33,13 @@ std::vector<std::string> rgbEncoderNames() {
 const char* precisionName(Precision p) { return p == Precision::kBf16 ? "bf16" : "fp32"; }
 
 namespace {
-Precision readPrecision(const core::ConfigSection& s, const std::string& key) {
-  return s.getChoice(key, "fp32", {"fp32", "bf16"}) == "bf16" ? Precision::kBf16 : Precision::kFp32;
-}
+// Measured on an AVX2-only AMD EPYC (bench_model, issue 24): what emulated bf16 costs.
+constexpr const char* kEmulatedCost =
+    "this CPU has no native bf16 (no AVX512_BF16 or AMX-BF16), so oneDNN emulates it: measured 31x slower than "
+    "fp32 (CWP panorama 68.8 s vs 2.2 s at 1 thread on an AVX2-only AMD EPYC)";
 
 PrecisionConfig readPrecisionBlock(const core::ConfigSection& s) {
-  const std::string new_keys = "precision: {rgb: fp32|bf16, depth: fp32|bf16, head: fp32|bf16}";
+  const std::string new_keys = "precision: {rgb: auto|fp32|bf16, depth: auto|fp32|bf16, head: auto|fp32|bf16}";
   if (s.has("depth_bf16")) s.fail("depth_bf16", "was replaced by precision.depth (" + new_keys + ")");
   if (s.has("predictor_bf16")) s.fail("predictor_bf16", "was replaced by precision.head (" + new_keys + ")");
   std::optional<core::ConfigSection> p;
@@ -46,9 +49,31 @@ PrecisionConfig readPrecisionBlock(const core::ConfigSection& s) {
     s.fail("precision", "is a section now: " + new_keys + " (the old 'precision: bf16' is precision.rgb: bf16)");
   }
   PrecisionConfig c;
-  c.rgb = readPrecision(*p, "rgb");
-  c.depth = readPrecision(*p, "depth");
-  c.head = readPrecision(*p, "head");
+  c.allow_emulated = p->getBool("allow_emulated", false);
+  const auto cpu = core::cpuInfo();
+  const std::string native = cpu.native_bf16 ? "native bf16 (" + cpu.isa() + ", " + cpu.bf16_source + ")"
+                                             : "no native bf16 (" + cpu.isa() + ", " + cpu.bf16_source + ")";
+  std::string reason;
+  auto read = [&](const char* key, bool auto_bf16_if_native, const char* why_fp32) {
+    const auto v = p->getChoice(key, "auto", {"auto", "fp32", "bf16"});
+    Precision out = Precision::kFp32;
+    if (v == "auto") {
+      out = auto_bf16_if_native && cpu.native_bf16 ? Precision::kBf16 : Precision::kFp32;
+      reason += std::string(reason.empty() ? "" : "; ") + key + " auto -> " + precisionName(out) + " (" +
+                (auto_bf16_if_native ? native : why_fp32) + ")";
+    } else {
+      out = v == "bf16" ? Precision::kBf16 : Precision::kFp32;
+      if (out == Precision::kBf16 && !cpu.native_bf16 && !c.allow_emulated)
+        p->fail(key, std::string("bf16: ") + kEmulatedCost + ". Use fp32 or auto, or set precision.allow_emulated: true");
+      reason += std::string(reason.empty() ? "" : "; ") + key + " " + v + " (asked" +
+                (out == Precision::kBf16 && !cpu.native_bf16 ? ", emulated: allow_emulated" : "") + ")";
+    }
+    return out;
+  };
+  c.rgb = read("rgb", true, "");
+  c.depth = read("depth", false, "GroupNorm in bf16 is slower and 11 % off");
+  c.head = read("head", false, "training and Python parity stay fp32");
+  c.reason = reason;
   return c;
 }
 
@@ -135,6 +160,7 @@ void loadOrInit(torch::nn::Module& module, const std::string& path, const std::s
 }  // namespace
 
 WaypointModel::WaypointModel(const WaypointModelConfig& config) : config_(config) {
+  if (!config.precision.reason.empty()) spdlog::info("precision: {}", config.precision.reason);
   if (config.rgb_encoder == RgbEncoder::kResNet50) {
     resnet_ = ResNet50();
     loadOrInit(*resnet_, config.rgb_weights, "rgb", config.random_init, {"", {"fc."}}, true);

@@ -54,6 +54,12 @@ std::vector<std::string> rgbEncoderNames();
 ///   head        bf16 means one thing everywhere: CPU autocast to bfloat16 (linear and matmul in
 ///               bf16, LayerNorm in fp32) over fp32 weights, in training, validation,
 ///               eval_waypoint, eval_vln and the TorchScript export. Checkpoints hold fp32.
+/// `auto` (the default of every part) resolves when the config is read (core/cpu.h):
+///   rgb    bf16 where the CPU has native bf16 (AVX512_BF16 or AMX-BF16), else fp32
+///   depth  fp32 (ours: GroupNorm in bf16 is slower and 11 % off even with native bf16)
+///   head   fp32 (ours: training and the 1e-6 parity with Python stay fp32; bf16 is asked for)
+/// An explicit bf16 on a CPU without native bf16 is a ConfigError naming the measured cost,
+/// unless `precision.allow_emulated: true`.
 enum class Precision { kFp32, kBf16 };
 const char* precisionName(Precision precision);
 
@@ -61,6 +67,8 @@ struct PrecisionConfig {
   Precision rgb = Precision::kFp32;
   Precision depth = Precision::kFp32;
   Precision head = Precision::kFp32;
+  bool allow_emulated = false;  ///< `precision.allow_emulated`: take bf16 on a CPU that emulates it
+  std::string reason;           ///< what was chosen and why, for the log and metrics.json
 };
 
 /// How RGB views reach the RGB encoder (`rgb_preprocess`).

@@ -335,6 +335,11 @@ VlnEvalSummary runVlnEvaluation(const VlnEvalConfig& c, const fs::path& out_dir)
                          {"dtw", eval::dtwMethodName(c.runner.dtw)},
                          {"metric_rules", metricRulesJson(c.runner)},
                          {"navigator_style", promptStyleName(c.navigator.style)},
+                         {"precision", model ? nlohmann::json{{"rgb", model::precisionName(model->config().precision.rgb)},
+                                                              {"depth", model::precisionName(model->config().precision.depth)},
+                                                              {"head", model::precisionName(model->config().precision.head)},
+                                                              {"why", model->config().precision.reason}}
+                                            : nlohmann::json(nullptr)},
                          {"candidates", candidateSourceName(c.runner.candidates)},
                          {"camera_rig", nlohmann::json::parse(adapted.toJson(c.runner.rig))},
                          {"navigator_stats", statsJson(stats)},

@@ -128,6 +128,8 @@ std::vector<WaypointEvalRow> evaluateWaypointRun(const WaypointEvalRequest& r, c
     picks = std::move(result.candidates);
     auto json = eval::toJson(result.metrics);
     json["protocol"] = protocolName(r.protocol);
+    json["precision"] = {{"rgb", model::precisionName(cfg.precision.rgb)}, {"depth", model::precisionName(cfg.precision.depth)},
+                         {"head", model::precisionName(cfg.precision.head)}, {"why", cfg.precision.reason}};
     json["camera_rig"] = nlohmann::json::parse(adapted.toJson(reader.rig()));
     core::writeJsonAtomic(out_dir / "metrics.json", json);
   }

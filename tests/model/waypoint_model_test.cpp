@@ -7,6 +7,7 @@
 
 #include "core/config.h"
 #include "core/atomic_file.h"
+#include "core/cpu.h"
 #include "core/errors.h"
 #include "model/weights.h"
 #include "testing/support.h"
@@ -61,7 +62,7 @@ TEST(WaypointModel, SmartWayWithLoadedPredictorAndBf16) {
   const auto cfg = "rgb_encoder: dinov2_vits14_reg\nfusion: cross_attention\nrandom_init: true\nweights: {predictor: " +
                    (dir / "smartway.pt").string() + "}\n";
   const WaypointModel fp32(parse(cfg));
-  const WaypointModel bf16(parse(cfg + "precision: {rgb: bf16}\n"));
+  const WaypointModel bf16(parse(cfg + "precision: {rgb: bf16, allow_emulated: true}\n"));
   const auto rgb = torch::randint(0, 255, {1, 12, 224, 224, 3}, torch::kUInt8);
   const auto depth = torch::rand({1, 12, 256, 256});
   const auto f = fp32.encode(rgb, depth);
@@ -78,7 +79,7 @@ TEST(WaypointModel, SmartWayWithLoadedPredictorAndBf16) {
 }
 
 TEST(WaypointModel, PrecisionBlockAndItsOldKeys) {
-  const auto c = parse("rgb_encoder: none\nfusion: depth_only\nprecision: {depth: bf16, head: bf16}\n");
+  const auto c = parse("rgb_encoder: none\nfusion: depth_only\nprecision: {depth: bf16, head: bf16, allow_emulated: true}\n");
   EXPECT_EQ(c.precision.rgb, Precision::kFp32);
   EXPECT_EQ(c.precision.depth, Precision::kBf16);
   EXPECT_EQ(c.precision.head, Precision::kBf16);
@@ -98,7 +99,7 @@ TEST(WaypointModel, Bf16HeadIsAutocastOverFp32Weights) {
   // One meaning everywhere: the head's weights stay fp32, its compute runs in bf16.
   WaypointModel fp32(parse("rgb_encoder: none\nfusion: depth_only\nrandom_init: true\n"));
   torch::manual_seed(0);
-  WaypointModel bf16(parse("rgb_encoder: none\nfusion: depth_only\nrandom_init: true\nprecision: {head: bf16}\n"));
+  WaypointModel bf16(parse("rgb_encoder: none\nfusion: depth_only\nrandom_init: true\nprecision: {head: bf16, allow_emulated: true}\n"));
   EXPECT_EQ(bf16.predictor()->parameters().front().scalar_type(), torch::kFloat);
   loadStateDict(*bf16.predictor(), stateDict(*fp32.predictor()));
   ViewFeatures f{torch::Tensor(), torch::randn({12, 128, 4, 4})};
@@ -196,6 +197,61 @@ TEST(WaypointModel, HfDinov2InputIsPillowResizeAndCentreCrop) {
   ASSERT_EQ(want.size(), static_cast<size_t>(out.numel()));
   EXPECT_EQ(std::memcmp(want.data(), out.data_ptr<uint8_t>(), want.size()), 0);
   EXPECT_THROW(hfDinov2Resize(torch::zeros({1, 3, 8, 8}, torch::kUInt8)), c10::Error);
+}
+}  // namespace
+}  // namespace smartway::model
+
+namespace smartway::model {
+namespace {
+// precision: auto follows the CPU (core/cpu.h; SMARTWAY_CPU_BF16 stands in for cpuid here):
+// native bf16 -> bf16 RGB encoder, else fp32; depth and head stay fp32. An explicit bf16 where
+// it is emulated is refused with the cost, unless allow_emulated.
+TEST(WaypointModel, PrecisionAutoFitsTheMachine) {
+  struct Env {
+    explicit Env(const char* v) { setenv("SMARTWAY_CPU_BF16", v, 1); }
+    ~Env() { setenv("SMARTWAY_CPU_BF16", "0", 1); }
+  };
+  const std::string dino = "rgb_encoder: dinov2_vits14\nfusion: cross_attention\n";
+  {
+    Env native("1");
+    const auto c = parse(dino);
+    EXPECT_EQ(c.precision.rgb, Precision::kBf16);
+    EXPECT_EQ(c.precision.depth, Precision::kFp32);
+    EXPECT_EQ(c.precision.head, Precision::kFp32);
+    EXPECT_NE(c.precision.reason.find("rgb auto -> bf16 (native bf16"), std::string::npos) << c.precision.reason;
+    EXPECT_EQ(parse(dino + "precision: {head: bf16}\n").precision.head, Precision::kBf16);  // native: no refusal
+  }
+  Env emulated("0");
+  const auto c = parse(dino);
+  EXPECT_EQ(c.precision.rgb, Precision::kFp32);
+  EXPECT_NE(c.precision.reason.find("rgb auto -> fp32 (no native bf16"), std::string::npos) << c.precision.reason;
+  try {
+    parse(dino + "precision: {rgb: bf16}\n");
+    ADD_FAILURE() << "emulated bf16 was taken";
+  } catch (const core::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("31x slower"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("allow_emulated"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("precision.rgb"), std::string::npos) << e.what();
+  }
+  const auto allowed = parse(dino + "precision: {rgb: bf16, allow_emulated: true}\n");
+  EXPECT_EQ(allowed.precision.rgb, Precision::kBf16);
+  EXPECT_NE(allowed.precision.reason.find("emulated"), std::string::npos);
+  EXPECT_THROW(parse(dino + "precision: {rgb: fp16}\n"), core::ConfigError);
+}
+
+TEST(WaypointModel, CpuInfoReadsCpuid) {
+  setenv("SMARTWAY_CPU_BF16", "0", 1);  // as ctest sets it
+  const auto cpu = core::cpuInfo();
+  EXPECT_FALSE(cpu.vendor.empty());
+  EXPECT_FALSE(cpu.isa().empty());
+  EXPECT_EQ(cpu.bf16_source, "SMARTWAY_CPU_BF16");
+  EXPECT_FALSE(cpu.native_bf16);
+  unsetenv("SMARTWAY_CPU_BF16");
+  const auto raw = core::cpuInfo();
+  setenv("SMARTWAY_CPU_BF16", "0", 1);
+  EXPECT_EQ(raw.bf16_source, "cpuid");
+  EXPECT_EQ(raw.native_bf16, raw.avx512_bf16 || raw.amx_bf16);
+  if (raw.avx512_bf16) EXPECT_TRUE(raw.avx512f);
 }
 }  // namespace
 }  // namespace smartway::model

@@ -14,6 +14,14 @@
 #include <thread>
 
 namespace smartway::testing {
+
+namespace {
+// Precision `auto` resolves as on a CPU without native bf16 whatever the host (core/cpu.h), so
+// the suite's results do not depend on which machine runs it; the apps a test starts inherit it.
+// A value already set (to test the other case) is kept.
+[[maybe_unused]] const bool kPinnedCpu = [] { return setenv("SMARTWAY_CPU_BF16", "0", 0) == 0; }();
+}  // namespace
+
 namespace fs = std::filesystem;
 
 TempDir::TempDir() {

@@ -55,7 +55,7 @@ TEST(TrainApps, EvalWritesTheTableAndExactKeys) {
 
 TEST(TrainApps, Bf16CheckpointEvaluatesAndExports) {
   smartway::testing::TempDir dir;
-  trainOnce(dir.path(), "  precision: {head: bf16}\n");
+  trainOnce(dir.path(), "  precision: {head: bf16, allow_emulated: true}\n");
   const auto ckpt = (dir / "run/checkpoints/best.pt").string();
   auto r = runCommand(bin("eval_waypoint") + " --checkpoint " + ckpt + " --data " +
                       (fixture::dataDir() / "val_unseen.h5").string() + " --vis 2 --out " + (dir / "eval").string());
@@ -72,9 +72,15 @@ TEST(TrainApps, Bf16CheckpointEvaluatesAndExports) {
 TEST(TrainApps, EveryShippedWaypointConfigResolves) {
   int checked = 0;
   for (const auto& entry : fs::directory_iterator("configs/waypoint")) {
-    const auto cfg = core::Config::fromFile(entry.path().string(),
-                                            {"train.train_data=" + (fixture::dataDir() / "train.h5").string(),
-                                             "train.val_data=" + (fixture::dataDir() / "val_unseen.h5").string()});
+    std::vector<std::string> sets{"train.train_data=" + (fixture::dataDir() / "train.h5").string(),
+                                  "train.val_data=" + (fixture::dataDir() / "val_unseen.h5").string()};
+    if (entry.path().stem() == "smartway_bf16") {
+      // Asks for bf16: refused where it is emulated (the tests pin SMARTWAY_CPU_BF16=0), unless allowed.
+      const auto refused = core::Config::fromFile(entry.path().string(), sets);
+      EXPECT_THROW(model::WaypointModelConfig::fromConfig(refused.root().section("model")), core::ConfigError);
+      sets.push_back("model.precision.allow_emulated=true");
+    }
+    const auto cfg = core::Config::fromFile(entry.path().string(), sets);
     const auto root = cfg.root();
     root.getInt("threads", 0);
     const auto m = model::WaypointModelConfig::fromConfig(root.section("model"));

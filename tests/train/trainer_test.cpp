@@ -90,7 +90,7 @@ TEST(Trainer, ACorruptCheckpointStopsTheResumeAsBadInput) {
 
 TEST(Trainer, Bf16HeadTrainsOnFp32MasterWeights) {
   smartway::testing::TempDir dir;
-  const std::string yaml = fixture::modelYaml() + "precision: {head: bf16}\n";
+  const std::string yaml = fixture::modelYaml() + "precision: {head: bf16, allow_emulated: true}\n";
   const auto cfg = core::Config::fromString(yaml);
   const auto bf16_model = model::WaypointModelConfig::fromConfig(cfg.root());
   const auto fp32 = trainWaypointPredictor(fixture::modelConfig(), fixture::modelYaml(), fixture::trainConfig(2),

@@ -1,0 +1,80 @@
+#include "core/cpu.h"
+
+#include <cstdlib>
+#include <cstring>
+
+#if defined(__x86_64__) || defined(__i386__)
+#include <cpuid.h>
+#endif
+
+namespace smartway::core {
+
+namespace {
+#if defined(__x86_64__) || defined(__i386__)
+unsigned long long xgetbv0() {
+  unsigned eax = 0, edx = 0;
+  __asm__ volatile("xgetbv" : "=a"(eax), "=d"(edx) : "c"(0));
+  return (static_cast<unsigned long long>(edx) << 32) | eax;
+}
+#endif
+}  // namespace
+
+CpuInfo cpuInfo() {
+  CpuInfo c;
+#if defined(__x86_64__) || defined(__i386__)
+  unsigned a = 0, b = 0, cx = 0, d = 0;
+  if (__get_cpuid(0, &a, &b, &cx, &d)) {
+    const unsigned max_leaf = a;
+    char vendor[13] = {};
+    std::memcpy(vendor, &b, 4), std::memcpy(vendor + 4, &d, 4), std::memcpy(vendor + 8, &cx, 4);
+    c.vendor = vendor;
+    __get_cpuid(1, &a, &b, &cx, &d);
+    const bool osxsave = cx & (1u << 27);
+    c.fma = cx & (1u << 12);
+    const unsigned long long xcr0 = osxsave ? xgetbv0() : 0;
+    const bool os_avx = (xcr0 & 0x6) == 0x6, os_avx512 = (xcr0 & 0xe6) == 0xe6, os_amx = (xcr0 & 0x60000) == 0x60000;
+    c.fma = c.fma && os_avx;
+    if (max_leaf >= 7) {
+      __cpuid_count(7, 0, a, b, cx, d);
+      c.avx2 = os_avx && (b & (1u << 5));
+      c.avx512f = os_avx512 && (b & (1u << 16));
+      c.amx_bf16 = os_amx && (d & (1u << 22));
+      const unsigned subleaves = a;
+      if (subleaves >= 1) {
+        __cpuid_count(7, 1, a, b, cx, d);
+        c.avx512_bf16 = os_avx512 && (a & (1u << 5));
+      }
+    }
+    __get_cpuid(0x80000000, &a, &b, &cx, &d);
+    if (a >= 0x80000004) {
+      char brand[49] = {};
+      for (unsigned leaf = 0; leaf < 3; ++leaf) {
+        unsigned r[4];
+        __get_cpuid(0x80000002 + leaf, &r[0], &r[1], &r[2], &r[3]);
+        std::memcpy(brand + 16 * leaf, r, 16);
+      }
+      c.brand = brand;
+      while (!c.brand.empty() && c.brand.back() == ' ') c.brand.pop_back();
+      while (!c.brand.empty() && c.brand.front() == ' ') c.brand.erase(c.brand.begin());
+    }
+  }
+#endif
+  c.native_bf16 = c.avx512_bf16 || c.amx_bf16;
+  c.bf16_source = "cpuid";
+  if (const char* o = std::getenv("SMARTWAY_CPU_BF16"); o && (std::strcmp(o, "0") == 0 || std::strcmp(o, "1") == 0)) {
+    c.native_bf16 = o[0] == '1';
+    c.bf16_source = "SMARTWAY_CPU_BF16";
+  }
+  return c;
+}
+
+std::string CpuInfo::isa() const {
+  std::string s;
+  auto add = [&](bool has, const char* name) {
+    if (has) s += (s.empty() ? "" : " ") + std::string(name);
+  };
+  add(avx2, "AVX2"), add(fma, "FMA"), add(avx512f, "AVX-512F"), add(avx512_bf16, "AVX512_BF16"), add(amx_bf16, "AMX-BF16");
+  return s.empty() ? "baseline x86-64" : s;
+}
+
+}  // namespace smartway::core
