@@ -161,7 +161,7 @@ std::array<double, kRows> obstacleDistances(const std::vector<core::ImageF32>& d
     stretch[u] = std::sqrt(1.0 + slope * slope);
     column_bearing[u] = std::atan(slope);
   }
-  for (int view : config.occupancy_views) {
+  for (int view : config.occupancy_views.empty() ? coveringViews(rig) : config.occupancy_views) {
     if (view >= static_cast<int>(depth_m.size())) continue;
     const core::ImageF32& img = depth_m[view];
     const double view_bearing = core::degToRad(rig.viewBearingDeg(view));
@@ -181,6 +181,17 @@ std::array<double, kRows> obstacleDistances(const std::vector<core::ImageF32>& d
     }
   }
   return nearest;
+}
+
+std::vector<int> coveringViews(const core::CameraRigConfig& rig) {
+  const int n = rig.num_views;
+  std::vector<int> views;
+  if (n % 4 == 0 && rig.depth.hfov_deg >= 90.0 - 1e-9) {
+    for (int k = 0; k < 4; ++k) views.push_back(k * n / 4);
+  } else {
+    for (int k = 0; k < n; ++k) views.push_back(k);
+  }
+  return views;
 }
 
 CellMask occupancyFromDistances(const std::array<double, kRows>& distances_m) {

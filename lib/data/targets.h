@@ -49,7 +49,8 @@ struct TargetConfig {
   bool cwp_compat = false;          ///< reproduce WZ's column quirks (see above)
   double occupancy_min_height_m = 0.1;  ///< obstacle band above the agent's base, metres
   double occupancy_max_height_m = 1.5;  ///< up to the agent height, metres
-  std::vector<int> occupancy_views = {0, 3, 6, 9};  ///< views used (0/90/180/270 deg)
+  /// Depth views the occupancy mask reads; empty (the default): coveringViews of the rig.
+  std::vector<int> occupancy_views;
 
   static TargetConfig fromConfig(const core::ConfigSection& section);
 };
@@ -73,6 +74,11 @@ Heatmap blurTargets(const Heatmap& ones, const TargetConfig& config);
 CellMask obstacleMapFromReach(const std::array<double, core::PolarGrid::kRows>& reach_m);
 /// The reach per row, probing the navmesh from `source` with 0.25 m steps without sliding.
 std::array<double, core::PolarGrid::kRows> probeReach(const sim::NavMesh& navmesh, const Vec3& source, double yaw);
+
+/// The depth views that cover all 360 deg: SmartWay's 0/90/180/270 deg four when they do (a
+/// depth field of view of at least 90 deg over 12 views: the habitat rig, as upstream), else
+/// every view (the OAK-D's 80 deg leaves gaps between four views; twelve at 30 deg cover all).
+std::vector<int> coveringViews(const core::CameraRigConfig& rig);
 
 /// Nearest obstacle distance per row (metres, horizontal) from metric depth views of `rig`
 /// (index = view number); rows without obstacle points read the rig's max depth.

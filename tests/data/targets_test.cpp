@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <random>
 
+#include "core/config.h"
 #include "core/json_io.h"
 #include "sim/fixtures.h"
 #include "sim/navmesh.h"
@@ -170,5 +171,31 @@ TEST(Targets, ObstacleFirstMasksAndDrops) {
   EXPECT_EQ(h[cellIndex(0, 9)], 0.f);
 }
 
+}  // namespace
+}  // namespace smartway::data
+
+namespace smartway::data {
+namespace {
+// The occupancy mask (and the free-space baseline built on it) covers all 360 deg for any depth
+// field of view: the habitat rig's four 90-degree views, all twelve of the OAK-D's 80-degree
+// ones. A wall 1 m away all round reads closer than the rig's max depth in every row.
+TEST(Targets, OccupancyCoversEveryBearingForAnyFieldOfView) {
+  const auto habitat = core::CameraRigConfig{};
+  EXPECT_EQ(coveringViews(habitat), (std::vector<int>{0, 3, 6, 9}));
+  const auto robot = core::CameraRigConfig::fromConfig(core::Config::fromFile("configs/camera/turtlebot4_oakd_pro.yaml").root());
+  ASSERT_LT(robot.depth.hfov_deg, 90.0);
+  EXPECT_EQ(coveringViews(robot).size(), 12u);
+  for (const auto& rig : {habitat, robot}) {
+    std::vector<core::ImageF32> wall(static_cast<size_t>(rig.num_views), core::ImageF32(rig.depth.width, rig.depth.height, 1, 1.0f));
+    auto uncovered = [&](const TargetConfig& c) {
+      const auto d = obstacleDistances(wall, rig, c);
+      return std::count_if(d.begin(), d.end(), [&](double x) { return x >= rig.depth.max_depth_m; });
+    };
+    EXPECT_EQ(uncovered(TargetConfig{}), 0) << rig.name;
+    TargetConfig four;
+    four.occupancy_views = {0, 3, 6, 9};
+    if (rig.depth.hfov_deg < 90.0) EXPECT_GT(uncovered(four), 0) << rig.name;  // the gaps this fixes
+  }
+}
 }  // namespace
 }  // namespace smartway::data
