@@ -6,11 +6,14 @@
 #   scripts/test.sh                        both stages
 #   scripts/test.sh -R Config              stage 1 only, tests matching a ctest regex (args go to ctest)
 #   SMARTWAY_SANITIZE=0 scripts/test.sh    stage 1 only
+#   SMARTWAY_RELEASE=0 scripts/test.sh     stage 2 only
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install_deps.sh
-bash scripts/build.sh
-(cd build && ctest --output-on-failure --timeout 600 -j "$(nproc)" "$@")
+if [[ "${SMARTWAY_RELEASE:-1}" != 0 ]]; then
+  bash scripts/build.sh
+  (cd build && ctest --output-on-failure --timeout 600 -j "$(nproc)" "$@")
+fi
 if (($#)) || [[ "${SMARTWAY_SANITIZE:-1}" == 0 ]]; then exit 0; fi
 
 # Left to stage 1 (README, Reliability): the fuzzers (already under ASan + UBSan, built by

@@ -46,7 +46,10 @@ TEST(TrainApps, EvalWritesTheTableAndExactKeys) {
   std::set<std::string> keys;
   for (const auto& [k, v] : m.items()) keys.insert(k);
   EXPECT_EQ(keys, (std::set<std::string>{"num_delta_abs", "num_delta", "open_pct", "open_occ_pct", "wayscore",
-                                         "pred_distance", "chamfer", "hausdorff", "num_samples", "protocol", "camera_rig"}));
+                                         "pred_distance", "chamfer", "hausdorff", "num_samples", "protocol", "camera_rig",
+                                         "precision"}));
+  EXPECT_EQ(m.at("precision").at("head"), "fp32");  // auto on a CPU pinned to no native bf16
+  EXPECT_NE(m.at("precision").at("why").get<std::string>().find("head auto -> fp32"), std::string::npos);
   EXPECT_FALSE(m.at("camera_rig").at("changed").get<bool>());
   EXPECT_EQ(m.at("protocol"), "default");
   EXPECT_TRUE(fs::exists(dir / "eval/baselines.json"));
