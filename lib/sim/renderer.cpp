@@ -57,7 +57,7 @@ struct Renderer::Impl {
       context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
       for (int tc = 0; tc < tile_cols; ++tc) {
         RTCRayHit16 rh;
-        int valid[16];
+        alignas(64) int valid[16];  // Embree: the valid mask of rtcIntersect16 must be 64-byte aligned (AVX-512 loads fault otherwise)
         for (int i = 0; i < 16; ++i) {
           const int x = tc * kTile + (i % kTile), y = tr * kTile + (i / kTile);
           valid[i] = (x < cam.width && y < cam.height) ? -1 : 0;
