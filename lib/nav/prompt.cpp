@@ -46,14 +46,14 @@ std::string fillTemplate(const std::string& text, const std::vector<std::pair<st
   return out + text.substr(pos);
 }
 
+std::string readPromptFile(const fs::path& p) {
+  if (!fs::is_regular_file(p))
+    throw core::InputError("prompt template " + p.string() + " is missing (navigator.prompts names the folder)");
+  return core::readFile(p);
+}
+
 PromptTemplates PromptTemplates::load(const fs::path& dir) {
-  auto read = [&](const char* name) {
-    const fs::path p = dir / name;
-    if (!fs::is_regular_file(p))
-      throw core::InputError("prompt template " + p.string() + " is missing (navigator.prompts names the folder)");
-    return core::readFile(p);
-  };
-  PromptTemplates t{read("system.txt"), read("step.txt"), read("retry.txt")};
+  PromptTemplates t{readPromptFile(dir / "system.txt"), readPromptFile(dir / "step.txt"), readPromptFile(dir / "retry.txt")};
   const auto first = t.step.find("{{options}}");
   if (first == std::string::npos || t.step.find("{{options}}", first + 1) != std::string::npos)
     throw core::InputError((dir / "step.txt").string() + " must hold {{options}} exactly once");

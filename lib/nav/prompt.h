@@ -63,6 +63,9 @@ std::string retryText(const PromptTemplates& templates, const std::string& error
 /// The JSON schema of a reply: {"thought", "new_planning", "action"} strings, all required.
 const std::string& replySchema();
 
+/// A template file's text. InputError naming the file when it is missing (both styles' loaders).
+std::string readPromptFile(const std::filesystem::path& path);
+
 /// Replaces every {{key}} in `text`. InputError for a {{placeholder}} not in `values`.
 std::string fillTemplate(const std::string& text, const std::vector<std::pair<std::string, std::string>>& values,
                          const std::string& source);

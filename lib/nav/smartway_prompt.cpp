@@ -7,7 +7,6 @@
 #include <nlohmann/json.hpp>
 #include <numeric>
 
-#include "core/atomic_file.h"
 #include "core/errors.h"
 #include "core/geometry.h"
 #include "nav/prompt.h"
@@ -21,11 +20,7 @@ std::string withoutFinalNewline(std::string s) {
   return s;
 }
 
-std::string readTemplate(const fs::path& p) {
-  if (!fs::is_regular_file(p))
-    throw core::InputError("prompt template " + p.string() + " is missing (navigator.prompts names the folder)");
-  return withoutFinalNewline(core::readFile(p));
-}
+std::string readTemplate(const fs::path& p) { return withoutFinalNewline(readPromptFile(p)); }
 }  // namespace
 
 SmartwayPhrases SmartwayPhrases::load(const fs::path& dir) {
