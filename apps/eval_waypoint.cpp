@@ -3,13 +3,15 @@
 //   eval_waypoint --checkpoint runs/x/checkpoints/best.pt --data data/waypoints/val_unseen.h5 --out runs/x/eval
 // Writes metrics.json (the model: num_delta_abs, num_delta, open_pct, open_occ_pct, wayscore,
 // pred_distance, chamfer, hausdorff, num_samples, protocol, camera_rig), baselines.json,
-// table.md and vis/*.png. `--set eval.allow_rig_change=true` evaluates data of another rig.
+// table.md and vis/*.png. Data of another camera rig than
+// training's goes through the checkpoint's model.input_adapter (model::adaptRig).
 #include <CLI/CLI.hpp>
 
 #include <iostream>
 
 #include "core/errors.h"
 #include "core/run.h"
+#include "model/checkpoint.h"
 #include "train/evaluation.h"
 
 using namespace smartway;
@@ -30,7 +32,7 @@ int main(int argc, char** argv) {
       },
       [&](core::Run& run) {
         if (!run.hasOutDir()) throw core::InputError("eval_waypoint needs --out DIR");
-        request.allow_rig_change = run.root().section("eval").getBool("allow_rig_change", false);
+        model::rejectRetiredRigFlag(run.root());
         run.finishConfig();
         request.checkpoint = checkpoint, request.data = data, request.cache_dir = cache_dir;
         request.protocol = cwp_compat ? train::EvalProtocol::kCwpCompat : train::EvalProtocol::kDefault;

@@ -2,7 +2,8 @@
 // and C++'s torch::jit::load run.
 //   export_torchscript --checkpoint runs/x/checkpoints/best.pt --out model.pt [--with-encoders]
 // forward(rgb_feats, depth_feats) -> logits [B, 120, 12]; with --with-encoders
-// forward(rgb uint8 [B, 12, 224, 224, 3], depth [B, 12, 256, 256]) -> logits.
+// forward(rgb uint8 [B, 12, H, W, 3], depth [B, 12, h, w]) -> logits at the sizes of the camera
+// the checkpoint was trained on; its model.input_adapter runs inside (model::adaptRig).
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
@@ -28,9 +29,20 @@ int main(int argc, char** argv) {
         if (!run.hasOutDir()) throw core::InputError("export_torchscript needs --out FILE");
         run.finishConfig();
         output = run.outDir().string();
-        auto model = model::modelFromCheckpoint(model::loadCheckpoint(checkpoint));
-        model::exportTorchScript(*model, with_encoders, output, batch);
-        spdlog::info("wrote {} ({})", output, with_encoders ? "forward(rgb, depth)" : "forward(rgb_feats, depth_feats)");
+        const auto c = model::loadCheckpoint(checkpoint);
+        auto model = model::modelFromCheckpoint(c);
+        model::EncoderInputSize views = model->inputSize();
+        if (!c.camera_rig.empty()) {  // the training camera's sizes, through the same adapter
+          const auto rig = core::CameraRigConfig::fromJson(c.camera_rig);
+          const auto adapted = model::adaptRig(*model, c, rig);
+          views = {rig.rgb.width, rig.rgb.height, rig.depth.width, rig.depth.height};
+          if (with_encoders && adapted.resize) spdlog::info("export_torchscript: {}", adapted.describe(rig));
+        }
+        model::exportTorchScript(*model, with_encoders, output, batch, views);
+        spdlog::info("wrote {} ({})", output,
+                     with_encoders ? fmt::format("forward(rgb [B, 12, {}, {}, 3], depth [B, 12, {}, {}])", views.rgb_height,
+                                                 views.rgb_width, views.depth_height, views.depth_width)
+                                   : "forward(rgb_feats, depth_feats)");
         return 0;
       },
       /*out_is_file=*/true);

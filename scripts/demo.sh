@@ -117,6 +117,58 @@ print(f"demo: the oracle reaches SR {sr['predicted']:.1f} on the trained candida
       f"{sr['uniform']:.1f} (uniform) / {sr['free_space']:.1f} (free space) on the untrained ones (VLN-CE protocol)")
 PY
 
+# The TurtleBot 4 / OAK-D Pro (paper Table IV): a predictor trained on the robot camera's own
+# renders (configs/data/turtlebot.yaml, configs/waypoint/turtlebot.yaml), its waypoints on
+# TurtleBot-rig unseen houses next to the baselines and to the habitat predictor across rigs,
+# then the robot protocol (configs/vln/robot.yaml) on multi-room episodes.
+echo "== the TurtleBot camera: waypoint data, a robot-matched predictor, its evaluation"
+stage "waypoint data (turtlebot)" "$BIN/build_waypoint_data" --config configs/data/turtlebot.yaml \
+    --set procedural.train.count=16 --set procedural.val_unseen.count=4 --out "$OUT/waypoints_turtlebot"
+stage "train (turtlebot)" "$BIN/train_waypoint" --config configs/waypoint/turtlebot.yaml \
+    --set train.train_data="$OUT/waypoints_turtlebot/train.h5" --set train.val_data="$OUT/waypoints_turtlebot/val_seen.h5" \
+    --out "$OUT/train_turtlebot"
+stage "eval_waypoint (turtlebot)" "$BIN/eval_waypoint" --checkpoint "$OUT/train_turtlebot/checkpoints/best.pt" \
+    --data "$OUT/waypoints_turtlebot/val_unseen.h5" --out "$OUT/eval_turtlebot"
+stage "eval_waypoint (turtlebot, habitat predictor)" "$BIN/eval_waypoint" --checkpoint "$OUT/train/checkpoints/best.pt" \
+    --data "$OUT/waypoints_turtlebot/val_unseen.h5" --out "$OUT/eval_turtlebot_habitat_predictor"
+stage "gen_episodes (robot)" "$BIN/gen_episodes" --config configs/vln/gen_episodes.yaml --min-rooms-crossed 2 \
+    --set houses.count=4 --set episodes.episodes_per_scene=7 --out "$OUT/episodes_robot"
+robot() {  # robot <name> <config> <navigator> <candidates> <checkpoint> [--set ...]
+  stage "eval_vln $1" "$BIN/eval_vln" --config "$2" --set navigator.type="$3" --set vln.candidates="$4" \
+      --set checkpoint="$5" "${@:6}" --set episodes.file="$OUT/episodes_robot/val_unseen.json.gz" \
+      --set episodes.gt_file="$OUT/episodes_robot/val_unseen_gt.json.gz" \
+      --set episodes.scenes_dir="$OUT/episodes_robot/scenes" --set vis_episodes=4 --out "$OUT/vln/$1"
+}
+ROBOT_CKPT="$OUT/train_turtlebot/checkpoints/best.pt"
+ROBOT_CONFIG=configs/vln/robot.yaml
+# Table IV's navigator: the MLLM one with GPT-4o (configs/vln/robot_mllm.yaml) when a key is set,
+# or SMARTWAY_ROBOT_VLN_CONFIG (e.g. a copy of robot_mllm.yaml with llm: {include: ../llm/local.yaml});
+# else the landmark heuristic.
+ROBOT_NAV=landmark
+ROBOT_NAV_CONFIG=$ROBOT_CONFIG
+if [[ -n "${SMARTWAY_ROBOT_VLN_CONFIG:-}" ]]; then ROBOT_NAV=mllm; ROBOT_NAV_CONFIG=$SMARTWAY_ROBOT_VLN_CONFIG
+elif [[ -n "${OPENAI_API_KEY:-}" ]]; then ROBOT_NAV=mllm; ROBOT_NAV_CONFIG=configs/vln/robot_mllm.yaml; fi
+echo "== eval_vln, robot protocol (configs/vln/robot.yaml): the oracle on each candidate source"
+robot robot_oracle_predicted "$ROBOT_CONFIG" oracle predicted "$ROBOT_CKPT"
+robot robot_oracle_habitat_predictor "$ROBOT_CONFIG" oracle predicted "$OUT/train/checkpoints/best.pt"
+robot robot_oracle_free_space "$ROBOT_CONFIG" oracle free_space "$ROBOT_CKPT"
+robot robot_oracle_graph "$ROBOT_CONFIG" oracle graph "$ROBOT_CKPT"
+echo "== eval_vln, robot protocol, Table IV: the $ROBOT_NAV navigator with and without backtracking"
+robot "robot_${ROBOT_NAV}_backtrack" "$ROBOT_NAV_CONFIG" "$ROBOT_NAV" predicted "$ROBOT_CKPT" --set navigator.backtrack=last
+robot "robot_${ROBOT_NAV}_no_backtrack" "$ROBOT_NAV_CONFIG" "$ROBOT_NAV" predicted "$ROBOT_CKPT" --set navigator.backtrack=off
+/usr/bin/python3 - "$OUT" <<'PY'
+import json, sys
+out = sys.argv[1]
+wp = {name: json.load(open(f"{out}/eval_turtlebot/{name}.json")) for name in ("metrics", "baselines")}
+m, b = wp["metrics"], wp["baselines"]
+sr = {name: json.load(open(f"{out}/vln/robot_oracle_{name}/metrics.json"))["SR"] for name in
+      ("predicted", "habitat_predictor", "free_space", "graph")}
+print(f"demo: TurtleBot camera, unseen houses: robot-matched predictor %Open {m['open_pct']:.1f} d_C {m['chamfer']:.2f}; "
+      f"free space %Open {b['free_space']['open_pct']:.1f} d_C {b['free_space']['chamfer']:.2f}; "
+      f"uniform %Open {b['uniform_prior']['open_pct']:.1f} d_C {b['uniform_prior']['chamfer']:.2f}")
+print("demo: robot protocol, oracle SR: " + ", ".join(f"{k} {v:.0f}" for k, v in sr.items()))
+PY
+
 echo "== the report"
 "$BIN/make_report" --run "$OUT"
 echo "demo: done. Open $OUT/report.html in a browser ($OUT/report.md for terminals)."

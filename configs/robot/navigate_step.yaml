@@ -2,8 +2,7 @@
 #   navigate_step --config configs/robot/navigate_step.yaml --images /tmp/pano --state /tmp/ep.json \
 #       --instruction "Walk past the sofa and stop at the fridge."
 camera: {include: ../camera/turtlebot4_oakd_pro.yaml}
-checkpoint: runs/demo/train/checkpoints/best.pt
-eval: {allow_rig_change: true}   # the demo predictor was trained on the habitat camera
+checkpoint: runs/demo/train_turtlebot/checkpoints/best.pt   # robot-matched (configs/waypoint/turtlebot.yaml)
 candidates: predicted            # predicted | free_space | uniform
 navigator:
   type: mllm

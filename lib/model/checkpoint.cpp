@@ -31,33 +31,45 @@ std::unique_ptr<WaypointModel> modelFromCheckpoint(const Checkpoint& c) {
   return model;
 }
 
-RigAdaptation adaptRig(const WaypointModel& model, const Checkpoint& c, const core::CameraRigConfig& rig,
-                       bool allow_rig_change) {
+RigAdaptation adaptRig(const WaypointModel& model, const Checkpoint& c, const core::CameraRigConfig& rig) {
   RigAdaptation a;
   a.training_rig = c.camera_rig;
   if (!c.camera_rig.empty()) {
     const auto trained = core::CameraRigConfig::fromJson(c.camera_rig);
     a.rig_changed = trained != rig;
-    if (a.rig_changed && !allow_rig_change)
+    if (a.rig_changed && model.config().input_adapter == InputAdapter::kExact)
       throw core::InputError("the images come from another camera rig than the checkpoint was trained on (trained: " +
                              trained.describe() + "; now: " + rig.describe() +
-                             "); set eval.allow_rig_change: true to evaluate across rigs");
+                             "), and its model.input_adapter is exact; train with input_adapter: resize to feed "
+                             "other cameras, or render with the training rig");
   }
-  try {
-    model.checkImageSizes(rig.num_views, rig.rgb.width, rig.rgb.height, rig.depth.width, rig.depth.height);
-  } catch (const core::InputError&) {
-    if (!allow_rig_change) throw;
-    a.resize = true;  // to the encoders' training input
-    const auto in = model.inputSize();
-    model.checkImageSizes(rig.num_views, in.rgb_width, in.rgb_height, in.depth_width, in.depth_height);
-  }
+  model.checkInput(rig);
+  a.resize = model.resizesInput(rig);
   return a;
 }
 
-std::string RigAdaptation::toJson(const core::CameraRigConfig& evaluation_rig) const {
+std::string RigAdaptation::toJson(const core::CameraRigConfig& evaluation_rig, InputAdapter adapter) const {
   return "{\"training\": " + (training_rig.empty() ? std::string("null") : training_rig) +
          ", \"evaluation\": " + evaluation_rig.toJson() + ", \"changed\": " + (rig_changed ? "true" : "false") +
-         ", \"resized\": " + (resize ? "true" : "false") + "}";
+         ", \"resized\": " + (resize ? "true" : "false") + ", \"input_adapter\": \"" + inputAdapterName(adapter) +
+         "\"}";
+}
+
+std::string RigAdaptation::describe(const core::CameraRigConfig& evaluation_rig) const {
+  if (!rig_changed && !resize) return "";
+  std::string s = rig_changed ? "another camera rig than training's (trained: " +
+                                    core::CameraRigConfig::fromJson(training_rig).describe() +
+                                    "; now: " + evaluation_rig.describe() + ")"
+                              : "camera " + evaluation_rig.describe();
+  if (resize) s += "; input_adapter resizes its views to the encoders' 224 RGB / 256 depth";
+  return s;
+}
+
+void rejectRetiredRigFlag(const core::ConfigSection& root) {
+  if (root.section("eval").has("allow_rig_change"))
+    root.section("eval").fail("allow_rig_change",
+                              "is retired: the checkpoint's model.input_adapter (resize | exact) decides how another "
+                              "camera's images reach the encoders, the same in every command; delete the key");
 }
 
 std::string encoderWeightsHash(const WaypointModel& model) {

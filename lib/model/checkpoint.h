@@ -16,6 +16,7 @@
 #include <string>
 
 #include "core/camera_rig.h"
+#include "core/config.h"
 #include "model/waypoint_model.h"
 
 namespace smartway::model {
@@ -50,24 +51,28 @@ std::unique_ptr<WaypointModel> buildSeededModel(const WaypointModelConfig& confi
 /// init; InputError unless they hash as in training) and its predictor weights.
 std::unique_ptr<WaypointModel> modelFromCheckpoint(const Checkpoint& checkpoint);
 
-/// How images of an evaluation rig reach a checkpoint's encoders (the paper trains on the habitat
-/// camera and deploys on the TurtleBot's). A rig other than the training data's is refused unless
-/// `allow_rig_change`; then images whose sizes the encoders cannot take are resized to the
-/// encoders' training input (panoramaTensors: bilinear RGB, nearest depth), as a robot's own
-/// pipeline would. A checkpoint without a recorded rig (older files) is judged by sizes alone.
+/// What a checkpoint's input_adapter (WaypointModelConfig) does with the images of `rig`, the
+/// camera they come from (the paper trains on the habitat camera and deploys on the TurtleBot's).
+/// The same rule runs in training (the rig of the training data), eval_waypoint, eval_vln,
+/// navigate_step and the export: one rule, recorded in the checkpoint, not a per-command flag.
 struct RigAdaptation {
-  bool rig_changed = false;     ///< the evaluation rig differs from the training rig
-  bool resize = false;          ///< images are resized to WaypointModel::inputSize()
-  std::string training_rig;     ///< JSON, "" when the checkpoint does not say
+  bool rig_changed = false;     ///< `rig` differs from the training data's rig
+  bool resize = false;          ///< views are resized to WaypointModel::inputSize() in encode()
+  std::string training_rig;     ///< JSON, "" when the checkpoint does not say (older files)
 
-  /// {"training": rig or null, "evaluation": `rig`, "changed", "resized"} as JSON text, the
-  /// `camera_rig` entry of eval_waypoint's and eval_vln's metrics.json.
-  std::string toJson(const core::CameraRigConfig& evaluation_rig) const;
+  /// {"training": rig or null, "evaluation": `rig`, "changed", "resized", "input_adapter"} as
+  /// JSON text, the `camera_rig` entry of eval_waypoint's and eval_vln's metrics.json.
+  std::string toJson(const core::CameraRigConfig& evaluation_rig, InputAdapter adapter) const;
+  /// One line for the log when the rig changed or views are resized; "" otherwise.
+  std::string describe(const core::CameraRigConfig& evaluation_rig) const;
 };
-/// InputError naming both rigs when they differ and `allow_rig_change` is false, or when the
-/// images do not suit the encoders and may not be resized.
-RigAdaptation adaptRig(const WaypointModel& model, const Checkpoint& checkpoint, const core::CameraRigConfig& rig,
-                       bool allow_rig_change);
+/// InputError naming both rigs when the rig differs from training's and the adapter is `exact`,
+/// or when this rig's views cannot reach the encoders (WaypointModel::checkInput).
+RigAdaptation adaptRig(const WaypointModel& model, const Checkpoint& checkpoint, const core::CameraRigConfig& rig);
+
+/// ConfigError for `eval.allow_rig_change`, the per-command flag input_adapter replaced (named
+/// so an old config learns where the rule went, instead of an unknown-key error).
+void rejectRetiredRigFlag(const core::ConfigSection& root);
 
 /// FNV-1a 64 of the encoders' parameter and buffer bytes (as float), as 16 hex digits: which
 /// encoder weights a checkpoint or a feature cache belongs to.

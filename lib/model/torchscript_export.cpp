@@ -24,7 +24,8 @@ void adopt(torch::jit::Module& target, const torch::nn::Module& source, const st
 }
 }  // namespace
 
-torch::Tensor exportTorchScript(WaypointModel& model, bool with_encoders, const fs::path& path, int64_t batch) {
+torch::Tensor exportTorchScript(WaypointModel& model, bool with_encoders, const fs::path& path, int64_t batch,
+                                const EncoderInputSize& views) {
   torch::NoGradGuard no_grad;
   auto& predictor = model.predictor();
   predictor->eval();
@@ -36,8 +37,8 @@ torch::Tensor exportTorchScript(WaypointModel& model, bool with_encoders, const 
   if (with_encoders) {
     if (model.rgbEncoder()) adopt(m, *model.rgbEncoder(), "rgb_");
     adopt(m, *model.depthEncoder(), "depth_");
-    example = {torch::randint(0, 255, {batch, o.num_views(), 224, 224, 3}, torch::kUInt8),
-               torch::rand({batch, o.num_views(), 256, 256})};
+    example = {torch::randint(0, 255, {batch, o.num_views(), views.rgb_height, views.rgb_width, 3}, torch::kUInt8),
+               torch::rand({batch, o.num_views(), views.depth_height, views.depth_width})};
     fn = [&](const std::vector<torch::Tensor>& in) { return model.predict(model.encode(in[0], in[1])); };
   } else {
     const int64_t n = batch * o.num_views();

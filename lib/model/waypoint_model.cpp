@@ -106,6 +106,10 @@ class Bf16Autocast {
 };
 }  // namespace
 
+const char* inputAdapterName(InputAdapter adapter) {
+  return adapter == InputAdapter::kExact ? "exact" : "resize";
+}
+
 WaypointModelConfig WaypointModelConfig::fromConfig(const core::ConfigSection& s) {
   WaypointModelConfig c;
   const auto encoder = s.getChoice("rgb_encoder", rgbEncoderName(c.rgb_encoder), rgbEncoderNames());
@@ -122,6 +126,9 @@ WaypointModelConfig WaypointModelConfig::fromConfig(const core::ConfigSection& s
   c.precision = readPrecisionBlock(s);
   c.dropout = s.getBool("dropout", c.dropout);
   c.nms = NmsOptions::fromConfig(s.section("nms"));
+  c.input_adapter = s.getChoice("input_adapter", inputAdapterName(c.input_adapter), {"resize", "exact"}) == "exact"
+                        ? InputAdapter::kExact
+                        : InputAdapter::kResize;
   // Cross-field rules: which encoder each fusion needs.
   const bool has_rgb = c.rgb_encoder != RgbEncoder::kNone;
   if (c.fusion == Fusion::kDepthOnly && has_rgb) s.fail("rgb_encoder", "depth_only fusion takes rgb_encoder: none");
@@ -205,13 +212,17 @@ ViewFeatures WaypointModel::encode(const torch::Tensor& rgb_u8, const torch::Ten
   torch::NoGradGuard no_grad;
   TORCH_CHECK(depth.dim() == 4, "depth must be [B, V, H, W], got ", depth.sizes());
   const int64_t b = depth.size(0), v = depth.size(1);
-  ViewFeatures f;
-  f.depth = depth_->forward(depth.reshape({b * v, 1, depth.size(2), depth.size(3)}).to(dtypeOf(config_.precision.depth)))
-                .to(torch::kFloat);
-  if (rgb_) {
+  if (rgb_)
     TORCH_CHECK(rgb_u8.dim() == 5 && rgb_u8.size(0) == b && rgb_u8.size(1) == v && rgb_u8.size(4) == 3,
                 "rgb must be uint8 [B, V, H, W, 3] matching depth, got ", rgb_u8.sizes());
-    auto views = rgb_u8.reshape({b * v, rgb_u8.size(2), rgb_u8.size(3), 3});
+  auto in = PanoramaTensors{rgb_ ? rgb_u8.reshape({b * v, rgb_u8.size(2), rgb_u8.size(3), 3}) : torch::Tensor(),
+                            depth.reshape({b * v, depth.size(2), depth.size(3)})};
+  if (config_.input_adapter == InputAdapter::kResize)
+    in = resizeToEncoderInput(in.rgb, in.depth, inputSize(), config_.rgb_preprocess == RgbPreprocess::kDirect);
+  ViewFeatures f;
+  f.depth = depth_->forward(in.depth.unsqueeze(1).to(dtypeOf(config_.precision.depth))).to(torch::kFloat);
+  if (rgb_) {
+    auto views = in.rgb;
     if (config_.rgb_preprocess == RgbPreprocess::kHfDinov2) views = hfDinov2Resize(views);
     const auto x = ResNet50Impl::preprocess(views).to(dtypeOf(config_.precision.rgb));
     f.rgb = (resnet_ ? resnet_->forward(x) : dino_->forward(x)).to(torch::kFloat);
@@ -235,7 +246,7 @@ void WaypointModel::checkImageSizes(int views, int rgb_w, int rgb_h, int depth_w
                            "x" + std::to_string(depth_h) + " view into " + std::to_string(depth_feature[0].numel()) +
                            " values, the predictor takes " + std::to_string(o.depth_feature_dim()) +
                            " (128 x 4 x 4, from 256x256 depth); render the depth at 256x256 or set "
-                           "eval.allow_rig_change to resize");
+                           "model.input_adapter: resize");
   if (!rgb_) return;
   auto view = torch::zeros({1, rgb_h, rgb_w, 3}, torch::kUInt8);
   if (config_.rgb_preprocess == RgbPreprocess::kHfDinov2) view = hfDinov2Resize(view);
@@ -263,13 +274,11 @@ std::vector<Waypoint> WaypointModel::waypoints(const torch::Tensor& logits) cons
   return extractWaypoints(logits, config_.nms);
 }
 
-PanoramaTensors panoramaTensors(const std::vector<core::ImageU8>& rgb, const std::vector<core::ImageF32>& depth,
-                                const std::optional<EncoderInputSize>& resize_to) {
+PanoramaTensors panoramaTensors(const std::vector<core::ImageU8>& rgb, const std::vector<core::ImageF32>& depth) {
   if (depth.empty()) throw core::InputError("panorama has no depth views");
   if (!rgb.empty() && rgb.size() != depth.size())
     throw core::InputError("panorama has " + std::to_string(rgb.size()) + " RGB and " + std::to_string(depth.size()) +
                            " depth views");
-  namespace F = torch::nn::functional;
   auto same = [](const auto& views, const char* what) {
     for (const auto& im : views)
       if (im.width != views[0].width || im.height != views[0].height || im.channels != views[0].channels)
@@ -282,13 +291,7 @@ PanoramaTensors panoramaTensors(const std::vector<core::ImageU8>& rgb, const std
     if (im.channels != 1) throw core::InputError("depth views must have one channel");
     d.push_back(torch::from_blob(const_cast<float*>(im.data.data()), {im.height, im.width}, torch::kFloat));
   }
-  out.depth = torch::stack(d);  // copies
-  if (resize_to && (depth[0].width != resize_to->depth_width || depth[0].height != resize_to->depth_height))
-    out.depth = F::interpolate(out.depth.unsqueeze(1), F::InterpolateFuncOptions()
-                                                           .size(std::vector<int64_t>{resize_to->depth_height, resize_to->depth_width})
-                                                           .mode(torch::kNearest))
-                    .squeeze(1);
-  out.depth = out.depth.unsqueeze(0).contiguous();
+  out.depth = torch::stack(d).unsqueeze(0);  // stack copies
   if (!rgb.empty()) {
     same(rgb, "RGB");
     std::vector<torch::Tensor> r;
@@ -296,21 +299,53 @@ PanoramaTensors panoramaTensors(const std::vector<core::ImageU8>& rgb, const std
       if (im.channels != 3) throw core::InputError("RGB views must have three channels");
       r.push_back(torch::from_blob(const_cast<uint8_t*>(im.data.data()), {im.height, im.width, 3}, torch::kUInt8));
     }
-    out.rgb = torch::stack(r);
-    if (resize_to && (rgb[0].width != resize_to->rgb_width || rgb[0].height != resize_to->rgb_height)) {
-      const auto x = out.rgb.permute({0, 3, 1, 2}).to(torch::kFloat);
-      out.rgb = F::interpolate(x, F::InterpolateFuncOptions()
-                                      .size(std::vector<int64_t>{resize_to->rgb_height, resize_to->rgb_width})
-                                      .mode(torch::kBilinear)
-                                      .align_corners(false))
-                    .round()
-                    .clamp(0, 255)
-                    .to(torch::kUInt8)
-                    .permute({0, 2, 3, 1});
-    }
-    out.rgb = out.rgb.unsqueeze(0).contiguous();
+    out.rgb = torch::stack(r).unsqueeze(0);
   }
   return out;
+}
+
+PanoramaTensors resizeToEncoderInput(const torch::Tensor& rgb_u8, const torch::Tensor& depth, const EncoderInputSize& size,
+                                     bool resize_rgb) {
+  namespace F = torch::nn::functional;
+  PanoramaTensors out{rgb_u8, depth};
+  if (depth.size(1) != size.depth_height || depth.size(2) != size.depth_width)
+    out.depth = F::interpolate(depth.unsqueeze(1), F::InterpolateFuncOptions()
+                                                       .size(std::vector<int64_t>{size.depth_height, size.depth_width})
+                                                       .mode(torch::kNearest))
+                    .squeeze(1);
+  if (resize_rgb && rgb_u8.defined() && (rgb_u8.size(1) != size.rgb_height || rgb_u8.size(2) != size.rgb_width)) {
+    const auto x = rgb_u8.permute({0, 3, 1, 2}).to(torch::kFloat);
+    out.rgb = F::interpolate(x, F::InterpolateFuncOptions()
+                                    .size(std::vector<int64_t>{size.rgb_height, size.rgb_width})
+                                    .mode(torch::kBilinear)
+                                    .align_corners(false))
+                  .round()
+                  .clamp(0, 255)
+                  .to(torch::kUInt8)
+                  .permute({0, 2, 3, 1})
+                  .contiguous();
+  }
+  return out;
+}
+
+bool WaypointModel::resizesInput(const core::CameraRigConfig& rig) const {
+  if (config_.input_adapter != InputAdapter::kResize) return false;
+  const auto in = inputSize();
+  const bool depth = rig.depth.width != in.depth_width || rig.depth.height != in.depth_height;
+  const bool rgb = rgb_ && config_.rgb_preprocess == RgbPreprocess::kDirect &&
+                   (rig.rgb.width != in.rgb_width || rig.rgb.height != in.rgb_height);
+  return depth || rgb;
+}
+
+void WaypointModel::checkInput(const core::CameraRigConfig& rig) const {
+  if (!resizesInput(rig)) {
+    checkImageSizes(rig.num_views, rig.rgb.width, rig.rgb.height, rig.depth.width, rig.depth.height);
+    return;
+  }
+  const auto in = inputSize();
+  const bool rgb_resized = rgb_ && config_.rgb_preprocess == RgbPreprocess::kDirect;
+  checkImageSizes(rig.num_views, rgb_resized ? in.rgb_width : rig.rgb.width, rgb_resized ? in.rgb_height : rig.rgb.height,
+                  in.depth_width, in.depth_height);
 }
 
 }  // namespace smartway::model

@@ -13,10 +13,13 @@
 //     precision: {rgb: fp32, depth: fp32, head: fp32}      # each fp32 | bf16, see Precision
 //     dropout: true             # false: no dropout in the head
 //     nms: {max_waypoints: 5, row_window: 5, column_window: 7, min_score: 0, cwp_compat: false}
+//     input_adapter: resize     # resize | exact: how views of any camera reach the encoders
 //
 // The frozen encoders run in eval mode under NoGradGuard; images go in as uint8 RGB
-// [B, V, H, W, 3] and depth [B, V, H, W] in [0, 1]. Images must have the sizes the encoders
-// were built for (checkImageSizes); panoramaTensors brings another rig's images there.
+// [B, V, H, W, 3] and depth [B, V, H, W] in [0, 1], of any camera: `input_adapter` (InputAdapter)
+// is the one rule that brings them to the sizes the encoders were built for, inside encode(), so
+// data building, training, evaluation, the TorchScript export and navigate_step all feed a rig
+// the same way, and the rule travels in the checkpoint's model config.
 //
 // Thread safety: encode / predict / waypoints are const and may run from several threads at
 // once (LibTorch modules in eval mode under NoGradGuard keep no per-call state); training the
@@ -26,6 +29,7 @@
 #include <string>
 #include <vector>
 
+#include "core/camera_rig.h"
 #include "core/image.h"
 #include "model/encoders.h"
 #include "model/nms.h"
@@ -79,6 +83,18 @@ enum class RgbPreprocess {
               ///< 256, centre crop 224, then ImageNet normalisation
 };
 
+/// How views reach the encoders (`input_adapter`), applied inside WaypointModel::encode.
+///   kResize  a view whose size is not the encoders' (EncoderInputSize) is resized there:
+///            depth nearest (no depth invented across edges), RGB bilinear (rgb_preprocess
+///            direct; hf_dinov2 has its own resize and crop). This is how SmartWay ran its
+///            MP3D-trained predictor on the TurtleBot's OAK-D images (paper Sec. IV-D) and how a
+///            predictor trained on the robot's own 256 x 160 depth is fed. A checkpoint used with
+///            another camera rig than its training data's is adapted (model::adaptRig logs it).
+///   kExact   views must have the encoders' sizes and the training rig; anything else is an
+///            InputError naming both rigs.
+enum class InputAdapter { kResize, kExact };
+const char* inputAdapterName(InputAdapter adapter);
+
 struct WaypointModelConfig {
   RgbEncoder rgb_encoder = RgbEncoder::kResNet50;
   RgbPreprocess rgb_preprocess = RgbPreprocess::kDirect;
@@ -88,6 +104,7 @@ struct WaypointModelConfig {
   PrecisionConfig precision;
   bool dropout = true;  ///< false sets every dropout of the head to 0 (exact data-parallel parity)
   NmsOptions nms;
+  InputAdapter input_adapter = InputAdapter::kResize;
 
   /// Reads the block above. The keys of older versions (`precision: bf16`, `depth_bf16`,
   /// `predictor_bf16`) are ConfigErrors naming the `precision: {rgb, depth, head}` keys.
@@ -122,19 +139,24 @@ struct EncoderInputSize {
   int depth_width = 256, depth_height = 256;
 };
 
-/// Stacks one panorama's views (as rendered, or read from a dataset) into tensors. When
-/// `resize_to` is given, every view is resized there (bilinear for RGB, nearest for depth, so no
-/// depth is invented across edges): how another rig's images reach the encoders.
+/// Stacks one panorama's views (as rendered, or read from a dataset) into tensors, sizes as they
+/// are (the model's input_adapter takes it from there).
 /// InputError for a view count or view size that differs between views.
-PanoramaTensors panoramaTensors(const std::vector<core::ImageU8>& rgb, const std::vector<core::ImageF32>& depth,
-                                const std::optional<EncoderInputSize>& resize_to = std::nullopt);
+PanoramaTensors panoramaTensors(const std::vector<core::ImageU8>& rgb, const std::vector<core::ImageF32>& depth);
+
+/// The kResize rule on tensors: rgb uint8 [N, H, W, 3] (undefined: skipped) and depth float
+/// [N, H, W] resized to `size` where they differ from it (bilinear RGB rounded to uint8, nearest
+/// depth). `resize_rgb` false leaves RGB as it is (hf_dinov2 resizes it itself).
+PanoramaTensors resizeToEncoderInput(const torch::Tensor& rgb_u8, const torch::Tensor& depth,
+                                     const EncoderInputSize& size, bool resize_rgb);
 
 class WaypointModel {
  public:
   /// Builds the model and loads its weights (InputError for missing or mismatched files).
   explicit WaypointModel(const WaypointModelConfig& config);
 
-  /// Frozen encoders, no gradients: rgb uint8 [B, V, H, W, 3], depth float [B, V, H, W].
+  /// Frozen encoders, no gradients: rgb uint8 [B, V, H, W, 3], depth float [B, V, H, W], any
+  /// size (input_adapter brings them to the encoders' sizes or refuses them in checkInput).
   ViewFeatures encode(const torch::Tensor& rgb_u8, const torch::Tensor& depth) const;
   /// Predictor head: logits [B, 120, 12] (fp32).
   torch::Tensor predict(const ViewFeatures& features) const;
@@ -146,6 +168,11 @@ class WaypointModel {
   void checkImageSizes(int views, int rgb_width, int rgb_height, int depth_width, int depth_height) const;
   /// The sizes the encoders were trained for (224 RGB, 256 depth, square).
   EncoderInputSize inputSize() const { return {}; }
+  /// Whether input_adapter resizes views of this rig's sizes before the encoders.
+  bool resizesInput(const core::CameraRigConfig& rig) const;
+  /// checkImageSizes after input_adapter: InputError, naming the sizes, unless this rig's views
+  /// reach the encoders (resized or as they are) and give the features the predictor expects.
+  void checkInput(const core::CameraRigConfig& rig) const;
 
   const WaypointModelConfig& config() const { return config_; }
   WaypointPredictor& predictor() { return predictor_; }

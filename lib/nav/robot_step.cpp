@@ -35,7 +35,7 @@ RobotStepConfig RobotStepConfig::fromConfig(const core::ConfigSection& root) {
   if (c.navigator.tagger.type == "semantic")
     nav.section("tagger").fail("type", "a robot has no semantic render: use torchscript (a tagging model) or none");
   c.llm = llm::ClientConfig::fromConfig(root.section("llm"));
-  c.allow_rig_change = root.section("eval").getBool("allow_rig_change", false);
+  model::rejectRetiredRigFlag(root);
   if (c.candidates == CandidateSource::kPredicted && c.checkpoint.empty())
     root.fail("checkpoint", "predicted candidates need a train_waypoint checkpoint (or candidates: free_space)");
   return c;
@@ -100,7 +100,8 @@ RobotAction navigateStep(const RobotStepConfig& c, const fs::path& images_dir, c
   if (c.candidates == CandidateSource::kPredicted) {
     const auto checkpoint = model::loadCheckpoint(c.checkpoint);
     model = model::modelFromCheckpoint(checkpoint);
-    runner.resize_to_encoder_input = model::adaptRig(*model, checkpoint, runner.rig, c.allow_rig_change).resize;
+    const auto adapted = model::adaptRig(*model, checkpoint, runner.rig);
+    if (const auto what = adapted.describe(runner.rig); !what.empty()) spdlog::info("navigate_step: {}", what);
   }
   Observation o;
   o.step = state.step;

@@ -30,7 +30,6 @@ struct RobotStepConfig {
   RunnerConfig runner;                 ///< the rig (`camera`) and candidate settings
   NavigatorConfig navigator;           ///< default type mllm, tagger none (no simulator on a robot)
   llm::ClientConfig llm;
-  bool allow_rig_change = false;       ///< eval.allow_rig_change (model::adaptRig)
   /// Reads `checkpoint`, `candidates`, `camera`, `navigator`, `llm`, `eval`.
   static RobotStepConfig fromConfig(const core::ConfigSection& root);
 };

@@ -41,7 +41,8 @@ RunnerConfig RunnerConfig::fromConfig(const core::ConfigSection& s, const core::
   const auto protocol = s.getChoice("protocol", "opennav", {"vlnce", "opennav", "robot", "smartway"});
   for (auto p : {Protocol::kVlnce, Protocol::kOpenNav, Protocol::kRobot, Protocol::kSmartway})
     if (protocol == protocolName(p)) c.protocol = p;
-  const bool smartway = c.protocol == Protocol::kSmartway;
+  // robot runs SmartWay's loop on the robot (runner.h): its rules are smartway's, radius 2.0.
+  const bool smartway = c.protocol == Protocol::kSmartway || c.protocol == Protocol::kRobot;
   c.success_radius = s.getDouble("success_radius", c.protocol == Protocol::kRobot ? 2.0 : 3.0, Bounds::positive());
   // smartway: MAX_EPISODE_STEPS 20 (Discrete-Continuous-VLN vlnce_task.yaml, Open-Nav vlnce_task_bertidx.yaml).
   c.max_navigator_steps = s.getInt("max_navigator_steps", smartway ? 20 : c.max_navigator_steps, Bounds::between(1, 1000));
@@ -53,7 +54,7 @@ RunnerConfig RunnerConfig::fromConfig(const core::ConfigSection& s, const core::
     if (source == candidateSourceName(cs)) c.candidates = cs;
   c.graph_snap_m = s.getDouble("graph_snap_m", c.graph_snap_m, Bounds::positive());
   // smartway: base_il_trainer.py calls fastdtw; vlnce: VLN-CE's NDTW measure with FDTW: True.
-  const bool upstream_dtw = smartway || c.protocol == Protocol::kVlnce;
+  const bool upstream_dtw = smartway || c.protocol == Protocol::kVlnce;  // smartway covers robot
   c.dtw = *eval::dtwMethodOf(s.getChoice("dtw", upstream_dtw ? "fastdtw" : "exact", {"exact", "fastdtw", "fastdtw_py"}));
   c.rig = core::CameraRigConfig::fromConfig(root.section("camera"));
   c.agent = sim::AgentConfig::fromConfig(root.section("agent"));
@@ -65,13 +66,13 @@ eval::MetricRules RunnerConfig::metricRules() const {
   r.dtw = dtw;
   switch (protocol) {
     case Protocol::kSmartway:  // base_il_trainer.py's metric block over the Position measure
+    case Protocol::kRobot:     // the same loop on the robot (runner.h)
       r.success_needs_stop = true, r.inclusive = true, r.endpoints_only = true, r.dtw_drop_repeats = false;
       break;
     case Protocol::kVlnce:  // habitat-lab v0.1.7 Success / OracleSuccess, VLN-CE NDTW
       r.success_needs_stop = true, r.inclusive = false, r.endpoints_only = false, r.dtw_drop_repeats = true;
       break;
-    case Protocol::kOpenNav:
-    case Protocol::kRobot:  // ours (see the header)
+    case Protocol::kOpenNav:  // ours (see the header)
       r.success_needs_stop = false, r.inclusive = true, r.endpoints_only = false, r.dtw_drop_repeats = false;
       break;
   }
@@ -141,8 +142,7 @@ std::vector<Candidate> panoramaCandidates(CandidateSource source, const model::W
   if (!model) throw std::logic_error("panoramaCandidates: predicted candidates need a waypoint model");
   auto t0 = Clock::now();
   torch::NoGradGuard no_grad;
-  const auto input = model::panoramaTensors(rgb, depth,
-                                            config.resize_to_encoder_input ? std::optional(model->inputSize()) : std::nullopt);
+  const auto input = model::panoramaTensors(rgb, depth);
   const auto features = model->encode(input.rgb, input.depth);
   if (encode_s) *encode_s += seconds(t0);
   t0 = Clock::now();
@@ -339,7 +339,8 @@ EpisodeResult runEpisode(const Episode& episode, const SceneAssets& scene, const
   in.reference = episode.gt_locations.empty() ? episode.reference_path : episode.gt_locations;
   // smartway (`gt_length = distance[0]`) and vlnce (habitat's SPL) take d0 at reset; opennav the
   // episode file's.
-  const bool d0_at_reset = config.protocol == Protocol::kSmartway || config.protocol == Protocol::kVlnce;
+  const bool d0_at_reset = config.protocol == Protocol::kSmartway || config.protocol == Protocol::kRobot ||
+                           config.protocol == Protocol::kVlnce;
   in.start_distance = !d0_at_reset && episode.geodesic_distance > 0 ? episode.geodesic_distance : in.distance_to_goal.front();
   in.success_radius = config.success_radius;
   in.stop_called = r.stop_called;

@@ -27,8 +27,13 @@
 //   opennav  ours, after the Open-Nav / ETPNav eval loops' `distances[-1] <= 3.`: success when
 //            the final NE <= 3.0 without STOP, OSR (<) at every position, a budget of navigator
 //            steps (default 6, ours), exact DTW
-//   robot    SmartWay's real-world protocol in simulation: as opennav with a 2.0 m radius
-//            (pair it with configs/camera/turtlebot4_oakd_pro.yaml)
+//   robot    SmartWay's real-world runs (paper Sec. V-D, Table IV) in simulation: the robot runs
+//            the same navigator loop, so every rule of `smartway` above (base_il_trainer.py: STOP
+//            needed and from the third decision, 20 env steps, NE / OSR at the move ends,
+//            fastdtw), with the paper's real-world success radius of 2.0 m (reference.md
+//            section 2). That the robot kept the simulator's 20-step budget is ours: the paper
+//            gives 25 instructions and the 2 m radius, no budget. Pair it with
+//            configs/camera/turtlebot4_oakd_pro.yaml
 #include <chrono>
 #include <string>
 #include <vector>
@@ -58,15 +63,14 @@ const char* candidateSourceName(CandidateSource source);
 struct RunnerConfig {
   Protocol protocol = Protocol::kOpenNav;
   double success_radius = 3.0;        ///< metres, > 0 (robot: 2.0 unless set)
-  int max_navigator_steps = 6;        ///< opennav / robot / smartway budget (smartway: 20), [1, 1000]
+  int max_navigator_steps = 6;        ///< opennav / robot / smartway budget (smartway, robot: 20), [1, 1000]
   int max_actions = 500;              ///< vlnce budget of low-level actions, [1, 100000]
   CandidateSource candidates = CandidateSource::kPredicted;
   double graph_snap_m = 1.0;          ///< graph candidates: the agent stands on a node within this
   core::CameraRigConfig rig;
   sim::AgentConfig agent;
   eval::DtwMethod dtw = eval::DtwMethod::kExact;  ///< `dtw: exact | fastdtw | fastdtw_py` (smartway, vlnce: fastdtw)
-  int stop_from_step = 0;             ///< the first decision that may STOP (smartway: 2)
-  bool resize_to_encoder_input = false;  ///< another rig than training's (set by eval_vln from model::adaptRig)
+  int stop_from_step = 0;             ///< the first decision that may STOP (smartway, robot: 2)
   int keep_panorama_px = 0;           ///< > 0: keep each step's RGB views side by side, this many pixels
                                       ///< high (the report's episode viewer; eval_vln sets it for vis episodes)
 

@@ -43,7 +43,7 @@ VlnEvalConfig VlnEvalConfig::fromConfig(const core::ConfigSection& root) {
   c.workers = root.getInt("workers", 1, core::Bounds::between(1, 256));
   c.vis_episodes = root.getInt("vis_episodes", c.vis_episodes, core::Bounds::between(0, 100000));
   c.vis_panorama_px = root.getInt("vis_panorama_px", c.vis_panorama_px, core::Bounds::between(0, 1024));
-  c.allow_rig_change = root.section("eval").getBool("allow_rig_change", false);
+  model::rejectRetiredRigFlag(root);
   if (c.runner.candidates == CandidateSource::kPredicted && c.checkpoint.empty())
     root.fail("checkpoint", "predicted candidates need a train_waypoint checkpoint (or set vln.candidates: graph)");
   return c;
@@ -210,11 +210,8 @@ VlnEvalSummary runVlnEvaluation(const VlnEvalConfig& c, const fs::path& out_dir)
   if (runner.candidates == CandidateSource::kPredicted) {
     const auto checkpoint = model::loadCheckpoint(c.checkpoint);
     model = model::modelFromCheckpoint(checkpoint);
-    adapted = model::adaptRig(*model, checkpoint, runner.rig, c.allow_rig_change);
-    runner.resize_to_encoder_input = adapted.resize;
-    if (adapted.rig_changed || adapted.resize)
-      spdlog::warn("eval_vln: another camera rig than training's{} (eval.allow_rig_change)",
-                   adapted.resize ? ", images resized to the encoders' input" : "");
+    adapted = model::adaptRig(*model, checkpoint, runner.rig);
+    if (const auto what = adapted.describe(runner.rig); !what.empty()) spdlog::warn("eval_vln: {}", what);
   }
   fs::create_directories(out_dir);
   const fs::path jsonl = out_dir / "episodes.jsonl";
@@ -341,7 +338,7 @@ VlnEvalSummary runVlnEvaluation(const VlnEvalConfig& c, const fs::path& out_dir)
                                                               {"why", model->config().precision.reason}}
                                             : nlohmann::json(nullptr)},
                          {"candidates", candidateSourceName(c.runner.candidates)},
-                         {"camera_rig", nlohmann::json::parse(adapted.toJson(c.runner.rig))},
+                         {"camera_rig", nlohmann::json::parse(adapted.toJson(c.runner.rig, model ? model->config().input_adapter : model::InputAdapter::kResize))},
                          {"navigator_stats", statsJson(stats)},
                          {"llm", c.navigator.type == "mllm" ? nlohmann::json{{"model", c.llm.model}, {"base_url", c.llm.base_url},
                                                                              {"prompt_tokens", stats.prompt_tokens},

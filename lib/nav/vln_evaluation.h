@@ -44,7 +44,6 @@ struct VlnEvalConfig {
   int workers = 1;                    ///< episodes in parallel, [1, 256]
   int vis_episodes = 20;              ///< top-down pictures of the first N episodes, [0, 100000]
   int vis_panorama_px = 96;           ///< their steps' panoramas, this many pixels high (0: none), [0, 1024]
-  bool allow_rig_change = false;      ///< eval.allow_rig_change: another camera than training's (model::adaptRig)
 
   /// Reads `episodes: {file, gt_file, scenes_dir, up_axis, ids_file, limit}`, `vln: {...}`
   /// (RunnerConfig), `navigator: {...}`, `checkpoint`, `workers`, and `camera` / `agent`.

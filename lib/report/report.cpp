@@ -77,10 +77,14 @@ const std::vector<Column> kNavColumns = {{"TL", "TL", 2},     {"NE", "NE", 2},  
                                          {"SDTW", "SDTW", 2}, {"collisions", "collisions", 2},
                                          {"num_episodes", "episodes", 0}, {"cost_usd", "cost (USD)", 4}};
 
+const std::vector<Column> kRobotColumns = {{"SR", "SR", 1}, {"NE", "NE", 2}, {"OSR", "OSR", 1}, {"TL", "TL", 2},
+                                           {"num_episodes", "episodes", 0}};
+
 struct Row {
   std::string id, name;
   json values;
   bool published = false;
+  std::string published_where = "MP3D";  ///< where a published row was measured
 };
 
 std::string htmlTable(const std::string& id, const std::vector<Column>& cols, const std::vector<Row>& rows) {
@@ -89,7 +93,7 @@ std::string htmlTable(const std::string& id, const std::vector<Column>& cols, co
   t += "</tr></thead><tbody>";
   for (const auto& r : rows) {
     t += "<tr data-run=\"" + escapeHtml(r.id) + "\"" + (r.published ? " class=\"published\"" : "") + "><td>" +
-         escapeHtml(r.name) + (r.published ? " <em>(published, MP3D)</em>" : "") + "</td>";
+         escapeHtml(r.name) + (r.published ? " <em>(published, " + escapeHtml(r.published_where) + ")</em>" : "") + "</td>";
     for (const auto& c : cols) t += std::string("<td data-key=\"") + c.key + "\">" + fixed(r.values, c.key, c.decimals) + "</td>";
     t += "</tr>";
   }
@@ -107,7 +111,7 @@ std::string mdTable(const std::vector<Column>& cols, const std::vector<Row>& row
   for (size_t i = 0; i < cols.size(); ++i) t += " --- |";
   t += "\n";
   for (const auto& r : rows) {
-    t += "| " + r.name + (r.published ? " (published, MP3D)" : "") + " |";
+    t += "| " + r.name + (r.published ? " (published, " + r.published_where + ")" : "") + " |";
     for (const auto& c : cols) t += " " + fixed(r.values, c.key, c.decimals) + " |";
     t += "\n";
   }
@@ -129,6 +133,26 @@ std::vector<Row> publishedNavRows() {
           row("published_nav_discussnav", "DiscussNav-GPT4", 6.27, 7.77, 15, 11, 10.51),
           row("published_nav_opennav", "Open-Nav-GPT4", 7.68, 6.70, 23, 19, 16.10),
           row("published_nav_smartway", "SmartWay", 13.09, 7.01, 51, 29, 22.46)};
+}
+
+// SmartWay Table IV: the real TurtleBot 4 / OAK-D Pro, 25 instructions, 2 m (reference.md section 2).
+std::vector<Row> publishedRobotRows() {
+  return {{"published_robot_no_backtrack", "SmartWay w/o backtracking", {{"SR", 24}, {"NE", 3.28}}, true, "real TurtleBot 4"},
+          {"published_robot_smartway", "SmartWay", {{"SR", 36}, {"NE", 3.06}}, true, "real TurtleBot 4"}};
+}
+
+// The waypoint rows of one eval_waypoint folder: the model (when `model_name` is set) and the
+// untrained baselines (when `baselines`).
+void addWaypointRows(std::vector<Row>& rows, const fs::path& eval_dir, const std::string& id_prefix,
+                     const std::string& model_name, bool baselines) {
+  if (const auto m = readIfThere(eval_dir / "metrics.json"); m && !model_name.empty())
+    rows.push_back({id_prefix + "trained", model_name, *m, false});
+  if (!baselines) return;
+  if (const auto b = readIfThere(eval_dir / "baselines.json")) {
+    if (b->contains("uniform_prior"))
+      rows.push_back({id_prefix + "uniform_prior", "uniform prior (untrained)", b->at("uniform_prior"), false});
+    if (b->contains("free_space")) rows.push_back({id_prefix + "free_space", "free space (untrained)", b->at("free_space"), false});
+  }
 }
 
 std::string configBlock(const fs::path& dir) {
@@ -272,7 +296,8 @@ ReportSummary writeReport(const ReportConfig& c) {
 
   // What ran, with which command, for how long.
   std::string stages = "<table id=\"stages\"><thead><tr><th>stage</th><th>seconds</th><th>command</th></tr></thead><tbody>";
-  md += "## Stages\n\n| stage | seconds | command |\n| --- | --- | --- |\n";
+  // Results first; what ran and the data build close the report (md_after, and the HTML order).
+  std::string md_after = "## Stages\n\n| stage | seconds | command |\n| --- | --- | --- |\n";
   double total = 0;
   for (const auto& s : readJsonl(run / "commands.jsonl")) {
     const double sec = s.value("seconds", 0.0);
@@ -281,44 +306,49 @@ ReportSummary writeReport(const ReportConfig& c) {
     std::snprintf(buf, sizeof buf, "%.1f", sec);
     stages += "<tr><td>" + escapeHtml(s.value("stage", "")) + "</td><td>" + buf + "</td><td><code>" +
               escapeHtml(s.value("command", "")) + "</code></td></tr>";
-    md += "| " + s.value("stage", "") + " | " + buf + " | `" + s.value("command", "") + "` |\n";
+    md_after += "| " + s.value("stage", "") + " | " + buf + " | `" + s.value("command", "") + "` |\n";
   }
   char total_buf[64];
   std::snprintf(total_buf, sizeof total_buf, "%.1f", total);
   stages += std::string("</tbody></table><p>Total: ") + total_buf + " s.</p>";
-  md += std::string("\nTotal: ") + total_buf + " s.\n\n";
+  md_after += std::string("\nTotal: ") + total_buf + " s.\n\n";
 
   // The data build.
   std::string data = "<p>No waypoint data build in this run.</p>";
   if (const auto d = readIfThere(run / "waypoints" / "metrics.json")) {
     data = "<table id=\"data\"><thead><tr><th>split</th><th>samples</th><th>waypoints per viewpoint</th></tr></thead><tbody>";
-    md += "## Waypoint data\n\n| split | samples | waypoints per viewpoint |\n| --- | --- | --- |\n";
+    md_after += "## Waypoint data\n\n| split | samples | waypoints per viewpoint |\n| --- | --- | --- |\n";
     const json splits = d->value("samples_per_split", json::object());  // named: items() of a temporary dangles
     const json per_viewpoint = d->value("waypoints_per_viewpoint", json::object());
     for (const auto& [split, n] : splits.items()) {
       const std::string wpv = fixed(per_viewpoint, split.c_str(), 2);
       data += "<tr data-split=\"" + split + "\"><td>" + split + "</td><td>" + std::to_string(n.get<int64_t>()) + "</td><td>" + wpv + "</td></tr>";
-      md += "| " + split + " | " + std::to_string(n.get<int64_t>()) + " | " + wpv + " |\n";
+      md_after += "| " + split + " | " + std::to_string(n.get<int64_t>()) + " | " + wpv + " |\n";
     }
     const json graph = d->value("graph", json::object());
     data += "</tbody></table><p id=\"graph-degree\">Navigation graphs: " + fixed(graph, "viewpoints", 0) +
             " viewpoints, mean degree " + fixed(graph, "mean_degree", 2) + " (MP3D: about 3.6 waypoints per viewpoint).</p>";
-    md += "\nNavigation graphs: " + fixed(graph, "viewpoints", 0) + " viewpoints, mean degree " + fixed(graph, "mean_degree", 2) + ".\n\n";
+    md_after += "\nNavigation graphs: " + fixed(graph, "viewpoints", 0) + " viewpoints, mean degree " + fixed(graph, "mean_degree", 2) + ".\n\n";
   }
 
   // Table II layout.
   std::vector<Row> wp;
-  if (const auto m = readIfThere(run / "eval" / "metrics.json")) wp.push_back({"trained", "trained predictor", *m, false});
-  if (const auto b = readIfThere(run / "eval" / "baselines.json")) {
-    if (b->contains("uniform_prior")) wp.push_back({"uniform_prior", "uniform prior (untrained)", b->at("uniform_prior"), false});
-    if (b->contains("free_space")) wp.push_back({"free_space", "free space (untrained)", b->at("free_space"), false});
-  }
+  addWaypointRows(wp, run / "eval", "", "trained predictor", true);
   summary.waypoint_rows = static_cast<int>(wp.size());
   for (auto& r : publishedWaypointRows()) wp.push_back(r);
   md += "## Waypoints (Table II layout, unseen houses)\n\n" + mdTable(kWaypointColumns, wp) + "\n";
 
-  // Table I layout: one row per vln run, in name order.
-  std::vector<Row> nav;
+  // The TurtleBot camera's waypoints: the robot-matched predictor, the habitat one across rigs.
+  std::vector<Row> robot_wp;
+  addWaypointRows(robot_wp, run / "eval_turtlebot", "turtlebot_", "robot-matched predictor", true);
+  addWaypointRows(robot_wp, run / "eval_turtlebot_habitat_predictor", "turtlebot_habitat_", "habitat-camera predictor (resized)",
+                  false);
+  summary.robot_waypoint_rows = static_cast<int>(robot_wp.size());
+  if (!robot_wp.empty())
+    md += "## Waypoints on the TurtleBot 4 / OAK-D Pro camera (unseen houses)\n\n" + mdTable(kWaypointColumns, robot_wp) + "\n";
+
+  // Table I layout: one row per vln run, in name order; robot-protocol runs go to Table IV.
+  std::vector<Row> nav, robot;
   json episodes = json::array();
   std::vector<fs::path> vln_runs;
   if (fs::is_directory(run / "vln"))
@@ -330,19 +360,29 @@ ReportSummary writeReport(const ReportConfig& c) {
     auto m = core::readJson(dir / "metrics.json");
     const std::string name = dir.filename().string();
     if (m.contains("llm") && m["llm"].is_object()) m["cost_usd"] = m["llm"].value("cost_usd", 0.0);
-    nav.push_back({name, name + " (" + m.value("navigator", "?") + " / " + m.value("candidates", "?") + " / " +
-                             m.value("protocol", "?") + ")", m, false});
+    (m.value("protocol", "") == "robot" ? robot : nav)
+        .push_back({name, name + " (" + m.value("navigator", "?") + " / " + m.value("candidates", "?") + " / " +
+                              m.value("protocol", "?") + ")", m, false});
     double hfov = 90;
     if (m.contains("camera_rig")) hfov = m["camera_rig"].value("evaluation", json::object()).value("rgb", json::object()).value("hfov_deg", 90.0);
     for (auto& ep : viewerEpisodes(dir, name, hfov, c.episodes_per_run)) episodes.push_back(ep);
     vln_configs += "<h4>" + escapeHtml(name) + "</h4>" + configBlock(dir);
   }
   summary.navigation_rows = static_cast<int>(nav.size());
+  summary.robot_rows = static_cast<int>(robot.size());
   summary.viewer_episodes = static_cast<int>(episodes.size());
   for (auto& r : publishedNavRows()) nav.push_back(r);
   md += "## Navigation (Table I layout, unseen houses)\n\n" + mdTable(kNavColumns, nav) + "\n";
   md += "Published rows are SmartWay's (MP3D, GPT-4o), for scale only: these are procedural houses with generated "
-        "instructions.\n";
+        "instructions.\n\n";
+  const bool have_robot = !robot.empty();
+  for (auto& r : publishedRobotRows()) robot.push_back(r);
+  const char* robot_note =
+      "The robot protocol (configs/vln/robot.yaml): the TurtleBot 4 / OAK-D Pro camera at 0.70 m, SmartWay-Code's loop, "
+      "success within 2 m. Published rows are SmartWay on the real robot (25 instructions, GPT-4o), for scale only.";
+  if (have_robot)
+    md += "## Navigation on the robot (Table IV layout, unseen houses)\n\n" + mdTable(kRobotColumns, robot) + "\n" +
+          robot_note + "\n";
 
   std::string figures;
   const std::string loss = dataUrl(run / "train" / "loss.png");
@@ -365,18 +405,26 @@ ReportSummary writeReport(const ReportConfig& c) {
   html = "<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>" + escapeHtml(c.title) +
          "</title><style>" + kStyle + "</style></head><body><h1>" + escapeHtml(c.title) + "</h1><p>Generated " + when +
          " from <code>" + escapeHtml(run.string()) + "</code>; every number below is read from that folder's files.</p>"
-         "<p id=\"errors\"></p><h2>What ran</h2>" + stages + "<h2>Waypoint data</h2>" + data +
+         "<p id=\"errors\"></p>"
          "<h2>Waypoints (Table II layout, unseen houses)</h2>" + htmlTable("waypoint-table", kWaypointColumns, wp) +
          configBlock(run / "train") + configBlock(run / "eval") +
          "<h2>Navigation (Table I layout, unseen houses)</h2>" + htmlTable("navigation-table", kNavColumns, nav) +
          "<p>Published rows are SmartWay's (MP3D val-unseen, GPT-4o), beside for scale: these runs are procedural houses "
-         "with generated instructions.</p>" + vln_configs + figures +
+         "with generated instructions.</p>" +
+         (robot_wp.empty() ? std::string()
+                           : "<h2>Waypoints on the TurtleBot 4 / OAK-D Pro camera (unseen houses)</h2>" +
+                                 htmlTable("robot-waypoint-table", kWaypointColumns, robot_wp) + configBlock(run / "train_turtlebot")) +
+         (have_robot ? "<h2>Navigation on the robot (Table IV layout, unseen houses)</h2>" +
+                           htmlTable("robot-table", kRobotColumns, robot) + "<p>" + robot_note + "</p>"
+                     : std::string()) +
          "<section id=\"viewer-section\"><h2>Episode viewer</h2><p><label>Episode <select id=\"episode-select\"></select></label></p>"
-         "<div id=\"episode-view\"></div></section>"
+         "<div id=\"episode-view\"></div></section>" +
+         figures + "<h2>What ran</h2>" + stages + "<h2>Waypoint data</h2>" + data + "<h2>Configs of the navigation runs</h2>" +
+         vln_configs +
          "<script type=\"application/json\" id=\"report-data\">" + data_json + "</script><script>" + kScript +
          "</script></body></html>\n";
   core::writeFileAtomic(run / "report.html", html);
-  core::writeFileAtomic(run / "report.md", md);
+  core::writeFileAtomic(run / "report.md", md + "\n" + md_after);
   return summary;
 }
 

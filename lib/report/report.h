@@ -8,9 +8,11 @@
 //   waypoints/metrics.json  the data build (samples, waypoints per viewpoint, graph degree)
 //   train/metrics.jsonl, train/loss.png
 //   eval/metrics.json, eval/baselines.json, eval/vis/*.png     (Table II layout)
-//   vln/<run>/metrics.json, episodes.jsonl, vis/, traces/      (Table I layout, episode viewer)
+//   vln/<run>/metrics.json, episodes.jsonl, vis/, traces/      (Table I layout, episode viewer;
+//                           runs of protocol robot: Table IV layout)
+//   eval_turtlebot/, eval_turtlebot_habitat_predictor/         (waypoints on the TurtleBot camera)
 // Every number comes from those files; a missing part is reported as not run. The published rows
-// (SmartWay Tables I and II, MP3D val-unseen) stand beside the measured ones, marked published.
+// (SmartWay Tables I and II, MP3D val-unseen; Table IV, the real robot) stand beside the measured ones, marked published.
 #include <filesystem>
 #include <string>
 
@@ -25,6 +27,7 @@ struct ReportConfig {
 
 struct ReportSummary {
   int waypoint_rows = 0, navigation_rows = 0, viewer_episodes = 0;
+  int robot_waypoint_rows = 0, robot_rows = 0;  ///< the TurtleBot camera's waypoint rows, Table IV's rows
 };
 
 /// Writes run_dir/report.html and run_dir/report.md atomically. InputError for a run folder that

@@ -112,12 +112,9 @@ std::vector<WaypointEvalRow> evaluateWaypointRun(const WaypointEvalRequest& r, c
     const auto checkpoint = model::loadCheckpoint(r.checkpoint);
     auto model = model::modelFromCheckpoint(checkpoint);
     const auto& cfg = model->config();
-    const auto adapted = model::adaptRig(*model, checkpoint, reader.rig(), r.allow_rig_change);
-    if (adapted.rig_changed || adapted.resize)
-      spdlog::warn("eval_waypoint: evaluating across camera rigs{} (eval.allow_rig_change)",
-                   adapted.resize ? ", images resized to the encoders' input" : "");
-    const auto cache = ensureFeatureCache(*model, r.data, r.cache_dir.empty() ? defaultFeatureCacheDir(r.data) : r.cache_dir,
-                                          1, adapted.resize);
+    const auto adapted = model::adaptRig(*model, checkpoint, reader.rig());
+    if (const auto what = adapted.describe(reader.rig()); !what.empty()) spdlog::warn("eval_waypoint: {}", what);
+    const auto cache = ensureFeatureCache(*model, r.data, r.cache_dir.empty() ? defaultFeatureCacheDir(r.data) : r.cache_dir);
     PredictorEvalOptions o;
     o.nms = cfg.nms;
     o.head = cfg.precision.head;
@@ -130,7 +127,7 @@ std::vector<WaypointEvalRow> evaluateWaypointRun(const WaypointEvalRequest& r, c
     json["protocol"] = protocolName(r.protocol);
     json["precision"] = {{"rgb", model::precisionName(cfg.precision.rgb)}, {"depth", model::precisionName(cfg.precision.depth)},
                          {"head", model::precisionName(cfg.precision.head)}, {"why", cfg.precision.reason}};
-    json["camera_rig"] = nlohmann::json::parse(adapted.toJson(reader.rig()));
+    json["camera_rig"] = nlohmann::json::parse(adapted.toJson(reader.rig(), cfg.input_adapter));
     core::writeJsonAtomic(out_dir / "metrics.json", json);
   }
   spdlog::info("eval_waypoint: {} protocol{}", protocolName(r.protocol),

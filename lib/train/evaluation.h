@@ -74,7 +74,6 @@ struct WaypointEvalRequest {
   std::filesystem::path data;        ///< the HDF5 split
   std::filesystem::path cache_dir;   ///< "" = defaultFeatureCacheDir(data)
   EvalProtocol protocol = EvalProtocol::kDefault;
-  bool allow_rig_change = false;     ///< evaluate data of another rig than training's (model::adaptRig)
   int vis = 8;                       ///< pictures of the first N samples
 };
 

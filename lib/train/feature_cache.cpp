@@ -35,16 +35,16 @@ std::optional<CacheIdentity> readIdentity(const fs::path& path) {
 }  // namespace
 
 fs::path ensureFeatureCache(const model::WaypointModel& model, const fs::path& dataset, const fs::path& cache_dir,
-                            int batch_size, bool resize) {
+                            int batch_size) {
   quiet();
   const data::WaypointReader reader(dataset);
   // The RGB input rule changes the features, so it names the cache too.
   const bool hf = model.config().rgb_preprocess == model::RgbPreprocess::kHfDinov2 && model.config().rgb_encoder != model::RgbEncoder::kNone;
+  const auto& rig = reader.rig();
   const std::string encoders = std::string(model::rgbEncoderName(model.config().rgb_encoder)) + (hf ? "-hf" : "") + "+ddppo" +
-                               (resize ? ".resized" : "");
+                               (model.resizesInput(rig) ? ".resized" : "");
   const std::string hash = model::encoderWeightsHash(model);
   const fs::path path = cache_dir / (dataset.stem().string() + "." + encoders + "." + hash + ".h5");
-  const auto& rig = reader.rig();
   if (fs::exists(path)) {
     const auto id = readIdentity(path);
     if (id && id->encoders == encoders && id->hash == hash && id->samples == std::to_string(reader.size())) {
@@ -56,9 +56,7 @@ fs::path ensureFeatureCache(const model::WaypointModel& model, const fs::path& d
     }
     spdlog::warn("feature cache: {} is stale or unreadable, rebuilding", path.string());
   }
-  const auto in = model.inputSize();
-  if (resize) model.checkImageSizes(rig.num_views, in.rgb_width, in.rgb_height, in.depth_width, in.depth_height);
-  else model.checkImageSizes(rig.num_views, rig.rgb.width, rig.rgb.height, rig.depth.width, rig.depth.height);
+  model.checkInput(rig);
   fs::create_directories(cache_dir);
   const fs::path tmp = cache_dir / ("." + path.filename().string() + ".partial");
   {
@@ -72,7 +70,7 @@ fs::path ensureFeatureCache(const model::WaypointModel& model, const fs::path& d
       std::vector<torch::Tensor> rgbs, depths;
       for (int64_t i = start; i < start + n; ++i) {
         const auto s = reader.read(i);
-        const auto pano = model::panoramaTensors(s.rgb, s.depth, resize ? std::optional(in) : std::nullopt);
+        const auto pano = model::panoramaTensors(s.rgb, s.depth);
         rgbs.push_back(pano.rgb[0]);
         depths.push_back(pano.depth[0]);
       }

@@ -21,10 +21,10 @@ namespace smartway::train {
 /// call); returns its path.
 /// InputError when an existing cache was made from a dataset with another camera rig, or when
 /// the dataset's images do not suit the encoders (WaypointModel::checkImageSizes), before any work.
-/// `resize`: images go through panoramaTensors' resize to the encoders' input first (another rig
-/// than training's, model::adaptRig); such a cache is a file of its own (".resized").
+/// Views go through the model's input_adapter (in encode); a cache of resized views is a file of
+/// its own (".resized" in the name).
 std::filesystem::path ensureFeatureCache(const model::WaypointModel& model, const std::filesystem::path& dataset,
-                                         const std::filesystem::path& cache_dir, int batch_size = 1, bool resize = false);
+                                         const std::filesystem::path& cache_dir, int batch_size = 1);
 
 /// Reads a cache file. Thread safety: one FeatureCache per thread (HDF5 handles are not shared).
 class FeatureCache {

@@ -60,28 +60,49 @@ TEST(Checkpoint, JunkAndOtherArchitecturesAreRejected) {
 }
 
 
-TEST(Checkpoint, AnotherRigIsRefusedUnlessAllowedThenResized) {
-  auto model = buildSeededModel(depthOnly(), 7);
+TEST(Checkpoint, AnotherRigIsRefusedByExactAndResizedByResize) {
+  auto exact_config = depthOnly();
+  exact_config.input_adapter = InputAdapter::kExact;
+  auto exact = buildSeededModel(exact_config, 7);
+  auto model = buildSeededModel(depthOnly(), 7);  // input_adapter: resize, the default
   const auto habitat = core::CameraRigConfig::fromConfig(core::Config::fromFile("configs/camera/r2r_habitat.yaml").root());
   const auto turtle = core::CameraRigConfig::fromConfig(core::Config::fromFile("configs/camera/turtlebot4_oakd_pro.yaml").root());
   Checkpoint c;
   c.camera_rig = habitat.toJson();
-  const auto same = adaptRig(*model, c, habitat, false);
+  const auto same = adaptRig(*exact, c, habitat);
   EXPECT_FALSE(same.rig_changed || same.resize);
   try {
-    adaptRig(*model, c, turtle, false);
+    adaptRig(*exact, c, turtle);
     FAIL();
   } catch (const core::InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("allow_rig_change"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("input_adapter"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find(turtle.name), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(habitat.name), std::string::npos) << e.what();
   }
-  const auto across = adaptRig(*model, c, turtle, true);
+  const auto across = adaptRig(*model, c, turtle);
   EXPECT_TRUE(across.rig_changed);
   EXPECT_TRUE(across.resize);  // 256 x 160 depth does not give the 4 x 4 grid
   EXPECT_EQ(across.training_rig, habitat.toJson());
+  EXPECT_NE(across.describe(turtle).find("resizes"), std::string::npos);
   Checkpoint old;  // no recorded rig: judged by sizes alone
-  EXPECT_THROW(adaptRig(*model, old, turtle, false), core::InputError);
-  EXPECT_FALSE(adaptRig(*model, old, habitat, false).rig_changed);
+  EXPECT_THROW(adaptRig(*exact, old, turtle), core::InputError);
+  EXPECT_FALSE(adaptRig(*exact, old, habitat).rig_changed);
+  EXPECT_TRUE(adaptRig(*model, old, turtle).resize);
+  c.camera_rig = turtle.toJson();  // a robot-matched checkpoint on its own rig: resized, not changed
+  const auto own = adaptRig(*model, c, turtle);
+  EXPECT_FALSE(own.rig_changed);
+  EXPECT_TRUE(own.resize);
+}
+
+TEST(Checkpoint, TheRetiredAllowRigChangeFlagSaysWhereTheRuleWent) {
+  const auto cfg = core::Config::fromString("eval: {allow_rig_change: true}\n");
+  try {
+    rejectRetiredRigFlag(cfg.root());
+    FAIL();
+  } catch (const core::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("model.input_adapter"), std::string::npos) << e.what();
+  }
+  EXPECT_NO_THROW(rejectRetiredRigFlag(core::Config::fromString("threads: 1\n").root()));
 }
 
 // A format-v1 file (an older SmartWay's; its optimizer state a TorchScript archive) still loads

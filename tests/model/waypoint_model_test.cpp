@@ -141,7 +141,7 @@ TEST(WaypointModel, ImageSizesThatDoNotSuitTheEncodersAreNamed) {
   EXPECT_THROW(m.checkImageSizes(8, 32, 32, 256, 256), core::InputError);  // 8 views, the head takes 12
 }
 
-TEST(WaypointModel, PanoramaTensorsStackAndResize) {
+TEST(WaypointModel, PanoramaTensorsStackAndTheResizeAdapterResizes) {
   std::vector<core::ImageU8> rgb(12, core::ImageU8(64, 48, 3, 200));
   std::vector<core::ImageF32> depth(12, core::ImageF32(256, 160, 1, 0.5f));
   depth[3].at(10, 20) = 0.25f;
@@ -149,7 +149,8 @@ TEST(WaypointModel, PanoramaTensorsStackAndResize) {
   EXPECT_EQ(same.rgb.sizes(), (std::vector<int64_t>{1, 12, 48, 64, 3}));
   EXPECT_EQ(same.depth.sizes(), (std::vector<int64_t>{1, 12, 160, 256}));
   EXPECT_EQ(same.depth[0][3][20][10].item<float>(), 0.25f);
-  const auto resized = panoramaTensors(rgb, depth, EncoderInputSize{});
+  auto resized = resizeToEncoderInput(same.rgb[0], same.depth[0], EncoderInputSize{}, true);
+  resized = {resized.rgb.unsqueeze(0), resized.depth.unsqueeze(0)};
   EXPECT_EQ(resized.rgb.sizes(), (std::vector<int64_t>{1, 12, 224, 224, 3}));
   EXPECT_EQ(resized.depth.sizes(), (std::vector<int64_t>{1, 12, 256, 256}));
   EXPECT_EQ(resized.rgb.max().item<int>(), 200);  // a flat image stays flat

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 
+#include <torch/script.h>
+
 #include <fstream>
 #include <set>
 
@@ -10,6 +12,7 @@
 #include "core/config.h"
 #include "core/json_io.h"
 #include "fixture.h"
+#include "data/waypoint_store.h"
 #include "model/checkpoint.h"
 #include "model/weights.h"
 #include "testing/llm_server.h"
@@ -191,6 +194,84 @@ TEST(NavApps, NavigateStepPrintsTheActionAndBadInputExits2) {
   r = runCommand(cmd + (dir / "nowhere").string() + " --set \"llm.api_key_env=''\"");
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("rgb_00"), std::string::npos) << r.output;
+}
+
+// The TurtleBot's 256 x 160 depth through the one input rule (model.input_adapter, recorded in
+// the checkpoint) in every command: build_waypoint_data renders it, train_waypoint resizes it
+// into its feature cache, eval_waypoint records the same adaptation, the TorchScript export
+// takes the camera's own sizes and matches the model, navigate_step runs the checkpoint on the
+// robot preset. input_adapter: exact refuses the same data with the sizes named.
+TEST(NavApps, OneInputRuleFromDataToTheRobotStep) {
+  smartway::testing::TempDir dir;
+  const auto root = smartway::testing::projectRoot();
+  smartway::testing::writeText(dir / "data.yaml", "include: " + (root / "configs/data/turtlebot.yaml").string() +
+                                                      "\nhouse: {min_rooms: 3, max_rooms: 3}\n"
+                                                      "procedural: {train: {count: 1, seed: 1}, val_unseen: {count: 1, seed: 500}}\n"
+                                                      "val_seen_fraction: 0.3\ngraph: {max_viewpoints: 6}\nvis_samples: 0\n");
+  auto r = runCommand(bin("build_waypoint_data") + " --config " + (dir / "data.yaml").string() + " --out " + (dir / "data").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto rig = data::WaypointReader(dir / "data/train.h5").rig();
+  EXPECT_EQ(rig.name, "turtlebot4_oakd_pro");
+  EXPECT_EQ(rig.depth.height, 160);
+  const std::string train = bin("train_waypoint") + " --config configs/waypoint/turtlebot.yaml --set train.epochs=1 --set train.batch_size=4" +
+                            " --set train.train_data=" + (dir / "data/train.h5").string() +
+                            " --set train.val_data=" + (dir / "data/val_seen.h5").string();
+  r = runCommand(train + " --set model.input_adapter=exact --out " + (dir / "exact").string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("256x160"), std::string::npos) << r.output;
+  r = runCommand(train + " --out " + (dir / "train").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto ckpt = dir / "train/checkpoints/best.pt";
+  const auto c = model::loadCheckpoint(ckpt);
+  EXPECT_EQ(model::modelConfigOf(c).input_adapter, model::InputAdapter::kResize);
+  EXPECT_EQ(core::CameraRigConfig::fromJson(c.camera_rig), rig);
+  bool resized_cache = false;
+  for (const auto& f : fs::directory_iterator(dir / "data/feature_cache"))
+    resized_cache |= f.path().filename().string().find(".resized.") != std::string::npos;
+  EXPECT_TRUE(resized_cache);
+  r = runCommand(bin("eval_waypoint") + " --checkpoint " + ckpt.string() + " --data " + (dir / "data/val_unseen.h5").string() +
+                 " --out " + (dir / "eval").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto adapted = core::readJson(dir / "eval/metrics.json").at("camera_rig");
+  EXPECT_FALSE(adapted.at("changed").get<bool>());
+  EXPECT_TRUE(adapted.at("resized").get<bool>());
+  EXPECT_EQ(adapted.at("input_adapter"), "resize");
+  // The export takes the camera's own sizes; its logits are the model's.
+  r = runCommand(bin("export_torchscript") + " --checkpoint " + ckpt.string() + " --with-encoders --out " + (dir / "m.pt").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  auto scripted = torch::jit::load((dir / "m.pt").string());
+  torch::manual_seed(5);
+  const auto rgb = torch::randint(0, 255, {1, 12, rig.rgb.height, rig.rgb.width, 3}, torch::kUInt8);
+  const auto depth = torch::rand({1, 12, rig.depth.height, rig.depth.width});
+  const auto model = model::modelFromCheckpoint(c);
+  const auto expected = model->predict(model->encode(rgb, depth));
+  const auto got = scripted.forward({rgb, depth}).toTensor();
+  EXPECT_LT((got - expected).abs().max().item<double>(), 1e-4);
+  // navigate_step on the robot preset with this checkpoint.
+  const auto& e = fixture::world().episodes.front();
+  SceneCacheOptions so;
+  so.scenes_dir = fixture::world().scenes();
+  const auto scene = loadSceneAssets(e.scene_id, so);
+  const auto pano = scene->renderer->renderPanorama(e.start_position, e.start_yaw, rig, true, true);
+  char name[32];
+  for (int k = 0; k < 12; ++k) {
+    std::snprintf(name, sizeof name, "rgb_%02d.png", k);
+    core::writePng(dir / "pano" / name, pano.rgb[static_cast<size_t>(k)]);
+    std::snprintf(name, sizeof name, "depth_%02d.png", k);
+    core::writeDepthPng16(dir / "pano" / name, pano.depth[static_cast<size_t>(k)]);
+  }
+  smartway::testing::LlmTestServer server({smartway::testing::chatReply("Action: A")});
+  r = runCommand(bin("navigate_step") + " --config configs/robot/navigate_step.yaml --set checkpoint=" + ckpt.string() +
+                 " --set llm.base_url=" + server.baseUrl() + " --set llm.cache=off --set \"llm.api_key_env=''\"" +
+                 " --state " + (dir / "ep.json").string() + " --instruction 'go to the sofa' --images " + (dir / "pano").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("input_adapter resizes"), std::string::npos) << r.output;
+  EXPECT_EQ(server.requestCount(), 1);
+  r = runCommand(bin("navigate_step") + " --config configs/robot/navigate_step.yaml --set checkpoint=" + ckpt.string() +
+                 " --set eval.allow_rig_change=true --state " + (dir / "ep2.json").string() +
+                 " --instruction 'go' --images " + (dir / "pano").string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;  // the retired flag says where the rule went
+  EXPECT_NE(r.output.find("input_adapter"), std::string::npos) << r.output;
 }
 
 }  // namespace

@@ -61,5 +61,38 @@ TEST(Navigator, LandmarkFollowsTheInstructionBetterThanRandom) {
   EXPECT_LT(landmark.result().ne, random.result().ne);
 }
 
+// Two moves in a row whose views show none of the remaining landmarks: backtrack to where the
+// last move began (once), unless backtrack: off.
+TEST(Navigator, LandmarkBacktracksWhenItLosesTheLandmarks) {
+  const auto& w = fixture::world();
+  SceneCacheOptions so;
+  so.scenes_dir = w.scenes();
+  SceneCache cache(so);
+  auto e = w.episodes.front();
+  e.instruction = "Walk past the sofa and stop at the fridge.";
+  auto run = [&](const char* mode) {
+    auto config = NavigatorConfig::ofType("landmark", 0);
+    config.backtrack = std::string(mode) == "off" ? BacktrackMode::kOff : BacktrackMode::kLast;
+    auto n = makeNavigator(config);
+    n->beginEpisode(e, *cache.get(e.scene_id), 3.0);
+    Observation o;
+    o.candidates = {Candidate{0.1, 1.0, {}, 1.f, {"chair"}, {}}, Candidate{1.0, 2.0, {}, 1.f, {"table"}, {}}};
+    std::vector<Decision::Kind> kinds;
+    for (int step = 0; step < 5; ++step) {
+      o.step = step;
+      const auto d = n->decide(o);
+      kinds.push_back(d.kind);
+      if (d.kind == Decision::Kind::kBacktrack) EXPECT_EQ(d.backtrack_to, static_cast<int>(o.history.size()) - 1);
+      HistoryEntry h;
+      h.backtrack = d.kind == Decision::Kind::kBacktrack;
+      o.history.push_back(h);
+    }
+    return kinds;
+  };
+  using K = Decision::Kind;
+  EXPECT_EQ(run("last"), (std::vector<K>{K::kMove, K::kMove, K::kBacktrack, K::kMove, K::kMove}));
+  EXPECT_EQ(run("off"), (std::vector<K>{K::kMove, K::kMove, K::kMove, K::kMove, K::kMove}));
+}
+
 }  // namespace
 }  // namespace smartway::nav

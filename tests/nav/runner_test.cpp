@@ -87,13 +87,14 @@ TEST(Runner, RobotProtocolOnTheTurtlebotRigResizesForTheEncoders) {
   RunnerConfig c = RunnerConfig::fromConfig(root.root().section("vln"), root.root());
   EXPECT_EQ(c.success_radius, 2.0);  // the real-world threshold
   EXPECT_EQ(c.rig.camera_height_m, 0.70);
-  c.resize_to_encoder_input = true;
   auto oracle = makeNavigator(NavigatorConfig::ofType("oracle", 0));
-  const auto r = runEpisode(e, *scene, &model, *oracle, c);
+  const auto r = runEpisode(e, *scene, &model, *oracle, c);  // input_adapter resize, the default
   ASSERT_FALSE(r.steps.empty());
   EXPECT_EQ(r.steps[0].candidates.size(), 5u);
-  c.resize_to_encoder_input = false;  // 256 x 160 depth straight into the encoder: a shape error
-  EXPECT_ANY_THROW(runEpisode(e, *scene, &model, *oracle, c));
+  // input_adapter exact: 256 x 160 depth straight into the encoder, a shape error.
+  const auto exact_cfg = core::Config::fromString("rgb_encoder: none\nfusion: depth_only\nrandom_init: true\ninput_adapter: exact\n");
+  const model::WaypointModel exact(model::WaypointModelConfig::fromConfig(exact_cfg.root()));
+  EXPECT_ANY_THROW(runEpisode(e, *scene, &exact, *oracle, c));
 }
 
 TEST(Runner, NavigatorsSeeTheInstructionHistoryAndImages) {

@@ -115,7 +115,7 @@ TEST(VlnEvaluation, ShippedConfigsResolve) {
     EXPECT_FALSE(c.episodes_file.empty()) << name;
     ++checked;
   }
-  EXPECT_EQ(checked, 10);
+  EXPECT_EQ(checked, 11);
   const auto smartway = VlnEvalConfig::fromConfig(core::Config::fromFile("configs/vln/smartway.yaml").root());
   EXPECT_EQ(smartway.runner.protocol, Protocol::kSmartway);
   EXPECT_EQ(smartway.runner.max_navigator_steps, 20);
@@ -123,7 +123,13 @@ TEST(VlnEvaluation, ShippedConfigsResolve) {
   EXPECT_EQ(smartway.llm.jpeg_quality, 75);
   EXPECT_EQ(VlnEvalConfig::fromConfig(core::Config::fromFile("configs/vln/smartway_r2r_ce.yaml").root()).runner.protocol,
             Protocol::kSmartway);
-  EXPECT_EQ(VlnEvalConfig::fromConfig(core::Config::fromFile("configs/vln/robot.yaml").root()).runner.success_radius, 2.0);
+  const auto robot = VlnEvalConfig::fromConfig(core::Config::fromFile("configs/vln/robot.yaml").root());
+  EXPECT_EQ(robot.runner.success_radius, 2.0);  // the paper's real-world radius
+  EXPECT_EQ(robot.runner.max_navigator_steps, 20);  // SmartWay-Code's loop, not opennav's 6
+  EXPECT_EQ(robot.runner.stop_from_step, 2);
+  EXPECT_TRUE(robot.runner.metricRules().success_needs_stop);
+  EXPECT_NE(robot.checkpoint.string().find("train_turtlebot"), std::string::npos);  // the robot-matched predictor
+  EXPECT_EQ(VlnEvalConfig::fromConfig(core::Config::fromFile("configs/vln/robot_mllm.yaml").root()).navigator.type, "mllm");
   const auto mllm = VlnEvalConfig::fromConfig(core::Config::fromFile("configs/vln/mllm.yaml").root());
   EXPECT_EQ(mllm.navigator.type, "mllm");
   EXPECT_EQ(mllm.llm.model, "gpt-4o-2024-08-06");

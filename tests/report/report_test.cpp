@@ -45,6 +45,14 @@ struct DemoRun {
     c.llm.api_key_env = "";
     c.llm.cache = llm::CacheMode::kOff;
     nav::runVlnEvaluation(c, dir / "vln" / "mllm_graph");
+    c.navigator = nav::NavigatorConfig::ofType("oracle");  // a robot-protocol run: Table IV
+    c.runner.protocol = nav::Protocol::kRobot;
+    c.runner.success_radius = 2.0;
+    c.vis_episodes = 0;
+    nav::runVlnEvaluation(c, dir / "vln" / "robot_oracle_graph");
+    core::writeJsonAtomic(dir / "eval_turtlebot" / "metrics.json", {{"open_pct", 77.25}, {"chamfer", 1.11}, {"num_samples", 40}});
+    core::writeJsonAtomic(dir / "eval_turtlebot" / "baselines.json", {{"free_space", {{"open_pct", 55.5}, {"chamfer", 1.75}}}});
+    core::writeJsonAtomic(dir / "eval_turtlebot_habitat_predictor" / "metrics.json", {{"open_pct", 61.0}, {"chamfer", 2.5}});
     core::writeJsonAtomic(dir / "eval" / "metrics.json", {{"num_delta_abs", 1.25}, {"open_pct", 81.5}, {"wayscore", 0.71},
                                                           {"chamfer", 0.93}, {"hausdorff", 2.4}, {"num_samples", 66}});
     core::writeJsonAtomic(dir / "eval" / "baselines.json",
@@ -135,6 +143,37 @@ TEST(Report, RendersInChromiumWithTheRunsNumbersAndAWorkingViewer) {
 
   const std::string md = core::readFile(run.dir / "report.md");
   EXPECT_NE(md.find("| oracle_graph (oracle / graph / opennav) |"), std::string::npos) << md;
+}
+
+TEST(Report, TableIVHoldsTheRobotRunsBesideThePublishedRowsAndResultsComeFirst) {
+  DemoRun run;
+  ReportConfig c;
+  c.run_dir = run.dir.path();
+  const auto s = writeReport(c);
+  EXPECT_EQ(s.robot_rows, 1);
+  EXPECT_EQ(s.robot_waypoint_rows, 3);  // robot-matched, free space, habitat predictor
+  const std::string html = core::readFile(run.dir / "report.html");
+  const auto m = core::readJson(run.dir / "vln/robot_oracle_graph/metrics.json");
+  const std::string row = rowOf(html, "robot_oracle_graph");
+  ASSERT_FALSE(row.empty());
+  EXPECT_NE(row.find(cell(m, "SR", 1)), std::string::npos) << row;
+  EXPECT_NE(row.find(cell(m, "NE", 2)), std::string::npos) << row;
+  const size_t table4 = html.find("id=\"robot-table\""), table1 = html.find("id=\"navigation-table\"");
+  ASSERT_NE(table4, std::string::npos);
+  EXPECT_GT(html.find("data-run=\"robot_oracle_graph\""), table4);  // in Table IV, not Table I
+  EXPECT_LT(html.find("data-run=\"oracle_graph\""), table4);
+  EXPECT_GT(table4, table1);
+  EXPECT_NE(rowOf(html, "published_robot_smartway").find("36.0"), std::string::npos);
+  EXPECT_NE(rowOf(html, "published_robot_smartway").find("3.06"), std::string::npos);
+  EXPECT_NE(rowOf(html, "published_robot_no_backtrack").find("3.28"), std::string::npos);
+  EXPECT_NE(rowOf(html, "published_robot_smartway").find("published, real TurtleBot 4"), std::string::npos);
+  EXPECT_NE(rowOf(html, "turtlebot_trained").find("77.25"), std::string::npos);
+  EXPECT_NE(rowOf(html, "turtlebot_habitat_trained").find("61.00"), std::string::npos);
+  EXPECT_LT(html.find("id=\"viewer-section\""), html.find("<h2>What ran</h2>"));  // results, then the stages
+  const std::string md = core::readFile(run.dir / "report.md");
+  EXPECT_NE(md.find("## Navigation on the robot (Table IV layout"), std::string::npos) << md;
+  EXPECT_NE(md.find("| SmartWay (published, real TurtleBot 4) | 36.0 | 3.06 |"), std::string::npos) << md;
+  EXPECT_LT(md.find("## Navigation (Table I layout"), md.find("## Stages"));
 }
 
 TEST(Report, AFolderThatIsNotARunIsAnInputError) {

@@ -172,8 +172,9 @@ TEST(Evaluation, RunWritesTheProtocolAndTheBaselines) {
   EXPECT_FALSE(fs::exists(dir / "metrics.json"));  // only a model writes it
 }
 
-// A checkpoint trained on the fixture's rig, evaluated on data of the TurtleBot rig.
-TEST(Evaluation, AnotherRigNeedsAllowRigChangeAndIsRecorded) {
+// A checkpoint trained on the fixture's rig, evaluated on data of the TurtleBot rig: refused by
+// input_adapter exact, adapted (and recorded) by resize.
+TEST(Evaluation, AnotherRigFollowsTheCheckpointsInputAdapterAndIsRecorded) {
   smartway::testing::TempDir dir;
   const auto cfg = core::Config::fromString(
       "camera: {include: " + (smartway::testing::projectRoot() / "configs/camera/turtlebot4_oakd_pro.yaml").string() +
@@ -184,13 +185,20 @@ TEST(Evaluation, AnotherRigNeedsAllowRigChangeAndIsRecorded) {
   model::Checkpoint c{fixture::modelYaml(), 1, model::stateDict(*m->predictor()), {}, model::encoderWeightsHash(*m), "{}",
                       0, 3, data::WaypointReader(fixture::dataDir() / "train.h5").rig().toJson()};
   model::saveCheckpoint(dir / "c.pt", c);
+  c.model_yaml += "\ninput_adapter: exact\n";
+  model::saveCheckpoint(dir / "exact.pt", c);
   WaypointEvalRequest request;
-  request.checkpoint = dir / "c.pt";
+  request.checkpoint = dir / "exact.pt";
   request.data = dir / "turtle/val_unseen.h5";
   request.cache_dir = dir / "cache";
   request.vis = 0;
-  EXPECT_THROW(evaluateWaypointRun(request, dir / "refused"), core::InputError);
-  request.allow_rig_change = true;
+  try {
+    evaluateWaypointRun(request, dir / "refused");
+    FAIL();
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("turtlebot4_oakd_pro"), std::string::npos) << e.what();
+  }
+  request.checkpoint = dir / "c.pt";
   const auto rows = evaluateWaypointRun(request, dir / "eval");
   EXPECT_GT(rows.at(0).metrics.num_samples, 0);
   const auto rig = core::readJson(dir / "eval/metrics.json").at("camera_rig");

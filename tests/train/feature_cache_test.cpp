@@ -32,7 +32,9 @@ TEST(FeatureCache, DatasetWithImagesTheEncodersCannotTakeIsRejectedBeforeAnyWork
       "house: {min_rooms: 3, max_rooms: 3}\nprocedural: {train: {count: 1, seed: 1}}\n"
       "val_seen_fraction: 0\ngraph: {max_viewpoints: 4}\nvis_samples: 0\n");
   data::buildWaypointDataset(data::DatasetConfig::fromConfig(cfg.root()), dir / "data", 2);
-  auto m = model::buildSeededModel(fixture::modelConfig(), 1);
+  auto exact = fixture::modelConfig();
+  exact.input_adapter = model::InputAdapter::kExact;  // resize (the default) would take them
+  auto m = model::buildSeededModel(exact, 1);
   try {
     ensureFeatureCache(*m, dir / "data/train.h5", dir / "cache");
     FAIL();
