@@ -251,7 +251,14 @@ void WaypointModel::checkImageSizes(int views, int rgb_w, int rgb_h, int depth_w
   auto view = torch::zeros({1, rgb_h, rgb_w, 3}, torch::kUInt8);
   if (config_.rgb_preprocess == RgbPreprocess::kHfDinov2) view = hfDinov2Resize(view);
   const auto x = ResNet50Impl::preprocess(view).to(dtypeOf(config_.precision.rgb));
-  const auto rgb_feature = resnet_ ? resnet_->forward(x) : dino_->forward(x);
+  torch::Tensor rgb_feature;
+  try {
+    rgb_feature = resnet_ ? resnet_->forward(x) : dino_->forward(x);
+  } catch (const c10::Error&) {  // e.g. fewer pixels than DINOv2's 14-pixel patches need
+    throw core::InputError("the images have " + sizes() + ": the " + std::string(rgbEncoderName(config_.rgb_encoder)) +
+                           " encoder cannot take a " + std::to_string(rgb_w) + "x" + std::to_string(rgb_h) +
+                           " view (it takes 224x224 RGB; model.input_adapter: resize brings views there)");
+  }
   if (rgb_feature[0].numel() != o.rgb_feature_dim())
     throw core::InputError("the images have " + sizes() + ": the " + std::string(rgbEncoderName(config_.rgb_encoder)) +
                            " encoder turns a " + std::to_string(rgb_w) + "x" + std::to_string(rgb_h) + " view into " +

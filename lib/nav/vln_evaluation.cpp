@@ -140,6 +140,10 @@ std::map<std::string, nlohmann::json> readDone(const fs::path& file) {
     try {
       auto j = nlohmann::json::parse(line);
       const std::string id = j.at("episode_id").get<std::string>();
+      if (!j.contains("error")) {  // typed now, so a wrong-typed field names this line, not later
+        episodeMetricsFromJson(j.at("metrics"));
+        statsFromJson(j.value("navigator", nlohmann::json()));
+      }
       done[id] = std::move(j);
     } catch (const nlohmann::json::exception& e) {
       throw core::InputError(file.string() + " line " + std::to_string(line_no) + " is not an episode record: " + e.what());

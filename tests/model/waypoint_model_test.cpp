@@ -168,6 +168,24 @@ TEST(WaypointModel, WrongImageShapesAreClearErrors) {
   EXPECT_THROW(m.encode(torch::zeros({1, 12, 224, 224}, torch::kUInt8), torch::zeros({1, 12, 256, 256})), c10::Error);
 }
 
+// 32 x 32 RGB with the SmartWay model: resize (the default) takes it to 224; exact names the size.
+TEST(WaypointModel, TinyRgbWithTheSmartwayModelIsResizedOrNamed) {
+  const std::string yaml = "rgb_encoder: dinov2_vits14_reg\nfusion: cross_attention\nrandom_init: true\n";
+  core::CameraRigConfig rig;
+  rig.rgb.width = rig.rgb.height = 32;
+  const WaypointModel resize(parse(yaml));
+  EXPECT_TRUE(resize.resizesInput(rig));
+  EXPECT_NO_THROW(resize.checkInput(rig));
+  const WaypointModel exact(parse(yaml + "input_adapter: exact\n"));
+  EXPECT_FALSE(exact.resizesInput(rig));
+  try {
+    exact.checkInput(rig);
+    FAIL();
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("RGB 32x32"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace smartway::model
 

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <set>
 
+#include "core/atomic_file.h"
 #include "core/config.h"
 #include "core/errors.h"
 #include "core/json_io.h"
@@ -79,6 +80,27 @@ TEST(VlnEvaluation, TwoWorkersAndAResumedRunGiveTheSameMetrics) {
   std::set<std::string> ids;
   for (std::string line; std::getline(in, line);) EXPECT_TRUE(ids.insert(nlohmann::json::parse(line).at("episode_id")).second);
   EXPECT_EQ(ids.size(), fixture::world().episodes.size());  // none lost, none twice
+}
+
+// Valid JSON, wrong type: an InputError naming the file and line, before any episode runs.
+TEST(VlnEvaluation, AWrongTypedRecordInEpisodesJsonlNamesItsFileAndLine) {
+  smartway::testing::TempDir dir;
+  auto c = config("random");
+  c.subset.limit = 2;
+  runVlnEvaluation(c, dir / "run");
+  const fs::path jsonl = dir / "run/episodes.jsonl";
+  std::string text = core::readFile(jsonl);
+  const size_t tl = text.find("\"TL\":", text.find('\n'));  // the second record's TL
+  ASSERT_NE(tl, std::string::npos);
+  text.replace(tl, text.find(',', tl) - tl, "\"TL\":\"oops\"");
+  smartway::testing::writeText(jsonl, text);
+  try {
+    runVlnEvaluation(c, dir / "run");
+    FAIL();
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("episodes.jsonl line 2"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(core::readFile(jsonl), text);  // nothing lost
 }
 
 TEST(VlnEvaluation, AMissingSceneFailsItsEpisodesOnly) {
