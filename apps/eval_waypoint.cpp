@@ -5,8 +5,6 @@
 // pred_distance, chamfer, hausdorff, num_samples, protocol, camera_rig), baselines.json,
 // table.md and vis/*.png. Data of another camera rig than
 // training's goes through the checkpoint's model.input_adapter (model::adaptRig).
-#include <CLI/CLI.hpp>
-
 #include <iostream>
 
 #include "core/errors.h"
@@ -17,26 +15,29 @@
 using namespace smartway;
 
 int main(int argc, char** argv) {
-  train::WaypointEvalRequest request;
-  std::string checkpoint, data, cache_dir;
-  bool cwp_compat = false;
+  // Every input of the evaluation is a config value, so config.yaml records the whole run.
+  const std::vector<core::ConfigFlag> flags{
+      {"--checkpoint", "checkpoint", "train_waypoint checkpoint (best.pt / latest.pt); none: the baselines only"},
+      {"--data", "data", "HDF5 split to evaluate"},
+      {"--cache-dir", "cache_dir", "Feature cache folder (default: <data folder>/feature_cache)"},
+      {"--cwp-compat", "cwp_compat", "WZ's whole evaluation protocol: its NMS, ground-truth list, mirrored positions and S_way",
+       true},
+      {"--vis", "vis", "Pictures of the first N samples in DIR/vis"}};
   return core::runApp(
-      "eval_waypoint", "Waypoint metrics of a trained predictor and the baselines", argc, argv,
-      [&](CLI::App& cli) {
-        cli.add_option("--checkpoint", checkpoint, "train_waypoint checkpoint (best.pt / latest.pt)");
-        cli.add_option("--data", data, "HDF5 split to evaluate")->required();
-        cli.add_option("--cache-dir", cache_dir, "Feature cache folder (default: <data folder>/feature_cache)");
-        cli.add_flag("--cwp-compat", cwp_compat,
-                     "WZ's whole evaluation protocol: its NMS, ground-truth list, mirrored positions and S_way");
-        cli.add_option("--vis", request.vis, "Pictures of the first N samples in DIR/vis")->check(CLI::Range(0, 100000));
-      },
+      "eval_waypoint", "Waypoint metrics of a trained predictor and the baselines", argc, argv, nullptr,
       [&](core::Run& run) {
         if (!run.hasOutDir()) throw core::InputError("eval_waypoint needs --out DIR");
-        model::rejectRetiredRigFlag(run.root());
+        const auto root = run.root();
+        model::rejectRetiredRigFlag(root);
+        train::WaypointEvalRequest request;
+        request.checkpoint = root.getString("checkpoint", "");
+        request.data = root.requireString("data");
+        request.cache_dir = root.getString("cache_dir", "");
+        request.protocol = root.getBool("cwp_compat", false) ? train::EvalProtocol::kCwpCompat : train::EvalProtocol::kDefault;
+        request.vis = root.getInt("vis", request.vis, core::Bounds::between(0, 100000));
         run.finishConfig();
-        request.checkpoint = checkpoint, request.data = data, request.cache_dir = cache_dir;
-        request.protocol = cwp_compat ? train::EvalProtocol::kCwpCompat : train::EvalProtocol::kDefault;
         std::cout << train::waypointTable(train::evaluateWaypointRun(request, run.outDir()));
         return 0;
-      });
+      },
+      /*out_is_file=*/false, flags);
 }

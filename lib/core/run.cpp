@@ -124,7 +124,7 @@ void Run::finishConfig() {
 
 int runApp(const std::string& name, const std::string& description, int argc, char** argv,
            const std::function<void(CLI::App&)>& add_flags, const std::function<int(Run&)>& body,
-           bool out_is_file) {
+           bool out_is_file, const std::vector<ConfigFlag>& config_flags) {
   CLI::App cli{description, name};
   CommonOptions options;
   options.out_is_file = out_is_file;
@@ -136,6 +136,17 @@ int runApp(const std::string& name, const std::string& description, int argc, ch
   cli.add_option("--threads", options.threads, "CPU threads (0 = all cores; default: config or all)");
   cli.add_option("--log-level", options.log_level, "trace, debug, info, warn, error")
       ->capture_default_str();
+  std::vector<std::string> flag_values(config_flags.size());
+  std::vector<bool> switches(config_flags.size());
+  for (size_t i = 0; i < config_flags.size(); ++i) {
+    const auto& f = config_flags[i];
+    const std::string help = f.help + " (config: " + f.key + ")";
+    if (f.is_switch) {
+      cli.add_flag_function(f.flag, [&switches, i](std::int64_t) { switches[i] = true; }, help);
+    } else {
+      cli.add_option(f.flag, flag_values[i], help);
+    }
+  }
   if (add_flags) add_flags(cli);
   try {
     cli.parse(argc, argv);
@@ -149,6 +160,11 @@ int runApp(const std::string& name, const std::string& description, int argc, ch
   }
   // A write past `ulimit -f` then fails with EFBIG and a message, instead of SIGXFSZ killing us.
   ::signal(SIGXFSZ, SIG_IGN);
+  for (size_t i = 0; i < config_flags.size(); ++i) {
+    if (config_flags[i].is_switch && switches[i]) options.overrides.push_back(config_flags[i].key + "=true");
+    if (!config_flags[i].is_switch && !flag_values[i].empty())
+      options.overrides.push_back(config_flags[i].key + "=" + flag_values[i]);
+  }
   try {
     Run run(options, name);
     return body(run);

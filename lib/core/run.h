@@ -66,11 +66,21 @@ class Run {
   int lock_fd_ = -1;
 };
 
-/// Parses the CLI (common flags plus those `add_flags` adds), starts the Run and calls `body`.
-/// With `out_is_file` the app's --out names its one output file (no run folder, console log).
+/// A command-line flag that is a config value: `--limit 5` is `--set episodes.limit=5`, applied
+/// after every --set, so the run folder's config.yaml records it with everything else that
+/// changes the results. `is_switch`: a flag without a value, `key=true` when given.
+struct ConfigFlag {
+  std::string flag, key, help;
+  bool is_switch = false;
+};
+
+/// Parses the CLI (common flags, `config_flags`, and those `add_flags` adds), starts the Run and
+/// calls `body`. With `out_is_file` the app's --out names its one output file (no run folder,
+/// console log).
 int runApp(const std::string& name, const std::string& description, int argc, char** argv,
            const std::function<void(CLI::App&)>& add_flags,
-           const std::function<int(Run&)>& body, bool out_is_file = false);
+           const std::function<int(Run&)>& body, bool out_is_file = false,
+           const std::vector<ConfigFlag>& config_flags = {});
 
 /// Sets LibTorch's intra-op thread count; 0 means all cores. Returns the count in effect.
 int applyThreadCount(int threads);

@@ -36,6 +36,7 @@ VlnEvalConfig VlnEvalConfig::fromConfig(const core::ConfigSection& root) {
   c.up_axis = sim::parseUpAxis(e.getChoice("up_axis", "y", {"y", "z"}));
   c.subset.ids_file = e.getString("ids_file", "");
   c.subset.limit = e.getInt("limit", 0, core::Bounds::atLeast(0));
+  if (const auto shard = e.getString("shard", ""); !shard.empty()) c.subset = parseShard(shard, c.subset);  // "i/n"
   c.checkpoint = root.getString("checkpoint", "");
   c.runner = RunnerConfig::fromConfig(root.section("vln"), root);
   c.navigator = NavigatorConfig::fromConfig(root.section("navigator"));

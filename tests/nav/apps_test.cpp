@@ -51,6 +51,22 @@ std::vector<std::string> ids(const fs::path& jsonl) {
   return out;
 }
 
+// --limit, --shard, --episode-ids and --workers are config values: config.yaml records them.
+TEST(NavApps, EvalVlnFlagsThatChangeResultsAreInConfigYaml) {
+  smartway::testing::TempDir dir;
+  const auto config = writeConfig(dir.path());
+  smartway::testing::writeText(dir / "ids.txt", fixture::world().episodes.front().id + "\n");
+  const auto r = runCommand(bin("eval_vln") + " --config " + config.string() + " --set navigator.type=random --limit 1 --shard 0/1" +
+                            " --episode-ids " + (dir / "ids.txt").string() + " --workers 1 --out " + (dir / "run").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto recorded = core::Config::fromFile((dir / "run/config.yaml").string());
+  const auto e = recorded.root().section("episodes");
+  EXPECT_EQ(e.getInt("limit", 0), 1);
+  EXPECT_EQ(e.getString("shard", ""), "0/1");
+  EXPECT_EQ(e.getString("ids_file", ""), (dir / "ids.txt").string());
+  EXPECT_EQ(core::readJson(dir / "run/metrics.json").at("num_episodes"), 1);
+}
+
 TEST(NavApps, EvalVlnKilledAndResumedLosesNothing) {
   smartway::testing::TempDir dir;
   const auto config = writeConfig(dir.path());
@@ -236,6 +252,9 @@ TEST(NavApps, OneInputRuleFromDataToTheRobotStep) {
   EXPECT_FALSE(adapted.at("changed").get<bool>());
   EXPECT_TRUE(adapted.at("resized").get<bool>());
   EXPECT_EQ(adapted.at("input_adapter"), "resize");
+  const auto recorded = core::Config::fromFile((dir / "eval/config.yaml").string());  // the flags are config values
+  EXPECT_EQ(recorded.root().getString("checkpoint", ""), ckpt.string());
+  EXPECT_EQ(recorded.root().getString("data", ""), (dir / "data/val_unseen.h5").string());
   // The export takes the camera's own sizes; its logits are the model's.
   r = runCommand(bin("export_torchscript") + " --checkpoint " + ckpt.string() + " --with-encoders --out " + (dir / "m.pt").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
