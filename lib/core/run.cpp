@@ -9,7 +9,6 @@
 #include <cstdlib>
 #include <cstring>
 
-#include <ATen/Parallel.h>
 #include <CLI/CLI.hpp>
 #include <spdlog/sinks/basic_file_sink.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
@@ -23,11 +22,16 @@
 namespace smartway::core {
 namespace fs = std::filesystem;
 
+namespace {
+ThreadCountSink thread_count_sink = nullptr;  // constant-initialised: safe from static initialisers
+}  // namespace
+
+void setThreadCountSink(ThreadCountSink sink) { thread_count_sink = sink; }
+
 int applyThreadCount(int threads) {
   if (threads < 0) throw InputError("--threads must be >= 0 (0 = all cores), got " + std::to_string(threads));
   const int n = threads == 0 ? static_cast<int>(std::max(1u, std::thread::hardware_concurrency())) : threads;
-  at::set_num_threads(n);
-  return at::get_num_threads();
+  return thread_count_sink ? thread_count_sink(n) : n;
 }
 
 void setupLogging(const std::string& level, const fs::path& log_file) {

@@ -82,7 +82,15 @@ int runApp(const std::string& name, const std::string& description, int argc, ch
            const std::function<int(Run&)>& body, bool out_is_file = false,
            const std::vector<ConfigFlag>& config_flags = {});
 
-/// Sets LibTorch's intra-op thread count; 0 means all cores. Returns the count in effect.
+/// Where a thread count goes besides core's own users (the renderer's and builders' pools): the
+/// layer that owns LibTorch registers LibTorch's intra-op pool here (model/torch_threads.cpp,
+/// whose object every torch binary links, cmake/SmartwayHelpers.cmake), so core never links
+/// LibTorch. Returns the count the sink put in effect.
+using ThreadCountSink = int (*)(int threads);
+void setThreadCountSink(ThreadCountSink sink);
+
+/// Resolves a thread count (0 means all cores; InputError below 0) and hands it to the sink, if
+/// one is registered. Returns the count in effect.
 int applyThreadCount(int threads);
 
 /// Console logging at `level`, plus `log_file` when not empty. Throws InputError for a bad level.

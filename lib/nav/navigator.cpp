@@ -112,8 +112,8 @@ class OracleNavigator : public Navigator {
 };
 
 // The offline instruction follower. Its backtrack (ours, with `backtrack: last | any`, so Table
-// IV's with / without rows differ offline too): after two moves in a row whose views showed none
-// of the instruction's remaining landmarks, return to where the last move began (never twice in a row).
+// IV's with / without rows differ offline too): once a landmark was seen, two moves in a row whose
+// views show none of the remaining ones return to where the last move began (never twice in a row).
 class LandmarkNavigator : public Navigator {
  public:
   LandmarkNavigator(std::shared_ptr<const Tagger> tagger, BacktrackMode backtrack)
@@ -157,7 +157,9 @@ class LandmarkNavigator : public Navigator {
     while (next_ < landmarks_.size() && std::find(tags.begin(), tags.end(), landmarks_[next_]) != tags.end()) ++next_;
     const bool any_landmark = std::any_of(landmarks_.begin() + static_cast<std::ptrdiff_t>(before), landmarks_.end(),
                                           [&](const std::string& l) { return std::find(tags.begin(), tags.end(), l) != tags.end(); });
-    lost_moves_ = next_ < landmarks_.size() && !any_landmark ? lost_moves_ + 1 : 0;
+    // Lost counts only once the instruction was being followed (a landmark seen): before that
+    // no view is a wrong turn yet.
+    lost_moves_ = next_ > 0 && next_ < landmarks_.size() && !any_landmark ? lost_moves_ + 1 : 0;
     reached_last_ = !landmarks_.empty() && next_ == landmarks_.size();
     return {Decision::Kind::kMove, best};
   }
