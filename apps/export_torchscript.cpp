@@ -32,8 +32,8 @@ int main(int argc, char** argv) {
         const auto c = model::loadCheckpoint(checkpoint);
         auto model = model::modelFromCheckpoint(c);
         model::EncoderInputSize views = model->inputSize();
-        if (!c.camera_rig.empty()) {  // the training camera's sizes, through the same adapter
-          const auto rig = core::CameraRigConfig::fromJson(c.camera_rig);
+        if (const auto rigs = model::trainingRigs(c); !rigs.empty()) {  // the (first) training camera's sizes
+          const auto& rig = rigs.front();
           const auto adapted = model::adaptRig(*model, c, rig);
           views = {rig.rgb.width, rig.rgb.height, rig.depth.width, rig.depth.height};
           if (with_encoders && adapted.resize) spdlog::info("export_torchscript: {}", adapted.describe(rig));

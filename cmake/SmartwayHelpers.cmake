@@ -39,8 +39,17 @@ endfunction()
 # smartway_test(<layer>/<file> [DEPS ...] [TORCH]) adds tests/<layer>/<file>_test.cpp as one
 # gtest binary; ctest discovers its cases and runs them from the project root, so tests read
 # ../shared/data exactly as the docs spell it.
+#   LABEL: the test tier, one of unit (default), e2e (through the binaries: kill, full-disk and
+#   resume runs), browser (headless chromium), parity (against Python references); `ctest -L`
+#   and `scripts/test.sh --quick` (unit only) select by it.
 function(smartway_test path)
-  cmake_parse_arguments(ARG "TORCH" "" "DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "TORCH" "LABEL" "DEPS" ${ARGN})
+  if(NOT ARG_LABEL)
+    set(ARG_LABEL unit)
+  endif()
+  if(NOT ARG_LABEL MATCHES "^(unit|e2e|browser|parity)$")
+    message(FATAL_ERROR "smartway_test(${path}): LABEL ${ARG_LABEL} is not unit, e2e, browser or parity")
+  endif()
   string(REPLACE "/" "_" name "test_${path}")
   add_executable(${name} ${PROJECT_SOURCE_DIR}/tests/${path}_test.cpp)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
@@ -50,7 +59,8 @@ function(smartway_test path)
   endif()
   gtest_discover_tests(${name}
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-    PROPERTIES ENVIRONMENT "SMARTWAY_BIN=${CMAKE_RUNTIME_OUTPUT_DIRECTORY};SMARTWAY_ROOT=${PROJECT_SOURCE_DIR}"
+    PROPERTIES LABELS ${ARG_LABEL}
+               ENVIRONMENT "SMARTWAY_BIN=${CMAKE_RUNTIME_OUTPUT_DIRECTORY};SMARTWAY_ROOT=${PROJECT_SOURCE_DIR}"
     DISCOVERY_TIMEOUT 60)
 endfunction()
 

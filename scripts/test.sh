@@ -4,12 +4,20 @@
 #   2. build-sanitize/ (AddressSanitizer + UBSan, scripts/build.sh --sanitize): the tests again,
 #      minus SANITIZE_SKIP below (no benchmarks are built there). Any finding fails the test.
 #   scripts/test.sh                        both stages
+#   scripts/test.sh --quick                stage 1, unit tests only (ctest -L unit; labels: unit,
+#                                          e2e, browser, parity, fuzz; cmake/SmartwayHelpers.cmake)
 #   scripts/test.sh -R Config              stage 1 only, tests matching a ctest regex (args go to ctest)
 #   SMARTWAY_SANITIZE=0 scripts/test.sh    stage 1 only
 #   SMARTWAY_RELEASE=0 scripts/test.sh     stage 2 only
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install_deps.sh
+if [[ "${1:-}" == "--quick" ]]; then
+  shift
+  bash scripts/build.sh
+  (cd build && ctest --output-on-failure --timeout 600 -j "$(nproc)" -L '^unit$' "$@")
+  exit 0
+fi
 if [[ "${SMARTWAY_RELEASE:-1}" != 0 ]]; then
   bash scripts/build.sh
   (cd build && ctest --output-on-failure --timeout 600 -j "$(nproc)" "$@")
@@ -18,11 +26,16 @@ if (($#)) || [[ "${SMARTWAY_SANITIZE:-1}" == 0 ]]; then exit 0; fi
 
 # Left to stage 1 (README, Reliability): the fuzzers (already under ASan + UBSan, built by
 # clang) and the committed-seed check, and the tests whose time goes to LibTorch's own
-# (uninstrumented) kernels: whole training runs through train_waypoint (TrainApps), two-process
-# training (Distributed), encoder parity with torchvision / torch.hub (Encoders) and the smoke
-# configs. Their binaries are not built there either.
-SANITIZE_SKIP='^(Fuzz\.|FuzzSeeds\.|ShippedConfigs\.|TrainApps\.|Distributed\.|Encoders\.)'
-SANITIZE_SKIP_BINARIES=(test_train_apps test_train_distributed test_model_encoders test_smoke_shipped_configs)
+# (uninstrumented) kernels: training runs (TrainApps, Trainer, Distributed), waypoint evaluation
+# runs (Evaluation), encoder and predictor numerics (Encoders, Predictor, WaypointModel), the
+# robot-camera chain through train_waypoint (NavApps.OneInputRule...) and the smoke configs.
+# Their binaries are not built there either; the sanitized stage keeps everything that parses
+# outside input or owns raw memory (HDF5, feature caches, checkpoints, pickles, navmesh tiles,
+# renderer, JSON, the LLM client, episodes, the runner and eval_vln).
+SANITIZE_SKIP='^(Fuzz\.|FuzzSeeds\.|ShippedConfigs\.|TrainApps\.|Trainer\.|Distributed\.|Encoders\.|Evaluation\.|Predictor\.|WaypointModel\.|NavApps\.OneInputRule)'
+SANITIZE_SKIP_BINARIES=(test_train_apps test_train_distributed test_train_trainer test_train_evaluation test_model_encoders
+                        test_model_predictor test_model_waypoint_model test_smoke_shipped_configs
+                        train_waypoint eval_waypoint export_torchscript)
 targets=()
 for t in $(sed -n 's|^smartway_test(\([^ )]*\).*|test_\1|p' tests/CMakeLists.txt | tr / _) apps/*.cpp; do
   t=$(basename "$t" .cpp)

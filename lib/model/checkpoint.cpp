@@ -2,6 +2,9 @@
 
 #include <torch/torch.h>
 
+#include <algorithm>
+#include <nlohmann/json.hpp>
+
 #include "core/atomic_file.h"
 #include "core/config.h"
 #include "core/errors.h"
@@ -31,15 +34,28 @@ std::unique_ptr<WaypointModel> modelFromCheckpoint(const Checkpoint& c) {
   return model;
 }
 
+std::vector<core::CameraRigConfig> trainingRigs(const Checkpoint& c) {
+  std::vector<core::CameraRigConfig> rigs;
+  if (c.camera_rig.empty()) return rigs;
+  const auto j = nlohmann::json::parse(c.camera_rig, nullptr, /*allow_exceptions=*/false);
+  if (j.is_array())
+    for (const auto& r : j) rigs.push_back(core::CameraRigConfig::fromJson(r.dump()));
+  else
+    rigs.push_back(core::CameraRigConfig::fromJson(c.camera_rig));
+  return rigs;
+}
+
 RigAdaptation adaptRig(const WaypointModel& model, const Checkpoint& c, const core::CameraRigConfig& rig) {
   RigAdaptation a;
   a.training_rig = c.camera_rig;
   if (!c.camera_rig.empty()) {
-    const auto trained = core::CameraRigConfig::fromJson(c.camera_rig);
-    a.rig_changed = trained != rig;
+    const auto trained = trainingRigs(c);
+    a.rig_changed = std::find(trained.begin(), trained.end(), rig) == trained.end();
+    std::string names;
+    for (const auto& t : trained) names += (names.empty() ? "" : " and ") + t.describe();
     if (a.rig_changed && model.config().input_adapter == InputAdapter::kExact)
       throw core::InputError("the images come from another camera rig than the checkpoint was trained on (trained: " +
-                             trained.describe() + "; now: " + rig.describe() +
+                             names + "; now: " + rig.describe() +
                              "), and its model.input_adapter is exact; train with input_adapter: resize to feed "
                              "other cameras, or render with the training rig");
   }
@@ -57,8 +73,13 @@ std::string RigAdaptation::toJson(const core::CameraRigConfig& evaluation_rig, I
 
 std::string RigAdaptation::describe(const core::CameraRigConfig& evaluation_rig) const {
   if (!rig_changed && !resize) return "";
-  std::string s = rig_changed ? "another camera rig than training's (trained: " +
-                                    core::CameraRigConfig::fromJson(training_rig).describe() +
+  std::string trained;
+  if (rig_changed) {
+    Checkpoint c;
+    c.camera_rig = training_rig;
+    for (const auto& t : trainingRigs(c)) trained += (trained.empty() ? "" : " and ") + t.describe();
+  }
+  std::string s = rig_changed ? "another camera rig than training's (trained: " + (trained.empty() ? "?" : trained) +
                                     "; now: " + evaluation_rig.describe() + ")"
                               : "camera " + evaluation_rig.describe();
   if (resize) s += "; input_adapter resizes its views to the encoders' 224 RGB / 256 depth";

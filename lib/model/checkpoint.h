@@ -30,7 +30,8 @@ struct Checkpoint {
   std::string metrics_json;
   double best_value = 0;
   int64_t seed = 0;             ///< the torch seed random-init encoders were built with
-  std::string camera_rig;       ///< CameraRigConfig JSON of the training data ("" = unknown, older files)
+  std::string camera_rig;       ///< CameraRigConfig JSON of the training data, a JSON list of them when
+                                ///< training took several rigs ("" = unknown, older files)
   int format_version = 2;       ///< as read; 1: an older file, `optimizer` left empty (its archive is not read)
 };
 
@@ -66,7 +67,10 @@ struct RigAdaptation {
   /// One line for the log when the rig changed or views are resized; "" otherwise.
   std::string describe(const core::CameraRigConfig& evaluation_rig) const;
 };
-/// InputError naming both rigs when the rig differs from training's and the adapter is `exact`,
+/// The rigs a checkpoint was trained on (none for older files).
+std::vector<core::CameraRigConfig> trainingRigs(const Checkpoint& checkpoint);
+
+/// InputError naming both rigs when the rig differs from every one of training's and the adapter is `exact`,
 /// or when this rig's views cannot reach the encoders (WaypointModel::checkInput).
 RigAdaptation adaptRig(const WaypointModel& model, const Checkpoint& checkpoint, const core::CameraRigConfig& rig);
 

@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <random>
@@ -28,6 +29,9 @@ TrainConfig TrainConfig::fromConfig(const core::ConfigSection& s) {
   using core::Bounds;
   TrainConfig c;
   c.train_data = s.requireString("train_data");
+  c.extra_train_data = s.getStrings("extra_train_data", {});
+  for (const auto& path : c.extra_train_data)
+    if (!fs::exists(path)) s.fail("extra_train_data", "file not found: " + path);
   c.val_data = s.requireString("val_data");
   c.cache_dir = s.getString("cache_dir", "");
   c.epochs = s.getInt("epochs", c.epochs, Bounds::between(1, 100000));
@@ -160,6 +164,55 @@ void writeHistory(const fs::path& out_dir, const std::vector<EpochRecord>& histo
   writePlots(out_dir, history);
 }
 
+// The training samples of one or more splits (train_data, then extra_train_data) as one index
+// range: sample i of the whole is sample i - offset of the split it falls in.
+class TrainSplits {
+ public:
+  TrainSplits(const std::vector<std::string>& files, const std::vector<fs::path>& caches) {
+    for (size_t k = 0; k < files.size(); ++k) {
+      offsets_.push_back(size_);
+      readers_.push_back(std::make_unique<data::WaypointReader>(files[k]));
+      features_.push_back(std::make_unique<FeatureCache>(caches[k]));
+      size_ += readers_.back()->size();
+    }
+  }
+  int64_t size() const { return size_; }
+
+  /// Features and targets of `indices`, grouped by split (the order inside a batch does not
+  /// change its loss); one split reads exactly as before.
+  std::pair<model::ViewFeatures, TargetBatch> read(const std::vector<int64_t>& indices,
+                                                   const model::PredictorOptions& shapes) const {
+    std::vector<std::vector<int64_t>> local(readers_.size());
+    for (const int64_t i : indices) {
+      const size_t k = static_cast<size_t>(std::upper_bound(offsets_.begin(), offsets_.end(), i) - offsets_.begin()) - 1;
+      local[k].push_back(i - offsets_[k]);
+    }
+    std::vector<torch::Tensor> rgb, depth, target, occupancy;
+    for (size_t k = 0; k < readers_.size(); ++k) {
+      if (local[k].empty()) continue;
+      const auto f = features_[k]->read(local[k], shapes);
+      const auto t = readTargetBatch(*readers_[k], local[k], false);
+      if (f.rgb.defined()) rgb.push_back(f.rgb);
+      depth.push_back(f.depth);
+      target.push_back(t.target);
+      occupancy.push_back(t.occupancy);
+    }
+    model::ViewFeatures f;
+    f.depth = depth.size() == 1 ? depth[0] : torch::cat(depth);
+    if (!rgb.empty()) f.rgb = rgb.size() == 1 ? rgb[0] : torch::cat(rgb);
+    TargetBatch t;
+    t.target = target.size() == 1 ? target[0] : torch::cat(target);
+    t.occupancy = occupancy.size() == 1 ? occupancy[0] : torch::cat(occupancy);
+    return {f, t};
+  }
+
+ private:
+  std::vector<std::unique_ptr<data::WaypointReader>> readers_;
+  std::vector<std::unique_ptr<FeatureCache>> features_;
+  std::vector<int64_t> offsets_;
+  int64_t size_ = 0;
+};
+
 }  // namespace
 
 std::vector<EpochRecord> trainWaypointPredictor(const model::WaypointModelConfig& model_config,
@@ -172,12 +225,25 @@ std::vector<EpochRecord> trainWaypointPredictor(const model::WaypointModelConfig
     const data::WaypointReader a(config.train_data), b(config.val_data);
     if (a.rig() != b.rig()) throw core::InputError("train and val data were rendered with different camera rigs");
     rig_json = a.rig().toJson();
+    // Several training rigs: the checkpoint records them all, as a JSON list (model::adaptRig).
+    std::vector<std::string> rigs{rig_json};
+    for (const auto& extra : config.extra_train_data) {
+      const auto r = data::WaypointReader(extra).rig().toJson();
+      if (std::find(rigs.begin(), rigs.end(), r) == rigs.end()) rigs.push_back(r);
+    }
+    if (rigs.size() > 1) {
+      rig_json = "[";
+      for (size_t i = 0; i < rigs.size(); ++i) rig_json += (i ? ", " : "") + rigs[i];
+      rig_json += "]";
+    }
   }
   auto model = model::buildSeededModel(model_config, config.seed);
   const std::string encoder_hash = model::encoderWeightsHash(*model);
   // The leader fills the caches; the others then find and reuse them.
   if (!dist.leader()) dist.barrier();
-  const fs::path train_cache = ensureFeatureCache(*model, config.train_data, cache_dir, config.feature_batch);
+  std::vector<fs::path> train_caches{ensureFeatureCache(*model, config.train_data, cache_dir, config.feature_batch)};
+  for (const auto& extra : config.extra_train_data)
+    train_caches.push_back(ensureFeatureCache(*model, extra, cache_dir, config.feature_batch));
   const fs::path val_cache = ensureFeatureCache(*model, config.val_data, cache_dir, config.feature_batch);
   if (dist.leader()) dist.barrier();
   auto& predictor = model->predictor();
@@ -230,9 +296,10 @@ std::vector<EpochRecord> trainWaypointPredictor(const model::WaypointModelConfig
     writeHistory(out_dir, history);
     spdlog::info("resuming after epoch {} ({} = {:.4f})", c.epoch, config.best_metric, best);
   }
-  const data::WaypointReader train_reader(config.train_data);
-  const FeatureCache train_features(train_cache);
-  const int64_t n = train_reader.size();
+  std::vector<std::string> train_files{config.train_data};
+  train_files.insert(train_files.end(), config.extra_train_data.begin(), config.extra_train_data.end());
+  const TrainSplits train_set(train_files, train_caches);
+  const int64_t n = train_set.size();
   if (n == 0) throw core::InputError("no training samples in " + config.train_data);
   const int64_t steps = (n + config.batch_size - 1) / config.batch_size;
   core::Progress progress("train_waypoint", static_cast<int64_t>(config.epochs - first_epoch + 1) * steps, "step", 5.0);
@@ -255,8 +322,7 @@ std::vector<EpochRecord> trainWaypointPredictor(const model::WaypointModelConfig
       optimizer.zero_grad();  // every step (WZ never called it)
       auto parts = torch::zeros({3});  // total, mse, occupancy of this shard
       if (!idx.empty()) {
-        const auto feats = train_features.read(idx, predictor->options);
-        const auto batch = readTargetBatch(train_reader, idx, false);
+        const auto [feats, batch] = train_set.read(idx, predictor->options);
         double blocked = -1;
         if (dist.active() && config.loss.occupancy_loss == OccupancyLoss::kBlocked) {
           auto count = (1.0 - batch.occupancy).sum().reshape({1});

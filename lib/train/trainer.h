@@ -30,6 +30,11 @@ namespace smartway::train {
 
 struct TrainConfig {
   std::string train_data;          ///< train split HDF5
+  /// More train splits, trained on together with train_data (`extra_train_data: [FILE, ...]`),
+  /// e.g. the same houses rendered with another camera rig: a rig-robust predictor
+  /// (configs/waypoint/turtlebot_mixed.yaml). Each has its own feature cache; the checkpoint
+  /// records every training rig.
+  std::vector<std::string> extra_train_data;
   std::string val_data;            ///< validation split HDF5 (val_unseen, as WZ selects)
   std::string cache_dir;           ///< feature cache folder ("" = <train_data's folder>/feature_cache)
   int epochs = 300;                ///< [1, 100000]

@@ -94,6 +94,29 @@ TEST(Checkpoint, AnotherRigIsRefusedByExactAndResizedByResize) {
   EXPECT_TRUE(own.resize);
 }
 
+// A checkpoint trained on two rigs (train.extra_train_data) changes rig for neither of them.
+TEST(Checkpoint, EveryTrainingRigOfAMixedCheckpointCountsAsItsOwn) {
+  auto exact_config = depthOnly();
+  exact_config.input_adapter = InputAdapter::kExact;
+  auto model = buildSeededModel(exact_config, 7);
+  const auto habitat = core::CameraRigConfig::fromConfig(core::Config::fromFile("configs/camera/r2r_habitat.yaml").root());
+  auto turtle = core::CameraRigConfig::fromConfig(core::Config::fromFile("configs/camera/turtlebot4_oakd_pro.yaml").root());
+  turtle.depth.height = 256;  // exact takes only the encoders' sizes
+  Checkpoint c;
+  c.camera_rig = "[" + habitat.toJson() + ", " + turtle.toJson() + "]";
+  ASSERT_EQ(trainingRigs(c).size(), 2u);
+  EXPECT_FALSE(adaptRig(*model, c, habitat).rig_changed);
+  EXPECT_FALSE(adaptRig(*model, c, turtle).rig_changed);
+  auto other = habitat;
+  other.camera_height_m = 0.9;
+  try {
+    adaptRig(*model, c, other);
+    FAIL();
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(" and "), std::string::npos) << e.what();  // both training rigs named
+  }
+}
+
 TEST(Checkpoint, TheRetiredAllowRigChangeFlagSaysWhereTheRuleWent) {
   const auto cfg = core::Config::fromString("eval: {allow_rig_change: true}\n");
   try {

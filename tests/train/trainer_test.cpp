@@ -4,9 +4,11 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include <cmath>
 #include <functional>
 
 #include "core/atomic_file.h"
+#include "core/config.h"
 #include "core/errors.h"
 #include "fixture.h"
 #include "model/weights.h"
@@ -137,6 +139,24 @@ TEST(Trainer, NanLossStopsWithoutOverwritingCheckpoints) {
   const auto ck = model::loadCheckpoint(dir / "checkpoints/latest.pt");
   for (const auto& [k, v] : ck.predictor) ASSERT_TRUE(torch::isfinite(v).all().item<bool>()) << k;
   EXPECT_GE(fs::last_write_time(dir / "checkpoints/latest.pt"), before);
+}
+
+// extra_train_data trains on more splits at once (their own feature caches); one rig stays one.
+TEST(Trainer, ExtraTrainSplitsTrainTogether) {
+  smartway::testing::TempDir dir;
+  const auto alone = trainWaypointPredictor(fixture::modelConfig(), fixture::modelYaml(), fixture::trainConfig(1),
+                                            dir / "alone", false);
+  auto both = fixture::trainConfig(1);
+  both.extra_train_data = {(fixture::dataDir() / "val_unseen.h5").string()};
+  const auto mixed = trainWaypointPredictor(fixture::modelConfig(), fixture::modelYaml(), both, dir / "mixed", false);
+  ASSERT_EQ(mixed.size(), 1u);
+  EXPECT_TRUE(std::isfinite(mixed[0].train_loss));
+  EXPECT_NE(mixed[0].train_loss, alone[0].train_loss);  // the extra samples were read
+  const auto c = model::loadCheckpoint(dir / "mixed/checkpoints/latest.pt");
+  EXPECT_EQ(model::trainingRigs(c).size(), 1u);  // the same rig twice is one rig
+  const auto cfg = core::Config::fromString("train_data: " + both.train_data + "\nval_data: " + both.val_data +
+                                            "\nextra_train_data: [/nonexistent.h5]\n");
+  EXPECT_THROW(TrainConfig::fromConfig(cfg.root()), core::ConfigError);
 }
 
 }  // namespace
