@@ -6,3 +6,4 @@
 include: turtlebot.yaml
 train:
   extra_train_data: [runs/demo/waypoints/train.h5]
+  epochs: 12            # twice the samples per epoch: about the same 800 steps as turtlebot.yaml

@@ -334,6 +334,7 @@ ReportSummary writeReport(const ReportConfig& c) {
   // Table II layout.
   std::vector<Row> wp;
   addWaypointRows(wp, run / "eval", "", "trained predictor", true);
+  addWaypointRows(wp, run / "eval_mixed_habitat", "mixed_", "rig-robust predictor (both cameras)", false);
   summary.waypoint_rows = static_cast<int>(wp.size());
   for (auto& r : publishedWaypointRows()) wp.push_back(r);
   md += "## Waypoints (Table II layout, unseen houses)\n\n" + mdTable(kWaypointColumns, wp) + "\n";
@@ -343,6 +344,7 @@ ReportSummary writeReport(const ReportConfig& c) {
   addWaypointRows(robot_wp, run / "eval_turtlebot", "turtlebot_", "robot-matched predictor", true);
   addWaypointRows(robot_wp, run / "eval_turtlebot_habitat_predictor", "turtlebot_habitat_", "habitat-camera predictor (resized)",
                   false);
+  addWaypointRows(robot_wp, run / "eval_mixed_turtlebot", "turtlebot_mixed_", "rig-robust predictor (both cameras)", false);
   summary.robot_waypoint_rows = static_cast<int>(robot_wp.size());
   if (!robot_wp.empty())
     md += "## Waypoints on the TurtleBot 4 / OAK-D Pro camera (unseen houses)\n\n" + mdTable(kWaypointColumns, robot_wp) + "\n";

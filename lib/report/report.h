@@ -11,6 +11,7 @@
 //   vln/<run>/metrics.json, episodes.jsonl, vis/, traces/      (Table I layout, episode viewer;
 //                           runs of protocol robot: Table IV layout)
 //   eval_turtlebot/, eval_turtlebot_habitat_predictor/         (waypoints on the TurtleBot camera)
+//   eval_mixed_turtlebot/, eval_mixed_habitat/                 (the rig-robust predictor, when run)
 // Every number comes from those files; a missing part is reported as not run. The published rows
 // (SmartWay Tables I and II, MP3D val-unseen; Table IV, the real robot) stand beside the measured ones, marked published.
 #include <filesystem>

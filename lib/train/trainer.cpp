@@ -45,6 +45,16 @@ TrainConfig TrainConfig::fromConfig(const core::ConfigSection& s) {
   c.seed = static_cast<uint64_t>(s.getInt("seed", 0, Bounds::atLeast(0)));
   c.feature_batch = s.getInt("feature_batch", c.feature_batch, Bounds::between(1, 1024));
   c.checkpoint_every = s.getInt("checkpoint_every", c.checkpoint_every, Bounds::between(1, 100000));
+  if (!c.cache_dir.empty()) {  // one folder for every split's cache: their file names must differ
+    std::vector<std::string> stems{fs::path(c.train_data).stem().string(), fs::path(c.val_data).stem().string()};
+    for (const auto& path : c.extra_train_data) {
+      const auto stem = fs::path(path).stem().string();
+      if (std::find(stems.begin(), stems.end(), stem) != stems.end())
+        s.fail("extra_train_data", path + " has the file name of another split, and cache_dir puts every split's feature "
+                                   "cache in one folder; leave cache_dir unset (each split caches beside its file)");
+      stems.push_back(stem);
+    }
+  }
   for (const auto* path : {&c.train_data, &c.val_data})
     if (!fs::exists(*path)) s.fail(path == &c.train_data ? "train_data" : "val_data", "file not found: " + *path);
   return c;
@@ -242,8 +252,11 @@ std::vector<EpochRecord> trainWaypointPredictor(const model::WaypointModelConfig
   // The leader fills the caches; the others then find and reuse them.
   if (!dist.leader()) dist.barrier();
   std::vector<fs::path> train_caches{ensureFeatureCache(*model, config.train_data, cache_dir, config.feature_batch)};
+  // Each extra split caches beside its own file (two splits' caches in one folder would share
+  // a name when their files do, train.h5 and train.h5).
   for (const auto& extra : config.extra_train_data)
-    train_caches.push_back(ensureFeatureCache(*model, extra, cache_dir, config.feature_batch));
+    train_caches.push_back(ensureFeatureCache(*model, extra, config.cache_dir.empty() ? defaultFeatureCacheDir(extra) : cache_dir,
+                                              config.feature_batch));
   const fs::path val_cache = ensureFeatureCache(*model, config.val_data, cache_dir, config.feature_batch);
   if (dist.leader()) dist.barrier();
   auto& predictor = model->predictor();
