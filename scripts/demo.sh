@@ -153,9 +153,16 @@ robot robot_oracle_predicted "$ROBOT_CONFIG" oracle predicted "$ROBOT_CKPT"
 robot robot_oracle_habitat_predictor "$ROBOT_CONFIG" oracle predicted "$OUT/train/checkpoints/best.pt"
 robot robot_oracle_free_space "$ROBOT_CONFIG" oracle free_space "$ROBOT_CKPT"
 robot robot_oracle_graph "$ROBOT_CONFIG" oracle graph "$ROBOT_CKPT"
-echo "== eval_vln, robot protocol, Table IV: the $ROBOT_NAV navigator with and without backtracking"
-robot "robot_${ROBOT_NAV}_backtrack" "$ROBOT_NAV_CONFIG" "$ROBOT_NAV" predicted "$ROBOT_CKPT" --set navigator.backtrack=last
-robot "robot_${ROBOT_NAV}_no_backtrack" "$ROBOT_NAV_CONFIG" "$ROBOT_NAV" predicted "$ROBOT_CKPT" --set navigator.backtrack=off
+# The landmark navigator never backtracks (lib/nav/navigator.cpp says why): offline, Table IV
+# has its one row; the MLLM navigator gives both.
+if [[ $ROBOT_NAV == mllm ]]; then
+  echo "== eval_vln, robot protocol, Table IV: the MLLM navigator with and without backtracking"
+  robot robot_mllm_backtrack "$ROBOT_NAV_CONFIG" mllm predicted "$ROBOT_CKPT" --set navigator.backtrack=last
+  robot robot_mllm_no_backtrack "$ROBOT_NAV_CONFIG" mllm predicted "$ROBOT_CKPT" --set navigator.backtrack=off
+else
+  echo "== eval_vln, robot protocol, Table IV: the landmark navigator (no backtracking)"
+  robot robot_landmark_no_backtrack "$ROBOT_CONFIG" landmark predicted "$ROBOT_CKPT"
+fi
 /usr/bin/python3 - "$OUT" <<'PY'
 import json, sys
 out = sys.argv[1]

@@ -111,13 +111,12 @@ class OracleNavigator : public Navigator {
   double radius_ = 3.0;
 };
 
-// The offline instruction follower. Its backtrack (ours, with `backtrack: last | any`, so Table
-// IV's with / without rows differ offline too): once a landmark was seen, two moves in a row whose
-// views show none of the remaining ones return to where the last move began (never twice in a row).
+// The offline instruction follower. It never backtracks: a rule of ours that returned after two
+// moves without a remaining landmark cost SR everywhere it was tried (robot protocol 28 -> 12,
+// opennav 30 -> 25), so Table IV's backtracking row needs the MLLM navigator.
 class LandmarkNavigator : public Navigator {
  public:
-  LandmarkNavigator(std::shared_ptr<const Tagger> tagger, BacktrackMode backtrack)
-      : tagger_(std::move(tagger)), backtrack_(backtrack) {}
+  explicit LandmarkNavigator(std::shared_ptr<const Tagger> tagger) : tagger_(std::move(tagger)) {}
   std::string name() const override { return "landmark"; }
   const Tagger* tagger() const override { return tagger_.get(); }
   void beginEpisode(const Episode& episode, const SceneAssets&, double) override {
@@ -125,14 +124,9 @@ class LandmarkNavigator : public Navigator {
     turn_ = instructionFirstTurn(episode.instruction);
     next_ = 0;
     reached_last_ = false;
-    lost_moves_ = 0;
   }
   Decision decide(const Observation& o) override {
     if ((reached_last_ && o.stop_allowed) || o.candidates.empty()) return {Decision::Kind::kStop, -1};
-    if (backtrack_ != BacktrackMode::kOff && lost_moves_ >= 2 && !o.history.empty() && !o.history.back().backtrack) {
-      lost_moves_ = 0;
-      return {Decision::Kind::kBacktrack, -1, static_cast<int>(o.history.size()) - 1};
-    }
     const double deg = 180.0 / core::kPi;
     int best = 0;
     double best_score = -1e9;
@@ -153,25 +147,17 @@ class LandmarkNavigator : public Navigator {
     }
     // Advance past the landmarks the chosen view shows; STOP next step after the last one.
     const auto& tags = o.candidates[static_cast<size_t>(best)].tags;
-    const size_t before = next_;
     while (next_ < landmarks_.size() && std::find(tags.begin(), tags.end(), landmarks_[next_]) != tags.end()) ++next_;
-    const bool any_landmark = std::any_of(landmarks_.begin() + static_cast<std::ptrdiff_t>(before), landmarks_.end(),
-                                          [&](const std::string& l) { return std::find(tags.begin(), tags.end(), l) != tags.end(); });
-    // Lost counts only once the instruction was being followed (a landmark seen): before that
-    // no view is a wrong turn yet.
-    lost_moves_ = next_ > 0 && next_ < landmarks_.size() && !any_landmark ? lost_moves_ + 1 : 0;
     reached_last_ = !landmarks_.empty() && next_ == landmarks_.size();
     return {Decision::Kind::kMove, best};
   }
 
  private:
   std::shared_ptr<const Tagger> tagger_;
-  BacktrackMode backtrack_;
   std::vector<std::string> landmarks_;
   std::string turn_;
   size_t next_ = 0;
   bool reached_last_ = false;
-  int lost_moves_ = 0;  ///< moves in a row whose view showed no remaining landmark
 };
 
 std::vector<std::string> words(const std::string& text) {
@@ -222,7 +208,7 @@ std::unique_ptr<Navigator> makeNavigator(const NavigatorConfig& c, const Navigat
     if (!context.llm) throw std::logic_error("makeNavigator: the mllm navigator needs an llm::Client");
     return std::make_unique<MllmNavigator>(c, context.llm, tagger, context.trace_dir);
   }
-  return std::make_unique<LandmarkNavigator>(tagger, c.backtrack);
+  return std::make_unique<LandmarkNavigator>(tagger);
 }
 
 }  // namespace smartway::nav

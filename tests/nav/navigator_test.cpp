@@ -61,41 +61,5 @@ TEST(Navigator, LandmarkFollowsTheInstructionBetterThanRandom) {
   EXPECT_LT(landmark.result().ne, random.result().ne);
 }
 
-// Once a landmark was seen, two moves in a row whose views show none of the remaining ones:
-// backtrack to where the last move began, unless backtrack: off.
-TEST(Navigator, LandmarkBacktracksWhenItLosesTheLandmarks) {
-  const auto& w = fixture::world();
-  SceneCacheOptions so;
-  so.scenes_dir = w.scenes();
-  SceneCache cache(so);
-  auto e = w.episodes.front();
-  e.instruction = "Walk past the sofa and stop at the fridge.";
-  auto run = [&](const char* mode) {
-    auto config = NavigatorConfig::ofType("landmark", 0);
-    config.backtrack = std::string(mode) == "off" ? BacktrackMode::kOff : BacktrackMode::kLast;
-    auto n = makeNavigator(config);
-    n->beginEpisode(e, *cache.get(e.scene_id), 3.0);
-    Observation o;
-    const std::vector<Candidate> lost{Candidate{0.1, 1.0, {}, 1.f, {"chair"}, {}}, Candidate{1.0, 2.0, {}, 1.f, {"table"}, {}}};
-    std::vector<Decision::Kind> kinds;
-    for (int step = 0; step < 6; ++step) {
-      o.step = step;
-      o.candidates = lost;  // the sofa once, at step 1; the fridge never
-      if (step == 1) o.candidates[1].tags = {"sofa"};
-      const auto d = n->decide(o);
-      kinds.push_back(d.kind);
-      if (d.kind == Decision::Kind::kBacktrack) EXPECT_EQ(d.backtrack_to, static_cast<int>(o.history.size()) - 1);
-      HistoryEntry h;
-      h.backtrack = d.kind == Decision::Kind::kBacktrack;
-      o.history.push_back(h);
-    }
-    return kinds;
-  };
-  using K = Decision::Kind;
-  // Nothing seen at step 0 is not yet lost; after the sofa, steps 2 and 3 show no fridge.
-  EXPECT_EQ(run("last"), (std::vector<K>{K::kMove, K::kMove, K::kMove, K::kMove, K::kBacktrack, K::kMove}));
-  EXPECT_EQ(run("off"), (std::vector<K>(6, K::kMove)));
-}
-
 }  // namespace
 }  // namespace smartway::nav
