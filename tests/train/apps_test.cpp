@@ -77,6 +77,8 @@ TEST(TrainApps, EveryShippedWaypointConfigResolves) {
   for (const auto& entry : fs::directory_iterator("configs/waypoint")) {
     std::vector<std::string> sets{"train.train_data=" + (fixture::dataDir() / "train.h5").string(),
                                   "train.val_data=" + (fixture::dataDir() / "val_unseen.h5").string()};
+    if (entry.path().stem() == "turtlebot_mixed")  // its second split is the demo's, absent here
+      sets.push_back("train.extra_train_data=[" + (fixture::dataDir() / "train.h5").string() + "]");
     if (entry.path().stem() == "smartway_bf16") {
       // Asks for bf16: refused where it is emulated (the tests pin SMARTWAY_CPU_BF16=0), unless allowed.
       const auto refused = core::Config::fromFile(entry.path().string(), sets);
