@@ -34,16 +34,28 @@ std::unique_ptr<WaypointModel> modelFromCheckpoint(const Checkpoint& c) {
   return model;
 }
 
-std::vector<core::CameraRigConfig> trainingRigs(const Checkpoint& c) {
+namespace {
+// A checkpoint's `camera_rig` text: one rig's JSON, a JSON list of them, or "" (none recorded).
+std::vector<core::CameraRigConfig> rigsOfJson(const std::string& text) {
   std::vector<core::CameraRigConfig> rigs;
-  if (c.camera_rig.empty()) return rigs;
-  const auto j = nlohmann::json::parse(c.camera_rig, nullptr, /*allow_exceptions=*/false);
+  if (text.empty()) return rigs;
+  const auto j = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
   if (j.is_array())
     for (const auto& r : j) rigs.push_back(core::CameraRigConfig::fromJson(r.dump()));
   else
-    rigs.push_back(core::CameraRigConfig::fromJson(c.camera_rig));
+    rigs.push_back(core::CameraRigConfig::fromJson(text));
   return rigs;
 }
+
+// "habitat ... and turtlebot ..." for messages.
+std::string describeRigs(const std::vector<core::CameraRigConfig>& rigs) {
+  std::string names;
+  for (const auto& r : rigs) names += (names.empty() ? "" : " and ") + r.describe();
+  return names;
+}
+}  // namespace
+
+std::vector<core::CameraRigConfig> trainingRigs(const Checkpoint& c) { return rigsOfJson(c.camera_rig); }
 
 RigAdaptation adaptRig(const WaypointModel& model, const Checkpoint& c, const core::CameraRigConfig& rig) {
   RigAdaptation a;
@@ -51,8 +63,7 @@ RigAdaptation adaptRig(const WaypointModel& model, const Checkpoint& c, const co
   if (!c.camera_rig.empty()) {
     const auto trained = trainingRigs(c);
     a.rig_changed = std::find(trained.begin(), trained.end(), rig) == trained.end();
-    std::string names;
-    for (const auto& t : trained) names += (names.empty() ? "" : " and ") + t.describe();
+    const std::string names = describeRigs(trained);
     if (a.rig_changed && model.config().input_adapter == InputAdapter::kExact)
       throw core::InputError("the images come from another camera rig than the checkpoint was trained on (trained: " +
                              names + "; now: " + rig.describe() +
@@ -73,12 +84,7 @@ std::string RigAdaptation::toJson(const core::CameraRigConfig& evaluation_rig, I
 
 std::string RigAdaptation::describe(const core::CameraRigConfig& evaluation_rig) const {
   if (!rig_changed && !resize) return "";
-  std::string trained;
-  if (rig_changed) {
-    Checkpoint c;
-    c.camera_rig = training_rig;
-    for (const auto& t : trainingRigs(c)) trained += (trained.empty() ? "" : " and ") + t.describe();
-  }
+  const std::string trained = rig_changed ? describeRigs(rigsOfJson(training_rig)) : "";
   std::string s = rig_changed ? "another camera rig than training's (trained: " + (trained.empty() ? "?" : trained) +
                                     "; now: " + evaluation_rig.describe() + ")"
                               : "camera " + evaluation_rig.describe();
