@@ -11,6 +11,7 @@
 #include "core/errors.h"
 #include "core/image.h"
 #include "model/checkpoint.h"
+#include "model/panorama_predictor.h"
 #include "model/waypoint_model.h"
 #include "nav/mllm_navigator.h"
 #include "nav/robot_state.h"
@@ -97,11 +98,13 @@ RobotAction navigateStep(const RobotStepConfig& c, const fs::path& images_dir, c
 
   RunnerConfig runner = c.runner;
   std::unique_ptr<model::WaypointModel> model;
+  std::unique_ptr<model::PanoramaPredictor> predictor;
   if (c.candidates == CandidateSource::kPredicted) {
     const auto checkpoint = model::loadCheckpoint(c.checkpoint);
     model = model::modelFromCheckpoint(checkpoint);
     const auto adapted = model::adaptRig(*model, checkpoint, runner.rig);
     if (const auto what = adapted.describe(runner.rig); !what.empty()) spdlog::info("navigate_step: {}", what);
+    predictor = std::make_unique<model::PanoramaPredictor>(*model);
   }
   Observation o;
   o.step = state.step;
@@ -109,7 +112,7 @@ RobotAction navigateStep(const RobotStepConfig& c, const fs::path& images_dir, c
   o.yaw = state.yaw;
   o.instruction = state.instruction;
   o.history = state.history;
-  o.candidates = panoramaCandidates(c.candidates, model.get(), rgb, depth, runner, state.position, state.yaw);
+  o.candidates = panoramaCandidates(c.candidates, predictor.get(), rgb, depth, runner, state.position, state.yaw);
   // Each candidate's picture: the captured view nearest its bearing.
   auto tagger = makeTagger(c.navigator.tagger);
   for (auto& cand : o.candidates) {

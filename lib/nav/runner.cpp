@@ -1,7 +1,5 @@
 #include "nav/runner.h"
 
-#include <torch/torch.h>
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -10,7 +8,7 @@
 #include "core/errors.h"
 #include "core/polar_grid.h"
 #include "data/baselines.h"
-#include "model/waypoint_model.h"
+#include "model/panorama_predictor.h"
 
 namespace smartway::nav {
 using Clock = std::chrono::steady_clock;
@@ -130,26 +128,18 @@ sim::CameraPose facing(const core::Vec3& at, double yaw, double bearing_rad, con
 
 }  // namespace
 
-std::vector<Candidate> panoramaCandidates(CandidateSource source, const model::WaypointModel* model,
+std::vector<Candidate> panoramaCandidates(CandidateSource source, const model::PanoramaPredictor* predictor,
                                           const std::vector<core::ImageU8>& rgb, const std::vector<core::ImageF32>& depth,
-                                          const RunnerConfig& config, const core::Vec3& at, double yaw, double* encode_s,
-                                          double* predict_s) {
+                                          const RunnerConfig& config, const core::Vec3& at, double yaw,
+                                          model::PredictionTiming* timing) {
   if (source == CandidateSource::kGraph) throw std::logic_error("panoramaCandidates: graph candidates need the scene's graph");
   if (source != CandidateSource::kPredicted) {
     const auto map = source == CandidateSource::kUniform ? data::uniformPriorMap() : data::freeSpaceMap(depth, config.rig);
     return baselineCandidates(map, at, yaw);
   }
-  if (!model) throw std::logic_error("panoramaCandidates: predicted candidates need a waypoint model");
-  auto t0 = Clock::now();
-  torch::NoGradGuard no_grad;
-  const auto input = model::panoramaTensors(rgb, depth);
-  const auto features = model->encode(input.rgb, input.depth);
-  if (encode_s) *encode_s += seconds(t0);
-  t0 = Clock::now();
-  const auto logits = model->predict(features);
+  if (!predictor) throw std::logic_error("panoramaCandidates: predicted candidates need a waypoint predictor");
   std::vector<Candidate> out;
-  for (const auto& w : model->waypoints(logits[0])) out.push_back(fromCell(w.row, w.column, at, yaw, w.score));
-  if (predict_s) *predict_s += seconds(t0);
+  for (const auto& w : predictor->predict(rgb, depth, timing)) out.push_back(fromCell(w.row, w.column, at, yaw, w.score));
   return out;
 }
 
@@ -187,11 +177,11 @@ int firstClockwise(const std::vector<Candidate>& candidates) {
 }
 }  // namespace
 
-EpisodeResult runEpisode(const Episode& episode, const SceneAssets& scene, const model::WaypointModel* model,
+EpisodeResult runEpisode(const Episode& episode, const SceneAssets& scene, const model::PanoramaPredictor* predictor,
                          Navigator& navigator, const RunnerConfig& config) {
   const auto start = Clock::now();
-  if (config.candidates == CandidateSource::kPredicted && !model)
-    throw std::logic_error("runEpisode: predicted candidates need a waypoint model");
+  if (config.candidates == CandidateSource::kPredicted && !predictor)
+    throw std::logic_error("runEpisode: predicted candidates need a waypoint predictor");
   const sim::NavMesh& navmesh = *scene.navmesh;
   sim::Agent agent(navmesh, config.agent);
   const auto snapped = navmesh.snap(episode.start_position);
@@ -222,15 +212,18 @@ EpisodeResult runEpisode(const Episode& episode, const SceneAssets& scene, const
       rec.candidates = graphCandidates(scene, agent.position(), agent.yaw(), config.graph_snap_m);
       if (config.keep_panorama_px > 0 || images == CandidateImages::kNearestView)
         views = scene.renderer->renderPanorama(agent.position(), agent.yaw(), config.rig, true, false).rgb;
+      rec.render_s = seconds(t);
     } else {
       // RGB only for a model that looks at it (the baselines and depth-only heads do not), a
       // navigator shown the views, or a panorama kept for the report.
-      const bool rgb = (config.candidates == CandidateSource::kPredicted && model->rgbEncoder() != nullptr) ||
+      const bool rgb = (config.candidates == CandidateSource::kPredicted && predictor->needsRgb()) ||
                        config.keep_panorama_px > 0 || images == CandidateImages::kNearestView;
       auto pano = scene.renderer->renderPanorama(agent.position(), agent.yaw(), config.rig, rgb, true);
       rec.render_s = seconds(t);
-      rec.candidates = panoramaCandidates(config.candidates, model, pano.rgb, pano.depth, config, agent.position(),
-                                          agent.yaw(), &rec.encode_s, &rec.predict_s);
+      model::PredictionTiming timing;
+      rec.candidates = panoramaCandidates(config.candidates, predictor, pano.rgb, pano.depth, config, agent.position(),
+                                          agent.yaw(), &timing);
+      rec.wait_s = timing.wait_s, rec.encode_s = timing.encode_s, rec.predict_s = timing.predict_s;
       views = std::move(pano.rgb);
     }
     if (config.keep_panorama_px > 0) rec.panorama = panoramaStrip(views, config.keep_panorama_px);
@@ -248,11 +241,13 @@ EpisodeResult runEpisode(const Episode& episode, const SceneAssets& scene, const
       for (auto& cand : rec.candidates)
         cand.image = scene.renderer->renderRgb(facing(agent.position(), agent.yaw(), cand.bearing_rad, config), config.rig.rgb);
     }
+    rec.images_s = seconds(t);
+    t = Clock::now();
     if (tagger)
       for (auto& cand : rec.candidates)
         cand.tags = tagger->tags({&scene, facing(agent.position(), agent.yaw(), lookBearing(cand), config), config.rig.rgb.hfov_deg,
                                   cand.image.empty() ? nullptr : &cand.image});
-    rec.render_s += seconds(t);
+    rec.tag_s = seconds(t);
     t = Clock::now();
     Observation obs{step, agent.position(), agent.yaw(), episode.instruction, rec.candidates, history,
                     step >= config.stop_from_step};

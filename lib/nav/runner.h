@@ -49,7 +49,8 @@ namespace smartway::core {
 class ConfigSection;
 }
 namespace smartway::model {
-class WaypointModel;
+class PanoramaPredictor;
+struct PredictionTiming;
 }
 
 namespace smartway::nav {
@@ -90,7 +91,10 @@ struct StepRecord {
   core::Vec3 backtrack_target;        ///< kBacktrack: the viewpoint returned to
   core::ImageU8 panorama;             ///< keep_panorama_px > 0: views 0..11 left to right (view 0 = ahead)
   int sub_steps = 0, collisions = 0;
-  double render_s = 0, encode_s = 0, predict_s = 0, navigate_s = 0, move_s = 0;  ///< seconds
+  /// Seconds: the panorama's render; the predictor's queue wait and this panorama's share of its
+  /// batch's encoders and head (model/panorama_predictor.h); the candidates' own images, their
+  /// tags, the navigator's decision and the move.
+  double render_s = 0, wait_s = 0, encode_s = 0, predict_s = 0, images_s = 0, tag_s = 0, navigate_s = 0, move_s = 0;
 };
 
 struct EpisodeResult {
@@ -107,16 +111,16 @@ struct EpisodeResult {
   double seconds = 0;
 };
 
-/// The candidates of a panorama's views at pose (at, yaw): predicted (needs `model`), uniform or
-/// free_space (graph candidates need the scene: runEpisode). Adds encode / predict seconds.
-std::vector<Candidate> panoramaCandidates(CandidateSource source, const model::WaypointModel* model,
+/// The candidates of a panorama's views at pose (at, yaw): predicted (needs `predictor`), uniform
+/// or free_space (graph candidates need the scene: runEpisode). `timing`: the predictor's.
+std::vector<Candidate> panoramaCandidates(CandidateSource source, const model::PanoramaPredictor* predictor,
                                           const std::vector<core::ImageU8>& rgb, const std::vector<core::ImageF32>& depth,
                                           const RunnerConfig& config, const core::Vec3& at, double yaw,
-                                          double* encode_s = nullptr, double* predict_s = nullptr);
+                                          model::PredictionTiming* timing = nullptr);
 
-/// Runs one episode. `model` is needed for predicted candidates (shared, const; thread-safe).
+/// Runs one episode. `predictor` is needed for predicted candidates (shared by every worker).
 /// InputError for a start off the navmesh or graph candidates on a scene without a graph.
-EpisodeResult runEpisode(const Episode& episode, const SceneAssets& scene, const model::WaypointModel* model,
+EpisodeResult runEpisode(const Episode& episode, const SceneAssets& scene, const model::PanoramaPredictor* predictor,
                          Navigator& navigator, const RunnerConfig& config);
 
 }  // namespace smartway::nav

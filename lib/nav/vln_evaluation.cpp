@@ -22,6 +22,7 @@
 #include "core/image.h"
 #include "llm/client.h"
 #include "model/checkpoint.h"
+#include "model/panorama_predictor.h"
 #include "nav/top_down.h"
 
 namespace smartway::nav {
@@ -39,6 +40,7 @@ VlnEvalConfig VlnEvalConfig::fromConfig(const core::ConfigSection& root) {
   if (const auto shard = e.getString("shard", ""); !shard.empty()) c.subset = parseShard(shard, c.subset);  // "i/n"
   c.checkpoint = root.getString("checkpoint", "");
   c.runner = RunnerConfig::fromConfig(root.section("vln"), root);
+  c.batch_panoramas = root.section("vln").getInt("batch_panoramas", 0, core::Bounds::between(0, 256));
   c.navigator = NavigatorConfig::fromConfig(root.section("navigator"));
   if (c.navigator.type == "mllm") c.llm = llm::ClientConfig::fromConfig(root.section("llm"));
   c.workers = root.getInt("workers", 1, core::Bounds::between(1, 256));
@@ -103,8 +105,8 @@ nlohmann::json resultJson(const EpisodeResult& r) {
                        {"tags", c.tags}});
     steps.push_back({{"position", core::vec3Json(s.position)}, {"yaw", s.yaw}, {"candidates", cands},
                      {"action", decisionName(s.decision.kind)}, {"candidate", s.decision.candidate}, {"sub_steps", s.sub_steps}, {"collisions", s.collisions},
-                     {"seconds", {{"render", s.render_s}, {"encode", s.encode_s}, {"predict", s.predict_s},
-                                  {"navigate", s.navigate_s}, {"move", s.move_s}}}});
+                     {"seconds", {{"render", s.render_s}, {"wait", s.wait_s}, {"encode", s.encode_s}, {"predict", s.predict_s},
+                                  {"images", s.images_s}, {"tag", s.tag_s}, {"navigate", s.navigate_s}, {"move", s.move_s}}}});
   }
   nlohmann::json j{{"episode_id", r.episode_id}, {"scene_id", r.scene_id}, {"metrics", episodeMetricsJson(r.metrics)},
                    {"stop_called", r.stop_called}, {"actions", r.actions}, {"path", path},
@@ -210,6 +212,7 @@ VlnEvalSummary runVlnEvaluation(const VlnEvalConfig& c, const fs::path& out_dir)
   const auto all = loadEpisodes(c.episodes_file, c.gt_file);
   const auto episodes = selectEpisodes(all, c.subset);
   std::unique_ptr<model::WaypointModel> model;
+  std::unique_ptr<model::PanoramaPredictor> predictor;
   RunnerConfig runner = c.runner;
   model::RigAdaptation adapted;
   if (runner.candidates == CandidateSource::kPredicted) {
@@ -217,6 +220,9 @@ VlnEvalSummary runVlnEvaluation(const VlnEvalConfig& c, const fs::path& out_dir)
     model = model::modelFromCheckpoint(checkpoint);
     adapted = model::adaptRig(*model, checkpoint, runner.rig);
     if (const auto what = adapted.describe(runner.rig); !what.empty()) spdlog::warn("eval_vln: {}", what);
+    model::PanoramaPredictorOptions po;
+    po.max_batch = c.batch_panoramas;
+    predictor = std::make_unique<model::PanoramaPredictor>(*model, po);
   }
   fs::create_directories(out_dir);
   const fs::path jsonl = out_dir / "episodes.jsonl";
@@ -264,7 +270,7 @@ VlnEvalSummary runVlnEvaluation(const VlnEvalConfig& c, const fs::path& out_dir)
         const bool vis = static_cast<int>(i) < c.vis_episodes;
         RunnerConfig episode_runner = runner;
         if (vis) episode_runner.keep_panorama_px = c.vis_panorama_px;
-        const auto result = runEpisode(e, *scene, model.get(), *navigator, episode_runner);
+        const auto result = runEpisode(e, *scene, predictor.get(), *navigator, episode_runner);
         record = resultJson(result);
         record["instruction"] = e.instruction;
         if (vis) {

@@ -3,7 +3,9 @@
 // writes datasets.
 //
 // What eval_vln runs: a set of episodes through the runner with one navigator per worker,
-// scenes and the waypoint model shared. The run folder:
+// scenes shared, and one predictor service (model/panorama_predictor.h) that runs the waypoint
+// model on the panoramas of every worker in batches, with all intra-op threads; the workers
+// render, navigate and move. The run folder:
 //   episodes.jsonl  one line per finished episode, appended (and flushed) as it ends: id, scene,
 //                   metrics, the full path, the actions, candidates per step, timings, the
 //                   navigator's counters (LLM calls, tokens, cost_usd, re-asks, fallbacks,
@@ -42,6 +44,8 @@ struct VlnEvalConfig {
   NavigatorConfig navigator;
   llm::ClientConfig llm;              ///< navigator.type mllm: the `llm` section
   int workers = 1;                    ///< episodes in parallel, [1, 256]
+  int batch_panoramas = 0;            ///< `vln.batch_panoramas`: the predictor service's batch (all
+                                      ///< workers' queued panoramas), 0 = what the queue holds, [0, 256]
   int vis_episodes = 20;              ///< top-down pictures of the first N episodes, [0, 100000]
   int vis_panorama_px = 96;           ///< their steps' panoramas, this many pixels high (0: none), [0, 1024]
 

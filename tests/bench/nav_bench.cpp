@@ -1,11 +1,19 @@
-// Episode throughput of the navigation loop: the oracle navigator with the trained-size
-// depth-only predictor's candidates (random weights: the timing does not depend on them) on
-// 16 episodes in two procedural houses, 1 and 2 workers, and where a step's time goes (render,
-// encode, predict with NMS, navigate, move). The predictor runs once per pose by construction.
+// Episode throughput of the navigation loop on 16 episodes in two procedural houses, with the
+// trained-size depth-only and SmartWay predictors (random weights: the timing does not depend
+// on them) behind eval_vln's one predictor service (model/panorama_predictor.h):
+//   OraclePredicted   the oracle navigator, 1 and 2 workers: episodes/min, where a step's time
+//                     goes (render, queue wait, encode and predict shares, candidate images, tags,
+//                     navigate, move), the CPU seconds a step costs, and model_ms, the same
+//                     model's encoders and head on one panorama called directly in this process
+//                     (what bench_model times), so encode_vs_model is the step's overhead
+//   MllmLoopback500ms the MLLM navigator against a loopback server answering after 500 ms, beside
+//                     the bound the hardware allows: min(workers x the one-worker rate,
+//                     cores / CPU seconds per episode), from the CPU time this run measured
 //   build/bin/bench_nav --benchmark_counters_tabular=true
 #include <benchmark/benchmark.h>
 #include <torch/torch.h>
 
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <fstream>
@@ -16,6 +24,9 @@
 #include "core/hash.h"
 #include "data/nav_graph.h"
 #include "model/checkpoint.h"
+#include "core/cpu.h"
+#include "model/panorama_predictor.h"
+#include "model/waypoint_model.h"
 #include "model/weights.h"
 #include "nav/episode_generator.h"
 #include "nav/vln_evaluation.h"
@@ -28,7 +39,7 @@ namespace fs = std::filesystem;
 namespace {
 struct World {
   fs::path dir = fs::temp_directory_path() / ("smartway_bench_nav_" + std::to_string(::getpid()));
-  fs::path checkpoint = dir / "model.pt";
+  fs::path depth_only = dir / "depth_only.pt", smartway = dir / "smartway.pt";
   World() {
     std::vector<nav::Episode> episodes;
     sim::HouseGeneratorConfig hc;
@@ -50,11 +61,16 @@ struct World {
       episodes.insert(episodes.end(), found.begin(), found.end());
     }
     nav::writeEpisodes(episodes, dir / "val.json.gz", dir / "val_gt.json.gz");
-    const std::string yaml = "rgb_encoder: none\nfusion: depth_only\nrandom_init: true\n";
+    saveRandom(depth_only, "rgb_encoder: none\nfusion: depth_only\nrandom_init: true\n");
+    saveRandom(smartway, "rgb_encoder: dinov2_vits14_reg\nfusion: cross_attention\nrandom_init: true\n");
+  }
+  static void saveRandom(const fs::path& file, const std::string& yaml) {
     const auto cfg = core::Config::fromString(yaml);
     auto model = model::buildSeededModel(model::WaypointModelConfig::fromConfig(cfg.root()), 0);
-    model::saveCheckpoint(checkpoint, {yaml, 1, model::stateDict(*model->predictor()), {}, model::encoderWeightsHash(*model), "{}", 0, 0});
+    model::saveCheckpoint(file, {yaml, 1, model::stateDict(*model->predictor()), {}, model::encoderWeightsHash(*model), "{}", 0, 0});
   }
+  // Predictor argument: 0 graph candidates (no predictor), 1 depth-only, 2 SmartWay.
+  fs::path checkpointOf(int64_t predictor) const { return predictor == 2 ? smartway : depth_only; }
   ~World() { fs::remove_all(dir); }
 };
 World& world() {
@@ -63,52 +79,104 @@ World& world() {
 }
 }  // namespace
 
-static void BM_EvalVln_OraclePredicted(benchmark::State& state) {
+
+namespace {
+const char* predictorName(int64_t predictor) { return predictor == 0 ? "graph" : predictor == 1 ? "depth_only" : "smartway"; }
+
+double processCpuSeconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
+nav::VlnEvalConfig evalConfig(int64_t workers, int64_t predictor) {
   auto& w = world();
   nav::VlnEvalConfig c;
   c.episodes_file = w.dir / "val.json.gz";
   c.gt_file = w.dir / "val_gt.json.gz";
   c.scenes_dir = w.dir / "scenes";
-  c.checkpoint = w.checkpoint;
-  c.navigator.type = "oracle";
-  c.workers = static_cast<int>(state.range(0));
-  at::set_num_threads(static_cast<int>(std::max<int64_t>(1, 2 / state.range(0))));
-  int64_t episodes = 0, steps = 0;
-  double render = 0, encode = 0, predict = 0, navigate = 0, move = 0;
-  for (auto _ : state) {
-    const fs::path out = w.dir / ("run_" + std::to_string(episodes));
-    const auto s = nav::runVlnEvaluation(c, out);
-    episodes += s.ran_now;
-    std::ifstream in(out / "episodes.jsonl");
+  c.checkpoint = w.checkpointOf(predictor);
+  c.runner.candidates = predictor ? nav::CandidateSource::kPredicted : nav::CandidateSource::kGraph;
+  if (predictor == 2) c.subset.limit = 8;  // ~0.8-1.8 s of encoders a step: fewer episodes
+  c.workers = static_cast<int>(workers);
+  c.vis_episodes = 0;
+  return c;
+}
+
+// Per-step seconds summed from a run's episodes.jsonl.
+struct StepProfile {
+  int64_t steps = 0;
+  std::map<std::string, double> seconds;
+  void add(const fs::path& jsonl) {
+    std::ifstream in(jsonl);
     for (std::string line; std::getline(in, line);) {
       const auto record = nlohmann::json::parse(line);  // named: a temporary's member would dangle
       for (const auto& step : record.at("steps")) {
-        const auto& t = step.at("seconds");
-        render += t.at("render").get<double>(), encode += t.at("encode").get<double>();
-        predict += t.at("predict").get<double>();
-        navigate += t.at("navigate").get<double>(), move += t.at("move").get<double>();
+        for (const auto& [key, value] : step.at("seconds").items()) seconds[key] += value.get<double>();
         ++steps;
       }
     }
+  }
+};
+
+// The model's encoders and head on one panorama of the rig's sizes, called directly (bench_model's
+// measure), ms: the floor the step's encode + predict shares are compared with.
+double directModelMs(const fs::path& checkpoint) {
+  const auto model = model::modelFromCheckpoint(model::loadCheckpoint(checkpoint));
+  const core::CameraRigConfig rig;
+  torch::NoGradGuard no_grad;
+  const auto rgb = torch::randint(0, 255, {1, rig.num_views, rig.rgb.height, rig.rgb.width, 3}, torch::kUInt8);
+  const auto depth = torch::rand({1, rig.num_views, rig.depth.height, rig.depth.width});
+  model->predict(model->encode(rgb, depth));  // warm-up, as bench_model
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int i = 0; i < 3; ++i) benchmark::DoNotOptimize(model->predict(model->encode(rgb, depth)));
+  return 1000.0 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / 3;
+}
+
+// One worker's rate per predictor, from the workers=1 run of the same benchmark (run first).
+std::map<std::string, double>& oneWorkerRate() {
+  static std::map<std::string, double> rates;
+  return rates;
+}
+}  // namespace
+
+static void BM_EvalVln_OraclePredicted(benchmark::State& state) {
+  const int64_t predictor = state.range(1);
+  auto c = evalConfig(state.range(0), predictor);
+  c.navigator.type = "oracle";
+  at::set_num_threads(static_cast<int>(std::thread::hardware_concurrency()));  // the service's pool: all cores
+  int64_t episodes = 0;
+  StepProfile profile;
+  double cpu = 0;
+  for (auto _ : state) {
+    const fs::path out = world().dir / ("run_" + std::to_string(episodes));
+    const double cpu0 = processCpuSeconds();
+    const auto s = nav::runVlnEvaluation(c, out);
+    cpu += processCpuSeconds() - cpu0;
+    episodes += s.ran_now;
+    profile.add(out / "episodes.jsonl");
     fs::remove_all(out);
   }
   state.counters["episodes_per_min"] = benchmark::Counter(static_cast<double>(episodes) * 60.0, benchmark::Counter::kIsRate);
-  const double n = std::max<int64_t>(1, steps);
-  state.counters["render_ms"] = 1000 * render / n;
-  state.counters["encode_ms"] = 1000 * encode / n;
-  state.counters["predict_ms"] = 1000 * predict / n;
-  state.counters["navigate_ms"] = 1000 * navigate / n;
-  state.counters["move_ms"] = 1000 * move / n;
+  const double n = static_cast<double>(std::max<int64_t>(1, profile.steps));
+  for (const char* key : {"render", "wait", "encode", "predict", "images", "tag", "navigate", "move"})
+    state.counters[std::string(key) + "_ms"] = 1000 * profile.seconds[key] / n;
+  state.counters["cpu_ms_per_step"] = 1000 * cpu / n;
+  const double model_ms = directModelMs(c.checkpoint);
+  state.counters["model_ms"] = model_ms;
+  state.counters["encode_vs_model"] = 1000 * (profile.seconds["encode"] + profile.seconds["predict"]) / n / model_ms;
+  state.SetLabel(std::string(predictorName(predictor)) + " on " + core::cpuInfo().isa());
 }
-BENCHMARK(BM_EvalVln_OraclePredicted)->Arg(1)->Arg(2)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(2);
+BENCHMARK(BM_EvalVln_OraclePredicted)
+    ->ArgNames({"workers", "predictor"})
+    ->Args({1, 1})->Args({2, 1})->Args({1, 2})->Args({2, 2})
+    ->Unit(benchmark::kSecond)->UseRealTime()->Iterations(2);
 
 // The MLLM navigator against a loopback OpenAI-compatible server that answers after 500 ms (as
-// GPT-4o roughly does), on 16 episodes of 6 steps with the predictor's candidates and their
-// images: the LLM wait must not hold a core, so 8 workers should run at least 6x one worker.
-// Second argument: 0 graph candidates (the LLM wait alone), 1 the predictor's (with its ~90 ms
-// of CPU a step, which two cores bound at 8 workers).
+// GPT-4o roughly does), with the candidates' images: the LLM wait must not hold a core, so the
+// rate should reach the hardware's bound (printed beside it, with the fraction reached).
 static void BM_EvalVln_MllmLoopback500ms(benchmark::State& state) {
-  auto& w = world();
+  const int64_t workers = state.range(0), predictor = state.range(1);
   smartway::testing::LlmTestServer server(
       [](const std::string&, int) {
         auto r = smartway::testing::chatReply("Action: A", 1500, 40);
@@ -116,34 +184,43 @@ static void BM_EvalVln_MllmLoopback500ms(benchmark::State& state) {
         return r;
       },
       32);
-  nav::VlnEvalConfig c;
-  c.episodes_file = w.dir / "val.json.gz";
-  c.gt_file = w.dir / "val_gt.json.gz";
-  c.scenes_dir = w.dir / "scenes";
-  c.checkpoint = w.checkpoint;
-  c.runner.candidates = state.range(1) ? nav::CandidateSource::kPredicted : nav::CandidateSource::kGraph;
+  auto c = evalConfig(workers, predictor);
   c.navigator.type = "mllm";
   c.llm.base_url = server.baseUrl();
   c.llm.api_key_env = "";
   c.llm.cache = llm::CacheMode::kOff;
   c.llm.max_concurrency = 16;
-  c.vis_episodes = 0;
-  c.workers = static_cast<int>(state.range(0));
-  at::set_num_threads(1);
+  at::set_num_threads(static_cast<int>(std::thread::hardware_concurrency()));
   int64_t episodes = 0, calls = 0;
+  double cpu = 0, wall = 0;
   for (auto _ : state) {
-    const fs::path out = w.dir / ("mllm_run_" + std::to_string(episodes));
+    const fs::path out = world().dir / ("mllm_run_" + std::to_string(episodes));
+    const double cpu0 = processCpuSeconds();
+    const auto t0 = std::chrono::steady_clock::now();
     const auto s = nav::runVlnEvaluation(c, out);
+    wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    cpu += processCpuSeconds() - cpu0;
     episodes += s.ran_now;
     calls += s.navigator.llm_calls;
     fs::remove_all(out);
   }
-  state.counters["episodes_per_min"] = benchmark::Counter(static_cast<double>(episodes) * 60.0, benchmark::Counter::kIsRate);
+  const double rate = 60.0 * static_cast<double>(episodes) / wall;
+  if (workers == 1) oneWorkerRate()[predictorName(predictor)] = rate;
+  const double cores = std::thread::hardware_concurrency();
+  const double cpu_bound = cores * 60.0 * static_cast<double>(episodes) / std::max(1e-9, cpu);
+  const auto one = oneWorkerRate().find(predictorName(predictor));
+  const double bound = one == oneWorkerRate().end() ? cpu_bound : std::min(static_cast<double>(workers) * one->second, cpu_bound);
+  state.counters["episodes_per_min"] = rate;
+  state.counters["bound_per_min"] = bound;
+  state.counters["of_bound"] = rate / bound;
+  state.counters["cpu_s_per_episode"] = cpu / static_cast<double>(std::max<int64_t>(1, episodes));
   state.counters["llm_calls"] = static_cast<double>(calls);
+  state.SetLabel(std::string(predictorName(predictor)) + " on " + core::cpuInfo().isa());
 }
 BENCHMARK(BM_EvalVln_MllmLoopback500ms)
-    ->ArgNames({"workers", "predicted"})
-    ->Args({1, 0})->Args({2, 0})->Args({4, 0})->Args({8, 0})->Args({1, 1})->Args({8, 1})
+    ->ArgNames({"workers", "predictor"})
+    ->Args({1, 0})->Args({2, 0})->Args({4, 0})->Args({8, 0})
+    ->Args({1, 1})->Args({8, 1})->Args({1, 2})->Args({8, 2})
     ->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
 
 BENCHMARK_MAIN();

@@ -6,6 +6,7 @@
 #include "core/config.h"
 #include "core/errors.h"
 #include "fixture.h"
+#include "model/panorama_predictor.h"
 #include "model/waypoint_model.h"
 
 namespace smartway::nav {
@@ -61,7 +62,8 @@ TEST(Runner, PredictedCandidatesRunThePredictorOncePerStep) {
   c.rig.rgb = {32, 32, 90};  // depth stays 256 x 256, as the DD-PPO encoder needs
   c.max_navigator_steps = 3;
   auto oracle = makeNavigator(NavigatorConfig::ofType("oracle", 0));
-  const auto r = runEpisode(e, *scene, &model, *oracle, c);
+  const model::PanoramaPredictor predictor(model);
+  const auto r = runEpisode(e, *scene, &predictor, *oracle, c);
   ASSERT_FALSE(r.steps.empty());
   for (const auto& s : r.steps) {
     EXPECT_EQ(s.candidates.size(), 5u);  // K = 5 NMS picks
@@ -88,13 +90,15 @@ TEST(Runner, RobotProtocolOnTheTurtlebotRigResizesForTheEncoders) {
   EXPECT_EQ(c.success_radius, 2.0);  // the real-world threshold
   EXPECT_EQ(c.rig.camera_height_m, 0.70);
   auto oracle = makeNavigator(NavigatorConfig::ofType("oracle", 0));
-  const auto r = runEpisode(e, *scene, &model, *oracle, c);  // input_adapter resize, the default
+  const model::PanoramaPredictor predictor(model);
+  const auto r = runEpisode(e, *scene, &predictor, *oracle, c);  // input_adapter resize, the default
   ASSERT_FALSE(r.steps.empty());
   EXPECT_EQ(r.steps[0].candidates.size(), 5u);
   // input_adapter exact: 256 x 160 depth straight into the encoder, a shape error.
   const auto exact_cfg = core::Config::fromString("rgb_encoder: none\nfusion: depth_only\nrandom_init: true\ninput_adapter: exact\n");
   const model::WaypointModel exact(model::WaypointModelConfig::fromConfig(exact_cfg.root()));
-  EXPECT_ANY_THROW(runEpisode(e, *scene, &exact, *oracle, c));
+  const model::PanoramaPredictor exact_predictor(exact);
+  EXPECT_ANY_THROW(runEpisode(e, *scene, &exact_predictor, *oracle, c));
 }
 
 TEST(Runner, NavigatorsSeeTheInstructionHistoryAndImages) {
