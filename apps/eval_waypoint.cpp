@@ -35,6 +35,7 @@ int main(int argc, char** argv) {
         request.cache_dir = root.getString("cache_dir", "");
         request.protocol = root.getBool("cwp_compat", false) ? train::EvalProtocol::kCwpCompat : train::EvalProtocol::kDefault;
         request.vis = root.getInt("vis", request.vis, core::Bounds::between(0, 100000));
+        request.precision = model::precisionOverride(root);
         run.finishConfig();
         std::cout << train::waypointTable(train::evaluateWaypointRun(request, run.outDir()));
         return 0;

@@ -1,5 +1,5 @@
 smartway_library(model
-  SOURCES checkpoint.cpp checkpoint_file.cpp encoders.cpp nms.cpp panorama_predictor.cpp predictor.cpp torchscript_export.cpp torch_archive.cpp waypoint_model.cpp weights.cpp
+  SOURCES checkpoint.cpp checkpoint_file.cpp encoders.cpp int8_linear.cpp nms.cpp panorama_predictor.cpp predictor.cpp torchscript_export.cpp torch_archive.cpp waypoint_model.cpp weights.cpp
   DEPS smartway_core
   TORCH)
 # Linked as an object into every torch executable (smartway_use_torch): LibTorch's threads follow

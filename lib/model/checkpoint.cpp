@@ -26,12 +26,22 @@ std::unique_ptr<WaypointModel> buildSeededModel(const WaypointModelConfig& confi
   return std::make_unique<WaypointModel>(config);
 }
 
-std::unique_ptr<WaypointModel> modelFromCheckpoint(const Checkpoint& c) {
-  auto model = buildSeededModel(modelConfigOf(c), static_cast<uint64_t>(c.seed));
+std::unique_ptr<WaypointModel> modelFromCheckpoint(const Checkpoint& c, const std::optional<PrecisionConfig>& precision) {
+  auto config = modelConfigOf(c);
+  if (precision) {
+    config.precision = *precision;
+    config.checkPrecision();
+  }
+  auto model = buildSeededModel(config, static_cast<uint64_t>(c.seed));
   if (encoderWeightsHash(*model) != c.encoder_hash)
     throw core::InputError("the encoder weights differ from those the checkpoint was trained on");
   loadStateDict(*model->predictor(), c.predictor);
   return model;
+}
+
+std::optional<PrecisionConfig> precisionOverride(const core::ConfigSection& root) {
+  if (!root.has("precision")) return std::nullopt;
+  return PrecisionConfig::fromConfig(root);
 }
 
 namespace {
@@ -99,17 +109,6 @@ void rejectRetiredRigFlag(const core::ConfigSection& root) {
                               "camera's images reach the encoders, the same in every command; delete the key");
 }
 
-std::string encoderWeightsHash(const WaypointModel& model) {
-  core::Fnv1a64 h;
-  auto mix = [&](const torch::nn::Module& m) {
-    for (const auto& [name, t] : stateDict(m)) {
-      const auto c = t.to(torch::kFloat).contiguous();
-      h.add(name).add(c.data_ptr(), static_cast<size_t>(c.numel()) * sizeof(float));
-    }
-  };
-  if (model.rgbEncoder()) mix(*model.rgbEncoder());
-  mix(*model.depthEncoder());
-  return h.hex();
-}
+std::string encoderWeightsHash(const WaypointModel& model) { return model.encoderHash(); }
 
 }  // namespace smartway::model

@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "core/camera_rig.h"
@@ -49,8 +50,13 @@ WaypointModelConfig modelConfigOf(const Checkpoint& checkpoint);
 std::unique_ptr<WaypointModel> buildSeededModel(const WaypointModelConfig& config, uint64_t seed);
 
 /// The trained model of a checkpoint: its config, its encoders (weight files or re-seeded random
-/// init; InputError unless they hash as in training) and its predictor weights.
-std::unique_ptr<WaypointModel> modelFromCheckpoint(const Checkpoint& checkpoint);
+/// init; InputError unless they hash as in training) and its predictor weights. `precision`, where
+/// given, replaces the checkpoint's (an evaluation's `precision` section: the same weights at
+/// another precision, e.g. `rgb: int8`); InputError where it does not fit the encoders.
+std::unique_ptr<WaypointModel> modelFromCheckpoint(const Checkpoint& checkpoint,
+                                                   const std::optional<PrecisionConfig>& precision = std::nullopt);
+/// An evaluation config's `precision` section (PrecisionConfig::fromConfig), if it has one.
+std::optional<PrecisionConfig> precisionOverride(const core::ConfigSection& root);
 
 /// What a checkpoint's input_adapter (WaypointModelConfig) does with the images of `rig`, the
 /// camera they come from (the paper trains on the habitat camera and deploys on the TurtleBot's).

@@ -93,14 +93,24 @@ DinoBlockImpl::DinoBlockImpl(int64_t dim, int64_t heads, int64_t mlp_ratio) : he
   gamma2 = ls2->register_parameter("gamma", torch::ones({dim}));
 }
 
+namespace {
+torch::Tensor linearOf(nn::Linear& fp, const std::optional<Int8Linear>& int8, const torch::Tensor& x) {
+  return int8 ? (*int8)(x) : fp(x);
+}
+}  // namespace
+
 torch::Tensor DinoBlockImpl::forward(const torch::Tensor& x) {
   const int64_t b = x.size(0), n = x.size(1), c = x.size(2), d = c / heads_;
-  auto q_k_v = qkv(norm1(x)).reshape({b, n, 3, heads_, d}).permute({2, 0, 3, 1, 4});
+  auto q_k_v = linearOf(qkv, qkv_int8, norm1(x)).reshape({b, n, 3, heads_, d}).permute({2, 0, 3, 1, 4});
   const auto q = q_k_v[0] * (1.0 / std::sqrt(static_cast<double>(d)));
   auto attn = torch::softmax(torch::matmul(q, q_k_v[1].transpose(-2, -1)), -1);
   auto y = torch::matmul(attn, q_k_v[2]).transpose(1, 2).reshape({b, n, c});
-  auto h = x + gamma1 * proj(y);
-  return h + gamma2 * fc2(F::gelu(fc1(norm2(h))));  // exact (erf) GELU
+  auto h = x + gamma1 * linearOf(proj, proj_int8, y);
+  return h + gamma2 * linearOf(fc2, fc2_int8, F::gelu(linearOf(fc1, fc1_int8, norm2(h))));  // exact (erf) GELU
+}
+
+void DinoBlockImpl::quantizeInt8() {
+  qkv_int8.emplace(qkv), proj_int8.emplace(proj), fc1_int8.emplace(fc1), fc2_int8.emplace(fc2);
 }
 
 DinoV2Impl::DinoV2Impl(DinoV2Options o) : options(o) {
@@ -154,6 +164,10 @@ torch::Tensor DinoV2Impl::tokens(const torch::Tensor& x) {
 }
 
 torch::Tensor DinoV2Impl::forward(const torch::Tensor& x) { return tokens(x).select(1, 0); }
+
+void DinoV2Impl::quantizeInt8() {
+  for (auto& blk : blocks) blk->quantizeInt8();
+}
 
 // ---- DD-PPO depth encoder -------------------------------------------------------------------
 

@@ -21,6 +21,10 @@
 #include <torch/nn/modules/normalization.h>
 #include <torch/nn/pimpl.h>
 
+#include <optional>
+
+#include "model/int8_linear.h"
+
 namespace smartway::model {
 
 // ---- torchvision ResNet-50 ----------------------------------------------------------------------
@@ -85,11 +89,14 @@ class DinoBlockImpl : public torch::nn::Module {
  public:
   DinoBlockImpl(int64_t dim, int64_t heads, int64_t mlp_ratio);
   torch::Tensor forward(const torch::Tensor& x);
+  /// From now on qkv, proj, fc1 and fc2 run as Int8Linear (the weights as they are now).
+  void quantizeInt8();
 
  private:
   int64_t heads_;
   torch::nn::LayerNorm norm1{nullptr}, norm2{nullptr};
   torch::nn::Linear qkv{nullptr}, proj{nullptr}, fc1{nullptr}, fc2{nullptr};
+  std::optional<Int8Linear> qkv_int8, proj_int8, fc1_int8, fc2_int8;
   torch::Tensor gamma1, gamma2;
 };
 TORCH_MODULE(DinoBlock);
@@ -103,6 +110,9 @@ class DinoV2Impl : public torch::nn::Module {
   torch::Tensor tokens(const torch::Tensor& x);
   /// The positional embedding resized for an h x w patch grid, as the hub variant does it.
   torch::Tensor interpolatePosEmbed(int64_t h, int64_t w) const;
+  /// Every block's Linear layers as Int8Linear (`precision.rgb: int8`); the patch embedding
+  /// (a convolution, ~1 % of the FLOPs) and the norms stay fp32.
+  void quantizeInt8();
 
   DinoV2Options options;
 

@@ -11,6 +11,7 @@
 #include "core/config.h"
 #include "core/cpu.h"
 #include "core/errors.h"
+#include "core/hash.h"
 #include "model/weights.h"
 
 namespace smartway::model {
@@ -30,7 +31,14 @@ std::vector<std::string> rgbEncoderNames() {
           rgbEncoderName(RgbEncoder::kDinoV2Vits14Reg), rgbEncoderName(RgbEncoder::kNone)};
 }
 
-const char* precisionName(Precision p) { return p == Precision::kBf16 ? "bf16" : "fp32"; }
+const char* precisionName(Precision p) {
+  switch (p) {
+    case Precision::kFp32: return "fp32";
+    case Precision::kBf16: return "bf16";
+    case Precision::kInt8: return "int8";
+  }
+  return "?";
+}
 
 namespace {
 // Measured on an AVX2-only AMD EPYC (bench_model, issue 24): what emulated bf16 costs.
@@ -38,8 +46,10 @@ constexpr const char* kEmulatedCost =
     "this CPU has no native bf16 (no AVX512_BF16 or AMX-BF16), so oneDNN emulates it: measured 31x slower than "
     "fp32 (CWP panorama 68.8 s vs 2.2 s at 1 thread on an AVX2-only AMD EPYC)";
 
-PrecisionConfig readPrecisionBlock(const core::ConfigSection& s) {
-  const std::string new_keys = "precision: {rgb: auto|fp32|bf16, depth: auto|fp32|bf16, head: auto|fp32|bf16}";
+}  // namespace
+
+PrecisionConfig PrecisionConfig::fromConfig(const core::ConfigSection& s) {
+  const std::string new_keys = "precision: {rgb: auto|fp32|bf16|int8, depth: auto|fp32|bf16, head: auto|fp32|bf16}";
   if (s.has("depth_bf16")) s.fail("depth_bf16", "was replaced by precision.depth (" + new_keys + ")");
   if (s.has("predictor_bf16")) s.fail("predictor_bf16", "was replaced by precision.head (" + new_keys + ")");
   std::optional<core::ConfigSection> p;
@@ -55,9 +65,14 @@ PrecisionConfig readPrecisionBlock(const core::ConfigSection& s) {
                                              : "no native bf16 (" + cpu.isa() + ", " + cpu.bf16_source + ")";
   std::string reason;
   auto read = [&](const char* key, bool auto_bf16_if_native, const char* why_fp32) {
-    const auto v = p->getChoice(key, "auto", {"auto", "fp32", "bf16"});
+    const bool rgb = std::string(key) == "rgb";  // int8 quantizes Linear layers: DINOv2's blocks
+    const auto v = rgb ? p->getChoice(key, "auto", {"auto", "fp32", "bf16", "int8"})
+                       : p->getChoice(key, "auto", {"auto", "fp32", "bf16"});
     Precision out = Precision::kFp32;
-    if (v == "auto") {
+    if (v == "int8") {
+      out = Precision::kInt8;
+      reason += std::string(reason.empty() ? "" : "; ") + key + " int8 (asked; dynamic quantization, " + cpu.isa() + ")";
+    } else if (v == "auto") {
       out = auto_bf16_if_native && cpu.native_bf16 ? Precision::kBf16 : Precision::kFp32;
       reason += std::string(reason.empty() ? "" : "; ") + key + " auto -> " + precisionName(out) + " (" +
                 (auto_bf16_if_native ? native : why_fp32) + ")";
@@ -77,6 +92,9 @@ PrecisionConfig readPrecisionBlock(const core::ConfigSection& s) {
   return c;
 }
 
+namespace {
+
+// int8 layers take and give fp32 (model/int8_linear.h).
 torch::Dtype dtypeOf(Precision p) { return p == Precision::kBf16 ? torch::kBFloat16 : torch::kFloat; }
 
 // bf16 compute over fp32 parameters: CPU autocast runs linear / matmul in bfloat16 and keeps
@@ -123,7 +141,7 @@ WaypointModelConfig WaypointModelConfig::fromConfig(const core::ConfigSection& s
   c.depth_weights = w.getString("depth", "");
   c.predictor_weights = w.getString("predictor", "");
   c.random_init = s.getBool("random_init", c.random_init);
-  c.precision = readPrecisionBlock(s);
+  c.precision = PrecisionConfig::fromConfig(s);
   c.dropout = s.getBool("dropout", c.dropout);
   c.nms = NmsOptions::fromConfig(s.section("nms"));
   c.input_adapter = s.getChoice("input_adapter", inputAdapterName(c.input_adapter), {"resize", "exact"}) == "exact"
@@ -136,7 +154,18 @@ WaypointModelConfig WaypointModelConfig::fromConfig(const core::ConfigSection& s
     s.fail("rgb_encoder", std::string(fusionName(c.fusion)) + " fusion needs an RGB encoder");
   if (c.fusion == Fusion::kCrossAttention && c.rgb_encoder == RgbEncoder::kResNet50)
     s.fail("fusion", "cross_attention fuses the 384-d DINOv2 CLS token; use a dinov2 rgb_encoder");
+  try {
+    c.checkPrecision();
+  } catch (const core::InputError& e) {
+    s.section("precision").fail("rgb", e.what());
+  }
   return c;
+}
+
+void WaypointModelConfig::checkPrecision() const {
+  if (precision.rgb == Precision::kInt8 && (rgb_encoder == RgbEncoder::kResNet50 || rgb_encoder == RgbEncoder::kNone))
+    throw core::InputError(std::string("int8 quantizes the Linear layers of a DINOv2 rgb_encoder (dynamic quantization covers "
+                                       "no convolutions); ") + rgbEncoderName(rgb_encoder) + " takes fp32, bf16 or auto");
 }
 
 PredictorOptions WaypointModelConfig::predictorOptions() const {
@@ -166,6 +195,21 @@ void loadOrInit(torch::nn::Module& module, const std::string& path, const std::s
 }
 }  // namespace
 
+namespace {
+std::string hashOfWeights(const torch::nn::Module* rgb, const torch::nn::Module& depth) {
+  core::Fnv1a64 h;
+  auto mix = [&](const torch::nn::Module& m) {
+    for (const auto& [name, t] : stateDict(m)) {
+      const auto c = t.to(torch::kFloat).contiguous();
+      h.add(name).add(c.data_ptr(), static_cast<size_t>(c.numel()) * sizeof(float));
+    }
+  };
+  if (rgb) mix(*rgb);
+  mix(depth);
+  return h.hex();
+}
+}  // namespace
+
 WaypointModel::WaypointModel(const WaypointModelConfig& config) : config_(config) {
   if (!config.precision.reason.empty()) spdlog::info("precision: {}", config.precision.reason);
   if (config.rgb_encoder == RgbEncoder::kResNet50) {
@@ -184,7 +228,9 @@ WaypointModel::WaypointModel(const WaypointModelConfig& config) : config_(config
   // An unset predictor file is a fresh head (what training starts from); a set one must load.
   if (!config.predictor_weights.empty())
     loadOrInit(*predictor_, config.predictor_weights, "predictor", config.random_init, {"", smartwayUnusedKeys()});
+  encoder_hash_ = hashOfWeights(rgb_.get(), *depth_);
   if (rgb_) rgb_->to(dtypeOf(config.precision.rgb)), rgb_->eval();
+  if (dino_ && config.precision.rgb == Precision::kInt8) dino_->quantizeInt8();
   depth_->to(dtypeOf(config.precision.depth));
   depth_->eval();
   predictor_->eval();  // fp32 weights whatever precision.head says (see Precision)

@@ -33,6 +33,7 @@
 #include "core/image.h"
 #include "model/encoders.h"
 #include "model/nms.h"
+#include "model/precision.h"
 #include "model/predictor.h"
 
 namespace smartway::core {
@@ -50,30 +51,6 @@ enum class RgbEncoder {
 };
 const char* rgbEncoderName(RgbEncoder encoder);
 std::vector<std::string> rgbEncoderNames();
-
-/// Numeric precision of one part of the model.
-///   rgb, depth  the frozen encoder's weights and compute in that dtype (features are returned
-///               as float either way). GroupNorm in bf16 is slower and 11 % off on this CPU, so
-///               depth stays fp32 unless asked.
-///   head        bf16 means one thing everywhere: CPU autocast to bfloat16 (linear and matmul in
-///               bf16, LayerNorm in fp32) over fp32 weights, in training, validation,
-///               eval_waypoint, eval_vln and the TorchScript export. Checkpoints hold fp32.
-/// `auto` (the default of every part) resolves when the config is read (core/cpu.h):
-///   rgb    bf16 where the CPU has native bf16 (AVX512_BF16 or AMX-BF16), else fp32
-///   depth  fp32 (ours: GroupNorm in bf16 is slower and 11 % off even with native bf16)
-///   head   fp32 (ours: training and the 1e-6 parity with Python stay fp32; bf16 is asked for)
-/// An explicit bf16 on a CPU without native bf16 is a ConfigError naming the measured cost,
-/// unless `precision.allow_emulated: true`.
-enum class Precision { kFp32, kBf16 };
-const char* precisionName(Precision precision);
-
-struct PrecisionConfig {
-  Precision rgb = Precision::kFp32;
-  Precision depth = Precision::kFp32;
-  Precision head = Precision::kFp32;
-  bool allow_emulated = false;  ///< `precision.allow_emulated`: take bf16 on a CPU that emulates it
-  std::string reason;           ///< what was chosen and why, for the log and metrics.json
-};
 
 /// How RGB views reach the RGB encoder (`rgb_preprocess`).
 enum class RgbPreprocess {
@@ -109,6 +86,8 @@ struct WaypointModelConfig {
   /// Reads the block above. The keys of older versions (`precision: bf16`, `depth_bf16`,
   /// `predictor_bf16`) are ConfigErrors naming the `precision: {rgb, depth, head}` keys.
   static WaypointModelConfig fromConfig(const core::ConfigSection& section);
+  /// InputError unless the precision fits the encoders (int8 needs a DINOv2 rgb_encoder).
+  void checkPrecision() const;
   /// The predictor options these encoders imply (feature sizes, fusion).
   PredictorOptions predictorOptions() const;
   /// "dinov2_vits14_reg / cross_attention", for tables and logs.
@@ -175,6 +154,9 @@ class WaypointModel {
   void checkInput(const core::CameraRigConfig& rig) const;
 
   const WaypointModelConfig& config() const { return config_; }
+  /// FNV-1a over the encoders' weights as loaded, before any precision cast, so one checkpoint
+  /// is the same model at fp32, bf16 and int8 (what encoderWeightsHash returns).
+  const std::string& encoderHash() const { return encoder_hash_; }
   WaypointPredictor& predictor() { return predictor_; }
   /// The encoders as modules (for export and benchmarks); null when absent.
   std::shared_ptr<torch::nn::Module> rgbEncoder() const { return rgb_; }
@@ -182,6 +164,7 @@ class WaypointModel {
 
  private:
   WaypointModelConfig config_;
+  std::string encoder_hash_;
   std::shared_ptr<torch::nn::Module> rgb_;
   // Frozen: forward never changes them, but LibTorch's forward is not const.
   mutable ResNet50 resnet_{nullptr};

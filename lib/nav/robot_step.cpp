@@ -22,6 +22,7 @@ namespace fs = std::filesystem;
 RobotStepConfig RobotStepConfig::fromConfig(const core::ConfigSection& root) {
   RobotStepConfig c;
   c.checkpoint = root.getString("checkpoint", "");
+  c.precision = model::precisionOverride(root);
   const auto source = root.getChoice("candidates", "predicted", {"predicted", "free_space", "uniform"});
   c.candidates = source == "free_space" ? CandidateSource::kFreeSpace
                  : source == "uniform"  ? CandidateSource::kUniform
@@ -101,7 +102,7 @@ RobotAction navigateStep(const RobotStepConfig& c, const fs::path& images_dir, c
   std::unique_ptr<model::PanoramaPredictor> predictor;
   if (c.candidates == CandidateSource::kPredicted) {
     const auto checkpoint = model::loadCheckpoint(c.checkpoint);
-    model = model::modelFromCheckpoint(checkpoint);
+    model = model::modelFromCheckpoint(checkpoint, c.precision);
     const auto adapted = model::adaptRig(*model, checkpoint, runner.rig);
     if (const auto what = adapted.describe(runner.rig); !what.empty()) spdlog::info("navigate_step: {}", what);
     predictor = std::make_unique<model::PanoramaPredictor>(*model);

@@ -12,9 +12,11 @@
 // the navigator's memory (plan, history lines, counters). The state is written atomically, so a
 // call killed part-way leaves the previous state.
 #include <filesystem>
+#include <optional>
 #include <string>
 
 #include "llm/client.h"
+#include "model/precision.h"
 #include "nav/navigator.h"
 #include "nav/runner.h"
 
@@ -26,6 +28,7 @@ namespace smartway::nav {
 
 struct RobotStepConfig {
   std::filesystem::path checkpoint;    ///< the waypoint predictor (predicted candidates)
+  std::optional<model::PrecisionConfig> precision;  ///< `precision`: replaces the checkpoint's
   CandidateSource candidates = CandidateSource::kPredicted;  ///< predicted, free_space or uniform
   RunnerConfig runner;                 ///< the rig (`camera`) and candidate settings
   NavigatorConfig navigator;           ///< default type mllm, tagger none (no simulator on a robot)

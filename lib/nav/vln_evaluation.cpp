@@ -39,6 +39,7 @@ VlnEvalConfig VlnEvalConfig::fromConfig(const core::ConfigSection& root) {
   c.subset.limit = e.getInt("limit", 0, core::Bounds::atLeast(0));
   if (const auto shard = e.getString("shard", ""); !shard.empty()) c.subset = parseShard(shard, c.subset);  // "i/n"
   c.checkpoint = root.getString("checkpoint", "");
+  c.precision = model::precisionOverride(root);
   c.runner = RunnerConfig::fromConfig(root.section("vln"), root);
   c.batch_panoramas = root.section("vln").getInt("batch_panoramas", 0, core::Bounds::between(0, 256));
   c.navigator = NavigatorConfig::fromConfig(root.section("navigator"));
@@ -217,7 +218,7 @@ VlnEvalSummary runVlnEvaluation(const VlnEvalConfig& c, const fs::path& out_dir)
   model::RigAdaptation adapted;
   if (runner.candidates == CandidateSource::kPredicted) {
     const auto checkpoint = model::loadCheckpoint(c.checkpoint);
-    model = model::modelFromCheckpoint(checkpoint);
+    model = model::modelFromCheckpoint(checkpoint, c.precision);
     adapted = model::adaptRig(*model, checkpoint, runner.rig);
     if (const auto what = adapted.describe(runner.rig); !what.empty()) spdlog::warn("eval_vln: {}", what);
     model::PanoramaPredictorOptions po;

@@ -21,10 +21,12 @@
 //   vis/<id>.png    top-down maps of the first `vis_episodes` episodes run (nav/top_down.h), and
 //   vis/<id>/step<k>.jpg  their steps' RGB panoramas, views 0..11 left to right (`vis_panorama_px` high)
 #include <filesystem>
+#include <optional>
 #include <string>
 
 #include "eval/vln_metrics.h"
 #include "llm/client.h"
+#include "model/precision.h"
 #include "nav/episode.h"
 #include "nav/navigator.h"
 #include "nav/runner.h"
@@ -40,6 +42,7 @@ struct VlnEvalConfig {
   sim::UpAxis up_axis = sim::UpAxis::Y;
   EpisodeSubset subset;
   std::filesystem::path checkpoint;   ///< the waypoint predictor (predicted candidates)
+  std::optional<model::PrecisionConfig> precision;  ///< `precision`: replaces the checkpoint's
   RunnerConfig runner;
   NavigatorConfig navigator;
   llm::ClientConfig llm;              ///< navigator.type mllm: the `llm` section

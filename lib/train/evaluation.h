@@ -7,6 +7,7 @@
 // reference.md section 6 (eval/waypoint_metrics.h). Used by train_waypoint's validation and by
 // eval_waypoint (evaluateWaypointRun writes its whole run folder).
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -75,6 +76,7 @@ struct WaypointEvalRequest {
   std::filesystem::path cache_dir;   ///< "" = defaultFeatureCacheDir(data)
   EvalProtocol protocol = EvalProtocol::kDefault;
   int vis = 8;                       ///< pictures of the first N samples
+  std::optional<model::PrecisionConfig> precision;  ///< `precision`: replaces the checkpoint's
 };
 
 struct WaypointEvalRow {

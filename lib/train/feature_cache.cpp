@@ -38,11 +38,13 @@ fs::path ensureFeatureCache(const model::WaypointModel& model, const fs::path& d
                             int batch_size) {
   quiet();
   const data::WaypointReader reader(dataset);
-  // The RGB input rule changes the features, so it names the cache too.
+  // The RGB input rule and int8 RGB layers change the features, so they name the cache too (bf16
+  // does through the weights' hash; int8 keeps the fp32 weights beside their quantized copies).
   const bool hf = model.config().rgb_preprocess == model::RgbPreprocess::kHfDinov2 && model.config().rgb_encoder != model::RgbEncoder::kNone;
+  const bool int8 = model.config().precision.rgb == model::Precision::kInt8;
   const auto& rig = reader.rig();
-  const std::string encoders = std::string(model::rgbEncoderName(model.config().rgb_encoder)) + (hf ? "-hf" : "") + "+ddppo" +
-                               (model.resizesInput(rig) ? ".resized" : "");
+  const std::string encoders = std::string(model::rgbEncoderName(model.config().rgb_encoder)) + (hf ? "-hf" : "") +
+                               (int8 ? "-int8" : "") + "+ddppo" + (model.resizesInput(rig) ? ".resized" : "");
   const std::string hash = model::encoderWeightsHash(model);
   const fs::path path = cache_dir / (dataset.stem().string() + "." + encoders + "." + hash + ".h5");
   if (fs::exists(path)) {

@@ -1,39 +1,42 @@
 // Per-panorama latency of the full waypoint models (12 views: RGB 224 + depth 256 -> encoders
-// -> predictor head), random weights, fp32 and bf16 encoders, 1 and 2 threads. The Python side
-// of the comparison: /usr/bin/python3 tests/bench/model_reference.py (same models, same inputs).
+// -> predictor head), random weights, fp32, bf16 and (SmartWay) int8 RGB encoders, 1 and 2
+// threads, labelled with the CPU's ISA. The Python side of the comparison:
+// /usr/bin/python3 tests/bench/model_reference.py (same models, same inputs).
 //   build/bin/bench_model --benchmark_counters_tabular=true
 #include <ATen/Parallel.h>
 #include <benchmark/benchmark.h>
 #include <ATen/Context.h>
 #include <torch/torch.h>
 
+#include "core/cpu.h"
 #include "model/waypoint_model.h"
 
 using namespace smartway::model;
 
 namespace {
-WaypointModelConfig config(const std::string& name, bool bf16) {
+WaypointModelConfig config(const std::string& name, Precision rgb) {
   WaypointModelConfig c;
   c.random_init = true;
-  c.precision.rgb = bf16 ? Precision::kBf16 : Precision::kFp32;
+  c.precision.rgb = rgb;
   if (name == "cwp") c.rgb_encoder = RgbEncoder::kResNet50, c.fusion = Fusion::kCwp;
   if (name == "depth_only") c.rgb_encoder = RgbEncoder::kNone, c.fusion = Fusion::kDepthOnly;
   if (name == "smartway") c.rgb_encoder = RgbEncoder::kDinoV2Vits14Reg, c.fusion = Fusion::kCrossAttention;
   return c;
 }
 
-void run(benchmark::State& state, const std::string& name, bool bf16) {
+void run(benchmark::State& state, const std::string& name, Precision rgb) {
   at::globalContext().setFlushDenormal(true);  // both sides: timings must not depend on random values
   at::set_num_threads(static_cast<int>(state.range(0)));
   torch::manual_seed(0);
-  const WaypointModel model(config(name, bf16));
-  const auto rgb = torch::randint(0, 255, {1, 12, 224, 224, 3}, torch::kUInt8);
+  const WaypointModel model(config(name, rgb));
+  const auto rgb_views = torch::randint(0, 255, {1, 12, 224, 224, 3}, torch::kUInt8);
   const auto depth = torch::rand({1, 12, 256, 256});
-  model.predict(model.encode(rgb, depth));  // warm-up (oneDNN primitive caches)
+  model.predict(model.encode(rgb_views, depth));  // warm-up (oneDNN primitive caches)
   for (auto _ : state) {
     torch::NoGradGuard no_grad;
-    benchmark::DoNotOptimize(model.predict(model.encode(rgb, depth)));
+    benchmark::DoNotOptimize(model.predict(model.encode(rgb_views, depth)));
   }
+  state.SetLabel(std::string(precisionName(rgb)) + " RGB on " + smartway::core::cpuInfo().isa());
 }
 }  // namespace
 
@@ -52,15 +55,16 @@ static void BM_ResNet50Trunk(benchmark::State& state) {
 }
 BENCHMARK(BM_ResNet50Trunk)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
 
-#define SMARTWAY_MODEL_BENCH(name, bf16, label)                                                   \
-  static void BM_##label(benchmark::State& s) { run(s, name, bf16); }                             \
+#define SMARTWAY_MODEL_BENCH(name, rgb, label)                                                    \
+  static void BM_##label(benchmark::State& s) { run(s, name, Precision::rgb); }                   \
   BENCHMARK(BM_##label)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3)
 
-SMARTWAY_MODEL_BENCH("cwp", false, CwpRgbd_fp32);
-SMARTWAY_MODEL_BENCH("cwp", true, CwpRgbd_bf16);
-SMARTWAY_MODEL_BENCH("depth_only", false, DepthOnly_fp32);
-SMARTWAY_MODEL_BENCH("depth_only", true, DepthOnly_bf16);
-SMARTWAY_MODEL_BENCH("smartway", false, SmartWay_fp32);
-SMARTWAY_MODEL_BENCH("smartway", true, SmartWay_bf16);
+SMARTWAY_MODEL_BENCH("cwp", kFp32, CwpRgbd_fp32);
+SMARTWAY_MODEL_BENCH("cwp", kBf16, CwpRgbd_bf16);
+SMARTWAY_MODEL_BENCH("depth_only", kFp32, DepthOnly_fp32);
+SMARTWAY_MODEL_BENCH("depth_only", kBf16, DepthOnly_bf16);
+SMARTWAY_MODEL_BENCH("smartway", kFp32, SmartWay_fp32);
+SMARTWAY_MODEL_BENCH("smartway", kBf16, SmartWay_bf16);
+SMARTWAY_MODEL_BENCH("smartway", kInt8, SmartWay_int8);
 
 BENCHMARK_MAIN();

@@ -49,6 +49,39 @@ TEST(Checkpoint, RoundTripRebuildsTheTrainedModel) {
   EXPECT_THROW(modelFromCheckpoint(loadCheckpoint(dir / "other_seed.pt")), core::InputError);
 }
 
+// An evaluation's `precision` section runs the same checkpoint at another precision: the encoder
+// hash is taken before the cast, so bf16 is the same model; int8 needs a DINOv2 encoder.
+TEST(Checkpoint, AnEvaluationsPrecisionReplacesTheCheckpoints) {
+  smartway::testing::TempDir dir;
+  const std::string yaml = "rgb_encoder: dinov2_vits14_reg\nfusion: cross_attention\nrandom_init: true\nprecision: {rgb: fp32}\n";
+  const auto cfg = core::Config::fromString(yaml);
+  auto trained = buildSeededModel(WaypointModelConfig::fromConfig(cfg.root()), 3);
+  saveCheckpoint(dir / "c.pt", {yaml, 1, stateDict(*trained->predictor()), {}, encoderWeightsHash(*trained), "{}", 0, 3});
+  const auto back = loadCheckpoint(dir / "c.pt");
+  EXPECT_EQ(modelFromCheckpoint(back)->config().precision.rgb, Precision::kFp32);
+  EXPECT_FALSE(precisionOverride(core::Config::fromString("checkpoint: c.pt\n").root()).has_value());
+  const auto int8 = precisionOverride(core::Config::fromString("precision: {rgb: int8, allow_emulated: true}\n").root());
+  ASSERT_TRUE(int8.has_value());
+  const auto quantized = modelFromCheckpoint(back, int8);
+  EXPECT_EQ(quantized->config().precision.rgb, Precision::kInt8);
+  EXPECT_EQ(quantized->encoderHash(), trained->encoderHash());
+  auto bf16 = *int8;
+  bf16.rgb = Precision::kBf16;
+  EXPECT_EQ(modelFromCheckpoint(back, bf16)->encoderHash(), trained->encoderHash());
+  // int8 on a depth-only checkpoint: refused, naming why.
+  const std::string depth_yaml = "rgb_encoder: none\nfusion: depth_only\nrandom_init: true\n";
+  auto depth = buildSeededModel(depthOnly(), 1);
+  saveCheckpoint(dir / "d.pt", {depth_yaml, 1, stateDict(*depth->predictor()), {}, encoderWeightsHash(*depth), "{}", 0, 1});
+  try {
+    modelFromCheckpoint(loadCheckpoint(dir / "d.pt"), int8);
+    FAIL();
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("int8"), std::string::npos) << e.what();
+  }
+  const auto resnet = core::Config::fromString("rgb_encoder: resnet50\nfusion: cwp\nprecision: {rgb: int8}\n");
+  EXPECT_THROW(WaypointModelConfig::fromConfig(resnet.root()), core::ConfigError);
+}
+
 TEST(Checkpoint, JunkAndOtherArchitecturesAreRejected) {
   smartway::testing::TempDir dir;
   auto trained = buildSeededModel(depthOnly(), 7);

@@ -318,6 +318,14 @@ def main():
                 torch.save({"predictor": {"state_dict": {"module." + k: v for k, v in m.state_dict().items()}}},
                            f"{outdir}/cwp_checkpoint.pth")
             save(outdir, component, m, {"input_rgb": rgb, "input_depth": depth, "output": out})
+        elif component == "int8_linear":
+            # torch.ao's dynamic int8 Linear (per-channel weights, oneDNN): what Int8Linear matches.
+            torch.backends.quantized.engine = "onednn"
+            m = randomise(nn.Sequential(nn.Linear(384, 1536))).eval()
+            q = torch.ao.quantization.quantize_dynamic(
+                m, {nn.Linear: torch.ao.quantization.per_channel_dynamic_qconfig}, dtype=torch.qint8)
+            x = torch.randn(3, 50, 384)
+            save(outdir, component, m, {"input": x, "output": q(x), "float": m(x)})
         else:
             sys.exit(f"unknown component {component}")
 

@@ -124,6 +124,18 @@ TEST(VlnEvaluation, AMissingSceneFailsItsEpisodesOnly) {
   EXPECT_TRUE(named);
 }
 
+TEST(VlnEvaluation, BatchSizeAndPrecisionAreConfigValues) {
+  const std::string base = "episodes: {file: e.json.gz, scenes_dir: s}\nvln: {candidates: graph";
+  const auto ok = core::Config::fromString(base + ", batch_panoramas: 4}\nprecision: {rgb: int8}\n");
+  const auto c = VlnEvalConfig::fromConfig(ok.root());
+  EXPECT_EQ(c.batch_panoramas, 4);
+  ASSERT_TRUE(c.precision.has_value());
+  EXPECT_EQ(c.precision->rgb, model::Precision::kInt8);
+  EXPECT_FALSE(VlnEvalConfig::fromConfig(core::Config::fromString(base + "}\n").root()).precision.has_value());
+  EXPECT_THROW(VlnEvalConfig::fromConfig(core::Config::fromString(base + ", batch_panoramas: 257}\n").root()), core::ConfigError);
+  EXPECT_THROW(VlnEvalConfig::fromConfig(core::Config::fromString(base + "}\nprecision: {rgb: int4}\n").root()), core::ConfigError);
+}
+
 TEST(VlnEvaluation, ShippedConfigsResolve) {
   int checked = 0;
   std::vector<std::string> names{"configs/smoke/eval_vln.yaml"};
