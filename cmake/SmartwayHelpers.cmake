@@ -1,4 +1,5 @@
-# Helpers that keep every target declaration to one line.
+# Helpers that keep every target declaration to one line. Every executable gets the heap policy
+# of lib/core/heap.h (the smartway_heap object).
 
 # smartway_library(<name> SOURCES ... [DEPS ...] [TORCH])
 #   A static library `smartway_<name>` for lib/<name>; headers are included as "<name>/foo.h".
@@ -29,7 +30,7 @@ function(smartway_app name)
   if(NOT ARG_SOURCES)
     set(ARG_SOURCES ${name}.cpp)
   endif()
-  add_executable(${name} ${ARG_SOURCES})
+  add_executable(${name} ${ARG_SOURCES} $<TARGET_OBJECTS:smartway_heap>)
   target_link_libraries(${name} PRIVATE ${ARG_DEPS})
   if(ARG_TORCH)
     smartway_use_torch(${name})
@@ -51,7 +52,7 @@ function(smartway_test path)
     message(FATAL_ERROR "smartway_test(${path}): LABEL ${ARG_LABEL} is not unit, e2e, browser or parity")
   endif()
   string(REPLACE "/" "_" name "test_${path}")
-  add_executable(${name} ${PROJECT_SOURCE_DIR}/tests/${path}_test.cpp)
+  add_executable(${name} ${PROJECT_SOURCE_DIR}/tests/${path}_test.cpp $<TARGET_OBJECTS:smartway_heap>)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} smartway_testing GTest::gtest_main)
   if(ARG_TORCH)
@@ -67,7 +68,7 @@ endfunction()
 # smartway_bench(<name> [DEPS ...] [TORCH]) adds tests/bench/<name>_bench.cpp as build/bin/bench_<name>.
 function(smartway_bench name)
   cmake_parse_arguments(ARG "TORCH" "" "DEPS" ${ARGN})
-  add_executable(bench_${name} ${PROJECT_SOURCE_DIR}/tests/bench/${name}_bench.cpp)
+  add_executable(bench_${name} ${PROJECT_SOURCE_DIR}/tests/bench/${name}_bench.cpp $<TARGET_OBJECTS:smartway_heap>)
   target_link_libraries(bench_${name} PRIVATE ${ARG_DEPS} benchmark::benchmark)
   if(ARG_TORCH)
     smartway_use_torch(bench_${name})

@@ -20,6 +20,7 @@ smartway_test(core/config DEPS smartway_core)
 smartway_test(core/fault DEPS smartway_core)
 smartway_test(core/geometry DEPS smartway_core)
 smartway_test(core/hash DEPS smartway_core)
+smartway_test(core/heap DEPS smartway_core)
 smartway_test(core/json_io DEPS smartway_core)
 smartway_test(core/image DEPS smartway_core)
 smartway_test(core/polar_grid DEPS smartway_core)
@@ -94,7 +95,7 @@ endif()
 # The binary fuzz seeds (tests/fuzz/corpus/checkpoint), written by the real writers
 # (build/bin/make_fuzz_seeds tests/fuzz/corpus); the test fails when the committed seeds are not
 # what today's writers write, byte for byte.
-add_executable(make_fuzz_seeds ${PROJECT_SOURCE_DIR}/tests/fuzz/make_seeds.cpp)
+add_executable(make_fuzz_seeds ${PROJECT_SOURCE_DIR}/tests/fuzz/make_seeds.cpp $<TARGET_OBJECTS:smartway_heap>)
 target_link_libraries(make_fuzz_seeds PRIVATE smartway_data smartway_model)
 smartway_use_torch(make_fuzz_seeds)
 add_test(NAME FuzzSeeds.TheCommittedSeedsAreWhatTheWritersWrite
@@ -102,6 +103,11 @@ add_test(NAME FuzzSeeds.TheCommittedSeedsAreWhatTheWritersWrite
                           for f in tensor_dict.pt checkpoint.pt; do cmp $dir/checkpoint/$f ${PROJECT_SOURCE_DIR}/tests/fuzz/corpus/checkpoint/$f || exit 1; done; \
                           rm -rf $dir")
 set_tests_properties(FuzzSeeds.TheCommittedSeedsAreWhatTheWritersWrite PROPERTIES LABELS fuzz)
+
+# Every C++ file as .clang-format writes it (scripts/format.sh fixes them).
+add_test(NAME Format.EveryCppFileIsFormatted COMMAND ${PROJECT_SOURCE_DIR}/scripts/format.sh --check
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(Format.EveryCppFileIsFormatted PROPERTIES LABELS unit)
 
 if(SMARTWAY_BUILD_BENCH)
   add_subdirectory(bench)

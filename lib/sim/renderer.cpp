@@ -43,58 +43,68 @@ struct Renderer::Impl {
     if (device) rtcReleaseDevice(device);
   }
 
-  // Casts the camera's rays tile row by tile row (in parallel unless `serial`), calling
-  // fn(x, y, hit) for each pixel.
+  // Casts one row of 4x4 packets of the camera's rays, calling fn(x, y, hit) for each pixel.
   template <typename Fn>
-  void trace(const CameraPose& pose, const core::CameraSpec& cam, Fn&& fn, bool serial = false) const {
+  void traceRow(const CameraPose& pose, const core::CameraSpec& cam, int tr, Fn&& fn) const {
     const float f = static_cast<float>(cam.focalPx());
     const float cx = static_cast<float>(cam.cx()), cy = static_cast<float>(cam.cy());
     const float c = static_cast<float>(std::cos(pose.yaw)), s = static_cast<float>(std::sin(pose.yaw));
-    const int tile_rows = (cam.height + kTile - 1) / kTile, tile_cols = (cam.width + kTile - 1) / kTile;
-    auto row = [&](int tr) {
-      RTCIntersectContext context;
-      rtcInitIntersectContext(&context);
-      context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-      for (int tc = 0; tc < tile_cols; ++tc) {
-        RTCRayHit16 rh;
-        alignas(64) int valid[16];  // Embree: the valid mask of rtcIntersect16 must be 64-byte aligned (AVX-512 loads fault otherwise)
-        for (int i = 0; i < 16; ++i) {
-          const int x = tc * kTile + (i % kTile), y = tr * kTile + (i / kTile);
-          valid[i] = (x < cam.width && y < cam.height) ? -1 : 0;
-          // Camera-space direction, rotated by yaw about +Y into the world.
-          const float dx = (x + 0.5f - cx) / f, dy = -(y + 0.5f - cy) / f, dz = -1.f;
-          rh.ray.org_x[i] = pose.position.x;
-          rh.ray.org_y[i] = pose.position.y;
-          rh.ray.org_z[i] = pose.position.z;
-          rh.ray.dir_x[i] = dx * c + dz * s;
-          rh.ray.dir_y[i] = dy;
-          rh.ray.dir_z[i] = -dx * s + dz * c;
-          rh.ray.tnear[i] = 0.f;
-          rh.ray.tfar[i] = std::numeric_limits<float>::infinity();
-          rh.ray.mask[i] = 0xFFFFFFFFu;
-          rh.ray.flags[i] = 0;
-          rh.ray.time[i] = 0.f;
-          rh.ray.id[i] = static_cast<unsigned>(i);
-          rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
-          rh.hit.primID[i] = RTC_INVALID_GEOMETRY_ID;
-          rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
-        }
-        rtcIntersect16(valid, scene, &context, &rh);
-        for (int i = 0; i < 16; ++i) {
-          if (!valid[i]) continue;
-          const int x = tc * kTile + (i % kTile), y = tr * kTile + (i / kTile);
-          Hit h;
-          const bool hit = rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
-          h.t = hit ? rh.ray.tfar[i] : std::numeric_limits<float>::infinity();
-          h.prim = hit ? static_cast<int>(rh.hit.primID[i]) : -1;
-          h.u = rh.hit.u[i];
-          h.v = rh.hit.v[i];
-          h.normal = {rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i]};
-          h.dir = {rh.ray.dir_x[i], rh.ray.dir_y[i], rh.ray.dir_z[i]};
-          fn(x, y, h);
-        }
+    const int tile_cols = (cam.width + kTile - 1) / kTile;
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    // What Embree never writes is set once per row; per packet only the directions, tfar and
+    // the hit ids change (profiled: the per-ray setup was a third of an RGB view's time).
+    RTCRayHit16 rh;
+    alignas(64) int valid[16];  // Embree: the valid mask of rtcIntersect16 must be 64-byte aligned (AVX-512 loads fault otherwise)
+    float dy[16];
+    for (int i = 0; i < 16; ++i) {
+      rh.ray.org_x[i] = pose.position.x;
+      rh.ray.org_y[i] = pose.position.y;
+      rh.ray.org_z[i] = pose.position.z;
+      rh.ray.tnear[i] = 0.f;
+      rh.ray.mask[i] = 0xFFFFFFFFu;
+      rh.ray.flags[i] = 0;
+      rh.ray.time[i] = 0.f;
+      rh.ray.id[i] = static_cast<unsigned>(i);
+      dy[i] = -(tr * kTile + i / kTile + 0.5f - cy) / f;
+    }
+    for (int tc = 0; tc < tile_cols; ++tc) {
+      for (int i = 0; i < 16; ++i) {
+        const int x = tc * kTile + (i % kTile), y = tr * kTile + (i / kTile);
+        valid[i] = (x < cam.width && y < cam.height) ? -1 : 0;
+        // Camera-space direction (dx, dy, -1), rotated by yaw about +Y into the world.
+        const float dx = (x + 0.5f - cx) / f;  // a division, as before: renders stay bit-identical
+        rh.ray.dir_x[i] = dx * c - s;
+        rh.ray.dir_y[i] = dy[i];
+        rh.ray.dir_z[i] = -dx * s - c;
+        rh.ray.tfar[i] = std::numeric_limits<float>::infinity();
+        rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+        rh.hit.primID[i] = RTC_INVALID_GEOMETRY_ID;
+        rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
       }
-    };
+      rtcIntersect16(valid, scene, &context, &rh);
+      for (int i = 0; i < 16; ++i) {
+        if (!valid[i]) continue;
+        const int x = tc * kTile + (i % kTile), y = tr * kTile + (i / kTile);
+        Hit h;
+        const bool hit = rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
+        h.t = hit ? rh.ray.tfar[i] : std::numeric_limits<float>::infinity();
+        h.prim = hit ? static_cast<int>(rh.hit.primID[i]) : -1;
+        h.u = rh.hit.u[i];
+        h.v = rh.hit.v[i];
+        h.normal = {rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i]};
+        h.dir = {rh.ray.dir_x[i], rh.ray.dir_y[i], rh.ray.dir_z[i]};
+        fn(x, y, h);
+      }
+    }
+  }
+
+  // Every tile row of the camera (in parallel unless `serial`).
+  template <typename Fn>
+  void trace(const CameraPose& pose, const core::CameraSpec& cam, Fn&& fn, bool serial = false) const {
+    const int tile_rows = (cam.height + kTile - 1) / kTile;
+    auto row = [&](int tr) { traceRow(pose, cam, tr, fn); };
     if (serial) {
       for (int tr = 0; tr < tile_rows; ++tr) row(tr);
     } else {
@@ -236,17 +246,15 @@ Panorama Renderer::renderPanorama(const Vec3& agent_position, double agent_yaw,
 }
 
 size_t Renderer::castRays(const CameraPose& pose, int frames) const {
-  core::CameraSpec cam{256, 256, 90};
+  // The rays of a panorama's depth views: `frames` 256 x 256 views 360 / frames degrees apart,
+  // one tile row per job, the same packets trace() casts, without the per-pixel work.
+  const core::CameraSpec cam{256, 256, 90};
+  const int tile_rows = (cam.height + kTile - 1) / kTile;
   std::atomic<size_t> hits{0};
-  const int tile_rows = cam.height / kTile;
   impl_->pool.parallelFor(frames * tile_rows, [&](int job) {
-    (void)job;
+    const CameraPose view{pose.position, pose.yaw - 2.0 * core::kPi * (job / tile_rows) / frames};
     size_t local = 0;
-    // One tile row per job: the same packets trace() casts, without the per-pixel callback.
-    core::CameraSpec row_cam = cam;
-    row_cam.height = kTile;
-    CameraPose p = pose;
-    impl_->trace(p, row_cam, [&](int, int, const Hit& h) { local += h.prim >= 0; }, true);
+    impl_->traceRow(view, cam, job % tile_rows, [&](int, int, const Hit& h) { local += h.prim >= 0; });
     hits += local;
   });
   return hits.load();

@@ -69,8 +69,9 @@ class Renderer {
                           const core::CameraRigConfig& rig, bool with_rgb = true,
                           bool with_depth = true) const;
 
-  /// Casts `count` coherent primary rays of a 256x256 camera and returns how many hit, for
-  /// throughput measurements of the bare ray caster (no shading, no output images).
+  /// Casts the primary rays of `frames` 256 x 256 views around `pose` (view k turned k * 360 /
+  /// frames deg clockwise), the packets a panorama's depth views cast, and returns how many hit:
+  /// the bare ray caster's throughput (no shading, no output images), bench_sim's ceiling.
   size_t castRays(const CameraPose& pose, int frames) const;
 
   const Scene& scene() const { return scene_; }

@@ -4,6 +4,8 @@
 //   build/bin/bench_sim --benchmark_counters_tabular=true
 #include <benchmark/benchmark.h>
 
+#include <chrono>
+
 #include "core/camera_rig.h"
 #include "sim/house_generator.h"
 #include "sim/navmesh.h"
@@ -23,21 +25,45 @@ Fixture& fixture() {
 }
 }  // namespace
 
+// Bare Embree rays per second on the same scene and pool, timed here so that each panorama row
+// carries its own ceiling from the same run (of_bare = panorama Mrays/s / bare Mrays/s).
+double bareMraysPerSecond(const sim::Renderer& renderer, const sim::CameraPose& pose) {
+  const int frames = 12;
+  renderer.castRays(pose, frames);  // warm
+  const auto t0 = std::chrono::steady_clock::now();
+  int rounds = 0;
+  while (std::chrono::steady_clock::now() - t0 < std::chrono::milliseconds(500)) renderer.castRays(pose, frames), ++rounds;
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return rounds * frames * 256.0 * 256.0 / 1e6 / s;
+}
+
+// Second argument: 0 RGB and depth, 1 depth only (what the depth-only predictor renders), 2 RGB only.
 static void BM_Panorama(benchmark::State& state) {
   auto& f = fixture();
   const sim::Renderer renderer(f.house.scene, {static_cast<int>(state.range(0))});
   const core::CameraRigConfig rig;  // RGB 224, depth 256, 12 views
+  const bool rgb = state.range(1) != 1, depth = state.range(1) != 2;
   double yaw = 0;
+  const auto t0 = std::chrono::steady_clock::now();
   for (auto _ : state) {
-    auto pano = renderer.renderPanorama(f.position, yaw, rig);
-    benchmark::DoNotOptimize(pano.rgb[0].data.data());
+    auto pano = renderer.renderPanorama(f.position, yaw, rig, rgb, depth);
+    benchmark::DoNotOptimize(pano.view_yaws.data());
     yaw += 0.1;
   }
-  const double rays = 12.0 * (224 * 224 + 256 * 256);
+  const double rays = 12.0 * ((rgb ? 224 * 224 : 0) + (depth ? 256 * 256 : 0));
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double mrays = state.iterations() * rays / 1e6;
   state.counters["pano/s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
-  state.counters["Mrays/s"] = benchmark::Counter(state.iterations() * rays / 1e6, benchmark::Counter::kIsRate);
+  state.counters["Mrays/s"] = benchmark::Counter(mrays, benchmark::Counter::kIsRate);
+  const double bare = bareMraysPerSecond(renderer, {f.position + Vec3{0.f, 1.25f, 0.f}, 0.0});
+  state.counters["bare_Mrays/s"] = bare;
+  state.counters["of_bare"] = mrays / seconds / bare;
+  state.SetLabel(state.range(1) == 0 ? "rgb+depth" : state.range(1) == 1 ? "depth" : "rgb");
 }
-BENCHMARK(BM_Panorama)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Panorama)
+    ->ArgNames({"threads", "kinds"})
+    ->Args({1, 0})->Args({2, 0})->Args({2, 1})->Args({2, 2})
+    ->UseRealTime()->Unit(benchmark::kMillisecond);
 
 static void BM_RawRays(benchmark::State& state) {
   auto& f = fixture();

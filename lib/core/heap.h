@@ -1,0 +1,27 @@
+#pragma once
+// Layer core: config, CLI shape, logging, progress, thread pool, PolarGrid, CameraRig, images,
+// JSON, atomic writes. Never knows about scenes, datasets, networks or navigation.
+//
+// Freed large buffers stay in the heap. The hot loops allocate and free buffers of 0.1-32 MB
+// over and over: a panorama's 12 images, every layer's activations in the encoders. With
+// glibc's defaults each of them is mmapped and unmapped (the threshold only adapts after a free,
+// and the heap top is trimmed back to the OS), so every one page-faults in again and is zeroed
+// by the kernel. Keeping them halves the encoders' time here (README "Benchmarks": CWP fp32
+// 1.69 -> 0.71 s, SmartWay fp32 1.90 -> 1.23 s a panorama at 2 threads on a 2-core AMD EPYC with
+// AVX512_BF16). The cost: a process keeps its peak heap instead of returning it between steps.
+// lib/core/heap.cpp applies it before main in every binary of the project (the app, test and
+// bench helpers of cmake/SmartwayHelpers.cmake link it in); GLIBC_TUNABLES malloc settings or
+// MALLOC_*_ variables of the user's own replace ours.
+
+namespace smartway::core {
+
+/// Blocks up to this size come from the heap, not from mmap (glibc's maximum on 64-bit).
+constexpr int kHeapMmapThresholdBytes = 32 << 20;
+/// Free memory at the heap top is returned to the OS only beyond this.
+constexpr int kHeapTrimThresholdBytes = 1 << 30;
+
+/// Whether this process runs with the settings above (false where the user set their own, or
+/// under a sanitizer's allocator).
+bool keepsFreedBuffersInHeap();
+
+}  // namespace smartway::core
