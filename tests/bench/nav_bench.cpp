@@ -8,7 +8,7 @@
 //                     (what bench_model times), so encode_vs_model is the step's overhead
 //   MllmLoopback500ms the MLLM navigator against a loopback server answering after 500 ms, beside
 //                     the bound the hardware allows: min(workers x the one-worker rate,
-//                     cores / CPU seconds per episode), from the CPU time this run measured
+//                     cores / the one-worker run's CPU seconds per episode), both measured here
 //   build/bin/bench_nav --benchmark_counters_tabular=true
 #include <benchmark/benchmark.h>
 #include <torch/torch.h>
@@ -133,10 +133,15 @@ double directModelMs(const fs::path& checkpoint) {
   return 1000.0 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / 3;
 }
 
-// One worker's rate per predictor, from the workers=1 run of the same benchmark (run first).
-std::map<std::string, double>& oneWorkerRate() {
-  static std::map<std::string, double> rates;
-  return rates;
+// One worker's rate and CPU seconds per episode, per predictor, from the workers=1 run of the same
+// benchmark (run first): the bound uses the one-worker CPU cost, the work itself, so contention
+// at more workers shows as a lower fraction, not as a lower bound.
+struct OneWorker {
+  double rate = 0, cpu_per_episode = 0;
+};
+std::map<std::string, OneWorker>& oneWorker() {
+  static std::map<std::string, OneWorker> runs;
+  return runs;
 }
 }  // namespace
 
@@ -205,15 +210,17 @@ static void BM_EvalVln_MllmLoopback500ms(benchmark::State& state) {
     fs::remove_all(out);
   }
   const double rate = 60.0 * static_cast<double>(episodes) / wall;
-  if (workers == 1) oneWorkerRate()[predictorName(predictor)] = rate;
+  const double cpu_per_episode = cpu / static_cast<double>(std::max<int64_t>(1, episodes));
+  if (workers == 1) oneWorker()[predictorName(predictor)] = {rate, cpu_per_episode};
+  const auto one = oneWorker().find(predictorName(predictor));
   const double cores = std::thread::hardware_concurrency();
-  const double cpu_bound = cores * 60.0 * static_cast<double>(episodes) / std::max(1e-9, cpu);
-  const auto one = oneWorkerRate().find(predictorName(predictor));
-  const double bound = one == oneWorkerRate().end() ? cpu_bound : std::min(static_cast<double>(workers) * one->second, cpu_bound);
+  const double bound = one == oneWorker().end()
+                           ? cores * 60.0 / cpu_per_episode
+                           : std::min(static_cast<double>(workers) * one->second.rate, cores * 60.0 / one->second.cpu_per_episode);
   state.counters["episodes_per_min"] = rate;
   state.counters["bound_per_min"] = bound;
   state.counters["of_bound"] = rate / bound;
-  state.counters["cpu_s_per_episode"] = cpu / static_cast<double>(std::max<int64_t>(1, episodes));
+  state.counters["cpu_s_per_episode"] = cpu_per_episode;
   state.counters["llm_calls"] = static_cast<double>(calls);
   state.SetLabel(std::string(predictorName(predictor)) + " on " + core::cpuInfo().isa());
 }
