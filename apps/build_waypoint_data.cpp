@@ -20,22 +20,27 @@ int main(int argc, char** argv) {
         const auto config = data::DatasetConfig::fromConfig(run.root());
         run.finishConfig();
         const auto stats = data::buildWaypointDataset(config, run.outDir(), run.threads());
-        nlohmann::json metrics = {{"scenes_built", stats.scenes},
-                                  {"scenes_resumed", stats.scenes_skipped},
-                                  {"viewpoints", stats.viewpoints},
-                                  {"samples_kept", stats.kept},
-                                  {"dropped_no_target", stats.dropped_no_target},
-                                  {"dropped_low_peak", stats.dropped_low_peak},
-                                  {"samples_per_split", stats.samples_per_split},
-                                  {"graph", {{"viewpoints", stats.graph_viewpoints}, {"edges", stats.graph_edges},
-                                             {"mean_degree", stats.graph_mean_degree}}},
-                                  {"waypoints_per_viewpoint", stats.waypoints_per_viewpoint},
-                                  {"seconds", stats.seconds},
-                                  {"viewpoints_per_second", stats.seconds > 0 ? stats.viewpoints / stats.seconds : 0.0}};
+        nlohmann::json metrics = {
+            {"scenes_built", stats.scenes},
+            {"scenes_resumed", stats.scenes_skipped},
+            {"viewpoints", stats.viewpoints},
+            {"samples_kept", stats.kept},
+            {"dropped_no_target", stats.dropped_no_target},
+            {"dropped_low_peak", stats.dropped_low_peak},
+            {"samples_per_split", stats.samples_per_split},
+            {"graph",
+             {{"viewpoints", stats.graph_viewpoints},
+              {"edges", stats.graph_edges},
+              {"mean_degree", stats.graph_mean_degree}}},
+            {"waypoints_per_viewpoint", stats.waypoints_per_viewpoint},
+            {"seconds", stats.seconds},
+            {"viewpoints_per_second", stats.seconds > 0 ? stats.viewpoints / stats.seconds : 0.0}};
         core::writeJsonAtomic(run.outDir() / "metrics.json", metrics);
         for (const auto& [split, n] : stats.samples_per_split)
-          spdlog::info("{}: {} samples, {:.2f} ground-truth waypoints per viewpoint", split, n, stats.waypoints_per_viewpoint.at(split));
-        spdlog::info("graphs: {} viewpoints, mean degree {:.2f}", stats.graph_viewpoints, stats.graph_mean_degree);
+          spdlog::info("{}: {} samples, {:.2f} ground-truth waypoints per viewpoint", split, n,
+                       stats.waypoints_per_viewpoint.at(split));
+        spdlog::info("graphs: {} viewpoints, mean degree {:.2f}", stats.graph_viewpoints,
+                     stats.graph_mean_degree);
         return 0;
       });
 }

@@ -18,14 +18,17 @@ int main(int argc, char** argv) {
       {"--shard", "episodes.shard", "Only episodes i, i+n, ... (i/n)"},
       {"--episode-ids", "episodes.ids_file", "A file with one episode id per line"}};
   return core::runApp(
-      "eval_vln", "Run VLN-CE episodes with a navigator and report the VLN-CE metrics", argc, argv, nullptr,
+      "eval_vln", "Run VLN-CE episodes with a navigator and report the VLN-CE metrics", argc, argv,
+      nullptr,
       [&](core::Run& run) {
         if (!run.hasOutDir()) throw core::InputError("eval_vln needs --out DIR");
         const auto config = nav::VlnEvalConfig::fromConfig(run.root());
         run.finishConfig();
         const auto summary = nav::runVlnEvaluation(config, run.outDir());
-        std::cout << nav::vlnTable({{config.navigator.type, summary.metrics}}, config.runner.protocol);
-        if (summary.num_failed) std::cout << summary.num_failed << " episode(s) failed: see episodes.jsonl\n";
+        std::cout << nav::vlnTable({{config.navigator.type, summary.metrics}},
+                                   config.runner.protocol);
+        if (summary.num_failed)
+          std::cout << summary.num_failed << " episode(s) failed: see episodes.jsonl\n";
         return 0;
       },
       /*out_is_file=*/false, flags);

@@ -17,14 +17,17 @@ using namespace smartway;
 int main(int argc, char** argv) {
   // Every input of the evaluation is a config value, so config.yaml records the whole run.
   const std::vector<core::ConfigFlag> flags{
-      {"--checkpoint", "checkpoint", "train_waypoint checkpoint (best.pt / latest.pt); none: the baselines only"},
+      {"--checkpoint", "checkpoint",
+       "train_waypoint checkpoint (best.pt / latest.pt); none: the baselines only"},
       {"--data", "data", "HDF5 split to evaluate"},
       {"--cache-dir", "cache_dir", "Feature cache folder (default: <data folder>/feature_cache)"},
-      {"--cwp-compat", "cwp_compat", "WZ's whole evaluation protocol: its NMS, ground-truth list, mirrored positions and S_way",
+      {"--cwp-compat", "cwp_compat",
+       "WZ's whole evaluation protocol: its NMS, ground-truth list, mirrored positions and S_way",
        true},
       {"--vis", "vis", "Pictures of the first N samples in DIR/vis"}};
   return core::runApp(
-      "eval_waypoint", "Waypoint metrics of a trained predictor and the baselines", argc, argv, nullptr,
+      "eval_waypoint", "Waypoint metrics of a trained predictor and the baselines", argc, argv,
+      nullptr,
       [&](core::Run& run) {
         if (!run.hasOutDir()) throw core::InputError("eval_waypoint needs --out DIR");
         const auto root = run.root();
@@ -33,7 +36,8 @@ int main(int argc, char** argv) {
         request.checkpoint = root.getString("checkpoint", "");
         request.data = root.requireString("data");
         request.cache_dir = root.getString("cache_dir", "");
-        request.protocol = root.getBool("cwp_compat", false) ? train::EvalProtocol::kCwpCompat : train::EvalProtocol::kDefault;
+        request.protocol = root.getBool("cwp_compat", false) ? train::EvalProtocol::kCwpCompat
+                                                             : train::EvalProtocol::kDefault;
         request.vis = root.getInt("vis", request.vis, core::Bounds::between(0, 100000));
         request.precision = model::precisionOverride(root);
         run.finishConfig();

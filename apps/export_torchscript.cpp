@@ -22,8 +22,10 @@ int main(int argc, char** argv) {
       "export_torchscript", "Export a trained waypoint predictor to TorchScript", argc, argv,
       [&](CLI::App& cli) {
         cli.add_option("--checkpoint", checkpoint, "train_waypoint checkpoint")->required();
-        cli.add_flag("--with-encoders", with_encoders, "Include the frozen encoders: forward(rgb, depth)");
-        cli.add_option("--batch", batch, "Batch size the trace fixes (panoramas)")->check(CLI::Range(1, 1024));
+        cli.add_flag("--with-encoders", with_encoders,
+                     "Include the frozen encoders: forward(rgb, depth)");
+        cli.add_option("--batch", batch, "Batch size the trace fixes (panoramas)")
+            ->check(CLI::Range(1, 1024));
       },
       [&](core::Run& run) {
         if (!run.hasOutDir()) throw core::InputError("export_torchscript needs --out FILE");
@@ -32,17 +34,21 @@ int main(int argc, char** argv) {
         const auto c = model::loadCheckpoint(checkpoint);
         auto model = model::modelFromCheckpoint(c);
         model::EncoderInputSize views = model->inputSize();
-        if (const auto rigs = model::trainingRigs(c); !rigs.empty()) {  // the (first) training camera's sizes
+        if (const auto rigs = model::trainingRigs(c);
+            !rigs.empty()) {  // the (first) training camera's sizes
           const auto& rig = rigs.front();
           const auto adapted = model::adaptRig(*model, c, rig);
           views = {rig.rgb.width, rig.rgb.height, rig.depth.width, rig.depth.height};
-          if (with_encoders && adapted.resize) spdlog::info("export_torchscript: {}", adapted.describe(rig));
+          if (with_encoders && adapted.resize)
+            spdlog::info("export_torchscript: {}", adapted.describe(rig));
         }
         model::exportTorchScript(*model, with_encoders, output, batch, views);
         spdlog::info("wrote {} ({})", output,
-                     with_encoders ? fmt::format("forward(rgb [B, 12, {}, {}, 3], depth [B, 12, {}, {}])", views.rgb_height,
-                                                 views.rgb_width, views.depth_height, views.depth_width)
-                                   : "forward(rgb_feats, depth_feats)");
+                     with_encoders
+                         ? fmt::format("forward(rgb [B, 12, {}, {}, 3], depth [B, 12, {}, {}])",
+                                       views.rgb_height, views.rgb_width, views.depth_height,
+                                       views.depth_width)
+                         : "forward(rgb_feats, depth_feats)");
         return 0;
       },
       /*out_is_file=*/true);

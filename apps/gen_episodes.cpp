@@ -26,7 +26,8 @@ int main(int argc, char** argv) {
   return core::runApp(
       "gen_episodes", "Generate R2R-style episodes in procedural houses", argc, argv,
       [&](CLI::App& cli) {
-        cli.add_option("--min-rooms-crossed", min_rooms, "Rooms each path must enter after its start room")
+        cli.add_option("--min-rooms-crossed", min_rooms,
+                       "Rooms each path must enter after its start room")
             ->check(CLI::Range(0, 12));
       },
       [&](core::Run& run) {
@@ -55,7 +56,8 @@ int main(int argc, char** argv) {
             const sim::NavMesh navmesh = sim::NavMesh::build(house.scene, nav_cfg);
             std::mt19937_64 rng(core::Fnv1a64().add(name).value());
             data::writeNavGraphs(graph_file, {data::buildNavGraph(navmesh, name, graph_cfg, rng)});
-            sim::writeHouseFiles(scenes, house, navmesh);  // the navmesh last: the house is complete
+            sim::writeHouseFiles(scenes, house,
+                                 navmesh);  // the navmesh last: the house is complete
           }
           nav::SceneCacheOptions so;
           so.scenes_dir = scenes;
@@ -63,18 +65,26 @@ int main(int argc, char** argv) {
           std::mt19937_64 rng(core::Fnv1a64().add(name + "/episodes").value());
           const auto found = nav::generateEpisodes(*assets, *assets->graph, ep_cfg, rng);
           if (static_cast<int>(found.size()) < ep_cfg.episodes_per_scene)
-            spdlog::warn("{}: {} of {} episodes (the graph has few paths of {}-{} edges and {}-{} m)", name, found.size(),
-                         ep_cfg.episodes_per_scene, ep_cfg.min_edges, ep_cfg.max_edges, ep_cfg.min_length_m, ep_cfg.max_length_m);
+            spdlog::warn(
+                "{}: {} of {} episodes (the graph has few paths of {}-{} edges and {}-{} m)", name,
+                found.size(), ep_cfg.episodes_per_scene, ep_cfg.min_edges, ep_cfg.max_edges,
+                ep_cfg.min_length_m, ep_cfg.max_length_m);
           episodes.insert(episodes.end(), found.begin(), found.end());
           progress.advance();
         }
-        if (episodes.empty()) throw core::InputError("no episode found: loosen episodes.min_edges / min_length_m / min_rooms_crossed");
-        nav::writeEpisodes(episodes, run.outDir() / (split + ".json.gz"), run.outDir() / (split + "_gt.json.gz"));
+        if (episodes.empty())
+          throw core::InputError(
+              "no episode found: loosen episodes.min_edges / min_length_m / min_rooms_crossed");
+        nav::writeEpisodes(episodes, run.outDir() / (split + ".json.gz"),
+                           run.outDir() / (split + "_gt.json.gz"));
         double length = 0;
         for (const auto& e : episodes) length += e.geodesic_distance;
         core::writeJsonAtomic(run.outDir() / "metrics.json",
-                              {{"episodes", episodes.size()}, {"houses", count}, {"mean_geodesic_m", length / episodes.size()}});
-        spdlog::info("wrote {} episodes ({} houses, mean geodesic {:.1f} m)", episodes.size(), count, length / episodes.size());
+                              {{"episodes", episodes.size()},
+                               {"houses", count},
+                               {"mean_geodesic_m", length / episodes.size()}});
+        spdlog::info("wrote {} episodes ({} houses, mean geodesic {:.1f} m)", episodes.size(),
+                     count, length / episodes.size());
         return 0;
       });
 }

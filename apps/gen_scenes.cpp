@@ -41,8 +41,9 @@ int main(int argc, char** argv) {
           const sim::House house = generator.generate(seed + i, name);
           const sim::NavMesh navmesh = sim::NavMesh::build(house.scene, nav_cfg);
           sim::writeHouseFiles(run.outDir(), house, navmesh);
-          spdlog::debug("{}: {} rooms, {} objects, {} triangles, navigable {:.1f} m^2", name, house.rooms.size(),
-                        house.objects.size(), house.scene.triangleCount(), navmesh.area());
+          spdlog::debug("{}: {} rooms, {} objects, {} triangles, navigable {:.1f} m^2", name,
+                        house.rooms.size(), house.objects.size(), house.scene.triangleCount(),
+                        navmesh.area());
           progress.advance();
         }
         return 0;

@@ -14,14 +14,18 @@ int main(int argc, char** argv) {
   return core::runApp(
       "make_report", "Write report.html and report.md from a demo run folder", argc, argv,
       [&](CLI::App& cli) {
-        cli.add_option("--run", config.run_dir, "The run folder (scripts/demo.sh's runs/demo)")->required();
-        cli.add_option("--episodes-per-run", config.episodes_per_run, "Episodes of each vln run in the viewer")->check(CLI::Range(0, 1000));
+        cli.add_option("--run", config.run_dir, "The run folder (scripts/demo.sh's runs/demo)")
+            ->required();
+        cli.add_option("--episodes-per-run", config.episodes_per_run,
+                       "Episodes of each vln run in the viewer")
+            ->check(CLI::Range(0, 1000));
       },
       [&](core::Run& run) {
         run.finishConfig();
         const auto s = report::writeReport(config);
-        std::cout << "make_report: " << (config.run_dir / "report.html").string() << " (" << s.waypoint_rows
-                  << " waypoint rows, " << s.navigation_rows << " navigation rows, " << s.viewer_episodes
+        std::cout << "make_report: " << (config.run_dir / "report.html").string() << " ("
+                  << s.waypoint_rows << " waypoint rows, " << s.navigation_rows
+                  << " navigation rows, " << s.viewer_episodes
                   << " episodes in the viewer) and report.md\n";
         return 0;
       });

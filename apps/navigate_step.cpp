@@ -15,11 +15,18 @@ using namespace smartway;
 int main(int argc, char** argv) {
   std::string images, instruction, state, trace;
   return core::runApp(
-      "navigate_step", "One navigator step on a robot's 12 RGB + 12 depth views; prints the action as JSON", argc, argv,
+      "navigate_step",
+      "One navigator step on a robot's 12 RGB + 12 depth views; prints the action as JSON", argc,
+      argv,
       [&](CLI::App& cli) {
-        cli.add_option("--images", images, "Folder with rgb_00..rgb_11 (.png/.jpg) and depth_00..depth_11 (16-bit mm .png)")->required();
-        cli.add_option("--instruction", instruction, "The instruction (needed for the first step; later steps check it)");
-        cli.add_option("--state", state, "The episode's state file (created on the first step)")->required();
+        cli.add_option(
+               "--images", images,
+               "Folder with rgb_00..rgb_11 (.png/.jpg) and depth_00..depth_11 (16-bit mm .png)")
+            ->required();
+        cli.add_option("--instruction", instruction,
+                       "The instruction (needed for the first step; later steps check it)");
+        cli.add_option("--state", state, "The episode's state file (created on the first step)")
+            ->required();
         cli.add_option("--trace", trace, "Folder for the step's prompt/reply trace");
       },
       [&](core::Run& run) {

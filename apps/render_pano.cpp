@@ -32,9 +32,11 @@ core::Vec3 parsePosition(const std::string& text) {
     } catch (const std::exception&) {
       used = 0;
     }
-    if (used == 0 || used != part.size()) throw core::InputError("--position must be x,y,z in metres, got '" + text + "'");
+    if (used == 0 || used != part.size())
+      throw core::InputError("--position must be x,y,z in metres, got '" + text + "'");
   }
-  if (v.size() != 3) throw core::InputError("--position must be x,y,z in metres, got '" + text + "'");
+  if (v.size() != 3)
+    throw core::InputError("--position must be x,y,z in metres, got '" + text + "'");
   return {v[0], v[1], v[2]};
 }
 }  // namespace
@@ -47,8 +49,10 @@ int main(int argc, char** argv) {
       "render_pano", "Render a 12-view RGB-D panorama", argc, argv,
       [&](CLI::App& cli) {
         cli.add_option("--scene", scene_path, "Scene mesh (.glb/.gltf/.obj/.ply)")->required();
-        cli.add_option("--position", position_text, "Agent base position x,y,z (world, Y up)")->required();
-        cli.add_option("--heading", heading_deg, "Agent yaw in degrees (habitat: CCW from above, 0 faces -Z)");
+        cli.add_option("--position", position_text, "Agent base position x,y,z (world, Y up)")
+            ->required();
+        cli.add_option("--heading", heading_deg,
+                       "Agent yaw in degrees (habitat: CCW from above, 0 faces -Z)");
         cli.add_option("--up-axis", up_axis, "Up axis of the file: y or z (MP3D, simple_room.glb)");
         cli.add_flag("--no-snap", no_snap, "Render at the exact position without a navmesh");
       },
@@ -63,7 +67,8 @@ int main(int argc, char** argv) {
           const auto navmesh = sim::NavMesh::build(scene, nav_cfg);
           const auto snapped = navmesh.snap(position);
           if (!snapped || (*snapped - position).horizontalNorm() > 0.5f)
-            throw core::InputError("--position " + position_text + " is off the navmesh (use --no-snap to force)");
+            throw core::InputError("--position " + position_text +
+                                   " is off the navmesh (use --no-snap to force)");
           position = *snapped;
         }
         const sim::Renderer renderer(scene, {run.threads()});
@@ -76,8 +81,9 @@ int main(int argc, char** argv) {
           core::writeDepthPng16(run.outDir() / name, pano.depth[k]);
         }
         core::writePng(run.outDir() / "strip.png", core::hconcat(pano.rgb));
-        spdlog::info("rendered {} views at ({:.2f}, {:.2f}, {:.2f}) heading {} deg into {}", rig.num_views,
-                     position.x, position.y, position.z, heading_deg, run.outDir().string());
+        spdlog::info("rendered {} views at ({:.2f}, {:.2f}, {:.2f}) heading {} deg into {}",
+                     rig.num_views, position.x, position.y, position.z, heading_deg,
+                     run.outDir().string());
         return 0;
       });
 }

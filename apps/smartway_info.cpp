@@ -16,8 +16,7 @@ using namespace smartway::core;
 
 int main(int argc, char** argv) {
   return runApp(
-      "smartway_info", "Print what this SmartWay C++ build has", argc, argv, nullptr,
-      [](Run& run) {
+      "smartway_info", "Print what this SmartWay C++ build has", argc, argv, nullptr, [](Run& run) {
         const CameraRigConfig rig = CameraRigConfig::fromConfig(run.root().section("camera"));
         run.finishConfig();
         std::cout << "SmartWay C++ " << SMARTWAY_VERSION << "\n"
@@ -30,20 +29,27 @@ int main(int argc, char** argv) {
         // What precision `auto` picks follows from this line (model::Precision): the RGB
         // encoder in bf16 only where bf16 is native; depth and head in fp32.
         const CpuInfo cpu = cpuInfo();
-        std::cout << "cpu          " << (cpu.brand.empty() ? cpu.vendor : cpu.brand) << ": " << cpu.isa() << "\n"
-                  << "bf16         " << (cpu.native_bf16 ? "native" : "emulated (30-70x slower than fp32)") << " ("
-                  << cpu.bf16_source << "); precision auto: rgb " << (cpu.native_bf16 ? "bf16" : "fp32")
-                  << ", depth fp32, head fp32\n";
+        std::cout << "cpu          " << (cpu.brand.empty() ? cpu.vendor : cpu.brand) << ": "
+                  << cpu.isa() << "\n"
+                  << "bf16         "
+                  << (cpu.native_bf16 ? "native" : "emulated (30-70x slower than fp32)") << " ("
+                  << cpu.bf16_source << "); precision auto: rgb "
+                  << (cpu.native_bf16 ? "bf16" : "fp32") << ", depth fp32, head fp32\n";
         if (run.hasOutDir()) {
-          nlohmann::json info = {{"version", SMARTWAY_VERSION},
-                                 {"camera_rig", rig.name},
-                                 {"rgb", {rig.rgb.width, rig.rgb.height, rig.rgb.hfov_deg}},
-                                 {"depth", {rig.depth.width, rig.depth.height, rig.depth.hfov_deg}},
-                                 {"camera_height_m", rig.camera_height_m},
-                                 {"threads", run.threads()},
-                                 {"cpu", {{"brand", cpu.brand}, {"isa", cpu.isa()}, {"native_bf16", cpu.native_bf16},
-                                          {"bf16_source", cpu.bf16_source}}},
-                                 {"precision_auto", {{"rgb", cpu.native_bf16 ? "bf16" : "fp32"}, {"depth", "fp32"}, {"head", "fp32"}}}};
+          nlohmann::json info = {
+              {"version", SMARTWAY_VERSION},
+              {"camera_rig", rig.name},
+              {"rgb", {rig.rgb.width, rig.rgb.height, rig.rgb.hfov_deg}},
+              {"depth", {rig.depth.width, rig.depth.height, rig.depth.hfov_deg}},
+              {"camera_height_m", rig.camera_height_m},
+              {"threads", run.threads()},
+              {"cpu",
+               {{"brand", cpu.brand},
+                {"isa", cpu.isa()},
+                {"native_bf16", cpu.native_bf16},
+                {"bf16_source", cpu.bf16_source}}},
+              {"precision_auto",
+               {{"rgb", cpu.native_bf16 ? "bf16" : "fp32"}, {"depth", "fp32"}, {"head", "fp32"}}}};
           writeJsonAtomic(run.outDir() / "info.json", info);
           spdlog::info("wrote {}", (run.outDir() / "info.json").string());
         }

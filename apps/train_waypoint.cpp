@@ -20,9 +20,11 @@ int main(int argc, char** argv) {
       "train_waypoint", "Train the waypoint predictor", argc, argv,
       [&](CLI::App& cli) {
         cli.add_flag("--resume", resume, "Continue from DIR/checkpoints/latest.pt");
-        cli.add_option("--nproc", nproc, "Data-parallel processes on this machine")->check(CLI::Range(1, 64));
+        cli.add_option("--nproc", nproc, "Data-parallel processes on this machine")
+            ->check(CLI::Range(1, 64));
         cli.add_option("--rank", rank, "This process's rank (multi-machine launch)");
-        cli.add_option("--world", world, "Number of processes in all (multi-machine launch)")->check(CLI::Range(1, 4096));
+        cli.add_option("--world", world, "Number of processes in all (multi-machine launch)")
+            ->check(CLI::Range(1, 4096));
         cli.add_option("--store", store, "Rendezvous: file:///path or tcp://host:port");
       },
       [&](core::Run& run) {
@@ -31,14 +33,17 @@ int main(int argc, char** argv) {
         const auto train = train::TrainConfig::fromConfig(run.root().section("train"));
         run.finishConfig();
         if (nproc > 1 && rank < 0)  // this process only launches the workers
-          return train::launchLocalWorkers(argc, argv, nproc, (run.outDir() / ".c10d_store").string());
-        if (rank >= 0 && store.empty()) throw core::InputError("--rank needs --store (file:///path or tcp://host:port)");
-        const train::Distributed dist = rank >= 0 ? train::Distributed(rank, world, store) : train::Distributed();
-        const auto history = train::trainWaypointPredictor(model, run.config().resolvedYaml("model"), train,
-                                                           run.outDir(), resume, dist);
+          return train::launchLocalWorkers(argc, argv, nproc,
+                                           (run.outDir() / ".c10d_store").string());
+        if (rank >= 0 && store.empty())
+          throw core::InputError("--rank needs --store (file:///path or tcp://host:port)");
+        const train::Distributed dist =
+            rank >= 0 ? train::Distributed(rank, world, store) : train::Distributed();
+        const auto history = train::trainWaypointPredictor(
+            model, run.config().resolvedYaml("model"), train, run.outDir(), resume, dist);
         if (!history.empty() && dist.leader())
-          spdlog::info("done: epoch {} %Open {:.2f} d_C {:.3f}", history.back().epoch, history.back().val.open_pct,
-                       history.back().val.chamfer);
+          spdlog::info("done: epoch {} %Open {:.2f} d_C {:.3f}", history.back().epoch,
+                       history.back().val.open_pct, history.back().val.chamfer);
         return 0;
       });
 }

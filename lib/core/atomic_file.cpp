@@ -47,7 +47,8 @@ void writeFileAtomic(const fs::path& path, std::string_view bytes) {
     // puts the bytes on disk before the rename makes them the file (a power cut then leaves the
     // old file or the new one, not an empty one).
     const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-    if (fd < 0) throw EnvironmentError("cannot create " + tmp.string() + ": " + std::strerror(errno));
+    if (fd < 0)
+      throw EnvironmentError("cannot create " + tmp.string() + ": " + std::strerror(errno));
     const std::string kill_point = "write:" + path.filename().string();
     size_t done = 0;
     bool halfway = false;
@@ -59,8 +60,9 @@ void writeFileAtomic(const fs::path& path, std::string_view bytes) {
       if (n < 0) {
         const int err = errno;
         ::close(fd);
-        throw EnvironmentError("write to " + tmp.string() + " failed after " + std::to_string(done) + " of " +
-                               std::to_string(bytes.size()) + " bytes: " + std::strerror(err));
+        throw EnvironmentError("write to " + tmp.string() + " failed after " +
+                               std::to_string(done) + " of " + std::to_string(bytes.size()) +
+                               " bytes: " + std::strerror(err));
       }
       done += static_cast<size_t>(n);
       if (!halfway && done >= (bytes.size() + 1) / 2) {
@@ -70,7 +72,9 @@ void writeFileAtomic(const fs::path& path, std::string_view bytes) {
     }
     const int synced = ::fsync(fd) == 0 ? 0 : errno;
     const int closed = ::close(fd) == 0 ? 0 : errno;
-    if (synced || closed) throw EnvironmentError("cannot flush " + tmp.string() + ": " + std::strerror(synced ? synced : closed));
+    if (synced || closed)
+      throw EnvironmentError("cannot flush " + tmp.string() + ": " +
+                             std::strerror(synced ? synced : closed));
   });
 }
 

@@ -38,7 +38,8 @@ CameraRigConfig CameraRigConfig::fromConfig(const ConfigSection& section) {
   CameraRigConfig rig;
   rig.name = section.getString("name", rig.name);
   rig.num_views = section.getInt("num_views", rig.num_views, Bounds::between(1, 72));
-  rig.camera_height_m = section.getDouble("camera_height_m", rig.camera_height_m, Bounds::between(0, 3));
+  rig.camera_height_m =
+      section.getDouble("camera_height_m", rig.camera_height_m, Bounds::between(0, 3));
   readCamera(section.section("rgb"), rig.rgb);
   const ConfigSection depth = section.section("depth");
   readCamera(depth, rig.depth);
@@ -46,8 +47,8 @@ CameraRigConfig CameraRigConfig::fromConfig(const ConfigSection& section) {
   rig.depth.max_depth_m = depth.getDouble("max_depth_m", rig.depth.max_depth_m, Bounds::positive());
   rig.depth.normalize = depth.getBool("normalize", rig.depth.normalize);
   if (rig.depth.max_depth_m <= rig.depth.min_depth_m)
-    depth.fail("max_depth_m", "must be greater than min_depth_m (" +
-                                  std::to_string(rig.depth.min_depth_m) + ")");
+    depth.fail("max_depth_m",
+               "must be greater than min_depth_m (" + std::to_string(rig.depth.min_depth_m) + ")");
   return rig;
 }
 
@@ -68,8 +69,12 @@ std::string CameraRigConfig::toJson() const {
       {"camera_height_m", camera_height_m},
       {"rgb", {{"width", rgb.width}, {"height", rgb.height}, {"hfov_deg", rgb.hfov_deg}}},
       {"depth",
-       {{"width", depth.width}, {"height", depth.height}, {"hfov_deg", depth.hfov_deg},
-        {"min_depth_m", depth.min_depth_m}, {"max_depth_m", depth.max_depth_m}, {"normalize", depth.normalize}}}};
+       {{"width", depth.width},
+        {"height", depth.height},
+        {"hfov_deg", depth.hfov_deg},
+        {"min_depth_m", depth.min_depth_m},
+        {"max_depth_m", depth.max_depth_m},
+        {"normalize", depth.normalize}}}};
   return j.dump();
 }
 
@@ -78,7 +83,8 @@ CameraRigConfig CameraRigConfig::fromJson(const std::string& text) {
   std::string field;
   try {
     const auto j = nlohmann::json::parse(text);
-    auto get = [&](const nlohmann::json& obj, const std::string& prefix, const char* key, auto& out) {
+    auto get = [&](const nlohmann::json& obj, const std::string& prefix, const char* key,
+                   auto& out) {
       field = prefix + key;
       out = obj.at(key).get<std::decay_t<decltype(out)>>();
     };
@@ -97,11 +103,13 @@ CameraRigConfig CameraRigConfig::fromJson(const std::string& text) {
     get(d, "depth.", "max_depth_m", rig.depth.max_depth_m);
     get(d, "depth.", "normalize", rig.depth.normalize);
   } catch (const nlohmann::json::exception& e) {
-    throw InputError("camera rig JSON" + (field.empty() ? std::string() : " (field '" + field + "')") + ": " + e.what());
+    throw InputError("camera rig JSON" +
+                     (field.empty() ? std::string() : " (field '" + field + "')") + ": " +
+                     e.what());
   }
-  if (rig.num_views < 1 || rig.num_views > 72 || rig.rgb.width < 1 || rig.rgb.height < 1 || rig.depth.width < 1 ||
-      rig.depth.height < 1 || rig.rgb.width > 4096 || rig.rgb.height > 4096 || rig.depth.width > 4096 ||
-      rig.depth.height > 4096)
+  if (rig.num_views < 1 || rig.num_views > 72 || rig.rgb.width < 1 || rig.rgb.height < 1 ||
+      rig.depth.width < 1 || rig.depth.height < 1 || rig.rgb.width > 4096 ||
+      rig.rgb.height > 4096 || rig.depth.width > 4096 || rig.depth.height > 4096)
     throw InputError("camera rig JSON: view count or image size out of range: " + text);
   return rig;
 }

@@ -18,13 +18,15 @@ class ConfigSection;
 
 /// One pinhole camera.
 struct CameraSpec {
-  int width = 224;        ///< pixels, [8, 4096]
-  int height = 224;       ///< pixels, [8, 4096]
-  double hfov_deg = 90;   ///< horizontal field of view, degrees, (0, 170]
+  int width = 224;       ///< pixels, [8, 4096]
+  int height = 224;      ///< pixels, [8, 4096]
+  double hfov_deg = 90;  ///< horizontal field of view, degrees, (0, 170]
 
   /// Focal length in pixels (fx = fy, square pixels).
   double focalPx() const;
-  bool operator==(const CameraSpec& o) const { return width == o.width && height == o.height && hfov_deg == o.hfov_deg; }
+  bool operator==(const CameraSpec& o) const {
+    return width == o.width && height == o.height && hfov_deg == o.hfov_deg;
+  }
   bool operator!=(const CameraSpec& o) const { return !(*this == o); }
   /// Vertical field of view implied by the aspect ratio, degrees.
   double vfovDeg() const;
@@ -43,16 +45,16 @@ struct DepthSpec : CameraSpec {
   float decode(float stored) const;
 
   bool operator==(const DepthSpec& o) const {
-    return CameraSpec::operator==(o) && min_depth_m == o.min_depth_m && max_depth_m == o.max_depth_m &&
-           normalize == o.normalize;
+    return CameraSpec::operator==(o) && min_depth_m == o.min_depth_m &&
+           max_depth_m == o.max_depth_m && normalize == o.normalize;
   }
   bool operator!=(const DepthSpec& o) const { return !(*this == o); }
 };
 
 struct CameraRigConfig {
   std::string name = "r2r_habitat";
-  int num_views = 12;            ///< views around the agent, [1, 72]; 12 for every model here
-  double camera_height_m = 1.25; ///< optical centre above the agent's base, metres, [0, 3]
+  int num_views = 12;             ///< views around the agent, [1, 72]; 12 for every model here
+  double camera_height_m = 1.25;  ///< optical centre above the agent's base, metres, [0, 3]
   CameraSpec rgb{224, 224, 90};
   DepthSpec depth{{256, 256, 90}, 0.0, 10.0, true};
 
@@ -70,7 +72,8 @@ struct CameraRigConfig {
 
   /// Same sensors: every field but the name (a renamed preset renders the same images).
   bool operator==(const CameraRigConfig& o) const {
-    return num_views == o.num_views && camera_height_m == o.camera_height_m && rgb == o.rgb && depth == o.depth;
+    return num_views == o.num_views && camera_height_m == o.camera_height_m && rgb == o.rgb &&
+           depth == o.depth;
   }
   bool operator!=(const CameraRigConfig& o) const { return !(*this == o); }
 };

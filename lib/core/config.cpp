@@ -55,15 +55,17 @@ std::string joinPath(const std::vector<std::string>& parts, const std::string& l
 
 [[noreturn]] void raise(const Config::State& state, const std::string& dotted,
                         const std::string& what) {
-  throw ConfigError("config error in " + state.sourceOf(dotted) + ": key '" + dotted + "': " + what);
+  throw ConfigError("config error in " + state.sourceOf(dotted) + ": key '" + dotted +
+                    "': " + what);
 }
 
 // A map key as text. YAML allows a list or a map as a key ("[a, b]: 1"); a config does not.
 std::string keyText(const YAML::Node& key, const std::string& source, const std::string& prefix) {
   if (!key.IsScalar())
-    throw ConfigError("config error in " + (source.empty() ? std::string("<config>") : source) + ": a key" +
-                      (prefix.empty() ? std::string(" at the top level") : " under '" + prefix + "'") +
-                      " is a list or a map; keys must be plain words");
+    throw ConfigError(
+        "config error in " + (source.empty() ? std::string("<config>") : source) + ": a key" +
+        (prefix.empty() ? std::string(" at the top level") : " under '" + prefix + "'") +
+        " is a list or a map; keys must be plain words");
   return key.Scalar();
 }
 
@@ -100,9 +102,9 @@ YAML::Node parseText(const std::string& text, const std::string& source) {
 }
 
 // Replaces every `include:` by the included file merged under its siblings; records sources.
-YAML::Node resolveIncludes(const YAML::Node& node, const fs::path& base_dir, const std::string& source,
-                           const std::string& prefix, std::map<std::string, std::string>& sources,
-                           int depth) {
+YAML::Node resolveIncludes(const YAML::Node& node, const fs::path& base_dir,
+                           const std::string& source, const std::string& prefix,
+                           std::map<std::string, std::string>& sources, int depth) {
   if (!node.IsMap()) return node;
   if (depth > 16) throw ConfigError("config error in " + source + ": includes nest deeper than 16");
   YAML::Node result(YAML::NodeType::Map);
@@ -158,15 +160,16 @@ void applyOverride(Config::State& state, const std::string& assignment) {
   for (size_t i = 0; i + 1 < parts.size(); ++i) {
     YAML::Node next = chain.back()[parts[i]];
     if (next.IsDefined() && !next.IsNull() && !next.IsMap())
-      throw ConfigError("config error in " + origin + ": key '" + joinPath(
-          std::vector<std::string>(parts.begin(), parts.begin() + static_cast<long>(i) + 1)) +
-          "' is not a section");
+      throw ConfigError("config error in " + origin + ": key '" +
+                        joinPath(std::vector<std::string>(
+                            parts.begin(), parts.begin() + static_cast<long>(i) + 1)) +
+                        "' is not a section");
     if (!next.IsDefined() || next.IsNull()) {
       chain.back()[parts[i]] = YAML::Node(YAML::NodeType::Map);
       next = chain.back()[parts[i]];
       // A section the override creates comes from the override, not from the file.
-      state.key_sources[joinPath(std::vector<std::string>(parts.begin(), parts.begin() + static_cast<long>(i) + 1))] =
-          origin;
+      state.key_sources[joinPath(std::vector<std::string>(
+          parts.begin(), parts.begin() + static_cast<long>(i) + 1))] = origin;
     }
     chain.push_back(next);
   }
@@ -204,7 +207,8 @@ size_t editDistance(const std::string& a, const std::string& b) {
   for (size_t i = 1; i <= a.size(); ++i) {
     cur[0] = i;
     for (size_t j = 1; j <= b.size(); ++j)
-      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      cur[j] =
+          std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
     std::swap(prev, cur);
   }
   return prev[b.size()];
@@ -243,7 +247,8 @@ Config Config::fromString(const std::string& yaml, const std::string& source,
 }
 
 Config Config::empty(const std::vector<std::string>& overrides) {
-  return Config(makeState(YAML::Node(YAML::NodeType::Map), "<defaults>", fs::current_path(), overrides));
+  return Config(
+      makeState(YAML::Node(YAML::NodeType::Map), "<defaults>", fs::current_path(), overrides));
 }
 
 ConfigSection Config::root() const { return ConfigSection(state_, {}); }
@@ -393,7 +398,8 @@ std::vector<T> readList(const std::shared_ptr<Config::State>& state,
     values = fallback;
   } else {
     if (!node.IsSequence())
-      raise(*state, dotted, std::string("expected a list of ") + type_name + ", got " + describeNode(node));
+      raise(*state, dotted,
+            std::string("expected a list of ") + type_name + ", got " + describeNode(node));
     for (size_t i = 0; i < node.size(); ++i) {
       T v{};
       if (!convert(node[i], v))
@@ -411,14 +417,15 @@ std::vector<T> readList(const std::shared_ptr<Config::State>& state,
 }
 }  // namespace
 
-#define SMARTWAY_BOUNDS_CHECK(bounds)                                                     \
-  [&](const std::string& dotted, double v) {                                              \
-    if (!std::isfinite(v) || !(bounds).contains(v))                                       \
+#define SMARTWAY_BOUNDS_CHECK(bounds)                                                              \
+  [&](const std::string& dotted, double v) {                                                       \
+    if (!std::isfinite(v) || !(bounds).contains(v))                                                \
       raise(*state_, dotted, "value " + std::to_string(v) + " is outside " + (bounds).describe()); \
   }
 
 double ConfigSection::getDouble(const std::string& key, double fallback, Bounds bounds) const {
-  return readValue<double>(state_, path_, key, &fallback, "a number", SMARTWAY_BOUNDS_CHECK(bounds));
+  return readValue<double>(state_, path_, key, &fallback, "a number",
+                           SMARTWAY_BOUNDS_CHECK(bounds));
 }
 double ConfigSection::requireDouble(const std::string& key, Bounds bounds) const {
   return readValue<double>(state_, path_, key, nullptr, "a number", SMARTWAY_BOUNDS_CHECK(bounds));
@@ -440,15 +447,18 @@ std::string ConfigSection::requireString(const std::string& key) const {
 }
 std::string ConfigSection::getChoice(const std::string& key, const std::string& fallback,
                                      const std::vector<std::string>& choices) const {
-  return readValue<std::string>(
-      state_, path_, key, &fallback, "a string", [&](const std::string& dotted, const std::string& v) {
-        if (std::find(choices.begin(), choices.end(), v) != choices.end()) return;
-        std::string list;
-        for (const auto& c : choices) list += (list.empty() ? "" : ", ") + c;
-        raise(*state_, dotted, "'" + v + "' is not one of: " + list);
-      });
+  return readValue<std::string>(state_, path_, key, &fallback, "a string",
+                                [&](const std::string& dotted, const std::string& v) {
+                                  if (std::find(choices.begin(), choices.end(), v) != choices.end())
+                                    return;
+                                  std::string list;
+                                  for (const auto& c : choices)
+                                    list += (list.empty() ? "" : ", ") + c;
+                                  raise(*state_, dotted, "'" + v + "' is not one of: " + list);
+                                });
 }
-std::vector<double> ConfigSection::getDoubles(const std::string& key, const std::vector<double>& fallback,
+std::vector<double> ConfigSection::getDoubles(const std::string& key,
+                                              const std::vector<double>& fallback,
                                               Bounds bounds) const {
   return readList<double>(state_, path_, key, fallback, "numbers", SMARTWAY_BOUNDS_CHECK(bounds));
 }

@@ -32,7 +32,8 @@ CpuInfo cpuInfo() {
     const bool osxsave = cx & (1u << 27);
     c.fma = cx & (1u << 12);
     const unsigned long long xcr0 = osxsave ? xgetbv0() : 0;
-    const bool os_avx = (xcr0 & 0x6) == 0x6, os_avx512 = (xcr0 & 0xe6) == 0xe6, os_amx = (xcr0 & 0x60000) == 0x60000;
+    const bool os_avx = (xcr0 & 0x6) == 0x6, os_avx512 = (xcr0 & 0xe6) == 0xe6,
+               os_amx = (xcr0 & 0x60000) == 0x60000;
     c.fma = c.fma && os_avx;
     if (max_leaf >= 7) {
       __cpuid_count(7, 0, a, b, cx, d);
@@ -61,7 +62,8 @@ CpuInfo cpuInfo() {
 #endif
   c.native_bf16 = c.avx512_bf16 || c.amx_bf16;
   c.bf16_source = "cpuid";
-  if (const char* o = std::getenv("SMARTWAY_CPU_BF16"); o && (std::strcmp(o, "0") == 0 || std::strcmp(o, "1") == 0)) {
+  if (const char* o = std::getenv("SMARTWAY_CPU_BF16");
+      o && (std::strcmp(o, "0") == 0 || std::strcmp(o, "1") == 0)) {
     c.native_bf16 = o[0] == '1';
     c.bf16_source = "SMARTWAY_CPU_BF16";
   }
@@ -73,7 +75,8 @@ std::string CpuInfo::isa() const {
   auto add = [&](bool has, const char* name) {
     if (has) s += (s.empty() ? "" : " ") + std::string(name);
   };
-  add(avx2, "AVX2"), add(fma, "FMA"), add(avx512f, "AVX-512F"), add(avx512_bf16, "AVX512_BF16"), add(amx_bf16, "AMX-BF16");
+  add(avx2, "AVX2"), add(fma, "FMA"), add(avx512f, "AVX-512F"), add(avx512_bf16, "AVX512_BF16"),
+      add(amx_bf16, "AMX-BF16");
   return s.empty() ? "baseline x86-64" : s;
 }
 

@@ -15,8 +15,8 @@ namespace smartway::core {
 struct CpuInfo {
   std::string vendor, brand;
   bool avx2 = false, fma = false, avx512f = false, avx512_bf16 = false, amx_bf16 = false;
-  bool native_bf16 = false;   ///< avx512_bf16 or amx_bf16, with the OS saving their registers
-  std::string bf16_source;    ///< "cpuid" or "SMARTWAY_CPU_BF16"
+  bool native_bf16 = false;  ///< avx512_bf16 or amx_bf16, with the OS saving their registers
+  std::string bf16_source;   ///< "cpuid" or "SMARTWAY_CPU_BF16"
   /// "AVX2 FMA AVX-512F AVX512_BF16 AMX-BF16" (what is there, in that order), or "baseline x86-64".
   std::string isa() const;
 };

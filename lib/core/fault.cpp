@@ -22,7 +22,8 @@ KillSpec& spec() {
       const std::string v(env);
       const auto at = v.rfind('@');
       k->point = v.substr(0, at);
-      if (at != std::string::npos) k->nth = std::max(1L, std::strtol(v.c_str() + at + 1, nullptr, 10));
+      if (at != std::string::npos)
+        k->nth = std::max(1L, std::strtol(v.c_str() + at + 1, nullptr, 10));
     }
     return k;
   }();
@@ -34,8 +35,9 @@ void killPoint(std::string_view point) {
   KillSpec& s = spec();
   if (s.point.empty()) return;
   const std::string_view want(s.point);
-  const bool match = want.back() == '*' ? point.substr(0, want.size() - 1) == want.substr(0, want.size() - 1)
-                                        : point == want;
+  const bool match = want.back() == '*'
+                         ? point.substr(0, want.size() - 1) == want.substr(0, want.size() - 1)
+                         : point == want;
   if (!match) return;
   if (s.passes.fetch_add(1) + 1 == s.nth) ::kill(::getpid(), SIGKILL);
 }

@@ -25,7 +25,9 @@ struct Vec3 {
   Vec3 operator*(float s) const { return {x * s, y * s, z * s}; }
   bool operator==(const Vec3& o) const { return x == o.x && y == o.y && z == o.z; }
   float dot(const Vec3& o) const { return x * o.x + y * o.y + z * o.z; }
-  Vec3 cross(const Vec3& o) const { return {y * o.z - z * o.y, z * o.x - x * o.z, x * o.y - y * o.x}; }
+  Vec3 cross(const Vec3& o) const {
+    return {y * o.z - z * o.y, z * o.x - x * o.z, x * o.y - y * o.x};
+  }
   float norm() const { return std::sqrt(dot(*this)); }
   /// Length in the horizontal x-z plane (the plane of every waypoint metric).
   float horizontalNorm() const { return std::sqrt(x * x + z * z); }

@@ -25,9 +25,12 @@ cv::Mat toBgrMat(const ImageU8& image) {
 
 ImageU8 fromBgrMat(const cv::Mat& mat) {
   cv::Mat rgb;
-  if (mat.channels() == 1) cv::cvtColor(mat, rgb, cv::COLOR_GRAY2RGB);
-  else if (mat.channels() == 4) cv::cvtColor(mat, rgb, cv::COLOR_BGRA2RGB);
-  else cv::cvtColor(mat, rgb, cv::COLOR_BGR2RGB);
+  if (mat.channels() == 1)
+    cv::cvtColor(mat, rgb, cv::COLOR_GRAY2RGB);
+  else if (mat.channels() == 4)
+    cv::cvtColor(mat, rgb, cv::COLOR_BGRA2RGB);
+  else
+    cv::cvtColor(mat, rgb, cv::COLOR_BGR2RGB);
   ImageU8 out(rgb.cols, rgb.rows, 3);
   for (int y = 0; y < rgb.rows; ++y)
     std::copy(rgb.ptr<uint8_t>(y), rgb.ptr<uint8_t>(y) + rgb.cols * 3, &out.at(0, y));
@@ -38,7 +41,8 @@ void writeMat(const fs::path& path, const cv::Mat& mat) {
   std::vector<uint8_t> bytes;
   if (!cv::imencode(path.extension().string(), mat, bytes))
     throw std::runtime_error("cannot encode image as " + path.extension().string());
-  writeFileAtomic(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+  writeFileAtomic(path,
+                  std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
 }
 }  // namespace
 
@@ -65,7 +69,8 @@ ImageU8 readRgb(const fs::path& path) {
 ImageF32 readDepthPng16(const fs::path& path) {
   if (!fs::exists(path)) throw InputError("image not found: " + path.string());
   const cv::Mat m = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
-  if (m.empty() || m.type() != CV_16UC1) throw InputError("not a 16-bit depth PNG: " + path.string());
+  if (m.empty() || m.type() != CV_16UC1)
+    throw InputError("not a 16-bit depth PNG: " + path.string());
   ImageF32 out(m.cols, m.rows, 1);
   for (int y = 0; y < m.rows; ++y)
     for (int x = 0; x < m.cols; ++x) out.at(x, y) = m.at<uint16_t>(y, x) / 1000.0f;
@@ -85,7 +90,8 @@ std::vector<uint8_t> encodeRgb(const ImageU8& image, const std::string& ext, int
 }
 
 ImageU8 resizeImage(const ImageU8& image, int width, int height) {
-  if (image.empty() || width <= 0 || height <= 0) throw std::logic_error("resizeImage: empty image or size");
+  if (image.empty() || width <= 0 || height <= 0)
+    throw std::logic_error("resizeImage: empty image or size");
   const int type = image.channels == 3 ? CV_8UC3 : CV_8UC1;
   const cv::Mat in(image.height, image.width, type, const_cast<uint8_t*>(image.data.data()));
   ImageU8 out(width, height, image.channels);
@@ -159,8 +165,8 @@ Coefficients coefficients(int in_size, int out_size) {
     for (int x = 0; x < c.ksize; ++x) {
       double w = x < xmax ? k[static_cast<size_t>(x)] : 0.0;
       if (x < xmax && ww != 0.0) w /= ww;
-      c.weights[static_cast<size_t>(xx) * c.ksize + x] =
-          static_cast<int32_t>(w < 0 ? -0.5 + w * (1 << kPrecisionBits) : 0.5 + w * (1 << kPrecisionBits));
+      c.weights[static_cast<size_t>(xx) * c.ksize + x] = static_cast<int32_t>(
+          w < 0 ? -0.5 + w * (1 << kPrecisionBits) : 0.5 + w * (1 << kPrecisionBits));
     }
     c.first[static_cast<size_t>(xx)] = xmin;
     c.count[static_cast<size_t>(xx)] = xmax;
@@ -175,7 +181,8 @@ uint8_t clip8(int64_t v) {
 }  // namespace
 
 ImageU8 resizeBicubicPillow(const ImageU8& in, int width, int height) {
-  if (in.empty() || width <= 0 || height <= 0) throw std::invalid_argument("resizeBicubicPillow: empty image or size");
+  if (in.empty() || width <= 0 || height <= 0)
+    throw std::invalid_argument("resizeBicubicPillow: empty image or size");
   const int ch = in.channels;
   const bool horizontal = width != in.width, vertical = height != in.height;
   const Coefficients h = coefficients(in.width, width), v = coefficients(in.height, height);
@@ -193,7 +200,9 @@ ImageU8 resizeBicubicPillow(const ImageU8& in, int width, int height) {
         for (int c = 0; c < ch; ++c) {
           int64_t ss = 1 << (kPrecisionBits - 1);
           for (int x = 0; x < h.count[static_cast<size_t>(xx)]; ++x)
-            ss += static_cast<int64_t>(in.at(x + h.first[static_cast<size_t>(xx)], yy + first_row, c)) * k[x];
+            ss += static_cast<int64_t>(
+                      in.at(x + h.first[static_cast<size_t>(xx)], yy + first_row, c)) *
+                  k[x];
           temp.at(xx, yy, c) = clip8(ss);
         }
       }
@@ -208,7 +217,8 @@ ImageU8 resizeBicubicPillow(const ImageU8& in, int width, int height) {
     for (int xx = 0; xx < width; ++xx)
       for (int c = 0; c < ch; ++c) {
         int64_t ss = 1 << (kPrecisionBits - 1);
-        for (int y = 0; y < v.count[static_cast<size_t>(yy)]; ++y) ss += static_cast<int64_t>(src->at(xx, y0 + y, c)) * k[y];
+        for (int y = 0; y < v.count[static_cast<size_t>(yy)]; ++y)
+          ss += static_cast<int64_t>(src->at(xx, y0 + y, c)) * k[y];
         out.at(xx, yy, c) = clip8(ss);
       }
   }
@@ -216,7 +226,8 @@ ImageU8 resizeBicubicPillow(const ImageU8& in, int width, int height) {
 }
 
 ImageU8 centerCrop(const ImageU8& in, int width, int height) {
-  if (width > in.width || height > in.height) throw std::invalid_argument("centerCrop: the window is larger than the image");
+  if (width > in.width || height > in.height)
+    throw std::invalid_argument("centerCrop: the window is larger than the image");
   const int x0 = (in.width - width) / 2, y0 = (in.height - height) / 2;
   ImageU8 out(width, height, in.channels);
   for (int y = 0; y < height; ++y)

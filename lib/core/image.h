@@ -17,18 +17,20 @@ struct Image {
   std::vector<T> data;
 
   Image() = default;
-  Image(int w, int h, int c, T fill = T{}) : width(w), height(h), channels(c),
-      data(static_cast<size_t>(w) * h * c, fill) {}
-  T& at(int x, int y, int c = 0) { return data[(static_cast<size_t>(y) * width + x) * channels + c]; }
+  Image(int w, int h, int c, T fill = T{})
+      : width(w), height(h), channels(c), data(static_cast<size_t>(w) * h * c, fill) {}
+  T& at(int x, int y, int c = 0) {
+    return data[(static_cast<size_t>(y) * width + x) * channels + c];
+  }
   const T& at(int x, int y, int c = 0) const {
     return data[(static_cast<size_t>(y) * width + x) * channels + c];
   }
   bool empty() const { return data.empty(); }
 };
 
-using ImageU8 = Image<uint8_t>;    ///< RGB (3 channels) or grey
-using ImageF32 = Image<float>;     ///< depth, 1 channel
-using ImageI32 = Image<int32_t>;   ///< semantic ids, 1 channel
+using ImageU8 = Image<uint8_t>;   ///< RGB (3 channels) or grey
+using ImageF32 = Image<float>;    ///< depth, 1 channel
+using ImageI32 = Image<int32_t>;  ///< semantic ids, 1 channel
 
 /// Writes an 8-bit RGB or grey PNG (atomically). RGB data is in RGB order.
 void writePng(const std::filesystem::path& path, const ImageU8& image);

@@ -23,7 +23,8 @@ std::string readGzip(const fs::path& path) {
     out.append(buf, static_cast<size_t>(n));
     if (out.size() > kMaxInflatedJsonBytes) {
       gzclose(f);
-      throw InputError(path.string() + " inflates past " + std::to_string(kMaxInflatedJsonBytes >> 20) +
+      throw InputError(path.string() + " inflates past " +
+                       std::to_string(kMaxInflatedJsonBytes >> 20) +
                        " MiB; refusing it (a corrupt or hostile file?)");
     }
   }
@@ -51,7 +52,8 @@ nlohmann::json vec3Json(const Vec3& v) { return {v.x, v.y, v.z}; }
 Vec3 vec3FromJson(const nlohmann::json& j, const std::string& what) {
   bool ok = j.is_array() && j.size() == 3;
   for (size_t i = 0; ok && i < 3; ++i) ok = j[i].is_number() && std::isfinite(j[i].get<float>());
-  if (!ok) throw InputError(what + " must be [x, y, z] of finite numbers, got " + j.dump().substr(0, 80));
+  if (!ok)
+    throw InputError(what + " must be [x, y, z] of finite numbers, got " + j.dump().substr(0, 80));
   return {j[0].get<float>(), j[1].get<float>(), j[2].get<float>()};
 }
 

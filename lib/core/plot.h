@@ -16,7 +16,7 @@ struct PlotSeries {
 };
 
 /// A width x height RGB image with axes, the series in distinct colours and a legend.
-ImageU8 linePlot(const std::vector<PlotSeries>& series, const std::string& title, const std::string& x_label,
-                 int width = 720, int height = 420);
+ImageU8 linePlot(const std::vector<PlotSeries>& series, const std::string& title,
+                 const std::string& x_label, int width = 720, int height = 420);
 
 }  // namespace smartway::core

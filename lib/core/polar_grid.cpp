@@ -13,7 +13,9 @@ int PolarGrid::rowOfBearingDeg(double bearing_deg) {
   return wrapRow(static_cast<int>(std::fmod(r, kRows)));
 }
 
-int PolarGrid::rowOfBearingRad(double bearing_rad) { return rowOfBearingDeg(radToDeg(bearing_rad)); }
+int PolarGrid::rowOfBearingRad(double bearing_rad) {
+  return rowOfBearingDeg(radToDeg(bearing_rad));
+}
 
 std::optional<int> PolarGrid::columnOfDistance(double distance_m) {
   if (!(distance_m >= kMinDistanceM) || !(distance_m < kMaxDistanceM)) return std::nullopt;
@@ -24,8 +26,6 @@ std::optional<int> PolarGrid::columnOfDistance(double distance_m) {
 
 double PolarGrid::bearingRadOfRow(int row) { return degToRad(bearingDegOfRow(row)); }
 
-double PolarGrid::navigationAngleOfRow(int row) {
-  return 2 * kPi - wrapRow(row) * 2 * kPi / kRows;
-}
+double PolarGrid::navigationAngleOfRow(int row) { return 2 * kPi - wrapRow(row) * 2 * kPi / kRows; }
 
 }  // namespace smartway::core

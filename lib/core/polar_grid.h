@@ -27,8 +27,8 @@ struct PolarGrid {
   static constexpr int kRowsPerView = kRows / kViews;
   static constexpr double kRowStepDeg = 360.0 / kRows;  // 3 deg
   static constexpr double kColumnStepM = 0.25;
-  static constexpr double kMinDistanceM = kColumnStepM;                     // 0.25 m, inclusive
-  static constexpr double kMaxDistanceM = kColumnStepM * (kColumns + 1);   // 3.25 m, exclusive
+  static constexpr double kMinDistanceM = kColumnStepM;                   // 0.25 m, inclusive
+  static constexpr double kMaxDistanceM = kColumnStepM * (kColumns + 1);  // 3.25 m, exclusive
 
   /// Row index wrapped into [0, 120).
   static int wrapRow(int row) { return ((row % kRows) + kRows) % kRows; }

@@ -19,8 +19,12 @@ std::string formatDuration(double seconds) {
 }
 
 Progress::Progress(std::string label, int64_t total, std::string unit, double interval_s)
-    : label_(std::move(label)), unit_(std::move(unit)), total_(total), interval_s_(interval_s),
-      start_(Clock::now()), last_log_(start_) {}
+    : label_(std::move(label)),
+      unit_(std::move(unit)),
+      total_(total),
+      interval_s_(interval_s),
+      start_(Clock::now()),
+      last_log_(start_) {}
 
 Progress::~Progress() {
   if (!finished_) finish();
@@ -37,8 +41,8 @@ std::string Progress::line() const {
   char buf[256];
   if (total_ > 0) {
     const double eta = r > 0 ? (total_ - done_) / r : NAN;
-    std::snprintf(buf, sizeof buf, "%s %lld/%lld (%.1f%%) %.2f %s/s elapsed %s ETA %s", label_.c_str(),
-                  static_cast<long long>(done_), static_cast<long long>(total_),
+    std::snprintf(buf, sizeof buf, "%s %lld/%lld (%.1f%%) %.2f %s/s elapsed %s ETA %s",
+                  label_.c_str(), static_cast<long long>(done_), static_cast<long long>(total_),
                   100.0 * done_ / total_, r, unit_.c_str(), formatDuration(elapsed).c_str(),
                   formatDuration(eta).c_str());
   } else {

@@ -29,15 +29,18 @@ ThreadCountSink thread_count_sink = nullptr;  // constant-initialised: safe from
 void setThreadCountSink(ThreadCountSink sink) { thread_count_sink = sink; }
 
 int applyThreadCount(int threads) {
-  if (threads < 0) throw InputError("--threads must be >= 0 (0 = all cores), got " + std::to_string(threads));
-  const int n = threads == 0 ? static_cast<int>(std::max(1u, std::thread::hardware_concurrency())) : threads;
+  if (threads < 0)
+    throw InputError("--threads must be >= 0 (0 = all cores), got " + std::to_string(threads));
+  const int n =
+      threads == 0 ? static_cast<int>(std::max(1u, std::thread::hardware_concurrency())) : threads;
   return thread_count_sink ? thread_count_sink(n) : n;
 }
 
 void setupLogging(const std::string& level, const fs::path& log_file) {
   const auto lvl = spdlog::level::from_str(level);
   if (lvl == spdlog::level::off && level != "off")
-    throw InputError("--log-level must be one of trace, debug, info, warn, error, off; got '" + level + "'");
+    throw InputError("--log-level must be one of trace, debug, info, warn, error, off; got '" +
+                     level + "'");
   std::vector<spdlog::sink_ptr> sinks{std::make_shared<spdlog::sinks::stderr_color_sink_mt>()};
   if (!log_file.empty()) {
     fs::create_directories(log_file.parent_path());
@@ -61,7 +64,8 @@ int lockRunFolder(const fs::path& dir, const std::string& app) {
     if (std::string(held) == std::to_string(::getppid()) + ":" + key) return -1;
   const fs::path path = dir / ".lock";
   const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (fd < 0) throw EnvironmentError("cannot create " + path.string() + ": " + std::strerror(errno));
+  if (fd < 0)
+    throw EnvironmentError("cannot create " + path.string() + ": " + std::strerror(errno));
   if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
     char holder[128] = {0};
     const ssize_t n = ::pread(fd, holder, sizeof holder - 1, 0);
@@ -72,7 +76,8 @@ int lockRunFolder(const fs::path& dir, const std::string& app) {
                      "; wait for it to finish or choose another --out");
   }
   const std::string me = "pid " + std::to_string(::getpid()) + " (" + app + ")\n";
-  if (::ftruncate(fd, 0) != 0 || ::pwrite(fd, me.data(), me.size(), 0) != static_cast<ssize_t>(me.size()))
+  if (::ftruncate(fd, 0) != 0 ||
+      ::pwrite(fd, me.data(), me.size(), 0) != static_cast<ssize_t>(me.size()))
     spdlog::warn("cannot record the pid in {}", path.string());
   ::setenv("SMARTWAY_RUN_LOCK", (std::to_string(::getpid()) + ":" + key).c_str(), 1);
   return fd;
@@ -86,7 +91,8 @@ void removeStaleTemporaries(const fs::path& dir) {
     if (it.depth() >= 1) it.disable_recursion_pending();
     const std::string name = it->path().filename().string();
     const auto tmp = name.rfind(".tmp.");
-    if (name.empty() || name[0] != '.' || tmp == std::string::npos || !it->is_regular_file(ec)) continue;
+    if (name.empty() || name[0] != '.' || tmp == std::string::npos || !it->is_regular_file(ec))
+      continue;
     const long pid = std::strtol(name.c_str() + tmp + 5, nullptr, 10);
     if (pid > 0 && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) {
       std::error_code ignored;
@@ -97,18 +103,22 @@ void removeStaleTemporaries(const fs::path& dir) {
 }
 
 Config loadConfig(const CommonOptions& o) {
-  return o.config_path.empty() ? Config::empty(o.overrides) : Config::fromFile(o.config_path, o.overrides);
+  return o.config_path.empty() ? Config::empty(o.overrides)
+                               : Config::fromFile(o.config_path, o.overrides);
 }
 }  // namespace
 
 Run::Run(const CommonOptions& options, std::string app_name)
-    : app_name_(std::move(app_name)), config_(loadConfig(options)), out_dir_(options.out_dir),
+    : app_name_(std::move(app_name)),
+      config_(loadConfig(options)),
+      out_dir_(options.out_dir),
       out_is_file_(options.out_is_file) {
   if (!out_dir_.empty() && !out_is_file_) {
     lock_fd_ = lockRunFolder(out_dir_, app_name_);
     if (lock_fd_ >= 0) removeStaleTemporaries(out_dir_);
   }
-  setupLogging(options.log_level, out_dir_.empty() || options.out_is_file ? fs::path() : out_dir_ / "log.txt");
+  setupLogging(options.log_level,
+               out_dir_.empty() || options.out_is_file ? fs::path() : out_dir_ / "log.txt");
   // --threads wins over the config's `threads`; both default to all cores.
   const int from_config = config_.root().getInt("threads", 0, Bounds::between(0, 1024));
   threads_ = applyThreadCount(options.threads >= 0 ? options.threads : from_config);
@@ -123,7 +133,8 @@ Run::~Run() {
 
 void Run::finishConfig() {
   config_.checkAllKeysUsed();
-  if (hasOutDir() && !out_is_file_) writeFileAtomic(out_dir_ / "config.yaml", config_.resolvedYaml());
+  if (hasOutDir() && !out_is_file_)
+    writeFileAtomic(out_dir_ / "config.yaml", config_.resolvedYaml());
 }
 
 int runApp(const std::string& name, const std::string& description, int argc, char** argv,
@@ -136,8 +147,10 @@ int runApp(const std::string& name, const std::string& description, int argc, ch
   cli.add_option("--config", options.config_path, "YAML config file")->check(CLI::ExistingFile);
   cli.add_option("--set", options.overrides, "Override a config value: KEY=VALUE (repeatable)")
       ->allow_extra_args(false);
-  cli.add_option("--out", options.out_dir, out_is_file ? "Output file" : "Run folder (config.yaml, log.txt, results)");
-  cli.add_option("--threads", options.threads, "CPU threads (0 = all cores; default: config or all)");
+  cli.add_option("--out", options.out_dir,
+                 out_is_file ? "Output file" : "Run folder (config.yaml, log.txt, results)");
+  cli.add_option("--threads", options.threads,
+                 "CPU threads (0 = all cores; default: config or all)");
   cli.add_option("--log-level", options.log_level, "trace, debug, info, warn, error")
       ->capture_default_str();
   std::vector<std::string> flag_values(config_flags.size());
@@ -146,7 +159,8 @@ int runApp(const std::string& name, const std::string& description, int argc, ch
     const auto& f = config_flags[i];
     const std::string help = f.help + " (config: " + f.key + ")";
     if (f.is_switch) {
-      cli.add_flag_function(f.flag, [&switches, i](std::int64_t) { switches[i] = true; }, help);
+      cli.add_flag_function(
+          f.flag, [&switches, i](std::int64_t) { switches[i] = true; }, help);
     } else {
       cli.add_option(f.flag, flag_values[i], help);
     }
@@ -165,7 +179,8 @@ int runApp(const std::string& name, const std::string& description, int argc, ch
   // A write past `ulimit -f` then fails with EFBIG and a message, instead of SIGXFSZ killing us.
   ::signal(SIGXFSZ, SIG_IGN);
   for (size_t i = 0; i < config_flags.size(); ++i) {
-    if (config_flags[i].is_switch && switches[i]) options.overrides.push_back(config_flags[i].key + "=true");
+    if (config_flags[i].is_switch && switches[i])
+      options.overrides.push_back(config_flags[i].key + "=true");
     if (!config_flags[i].is_switch && !flag_values[i].empty())
       options.overrides.push_back(config_flags[i].key + "=" + flag_values[i]);
   }

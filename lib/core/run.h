@@ -78,9 +78,8 @@ struct ConfigFlag {
 /// calls `body`. With `out_is_file` the app's --out names its one output file (no run folder,
 /// console log).
 int runApp(const std::string& name, const std::string& description, int argc, char** argv,
-           const std::function<void(CLI::App&)>& add_flags,
-           const std::function<int(Run&)>& body, bool out_is_file = false,
-           const std::vector<ConfigFlag>& config_flags = {});
+           const std::function<void(CLI::App&)>& add_flags, const std::function<int(Run&)>& body,
+           bool out_is_file = false, const std::vector<ConfigFlag>& config_flags = {});
 
 /// Where a thread count goes besides core's own users (the renderer's and builders' pools): the
 /// layer that owns LibTorch registers LibTorch's intra-op pool here (model/torch_threads.cpp,

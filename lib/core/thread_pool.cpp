@@ -3,7 +3,8 @@
 namespace smartway::core {
 
 ThreadPool::ThreadPool(int threads) {
-  const int n = threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int n =
+      threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   for (int i = 1; i < n; ++i) workers_.emplace_back([this] { workerLoop(); });
 }
 

@@ -15,13 +15,15 @@ core::Heatmap uniformPriorMap(int k) {
   return m;
 }
 
-std::vector<core::ImageF32> decodeDepthViews(std::vector<core::ImageF32> views, const core::DepthSpec& spec) {
+std::vector<core::ImageF32> decodeDepthViews(std::vector<core::ImageF32> views,
+                                             const core::DepthSpec& spec) {
   for (auto& d : views)
     for (auto& z : d.data) z = spec.decode(z);
   return views;
 }
 
-core::Heatmap freeSpaceMap(const std::vector<core::ImageF32>& metric_depth, const core::CameraRigConfig& rig, int k) {
+core::Heatmap freeSpaceMap(const std::vector<core::ImageF32>& metric_depth,
+                           const core::CameraRigConfig& rig, int k) {
   auto free = obstacleDistances(metric_depth, rig, TargetConfig{});
   core::Heatmap m{};
   for (int pick = 0; pick < k; ++pick) {

@@ -20,8 +20,10 @@ namespace smartway::data {
 core::Heatmap uniformPriorMap(int k = 5);
 /// `metric_depth`: the rig's depth views in metres (sim::Renderer's panorama; decode stored
 /// views with decodeDepthViews).
-core::Heatmap freeSpaceMap(const std::vector<core::ImageF32>& metric_depth, const core::CameraRigConfig& rig, int k = 5);
+core::Heatmap freeSpaceMap(const std::vector<core::ImageF32>& metric_depth,
+                           const core::CameraRigConfig& rig, int k = 5);
 /// Stored (possibly normalised) depth views back to metres.
-std::vector<core::ImageF32> decodeDepthViews(std::vector<core::ImageF32> views, const core::DepthSpec& spec);
+std::vector<core::ImageF32> decodeDepthViews(std::vector<core::ImageF32> views,
+                                             const core::DepthSpec& spec);
 
 }  // namespace smartway::data

@@ -33,7 +33,8 @@ DatasetConfig DatasetConfig::fromConfig(const core::ConfigSection& root) {
   c.navmesh = sim::NavMeshConfig::fromConfig(root.section("navmesh"));
   c.graph = NavGraphConfig::fromConfig(root.section("graph"));
   c.targets = TargetConfig::fromConfig(root.section("targets"));
-  c.val_seen_fraction = root.getDouble("val_seen_fraction", c.val_seen_fraction, Bounds::between(0, 0.99));
+  c.val_seen_fraction =
+      root.getDouble("val_seen_fraction", c.val_seen_fraction, Bounds::between(0, 0.99));
   c.seed = static_cast<uint64_t>(root.getInt("seed", 0, Bounds::atLeast(0)));
   c.vis_samples = root.getInt("vis_samples", c.vis_samples, Bounds::between(0, 10000));
   const auto procedural = root.section("procedural");
@@ -41,7 +42,9 @@ DatasetConfig DatasetConfig::fromConfig(const core::ConfigSection& root) {
     c.procedural.clear();
     for (const auto& split : procedural.keys()) {
       if (split != "train" && split != "val_unseen")
-        procedural.fail(split, "procedural houses go to 'train' or 'val_unseen' (val_seen comes from train scenes)");
+        procedural.fail(
+            split,
+            "procedural houses go to 'train' or 'val_unseen' (val_seen comes from train scenes)");
       const auto s = procedural.section(split);
       c.procedural.push_back({split, s.getInt("count", 0, Bounds::between(0, 100000)),
                               static_cast<uint64_t>(s.getInt("seed", 0, Bounds::atLeast(0)))});
@@ -75,23 +78,28 @@ uint64_t hashId(const std::string& s) { return core::Fnv1a64().add(s).value(); }
 
 }  // namespace
 
-DatasetStats buildWaypointDataset(const DatasetConfig& config, const fs::path& out_dir, int threads) {
+DatasetStats buildWaypointDataset(const DatasetConfig& config, const fs::path& out_dir,
+                                  int threads) {
   const auto start = std::chrono::steady_clock::now();
   DatasetStats stats;
   std::vector<SceneJob> jobs;
   for (const auto& p : config.procedural)
-    for (int i = 0; i < p.count; ++i) jobs.push_back({p.split, sim::houseName(p.seed + i), true, p.seed + i, {}});
+    for (int i = 0; i < p.count; ++i)
+      jobs.push_back({p.split, sim::houseName(p.seed + i), true, p.seed + i, {}});
   for (const auto& s : config.scenes) {
     if (!fs::exists(s.path)) throw core::InputError("scene file not found: " + s.path);
-    jobs.push_back({s.split, s.scan.empty() ? fs::path(s.path).stem().string() : s.scan, false, 0, s});
+    jobs.push_back(
+        {s.split, s.scan.empty() ? fs::path(s.path).stem().string() : s.scan, false, 0, s});
   }
-  if (jobs.empty()) throw core::InputError("no scenes: set procedural.<split>.count or list scenes");
-  const std::string targets_json = nlohmann::json{{"cwp_compat", config.targets.cwp_compat},
-                                                  {"peak", config.targets.peak},
-                                                  {"min_masked_peak", config.targets.min_masked_peak},
-                                                  {"occupancy_min_height_m", config.targets.occupancy_min_height_m},
-                                                  {"occupancy_max_height_m", config.targets.occupancy_max_height_m}}
-                                       .dump();
+  if (jobs.empty())
+    throw core::InputError("no scenes: set procedural.<split>.count or list scenes");
+  const std::string targets_json =
+      nlohmann::json{{"cwp_compat", config.targets.cwp_compat},
+                     {"peak", config.targets.peak},
+                     {"min_masked_peak", config.targets.min_masked_peak},
+                     {"occupancy_min_height_m", config.targets.occupancy_min_height_m},
+                     {"occupancy_max_height_m", config.targets.occupancy_max_height_m}}
+          .dump();
   const sim::HouseGenerator generator(config.house);
   int vis_written = 0;
   core::Progress progress("build_waypoint_data", static_cast<int64_t>(jobs.size()), "scene", 5.0);
@@ -121,7 +129,8 @@ DatasetStats buildWaypointDataset(const DatasetConfig& config, const fs::path& o
     if (!job.procedural && !job.source.graph.empty()) {
       auto graphs = readNavGraphs(job.source.graph);
       auto it = graphs.find(job.name);
-      if (it == graphs.end()) throw core::InputError("graph " + job.source.graph + " has no scan '" + job.name + "'");
+      if (it == graphs.end())
+        throw core::InputError("graph " + job.source.graph + " has no scan '" + job.name + "'");
       graph = it->second;
     } else {
       graph = buildNavGraph(*navmesh, job.name, config.graph, rng);
@@ -152,7 +161,8 @@ DatasetStats buildWaypointDataset(const DatasetConfig& config, const fs::path& o
         continue;
       }
       auto pano = renderer.renderPanorama(source, yaw, config.camera);
-      sample.occupancy = occupancyFromDistances(obstacleDistances(pano.depth, config.camera, config.targets));
+      sample.occupancy =
+          occupancyFromDistances(obstacleDistances(pano.depth, config.camera, config.targets));
       for (auto& d : pano.depth) sim::encodeDepth(d, config.camera.depth);
       sample.rgb = std::move(pano.rgb);
       sample.depth = std::move(pano.depth);
@@ -165,15 +175,16 @@ DatasetStats buildWaypointDataset(const DatasetConfig& config, const fs::path& o
         core::writePng(out_dir / "vis" / (sample.viewpoint_id + ".png"), sampleOverview(sample));
         ++vis_written;
       }
-      const bool to_seen = seen && (hashId(sample.viewpoint_id) % 10000) < config.val_seen_fraction * 10000;
+      const bool to_seen =
+          seen && (hashId(sample.viewpoint_id) % 10000) < config.val_seen_fraction * 10000;
       (to_seen ? *seen : writer).append(sample);
       ++stats.kept;
     }
     writer.commit();
     if (seen) seen->commit();
     ++stats.scenes;
-    spdlog::info("{} ({}): {} viewpoints, {} edges, {} samples", job.name, job.split, graph.nodeCount(),
-                 graph.edges.size(), writer.size() + (seen ? seen->size() : 0));
+    spdlog::info("{} ({}): {} viewpoints, {} edges, {} samples", job.name, job.split,
+                 graph.nodeCount(), graph.edges.size(), writer.size() + (seen ? seen->size() : 0));
     progress.advance();
   }
   progress.finish();
@@ -191,7 +202,8 @@ DatasetStats buildWaypointDataset(const DatasetConfig& config, const fs::path& o
     for (const auto& p : shards) {
       const WaypointReader reader(p);
       if (reader.rig() != config.camera)
-        throw core::InputError("shard " + p.string() + " was rendered with another camera rig; delete " +
+        throw core::InputError("shard " + p.string() +
+                               " was rendered with another camera rig; delete " +
                                (out_dir / "shards").string() + " to rebuild");
       for (int64_t i = 0; i < reader.size(); ++i) {
         auto sample = reader.read(i);
@@ -200,7 +212,8 @@ DatasetStats buildWaypointDataset(const DatasetConfig& config, const fs::path& o
       }
     }
     stats.samples_per_split[split] = merged.size();
-    stats.waypoints_per_viewpoint[split] = merged.size() ? static_cast<double>(waypoints) / merged.size() : 0.0;
+    stats.waypoints_per_viewpoint[split] =
+        merged.size() ? static_cast<double>(waypoints) / merged.size() : 0.0;
     merged.commit();
   }
   for (const auto& job : jobs) {
@@ -211,7 +224,9 @@ DatasetStats buildWaypointDataset(const DatasetConfig& config, const fs::path& o
       stats.graph_edges += static_cast<int64_t>(g.edges.size());
     }
   }
-  stats.graph_mean_degree = stats.graph_viewpoints ? 2.0 * static_cast<double>(stats.graph_edges) / stats.graph_viewpoints : 0.0;
+  stats.graph_mean_degree =
+      stats.graph_viewpoints ? 2.0 * static_cast<double>(stats.graph_edges) / stats.graph_viewpoints
+                             : 0.0;
   stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return stats;
 }

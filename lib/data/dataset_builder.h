@@ -70,7 +70,8 @@ struct DatasetStats {
 };
 
 /// Builds (or resumes) the dataset under `out_dir`, rendering with `threads` threads.
-DatasetStats buildWaypointDataset(const DatasetConfig& config, const std::filesystem::path& out_dir, int threads);
+DatasetStats buildWaypointDataset(const DatasetConfig& config, const std::filesystem::path& out_dir,
+                                  int threads);
 
 /// The split names, in file order.
 const std::vector<std::string>& splitNames();

@@ -34,10 +34,12 @@ void writeStringAttr(hid_t obj, const char* name, const std::string& value) {
 }
 
 std::string readStringAttr(hid_t obj, const char* name) {
-  if (H5Aexists(obj, name) <= 0) throw std::runtime_error(std::string("missing attribute '") + name + "'");
+  if (H5Aexists(obj, name) <= 0)
+    throw std::runtime_error(std::string("missing attribute '") + name + "'");
   Handle attr(H5Aopen(obj, name, H5P_DEFAULT), H5Aclose);
   Handle type(H5Aget_type(attr), H5Tclose);
-  if (H5Tget_class(type) != H5T_STRING) throw std::runtime_error(std::string("attribute '") + name + "' is not a string");
+  if (H5Tget_class(type) != H5T_STRING)
+    throw std::runtime_error(std::string("attribute '") + name + "' is not a string");
   std::string out;
   if (H5Tis_variable_str(type) > 0) {
     char* s = nullptr;
@@ -55,8 +57,8 @@ std::string readStringAttr(hid_t obj, const char* name) {
   return out;
 }
 
-Handle createExtendible(hid_t file, const char* name, hid_t type, const std::vector<hsize_t>& sample_shape,
-                        hsize_t chunk_rows) {
+Handle createExtendible(hid_t file, const char* name, hid_t type,
+                        const std::vector<hsize_t>& sample_shape, hsize_t chunk_rows) {
   std::vector<hsize_t> d{0}, maxdims{H5S_UNLIMITED}, chunk{chunk_rows};
   for (hsize_t s : sample_shape) d.push_back(s), maxdims.push_back(s), chunk.push_back(s);
   Handle space(H5Screate_simple(static_cast<int>(d.size()), d.data(), maxdims.data()), H5Sclose);
@@ -88,7 +90,8 @@ RowSelection selectRows(hid_t ds, hsize_t at, hsize_t rows) {
   count[0] = rows;
   RowSelection sel{Handle(H5Dget_space(ds), H5Sclose), {}};
   H5Sselect_hyperslab(sel.file_space, H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr);
-  sel.mem_space = Handle(H5Screate_simple(static_cast<int>(count.size()), count.data(), nullptr), H5Sclose);
+  sel.mem_space =
+      Handle(H5Screate_simple(static_cast<int>(count.size()), count.data(), nullptr), H5Sclose);
   return sel;
 }
 }  // namespace

@@ -41,8 +41,8 @@ void writeStringAttr(hid_t obj, const char* name, const std::string& value);
 /// Fixed or variable length (h5py) string attribute; throws std::runtime_error when absent.
 std::string readStringAttr(hid_t obj, const char* name);
 /// An extendible dataset [0, sample_shape...] chunked `chunk_rows` records at a time, gzip 4.
-Handle createExtendible(hid_t file, const char* name, hid_t type, const std::vector<hsize_t>& sample_shape,
-                        hsize_t chunk_rows);
+Handle createExtendible(hid_t file, const char* name, hid_t type,
+                        const std::vector<hsize_t>& sample_shape, hsize_t chunk_rows);
 /// Appends `rows` records at row `at` (extending the dataset).
 void appendRows(hid_t dataset, hid_t mem_type, hsize_t at, hsize_t rows, const void* data);
 /// Reads `rows` records from row `at`; false on an HDF5 read error (corrupt data).

@@ -26,8 +26,8 @@ std::vector<std::vector<int>> NavGraph::adjacency() const {
   return adj;
 }
 
-NavGraph buildNavGraph(const sim::NavMesh& navmesh, const std::string& scan, const NavGraphConfig& config,
-                       std::mt19937_64& rng) {
+NavGraph buildNavGraph(const sim::NavMesh& navmesh, const std::string& scan,
+                       const NavGraphConfig& config, std::mt19937_64& rng) {
   // Dart throwing: random navmesh points, each kept when at least spacing_m from every kept
   // one. Neighbours then sit between one and two spacings apart, like MP3D viewpoints.
   NavGraph g;
@@ -36,7 +36,9 @@ NavGraph buildNavGraph(const sim::NavMesh& navmesh, const std::string& scan, con
   for (int i = 0; i < config.candidates && g.nodeCount() < config.max_viewpoints; ++i) {
     const Vec3 p = navmesh.randomPoint(rng);
     bool far_enough = true;
-    for (const Vec3& q : g.positions) far_enough = far_enough && ((q - p).horizontalNorm() >= spacing || std::abs(q.y - p.y) > 1.0f);
+    for (const Vec3& q : g.positions)
+      far_enough =
+          far_enough && ((q - p).horizontalNorm() >= spacing || std::abs(q.y - p.y) > 1.0f);
     if (!far_enough) continue;
     g.ids.push_back(scan + "_" + std::to_string(g.positions.size()));
     g.positions.push_back(p);
@@ -46,7 +48,8 @@ NavGraph buildNavGraph(const sim::NavMesh& navmesh, const std::string& scan, con
     for (int b = a + 1; b < g.nodeCount(); ++b) {
       const Vec3 d = g.positions[b] - g.positions[a];
       if (d.horizontalNorm() > max_edge || std::abs(d.y) > 0.5f) continue;
-      if (navmesh.visible(g.positions[a], g.positions[b]) && navmesh.visible(g.positions[b], g.positions[a]))
+      if (navmesh.visible(g.positions[a], g.positions[b]) &&
+          navmesh.visible(g.positions[b], g.positions[a]))
         g.edges.push_back({a, b});
     }
   return g;

@@ -27,17 +27,17 @@ namespace smartway::data {
 using core::Vec3;
 
 struct NavGraphConfig {
-  double spacing_m = 2.0;       ///< minimum horizontal distance between viewpoints, metres, (0, 10]
-  double max_edge_m = 3.25;     ///< longest edge, metres (CWP's 3.25 m radius), > 0
-  int max_viewpoints = 200;     ///< per scene, [1, 100000]
-  int candidates = 4000;        ///< random navmesh points tried per scene, >= 1
+  double spacing_m = 2.0;    ///< minimum horizontal distance between viewpoints, metres, (0, 10]
+  double max_edge_m = 3.25;  ///< longest edge, metres (CWP's 3.25 m radius), > 0
+  int max_viewpoints = 200;  ///< per scene, [1, 100000]
+  int candidates = 4000;     ///< random navmesh points tried per scene, >= 1
   static NavGraphConfig fromConfig(const core::ConfigSection& section);
 };
 
 struct NavGraph {
   std::string scan;
-  std::vector<std::string> ids;   ///< node ids, index = node number
-  std::vector<Vec3> positions;    ///< world metres, on the navmesh
+  std::vector<std::string> ids;  ///< node ids, index = node number
+  std::vector<Vec3> positions;   ///< world metres, on the navmesh
   std::vector<std::pair<int, int>> edges;
 
   /// Neighbour lists by node number.
@@ -48,8 +48,8 @@ struct NavGraph {
 /// Samples viewpoints on the navmesh's main island (random points at least spacing apart) and
 /// connects pairs that are at most max_edge_m apart and visible both ways
 /// on the navmesh. Deterministic for a given rng state.
-NavGraph buildNavGraph(const sim::NavMesh& navmesh, const std::string& scan, const NavGraphConfig& config,
-                       std::mt19937_64& rng);
+NavGraph buildNavGraph(const sim::NavMesh& navmesh, const std::string& scan,
+                       const NavGraphConfig& config, std::mt19937_64& rng);
 
 /// Reads every scan of a connectivity-graph JSON file (plain or .gz). InputError on bad content.
 std::map<std::string, NavGraph> readNavGraphs(const std::filesystem::path& path);

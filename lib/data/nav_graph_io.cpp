@@ -8,11 +8,14 @@ namespace smartway::data {
 
 std::map<std::string, NavGraph> readNavGraphs(const std::filesystem::path& path) {
   const auto j = core::readJson(path);
-  auto bad = [&](const std::string& why) { return core::InputError("bad connectivity graph " + path.string() + ": " + why); };
+  auto bad = [&](const std::string& why) {
+    return core::InputError("bad connectivity graph " + path.string() + ": " + why);
+  };
   if (!j.is_object()) throw bad("top level must map scan ids to graphs");
   std::map<std::string, NavGraph> out;
   for (const auto& graph : j.items()) {
-    const std::string scan = graph.key();  // named: C++17 lambdas cannot capture structured bindings
+    const std::string scan =
+        graph.key();  // named: C++17 lambdas cannot capture structured bindings
     const auto& body = graph.value();
     if (!body.is_object() || !body.contains("nodes") || !body["nodes"].is_object())
       throw bad("scan '" + scan + "' has no 'nodes' map");
@@ -30,18 +33,22 @@ std::map<std::string, NavGraph> readNavGraphs(const std::filesystem::path& path)
     }
     if (body.contains("edges")) {
       const auto& edges = body["edges"];
-      if (!edges.is_object()) throw bad("'edges' of scan '" + scan + "' must map edge ids to {\"nodes\": [a, b]}");
+      if (!edges.is_object())
+        throw bad("'edges' of scan '" + scan + "' must map edge ids to {\"nodes\": [a, b]}");
       for (const auto& item : edges.items()) {
         const std::string eid = item.key();
         const auto& edge = item.value();
         auto endpoint = [&](size_t k) {
           const auto& name = edge["nodes"][k];
-          if (!name.is_string()) throw bad("edge '" + eid + "' of scan '" + scan + "': node names must be strings");
+          if (!name.is_string())
+            throw bad("edge '" + eid + "' of scan '" + scan + "': node names must be strings");
           const auto it = index.find(name.get<std::string>());
-          if (it == index.end()) throw bad("edge '" + eid + "' names an unknown node '" + name.get<std::string>() + "'");
+          if (it == index.end())
+            throw bad("edge '" + eid + "' names an unknown node '" + name.get<std::string>() + "'");
           return it->second;
         };
-        if (!edge.is_object() || !edge.contains("nodes") || !edge["nodes"].is_array() || edge["nodes"].size() != 2)
+        if (!edge.is_object() || !edge.contains("nodes") || !edge["nodes"].is_array() ||
+            edge["nodes"].size() != 2)
           throw bad("edge '" + eid + "' of scan '" + scan + "' needs \"nodes\": [a, b]");
         g.edges.push_back({endpoint(0), endpoint(1)});
       }

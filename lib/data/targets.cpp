@@ -20,9 +20,10 @@ TargetConfig TargetConfig::fromConfig(const core::ConfigSection& s) {
   c.sigma_columns = s.getDouble("sigma_columns", c.sigma_columns, Bounds::positive());
   c.min_masked_peak = s.getDouble("min_masked_peak", c.min_masked_peak, Bounds::atLeast(0));
   c.cwp_compat = s.getBool("cwp_compat", c.cwp_compat);
-  c.occupancy_min_height_m = s.getDouble("occupancy_min_height_m", c.occupancy_min_height_m, Bounds::between(0, 5));
-  c.occupancy_max_height_m =
-      s.getDouble("occupancy_max_height_m", c.occupancy_max_height_m, Bounds::between(c.occupancy_min_height_m, 5));
+  c.occupancy_min_height_m =
+      s.getDouble("occupancy_min_height_m", c.occupancy_min_height_m, Bounds::between(0, 5));
+  c.occupancy_max_height_m = s.getDouble("occupancy_max_height_m", c.occupancy_max_height_m,
+                                         Bounds::between(c.occupancy_min_height_m, 5));
   c.occupancy_views = s.getInts("occupancy_views", c.occupancy_views, Bounds::between(0, 71));
   return c;
 }
@@ -33,7 +34,8 @@ std::vector<double> gaussianKernel(double sigma) {
   const int radius = static_cast<int>(4.0 * sigma + 0.5);
   std::vector<double> k(2 * radius + 1);
   double sum = 0;
-  for (int i = -radius; i <= radius; ++i) sum += k[i + radius] = std::exp(-0.5 * i * i / (sigma * sigma));
+  for (int i = -radius; i <= radius; ++i)
+    sum += k[i + radius] = std::exp(-0.5 * i * i / (sigma * sigma));
   for (auto& w : k) w /= sum;
   return k;
 }
@@ -42,7 +44,8 @@ std::vector<double> gaussianKernel(double sigma) {
 Heatmap blurTargets(const Heatmap& ones, const TargetConfig& config) {
   // The map holds a handful of ones: adding one separable kernel per one is exact (the filter is
   // linear) and ~50x cheaper than convolving all 1440 cells.
-  const std::vector<double> row_k = gaussianKernel(config.sigma_rows), col_k = gaussianKernel(config.sigma_columns);
+  const std::vector<double> row_k = gaussianKernel(config.sigma_rows),
+                            col_k = gaussianKernel(config.sigma_columns);
   const int rr = static_cast<int>(row_k.size() / 2), cr = static_cast<int>(col_k.size() / 2);
   std::array<double, kCells> blurred{};
   for (int a = 0; a < kRows; ++a)
@@ -71,15 +74,17 @@ struct LoopStep {
   std::optional<int> column;
   bool kept;
 };
-std::vector<LoopStep> targetLoop(const Vec3& source, double yaw, const std::vector<Vec3>& neighbours, bool compat) {
+std::vector<LoopStep> targetLoop(const Vec3& source, double yaw,
+                                 const std::vector<Vec3>& neighbours, bool compat) {
   std::vector<LoopStep> steps;
   std::array<double, kRows> kept_distance;
   kept_distance.fill(-1.0);
   for (const Vec3& n : neighbours) {
     const Vec3 rel = n - source;
     const double dist = rel.horizontalNorm();
-    LoopStep step{PolarGrid::rowOfBearingRad(core::bearingOfVector(yaw, rel)), PolarGrid::columnOfDistance(dist), false};
-    if (!step.column && compat) step.column = kCols - 2;  // WZ: index -2 wraps to column 10
+    LoopStep step{PolarGrid::rowOfBearingRad(core::bearingOfVector(yaw, rel)),
+                  PolarGrid::columnOfDistance(dist), false};
+    if (!step.column && compat) step.column = kCols - 2;   // WZ: index -2 wraps to column 10
     if (step.column && dist >= kept_distance[step.row]) {  // keep the farther neighbour of a row
       kept_distance[step.row] = dist;
       step.kept = true;
@@ -109,7 +114,8 @@ Heatmap groundTruthHeatmap(const Vec3& source, double yaw, const std::vector<Vec
   return blurTargets(ones, config);
 }
 
-std::vector<Vec3> cwpGroundTruthNeighbours(const Vec3& source, double yaw, const std::vector<Vec3>& neighbours) {
+std::vector<Vec3> cwpGroundTruthNeighbours(const Vec3& source, double yaw,
+                                           const std::vector<Vec3>& neighbours) {
   const auto steps = targetLoop(source, yaw, neighbours, true);
   std::vector<Vec3> out;
   for (size_t i = 0; i < steps.size(); ++i)
@@ -121,7 +127,10 @@ CellMask obstacleMapFromReach(const std::array<double, kRows>& reach_m) {
   CellMask o{};
   for (int a = 0; a < kRows; ++a) {
     const double r = reach_m[a];
-    const int open = std::isfinite(r) ? std::min(kCols, static_cast<int>(std::floor(r / PolarGrid::kColumnStepM))) : kCols;
+    const int open =
+        std::isfinite(r)
+            ? std::min(kCols, static_cast<int>(std::floor(r / PolarGrid::kColumnStepM)))
+            : kCols;
     for (int d = 0; d < kCols; ++d) o[cellIndex(a, d)] = d < open ? 0 : 1;
   }
   return o;
@@ -134,7 +143,8 @@ std::array<double, kRows> probeReach(const sim::NavMesh& navmesh, const Vec3& so
     Vec3 pos = source;
     reach[a] = std::numeric_limits<double>::infinity();
     for (int step = 0; step < kCols; ++step) {
-      const auto r = navmesh.tryStep(pos, pos + dir * static_cast<float>(PolarGrid::kColumnStepM), false);
+      const auto r =
+          navmesh.tryStep(pos, pos + dir * static_cast<float>(PolarGrid::kColumnStepM), false);
       pos = r.position;
       if (r.collided) {
         reach[a] = (pos - source).horizontalNorm();
@@ -146,7 +156,8 @@ std::array<double, kRows> probeReach(const sim::NavMesh& navmesh, const Vec3& so
 }
 
 std::array<double, kRows> obstacleDistances(const std::vector<core::ImageF32>& depth_m,
-                                            const core::CameraRigConfig& rig, const TargetConfig& config) {
+                                            const core::CameraRigConfig& rig,
+                                            const TargetConfig& config) {
   std::array<double, kRows> nearest;
   nearest.fill(rig.depth.max_depth_m);
   const double f = rig.depth.focalPx(), cx = rig.depth.cx(), cy = rig.depth.cy();
@@ -166,7 +177,8 @@ std::array<double, kRows> obstacleDistances(const std::vector<core::ImageF32>& d
     const core::ImageF32& img = depth_m[view];
     const double view_bearing = core::degToRad(rig.viewBearingDeg(view));
     std::vector<int> row_of_column(w);
-    for (int u = 0; u < w; ++u) row_of_column[u] = PolarGrid::rowOfBearingRad(view_bearing + column_bearing[u]);
+    for (int u = 0; u < w; ++u)
+      row_of_column[u] = PolarGrid::rowOfBearingRad(view_bearing + column_bearing[u]);
     for (int v = 0; v < img.height; ++v) {
       const double ray_y = -(v + 0.5 - cy) / f;
       const float* line = &img.at(0, v);
@@ -174,7 +186,8 @@ std::array<double, kRows> obstacleDistances(const std::vector<core::ImageF32>& d
         const double z = line[u];
         if (!(z > 0) || z >= far) continue;  // no return: nothing to collide with
         const double height = rig.camera_height_m + ray_y * z;
-        if (height < config.occupancy_min_height_m || height > config.occupancy_max_height_m) continue;
+        if (height < config.occupancy_min_height_m || height > config.occupancy_max_height_m)
+          continue;
         double& best = nearest[row_of_column[u]];
         best = std::min(best, z * stretch[u]);
       }
@@ -197,7 +210,8 @@ std::vector<int> coveringViews(const core::CameraRigConfig& rig) {
 CellMask occupancyFromDistances(const std::array<double, kRows>& distances_m) {
   CellMask m{};
   for (int a = 0; a < kRows; ++a)
-    for (int d = 0; d < kCols; ++d) m[cellIndex(a, d)] = PolarGrid::distanceOfColumn(d) <= distances_m[a] ? 1 : 0;
+    for (int d = 0; d < kCols; ++d)
+      m[cellIndex(a, d)] = PolarGrid::distanceOfColumn(d) <= distances_m[a] ? 1 : 0;
   return m;
 }
 

@@ -36,17 +36,17 @@ namespace smartway::data {
 
 using core::Vec3;
 // The cell layout is core's (core/polar_grid.h); these names refer to it.
-using core::CellMask;
 using core::cellIndex;
+using core::CellMask;
 using core::Heatmap;
 using core::kCells;
 
 struct TargetConfig {
-  double peak = 10.0;               ///< heatmap maximum after scaling
-  double sigma_rows = 1.0;          ///< Gaussian sigma along the angle axis, rows (3 deg each)
-  double sigma_columns = 2.0;       ///< Gaussian sigma along the distance axis, columns (0.25 m each)
-  double min_masked_peak = 7.5;     ///< drop a viewpoint whose obstacle-masked maximum is lower
-  bool cwp_compat = false;          ///< reproduce WZ's column quirks (see above)
+  double peak = 10.0;            ///< heatmap maximum after scaling
+  double sigma_rows = 1.0;       ///< Gaussian sigma along the angle axis, rows (3 deg each)
+  double sigma_columns = 2.0;    ///< Gaussian sigma along the distance axis, columns (0.25 m each)
+  double min_masked_peak = 7.5;  ///< drop a viewpoint whose obstacle-masked maximum is lower
+  bool cwp_compat = false;       ///< reproduce WZ's column quirks (see above)
   double occupancy_min_height_m = 0.1;  ///< obstacle band above the agent's base, metres
   double occupancy_max_height_m = 1.5;  ///< up to the agent height, metres
   /// Depth views the occupancy mask reads; empty (the default): coveringViews of the rig.
@@ -65,7 +65,8 @@ Heatmap groundTruthHeatmap(const Vec3& source, double yaw, const std::vector<Vec
 /// ones included, as its column -2 quirk lets them through); a neighbour nearer than one kept
 /// before it in the same row is not in the list. The positions CWP-compat evaluation compares
 /// with; the default evaluates against every neighbour.
-std::vector<Vec3> cwpGroundTruthNeighbours(const Vec3& source, double yaw, const std::vector<Vec3>& neighbours);
+std::vector<Vec3> cwpGroundTruthNeighbours(const Vec3& source, double yaw,
+                                           const std::vector<Vec3>& neighbours);
 
 /// The Gaussian step alone: blurs a 0/1 map and scales it to `config.peak`.
 Heatmap blurTargets(const Heatmap& ones, const TargetConfig& config);
@@ -73,7 +74,8 @@ Heatmap blurTargets(const Heatmap& ones, const TargetConfig& config);
 /// Obstacle map from the distance reached per row (infinity: no collision within 12 steps).
 CellMask obstacleMapFromReach(const std::array<double, core::PolarGrid::kRows>& reach_m);
 /// The reach per row, probing the navmesh from `source` with 0.25 m steps without sliding.
-std::array<double, core::PolarGrid::kRows> probeReach(const sim::NavMesh& navmesh, const Vec3& source, double yaw);
+std::array<double, core::PolarGrid::kRows> probeReach(const sim::NavMesh& navmesh,
+                                                      const Vec3& source, double yaw);
 
 /// The depth views that cover all 360 deg: SmartWay's 0/90/180/270 deg four when they do (a
 /// depth field of view of at least 90 deg over 12 views: the habitat rig, as upstream), else
@@ -82,9 +84,9 @@ std::vector<int> coveringViews(const core::CameraRigConfig& rig);
 
 /// Nearest obstacle distance per row (metres, horizontal) from metric depth views of `rig`
 /// (index = view number); rows without obstacle points read the rig's max depth.
-std::array<double, core::PolarGrid::kRows> obstacleDistances(const std::vector<core::ImageF32>& depth_m,
-                                                             const core::CameraRigConfig& rig,
-                                                             const TargetConfig& config);
+std::array<double, core::PolarGrid::kRows> obstacleDistances(
+    const std::vector<core::ImageF32>& depth_m, const core::CameraRigConfig& rig,
+    const TargetConfig& config);
 /// The occupancy mask M from those distances.
 CellMask occupancyFromDistances(const std::array<double, core::PolarGrid::kRows>& distances_m);
 

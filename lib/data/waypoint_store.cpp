@@ -20,7 +20,8 @@ uint16_t floatToHalf(float value) {
   std::memcpy(&x, &value, 4);
   const uint32_t sign = (x >> 16) & 0x8000u;
   const uint32_t abs = x & 0x7FFFFFFFu;
-  if (abs >= 0x7F800000u) return static_cast<uint16_t>(sign | (abs > 0x7F800000u ? 0x7E00u : 0x7C00u));
+  if (abs >= 0x7F800000u)
+    return static_cast<uint16_t>(sign | (abs > 0x7F800000u ? 0x7E00u : 0x7C00u));
   if (abs >= 0x477FF000u) return static_cast<uint16_t>(sign | 0x7C00u);  // overflow -> inf
   if (abs < 0x38800000u) {  // below 2^-14: a subnormal half, or zero
     if (abs < 0x33000000u) return static_cast<uint16_t>(sign);
@@ -45,7 +46,10 @@ float halfToFloat(uint16_t h) {
       out = sign;
     } else {  // subnormal: normalise
       int e = -1;
-      do { ++e; mant <<= 1; } while (!(mant & 0x400u));
+      do {
+        ++e;
+        mant <<= 1;
+      } while (!(mant & 0x400u));
       out = sign | ((127 - 15 - e) << 23) | ((mant & 0x3FFu) << 13);
     }
   } else if (exp == 31) {
@@ -100,21 +104,25 @@ struct WaypointWriter::Impl {
       if (std::strcmp(spec.name, name) == 0) return h;
     throw std::logic_error(name);
   }
-
 };
 
-WaypointWriter::WaypointWriter(const fs::path& path, const core::CameraRigConfig& rig, const std::string& targets_json)
+WaypointWriter::WaypointWriter(const fs::path& path, const core::CameraRigConfig& rig,
+                               const std::string& targets_json)
     : impl_(std::make_unique<Impl>()) {
   quiet();
   impl_->path = path;
   impl_->rig = rig;
   if (path.has_parent_path()) fs::create_directories(path.parent_path());
   impl_->tmp = path.parent_path() / ("." + path.filename().string() + ".partial");
-  impl_->file = Handle(H5Fcreate(impl_->tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
+  impl_->file =
+      Handle(H5Fcreate(impl_->tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
   if (impl_->file < 0) throw core::EnvironmentError("HDF5: cannot create " + impl_->tmp.string());
   const hsize_t v = rig.num_views;
   const std::vector<DatasetSpec> specs = {
-      {"rgb", H5T_STD_U8LE, H5T_NATIVE_UINT8, {v, hsize_t(rig.rgb.height), hsize_t(rig.rgb.width), 3}},
+      {"rgb",
+       H5T_STD_U8LE,
+       H5T_NATIVE_UINT8,
+       {v, hsize_t(rig.rgb.height), hsize_t(rig.rgb.width), 3}},
       {"depth", halfType(), halfType(), {v, hsize_t(rig.depth.height), hsize_t(rig.depth.width)}},
       {"target", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, {kRows, kCols}},
       {"obstacle", H5T_STD_U8LE, H5T_NATIVE_UINT8, {kRows, kCols}},
@@ -126,14 +134,18 @@ WaypointWriter::WaypointWriter(const fs::path& path, const core::CameraRigConfig
   };
   for (const auto& s : specs) {
     const bool small = s.sample_shape.size() <= 2;
-    impl_->sets.emplace_back(s, createExtendible(impl_->file, s.name, s.file_type, s.sample_shape, small ? 32 : 1));
+    impl_->sets.emplace_back(
+        s, createExtendible(impl_->file, s.name, s.file_type, s.sample_shape, small ? 32 : 1));
   }
-  impl_->neighbours = createExtendible(impl_->file, "neighbour_positions", H5T_IEEE_F32LE, {3}, 1024);
+  impl_->neighbours =
+      createExtendible(impl_->file, "neighbour_positions", H5T_IEEE_F32LE, {3}, 1024);
   writeStringAttr(impl_->file, "schema", "smartway.waypoints");
   writeStringAttr(impl_->file, "camera_rig", rig.toJson());
   writeStringAttr(impl_->file, "targets", targets_json);
   Handle space(H5Screate(H5S_SCALAR), H5Sclose);
-  Handle attr(H5Acreate2(impl_->file, "schema_version", H5T_STD_I32LE, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  Handle attr(
+      H5Acreate2(impl_->file, "schema_version", H5T_STD_I32LE, space, H5P_DEFAULT, H5P_DEFAULT),
+      H5Aclose);
   const int version = kSchemaVersion;
   check(H5Awrite(attr, H5T_NATIVE_INT, &version), "schema_version");
 }
@@ -152,10 +164,11 @@ int64_t WaypointWriter::size() const { return impl_->count; }
 
 void WaypointWriter::append(const WaypointSample& s) {
   const auto& rig = impl_->rig;
-  if (static_cast<int>(s.rgb.size()) != rig.num_views || static_cast<int>(s.depth.size()) != rig.num_views)
+  if (static_cast<int>(s.rgb.size()) != rig.num_views ||
+      static_cast<int>(s.depth.size()) != rig.num_views)
     throw InputError("WaypointWriter: sample has " + std::to_string(s.rgb.size()) + " RGB / " +
-                                std::to_string(s.depth.size()) + " depth views, the rig has " +
-                                std::to_string(rig.num_views));
+                     std::to_string(s.depth.size()) + " depth views, the rig has " +
+                     std::to_string(rig.num_views));
   std::vector<uint8_t> rgb;
   rgb.reserve(size_t(rig.num_views) * rig.rgb.height * rig.rgb.width * 3);
   for (const auto& im : s.rgb) {
@@ -187,7 +200,8 @@ void WaypointWriter::append(const WaypointSample& s) {
   if (!s.neighbours.empty()) {
     std::vector<float> n;
     for (const auto& p : s.neighbours) n.insert(n.end(), {p.x, p.y, p.z});
-    appendRows(impl_->neighbours, H5T_NATIVE_FLOAT, impl_->neighbour_count, s.neighbours.size(), n.data());
+    appendRows(impl_->neighbours, H5T_NATIVE_FLOAT, impl_->neighbour_count, s.neighbours.size(),
+               n.data());
     impl_->neighbour_count += static_cast<int64_t>(s.neighbours.size());
   }
   impl_->offsets.push_back(impl_->neighbour_count);
@@ -198,9 +212,11 @@ void WaypointWriter::append(const WaypointSample& s) {
 void WaypointWriter::commit() {
   const hsize_t n = impl_->offsets.size();
   Handle space(H5Screate_simple(1, &n, nullptr), H5Sclose);
-  Handle ds(H5Dcreate2(impl_->file, "neighbour_offsets", H5T_STD_I64LE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+  Handle ds(H5Dcreate2(impl_->file, "neighbour_offsets", H5T_STD_I64LE, space, H5P_DEFAULT,
+                       H5P_DEFAULT, H5P_DEFAULT),
             H5Dclose);
-  check(H5Dwrite(ds, H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, impl_->offsets.data()), "neighbour_offsets");
+  check(H5Dwrite(ds, H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, impl_->offsets.data()),
+        "neighbour_offsets");
   ds.reset();
   impl_->sets.clear();
   impl_->neighbours.reset();
@@ -226,7 +242,8 @@ struct WaypointReader::Impl {
     throw InputError("bad waypoint file " + path.string() + ": " + why);
   }
 
-  hid_t open(const std::string& name, const std::vector<hsize_t>& sample_shape, bool per_sample = true) {
+  hid_t open(const std::string& name, const std::vector<hsize_t>& sample_shape,
+             bool per_sample = true) {
     if (H5Lexists(file, name.c_str(), H5P_DEFAULT) <= 0) fail("missing dataset '" + name + "'");
     // A chunk cache that holds whole chunks: random access by sample would otherwise inflate
     // the same compressed chunk again for every sample in it.
@@ -238,7 +255,9 @@ struct WaypointReader::Impl {
     const int rank = H5Sget_simple_extent_ndims(space);
     std::vector<hsize_t> dims(std::max(rank, 0));
     H5Sget_simple_extent_dims(space, dims.data(), nullptr);
-    std::vector<hsize_t> want{per_sample ? static_cast<hsize_t>(count) : dims.empty() ? 0 : dims[0]};
+    std::vector<hsize_t> want{per_sample     ? static_cast<hsize_t>(count)
+                              : dims.empty() ? 0
+                                             : dims[0]};
     want.insert(want.end(), sample_shape.begin(), sample_shape.end());
     if (dims != want) {
       std::string got, exp;
@@ -252,7 +271,8 @@ struct WaypointReader::Impl {
   }
 
   void readRows(const std::string& name, hid_t mem, hsize_t at, hsize_t rows, void* out) const {
-    if (!h5::readRows(sets.at(name), mem, at, rows, out)) fail("cannot read '" + name + "' (corrupt data?)");
+    if (!h5::readRows(sets.at(name), mem, at, rows, out))
+      fail("cannot read '" + name + "' (corrupt data?)");
   }
 };
 
@@ -264,7 +284,8 @@ WaypointReader::WaypointReader(const fs::path& path) : impl_(std::make_unique<Im
   impl_->file = Handle(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
   if (impl_->file < 0) impl_->fail("HDF5 cannot open it (corrupt?)");
   try {
-    if (readStringAttr(impl_->file, "schema") != "smartway.waypoints") impl_->fail("schema attribute is not smartway.waypoints");
+    if (readStringAttr(impl_->file, "schema") != "smartway.waypoints")
+      impl_->fail("schema attribute is not smartway.waypoints");
     impl_->rig = core::CameraRigConfig::fromJson(readStringAttr(impl_->file, "camera_rig"));
     impl_->targets_json = readStringAttr(impl_->file, "targets");
   } catch (const InputError&) {
@@ -272,13 +293,15 @@ WaypointReader::WaypointReader(const fs::path& path) : impl_(std::make_unique<Im
   } catch (const std::exception& e) {
     impl_->fail(e.what());
   }
-  if (H5Aexists(impl_->file, "schema_version") <= 0) impl_->fail("missing attribute 'schema_version'");
+  if (H5Aexists(impl_->file, "schema_version") <= 0)
+    impl_->fail("missing attribute 'schema_version'");
   {
     Handle attr(H5Aopen(impl_->file, "schema_version", H5P_DEFAULT), H5Aclose);
     int version = -1;
     if (H5Aread(attr, H5T_NATIVE_INT, &version) < 0) impl_->fail("unreadable schema_version");
     if (version != kSchemaVersion)
-      impl_->fail("schema_version " + std::to_string(version) + ", this build reads " + std::to_string(kSchemaVersion));
+      impl_->fail("schema_version " + std::to_string(version) + ", this build reads " +
+                  std::to_string(kSchemaVersion));
   }
   // N from the target dataset, then every dataset must agree.
   if (H5Lexists(impl_->file, "target", H5P_DEFAULT) <= 0) impl_->fail("missing dataset 'target'");
@@ -307,9 +330,11 @@ WaypointReader::WaypointReader(const fs::path& path) : impl_(std::make_unique<Im
     Handle space(H5Dget_space(ds), H5Sclose);
     hsize_t n = 0;
     H5Sget_simple_extent_dims(space, &n, nullptr);
-    if (static_cast<int64_t>(n) != impl_->count + 1) impl_->fail("neighbour_offsets must have N + 1 entries");
+    if (static_cast<int64_t>(n) != impl_->count + 1)
+      impl_->fail("neighbour_offsets must have N + 1 entries");
     // A header can claim any extent for no storage: bound N before allocating for it.
-    if (impl_->count > kMaxSamples) impl_->fail(std::to_string(impl_->count) + " samples is past the limit (corrupt?)");
+    if (impl_->count > kMaxSamples)
+      impl_->fail(std::to_string(impl_->count) + " samples is past the limit (corrupt?)");
     impl_->offsets.resize(n);
     if (H5Dread(ds, H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, impl_->offsets.data()) < 0)
       impl_->fail("cannot read neighbour_offsets");
@@ -317,7 +342,8 @@ WaypointReader::WaypointReader(const fs::path& path) : impl_(std::make_unique<Im
     hsize_t dims[2] = {0, 0};
     H5Sget_simple_extent_dims(positions, dims, nullptr);
     if (impl_->offsets.front() != 0 || impl_->offsets.back() != static_cast<int64_t>(dims[0]))
-      impl_->fail("neighbour_offsets must run from 0 to the " + std::to_string(dims[0]) + " neighbour_positions");
+      impl_->fail("neighbour_offsets must run from 0 to the " + std::to_string(dims[0]) +
+                  " neighbour_positions");
     for (size_t i = 1; i < n; ++i)
       if (impl_->offsets[i] < impl_->offsets[i - 1]) impl_->fail("neighbour_offsets decrease");
   }
@@ -351,7 +377,8 @@ WaypointSample WaypointReader::read(int64_t i, bool with_images) const {
   const int64_t n0 = impl_->offsets[i], n1 = impl_->offsets[i + 1];
   if (n1 > n0) {
     std::vector<float> n(static_cast<size_t>(n1 - n0) * 3);
-    impl_->readRows("neighbour_positions", H5T_NATIVE_FLOAT, static_cast<hsize_t>(n0), static_cast<hsize_t>(n1 - n0), n.data());
+    impl_->readRows("neighbour_positions", H5T_NATIVE_FLOAT, static_cast<hsize_t>(n0),
+                    static_cast<hsize_t>(n1 - n0), n.data());
     for (size_t k = 0; k < n.size(); k += 3) s.neighbours.push_back({n[k], n[k + 1], n[k + 2]});
   }
   if (with_images) {

@@ -72,14 +72,16 @@ std::vector<Point> points(const std::vector<core::Vec3>& v) {
 std::vector<Point> halve(const std::vector<Point>& x) {
   std::vector<Point> out;
   for (size_t i = 0; i + 1 < x.size(); i += 2)
-    out.push_back({(x[i][0] + x[i + 1][0]) / 2, (x[i][1] + x[i + 1][1]) / 2, (x[i][2] + x[i + 1][2]) / 2});
+    out.push_back(
+        {(x[i][0] + x[i + 1][0]) / 2, (x[i][1] + x[i + 1][1]) / 2, (x[i][2] + x[i + 1][2]) / 2});
   return out;
 }
 
 // ---- fastdtw.py (pure Python) ----
 // __dtw: cells (i, j) of `window` (sorted by i, then j; null = all), the rest infinite; min() over
 // (up, left, diagonal) keeps the first of equal costs.
-DtwResult pyDtw(const std::vector<Point>& a, const std::vector<Point>& b, const std::vector<Cell>* window) {
+DtwResult pyDtw(const std::vector<Point>& a, const std::vector<Point>& b,
+                const std::vector<Cell>* window) {
   const int n = static_cast<int>(a.size()), m = static_cast<int>(b.size());
   std::vector<double> cost(static_cast<size_t>(n + 1) * (m + 1), kInf);
   std::vector<uint8_t> from(cost.size(), 0);
@@ -87,7 +89,8 @@ DtwResult pyDtw(const std::vector<Point>& a, const std::vector<Point>& b, const 
   cost[at(0, 0)] = 0;
   auto relax = [&](int i, int j) {
     const double d = distance(a[i - 1], b[j - 1]);
-    const double up = cost[at(i - 1, j)] + d, left = cost[at(i, j - 1)] + d, diag = cost[at(i - 1, j - 1)] + d;
+    const double up = cost[at(i - 1, j)] + d, left = cost[at(i, j - 1)] + d,
+                 diag = cost[at(i - 1, j - 1)] + d;
     double best = up;
     uint8_t dir = 0;
     if (left < best) best = left, dir = 1;
@@ -105,9 +108,12 @@ DtwResult pyDtw(const std::vector<Point>& a, const std::vector<Point>& b, const 
   for (int i = n, j = m; i > 0 && j > 0;) {  // the origin (0, 0) ends it, as in Python
     r.path.push_back({i - 1, j - 1});
     const uint8_t dir = from[at(i, j)];
-    if (dir == 0) --i;
-    else if (dir == 1) --j;
-    else --i, --j;
+    if (dir == 0)
+      --i;
+    else if (dir == 1)
+      --j;
+    else
+      --i, --j;
   }
   std::reverse(r.path.begin(), r.path.end());
   return r;
@@ -145,7 +151,8 @@ DtwResult pyFastDtw(const std::vector<Point>& a, const std::vector<Point>& b, in
   const size_t min_size = static_cast<size_t>(radius) + 2;
   if (a.size() < min_size || b.size() < min_size) return pyDtw(a, b, nullptr);
   const auto coarse = pyFastDtw(halve(a), halve(b), radius);
-  const auto window = pyExpandWindow(coarse.path, static_cast<int>(a.size()), static_cast<int>(b.size()), radius);
+  const auto window =
+      pyExpandWindow(coarse.path, static_cast<int>(a.size()), static_cast<int>(b.size()), radius);
   return pyDtw(a, b, &window);
 }
 
@@ -158,7 +165,8 @@ struct WindowCell {
 
 // __dtw: a strictly cheaper `up` wins, else `left` when strictly cheaper than the corner, else
 // the corner: equal costs go to the diagonal, then left.
-DtwResult cyDtw(const std::vector<Point>& a, const std::vector<Point>& b, const std::vector<WindowCell>& window) {
+DtwResult cyDtw(const std::vector<Point>& a, const std::vector<Point>& b,
+                const std::vector<WindowCell>& window) {
   struct Slot {
     double cost;
     int prev;
@@ -170,9 +178,12 @@ DtwResult cyDtw(const std::vector<Point>& a, const std::vector<Point>& b, const 
     const auto& w = window[k];
     const double dt = distance(a[static_cast<size_t>(w.x)], b[static_cast<size_t>(w.y)]);
     const double left = value(w.left), up = value(w.up), corner = value(w.corner);
-    if (up < left && up < corner) cost[k + 1] = {up + dt, w.up};
-    else if (left < corner) cost[k + 1] = {left + dt, w.left};
-    else cost[k + 1] = {corner + dt, w.corner};
+    if (up < left && up < corner)
+      cost[k + 1] = {up + dt, w.up};
+    else if (left < corner)
+      cost[k + 1] = {left + dt, w.left};
+    else
+      cost[k + 1] = {corner + dt, w.corner};
   }
   DtwResult r{cost.back().cost, {}};
   for (int slot = static_cast<int>(window.size()); slot > 0;) {
@@ -225,19 +236,22 @@ std::vector<WindowCell> cyExpandWindow(const std::vector<Cell>& path, int n, int
   const int len2 = max_x + radius + 1;
   std::vector<LowHigh> bounds2(static_cast<size_t>(len2));
   for (int x = 0; x <= max_x; ++x) {
-    bounds2[static_cast<size_t>(x)].low = std::max(0, bounds1[static_cast<size_t>(std::max(0, x - radius))].low - radius);
-    bounds2[static_cast<size_t>(x)].high =
-        std::min(max_y + radius, bounds1[static_cast<size_t>(std::min(max_x, x + radius))].high + radius);
+    bounds2[static_cast<size_t>(x)].low =
+        std::max(0, bounds1[static_cast<size_t>(std::max(0, x - radius))].low - radius);
+    bounds2[static_cast<size_t>(x)].high = std::min(
+        max_y + radius, bounds1[static_cast<size_t>(std::min(max_x, x + radius))].high + radius);
   }
-  for (int x = max_x + 1; x < len2; ++x) bounds2[static_cast<size_t>(x)] = bounds2[static_cast<size_t>(x) - 1];
+  for (int x = max_x + 1; x < len2; ++x)
+    bounds2[static_cast<size_t>(x)] = bounds2[static_cast<size_t>(x) - 1];
 
   const int len3 = std::min(n, 2 * len2);
   std::vector<LowHigh> bounds3(static_cast<size_t>(len3));
   for (int x = 0; x < len2; ++x)
     for (int row : {2 * x, 2 * x + 1})
       if (row < n && row < len3)
-        bounds3[static_cast<size_t>(row)] = {2 * bounds2[static_cast<size_t>(x)].low,
-                                             std::min(m - 1, 2 * bounds2[static_cast<size_t>(x)].high + 1)};
+        bounds3[static_cast<size_t>(row)] = {
+            2 * bounds2[static_cast<size_t>(x)].low,
+            std::min(m - 1, 2 * bounds2[static_cast<size_t>(x)].high + 1)};
 
   std::vector<WindowCell> window;
   int idx = 0;
@@ -267,18 +281,23 @@ DtwResult cyFastDtw(const std::vector<Point>& a, const std::vector<Point>& b, in
   if (a.size() < min_size || b.size() < min_size)
     return cyDtw(a, b, cyFullWindow(static_cast<int>(a.size()), static_cast<int>(b.size())));
   const auto coarse = cyFastDtw(halve(a), halve(b), radius);
-  return cyDtw(a, b, cyExpandWindow(coarse.path, static_cast<int>(a.size()), static_cast<int>(b.size()), radius));
+  return cyDtw(
+      a, b,
+      cyExpandWindow(coarse.path, static_cast<int>(a.size()), static_cast<int>(b.size()), radius));
 }
 }  // namespace
 
-DtwResult fastDtw(const std::vector<core::Vec3>& a, const std::vector<core::Vec3>& b, DtwMethod variant, int radius) {
+DtwResult fastDtw(const std::vector<core::Vec3>& a, const std::vector<core::Vec3>& b,
+                  DtwMethod variant, int radius) {
   if (variant == DtwMethod::kExact) throw std::logic_error("fastDtw: kExact is dtwDistance");
   if (a.empty() || b.empty()) return {kInf, {}};
   radius = std::max(0, radius);
-  return variant == DtwMethod::kFastdtw ? cyFastDtw(points(a), points(b), radius) : pyFastDtw(points(a), points(b), radius);
+  return variant == DtwMethod::kFastdtw ? cyFastDtw(points(a), points(b), radius)
+                                        : pyFastDtw(points(a), points(b), radius);
 }
 
-double dtwDistanceBy(const std::vector<core::Vec3>& a, const std::vector<core::Vec3>& b, DtwMethod method) {
+double dtwDistanceBy(const std::vector<core::Vec3>& a, const std::vector<core::Vec3>& b,
+                     DtwMethod method) {
   return method == DtwMethod::kExact ? dtwDistance(a, b) : fastDtw(a, b, method).distance;
 }
 
@@ -289,11 +308,14 @@ VlnEpisodeMetrics vlnEpisodeMetrics(const VlnEpisodeInput& in, const MetricRules
   VlnEpisodeMetrics m;
   for (size_t i = 1; i < in.path.size(); ++i) m.tl += distance(in.path[i], in.path[i - 1]);
   m.ne = in.distance_to_goal.back();
-  auto inside = [&](double d) { return rules.inclusive ? d <= in.success_radius : d < in.success_radius; };
+  auto inside = [&](double d) {
+    return rules.inclusive ? d <= in.success_radius : d < in.success_radius;
+  };
   if (rules.endpoints_only) {
     m.oracle_success = inside(in.distance_to_goal.front());
     for (int k : in.move_ends) {
-      if (k < 0 || k >= static_cast<int>(in.path.size())) throw std::logic_error("vlnEpisodeMetrics: move end off the path");
+      if (k < 0 || k >= static_cast<int>(in.path.size()))
+        throw std::logic_error("vlnEpisodeMetrics: move end off the path");
       m.oracle_success = m.oracle_success || inside(in.distance_to_goal[static_cast<size_t>(k)]);
     }
   } else {
@@ -305,14 +327,17 @@ VlnEpisodeMetrics vlnEpisodeMetrics(const VlnEpisodeInput& in, const MetricRules
     std::vector<core::Vec3> path;
     if (rules.dtw_drop_repeats) {
       for (const auto& p : in.path)
-        if (path.empty() || !(p.x == path.back().x && p.y == path.back().y && p.z == path.back().z)) path.push_back(p);
+        if (path.empty() || !(p.x == path.back().x && p.y == path.back().y && p.z == path.back().z))
+          path.push_back(p);
     }
-    const double d = dtwDistanceBy(rules.dtw_drop_repeats ? path : in.path, in.reference, rules.dtw);
+    const double d =
+        dtwDistanceBy(rules.dtw_drop_repeats ? path : in.path, in.reference, rules.dtw);
     m.ndtw = std::exp(-d / (static_cast<double>(in.reference.size()) * 3.0));
   }
   m.sdtw = m.success ? m.ndtw : 0.0;
   m.collisions = in.collided_steps;
-  m.collision_rate = in.forward_steps > 0 ? static_cast<double>(in.collided_steps) / in.forward_steps : 0.0;
+  m.collision_rate =
+      in.forward_steps > 0 ? static_cast<double>(in.collided_steps) / in.forward_steps : 0.0;
   return m;
 }
 

@@ -42,18 +42,19 @@ std::optional<DtwMethod> dtwMethodOf(const std::string& name);
 struct MetricRules {
   bool success_needs_stop = true;  ///< SR needs the last action to be STOP
   bool inclusive = false;          ///< `d <= radius` (else `d < radius`) for SR and OSR
-  bool endpoints_only = false;     ///< NE / OSR at the start and each move's end (else every position)
-  bool dtw_drop_repeats = false;   ///< nDTW over the path with a position equal to the previous dropped
+  bool endpoints_only = false;  ///< NE / OSR at the start and each move's end (else every position)
+  bool dtw_drop_repeats =
+      false;  ///< nDTW over the path with a position equal to the previous dropped
   DtwMethod dtw = DtwMethod::kExact;
 };
 
 struct VlnEpisodeInput {
-  std::vector<core::Vec3> path;             ///< every position the agent occupied, start first
-  std::vector<double> distance_to_goal;     ///< geodesic distance of each path position, metres
-  std::vector<int> move_ends;               ///< path indices where each navigator move ended
-  std::vector<core::Vec3> reference;        ///< dense ground-truth locations (~0.25 m apart)
-  double start_distance = 0;                ///< d0, geodesic, metres
-  double success_radius = 3.0;              ///< metres
+  std::vector<core::Vec3> path;          ///< every position the agent occupied, start first
+  std::vector<double> distance_to_goal;  ///< geodesic distance of each path position, metres
+  std::vector<int> move_ends;            ///< path indices where each navigator move ended
+  std::vector<core::Vec3> reference;     ///< dense ground-truth locations (~0.25 m apart)
+  double start_distance = 0;             ///< d0, geodesic, metres
+  double success_radius = 3.0;           ///< metres
   bool stop_called = false;
   int forward_steps = 0, collided_steps = 0;  ///< 0.25 m sub-steps and how many collided
 };
@@ -77,10 +78,11 @@ struct DtwResult {
 /// VLN-CE and SmartWay call, radius 1): paths halved by averaging pairs (in double) until shorter
 /// than radius + 2, full DTW there, then DTW inside the coarser path's window widened by
 /// `radius`, level by level. >= the exact DTW distance; equal on short paths.
-DtwResult fastDtw(const std::vector<core::Vec3>& a, const std::vector<core::Vec3>& b, DtwMethod variant, int radius = 1);
+DtwResult fastDtw(const std::vector<core::Vec3>& a, const std::vector<core::Vec3>& b,
+                  DtwMethod variant, int radius = 1);
 /// The DTW distance by `method` (kExact: dtwDistance).
-double dtwDistanceBy(const std::vector<core::Vec3>& a, const std::vector<core::Vec3>& b, DtwMethod method);
-
+double dtwDistanceBy(const std::vector<core::Vec3>& a, const std::vector<core::Vec3>& b,
+                     DtwMethod method);
 
 /// The metrics of one episode. An empty path, or distances that do not match it, is a programmer
 /// error (std::logic_error): the runner builds both.

@@ -24,7 +24,8 @@ std::vector<std::pair<int, int>> candidates(const Heatmap& nms) {
 Vec3 candidatePosition(const Vec3& source, double yaw, int row, int column, bool cwp_compat) {
   double bearing = PolarGrid::bearingRadOfRow(row);
   if (cwp_compat) bearing = -bearing;  // WZ rebuilds predictions with +sin where GT has -sin
-  return source + core::directionOfBearing(yaw, bearing) * static_cast<float>(PolarGrid::distanceOfColumn(column));
+  return source + core::directionOfBearing(yaw, bearing) *
+                      static_cast<float>(PolarGrid::distanceOfColumn(column));
 }
 
 namespace {
@@ -81,7 +82,9 @@ WaypointSampleMetrics evaluateSample(const WaypointEvalSample& s, bool compat) {
   return m;
 }
 
-void WaypointMetricsAccumulator::add(const WaypointEvalSample& s) { add(evaluateSample(s, compat_)); }
+void WaypointMetricsAccumulator::add(const WaypointEvalSample& s) {
+  add(evaluateSample(s, compat_));
+}
 
 void WaypointMetricsAccumulator::add(const WaypointSampleMetrics& m) {
   ++samples_;

@@ -31,16 +31,16 @@
 
 namespace smartway::eval {
 
-using core::Vec3;
 using core::CellMask;
 using core::Heatmap;
 using core::kCells;
+using core::Vec3;
 
 struct WaypointEvalSample {
-  Heatmap nms{};        ///< NMS map: > 0 at kept cells
-  Heatmap target{};     ///< ground-truth heatmap
-  CellMask obstacle{};  ///< 1 = blocked
-  CellMask occupancy{}; ///< 1 = free
+  Heatmap nms{};         ///< NMS map: > 0 at kept cells
+  Heatmap target{};      ///< ground-truth heatmap
+  CellMask obstacle{};   ///< 1 = blocked
+  CellMask occupancy{};  ///< 1 = free
   Vec3 source;
   double yaw = 0.0;
   std::vector<Vec3> neighbours;  ///< the ground-truth positions (see above)
@@ -49,9 +49,9 @@ struct WaypointEvalSample {
 /// One sample's share of the metrics.
 struct WaypointSampleMetrics {
   int candidates = 0, open = 0, open_occ = 0;
-  double wayscore = 0;          ///< this sample's S_way (see above)
-  double delta = 0;             ///< #candidates - #ground truth
-  bool has_distances = false;   ///< both sides non-empty
+  double wayscore = 0;         ///< this sample's S_way (see above)
+  double delta = 0;            ///< #candidates - #ground truth
+  bool has_distances = false;  ///< both sides non-empty
   double chamfer = 0, hausdorff = 0, pred_distance = 0;
 };
 
@@ -67,7 +67,8 @@ struct WaypointMetrics {
 /// Candidate cells (row, column) of one NMS map.
 std::vector<std::pair<int, int>> candidates(const Heatmap& nms);
 /// World position of a candidate cell.
-Vec3 candidatePosition(const Vec3& source, double yaw, int row, int column, bool cwp_compat = false);
+Vec3 candidatePosition(const Vec3& source, double yaw, int row, int column,
+                       bool cwp_compat = false);
 
 /// Accumulates samples; result() gives the metrics.
 class WaypointMetricsAccumulator {
@@ -80,7 +81,8 @@ class WaypointMetricsAccumulator {
  private:
   bool compat_;
   int64_t samples_ = 0, candidates_ = 0, open_ = 0, open_occ_ = 0, distance_samples_ = 0;
-  double wayscore_ = 0, delta_ = 0, delta_abs_ = 0, chamfer_ = 0, hausdorff_ = 0, pred_distance_ = 0;
+  double wayscore_ = 0, delta_ = 0, delta_abs_ = 0, chamfer_ = 0, hausdorff_ = 0,
+         pred_distance_ = 0;
 };
 
 }  // namespace smartway::eval

@@ -35,8 +35,10 @@ std::string requestBody(const ChatRequest& request, const RequestOptions& option
       for (const auto& p : m.content) {
         if (p.isImage())
           parts.push_back({{"type", "image_url"},
-                           {"image_url", {{"url", "data:" + p.mime + ";base64," + core::base64Encode(p.image.data(), p.image.size())},
-                                          {"detail", options.image_detail}}}});
+                           {"image_url",
+                            {{"url", "data:" + p.mime + ";base64," +
+                                         core::base64Encode(p.image.data(), p.image.size())},
+                             {"detail", options.image_detail}}}});
         else
           parts.push_back({{"type", "text"}, {"text", p.text}});
       }
@@ -44,15 +46,19 @@ std::string requestBody(const ChatRequest& request, const RequestOptions& option
     }
     messages.push_back(std::move(msg));
   }
-  ordered_json body{{"model", options.model}, {"messages", std::move(messages)},
-                    {"temperature", options.temperature},
-                    {"max_tokens", request.max_tokens > 0 ? request.max_tokens : options.max_tokens}};
+  ordered_json body{
+      {"model", options.model},
+      {"messages", std::move(messages)},
+      {"temperature", options.temperature},
+      {"max_tokens", request.max_tokens > 0 ? request.max_tokens : options.max_tokens}};
   if (request.json_object)
     body["response_format"] = {{"type", "json_object"}};
   else if (options.structured_output && !request.json_schema.empty())
     body["response_format"] = {{"type", "json_schema"},
-                               {"json_schema", {{"name", request.schema_name}, {"strict", true},
-                                                {"schema", ordered_json::parse(request.json_schema)}}}};
+                               {"json_schema",
+                                {{"name", request.schema_name},
+                                 {"strict", true},
+                                 {"schema", ordered_json::parse(request.json_schema)}}}};
   return body.dump();
 }
 
@@ -68,26 +74,32 @@ std::string quoteStart(const std::string& body) {
 ChatReply parseChatResponse(const std::string& body) {
   const auto j = nlohmann::json::parse(body, nullptr, /*allow_exceptions=*/false);
   if (j.is_discarded() || !j.is_object())
-    throw LlmError(FailureKind::kTransient, 200, "the server's answer is not JSON: " + quoteStart(body));
+    throw LlmError(FailureKind::kTransient, 200,
+                   "the server's answer is not JSON: " + quoteStart(body));
   ChatReply r;
   const auto choices = j.find("choices");
   if (choices == j.end() || !choices->is_array() || choices->empty() || !(*choices)[0].is_object())
-    throw LlmError(FailureKind::kTransient, 200, "the server's answer has no choices: " + quoteStart(body));
+    throw LlmError(FailureKind::kTransient, 200,
+                   "the server's answer has no choices: " + quoteStart(body));
   const auto& choice = (*choices)[0];
   const auto message = choice.find("message");
   if (message == choice.end() || !message->is_object())
-    throw LlmError(FailureKind::kTransient, 200, "the server's answer has no message: " + quoteStart(body));
+    throw LlmError(FailureKind::kTransient, 200,
+                   "the server's answer has no message: " + quoteStart(body));
   const auto content = message->find("content");
   if (content != message->end() && content->is_string()) {
     r.content = content->get<std::string>();
   } else if (content != message->end() && content->is_array()) {  // some servers return parts
     for (const auto& part : *content)
-      if (part.is_object() && part.contains("text") && part["text"].is_string()) r.content += part["text"].get<std::string>();
+      if (part.is_object() && part.contains("text") && part["text"].is_string())
+        r.content += part["text"].get<std::string>();
   } else {
     const auto refusal = message->find("refusal");
     if (refusal != message->end() && refusal->is_string())
-      throw LlmError(FailureKind::kRequest, 200, "the model refused: " + refusal->get<std::string>());
-    throw LlmError(FailureKind::kTransient, 200, "the server's message has no text content: " + quoteStart(body));
+      throw LlmError(FailureKind::kRequest, 200,
+                     "the model refused: " + refusal->get<std::string>());
+    throw LlmError(FailureKind::kTransient, 200,
+                   "the server's message has no text content: " + quoteStart(body));
   }
   const auto finish = choice.find("finish_reason");
   if (finish != choice.end() && finish->is_string()) r.finish_reason = finish->get<std::string>();
@@ -95,7 +107,9 @@ ChatReply parseChatResponse(const std::string& body) {
   if (usage != j.end() && usage->is_object()) {
     auto count = [&](const char* key) -> int64_t {
       const auto v = usage->find(key);
-      return v != usage->end() && v->is_number_integer() && v->get<int64_t>() >= 0 ? v->get<int64_t>() : 0;
+      return v != usage->end() && v->is_number_integer() && v->get<int64_t>() >= 0
+                 ? v->get<int64_t>()
+                 : 0;
     };
     r.prompt_tokens = count("prompt_tokens");
     r.completion_tokens = count("completion_tokens");
@@ -110,7 +124,8 @@ std::string errorCodeOf(const std::string& body) {
   if (e == j.end() || !e->is_object()) return "";
   for (const char* key : {"code", "type"}) {
     const auto v = e->find(key);
-    if (v != e->end() && v->is_string() && !v->get<std::string>().empty()) return v->get<std::string>();
+    if (v != e->end() && v->is_string() && !v->get<std::string>().empty())
+      return v->get<std::string>();
   }
   return "";
 }

@@ -14,10 +14,10 @@ namespace smartway::llm {
 
 /// Why a request failed, which decides what the caller does next.
 enum class FailureKind {
-  kTransient,   ///< 429, 5xx, connection errors, timeouts, malformed bodies: retried, then this
-  kRequest,     ///< this request cannot succeed (400, 413 too large): fail the episode, run the rest
-  kFatal,       ///< no request can succeed (401, 403, 404, insufficient_quota, a cache miss under
-                ///< `cache: read`): stop the run and say what to fix
+  kTransient,  ///< 429, 5xx, connection errors, timeouts, malformed bodies: retried, then this
+  kRequest,    ///< this request cannot succeed (400, 413 too large): fail the episode, run the rest
+  kFatal,      ///< no request can succeed (401, 403, 404, insufficient_quota, a cache miss under
+               ///< `cache: read`): stop the run and say what to fix
 };
 const char* failureKindName(FailureKind kind);
 
@@ -35,18 +35,20 @@ class LlmError : public std::runtime_error {
 
 /// One part of a message: text, or an encoded image.
 struct ContentPart {
-  std::string text;                ///< used when `image` is empty
-  std::vector<uint8_t> image;      ///< the encoded image bytes (JPEG or PNG)
-  std::string mime;                ///< image/jpeg or image/png
+  std::string text;            ///< used when `image` is empty
+  std::vector<uint8_t> image;  ///< the encoded image bytes (JPEG or PNG)
+  std::string mime;            ///< image/jpeg or image/png
   static ContentPart ofText(std::string text) { return {std::move(text), {}, {}}; }
-  static ContentPart ofImage(std::vector<uint8_t> bytes, std::string mime) { return {{}, std::move(bytes), std::move(mime)}; }
+  static ContentPart ofImage(std::vector<uint8_t> bytes, std::string mime) {
+    return {{}, std::move(bytes), std::move(mime)};
+  }
   bool isImage() const { return !image.empty(); }
 };
 
 struct Message {
-  std::string role;                ///< system, user or assistant
+  std::string role;  ///< system, user or assistant
   std::vector<ContentPart> content;
-  bool as_parts = false;           ///< send a list of parts even for one text (SmartWay's user message)
+  bool as_parts = false;  ///< send a list of parts even for one text (SmartWay's user message)
 };
 
 struct ChatRequest {
@@ -54,8 +56,8 @@ struct ChatRequest {
   /// A JSON schema (as JSON text) for `response_format: json_schema`, or empty for free text.
   std::string json_schema;
   std::string schema_name = "reply";
-  bool json_object = false;        ///< `response_format: {"type": "json_object"}` (no schema; SmartWay's)
-  int max_tokens = 0;              ///< > 0: this request's cap instead of RequestOptions::max_tokens
+  bool json_object = false;  ///< `response_format: {"type": "json_object"}` (no schema; SmartWay's)
+  int max_tokens = 0;        ///< > 0: this request's cap instead of RequestOptions::max_tokens
 };
 
 /// What a request is sent with (from llm::ClientConfig).
@@ -72,7 +74,7 @@ struct RequestOptions {
 std::string requestBody(const ChatRequest& request, const RequestOptions& options);
 
 struct ChatReply {
-  std::string content;             ///< the assistant message's text
+  std::string content;  ///< the assistant message's text
   std::string finish_reason;
   int64_t prompt_tokens = 0, completion_tokens = 0;
 };

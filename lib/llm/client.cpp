@@ -19,8 +19,12 @@ namespace smartway::llm {
 using Clock = std::chrono::steady_clock;
 
 std::map<std::string, Price> defaultPrices() {
-  return {{"gpt-4o-2024-08-06", {2.5, 10.0}}, {"gpt-4o-2024-11-20", {2.5, 10.0}}, {"gpt-4o", {2.5, 10.0}},
-          {"gpt-4o-2024-05-13", {5.0, 15.0}}, {"gpt-4o-mini", {0.15, 0.6}}, {"gpt-4o-mini-2024-07-18", {0.15, 0.6}}};
+  return {{"gpt-4o-2024-08-06", {2.5, 10.0}},
+          {"gpt-4o-2024-11-20", {2.5, 10.0}},
+          {"gpt-4o", {2.5, 10.0}},
+          {"gpt-4o-2024-05-13", {5.0, 15.0}},
+          {"gpt-4o-mini", {0.15, 0.6}},
+          {"gpt-4o-mini-2024-07-18", {0.15, 0.6}}};
 }
 
 ClientConfig ClientConfig::fromConfig(const core::ConfigSection& s) {
@@ -41,25 +45,30 @@ ClientConfig ClientConfig::fromConfig(const core::ConfigSection& s) {
   c.jpeg_quality = s.getInt("jpeg_quality", c.jpeg_quality, Bounds::between(1, 100));
   c.max_images = s.getInt("max_images", c.max_images, Bounds::between(0, 1000));
   c.max_concurrency = s.getInt("max_concurrency", c.max_concurrency, Bounds::between(1, 1024));
-  c.connect_timeout_s = s.getDouble("connect_timeout_s", c.connect_timeout_s, Bounds::between(1e-3, 600));
+  c.connect_timeout_s =
+      s.getDouble("connect_timeout_s", c.connect_timeout_s, Bounds::between(1e-3, 600));
   c.timeout_s = s.getDouble("timeout_s", c.timeout_s, Bounds::between(1e-3, 3600));
   c.max_retries = s.getInt("max_retries", c.max_retries, Bounds::between(0, 100));
   c.retry_base_s = s.getDouble("retry_base_s", c.retry_base_s, Bounds::between(1e-4, 600));
   c.retry_max_s = s.getDouble("retry_max_s", c.retry_max_s, Bounds::between(1e-4, 3600));
   const auto cache = s.getChoice("cache", "write", {"write", "read", "off"});
-  c.cache = cache == "read" ? CacheMode::kRead : cache == "off" ? CacheMode::kOff : CacheMode::kWrite;
+  c.cache = cache == "read"  ? CacheMode::kRead
+            : cache == "off" ? CacheMode::kOff
+                             : CacheMode::kWrite;
   c.cache_file = s.getString("cache_file", c.cache_file);
   const auto prices = s.section("prices");
   for (const auto& model : prices.keys()) {
     const auto p = prices.section(model);
-    c.prices[model] = {p.requireDouble("input", Bounds::atLeast(0)), p.requireDouble("output", Bounds::atLeast(0))};
+    c.prices[model] = {p.requireDouble("input", Bounds::atLeast(0)),
+                       p.requireDouble("output", Bounds::atLeast(0))};
   }
   return c;
 }
 
 RequestOptions ClientConfig::requestOptions() const {
   RequestOptions o;
-  o.model = model, o.temperature = temperature, o.max_tokens = max_tokens, o.image_detail = image_detail;
+  o.model = model, o.temperature = temperature, o.max_tokens = max_tokens,
+  o.image_detail = image_detail;
   o.structured_output = structured_output;
   return o;
 }
@@ -86,7 +95,8 @@ size_t appendBody(char* data, size_t size, size_t n, void* out) {
 size_t readHeader(char* data, size_t size, size_t n, void* out) {
   std::string line(data, size * n);
   std::string lower = line;
-  std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char ch) { return std::tolower(ch); });
+  std::transform(lower.begin(), lower.end(), lower.begin(),
+                 [](unsigned char ch) { return std::tolower(ch); });
   if (lower.rfind("retry-after:", 0) == 0) {
     char* end = nullptr;
     const double v = std::strtod(line.c_str() + 12, &end);
@@ -116,13 +126,16 @@ Client::Client(ClientConfig config) : config_(std::move(config)) {
   initCurlOnce();
   if (!config_.api_key_env.empty()) {
     const char* key = std::getenv(config_.api_key_env.c_str());
-    if (key && *key) api_key_ = key;
+    if (key && *key)
+      api_key_ = key;
     else if (config_.cache != CacheMode::kRead)
-      throw core::ConfigError("llm.api_key_env: the environment variable " + config_.api_key_env +
-                              " is not set; export it (export " + config_.api_key_env +
-                              "=...), or set llm.api_key_env: \"\" for a local server that needs no key");
+      throw core::ConfigError(
+          "llm.api_key_env: the environment variable " + config_.api_key_env +
+          " is not set; export it (export " + config_.api_key_env +
+          "=...), or set llm.api_key_env: \"\" for a local server that needs no key");
   }
-  if (config_.cache != CacheMode::kOff) cache_ = std::make_unique<ResponseCache>(config_.cache_file);
+  if (config_.cache != CacheMode::kOff)
+    cache_ = std::make_unique<ResponseCache>(config_.cache_file);
   if (!config_.prices.count(config_.model))
     spdlog::warn("llm: no price for model {} (llm.prices); cost_usd will be 0", config_.model);
 }
@@ -133,7 +146,8 @@ double Client::costOf(int64_t prompt_tokens, int64_t completion_tokens) const {
   const auto it = config_.prices.find(config_.model);
   if (it == config_.prices.end()) return 0;
   return (static_cast<double>(prompt_tokens) * it->second.input_per_million +
-          static_cast<double>(completion_tokens) * it->second.output_per_million) / 1e6;
+          static_cast<double>(completion_tokens) * it->second.output_per_million) /
+         1e6;
 }
 
 Usage Client::total() const {
@@ -144,8 +158,10 @@ Usage Client::total() const {
 CallResult Client::complete(const ChatRequest& request) {
   const auto start = Clock::now();
   if (imageCount(request) > config_.max_images)
-    throw LlmError(FailureKind::kRequest, 0, "a request with " + std::to_string(imageCount(request)) +
-                                                 " images exceeds llm.max_images (" + std::to_string(config_.max_images) + ")");
+    throw LlmError(FailureKind::kRequest, 0,
+                   "a request with " + std::to_string(imageCount(request)) +
+                       " images exceeds llm.max_images (" + std::to_string(config_.max_images) +
+                       ")");
   CallResult r;
   const std::string body = requestBody(request, config_.requestOptions());
   r.request_key = sha256Hex(body);
@@ -156,16 +172,18 @@ CallResult Client::complete(const ChatRequest& request) {
       r.cached = true;
       r.latency_s = std::chrono::duration<double>(Clock::now() - start).count();
       u.calls = u.cache_hits = 1;
-      u.prompt_tokens = hit->prompt_tokens, u.completion_tokens = hit->completion_tokens, u.latency_s = r.latency_s;
+      u.prompt_tokens = hit->prompt_tokens, u.completion_tokens = hit->completion_tokens,
+      u.latency_s = r.latency_s;
       std::lock_guard<std::mutex> lock(mutex_);
       total_ += u;
       return r;
     }
     if (config_.cache == CacheMode::kRead)
-      throw LlmError(FailureKind::kFatal, 0, "llm.cache: read, and " + config_.cache_file +
-                                                 " has no reply for this request (key " + r.request_key.substr(0, 12) +
-                                                 "...): the prompt, images or parameters differ from the cached run; "
-                                                 "use cache: write to call the server");
+      throw LlmError(FailureKind::kFatal, 0,
+                     "llm.cache: read, and " + config_.cache_file +
+                         " has no reply for this request (key " + r.request_key.substr(0, 12) +
+                         "...): the prompt, images or parameters differ from the cached run; "
+                         "use cache: write to call the server");
   }
   {  // one limit for all workers
     std::unique_lock<std::mutex> lock(mutex_);
@@ -228,7 +246,8 @@ ChatReply Client::send(const std::string& body, int* attempts) {
       curl_easy_setopt(h, CURLOPT_HEADERFUNCTION, readHeader);
       curl_easy_setopt(h, CURLOPT_HEADERDATA, &a.retry_after_s);
       curl_easy_setopt(h, CURLOPT_NOSIGNAL, 1L);  // timeouts without signals: safe in threads
-      curl_easy_setopt(h, CURLOPT_CONNECTTIMEOUT_MS, static_cast<long>(config_.connect_timeout_s * 1000));
+      curl_easy_setopt(h, CURLOPT_CONNECTTIMEOUT_MS,
+                       static_cast<long>(config_.connect_timeout_s * 1000));
       curl_easy_setopt(h, CURLOPT_TIMEOUT_MS, static_cast<long>(config_.timeout_s * 1000));
       curl_easy_setopt(h, CURLOPT_ERRORBUFFER, errbuf);
       a.curl = curl_easy_perform(h);
@@ -240,7 +259,8 @@ ChatReply Client::send(const std::string& body, int* attempts) {
     if (a.curl != CURLE_OK) {
       last_status = 0;
       last_error = a.curl == CURLE_OPERATION_TIMEDOUT
-                       ? "no answer from " + url + " within llm.timeout_s = " + std::to_string(config_.timeout_s) + " s"
+                       ? "no answer from " + url +
+                             " within llm.timeout_s = " + std::to_string(config_.timeout_s) + " s"
                        : "cannot reach " + url + ": " + a.curl_error + " (check llm.base_url)";
       retry = true;
     } else if (a.status == 200) {
@@ -253,18 +273,29 @@ ChatReply Client::send(const std::string& body, int* attempts) {
     } else {
       last_status = static_cast<int>(a.status);
       const std::string code = errorCodeOf(a.body);
-      const std::string what = "HTTP " + std::to_string(a.status) + " from " + url + ": " + errorMessageOf(a.body);
+      const std::string what =
+          "HTTP " + std::to_string(a.status) + " from " + url + ": " + errorMessageOf(a.body);
       if (code == "insufficient_quota")
-        throw LlmError(FailureKind::kFatal, last_status, what + " (insufficient_quota: the account has no credit left; add credit or use another key)");
-      if (a.status == 401 || a.status == 403)
         throw LlmError(FailureKind::kFatal, last_status,
-                       what + " (the server refused the key: check the variable named by llm.api_key_env" +
-                           (config_.api_key_env.empty() ? std::string(", which is empty") : " (" + config_.api_key_env + ")") + ")");
+                       what +
+                           " (insufficient_quota: the account has no credit left; add credit or "
+                           "use another key)");
+      if (a.status == 401 || a.status == 403)
+        throw LlmError(
+            FailureKind::kFatal, last_status,
+            what + " (the server refused the key: check the variable named by llm.api_key_env" +
+                (config_.api_key_env.empty() ? std::string(", which is empty")
+                                             : " (" + config_.api_key_env + ")") +
+                ")");
       if (a.status == 404)
-        throw LlmError(FailureKind::kFatal, last_status, what + " (check llm.base_url, which must end before /chat/completions, and llm.model)");
+        throw LlmError(
+            FailureKind::kFatal, last_status,
+            what + " (check llm.base_url, which must end before /chat/completions, and llm.model)");
       if (a.status == 413)
         throw LlmError(FailureKind::kRequest, last_status,
-                       what + " (the request is too large: lower llm.max_images, the image size or llm.jpeg_quality)");
+                       what +
+                           " (the request is too large: lower llm.max_images, the image size or "
+                           "llm.jpeg_quality)");
       if (a.status == 429 || a.status >= 500 || a.status == 408) {
         last_error = what, retry = true;
       } else {
@@ -277,14 +308,16 @@ ChatReply Client::send(const std::string& body, int* attempts) {
     x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
     x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
     const double unit = static_cast<double>((x ^ (x >> 31)) >> 11) / 9007199254740992.0;
-    double wait = std::min(config_.retry_max_s, config_.retry_base_s * std::pow(2.0, attempt)) * (0.5 + 0.5 * unit);
+    double wait = std::min(config_.retry_max_s, config_.retry_base_s * std::pow(2.0, attempt)) *
+                  (0.5 + 0.5 * unit);
     if (a.retry_after_s >= 0) wait = std::min(config_.retry_max_s, a.retry_after_s);
-    spdlog::debug("llm: {} - retry {} of {} in {:.2f} s", last_error, attempt + 1, config_.max_retries, wait);
+    spdlog::debug("llm: {} - retry {} of {} in {:.2f} s", last_error, attempt + 1,
+                  config_.max_retries, wait);
     std::this_thread::sleep_for(std::chrono::duration<double>(wait));
   }
   throw LlmError(FailureKind::kTransient, last_status,
-                 last_error + " (gave up after " + std::to_string(*attempts) + " attempt(s); llm.max_retries = " +
-                     std::to_string(config_.max_retries) + ")");
+                 last_error + " (gave up after " + std::to_string(*attempts) +
+                     " attempt(s); llm.max_retries = " + std::to_string(config_.max_retries) + ")");
 }
 
 }  // namespace smartway::llm

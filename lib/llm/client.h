@@ -43,20 +43,21 @@ std::map<std::string, Price> defaultPrices();
 struct ClientConfig {
   std::string base_url = "https://api.openai.com/v1";  ///< up to, not including, /chat/completions
   std::string model = "gpt-4o-2024-08-06";
-  std::string api_key_env = "OPENAI_API_KEY";  ///< variable holding the key; "" sends none (local servers)
-  double temperature = 0;                      ///< [0, 2]
-  int max_tokens = 1000;                       ///< completion tokens, [1, 100000]
-  bool structured_output = true;               ///< JSON schema via response_format (gpt-4o-2024-08-06 and later)
-  std::string image_detail = "low";            ///< low (85 tokens an image on gpt-4o), high or auto
-  std::string image_format = "jpeg";           ///< jpeg or png
-  int jpeg_quality = 85;                       ///< [1, 100]
-  int max_images = 20;                         ///< per request (MapGPT's cap), [0, 1000]
-  int max_concurrency = 8;                     ///< requests in flight for the whole process, [1, 1024]
-  double connect_timeout_s = 10;               ///< (0, 600]
-  double timeout_s = 120;                      ///< whole request, (0, 3600]
-  int max_retries = 5;                         ///< retries after the first try, [0, 100]
-  double retry_base_s = 1.0;                   ///< first backoff; doubles each retry, (0, 600]
-  double retry_max_s = 60.0;                   ///< cap on one wait (Retry-After too), (0, 3600]
+  std::string api_key_env =
+      "OPENAI_API_KEY";           ///< variable holding the key; "" sends none (local servers)
+  double temperature = 0;         ///< [0, 2]
+  int max_tokens = 1000;          ///< completion tokens, [1, 100000]
+  bool structured_output = true;  ///< JSON schema via response_format (gpt-4o-2024-08-06 and later)
+  std::string image_detail = "low";   ///< low (85 tokens an image on gpt-4o), high or auto
+  std::string image_format = "jpeg";  ///< jpeg or png
+  int jpeg_quality = 85;              ///< [1, 100]
+  int max_images = 20;                ///< per request (MapGPT's cap), [0, 1000]
+  int max_concurrency = 8;            ///< requests in flight for the whole process, [1, 1024]
+  double connect_timeout_s = 10;      ///< (0, 600]
+  double timeout_s = 120;             ///< whole request, (0, 3600]
+  int max_retries = 5;                ///< retries after the first try, [0, 100]
+  double retry_base_s = 1.0;          ///< first backoff; doubles each retry, (0, 600]
+  double retry_max_s = 60.0;          ///< cap on one wait (Retry-After too), (0, 3600]
   CacheMode cache = CacheMode::kWrite;
   std::string cache_file = "data/cache/llm_responses.sqlite";
   std::map<std::string, Price> prices = defaultPrices();  ///< per model
@@ -79,10 +80,10 @@ struct Usage {
 struct CallResult {
   ChatReply reply;
   bool cached = false;
-  int attempts = 0;          ///< HTTP attempts (0 for a cache hit)
-  double latency_s = 0;      ///< wall time of complete(), waits and retries included
-  double cost_usd = 0;       ///< 0 for a cache hit
-  std::string request_key;   ///< SHA-256 of the request body
+  int attempts = 0;         ///< HTTP attempts (0 for a cache hit)
+  double latency_s = 0;     ///< wall time of complete(), waits and retries included
+  double cost_usd = 0;      ///< 0 for a cache hit
+  std::string request_key;  ///< SHA-256 of the request body
 };
 
 class Client {

@@ -26,7 +26,8 @@ std::unique_ptr<WaypointModel> buildSeededModel(const WaypointModelConfig& confi
   return std::make_unique<WaypointModel>(config);
 }
 
-std::unique_ptr<WaypointModel> modelFromCheckpoint(const Checkpoint& c, const std::optional<PrecisionConfig>& precision) {
+std::unique_ptr<WaypointModel> modelFromCheckpoint(
+    const Checkpoint& c, const std::optional<PrecisionConfig>& precision) {
   auto config = modelConfigOf(c);
   if (precision) {
     config.precision = *precision;
@@ -65,9 +66,12 @@ std::string describeRigs(const std::vector<core::CameraRigConfig>& rigs) {
 }
 }  // namespace
 
-std::vector<core::CameraRigConfig> trainingRigs(const Checkpoint& c) { return rigsOfJson(c.camera_rig); }
+std::vector<core::CameraRigConfig> trainingRigs(const Checkpoint& c) {
+  return rigsOfJson(c.camera_rig);
+}
 
-RigAdaptation adaptRig(const WaypointModel& model, const Checkpoint& c, const core::CameraRigConfig& rig) {
+RigAdaptation adaptRig(const WaypointModel& model, const Checkpoint& c,
+                       const core::CameraRigConfig& rig) {
   RigAdaptation a;
   a.training_rig = c.camera_rig;
   if (!c.camera_rig.empty()) {
@@ -75,38 +79,44 @@ RigAdaptation adaptRig(const WaypointModel& model, const Checkpoint& c, const co
     a.rig_changed = std::find(trained.begin(), trained.end(), rig) == trained.end();
     const std::string names = describeRigs(trained);
     if (a.rig_changed && model.config().input_adapter == InputAdapter::kExact)
-      throw core::InputError("the images come from another camera rig than the checkpoint was trained on (trained: " +
-                             names + "; now: " + rig.describe() +
-                             "), and its model.input_adapter is exact; train with input_adapter: resize to feed "
-                             "other cameras, or render with the training rig");
+      throw core::InputError(
+          "the images come from another camera rig than the checkpoint was trained on (trained: " +
+          names + "; now: " + rig.describe() +
+          "), and its model.input_adapter is exact; train with input_adapter: resize to feed "
+          "other cameras, or render with the training rig");
   }
   model.checkInput(rig);
   a.resize = model.resizesInput(rig);
   return a;
 }
 
-std::string RigAdaptation::toJson(const core::CameraRigConfig& evaluation_rig, InputAdapter adapter) const {
+std::string RigAdaptation::toJson(const core::CameraRigConfig& evaluation_rig,
+                                  InputAdapter adapter) const {
   return "{\"training\": " + (training_rig.empty() ? std::string("null") : training_rig) +
-         ", \"evaluation\": " + evaluation_rig.toJson() + ", \"changed\": " + (rig_changed ? "true" : "false") +
-         ", \"resized\": " + (resize ? "true" : "false") + ", \"input_adapter\": \"" + inputAdapterName(adapter) +
-         "\"}";
+         ", \"evaluation\": " + evaluation_rig.toJson() +
+         ", \"changed\": " + (rig_changed ? "true" : "false") +
+         ", \"resized\": " + (resize ? "true" : "false") + ", \"input_adapter\": \"" +
+         inputAdapterName(adapter) + "\"}";
 }
 
 std::string RigAdaptation::describe(const core::CameraRigConfig& evaluation_rig) const {
   if (!rig_changed && !resize) return "";
   const std::string trained = rig_changed ? describeRigs(rigsOfJson(training_rig)) : "";
-  std::string s = rig_changed ? "another camera rig than training's (trained: " + (trained.empty() ? "?" : trained) +
-                                    "; now: " + evaluation_rig.describe() + ")"
-                              : "camera " + evaluation_rig.describe();
+  std::string s =
+      rig_changed
+          ? "another camera rig than training's (trained: " + (trained.empty() ? "?" : trained) +
+                "; now: " + evaluation_rig.describe() + ")"
+          : "camera " + evaluation_rig.describe();
   if (resize) s += "; input_adapter resizes its views to the encoders' 224 RGB / 256 depth";
   return s;
 }
 
 void rejectRetiredRigFlag(const core::ConfigSection& root) {
   if (root.section("eval").has("allow_rig_change"))
-    root.section("eval").fail("allow_rig_change",
-                              "is retired: the checkpoint's model.input_adapter (resize | exact) decides how another "
-                              "camera's images reach the encoders, the same in every command; delete the key");
+    root.section("eval").fail(
+        "allow_rig_change",
+        "is retired: the checkpoint's model.input_adapter (resize | exact) decides how another "
+        "camera's images reach the encoders, the same in every command; delete the key");
 }
 
 std::string encoderWeightsHash(const WaypointModel& model) { return model.encoderHash(); }

@@ -23,17 +23,19 @@
 namespace smartway::model {
 
 struct Checkpoint {
-  std::string model_yaml;       ///< the resolved `model:` section
+  std::string model_yaml;  ///< the resolved `model:` section
   int epoch = 0;
   std::map<std::string, torch::Tensor> predictor;
-  std::map<std::string, torch::Tensor> optimizer;  ///< AdamW state, "<parameter>/<field>" (train/trainer.cpp)
-  std::string encoder_hash;     ///< encoderWeightsHash of the encoders it was trained on
+  std::map<std::string, torch::Tensor>
+      optimizer;             ///< AdamW state, "<parameter>/<field>" (train/trainer.cpp)
+  std::string encoder_hash;  ///< encoderWeightsHash of the encoders it was trained on
   std::string metrics_json;
   double best_value = 0;
-  int64_t seed = 0;             ///< the torch seed random-init encoders were built with
-  std::string camera_rig;       ///< CameraRigConfig JSON of the training data, a JSON list of them when
-                                ///< training took several rigs ("" = unknown, older files)
-  int format_version = 2;       ///< as read; 1: an older file, `optimizer` left empty (its archive is not read)
+  int64_t seed = 0;        ///< the torch seed random-init encoders were built with
+  std::string camera_rig;  ///< CameraRigConfig JSON of the training data, a JSON list of them when
+                           ///< training took several rigs ("" = unknown, older files)
+  int format_version =
+      2;  ///< as read; 1: an older file, `optimizer` left empty (its archive is not read)
 };
 
 /// Writes atomically (temp file + rename).
@@ -53,8 +55,8 @@ std::unique_ptr<WaypointModel> buildSeededModel(const WaypointModelConfig& confi
 /// init; InputError unless they hash as in training) and its predictor weights. `precision`, where
 /// given, replaces the checkpoint's (an evaluation's `precision` section: the same weights at
 /// another precision, e.g. `rgb: int8`); InputError where it does not fit the encoders.
-std::unique_ptr<WaypointModel> modelFromCheckpoint(const Checkpoint& checkpoint,
-                                                   const std::optional<PrecisionConfig>& precision = std::nullopt);
+std::unique_ptr<WaypointModel> modelFromCheckpoint(
+    const Checkpoint& checkpoint, const std::optional<PrecisionConfig>& precision = std::nullopt);
 /// An evaluation config's `precision` section (PrecisionConfig::fromConfig), if it has one.
 std::optional<PrecisionConfig> precisionOverride(const core::ConfigSection& root);
 
@@ -63,9 +65,9 @@ std::optional<PrecisionConfig> precisionOverride(const core::ConfigSection& root
 /// The same rule runs in training (the rig of the training data), eval_waypoint, eval_vln,
 /// navigate_step and the export: one rule, recorded in the checkpoint, not a per-command flag.
 struct RigAdaptation {
-  bool rig_changed = false;     ///< `rig` differs from the training data's rig
-  bool resize = false;          ///< views are resized to WaypointModel::inputSize() in encode()
-  std::string training_rig;     ///< JSON, "" when the checkpoint does not say (older files)
+  bool rig_changed = false;  ///< `rig` differs from the training data's rig
+  bool resize = false;       ///< views are resized to WaypointModel::inputSize() in encode()
+  std::string training_rig;  ///< JSON, "" when the checkpoint does not say (older files)
 
   /// {"training": rig or null, "evaluation": `rig`, "changed", "resized", "input_adapter"} as
   /// JSON text, the `camera_rig` entry of eval_waypoint's and eval_vln's metrics.json.
@@ -78,7 +80,8 @@ std::vector<core::CameraRigConfig> trainingRigs(const Checkpoint& checkpoint);
 
 /// InputError naming both rigs when the rig differs from every one of training's and the adapter is `exact`,
 /// or when this rig's views cannot reach the encoders (WaypointModel::checkInput).
-RigAdaptation adaptRig(const WaypointModel& model, const Checkpoint& checkpoint, const core::CameraRigConfig& rig);
+RigAdaptation adaptRig(const WaypointModel& model, const Checkpoint& checkpoint,
+                       const core::CameraRigConfig& rig);
 
 /// ConfigError for `eval.allow_rig_change`, the per-command flag input_adapter replaced (named
 /// so an old config learns where the rule went, instead of an unknown-key error).

@@ -16,15 +16,18 @@ nn::Conv2d conv(int64_t in, int64_t out, int64_t k, int64_t stride = 1, int64_t 
 
 // ---- ResNet-50 --------------------------------------------------------------------------------
 
-BottleneckImpl::BottleneckImpl(int64_t inplanes, int64_t planes, int64_t stride, bool with_downsample) {
+BottleneckImpl::BottleneckImpl(int64_t inplanes, int64_t planes, int64_t stride,
+                               bool with_downsample) {
   conv1 = register_module("conv1", conv(inplanes, planes, 1));
   bn1 = register_module("bn1", nn::BatchNorm2d(planes));
-  conv2 = register_module("conv2", conv(planes, planes, 3, stride, 1));  // torchvision v1.5: stride here
+  conv2 = register_module("conv2",
+                          conv(planes, planes, 3, stride, 1));  // torchvision v1.5: stride here
   bn2 = register_module("bn2", nn::BatchNorm2d(planes));
   conv3 = register_module("conv3", conv(planes, planes * 4, 1));
   bn3 = register_module("bn3", nn::BatchNorm2d(planes * 4));
   if (with_downsample)
-    downsample = register_module("downsample", nn::Sequential(conv(inplanes, planes * 4, 1, stride), nn::BatchNorm2d(planes * 4)));
+    downsample = register_module("downsample", nn::Sequential(conv(inplanes, planes * 4, 1, stride),
+                                                              nn::BatchNorm2d(planes * 4)));
 }
 
 torch::Tensor BottleneckImpl::forward(const torch::Tensor& x) {
@@ -55,7 +58,8 @@ ResNet50Impl::ResNet50Impl(ResNet50Options o) : options(o) {
   // activation scale instead of decaying into subnormal floats (which run ~10x slower).
   torch::NoGradGuard no_grad;
   for (auto& m : modules(false)) {
-    if (auto* c = m->as<nn::Conv2d>()) nn::init::kaiming_normal_(c->weight, 0.0, torch::kFanOut, torch::kReLU);
+    if (auto* c = m->as<nn::Conv2d>())
+      nn::init::kaiming_normal_(c->weight, 0.0, torch::kFanOut, torch::kReLU);
     if (auto* b = m->as<nn::BatchNorm2d>()) nn::init::ones_(b->weight), nn::init::zeros_(b->bias);
   }
 }
@@ -69,7 +73,8 @@ torch::Tensor ResNet50Impl::forward(const torch::Tensor& x) {
 }
 
 torch::Tensor ResNet50Impl::preprocess(const torch::Tensor& rgb_u8) {
-  TORCH_CHECK(rgb_u8.dim() == 4 && rgb_u8.size(3) == 3, "expected uint8 RGB [N, H, W, 3], got ", rgb_u8.sizes());
+  TORCH_CHECK(rgb_u8.dim() == 4 && rgb_u8.size(3) == 3, "expected uint8 RGB [N, H, W, 3], got ",
+              rgb_u8.sizes());
   const auto mean = torch::tensor({0.485f, 0.456f, 0.406f}).view({1, 3, 1, 1});
   const auto std = torch::tensor({0.229f, 0.224f, 0.225f}).view({1, 3, 1, 1});
   return (rgb_u8.permute({0, 3, 1, 2}).to(torch::kFloat) / 255.0 - mean) / std;
@@ -94,19 +99,22 @@ DinoBlockImpl::DinoBlockImpl(int64_t dim, int64_t heads, int64_t mlp_ratio) : he
 }
 
 namespace {
-torch::Tensor linearOf(nn::Linear& fp, const std::optional<Int8Linear>& int8, const torch::Tensor& x) {
+torch::Tensor linearOf(nn::Linear& fp, const std::optional<Int8Linear>& int8,
+                       const torch::Tensor& x) {
   return int8 ? (*int8)(x) : fp(x);
 }
 }  // namespace
 
 torch::Tensor DinoBlockImpl::forward(const torch::Tensor& x) {
   const int64_t b = x.size(0), n = x.size(1), c = x.size(2), d = c / heads_;
-  auto q_k_v = linearOf(qkv, qkv_int8, norm1(x)).reshape({b, n, 3, heads_, d}).permute({2, 0, 3, 1, 4});
+  auto q_k_v =
+      linearOf(qkv, qkv_int8, norm1(x)).reshape({b, n, 3, heads_, d}).permute({2, 0, 3, 1, 4});
   const auto q = q_k_v[0] * (1.0 / std::sqrt(static_cast<double>(d)));
   auto attn = torch::softmax(torch::matmul(q, q_k_v[1].transpose(-2, -1)), -1);
   auto y = torch::matmul(attn, q_k_v[2]).transpose(1, 2).reshape({b, n, c});
   auto h = x + gamma1 * linearOf(proj, proj_int8, y);
-  return h + gamma2 * linearOf(fc2, fc2_int8, F::gelu(linearOf(fc1, fc1_int8, norm2(h))));  // exact (erf) GELU
+  return h + gamma2 * linearOf(fc2, fc2_int8,
+                               F::gelu(linearOf(fc1, fc1_int8, norm2(h))));  // exact (erf) GELU
 }
 
 void DinoBlockImpl::quantizeInt8() {
@@ -119,12 +127,17 @@ DinoV2Impl::DinoV2Impl(DinoV2Options o) : options(o) {
   patch_proj = patch_embed->register_module(
       "proj", nn::Conv2d(nn::Conv2dOptions(3, dim, o.patch_size()).stride(o.patch_size())));
   cls_token = register_parameter("cls_token", torch::zeros({1, 1, dim}));
-  pos_embed = register_parameter("pos_embed", torch::zeros({1, 1 + o.pretrain_grid() * o.pretrain_grid(), dim}));
-  if (o.register_tokens() > 0) register_tokens = register_parameter("register_tokens", torch::zeros({1, o.register_tokens(), dim}));
-  mask_token = register_parameter("mask_token", torch::zeros({1, dim}));  // in the hub weights; unused
+  pos_embed = register_parameter("pos_embed",
+                                 torch::zeros({1, 1 + o.pretrain_grid() * o.pretrain_grid(), dim}));
+  if (o.register_tokens() > 0)
+    register_tokens =
+        register_parameter("register_tokens", torch::zeros({1, o.register_tokens(), dim}));
+  mask_token =
+      register_parameter("mask_token", torch::zeros({1, dim}));  // in the hub weights; unused
   auto list = register_module("blocks", std::make_shared<nn::Module>());
   for (int64_t i = 0; i < o.depth(); ++i)
-    blocks.push_back(list->register_module(std::to_string(i), DinoBlock(dim, o.heads(), o.mlp_ratio())));
+    blocks.push_back(
+        list->register_module(std::to_string(i), DinoBlock(dim, o.heads(), o.mlp_ratio())));
   norm = register_module("norm", nn::LayerNorm(nn::LayerNormOptions({dim}).eps(1e-6)));
 }
 
@@ -133,18 +146,23 @@ torch::Tensor DinoV2Impl::interpolatePosEmbed(int64_t h, int64_t w) const {
   if (h == m && w == m) return pos_embed;
   // In float32 whatever the model dtype, as the hub does (no bf16 antialiased bicubic kernel).
   auto patch = pos_embed.index({torch::indexing::Slice(), torch::indexing::Slice(1)})
-                   .to(torch::kFloat).reshape({1, m, m, dim}).permute({0, 3, 1, 2});
+                   .to(torch::kFloat)
+                   .reshape({1, m, m, dim})
+                   .permute({0, 3, 1, 2});
   auto opts = F::InterpolateFuncOptions().mode(torch::kBicubic).align_corners(false);
   if (options.interpolation() == PosEmbedInterpolation::ScaleFactor) {
     // The hub passes the scale factor itself (offset 0.1), so the kernel samples with it.
-    opts.scale_factor(std::vector<double>{(h + 0.1) / m, (w + 0.1) / m}).recompute_scale_factor(false);
+    opts.scale_factor(std::vector<double>{(h + 0.1) / m, (w + 0.1) / m})
+        .recompute_scale_factor(false);
   } else {
     opts.size(std::vector<int64_t>{h, w}).antialias(true);
   }
   patch = F::interpolate(patch, opts);
-  TORCH_CHECK(patch.size(2) == h && patch.size(3) == w, "pos_embed interpolation gave ", patch.sizes());
+  TORCH_CHECK(patch.size(2) == h && patch.size(3) == w, "pos_embed interpolation gave ",
+              patch.sizes());
   patch = patch.permute({0, 2, 3, 1}).reshape({1, h * w, dim}).to(pos_embed.dtype());
-  return torch::cat({pos_embed.index({torch::indexing::Slice(), torch::indexing::Slice(0, 1)}), patch}, 1);
+  return torch::cat(
+      {pos_embed.index({torch::indexing::Slice(), torch::indexing::Slice(0, 1)}), patch}, 1);
 }
 
 torch::Tensor DinoV2Impl::tokens(const torch::Tensor& x) {
@@ -157,7 +175,9 @@ torch::Tensor DinoV2Impl::tokens(const torch::Tensor& x) {
   t = t + interpolatePosEmbed(gh, gw).to(t.dtype());
   if (options.register_tokens() > 0) {  // after the position add, between CLS and the patches
     using torch::indexing::Slice;
-    t = torch::cat({t.index({Slice(), Slice(0, 1)}), register_tokens.expand({b, -1, -1}), t.index({Slice(), Slice(1)})}, 1);
+    t = torch::cat({t.index({Slice(), Slice(0, 1)}), register_tokens.expand({b, -1, -1}),
+                    t.index({Slice(), Slice(1)})},
+                   1);
   }
   for (auto& blk : blocks) t = blk(t);
   return norm(t);
@@ -171,13 +191,16 @@ void DinoV2Impl::quantizeInt8() {
 
 // ---- DD-PPO depth encoder -------------------------------------------------------------------
 
-GnBottleneckImpl::GnBottleneckImpl(int64_t inplanes, int64_t planes, int64_t groups, int64_t stride, bool with_downsample) {
-  convs = register_module("convs", nn::Sequential(conv(inplanes, planes, 1), nn::GroupNorm(groups, planes), nn::ReLU(true),
-                                                  conv(planes, planes, 3, stride, 1), nn::GroupNorm(groups, planes),
-                                                  nn::ReLU(true), conv(planes, planes * 4, 1),
-                                                  nn::GroupNorm(groups, planes * 4)));
+GnBottleneckImpl::GnBottleneckImpl(int64_t inplanes, int64_t planes, int64_t groups, int64_t stride,
+                                   bool with_downsample) {
+  convs = register_module(
+      "convs", nn::Sequential(conv(inplanes, planes, 1), nn::GroupNorm(groups, planes),
+                              nn::ReLU(true), conv(planes, planes, 3, stride, 1),
+                              nn::GroupNorm(groups, planes), nn::ReLU(true),
+                              conv(planes, planes * 4, 1), nn::GroupNorm(groups, planes * 4)));
   if (with_downsample)
-    downsample = register_module("downsample", nn::Sequential(conv(inplanes, planes * 4, 1, stride), nn::GroupNorm(groups, planes * 4)));
+    downsample = register_module("downsample", nn::Sequential(conv(inplanes, planes * 4, 1, stride),
+                                                              nn::GroupNorm(groups, planes * 4)));
 }
 
 torch::Tensor GnBottleneckImpl::forward(const torch::Tensor& x) {
@@ -185,13 +208,16 @@ torch::Tensor GnBottleneckImpl::forward(const torch::Tensor& x) {
 }
 
 GnResNetImpl::GnResNetImpl(int64_t base, int64_t groups) {
-  conv1 = register_module("conv1", nn::Sequential(conv(1, base, 7, 2, 3), nn::GroupNorm(groups, base), nn::ReLU(true)));
+  conv1 = register_module(
+      "conv1", nn::Sequential(conv(1, base, 7, 2, 3), nn::GroupNorm(groups, base), nn::ReLU(true)));
   int64_t inplanes = base;
   auto layer = [&](int64_t planes, int64_t blocks, int64_t stride) {
     nn::Sequential seq;
-    seq->push_back(GnBottleneck(inplanes, planes, groups, stride, stride != 1 || inplanes != planes * 4));
+    seq->push_back(
+        GnBottleneck(inplanes, planes, groups, stride, stride != 1 || inplanes != planes * 4));
     inplanes = planes * 4;
-    for (int64_t i = 1; i < blocks; ++i) seq->push_back(GnBottleneck(inplanes, planes, groups, 1, false));
+    for (int64_t i = 1; i < blocks; ++i)
+      seq->push_back(GnBottleneck(inplanes, planes, groups, 1, false));
     return seq;
   };
   layer1 = register_module("layer1", layer(base, 3, 1));
@@ -209,13 +235,16 @@ torch::Tensor GnResNetImpl::forward(const torch::Tensor& x) {
 DdppoDepthEncoderImpl::DdppoDepthEncoderImpl(DdppoDepthEncoderOptions o) : options(o) {
   backbone = register_module("backbone", GnResNet(o.base_planes(), o.groups()));
   compression = register_module(
-      "compression", nn::Sequential(nn::Conv2d(nn::Conv2dOptions(backbone->final_channels, o.compression_channels(), 3)
-                                                   .padding(1).bias(false)),
+      "compression", nn::Sequential(nn::Conv2d(nn::Conv2dOptions(backbone->final_channels,
+                                                                 o.compression_channels(), 3)
+                                                   .padding(1)
+                                                   .bias(false)),
                                     nn::GroupNorm(1, o.compression_channels()), nn::ReLU(true)));
 }
 
 torch::Tensor DdppoDepthEncoderImpl::forward(const torch::Tensor& depth) {
-  TORCH_CHECK(depth.dim() == 4 && depth.size(1) == 1, "DdppoDepthEncoder expects [N, 1, H, W], got ", depth.sizes());
+  TORCH_CHECK(depth.dim() == 4 && depth.size(1) == 1,
+              "DdppoDepthEncoder expects [N, 1, H, W], got ", depth.sizes());
   return compression->forward(backbone->forward(F::avg_pool2d(depth, F::AvgPool2dFuncOptions(2))));
 }
 
@@ -225,7 +254,8 @@ void zeroInitResidualBranches(torch::nn::Module& resnet) {
   for (auto& item : resnet.named_parameters()) {
     const std::string& name = item.key();
     const auto ends_with = [&](const std::string& suffix) {
-      return name.size() >= suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0;
+      return name.size() >= suffix.size() &&
+             name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0;
     };
     if (ends_with(".bn3.weight") || ends_with(".convs.7.weight")) item.value().zero_(), ++zeroed;
   }

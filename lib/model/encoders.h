@@ -81,7 +81,9 @@ struct DinoV2Options {
   TORCH_ARG(PosEmbedInterpolation, interpolation) = PosEmbedInterpolation::TargetSize;
 
  public:  // TORCH_ARG leaves the struct in a private section
-  static DinoV2Options vits14() { return DinoV2Options().register_tokens(0).interpolation(PosEmbedInterpolation::ScaleFactor); }
+  static DinoV2Options vits14() {
+    return DinoV2Options().register_tokens(0).interpolation(PosEmbedInterpolation::ScaleFactor);
+  }
   static DinoV2Options vits14_reg() { return DinoV2Options(); }
 };
 
@@ -128,7 +130,8 @@ TORCH_MODULE(DinoV2);
 
 class GnBottleneckImpl : public torch::nn::Module {
  public:
-  GnBottleneckImpl(int64_t inplanes, int64_t planes, int64_t groups, int64_t stride, bool downsample);
+  GnBottleneckImpl(int64_t inplanes, int64_t planes, int64_t groups, int64_t stride,
+                   bool downsample);
   torch::Tensor forward(const torch::Tensor& x);
 
  private:
@@ -144,7 +147,8 @@ class GnResNetImpl : public torch::nn::Module {
   int64_t final_channels = 0;
 
  private:
-  torch::nn::Sequential conv1{nullptr}, layer1{nullptr}, layer2{nullptr}, layer3{nullptr}, layer4{nullptr};
+  torch::nn::Sequential conv1{nullptr}, layer1{nullptr}, layer2{nullptr}, layer3{nullptr},
+      layer4{nullptr};
 };
 TORCH_MODULE(GnResNet);
 

@@ -25,13 +25,16 @@ at::QEngine selectEngine() {
         at::globalContext().setQEngine(e);
         return e;
       }
-    throw std::runtime_error("this LibTorch has no quantized engine for int8 (neither oneDNN nor QNNPACK)");
+    throw std::runtime_error(
+        "this LibTorch has no quantized engine for int8 (neither oneDNN nor QNNPACK)");
   }();
   return engine;
 }
 }  // namespace
 
-const char* Int8Linear::engine() { return selectEngine() == at::QEngine::ONEDNN ? "onednn" : "qnnpack"; }
+const char* Int8Linear::engine() {
+  return selectEngine() == at::QEngine::ONEDNN ? "onednn" : "qnnpack";
+}
 
 Int8Linear::Int8Linear(const torch::nn::Linear& linear) {
   selectEngine();
@@ -46,7 +49,8 @@ Int8Linear::Int8Linear(const torch::nn::Linear& linear) {
   if (linear->bias.defined()) bias = linear->bias.detach().to(torch::kFloat).contiguous();
   static const auto prepack = c10::Dispatcher::singleton()
                                   .findSchemaOrThrow("quantized::linear_prepack", "")
-                                  .typed<c10::intrusive_ptr<LinearPackedParamsBase>(at::Tensor, c10::optional<at::Tensor>)>();
+                                  .typed<c10::intrusive_ptr<LinearPackedParamsBase>(
+                                      at::Tensor, c10::optional<at::Tensor>)>();
   packed_ = std::make_shared<const Packed>(Packed{prepack.call(qweight, bias)});
 }
 

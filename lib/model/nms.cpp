@@ -24,11 +24,13 @@ using core::PolarGrid;
 namespace {
 // Picks (row, column, score) on the probability map p [rows][12].
 std::vector<Waypoint> pick(const torch::Tensor& logits, const NmsOptions& o) {
-  TORCH_CHECK(logits.dim() == 2 && logits.size(0) == PolarGrid::kRows && logits.size(1) == PolarGrid::kColumns,
+  TORCH_CHECK(logits.dim() == 2 && logits.size(0) == PolarGrid::kRows &&
+                  logits.size(1) == PolarGrid::kColumns,
               "extractWaypoints expects logits [120, 12], got ", logits.sizes());
   TORCH_CHECK(o.max_waypoints >= 1, "max_waypoints must be >= 1");
   const int rows = PolarGrid::kRows, cols = PolarGrid::kColumns;
-  auto prob = torch::softmax(logits.to(torch::kDouble).reshape({-1}), 0).reshape({rows, cols}).contiguous();
+  auto prob =
+      torch::softmax(logits.to(torch::kDouble).reshape({-1}), 0).reshape({rows, cols}).contiguous();
   std::vector<Waypoint> out;
   if (!o.cwp_compat) {
     std::vector<double> p(prob.data_ptr<double>(), prob.data_ptr<double>() + rows * cols), supp = p;
@@ -37,12 +39,14 @@ std::vector<Waypoint> pick(const torch::Tensor& logits, const NmsOptions& o) {
       if (supp[idx] <= 0) break;  // everything suppressed
       const int r = idx / cols, c = idx % cols;
       if (p[idx] >= o.min_score) {
-        out.push_back({r, c, static_cast<float>(p[idx]), PolarGrid::bearingRadOfRow(r), PolarGrid::distanceOfColumn(c)});
+        out.push_back({r, c, static_cast<float>(p[idx]), PolarGrid::bearingRadOfRow(r),
+                       PolarGrid::distanceOfColumn(c)});
       }
       for (int rr = 0; rr < rows; ++rr) {
         const int dr = std::abs(rr - r), circ = std::min(dr, rows - dr);
         if (circ > o.row_window) continue;
-        for (int cc = std::max(0, c - o.column_window); cc <= std::min(cols - 1, c + o.column_window); ++cc)
+        for (int cc = std::max(0, c - o.column_window);
+             cc <= std::min(cols - 1, c + o.column_window); ++cc)
           supp[rr * cols + cc] = 0;
       }
     }
@@ -62,7 +66,8 @@ std::vector<Waypoint> pick(const torch::Tensor& logits, const NmsOptions& o) {
     const double row_f = static_cast<double>(idx) / cols;  // `ix / shape[-1]` on current torch
     const int c = idx % cols, r = idx / cols;
     if (r >= 1 && r <= rows && p[idx] >= o.min_score && p[idx] > 0)
-      out.push_back({r - 1, c, static_cast<float>(p[idx]), PolarGrid::bearingRadOfRow(r - 1), PolarGrid::distanceOfColumn(c)});
+      out.push_back({r - 1, c, static_cast<float>(p[idx]), PolarGrid::bearingRadOfRow(r - 1),
+                     PolarGrid::distanceOfColumn(c)});
     for (int rr = 0; rr < prow; ++rr)
       for (int cc = 0; cc < cols; ++cc) {
         const double dx = std::min(std::abs(cc - c), std::abs(cc - c + cols));

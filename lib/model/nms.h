@@ -26,11 +26,11 @@ class ConfigSection;
 namespace smartway::model {
 
 struct NmsOptions {
-  int max_waypoints = 5;        ///< K, [1, 1440]
-  int row_window = 5;           ///< suppression half-height, rows (3 deg each), [0, 60]
-  int column_window = 7;        ///< suppression half-width, columns (0.25 m each), [0, 12]
-  double min_score = 0.0;       ///< drop picks whose softmax value is below this, [0, 1]
-  bool cwp_compat = false;       ///< the upstream quirks above
+  int max_waypoints = 5;    ///< K, [1, 1440]
+  int row_window = 5;       ///< suppression half-height, rows (3 deg each), [0, 60]
+  int column_window = 7;    ///< suppression half-width, columns (0.25 m each), [0, 12]
+  double min_score = 0.0;   ///< drop picks whose softmax value is below this, [0, 1]
+  bool cwp_compat = false;  ///< the upstream quirks above
 
   /// Reads `nms: {max_waypoints, row_window, column_window, min_score, cwp_compat}`.
   static NmsOptions fromConfig(const core::ConfigSection& section);
@@ -38,9 +38,9 @@ struct NmsOptions {
 
 struct Waypoint {
   int row = 0, column = 0;
-  float score = 0.f;          ///< softmax probability of the cell
-  double bearing_rad = 0.0;   ///< clockwise from forward
-  double distance_m = 0.0;    ///< (column + 1) * 0.25
+  float score = 0.f;         ///< softmax probability of the cell
+  double bearing_rad = 0.0;  ///< clockwise from forward
+  double distance_m = 0.0;   ///< (column + 1) * 0.25
 };
 
 /// logits [120, 12] (any float dtype, CPU) -> waypoints in pick order.

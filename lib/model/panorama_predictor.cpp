@@ -17,7 +17,9 @@
 namespace smartway::model {
 namespace {
 using Clock = std::chrono::steady_clock;
-double secondsSince(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+double secondsSince(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
 
 struct Request {
   const std::vector<core::ImageU8>* rgb;
@@ -46,7 +48,8 @@ struct PanoramaPredictor::Impl {
 
   Impl(const WaypointModel& m, PanoramaPredictorOptions o) : model(m), options(o) {
     if (options.max_batch < 0 || options.max_batch > 256)
-      throw core::InputError("batch_panoramas must be in [0, 256], got " + std::to_string(options.max_batch));
+      throw core::InputError("batch_panoramas must be in [0, 256], got " +
+                             std::to_string(options.max_batch));
     if (options.threads <= 0) options.threads = at::get_num_threads();
     service = std::thread([this] { serve(); });
   }
@@ -68,7 +71,8 @@ struct PanoramaPredictor::Impl {
     if (queue.empty()) return batch;  // stopping, nothing left
     const auto shape = queue.front()->shape();
     for (auto it = queue.begin(); it != queue.end();) {
-      if ((options.max_batch == 0 || static_cast<int>(batch.size()) < options.max_batch) && (*it)->shape() == shape) {
+      if ((options.max_batch == 0 || static_cast<int>(batch.size()) < options.max_batch) &&
+          (*it)->shape() == shape) {
         batch.push_back(*it);
         it = queue.erase(it);
       } else {
@@ -79,7 +83,8 @@ struct PanoramaPredictor::Impl {
   }
 
   void serve() {
-    at::set_num_threads(options.threads);  // a new thread starts with OpenMP's default, not the Run's
+    at::set_num_threads(
+        options.threads);  // a new thread starts with OpenMP's default, not the Run's
     torch::NoGradGuard no_grad;
     for (auto batch = takeBatch(); !batch.empty(); batch = takeBatch()) run(batch);
   }
@@ -107,7 +112,8 @@ struct PanoramaPredictor::Impl {
       t0 = Clock::now();
       const auto logits = model.predict(features);
       std::vector<std::vector<Waypoint>> answers;
-      for (size_t i = 0; i < ok.size(); ++i) answers.push_back(model.waypoints(logits[static_cast<int64_t>(i)]));
+      for (size_t i = 0; i < ok.size(); ++i)
+        answers.push_back(model.waypoints(logits[static_cast<int64_t>(i)]));
       const double predict_s = secondsSince(t0);
       const double n = static_cast<double>(ok.size());
       for (size_t i = 0; i < ok.size(); ++i) {

@@ -47,7 +47,8 @@ class PanoramaPredictor {
   /// One panorama's waypoints (views 0..V-1; `rgb` empty for a model without an RGB encoder).
   /// Blocks until its batch ran; rethrows what its batch threw (InputError for views of sizes the
   /// model refuses). Safe from any number of threads.
-  std::vector<Waypoint> predict(const std::vector<core::ImageU8>& rgb, const std::vector<core::ImageF32>& depth,
+  std::vector<Waypoint> predict(const std::vector<core::ImageU8>& rgb,
+                                const std::vector<core::ImageF32>& depth,
                                 PredictionTiming* timing = nullptr) const;
 
   const WaypointModel& model() const;

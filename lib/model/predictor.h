@@ -58,7 +58,7 @@ struct PredictorOptions {
   TORCH_ARG(int64_t, view_neighbours) = 1;  ///< view r attends to views within this many steps
   TORCH_ARG(int64_t, rows) = 120;
   TORCH_ARG(int64_t, columns) = 12;
-  TORCH_ARG(int64_t, heatmap_offset) = 5;   ///< the classifier's row roll
+  TORCH_ARG(int64_t, heatmap_offset) = 5;  ///< the classifier's row roll
 };
 
 /// The additive BERT mask: 0 where view r may attend to view c (circular |r - c| <= k),
@@ -72,8 +72,8 @@ class BertLayerImpl : public torch::nn::Module {
 
  private:
   int64_t heads_;
-  torch::nn::Linear query{nullptr}, key{nullptr}, value{nullptr}, attn_dense{nullptr}, inter_dense{nullptr},
-      out_dense{nullptr};
+  torch::nn::Linear query{nullptr}, key{nullptr}, value{nullptr}, attn_dense{nullptr},
+      inter_dense{nullptr}, out_dense{nullptr};
   torch::nn::LayerNorm attn_norm{nullptr}, out_norm{nullptr};
   torch::nn::Dropout attn_drop{nullptr}, hidden_drop{nullptr};
 };
@@ -105,7 +105,8 @@ class WaypointPredictorImpl : public torch::nn::Module {
   PredictorOptions options;
 
  private:
-  torch::nn::Sequential visual_fc_rgb{nullptr}, visual_fc_depth{nullptr}, visual_merge{nullptr}, vis_classifier{nullptr};
+  torch::nn::Sequential visual_fc_rgb{nullptr}, visual_fc_depth{nullptr}, visual_merge{nullptr},
+      vis_classifier{nullptr};
   CrossAttentionFusion pre_fuse{nullptr};
   std::vector<BertLayer> layers_;
   torch::nn::Dropout final_dropout{nullptr};

@@ -17,7 +17,8 @@
 namespace smartway::model {
 
 /// Writes the TorchScript file atomically; returns the example output it traced.
-torch::Tensor exportTorchScript(WaypointModel& model, bool with_encoders, const std::filesystem::path& path,
-                                int64_t batch = 1, const EncoderInputSize& views = {});
+torch::Tensor exportTorchScript(WaypointModel& model, bool with_encoders,
+                                const std::filesystem::path& path, int64_t batch = 1,
+                                const EncoderInputSize& views = {});
 
 }  // namespace smartway::model

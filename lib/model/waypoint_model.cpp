@@ -43,26 +43,32 @@ const char* precisionName(Precision p) {
 namespace {
 // Measured on an AVX2-only AMD EPYC (bench_model, issue 24): what emulated bf16 costs.
 constexpr const char* kEmulatedCost =
-    "this CPU has no native bf16 (no AVX512_BF16 or AMX-BF16), so oneDNN emulates it: measured 31x slower than "
+    "this CPU has no native bf16 (no AVX512_BF16 or AMX-BF16), so oneDNN emulates it: measured 31x "
+    "slower than "
     "fp32 (CWP panorama 68.8 s vs 2.2 s at 1 thread on an AVX2-only AMD EPYC)";
 
 }  // namespace
 
 PrecisionConfig PrecisionConfig::fromConfig(const core::ConfigSection& s) {
-  const std::string new_keys = "precision: {rgb: auto|fp32|bf16|int8, depth: auto|fp32|bf16, head: auto|fp32|bf16}";
-  if (s.has("depth_bf16")) s.fail("depth_bf16", "was replaced by precision.depth (" + new_keys + ")");
-  if (s.has("predictor_bf16")) s.fail("predictor_bf16", "was replaced by precision.head (" + new_keys + ")");
+  const std::string new_keys =
+      "precision: {rgb: auto|fp32|bf16|int8, depth: auto|fp32|bf16, head: auto|fp32|bf16}";
+  if (s.has("depth_bf16"))
+    s.fail("depth_bf16", "was replaced by precision.depth (" + new_keys + ")");
+  if (s.has("predictor_bf16"))
+    s.fail("predictor_bf16", "was replaced by precision.head (" + new_keys + ")");
   std::optional<core::ConfigSection> p;
   try {
     p = s.section("precision");
   } catch (const core::ConfigError&) {
-    s.fail("precision", "is a section now: " + new_keys + " (the old 'precision: bf16' is precision.rgb: bf16)");
+    s.fail("precision",
+           "is a section now: " + new_keys + " (the old 'precision: bf16' is precision.rgb: bf16)");
   }
   PrecisionConfig c;
   c.allow_emulated = p->getBool("allow_emulated", false);
   const auto cpu = core::cpuInfo();
-  const std::string native = cpu.native_bf16 ? "native bf16 (" + cpu.isa() + ", " + cpu.bf16_source + ")"
-                                             : "no native bf16 (" + cpu.isa() + ", " + cpu.bf16_source + ")";
+  const std::string native = cpu.native_bf16
+                                 ? "native bf16 (" + cpu.isa() + ", " + cpu.bf16_source + ")"
+                                 : "no native bf16 (" + cpu.isa() + ", " + cpu.bf16_source + ")";
   std::string reason;
   auto read = [&](const char* key, bool auto_bf16_if_native, const char* why_fp32) {
     const bool rgb = std::string(key) == "rgb";  // int8 quantizes Linear layers: DINOv2's blocks
@@ -71,17 +77,20 @@ PrecisionConfig PrecisionConfig::fromConfig(const core::ConfigSection& s) {
     Precision out = Precision::kFp32;
     if (v == "int8") {
       out = Precision::kInt8;
-      reason += std::string(reason.empty() ? "" : "; ") + key + " int8 (asked; dynamic quantization, " + cpu.isa() + ")";
+      reason += std::string(reason.empty() ? "" : "; ") + key +
+                " int8 (asked; dynamic quantization, " + cpu.isa() + ")";
     } else if (v == "auto") {
       out = auto_bf16_if_native && cpu.native_bf16 ? Precision::kBf16 : Precision::kFp32;
-      reason += std::string(reason.empty() ? "" : "; ") + key + " auto -> " + precisionName(out) + " (" +
-                (auto_bf16_if_native ? native : why_fp32) + ")";
+      reason += std::string(reason.empty() ? "" : "; ") + key + " auto -> " + precisionName(out) +
+                " (" + (auto_bf16_if_native ? native : why_fp32) + ")";
     } else {
       out = v == "bf16" ? Precision::kBf16 : Precision::kFp32;
       if (out == Precision::kBf16 && !cpu.native_bf16 && !c.allow_emulated)
-        p->fail(key, std::string("bf16: ") + kEmulatedCost + ". Use fp32 or auto, or set precision.allow_emulated: true");
+        p->fail(key, std::string("bf16: ") + kEmulatedCost +
+                         ". Use fp32 or auto, or set precision.allow_emulated: true");
       reason += std::string(reason.empty() ? "" : "; ") + key + " " + v + " (asked" +
-                (out == Precision::kBf16 && !cpu.native_bf16 ? ", emulated: allow_emulated" : "") + ")";
+                (out == Precision::kBf16 && !cpu.native_bf16 ? ", emulated: allow_emulated" : "") +
+                ")";
     }
     return out;
   };
@@ -95,7 +104,9 @@ PrecisionConfig PrecisionConfig::fromConfig(const core::ConfigSection& s) {
 namespace {
 
 // int8 layers take and give fp32 (model/int8_linear.h).
-torch::Dtype dtypeOf(Precision p) { return p == Precision::kBf16 ? torch::kBFloat16 : torch::kFloat; }
+torch::Dtype dtypeOf(Precision p) {
+  return p == Precision::kBf16 ? torch::kBFloat16 : torch::kFloat;
+}
 
 // bf16 compute over fp32 parameters: CPU autocast runs linear / matmul in bfloat16 and keeps
 // the rest in the inputs' dtype. The autocast state is thread-local in ATen.
@@ -131,11 +142,13 @@ const char* inputAdapterName(InputAdapter adapter) {
 WaypointModelConfig WaypointModelConfig::fromConfig(const core::ConfigSection& s) {
   WaypointModelConfig c;
   const auto encoder = s.getChoice("rgb_encoder", rgbEncoderName(c.rgb_encoder), rgbEncoderNames());
-  for (RgbEncoder e : {RgbEncoder::kResNet50, RgbEncoder::kDinoV2Vits14, RgbEncoder::kDinoV2Vits14Reg, RgbEncoder::kNone})
+  for (RgbEncoder e : {RgbEncoder::kResNet50, RgbEncoder::kDinoV2Vits14,
+                       RgbEncoder::kDinoV2Vits14Reg, RgbEncoder::kNone})
     if (encoder == rgbEncoderName(e)) c.rgb_encoder = e;
   c.fusion = *fusionFromName(s.getChoice("fusion", fusionName(c.fusion), fusionNames()));
-  c.rgb_preprocess = s.getChoice("rgb_preprocess", "direct", {"direct", "hf_dinov2"}) == "hf_dinov2" ? RgbPreprocess::kHfDinov2
-                                                                                                   : RgbPreprocess::kDirect;
+  c.rgb_preprocess = s.getChoice("rgb_preprocess", "direct", {"direct", "hf_dinov2"}) == "hf_dinov2"
+                         ? RgbPreprocess::kHfDinov2
+                         : RgbPreprocess::kDirect;
   const auto w = s.section("weights");
   c.rgb_weights = w.getString("rgb", "");
   c.depth_weights = w.getString("depth", "");
@@ -144,12 +157,14 @@ WaypointModelConfig WaypointModelConfig::fromConfig(const core::ConfigSection& s
   c.precision = PrecisionConfig::fromConfig(s);
   c.dropout = s.getBool("dropout", c.dropout);
   c.nms = NmsOptions::fromConfig(s.section("nms"));
-  c.input_adapter = s.getChoice("input_adapter", inputAdapterName(c.input_adapter), {"resize", "exact"}) == "exact"
+  c.input_adapter = s.getChoice("input_adapter", inputAdapterName(c.input_adapter),
+                                {"resize", "exact"}) == "exact"
                         ? InputAdapter::kExact
                         : InputAdapter::kResize;
   // Cross-field rules: which encoder each fusion needs.
   const bool has_rgb = c.rgb_encoder != RgbEncoder::kNone;
-  if (c.fusion == Fusion::kDepthOnly && has_rgb) s.fail("rgb_encoder", "depth_only fusion takes rgb_encoder: none");
+  if (c.fusion == Fusion::kDepthOnly && has_rgb)
+    s.fail("rgb_encoder", "depth_only fusion takes rgb_encoder: none");
   if (c.fusion != Fusion::kDepthOnly && !has_rgb)
     s.fail("rgb_encoder", std::string(fusionName(c.fusion)) + " fusion needs an RGB encoder");
   if (c.fusion == Fusion::kCrossAttention && c.rgb_encoder == RgbEncoder::kResNet50)
@@ -163,9 +178,13 @@ WaypointModelConfig WaypointModelConfig::fromConfig(const core::ConfigSection& s
 }
 
 void WaypointModelConfig::checkPrecision() const {
-  if (precision.rgb == Precision::kInt8 && (rgb_encoder == RgbEncoder::kResNet50 || rgb_encoder == RgbEncoder::kNone))
-    throw core::InputError(std::string("int8 quantizes the Linear layers of a DINOv2 rgb_encoder (dynamic quantization covers "
-                                       "no convolutions); ") + rgbEncoderName(rgb_encoder) + " takes fp32, bf16 or auto");
+  if (precision.rgb == Precision::kInt8 &&
+      (rgb_encoder == RgbEncoder::kResNet50 || rgb_encoder == RgbEncoder::kNone))
+    throw core::InputError(
+        std::string(
+            "int8 quantizes the Linear layers of a DINOv2 rgb_encoder (dynamic quantization covers "
+            "no convolutions); ") +
+        rgbEncoderName(rgb_encoder) + " takes fp32, bf16 or auto");
 }
 
 PredictorOptions WaypointModelConfig::predictorOptions() const {
@@ -181,15 +200,16 @@ std::string WaypointModelConfig::describe() const {
 
 namespace {
 // `frozen_resnet`: random weights start with identity residual blocks (zeroInitResidualBranches).
-void loadOrInit(torch::nn::Module& module, const std::string& path, const std::string& what, bool random_init,
-                const LoadOptions& options = {}, bool frozen_resnet = false) {
+void loadOrInit(torch::nn::Module& module, const std::string& path, const std::string& what,
+                bool random_init, const LoadOptions& options = {}, bool frozen_resnet = false) {
   if (path.empty() || !std::filesystem::exists(path)) {
     if (random_init) {
       if (frozen_resnet) zeroInitResidualBranches(module);
       return;
     }
-    throw core::InputError(what + " weights " + (path.empty() ? "are not set" : "not found: " + path) +
-                           " (set model.weights." + what + ", or model.random_init: true for random weights)");
+    throw core::InputError(
+        what + " weights " + (path.empty() ? "are not set" : "not found: " + path) +
+        " (set model.weights." + what + ", or model.random_init: true for random weights)");
   }
   loadStateDict(module, path, options);
 }
@@ -217,17 +237,20 @@ WaypointModel::WaypointModel(const WaypointModelConfig& config) : config_(config
     loadOrInit(*resnet_, config.rgb_weights, "rgb", config.random_init, {"", {"fc."}}, true);
     rgb_ = resnet_.ptr();
   } else if (config.rgb_encoder != RgbEncoder::kNone) {
-    dino_ = DinoV2(config.rgb_encoder == RgbEncoder::kDinoV2Vits14 ? DinoV2Options::vits14() : DinoV2Options::vits14_reg());
+    dino_ = DinoV2(config.rgb_encoder == RgbEncoder::kDinoV2Vits14 ? DinoV2Options::vits14()
+                                                                   : DinoV2Options::vits14_reg());
     loadOrInit(*dino_, config.rgb_weights, "rgb", config.random_init);
     rgb_ = dino_.ptr();
   }
   depth_ = DdppoDepthEncoder();
   // DD-PPO checkpoints keep the encoder under actor_critic.net.visual_encoder.
-  loadOrInit(*depth_, config.depth_weights, "depth", config.random_init, {"actor_critic.net.visual_encoder.", {}}, true);
+  loadOrInit(*depth_, config.depth_weights, "depth", config.random_init,
+             {"actor_critic.net.visual_encoder.", {}}, true);
   predictor_ = WaypointPredictor(config.predictorOptions());
   // An unset predictor file is a fresh head (what training starts from); a set one must load.
   if (!config.predictor_weights.empty())
-    loadOrInit(*predictor_, config.predictor_weights, "predictor", config.random_init, {"", smartwayUnusedKeys()});
+    loadOrInit(*predictor_, config.predictor_weights, "predictor", config.random_init,
+               {"", smartwayUnusedKeys()});
   encoder_hash_ = hashOfWeights(rgb_.get(), *depth_);
   if (rgb_) rgb_->to(dtypeOf(config.precision.rgb)), rgb_->eval();
   if (dino_ && config.precision.rgb == Precision::kInt8) dino_->quantizeInt8();
@@ -240,16 +263,19 @@ torch::Tensor hfDinov2Resize(const torch::Tensor& rgb_u8) {
   TORCH_CHECK(rgb_u8.dim() == 4 && rgb_u8.size(3) == 3 && rgb_u8.scalar_type() == torch::kUInt8,
               "hfDinov2Resize takes uint8 [N, H, W, 3], got ", rgb_u8.sizes());
   const auto src = rgb_u8.contiguous();
-  const int n = static_cast<int>(src.size(0)), h = static_cast<int>(src.size(1)), w = static_cast<int>(src.size(2));
+  const int n = static_cast<int>(src.size(0)), h = static_cast<int>(src.size(1)),
+            w = static_cast<int>(src.size(2));
   // transformers' get_resize_output_image_size(shortest_edge=256): the long edge int(256 * long / short).
-  const int rw = w <= h ? 256 : static_cast<int>(256.0 * w / h), rh = w <= h ? static_cast<int>(256.0 * h / w) : 256;
+  const int rw = w <= h ? 256 : static_cast<int>(256.0 * w / h),
+            rh = w <= h ? static_cast<int>(256.0 * h / w) : 256;
   auto out = torch::empty({n, 224, 224, 3}, torch::kUInt8);
   const size_t bytes = static_cast<size_t>(h) * w * 3;
   for (int i = 0; i < n; ++i) {
     core::ImageU8 view(w, h, 3);
     std::memcpy(view.data.data(), src.data_ptr<uint8_t>() + i * bytes, bytes);
     const auto cropped = core::centerCrop(core::resizeBicubicPillow(view, rw, rh), 224, 224);
-    std::memcpy(out.data_ptr<uint8_t>() + static_cast<size_t>(i) * 224 * 224 * 3, cropped.data.data(), cropped.data.size());
+    std::memcpy(out.data_ptr<uint8_t>() + static_cast<size_t>(i) * 224 * 224 * 3,
+                cropped.data.data(), cropped.data.size());
   }
   return out;
 }
@@ -259,14 +285,18 @@ ViewFeatures WaypointModel::encode(const torch::Tensor& rgb_u8, const torch::Ten
   TORCH_CHECK(depth.dim() == 4, "depth must be [B, V, H, W], got ", depth.sizes());
   const int64_t b = depth.size(0), v = depth.size(1);
   if (rgb_)
-    TORCH_CHECK(rgb_u8.dim() == 5 && rgb_u8.size(0) == b && rgb_u8.size(1) == v && rgb_u8.size(4) == 3,
-                "rgb must be uint8 [B, V, H, W, 3] matching depth, got ", rgb_u8.sizes());
-  auto in = PanoramaTensors{rgb_ ? rgb_u8.reshape({b * v, rgb_u8.size(2), rgb_u8.size(3), 3}) : torch::Tensor(),
-                            depth.reshape({b * v, depth.size(2), depth.size(3)})};
+    TORCH_CHECK(
+        rgb_u8.dim() == 5 && rgb_u8.size(0) == b && rgb_u8.size(1) == v && rgb_u8.size(4) == 3,
+        "rgb must be uint8 [B, V, H, W, 3] matching depth, got ", rgb_u8.sizes());
+  auto in = PanoramaTensors{
+      rgb_ ? rgb_u8.reshape({b * v, rgb_u8.size(2), rgb_u8.size(3), 3}) : torch::Tensor(),
+      depth.reshape({b * v, depth.size(2), depth.size(3)})};
   if (config_.input_adapter == InputAdapter::kResize)
-    in = resizeToEncoderInput(in.rgb, in.depth, inputSize(), config_.rgb_preprocess == RgbPreprocess::kDirect);
+    in = resizeToEncoderInput(in.rgb, in.depth, inputSize(),
+                              config_.rgb_preprocess == RgbPreprocess::kDirect);
   ViewFeatures f;
-  f.depth = depth_->forward(in.depth.unsqueeze(1).to(dtypeOf(config_.precision.depth))).to(torch::kFloat);
+  f.depth =
+      depth_->forward(in.depth.unsqueeze(1).to(dtypeOf(config_.precision.depth))).to(torch::kFloat);
   if (rgb_) {
     auto views = in.rgb;
     if (config_.rgb_preprocess == RgbPreprocess::kHfDinov2) views = hfDinov2Resize(views);
@@ -276,20 +306,24 @@ ViewFeatures WaypointModel::encode(const torch::Tensor& rgb_u8, const torch::Ten
   return f;
 }
 
-void WaypointModel::checkImageSizes(int views, int rgb_w, int rgb_h, int depth_w, int depth_h) const {
+void WaypointModel::checkImageSizes(int views, int rgb_w, int rgb_h, int depth_w,
+                                    int depth_h) const {
   const auto o = predictor_->options;
   auto sizes = [&] {
-    return std::to_string(views) + " views, RGB " + std::to_string(rgb_w) + "x" + std::to_string(rgb_h) + ", depth " +
-           std::to_string(depth_w) + "x" + std::to_string(depth_h);
+    return std::to_string(views) + " views, RGB " + std::to_string(rgb_w) + "x" +
+           std::to_string(rgb_h) + ", depth " + std::to_string(depth_w) + "x" +
+           std::to_string(depth_h);
   };
   if (views != o.num_views())
-    throw core::InputError("the images have " + sizes() + "; the predictor takes " + std::to_string(o.num_views()) +
-                           " views");
+    throw core::InputError("the images have " + sizes() + "; the predictor takes " +
+                           std::to_string(o.num_views()) + " views");
   torch::NoGradGuard no_grad;
-  const auto depth_feature = depth_->forward(torch::zeros({1, 1, depth_h, depth_w}, dtypeOf(config_.precision.depth)));
+  const auto depth_feature =
+      depth_->forward(torch::zeros({1, 1, depth_h, depth_w}, dtypeOf(config_.precision.depth)));
   if (depth_feature[0].numel() != o.depth_feature_dim())
-    throw core::InputError("the images have " + sizes() + ": the DD-PPO depth encoder turns a " + std::to_string(depth_w) +
-                           "x" + std::to_string(depth_h) + " view into " + std::to_string(depth_feature[0].numel()) +
+    throw core::InputError("the images have " + sizes() + ": the DD-PPO depth encoder turns a " +
+                           std::to_string(depth_w) + "x" + std::to_string(depth_h) + " view into " +
+                           std::to_string(depth_feature[0].numel()) +
                            " values, the predictor takes " + std::to_string(o.depth_feature_dim()) +
                            " (128 x 4 x 4, from 256x256 depth); render the depth at 256x256 or set "
                            "model.input_adapter: resize");
@@ -301,15 +335,17 @@ void WaypointModel::checkImageSizes(int views, int rgb_w, int rgb_h, int depth_w
   try {
     rgb_feature = resnet_ ? resnet_->forward(x) : dino_->forward(x);
   } catch (const c10::Error&) {  // e.g. fewer pixels than DINOv2's 14-pixel patches need
-    throw core::InputError("the images have " + sizes() + ": the " + std::string(rgbEncoderName(config_.rgb_encoder)) +
-                           " encoder cannot take a " + std::to_string(rgb_w) + "x" + std::to_string(rgb_h) +
-                           " view (it takes 224x224 RGB; model.input_adapter: resize brings views there)");
+    throw core::InputError(
+        "the images have " + sizes() + ": the " + std::string(rgbEncoderName(config_.rgb_encoder)) +
+        " encoder cannot take a " + std::to_string(rgb_w) + "x" + std::to_string(rgb_h) +
+        " view (it takes 224x224 RGB; model.input_adapter: resize brings views there)");
   }
   if (rgb_feature[0].numel() != o.rgb_feature_dim())
-    throw core::InputError("the images have " + sizes() + ": the " + std::string(rgbEncoderName(config_.rgb_encoder)) +
-                           " encoder turns a " + std::to_string(rgb_w) + "x" + std::to_string(rgb_h) + " view into " +
-                           std::to_string(rgb_feature[0].numel()) + " values, the predictor takes " +
-                           std::to_string(o.rgb_feature_dim()) + " (from 224x224 RGB)");
+    throw core::InputError(
+        "the images have " + sizes() + ": the " + std::string(rgbEncoderName(config_.rgb_encoder)) +
+        " encoder turns a " + std::to_string(rgb_w) + "x" + std::to_string(rgb_h) + " view into " +
+        std::to_string(rgb_feature[0].numel()) + " values, the predictor takes " +
+        std::to_string(o.rgb_feature_dim()) + " (from 224x224 RGB)");
 }
 
 torch::Tensor predictLogits(WaypointPredictor& predictor, const ViewFeatures& f, Precision head) {
@@ -327,14 +363,16 @@ std::vector<Waypoint> WaypointModel::waypoints(const torch::Tensor& logits) cons
   return extractWaypoints(logits, config_.nms);
 }
 
-PanoramaTensors panoramaTensors(const std::vector<core::ImageU8>& rgb, const std::vector<core::ImageF32>& depth) {
+PanoramaTensors panoramaTensors(const std::vector<core::ImageU8>& rgb,
+                                const std::vector<core::ImageF32>& depth) {
   if (depth.empty()) throw core::InputError("panorama has no depth views");
   if (!rgb.empty() && rgb.size() != depth.size())
-    throw core::InputError("panorama has " + std::to_string(rgb.size()) + " RGB and " + std::to_string(depth.size()) +
-                           " depth views");
+    throw core::InputError("panorama has " + std::to_string(rgb.size()) + " RGB and " +
+                           std::to_string(depth.size()) + " depth views");
   auto same = [](const auto& views, const char* what) {
     for (const auto& im : views)
-      if (im.width != views[0].width || im.height != views[0].height || im.channels != views[0].channels)
+      if (im.width != views[0].width || im.height != views[0].height ||
+          im.channels != views[0].channels)
         throw core::InputError(std::string("panorama ") + what + " views differ in size");
   };
   same(depth, "depth");
@@ -342,7 +380,8 @@ PanoramaTensors panoramaTensors(const std::vector<core::ImageU8>& rgb, const std
   std::vector<torch::Tensor> d;
   for (const auto& im : depth) {
     if (im.channels != 1) throw core::InputError("depth views must have one channel");
-    d.push_back(torch::from_blob(const_cast<float*>(im.data.data()), {im.height, im.width}, torch::kFloat));
+    d.push_back(
+        torch::from_blob(const_cast<float*>(im.data.data()), {im.height, im.width}, torch::kFloat));
   }
   out.depth = torch::stack(d).unsqueeze(0);  // stack copies
   if (!rgb.empty()) {
@@ -350,23 +389,26 @@ PanoramaTensors panoramaTensors(const std::vector<core::ImageU8>& rgb, const std
     std::vector<torch::Tensor> r;
     for (const auto& im : rgb) {
       if (im.channels != 3) throw core::InputError("RGB views must have three channels");
-      r.push_back(torch::from_blob(const_cast<uint8_t*>(im.data.data()), {im.height, im.width, 3}, torch::kUInt8));
+      r.push_back(torch::from_blob(const_cast<uint8_t*>(im.data.data()), {im.height, im.width, 3},
+                                   torch::kUInt8));
     }
     out.rgb = torch::stack(r).unsqueeze(0);
   }
   return out;
 }
 
-PanoramaTensors resizeToEncoderInput(const torch::Tensor& rgb_u8, const torch::Tensor& depth, const EncoderInputSize& size,
-                                     bool resize_rgb) {
+PanoramaTensors resizeToEncoderInput(const torch::Tensor& rgb_u8, const torch::Tensor& depth,
+                                     const EncoderInputSize& size, bool resize_rgb) {
   namespace F = torch::nn::functional;
   PanoramaTensors out{rgb_u8, depth};
   if (depth.size(1) != size.depth_height || depth.size(2) != size.depth_width)
-    out.depth = F::interpolate(depth.unsqueeze(1), F::InterpolateFuncOptions()
-                                                       .size(std::vector<int64_t>{size.depth_height, size.depth_width})
-                                                       .mode(torch::kNearest))
+    out.depth = F::interpolate(depth.unsqueeze(1),
+                               F::InterpolateFuncOptions()
+                                   .size(std::vector<int64_t>{size.depth_height, size.depth_width})
+                                   .mode(torch::kNearest))
                     .squeeze(1);
-  if (resize_rgb && rgb_u8.defined() && (rgb_u8.size(1) != size.rgb_height || rgb_u8.size(2) != size.rgb_width)) {
+  if (resize_rgb && rgb_u8.defined() &&
+      (rgb_u8.size(1) != size.rgb_height || rgb_u8.size(2) != size.rgb_width)) {
     const auto x = rgb_u8.permute({0, 3, 1, 2}).to(torch::kFloat);
     out.rgb = F::interpolate(x, F::InterpolateFuncOptions()
                                     .size(std::vector<int64_t>{size.rgb_height, size.rgb_width})
@@ -392,13 +434,14 @@ bool WaypointModel::resizesInput(const core::CameraRigConfig& rig) const {
 
 void WaypointModel::checkInput(const core::CameraRigConfig& rig) const {
   if (!resizesInput(rig)) {
-    checkImageSizes(rig.num_views, rig.rgb.width, rig.rgb.height, rig.depth.width, rig.depth.height);
+    checkImageSizes(rig.num_views, rig.rgb.width, rig.rgb.height, rig.depth.width,
+                    rig.depth.height);
     return;
   }
   const auto in = inputSize();
   const bool rgb_resized = rgb_ && config_.rgb_preprocess == RgbPreprocess::kDirect;
-  checkImageSizes(rig.num_views, rgb_resized ? in.rgb_width : rig.rgb.width, rgb_resized ? in.rgb_height : rig.rgb.height,
-                  in.depth_width, in.depth_height);
+  checkImageSizes(rig.num_views, rgb_resized ? in.rgb_width : rig.rgb.width,
+                  rgb_resized ? in.rgb_height : rig.rgb.height, in.depth_width, in.depth_height);
 }
 
 }  // namespace smartway::model

@@ -44,10 +44,10 @@ namespace smartway::model {
 
 /// The frozen RGB encoder.
 enum class RgbEncoder {
-  kResNet50,          ///< "resnet50": torchvision ResNet-50 trunk, 2048 x 7 x 7 per view
-  kDinoV2Vits14,      ///< "dinov2_vits14": 384-d CLS token
-  kDinoV2Vits14Reg,   ///< "dinov2_vits14_reg": with 4 register tokens (SmartWay's)
-  kNone,              ///< "none": no RGB (depth_only fusion)
+  kResNet50,         ///< "resnet50": torchvision ResNet-50 trunk, 2048 x 7 x 7 per view
+  kDinoV2Vits14,     ///< "dinov2_vits14": 384-d CLS token
+  kDinoV2Vits14Reg,  ///< "dinov2_vits14_reg": with 4 register tokens (SmartWay's)
+  kNone,             ///< "none": no RGB (depth_only fusion)
 };
 const char* rgbEncoderName(RgbEncoder encoder);
 std::vector<std::string> rgbEncoderNames();
@@ -101,7 +101,8 @@ struct ViewFeatures {
 
 /// Float logits [B, 120, 12] of float features: `head` precision as defined above (bf16 runs
 /// under CPU autocast; the predictor's parameters stay as they are).
-torch::Tensor predictLogits(WaypointPredictor& predictor, const ViewFeatures& features, Precision head);
+torch::Tensor predictLogits(WaypointPredictor& predictor, const ViewFeatures& features,
+                            Precision head);
 
 /// uint8 RGB [N, H, W, 3] through the Hugging Face DINOv2 processor's resize and crop: uint8
 /// [N, 224, 224, 3] (normalisation follows in the encoder's preprocess).
@@ -121,7 +122,8 @@ struct EncoderInputSize {
 /// Stacks one panorama's views (as rendered, or read from a dataset) into tensors, sizes as they
 /// are (the model's input_adapter takes it from there).
 /// InputError for a view count or view size that differs between views.
-PanoramaTensors panoramaTensors(const std::vector<core::ImageU8>& rgb, const std::vector<core::ImageF32>& depth);
+PanoramaTensors panoramaTensors(const std::vector<core::ImageU8>& rgb,
+                                const std::vector<core::ImageF32>& depth);
 
 /// The kResize rule on tensors: rgb uint8 [N, H, W, 3] (undefined: skipped) and depth float
 /// [N, H, W] resized to `size` where they differ from it (bilinear RGB rounded to uint8, nearest
@@ -144,7 +146,8 @@ class WaypointModel {
 
   /// InputError, naming the sizes, unless `views` views of these sizes give the features the
   /// predictor expects (runs the encoders once on zeros; cheap next to any real work).
-  void checkImageSizes(int views, int rgb_width, int rgb_height, int depth_width, int depth_height) const;
+  void checkImageSizes(int views, int rgb_width, int rgb_height, int depth_width,
+                       int depth_height) const;
   /// The sizes the encoders were trained for (224 RGB, 256 depth, square).
   EncoderInputSize inputSize() const { return {}; }
   /// Whether input_adapter resizes views of this rig's sizes before the encoders.

@@ -19,10 +19,12 @@ namespace fs = std::filesystem;
 using core::InputError;
 
 const std::vector<std::string>& smartwayUnusedKeys() {
-  static const std::vector<std::string> keys = {
-      "visual_fc_rgb.0.weight", "visual_fc_rgb.0.bias", "visual_merge.0.weight", "visual_merge.0.bias",
-      "attn.in_proj_weight",    "attn.in_proj_bias",    "attn.out_proj.weight",  "attn.out_proj.bias",
-      "ffn.0.weight",           "ffn.0.bias",           "ffn.3.weight",          "ffn.3.bias"};
+  static const std::vector<std::string> keys = {"visual_fc_rgb.0.weight", "visual_fc_rgb.0.bias",
+                                                "visual_merge.0.weight",  "visual_merge.0.bias",
+                                                "attn.in_proj_weight",    "attn.in_proj_bias",
+                                                "attn.out_proj.weight",   "attn.out_proj.bias",
+                                                "ffn.0.weight",           "ffn.0.bias",
+                                                "ffn.3.weight",           "ffn.3.bias"};
   return keys;
 }
 
@@ -36,7 +38,8 @@ using RecordBytes = std::unordered_map<const void*, size_t>;
 // over whatever storage the file says: a 1-byte storage can carry a [10^6] view, and reading it
 // reads past the buffer (found by the checkpoint fuzzer). So every storage must be backed by
 // its record and every tensor must lie inside its storage.
-void checkTensorsInsideStorage(const c10::IValue& root, const RecordBytes& records, const std::string& what) {
+void checkTensorsInsideStorage(const c10::IValue& root, const RecordBytes& records,
+                               const std::string& what) {
   std::vector<std::pair<c10::IValue, int>> todo{{root, 0}};  // (value, nesting depth)
   while (!todo.empty()) {
     const auto [v, depth] = todo.back();
@@ -53,7 +56,8 @@ void checkTensorsInsideStorage(const c10::IValue& root, const RecordBytes& recor
       for (const auto& item : v.toTupleRef().elements()) todo.emplace_back(item, depth + 1);
     } else if (v.isTensor()) {
       const auto& t = v.toTensor();
-      if (t.layout() != torch::kStrided || !t.has_storage()) throw InputError(what + ": a tensor that is not dense");
+      if (t.layout() != torch::kStrided || !t.has_storage())
+        throw InputError(what + ": a tensor that is not dense");
       const auto record = records.find(t.storage().data());
       const size_t backed = record == records.end() ? 0 : record->second;
       if (t.storage().nbytes() > backed)
@@ -72,8 +76,9 @@ void checkTensorsInsideStorage(const c10::IValue& root, const RecordBytes& recor
         valid = valid && end <= capacity;
       }
       if (!valid || end > capacity)
-        throw InputError(what + ": a tensor of shape " + c10::str(t.sizes()) + " does not fit in its storage of " +
-                         std::to_string(t.storage().nbytes()) + " bytes");
+        throw InputError(what + ": a tensor of shape " + c10::str(t.sizes()) +
+                         " does not fit in its storage of " + std::to_string(t.storage().nbytes()) +
+                         " bytes");
     }
   }
 }
@@ -107,7 +112,8 @@ c10::IValue unpickle(const std::string& bytes, const std::string& what) {
     caffe2::serialize::PyTorchStreamReader reader(std::make_shared<BytesReadAdapter>(bytes));
     const auto [pickle, pickle_size] = reader.getRecord("data.pkl");
     size_t consumed = 0;
-    auto read = [&, data = static_cast<const char*>(pickle.get()), size = pickle_size](char* out, size_t n) {
+    auto read = [&, data = static_cast<const char*>(pickle.get()), size = pickle_size](char* out,
+                                                                                       size_t n) {
       n = std::min(n, size - consumed);
       std::memcpy(out, data + consumed, n);
       consumed += n;
@@ -118,7 +124,8 @@ c10::IValue unpickle(const std::string& bytes, const std::string& what) {
       records[data.get()] = size;
       return std::move(data);
     };
-    torch::jit::Unpickler unpickler(read, nullptr, nullptr, readRecord, c10::nullopt, /*use_storage_device=*/false,
+    torch::jit::Unpickler unpickler(read, nullptr, nullptr, readRecord, c10::nullopt,
+                                    /*use_storage_device=*/false,
                                     torch::jit::Unpickler::defaultTypeParser,
                                     std::make_shared<torch::jit::DeserializationStorageContext>());
     unpickler.set_version(reader.version());
@@ -135,18 +142,22 @@ std::map<std::string, torch::Tensor> readTensorDict(const fs::path& path) {
   return parseTensorDict(core::readFile(path), path.string());
 }
 
-std::map<std::string, torch::Tensor> tensorMapOf(const c10::IValue& value, const std::string& what) {
+std::map<std::string, torch::Tensor> tensorMapOf(const c10::IValue& value,
+                                                 const std::string& what) {
   if (!value.isGenericDict()) throw InputError(what + " are not a {name: tensor} dict");
   std::map<std::string, torch::Tensor> out;
   for (const auto& item : value.toGenericDict()) {
-    if (!item.key().isString() || !item.value().isTensor()) throw InputError(what + " hold a non-tensor entry");
+    if (!item.key().isString() || !item.value().isTensor())
+      throw InputError(what + " hold a non-tensor entry");
     out[item.key().toStringRef()] = item.value().toTensor();
   }
   return out;
 }
 
-std::map<std::string, torch::Tensor> parseTensorDict(const std::string& bytes, const std::string& source) {
-  const torch::IValue value = unpickle(bytes, "cannot read weights " + source + " (expected torch.save({name: tensor}))");
+std::map<std::string, torch::Tensor> parseTensorDict(const std::string& bytes,
+                                                     const std::string& source) {
+  const torch::IValue value =
+      unpickle(bytes, "cannot read weights " + source + " (expected torch.save({name: tensor}))");
   try {
     return tensorMapOf(value, "weights " + source);
   } catch (const InputError& e) {
@@ -172,7 +183,8 @@ namespace {
 bool isIgnored(const std::string& key, const std::vector<std::string>& ignored) {
   for (const auto& pattern : ignored) {
     if (key == pattern) return true;
-    if (!pattern.empty() && pattern.back() == '.' && key.compare(0, pattern.size(), pattern) == 0) return true;
+    if (!pattern.empty() && pattern.back() == '.' && key.compare(0, pattern.size(), pattern) == 0)
+      return true;
   }
   return false;
 }
@@ -185,12 +197,14 @@ std::string list(const std::vector<std::string>& names, size_t max = 12) {
 }
 }  // namespace
 
-LoadReport loadStateDict(torch::nn::Module& module, const std::map<std::string, torch::Tensor>& file,
+LoadReport loadStateDict(torch::nn::Module& module,
+                         const std::map<std::string, torch::Tensor>& file,
                          const LoadOptions& options) {
   std::map<std::string, torch::Tensor> tensors;
   for (const auto& [k, v] : file) {
     std::string key = k;
-    if (!options.strip_prefix.empty() && key.compare(0, options.strip_prefix.size(), options.strip_prefix) == 0)
+    if (!options.strip_prefix.empty() &&
+        key.compare(0, options.strip_prefix.size(), options.strip_prefix) == 0)
       key = key.substr(options.strip_prefix.size());
     tensors[key] = v;
   }
@@ -209,8 +223,10 @@ LoadReport loadStateDict(torch::nn::Module& module, const std::map<std::string, 
   }
   for (const auto& [name, t] : tensors) {
     if (targets.count(name)) continue;
-    if (isIgnored(name, options.ignored)) report.ignored.push_back(name);
-    else unexpected.push_back(name);
+    if (isIgnored(name, options.ignored))
+      report.ignored.push_back(name);
+    else
+      unexpected.push_back(name);
   }
   if (!missing.empty() || !unexpected.empty() || !mismatched.empty()) {
     std::string msg = "weights do not fit the model:";
@@ -227,7 +243,8 @@ LoadReport loadStateDict(torch::nn::Module& module, const std::map<std::string, 
   return report;
 }
 
-LoadReport loadStateDict(torch::nn::Module& module, const fs::path& path, const LoadOptions& options) {
+LoadReport loadStateDict(torch::nn::Module& module, const fs::path& path,
+                         const LoadOptions& options) {
   try {
     return loadStateDict(module, readTensorDict(path), options);
   } catch (const InputError& e) {

@@ -31,34 +31,38 @@ class Module;
 namespace smartway::model {
 
 struct LoadOptions {
-  std::string strip_prefix;              ///< removed from file keys first ("actor_critic.net.visual_encoder.")
-  std::vector<std::string> ignored;      ///< file keys (or "prefix.") allowed to stay unused
+  std::string strip_prefix;  ///< removed from file keys first ("actor_critic.net.visual_encoder.")
+  std::vector<std::string> ignored;  ///< file keys (or "prefix.") allowed to stay unused
 };
 
 struct LoadReport {
   int loaded = 0;
-  std::vector<std::string> ignored;      ///< file keys skipped as allowed
+  std::vector<std::string> ignored;  ///< file keys skipped as allowed
 };
 
 /// Reads a `{name: tensor}` file. InputError when missing, unreadable or not such a dict.
 std::map<std::string, torch::Tensor> readTensorDict(const std::filesystem::path& path);
 /// readTensorDict on a file's bytes; `source` names it in errors.
-std::map<std::string, torch::Tensor> parseTensorDict(const std::string& bytes, const std::string& source);
+std::map<std::string, torch::Tensor> parseTensorDict(const std::string& bytes,
+                                                     const std::string& source);
 /// torch::pickle_load of a file's bytes (torch.save's zip format), checked as outside input: the
 /// archive and pickle (checkTorchArchive), each storage against its record, each tensor inside
 /// its storage. InputError `what` + why otherwise.
 c10::IValue unpickle(const std::string& bytes, const std::string& what);
 /// Writes a `{name: tensor}` file that Python's torch.load reads (atomically).
-void writeTensorDict(const std::filesystem::path& path, const std::map<std::string, torch::Tensor>& tensors);
+void writeTensorDict(const std::filesystem::path& path,
+                     const std::map<std::string, torch::Tensor>& tensors);
 /// The `{name: tensor}` map of an unpickled value; InputError "`what` are not a {name: tensor}
 /// dict" or "`what` hold a non-tensor entry" otherwise.
 std::map<std::string, torch::Tensor> tensorMapOf(const c10::IValue& value, const std::string& what);
 
 /// Copies the tensors into `module`'s parameters and buffers; InputError listing missing,
 /// unexpected and shape-mismatched keys.
-LoadReport loadStateDict(torch::nn::Module& module, const std::map<std::string, torch::Tensor>& tensors,
+LoadReport loadStateDict(torch::nn::Module& module,
+                         const std::map<std::string, torch::Tensor>& tensors,
                          const LoadOptions& options = {});
-LoadReport loadStateDict(torch::nn::Module& module, const std::filesystem::path& path, const LoadOptions& options = {});
+LoadReport loadStateDict(torch::nn::Module& module, const std::filesystem::path& path,
+                         const LoadOptions& options = {});
 
 /// The module's parameters and buffers by name (for saving).
 std::map<std::string, torch::Tensor> stateDict(const torch::nn::Module& module);

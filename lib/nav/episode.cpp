@@ -18,7 +18,8 @@ namespace {
 // Where R2R-CE files come from, for a user whose path is wrong (our files: gen_episodes).
 constexpr const char* kEpisodeSources =
     " (R2R-CE: the 100 zero-shot episodes and their gt file from YanyuanQiao/Open-Nav, MIT; all of "
-    "R2R-CE from jacobkrantz/VLN-CE's R2R_VLNCE_v1-2_preprocessed; the embedded default: gen_episodes)";
+    "R2R-CE from jacobkrantz/VLN-CE's R2R_VLNCE_v1-2_preprocessed; the embedded default: "
+    "gen_episodes)";
 }  // namespace
 
 namespace fs = std::filesystem;
@@ -47,7 +48,8 @@ std::string idText(const nlohmann::json& id) {
 Episode parseEpisode(const nlohmann::json& e) {
   Episode ep;
   ep.id = idText(e.at("episode_id"));
-  if (e.contains("trajectory_id") && e.at("trajectory_id").is_number_integer()) ep.trajectory_id = e.at("trajectory_id");
+  if (e.contains("trajectory_id") && e.at("trajectory_id").is_number_integer())
+    ep.trajectory_id = e.at("trajectory_id");
   ep.scene_id = e.at("scene_id").get<std::string>();
   ep.start_position = core::vec3FromJson(e.at("start_position"), "start_position");
   const auto& q = e.at("start_rotation");
@@ -59,8 +61,10 @@ Episode parseEpisode(const nlohmann::json& e) {
   const auto& goals = e.at("goals");
   if (!goals.is_array() || goals.empty()) throw Malformed("goals must hold at least one goal");
   ep.goal = core::vec3FromJson(goals.at(0).at("position"), "goals[0].position");
-  if (goals.at(0).contains("radius") && !goals.at(0).at("radius").is_null()) ep.goal_radius = goals.at(0).at("radius").get<double>();
-  if (e.contains("reference_path")) ep.reference_path = path(e.at("reference_path"), "reference_path");
+  if (goals.at(0).contains("radius") && !goals.at(0).at("radius").is_null())
+    ep.goal_radius = goals.at(0).at("radius").get<double>();
+  if (e.contains("reference_path"))
+    ep.reference_path = path(e.at("reference_path"), "reference_path");
   ep.instruction = e.at("instruction").at("instruction_text").get<std::string>();
   return ep;
 }
@@ -89,35 +93,42 @@ std::vector<Episode> loadEpisodes(const fs::path& file, const fs::path& gt_file)
     const auto& e = root.at("episodes")[i];
     std::string which = "episode #" + std::to_string(i);
     try {
-      if (e.is_object() && e.contains("episode_id")) which = "episode " + idText(e.at("episode_id"));
+      if (e.is_object() && e.contains("episode_id"))
+        which = "episode " + idText(e.at("episode_id"));
       out.push_back(parseEpisode(e));
     } catch (const std::exception& ex) {  // nlohmann's type/missing-key errors and our own
-      throw InputError("episode file " + file.string() + ": " + which + " is malformed: " + ex.what());
+      throw InputError("episode file " + file.string() + ": " + which +
+                       " is malformed: " + ex.what());
     }
     if (!seen.insert(out.back().id).second)
-      throw InputError("episode file " + file.string() + ": episode id " + out.back().id + " appears twice");
+      throw InputError("episode file " + file.string() + ": episode id " + out.back().id +
+                       " appears twice");
   }
   if (gt_file.empty()) return out;
   if (!fs::exists(gt_file))
     throw InputError("ground-truth file not found: " + gt_file.string() + kEpisodeSources);
   const auto gt = core::readJson(gt_file);
-  if (!gt.is_object()) throw InputError("ground-truth file " + gt_file.string() + " is not a map of episode ids");
+  if (!gt.is_object())
+    throw InputError("ground-truth file " + gt_file.string() + " is not a map of episode ids");
   for (auto& ep : out) {
     if (!gt.contains(ep.id))
-      throw InputError("ground-truth file " + gt_file.string() + " has no entry for episode " + ep.id);
+      throw InputError("ground-truth file " + gt_file.string() + " has no entry for episode " +
+                       ep.id);
     const auto& g = gt.at(ep.id);
     try {
       ep.gt_locations = path(g.at("locations"), "locations");
       if (g.contains("actions")) ep.gt_actions = g.at("actions").get<std::vector<int>>();
       if (g.contains("forward_steps")) ep.gt_forward_steps = g.at("forward_steps").get<int>();
     } catch (const std::exception& ex) {
-      throw InputError("ground-truth file " + gt_file.string() + ": episode " + ep.id + " is malformed: " + ex.what());
+      throw InputError("ground-truth file " + gt_file.string() + ": episode " + ep.id +
+                       " is malformed: " + ex.what());
     }
   }
   return out;
 }
 
-void writeEpisodes(const std::vector<Episode>& episodes, const fs::path& file, const fs::path& gt_file) {
+void writeEpisodes(const std::vector<Episode>& episodes, const fs::path& file,
+                   const fs::path& gt_file) {
   nlohmann::json list = nlohmann::json::array(), gt = nlohmann::json::object();
   for (const auto& ep : episodes) {
     nlohmann::json ref = nlohmann::json::array(), loc = nlohmann::json::array();
@@ -129,18 +140,24 @@ void writeEpisodes(const std::vector<Episode>& episodes, const fs::path& file, c
     } catch (const std::exception&) {
       id = ep.id;
     }
-    list.push_back({{"episode_id", id},
-                    {"trajectory_id", ep.trajectory_id},
-                    {"scene_id", ep.scene_id},
-                    {"start_position", core::vec3Json(ep.start_position)},
-                    {"start_rotation", ep.start_rotation},
-                    {"info", {{"geodesic_distance", ep.geodesic_distance}}},
-                    {"goals", {{{"position", core::vec3Json(ep.goal)}, {"radius", ep.goal_radius}}}},
-                    {"reference_path", ref},
-                    {"instruction", {{"instruction_text", ep.instruction}, {"instruction_tokens", nlohmann::json::array()}}}});
-    gt[ep.id] = {{"locations", loc}, {"actions", ep.gt_actions}, {"forward_steps", ep.gt_forward_steps}};
+    list.push_back(
+        {{"episode_id", id},
+         {"trajectory_id", ep.trajectory_id},
+         {"scene_id", ep.scene_id},
+         {"start_position", core::vec3Json(ep.start_position)},
+         {"start_rotation", ep.start_rotation},
+         {"info", {{"geodesic_distance", ep.geodesic_distance}}},
+         {"goals", {{{"position", core::vec3Json(ep.goal)}, {"radius", ep.goal_radius}}}},
+         {"reference_path", ref},
+         {"instruction",
+          {{"instruction_text", ep.instruction},
+           {"instruction_tokens", nlohmann::json::array()}}}});
+    gt[ep.id] = {
+        {"locations", loc}, {"actions", ep.gt_actions}, {"forward_steps", ep.gt_forward_steps}};
   }
-  writeGzip(file, nlohmann::json{{"episodes", list}, {"instruction_vocab", nlohmann::json::object()}}.dump());
+  writeGzip(
+      file,
+      nlohmann::json{{"episodes", list}, {"instruction_vocab", nlohmann::json::object()}}.dump());
   writeGzip(gt_file, gt.dump());
 }
 
@@ -156,7 +173,8 @@ std::vector<Episode> selectEpisodes(const std::vector<Episode>& episodes, const 
       const auto a = line.find_first_not_of(" \t\r"), b = line.find_last_not_of(" \t\r");
       if (a == std::string::npos || line[a] == '#') continue;
       const std::string id = line.substr(a, b - a + 1);
-      if (!known.count(id)) throw InputError("episode id list " + s.ids_file.string() + ": unknown episode id " + id);
+      if (!known.count(id))
+        throw InputError("episode id list " + s.ids_file.string() + ": unknown episode id " + id);
       wanted.insert(id);
     }
     for (const auto& e : episodes)
@@ -164,7 +182,8 @@ std::vector<Episode> selectEpisodes(const std::vector<Episode>& episodes, const 
   } else {
     picked = episodes;
   }
-  if (s.limit > 0 && static_cast<int>(picked.size()) > s.limit) picked.resize(static_cast<size_t>(s.limit));
+  if (s.limit > 0 && static_cast<int>(picked.size()) > s.limit)
+    picked.resize(static_cast<size_t>(s.limit));
   if (s.shard_count > 1) {
     std::vector<Episode> shard;
     for (size_t i = 0; i < picked.size(); ++i)
@@ -175,10 +194,14 @@ std::vector<Episode> selectEpisodes(const std::vector<Episode>& episodes, const 
 }
 
 EpisodeSubset parseShard(const std::string& text, EpisodeSubset subset) {
-  const auto fail = [&] { return InputError("--shard must be i/n with 0 <= i < n, got '" + text + "'"); };
+  const auto fail = [&] {
+    return InputError("--shard must be i/n with 0 <= i < n, got '" + text + "'");
+  };
   const auto slash = text.find('/');
   if (slash == std::string::npos || slash == 0 || slash + 1 == text.size()) throw fail();
-  const auto digits = [](const std::string& t) { return t.find_first_not_of("0123456789") == std::string::npos && t.size() < 9; };
+  const auto digits = [](const std::string& t) {
+    return t.find_first_not_of("0123456789") == std::string::npos && t.size() < 9;
+  };
   const std::string a = text.substr(0, slash), b = text.substr(slash + 1);
   if (!digits(a) || !digits(b)) throw fail();
   const int i = std::stoi(a), n = std::stoi(b);
@@ -189,12 +212,14 @@ EpisodeSubset parseShard(const std::string& text, EpisodeSubset subset) {
 
 fs::path resolveScenePath(const std::string& scene_id, const fs::path& scenes_dir) {
   const fs::path id(scene_id);
-  if (scene_id.empty() || id.is_absolute()) throw InputError("scene id '" + scene_id + "' must be a relative path");
+  if (scene_id.empty() || id.is_absolute())
+    throw InputError("scene id '" + scene_id + "' must be a relative path");
   for (const auto& part : id)
     if (part == "..") throw InputError("scene id '" + scene_id + "' would leave scenes_dir");
   std::vector<fs::path> candidates{scenes_dir / id};
   if (id.has_extension() && std::distance(id.begin(), id.end()) >= 3 && *id.begin() == "mp3d")
-    candidates.push_back(scenes_dir / fs::path(*std::next(id.begin())) / id.filename());  // <scan>/<scan>.glb
+    candidates.push_back(scenes_dir / fs::path(*std::next(id.begin())) /
+                         id.filename());  // <scan>/<scan>.glb
   if (!id.has_extension()) candidates.push_back(scenes_dir / (scene_id + ".glb"));
   for (const auto& c : candidates)
     if (fs::exists(c)) return c;

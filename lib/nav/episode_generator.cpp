@@ -15,7 +15,8 @@ using core::Vec3;
 EpisodeGeneratorConfig EpisodeGeneratorConfig::fromConfig(const core::ConfigSection& s) {
   using core::Bounds;
   EpisodeGeneratorConfig c;
-  c.episodes_per_scene = s.getInt("episodes_per_scene", c.episodes_per_scene, Bounds::between(1, 10000));
+  c.episodes_per_scene =
+      s.getInt("episodes_per_scene", c.episodes_per_scene, Bounds::between(1, 10000));
   c.min_edges = s.getInt("min_edges", c.min_edges, Bounds::between(1, 50));
   c.max_edges = s.getInt("max_edges", c.max_edges, Bounds::between(c.min_edges, 50));
   c.min_length_m = s.getDouble("min_length_m", c.min_length_m, Bounds::atLeast(0));
@@ -30,7 +31,7 @@ EpisodeGeneratorConfig EpisodeGeneratorConfig::fromConfig(const core::ConfigSect
 
 double turnAngle(const std::vector<Vec3>& path, size_t i) {
   const Vec3 a = path[i] - path[i - 1], b = path[i + 1] - path[i];
-  const double heading = std::atan2(-a.x, -a.z);  // habitat yaw of segment a
+  const double heading = std::atan2(-a.x, -a.z);           // habitat yaw of segment a
   return core::wrapPi(core::bearingOfVector(heading, b));  // clockwise, right positive
 }
 
@@ -83,8 +84,9 @@ std::string roomWord(const SceneRoom* room) {
 }
 }  // namespace
 
-std::string describePath(const SceneAssets& scene, const std::vector<Vec3>& path, const EpisodeGeneratorConfig& config,
-                         std::mt19937_64& rng, InstructionFacts* facts) {
+std::string describePath(const SceneAssets& scene, const std::vector<Vec3>& path,
+                         const EpisodeGeneratorConfig& config, std::mt19937_64& rng,
+                         InstructionFacts* facts) {
   InstructionFacts f;
   std::vector<std::string> sentences;
   const SceneRoom* start_room = scene.roomAt(path.front());
@@ -145,7 +147,8 @@ std::string describePath(const SceneAssets& scene, const std::vector<Vec3>& path
     f.landmarks.push_back(passed->category);
   }
   if (goal_room && goal_room != start_room) {
-    second += (second.empty() ? pick({"Enter the ", "Go into the "}, rng) : " and enter the ") + roomWord(goal_room);
+    second += (second.empty() ? pick({"Enter the ", "Go into the "}, rng) : " and enter the ") +
+              roomWord(goal_room);
     f.rooms.push_back(goal_room->type);
   }
   if (!second.empty()) {
@@ -154,7 +157,8 @@ std::string describePath(const SceneAssets& scene, const std::vector<Vec3>& path
   }
   std::string last;
   if (stop) {
-    last = pick({"Stop next to the ", "Wait by the ", "Stop in front of the "}, rng) + stop->category;
+    last =
+        pick({"Stop next to the ", "Wait by the ", "Stop in front of the "}, rng) + stop->category;
     f.landmarks.push_back(stop->category);
     if (goal_room) last += " in the " + roomWord(goal_room), f.rooms.push_back(goal_room->type);
   } else {
@@ -175,7 +179,9 @@ std::vector<Episode> generateEpisodes(const SceneAssets& scene, const data::NavG
   if (n < 2) return out;
   const auto adj = graph.adjacency();
   std::set<std::pair<int, int>> used;
-  for (int attempt = 0; attempt < config.attempts && static_cast<int>(out.size()) < config.episodes_per_scene; ++attempt) {
+  for (int attempt = 0;
+       attempt < config.attempts && static_cast<int>(out.size()) < config.episodes_per_scene;
+       ++attempt) {
     const int s = std::uniform_int_distribution<int>(0, n - 1)(rng);
     // Dijkstra from s over Euclidean edge lengths, tracking the edge count of each shortest path.
     std::vector<double> dist(n, std::numeric_limits<double>::infinity());
@@ -195,8 +201,8 @@ std::vector<Episode> generateEpisodes(const SceneAssets& scene, const data::NavG
     }
     std::vector<int> goals;
     for (int g = 0; g < n; ++g)
-      if (edges[g] >= config.min_edges && edges[g] <= config.max_edges && dist[g] >= config.min_length_m &&
-          dist[g] <= config.max_length_m && !used.count({s, g}))
+      if (edges[g] >= config.min_edges && edges[g] <= config.max_edges &&
+          dist[g] >= config.min_length_m && dist[g] <= config.max_length_m && !used.count({s, g}))
         goals.push_back(g);
     if (goals.empty()) continue;
     const int g = goals[std::uniform_int_distribution<size_t>(0, goals.size() - 1)(rng)];

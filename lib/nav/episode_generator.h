@@ -27,14 +27,14 @@ class ConfigSection;
 namespace smartway::nav {
 
 struct EpisodeGeneratorConfig {
-  int episodes_per_scene = 10;   ///< [1, 10000]
-  int min_edges = 3, max_edges = 7;        ///< graph edges of the reference path, [1, 50]
+  int episodes_per_scene = 10;                     ///< [1, 10000]
+  int min_edges = 3, max_edges = 7;                ///< graph edges of the reference path, [1, 50]
   double min_length_m = 5.0, max_length_m = 20.0;  ///< reference path length, metres
-  int min_rooms_crossed = 0;     ///< rooms entered after the start room, [0, 12] (robot protocol: 2)
-  double goal_radius_m = 3.0;    ///< success radius stored in the episode, metres
-  double landmark_m = 1.5;       ///< an object this close to the path (horizontally) is "passed"
-  double location_step_m = 0.25; ///< spacing of the gt locations, metres
-  int attempts = 4000;           ///< start/goal draws per scene before giving up, >= 1
+  int min_rooms_crossed = 0;   ///< rooms entered after the start room, [0, 12] (robot protocol: 2)
+  double goal_radius_m = 3.0;  ///< success radius stored in the episode, metres
+  double landmark_m = 1.5;     ///< an object this close to the path (horizontally) is "passed"
+  double location_step_m = 0.25;  ///< spacing of the gt locations, metres
+  int attempts = 4000;            ///< start/goal draws per scene before giving up, >= 1
 
   static EpisodeGeneratorConfig fromConfig(const core::ConfigSection& section);
 };
@@ -55,7 +55,8 @@ struct InstructionFacts {
   std::vector<std::string> landmarks, rooms, turns;
 };
 /// The instruction of a path and the facts it names.
-std::string describePath(const SceneAssets& scene, const std::vector<core::Vec3>& path, const EpisodeGeneratorConfig& config,
-                         std::mt19937_64& rng, InstructionFacts* facts = nullptr);
+std::string describePath(const SceneAssets& scene, const std::vector<core::Vec3>& path,
+                         const EpisodeGeneratorConfig& config, std::mt19937_64& rng,
+                         InstructionFacts* facts = nullptr);
 
 }  // namespace smartway::nav

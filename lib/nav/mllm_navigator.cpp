@@ -17,16 +17,23 @@ namespace fs = std::filesystem;
 
 MllmNavigator::MllmNavigator(NavigatorConfig config, std::shared_ptr<llm::Client> client,
                              std::shared_ptr<const Tagger> tagger, fs::path trace_dir)
-    : config_(std::move(config)), client_(std::move(client)), tagger_(std::move(tagger)), trace_dir_(std::move(trace_dir)) {
-  if (config_.style == PromptStyle::kSmartway) smartway_.emplace(SmartwayPhrases::load(config_.prompts));
-  else templates_ = PromptTemplates::load(config_.prompts);
+    : config_(std::move(config)),
+      client_(std::move(client)),
+      tagger_(std::move(tagger)),
+      trace_dir_(std::move(trace_dir)) {
+  if (config_.style == PromptStyle::kSmartway)
+    smartway_.emplace(SmartwayPhrases::load(config_.prompts));
+  else
+    templates_ = PromptTemplates::load(config_.prompts);
 }
 
 MllmNavigator::~MllmNavigator() {
   if (trace_) std::fclose(trace_);
 }
 
-void MllmNavigator::beginEpisode(const Episode& episode, const SceneAssets&, double) { begin(episode.id); }
+void MllmNavigator::beginEpisode(const Episode& episode, const SceneAssets&, double) {
+  begin(episode.id);
+}
 
 void MllmNavigator::begin(const std::string& episode_id) {
   plan_.clear();
@@ -40,7 +47,9 @@ void MllmNavigator::begin(const std::string& episode_id) {
     fs::create_directories(trace_dir_);
     // A rerun of an episode (resume after a failure) starts its trace afresh.
     trace_ = std::fopen((trace_dir_ / (episode_file_ + ".jsonl")).c_str(), "wb");
-    if (!trace_) throw core::EnvironmentError("cannot write the trace " + (trace_dir_ / (episode_file_ + ".jsonl")).string());
+    if (!trace_)
+      throw core::EnvironmentError("cannot write the trace " +
+                                   (trace_dir_ / (episode_file_ + ".jsonl")).string());
   }
 }
 
@@ -50,11 +59,15 @@ std::string sceneDescription(const Observation& o) {
   std::vector<std::pair<std::string, int>> counts;
   for (const auto& c : o.candidates)
     for (const auto& t : c.tags) {
-      auto it = std::find_if(counts.begin(), counts.end(), [&](const auto& p) { return p.first == t; });
-      if (it == counts.end()) counts.push_back({t, 1});
-      else ++it->second;
+      auto it =
+          std::find_if(counts.begin(), counts.end(), [&](const auto& p) { return p.first == t; });
+      if (it == counts.end())
+        counts.push_back({t, 1});
+      else
+        ++it->second;
     }
-  std::stable_sort(counts.begin(), counts.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
+  std::stable_sort(counts.begin(), counts.end(),
+                   [](const auto& a, const auto& b) { return a.second > b.second; });
   if (counts.empty()) return "arrived at a place with no objects recognised";
   std::string s = "arrived where you see: ";
   for (size_t i = 0; i < counts.size() && i < 8; ++i) s += (i ? ", " : "") + counts[i].first;
@@ -64,7 +77,8 @@ std::string sceneDescription(const Observation& o) {
 int forwardMost(const Observation& o) {
   int best = -1;
   for (size_t i = 0; i < o.candidates.size(); ++i)
-    if (best < 0 || std::abs(o.candidates[i].bearing_rad) < std::abs(o.candidates[static_cast<size_t>(best)].bearing_rad))
+    if (best < 0 || std::abs(o.candidates[i].bearing_rad) <
+                        std::abs(o.candidates[static_cast<size_t>(best)].bearing_rad))
       best = static_cast<int>(i);
   return best;
 }
@@ -74,15 +88,21 @@ std::string MllmNavigator::ask(const llm::ChatRequest& request, nlohmann::json& 
   const auto r = client_->complete(request);
   ++stats_.llm_calls;
   stats_.cache_hits += r.cached;
-  stats_.prompt_tokens += r.reply.prompt_tokens, stats_.completion_tokens += r.reply.completion_tokens;
+  stats_.prompt_tokens += r.reply.prompt_tokens,
+      stats_.completion_tokens += r.reply.completion_tokens;
   stats_.cost_usd += r.cost_usd, stats_.llm_seconds += r.latency_s;
-  replies.push_back({{"text", r.reply.content}, {"prompt_tokens", r.reply.prompt_tokens},
-                     {"completion_tokens", r.reply.completion_tokens}, {"cost_usd", r.cost_usd},
-                     {"latency_s", r.latency_s}, {"cached", r.cached}, {"attempts", r.attempts}});
+  replies.push_back({{"text", r.reply.content},
+                     {"prompt_tokens", r.reply.prompt_tokens},
+                     {"completion_tokens", r.reply.completion_tokens},
+                     {"cost_usd", r.cost_usd},
+                     {"latency_s", r.latency_s},
+                     {"cached", r.cached},
+                     {"attempts", r.attempts}});
   return r.reply.content;
 }
 
-nlohmann::json MllmNavigator::traceImages(int step, const std::vector<std::string>& labels, const std::vector<std::vector<uint8_t>>& images) {
+nlohmann::json MllmNavigator::traceImages(int step, const std::vector<std::string>& labels,
+                                          const std::vector<std::vector<uint8_t>>& images) {
   nlohmann::json files = nlohmann::json::array();
   if (!trace_ || !config_.trace_images) return files;
   const char* ext = client_->config().image_format == "png" ? ".png" : ".jpg";
@@ -98,16 +118,19 @@ void MllmNavigator::writeTrace(const nlohmann::json& trace) {
   if (!trace_) return;
   const std::string line = trace.dump() + "\n";
   if (std::fwrite(line.data(), 1, line.size(), trace_) != line.size() || std::fflush(trace_) != 0)
-    throw core::EnvironmentError("cannot append to the trace of episode " + episode_file_ + " (disk full?)");
+    throw core::EnvironmentError("cannot append to the trace of episode " + episode_file_ +
+                                 " (disk full?)");
 }
 
 namespace {
-std::vector<std::vector<uint8_t>> encodedImages(const Observation& o, const llm::ClientConfig& lc, bool enabled) {
+std::vector<std::vector<uint8_t>> encodedImages(const Observation& o, const llm::ClientConfig& lc,
+                                                bool enabled) {
   std::vector<std::vector<uint8_t>> images(o.candidates.size());
   if (!enabled) return images;
   for (size_t i = 0; i < o.candidates.size(); ++i)
     if (!o.candidates[i].image.empty())
-      images[i] = core::encodeRgb(o.candidates[i].image, lc.image_format == "png" ? ".png" : ".jpg", lc.jpeg_quality);
+      images[i] = core::encodeRgb(o.candidates[i].image, lc.image_format == "png" ? ".png" : ".jpg",
+                                  lc.jpeg_quality);
   return images;
 }
 }  // namespace
@@ -120,8 +143,10 @@ Decision MllmNavigator::decideSmartway(const Observation& o) {
   const auto& lc = client_->config();
   const auto images = encodedImages(o, lc, config_.images);
   const double last_move_m = o.history.empty() ? 0.0 : o.history.back().chosen.distance_m;
-  const auto step = smartway_->build(o, config_.backtrack != BacktrackMode::kOff, last_move_m, images, lc.imageMime());
-  nlohmann::json trace{{"step", o.step}, {"style", "smartway"}, {"prompt", step.text}, {"options", step.options}};
+  const auto step = smartway_->build(o, config_.backtrack != BacktrackMode::kOff, last_move_m,
+                                     images, lc.imageMime());
+  nlohmann::json trace{
+      {"step", o.step}, {"style", "smartway"}, {"prompt", step.text}, {"options", step.options}};
   std::vector<std::string> labels;
   std::vector<std::vector<uint8_t>> sent;
   for (const int place : step.image_places) labels.push_back("place" + std::to_string(place));
@@ -138,10 +163,12 @@ Decision MllmNavigator::decideSmartway(const Observation& o) {
   }
   if (out.decision.kind == Decision::Kind::kReverse) ++stats_.backtracks;
   trace["replies"] = replies;
-  trace["action"] = {{"letter", out.option >= 0 ? std::string(1, optionLetter(static_cast<size_t>(out.option))) : ""},
-                     {"kind", decisionName(out.decision.kind)},
-                     {"text", out.option >= 0 ? step.options[static_cast<size_t>(out.option)].substr(3) : ""},
-                     {"how", out.exact ? "letter" : "index0"}};
+  trace["action"] = {
+      {"letter",
+       out.option >= 0 ? std::string(1, optionLetter(static_cast<size_t>(out.option))) : ""},
+      {"kind", decisionName(out.decision.kind)},
+      {"text", out.option >= 0 ? step.options[static_cast<size_t>(out.option)].substr(3) : ""},
+      {"how", out.exact ? "letter" : "index0"}};
   trace["thought"] = out.thought;
   trace["planning"] = out.plan;
   trace["history"] = smartway_->history();
@@ -155,7 +182,8 @@ Decision MllmNavigator::decidePlus(const Observation& o) {
   const auto options = actionOptions(o, config_.backtrack);
   const auto& lc = client_->config();
   const auto images = encodedImages(o, lc, config_.images);
-  auto prompt = buildStepPrompt(templates_, o, plan_, history_, options, images, lc.imageMime(), lc.max_images);
+  auto prompt = buildStepPrompt(templates_, o, plan_, history_, options, images, lc.imageMime(),
+                                lc.max_images);
   std::vector<std::string> option_texts;
   for (const auto& opt : prompt.options) option_texts.push_back(opt.text);
 
@@ -163,7 +191,8 @@ Decision MllmNavigator::decidePlus(const Observation& o) {
   std::vector<std::vector<uint8_t>> sent;
   std::vector<std::string> labels;
   for (const char letter : prompt.image_letters) {
-    sent.push_back(images[static_cast<size_t>(prompt.options[static_cast<size_t>(letter - 'A')].candidate)]);
+    sent.push_back(
+        images[static_cast<size_t>(prompt.options[static_cast<size_t>(letter - 'A')].candidate)]);
     labels.push_back(std::string(1, letter));
   }
   trace["images"] = traceImages(o.step, labels, sent);
@@ -175,7 +204,9 @@ Decision MllmNavigator::decidePlus(const Observation& o) {
     ++stats_.reasks;
     llm::ChatRequest again = prompt.request;
     again.messages.push_back({"assistant", {llm::ContentPart::ofText(reply)}});
-    again.messages.push_back({"user", {llm::ContentPart::ofText(retryText(templates_, parsed.error, option_texts.size()))}});
+    again.messages.push_back(
+        {"user",
+         {llm::ContentPart::ofText(retryText(templates_, parsed.error, option_texts.size()))}});
     trace["reask_error"] = parsed.error;
     reply = ask(again, replies);
     parsed = parseReply(reply, option_texts);
@@ -187,30 +218,41 @@ Decision MllmNavigator::decidePlus(const Observation& o) {
     ++stats_.fallbacks;
     const int forward = forwardMost(o);
     if (config_.fallback == Fallback::kForward && forward >= 0) {
-      option = static_cast<int>(std::find_if(prompt.options.begin(), prompt.options.end(), [&](const ActionOption& a) {
-                                   return a.kind == ActionOption::Kind::kMove && a.candidate == forward;
-                                 }) - prompt.options.begin());
+      option = static_cast<int>(std::find_if(prompt.options.begin(), prompt.options.end(),
+                                             [&](const ActionOption& a) {
+                                               return a.kind == ActionOption::Kind::kMove &&
+                                                      a.candidate == forward;
+                                             }) -
+                                prompt.options.begin());
     } else {
-      option = static_cast<int>(std::find_if(prompt.options.begin(), prompt.options.end(), [](const ActionOption& a) {
-                                   return a.kind == ActionOption::Kind::kStop;
-                                 }) - prompt.options.begin());
-      if (option == static_cast<int>(prompt.options.size())) option = 0;  // the protocol takes no STOP yet
+      option = static_cast<int>(
+          std::find_if(prompt.options.begin(), prompt.options.end(),
+                       [](const ActionOption& a) { return a.kind == ActionOption::Kind::kStop; }) -
+          prompt.options.begin());
+      if (option == static_cast<int>(prompt.options.size()))
+        option = 0;  // the protocol takes no STOP yet
     }
     how = "fallback";
     trace["fallback_error"] = parsed.error;
   }
   const auto& chosen = prompt.options[static_cast<size_t>(option)];
-  if (chosen.kind == ActionOption::Kind::kMove) d = {Decision::Kind::kMove, chosen.candidate, -1};
-  else if (chosen.kind == ActionOption::Kind::kBacktrack) d = {Decision::Kind::kBacktrack, -1, chosen.history_index}, ++stats_.backtracks;
+  if (chosen.kind == ActionOption::Kind::kMove)
+    d = {Decision::Kind::kMove, chosen.candidate, -1};
+  else if (chosen.kind == ActionOption::Kind::kBacktrack)
+    d = {Decision::Kind::kBacktrack, -1, chosen.history_index}, ++stats_.backtracks;
   if (!parsed.plan.empty()) plan_ = parsed.plan;
   if (d.kind != Decision::Kind::kStop) {
     history_.push_back("Step " + std::to_string(history_.size() + 1) + ": " +
-                       (d.kind == Decision::Kind::kBacktrack ? chosen.text : chosen.text.substr(0, chosen.text.find(';'))));
+                       (d.kind == Decision::Kind::kBacktrack
+                            ? chosen.text
+                            : chosen.text.substr(0, chosen.text.find(';'))));
     describe_pending_ = true;
   }
   trace["replies"] = replies;
-  trace["action"] = {{"letter", std::string(1, optionLetter(static_cast<size_t>(option)))}, {"kind", decisionName(d.kind)},
-                     {"text", chosen.text}, {"how", how}};
+  trace["action"] = {{"letter", std::string(1, optionLetter(static_cast<size_t>(option)))},
+                     {"kind", decisionName(d.kind)},
+                     {"text", chosen.text},
+                     {"how", how}};
   trace["thought"] = parsed.thought;
   trace["planning"] = plan_;
   writeTrace(trace);
@@ -219,12 +261,20 @@ Decision MllmNavigator::decidePlus(const Observation& o) {
 
 std::string MllmNavigator::saveState() const {
   const auto& s = stats_;
-  return nlohmann::json{{"plan", plan_}, {"history", history_}, {"describe_pending", describe_pending_},
+  return nlohmann::json{{"plan", plan_},
+                        {"history", history_},
+                        {"describe_pending", describe_pending_},
                         {"smartway", smartway_ ? smartway_->save() : std::string()},
-                        {"stats", {{"llm_calls", s.llm_calls}, {"cache_hits", s.cache_hits}, {"reasks", s.reasks},
-                                   {"fallbacks", s.fallbacks}, {"backtracks", s.backtracks},
-                                   {"prompt_tokens", s.prompt_tokens}, {"completion_tokens", s.completion_tokens},
-                                   {"cost_usd", s.cost_usd}, {"llm_seconds", s.llm_seconds}}}}
+                        {"stats",
+                         {{"llm_calls", s.llm_calls},
+                          {"cache_hits", s.cache_hits},
+                          {"reasks", s.reasks},
+                          {"fallbacks", s.fallbacks},
+                          {"backtracks", s.backtracks},
+                          {"prompt_tokens", s.prompt_tokens},
+                          {"completion_tokens", s.completion_tokens},
+                          {"cost_usd", s.cost_usd},
+                          {"llm_seconds", s.llm_seconds}}}}
       .dump();
 }
 
@@ -236,9 +286,11 @@ void MllmNavigator::restoreState(const std::string& text) {
     describe_pending_ = j.at("describe_pending").get<bool>();
     if (smartway_) smartway_->restore(j.at("smartway").get<std::string>());
     const auto& s = j.at("stats");
-    stats_.llm_calls = s.at("llm_calls"), stats_.cache_hits = s.at("cache_hits"), stats_.reasks = s.at("reasks");
+    stats_.llm_calls = s.at("llm_calls"), stats_.cache_hits = s.at("cache_hits"),
+    stats_.reasks = s.at("reasks");
     stats_.fallbacks = s.at("fallbacks"), stats_.backtracks = s.at("backtracks");
-    stats_.prompt_tokens = s.at("prompt_tokens"), stats_.completion_tokens = s.at("completion_tokens");
+    stats_.prompt_tokens = s.at("prompt_tokens"),
+    stats_.completion_tokens = s.at("completion_tokens");
     stats_.cost_usd = s.at("cost_usd"), stats_.llm_seconds = s.at("llm_seconds");
   } catch (const nlohmann::json::exception& e) {
     throw core::InputError(std::string("not a navigator state: ") + e.what());

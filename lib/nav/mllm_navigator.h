@@ -29,19 +29,21 @@ namespace smartway::nav {
 
 class MllmNavigator : public Navigator {
  public:
-  MllmNavigator(NavigatorConfig config, std::shared_ptr<llm::Client> client, std::shared_ptr<const Tagger> tagger,
-                std::filesystem::path trace_dir = {});
+  MllmNavigator(NavigatorConfig config, std::shared_ptr<llm::Client> client,
+                std::shared_ptr<const Tagger> tagger, std::filesystem::path trace_dir = {});
   ~MllmNavigator() override;
 
   std::string name() const override { return "mllm"; }
-  void beginEpisode(const Episode& episode, const SceneAssets& scene, double success_radius) override;
+  void beginEpisode(const Episode& episode, const SceneAssets& scene,
+                    double success_radius) override;
   /// As beginEpisode, without a simulator (the robot step interface).
   void begin(const std::string& episode_id);
   Decision decide(const Observation& observation) override;
   const Tagger* tagger() const override { return tagger_.get(); }
   CandidateImages candidateImages() const override {
     if (!config_.images) return CandidateImages::kNone;
-    return config_.style == PromptStyle::kSmartway ? CandidateImages::kNearestView : CandidateImages::kFacing;
+    return config_.style == PromptStyle::kSmartway ? CandidateImages::kNearestView
+                                                   : CandidateImages::kFacing;
   }
   NavigatorStats episodeStats() const override { return stats_; }
 
@@ -56,7 +58,8 @@ class MllmNavigator : public Navigator {
   Decision decidePlus(const Observation& observation);
   Decision decideSmartway(const Observation& observation);
   /// Writes the images a step sent beside the trace; returns their file names.
-  nlohmann::json traceImages(int step, const std::vector<std::string>& labels, const std::vector<std::vector<uint8_t>>& images);
+  nlohmann::json traceImages(int step, const std::vector<std::string>& labels,
+                             const std::vector<std::vector<uint8_t>>& images);
   /// One request through the client, counted in stats_ and recorded in `replies`.
   std::string ask(const llm::ChatRequest& request, nlohmann::json& replies);
   void writeTrace(const nlohmann::json& trace);
@@ -64,14 +67,14 @@ class MllmNavigator : public Navigator {
   NavigatorConfig config_;
   std::shared_ptr<llm::Client> client_;
   std::shared_ptr<const Tagger> tagger_;
-  PromptTemplates templates_;                      ///< style plus
-  std::optional<SmartwayDialogue> smartway_;       ///< style smartway
+  PromptTemplates templates_;                 ///< style plus
+  std::optional<SmartwayDialogue> smartway_;  ///< style smartway
   std::filesystem::path trace_dir_;
   std::string episode_file_;
   std::FILE* trace_ = nullptr;
   std::string plan_;
-  std::vector<std::string> history_;   ///< one line per step taken
-  bool describe_pending_ = false;      ///< the last history line waits for "what was seen there"
+  std::vector<std::string> history_;  ///< one line per step taken
+  bool describe_pending_ = false;     ///< the last history line waits for "what was seen there"
   NavigatorStats stats_;
 };
 

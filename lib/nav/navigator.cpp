@@ -25,7 +25,9 @@ const char* decisionName(Decision::Kind kind) {
   return "?";
 }
 
-const char* promptStyleName(PromptStyle style) { return style == PromptStyle::kSmartway ? "smartway" : "plus"; }
+const char* promptStyleName(PromptStyle style) {
+  return style == PromptStyle::kSmartway ? "smartway" : "plus";
+}
 
 double clockwiseDegrees(double bearing_rad) {
   double deg = std::fmod(core::radToDeg(bearing_rad), 360.0);
@@ -41,8 +43,10 @@ int nearestView(double bearing_rad, int views) {
 }
 
 NavigatorStats& NavigatorStats::operator+=(const NavigatorStats& o) {
-  llm_calls += o.llm_calls, cache_hits += o.cache_hits, reasks += o.reasks, fallbacks += o.fallbacks;
-  backtracks += o.backtracks, prompt_tokens += o.prompt_tokens, completion_tokens += o.completion_tokens;
+  llm_calls += o.llm_calls, cache_hits += o.cache_hits, reasks += o.reasks,
+      fallbacks += o.fallbacks;
+  backtracks += o.backtracks, prompt_tokens += o.prompt_tokens,
+      completion_tokens += o.completion_tokens;
   cost_usd += o.cost_usd, llm_seconds += o.llm_seconds;
   return *this;
 }
@@ -52,11 +56,17 @@ NavigatorConfig NavigatorConfig::fromConfig(const core::ConfigSection& s) {
   c.type = s.getChoice("type", c.type, {"random", "oracle", "landmark", "mllm"});
   c.seed = static_cast<uint64_t>(s.getInt("seed", 0, core::Bounds::atLeast(0)));
   c.tagger = TaggerConfig::fromConfig(s.section("tagger"));
-  c.style = s.getChoice("style", "plus", {"plus", "smartway"}) == "smartway" ? PromptStyle::kSmartway : PromptStyle::kPlus;
+  c.style = s.getChoice("style", "plus", {"plus", "smartway"}) == "smartway"
+                ? PromptStyle::kSmartway
+                : PromptStyle::kPlus;
   c.prompts = s.getString("prompts", std::string("configs/prompts/") + promptStyleName(c.style));
   const auto backtrack = s.getChoice("backtrack", "last", {"last", "off", "any"});
-  c.backtrack = backtrack == "off" ? BacktrackMode::kOff : backtrack == "any" ? BacktrackMode::kAny : BacktrackMode::kLast;
-  c.fallback = s.getChoice("fallback", "stop", {"stop", "forward"}) == "forward" ? Fallback::kForward : Fallback::kStop;
+  c.backtrack = backtrack == "off"   ? BacktrackMode::kOff
+                : backtrack == "any" ? BacktrackMode::kAny
+                                     : BacktrackMode::kLast;
+  c.fallback = s.getChoice("fallback", "stop", {"stop", "forward"}) == "forward"
+                   ? Fallback::kForward
+                   : Fallback::kStop;
   c.images = s.getBool("images", c.images);
   c.trace_images = s.getBool("trace_images", c.trace_images);
   return c;
@@ -74,7 +84,8 @@ class RandomNavigator : public Navigator {
   }
   Decision decide(const Observation& o) override {
     const int n = static_cast<int>(o.candidates.size());
-    const int pick = std::uniform_int_distribution<int>(0, o.stop_allowed ? n : n - 1)(rng_);  // n = STOP
+    const int pick =
+        std::uniform_int_distribution<int>(0, o.stop_allowed ? n : n - 1)(rng_);  // n = STOP
     if (pick == n) return {Decision::Kind::kStop, -1};
     return {Decision::Kind::kMove, pick};
   }
@@ -87,18 +98,21 @@ class RandomNavigator : public Navigator {
 class OracleNavigator : public Navigator {
  public:
   std::string name() const override { return "oracle"; }
-  void beginEpisode(const Episode& episode, const SceneAssets& scene, double success_radius) override {
+  void beginEpisode(const Episode& episode, const SceneAssets& scene,
+                    double success_radius) override {
     goal_ = episode.goal;
     navmesh_ = scene.navmesh.get();
     radius_ = success_radius;
   }
   Decision decide(const Observation& o) override {
-    if (o.stop_allowed && navmesh_->geodesicDistance(o.position, goal_) < radius_) return {Decision::Kind::kStop, -1};
+    if (o.stop_allowed && navmesh_->geodesicDistance(o.position, goal_) < radius_)
+      return {Decision::Kind::kStop, -1};
     int best = -1;
     double best_d = std::numeric_limits<double>::infinity();
     for (size_t i = 0; i < o.candidates.size(); ++i) {
       const auto snapped = navmesh_->snap(o.candidates[i].position);
-      const double d = snapped ? navmesh_->geodesicDistance(*snapped, goal_) : std::numeric_limits<double>::infinity();
+      const double d = snapped ? navmesh_->geodesicDistance(*snapped, goal_)
+                               : std::numeric_limits<double>::infinity();
       if (d < best_d) best_d = d, best = static_cast<int>(i);
     }
     if (best < 0) return {Decision::Kind::kStop, -1};
@@ -126,7 +140,8 @@ class LandmarkNavigator : public Navigator {
     reached_last_ = false;
   }
   Decision decide(const Observation& o) override {
-    if ((reached_last_ && o.stop_allowed) || o.candidates.empty()) return {Decision::Kind::kStop, -1};
+    if ((reached_last_ && o.stop_allowed) || o.candidates.empty())
+      return {Decision::Kind::kStop, -1};
     const double deg = 180.0 / core::kPi;
     int best = 0;
     double best_score = -1e9;
@@ -134,11 +149,12 @@ class LandmarkNavigator : public Navigator {
       const auto& c = o.candidates[i];
       double score = 0.1 * c.distance_m;  // all else equal, cover ground
       for (size_t k = next_; k < landmarks_.size(); ++k)
-        if (std::find(c.tags.begin(), c.tags.end(), landmarks_[k]) != c.tags.end()) score += k == next_ ? 2.0 : 1.0;
+        if (std::find(c.tags.begin(), c.tags.end(), landmarks_[k]) != c.tags.end())
+          score += k == next_ ? 2.0 : 1.0;
       const double b = c.bearing_rad * deg;
       if (o.step == 0) {
-        if ((turn_ == "left" && b < -30) || (turn_ == "right" && b > 30) || (turn_ == "straight" && std::abs(b) < 30) ||
-            (turn_ == "around" && std::abs(b) > 135))
+        if ((turn_ == "left" && b < -30) || (turn_ == "right" && b > 30) ||
+            (turn_ == "straight" && std::abs(b) < 30) || (turn_ == "around" && std::abs(b) > 135))
           score += 1.5;
       } else if (std::abs(b) > 150) {
         score -= 1.0;  // do not walk back where we came from
@@ -147,7 +163,9 @@ class LandmarkNavigator : public Navigator {
     }
     // Advance past the landmarks the chosen view shows; STOP next step after the last one.
     const auto& tags = o.candidates[static_cast<size_t>(best)].tags;
-    while (next_ < landmarks_.size() && std::find(tags.begin(), tags.end(), landmarks_[next_]) != tags.end()) ++next_;
+    while (next_ < landmarks_.size() &&
+           std::find(tags.begin(), tags.end(), landmarks_[next_]) != tags.end())
+      ++next_;
     reached_last_ = !landmarks_.empty() && next_ == landmarks_.size();
     return {Decision::Kind::kMove, best};
   }
@@ -184,8 +202,8 @@ std::vector<std::string> instructionLandmarks(const std::string& instruction) {
     std::string singular = w.size() > 3 && w.back() == 's' ? w.substr(0, w.size() - 1) : w;
     for (const auto& candidate : {w, singular}) {
       const auto& names = sim::categoryNames();
-      if (std::find(names.begin(), names.end(), candidate) != names.end() && !sim::isStructureCategory(candidate) &&
-          !openings.count(candidate)) {
+      if (std::find(names.begin(), names.end(), candidate) != names.end() &&
+          !sim::isStructureCategory(candidate) && !openings.count(candidate)) {
         out.push_back(candidate);
         break;
       }
@@ -200,12 +218,15 @@ std::string instructionFirstTurn(const std::string& instruction) {
   return "";
 }
 
-std::unique_ptr<Navigator> makeNavigator(const NavigatorConfig& c, const NavigatorContext& context) {
+std::unique_ptr<Navigator> makeNavigator(const NavigatorConfig& c,
+                                         const NavigatorContext& context) {
   if (c.type == "random") return std::make_unique<RandomNavigator>(c.seed);
   if (c.type == "oracle") return std::make_unique<OracleNavigator>();
-  std::shared_ptr<const Tagger> tagger = context.tagger ? context.tagger : std::shared_ptr<const Tagger>(makeTagger(c.tagger));
+  std::shared_ptr<const Tagger> tagger =
+      context.tagger ? context.tagger : std::shared_ptr<const Tagger>(makeTagger(c.tagger));
   if (c.type == "mllm") {
-    if (!context.llm) throw std::logic_error("makeNavigator: the mllm navigator needs an llm::Client");
+    if (!context.llm)
+      throw std::logic_error("makeNavigator: the mllm navigator needs an llm::Client");
     return std::make_unique<MllmNavigator>(c, context.llm, tagger, context.trace_dir);
   }
   return std::make_unique<LandmarkNavigator>(tagger);

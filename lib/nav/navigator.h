@@ -35,32 +35,33 @@ struct SceneAssets;
 
 /// A place the agent may go next, relative to its pose.
 struct Candidate {
-  double bearing_rad = 0;   ///< clockwise from the agent's heading
+  double bearing_rad = 0;  ///< clockwise from the agent's heading
   double distance_m = 0;
-  core::Vec3 position;      ///< where the move aims (world metres)
-  float score = 0;          ///< the predictor's softmax value (graph candidates: 1)
+  core::Vec3 position;            ///< where the move aims (world metres)
+  float score = 0;                ///< the predictor's softmax value (graph candidates: 1)
   std::vector<std::string> tags;  ///< object categories seen facing it, largest area first
-  core::ImageU8 image;      ///< RGB facing it (the rig's RGB camera), when the navigator wants images
+  core::ImageU8 image;  ///< RGB facing it (the rig's RGB camera), when the navigator wants images
 };
 
 /// One earlier navigator step, as the navigator's history.
 struct HistoryEntry {
-  core::Vec3 position;      ///< where the step began
+  core::Vec3 position;  ///< where the step began
   double yaw = 0;
-  Candidate chosen;         ///< the move taken (its image left out); a backtrack: towards its target
-  core::Vec3 reached;       ///< where the move ended
-  bool backtrack = false;   ///< the step went back to an earlier viewpoint
+  Candidate chosen;        ///< the move taken (its image left out); a backtrack: towards its target
+  core::Vec3 reached;      ///< where the move ended
+  bool backtrack = false;  ///< the step went back to an earlier viewpoint
 };
 
 /// What a navigator sees at one step.
 struct Observation {
-  int step = 0;             ///< navigator step, from 0
+  int step = 0;  ///< navigator step, from 0
   core::Vec3 position;
   double yaw = 0;
   std::string instruction;
   std::vector<Candidate> candidates;
   std::vector<HistoryEntry> history;  ///< the earlier steps, oldest first
-  bool stop_allowed = true; ///< the protocol takes a STOP now (smartway: from the third decision on)
+  bool stop_allowed =
+      true;  ///< the protocol takes a STOP now (smartway: from the third decision on)
 };
 
 struct Decision {
@@ -68,8 +69,8 @@ struct Decision {
   /// kReverse is SmartWay's blind backtrack: turn around and walk the last move's distance
   /// (Policy: a pseudo candidate at angle pi, one_stage_prompt_manager.py), sliding as any move.
   enum class Kind { kMove, kStop, kBacktrack, kReverse } kind = Kind::kStop;
-  int candidate = -1;       ///< kMove: index into the observation's candidates
-  int backtrack_to = -1;    ///< kBacktrack: return to where history step k began
+  int candidate = -1;     ///< kMove: index into the observation's candidates
+  int backtrack_to = -1;  ///< kBacktrack: return to where history step k began
 };
 const char* decisionName(Decision::Kind kind);
 
@@ -105,7 +106,8 @@ class Navigator {
   virtual ~Navigator() = default;
   virtual std::string name() const = 0;
   /// Called before an episode's first step. `scene` is shared and read-only.
-  virtual void beginEpisode(const Episode& episode, const SceneAssets& scene, double success_radius) {}
+  virtual void beginEpisode(const Episode& episode, const SceneAssets& scene,
+                            double success_radius) {}
   virtual Decision decide(const Observation& observation) = 0;
   /// The tagger the runner should tag the candidates with, or null for no tags.
   virtual const Tagger* tagger() const { return nullptr; }
@@ -116,24 +118,25 @@ class Navigator {
 };
 
 enum class BacktrackMode {
-  kOff,    ///< no backtrack option (Table IV's "without backtrack" row)
-  kLast,   ///< "Move back to last position in an opposite direction" (SmartWay)
-  kAny,    ///< also "Move back to place k" for every earlier viewpoint (beyond the paper)
+  kOff,   ///< no backtrack option (Table IV's "without backtrack" row)
+  kLast,  ///< "Move back to last position in an opposite direction" (SmartWay)
+  kAny,   ///< also "Move back to place k" for every earlier viewpoint (beyond the paper)
 };
 /// What the MLLM navigator does when a reply stays unusable after one re-ask.
 enum class Fallback { kStop, kForward };
 
 struct NavigatorConfig {
-  std::string type = "landmark"; ///< random, oracle, landmark, mllm
-  uint64_t seed = 0;             ///< random: episode e draws from (seed, e)
-  TaggerConfig tagger;           ///< landmark and mllm: the candidates' object tags
+  std::string type = "landmark";  ///< random, oracle, landmark, mllm
+  uint64_t seed = 0;              ///< random: episode e draws from (seed, e)
+  TaggerConfig tagger;            ///< landmark and mllm: the candidates' object tags
   // mllm only:
-  PromptStyle style = PromptStyle::kPlus;             ///< `style: plus | smartway`
-  std::string prompts = "configs/prompts/plus";      ///< the template folder (default: configs/prompts/<style>)
-  BacktrackMode backtrack = BacktrackMode::kLast;    ///< `backtrack: last | off | any`
-  Fallback fallback = Fallback::kStop;               ///< `fallback: stop | forward` (forward-most candidate)
-  bool images = true;            ///< send each candidate's RGB image
-  bool trace_images = true;      ///< keep the sent images beside the traces
+  PromptStyle style = PromptStyle::kPlus;  ///< `style: plus | smartway`
+  std::string prompts =
+      "configs/prompts/plus";  ///< the template folder (default: configs/prompts/<style>)
+  BacktrackMode backtrack = BacktrackMode::kLast;  ///< `backtrack: last | off | any`
+  Fallback fallback = Fallback::kStop;  ///< `fallback: stop | forward` (forward-most candidate)
+  bool images = true;                   ///< send each candidate's RGB image
+  bool trace_images = true;             ///< keep the sent images beside the traces
   /// Reads the `navigator` section (`tagger` is a subsection).
   static NavigatorConfig fromConfig(const core::ConfigSection& section);
   /// The defaults of a navigator type.
@@ -146,13 +149,14 @@ struct NavigatorConfig {
 
 /// What a run shares among its navigators.
 struct NavigatorContext {
-  std::shared_ptr<llm::Client> llm;       ///< mllm: the one client of the run
-  std::shared_ptr<const Tagger> tagger;   ///< the one tagger of the run (made from config when null)
-  std::filesystem::path trace_dir;        ///< mllm: traces/<episode>.jsonl go here ("" = none)
+  std::shared_ptr<llm::Client> llm;      ///< mllm: the one client of the run
+  std::shared_ptr<const Tagger> tagger;  ///< the one tagger of the run (made from config when null)
+  std::filesystem::path trace_dir;       ///< mllm: traces/<episode>.jsonl go here ("" = none)
 };
 
 /// A new navigator (one per worker: navigators keep per-episode state). mllm needs context.llm.
-std::unique_ptr<Navigator> makeNavigator(const NavigatorConfig& config, const NavigatorContext& context = {});
+std::unique_ptr<Navigator> makeNavigator(const NavigatorConfig& config,
+                                         const NavigatorContext& context = {});
 
 /// The object categories the instruction names, in the order it names them (whole words of
 /// sim::categoryNames(), structure like floor and wall left out).

@@ -28,7 +28,8 @@ std::string turnPhrase(double bearing_rad) {
 
 char optionLetter(size_t index) { return static_cast<char>('A' + index); }
 
-std::string fillTemplate(const std::string& text, const std::vector<std::pair<std::string, std::string>>& values,
+std::string fillTemplate(const std::string& text,
+                         const std::vector<std::pair<std::string, std::string>>& values,
                          const std::string& source) {
   std::string out;
   size_t pos = 0;
@@ -38,8 +39,10 @@ std::string fillTemplate(const std::string& text, const std::vector<std::pair<st
     const size_t close = text.find("}}", open);
     if (close == std::string::npos) break;
     const std::string key = text.substr(open + 2, close - open - 2);
-    const auto it = std::find_if(values.begin(), values.end(), [&](const auto& kv) { return kv.first == key; });
-    if (it == values.end()) throw core::InputError(source + ": unknown placeholder {{" + key + "}}");
+    const auto it =
+        std::find_if(values.begin(), values.end(), [&](const auto& kv) { return kv.first == key; });
+    if (it == values.end())
+      throw core::InputError(source + ": unknown placeholder {{" + key + "}}");
     out += text.substr(pos, open - pos) + it->second;
     pos = close + 2;
   }
@@ -48,17 +51,25 @@ std::string fillTemplate(const std::string& text, const std::vector<std::pair<st
 
 std::string readPromptFile(const fs::path& p) {
   if (!fs::is_regular_file(p))
-    throw core::InputError("prompt template " + p.string() + " is missing (navigator.prompts names the folder)");
+    throw core::InputError("prompt template " + p.string() +
+                           " is missing (navigator.prompts names the folder)");
   return core::readFile(p);
 }
 
 PromptTemplates PromptTemplates::load(const fs::path& dir) {
-  PromptTemplates t{readPromptFile(dir / "system.txt"), readPromptFile(dir / "step.txt"), readPromptFile(dir / "retry.txt")};
+  PromptTemplates t{readPromptFile(dir / "system.txt"), readPromptFile(dir / "step.txt"),
+                    readPromptFile(dir / "retry.txt")};
   const auto first = t.step.find("{{options}}");
   if (first == std::string::npos || t.step.find("{{options}}", first + 1) != std::string::npos)
     throw core::InputError((dir / "step.txt").string() + " must hold {{options}} exactly once");
   // Unknown placeholders fail at load, not at the first step.
-  fillTemplate(t.step, {{"instruction", ""}, {"planning", ""}, {"history", ""}, {"step", ""}, {"letters", ""}, {"options", ""}},
+  fillTemplate(t.step,
+               {{"instruction", ""},
+                {"planning", ""},
+                {"history", ""},
+                {"step", ""},
+                {"letters", ""},
+                {"options", ""}},
                (dir / "step.txt").string());
   fillTemplate(t.retry, {{"error", ""}, {"letters", ""}}, (dir / "retry.txt").string());
   fillTemplate(t.system, {}, (dir / "system.txt").string());
@@ -83,7 +94,8 @@ std::vector<ActionOption> actionOptions(const Observation& o, BacktrackMode back
   if (o.stop_allowed) out.push_back({ActionOption::Kind::kStop, -1, -1, "Stop"});
   if (backtrack != BacktrackMode::kOff && !o.history.empty()) {
     const int last = static_cast<int>(o.history.size()) - 1;
-    out.push_back({ActionOption::Kind::kBacktrack, -1, last, "Move back to last position in an opposite direction"});
+    out.push_back({ActionOption::Kind::kBacktrack, -1, last,
+                   "Move back to last position in an opposite direction"});
     if (backtrack == BacktrackMode::kAny)
       for (int k = last - 1; k >= 0 && out.size() < 26; --k) {
         std::snprintf(buf, sizeof buf, "Move back to place %d (where step %d began)", k + 1, k + 1);
@@ -93,30 +105,38 @@ std::vector<ActionOption> actionOptions(const Observation& o, BacktrackMode back
   return out;
 }
 
-StepPrompt buildStepPrompt(const PromptTemplates& t, const Observation& o, const std::string& planning,
-                           const std::vector<std::string>& history_lines, std::vector<ActionOption> options,
-                           const std::vector<std::vector<uint8_t>>& images, const std::string& image_mime, int max_images) {
+StepPrompt buildStepPrompt(const PromptTemplates& t, const Observation& o,
+                           const std::string& planning,
+                           const std::vector<std::string>& history_lines,
+                           std::vector<ActionOption> options,
+                           const std::vector<std::vector<uint8_t>>& images,
+                           const std::string& image_mime, int max_images) {
   StepPrompt p;
   p.options = std::move(options);
   // Which candidates get their picture: the ones most nearly ahead, up to max_images.
   std::vector<int> order;
   for (const auto& opt : p.options)
-    if (opt.kind == ActionOption::Kind::kMove && static_cast<size_t>(opt.candidate) < images.size() &&
+    if (opt.kind == ActionOption::Kind::kMove &&
+        static_cast<size_t>(opt.candidate) < images.size() &&
         !images[static_cast<size_t>(opt.candidate)].empty())
       order.push_back(opt.candidate);
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
-    return std::abs(o.candidates[static_cast<size_t>(a)].bearing_rad) < std::abs(o.candidates[static_cast<size_t>(b)].bearing_rad);
+    return std::abs(o.candidates[static_cast<size_t>(a)].bearing_rad) <
+           std::abs(o.candidates[static_cast<size_t>(b)].bearing_rad);
   });
-  if (static_cast<int>(order.size()) > max_images) order.resize(static_cast<size_t>(std::max(0, max_images)));
+  if (static_cast<int>(order.size()) > max_images)
+    order.resize(static_cast<size_t>(std::max(0, max_images)));
 
   std::string history;
   for (const auto& line : history_lines) history += line + "\n";
   if (history.empty()) history = "(none: this is the first step)\n";
   std::string letters;
-  for (size_t i = 0; i < p.options.size(); ++i) letters += std::string(i ? ", " : "") + optionLetter(i);
+  for (size_t i = 0; i < p.options.size(); ++i)
+    letters += std::string(i ? ", " : "") + optionLetter(i);
   const std::vector<std::pair<std::string, std::string>> values{
       {"instruction", o.instruction}, {"planning", planning.empty() ? "(none yet)" : planning},
-      {"history", history}, {"step", std::to_string(o.step + 1)}, {"letters", letters}, {"options", kOptionsMark}};
+      {"history", history},           {"step", std::to_string(o.step + 1)},
+      {"letters", letters},           {"options", kOptionsMark}};
   const std::string filled = fillTemplate(t.step, values, "step.txt");
   const size_t at = filled.find(kOptionsMark);  // a mark no instruction text can hold
 
@@ -133,7 +153,8 @@ StepPrompt buildStepPrompt(const PromptTemplates& t, const Observation& o, const
     if (opt.kind == ActionOption::Kind::kMove &&
         std::find(order.begin(), order.end(), opt.candidate) != order.end()) {
       flushText();
-      user.content.push_back(llm::ContentPart::ofImage(images[static_cast<size_t>(opt.candidate)], image_mime));
+      user.content.push_back(
+          llm::ContentPart::ofImage(images[static_cast<size_t>(opt.candidate)], image_mime));
       p.text += std::string("[image: ") + optionLetter(i) + "]\n";
       p.image_letters.push_back(optionLetter(i));
     }

@@ -35,9 +35,9 @@ struct PromptTemplates {
 /// One lettered choice in the prompt.
 struct ActionOption {
   enum class Kind { kMove, kStop, kBacktrack } kind = Kind::kStop;
-  int candidate = -1;          ///< kMove: index into the observation's candidates
-  int history_index = -1;      ///< kBacktrack: the history step whose start to return to
-  std::string text;            ///< what the prompt says after the letter
+  int candidate = -1;      ///< kMove: index into the observation's candidates
+  int history_index = -1;  ///< kBacktrack: the history step whose start to return to
+  std::string text;        ///< what the prompt says after the letter
 };
 
 /// The options of a step, in letter order: candidates (at most 20), Stop, then backtracks.
@@ -46,19 +46,23 @@ char optionLetter(size_t index);
 
 struct StepPrompt {
   llm::ChatRequest request;
-  std::string text;                 ///< every text part, images shown as [image: <option letter>]
+  std::string text;  ///< every text part, images shown as [image: <option letter>]
   std::vector<ActionOption> options;
   std::vector<char> image_letters;  ///< the options whose image was attached, in order
 };
 
 /// Builds the request. `images[i]` is candidate i's encoded image (empty: none); at most
 /// `max_images` are attached, nearest-ahead candidates first (their order in the prompt stays).
-StepPrompt buildStepPrompt(const PromptTemplates& templates, const Observation& observation, const std::string& planning,
-                           const std::vector<std::string>& history_lines, std::vector<ActionOption> options,
-                           const std::vector<std::vector<uint8_t>>& images, const std::string& image_mime, int max_images);
+StepPrompt buildStepPrompt(const PromptTemplates& templates, const Observation& observation,
+                           const std::string& planning,
+                           const std::vector<std::string>& history_lines,
+                           std::vector<ActionOption> options,
+                           const std::vector<std::vector<uint8_t>>& images,
+                           const std::string& image_mime, int max_images);
 
 /// The follow-up message after an unusable reply.
-std::string retryText(const PromptTemplates& templates, const std::string& error, size_t option_count);
+std::string retryText(const PromptTemplates& templates, const std::string& error,
+                      size_t option_count);
 
 /// The JSON schema of a reply: {"thought", "new_planning", "action"} strings, all required.
 const std::string& replySchema();
@@ -67,7 +71,8 @@ const std::string& replySchema();
 std::string readPromptFile(const std::filesystem::path& path);
 
 /// Replaces every {{key}} in `text`. InputError for a {{placeholder}} not in `values`.
-std::string fillTemplate(const std::string& text, const std::vector<std::pair<std::string, std::string>>& values,
+std::string fillTemplate(const std::string& text,
+                         const std::vector<std::pair<std::string, std::string>>& values,
                          const std::string& source);
 
 }  // namespace smartway::nav

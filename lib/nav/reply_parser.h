@@ -12,10 +12,11 @@ namespace smartway::nav {
 
 struct ParsedReply {
   bool ok = false;
-  int option = -1;           ///< index into the options (letter A = 0)
-  std::string thought, plan; ///< "thought" / "new_planning", or the Thought: / New Planning: sections
-  std::string error;         ///< why it is unusable, phrased for the model (when !ok)
-  std::string how;           ///< json, action_line, parenthesised, option_text: how the action was found
+  int option = -1;  ///< index into the options (letter A = 0)
+  std::string thought,
+      plan;           ///< "thought" / "new_planning", or the Thought: / New Planning: sections
+  std::string error;  ///< why it is unusable, phrased for the model (when !ok)
+  std::string how;    ///< json, action_line, parenthesised, option_text: how the action was found
 };
 
 /// `options` are the option texts in letter order (as the prompt showed them).

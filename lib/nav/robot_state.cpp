@@ -45,9 +45,11 @@ RobotState parseRobotState(const std::string& text, const std::string& source) {
     if (s.step < 0 || static_cast<size_t>(s.step) != s.history.size() + (s.done ? 1 : 0))
       throw core::InputError("step " + std::to_string(s.step) + " does not match its history");
   } catch (const nlohmann::json::exception& e) {
-    throw core::InputError("navigate_step: " + source + " is not a navigate_step state file: " + e.what());
+    throw core::InputError("navigate_step: " + source +
+                           " is not a navigate_step state file: " + e.what());
   } catch (const core::InputError& e) {
-    throw core::InputError("navigate_step: " + source + " is not a navigate_step state file: " + e.what());
+    throw core::InputError("navigate_step: " + source +
+                           " is not a navigate_step state file: " + e.what());
   }
   return s;
 }
@@ -59,13 +61,20 @@ RobotState readRobotState(const std::filesystem::path& file) {
 void writeRobotState(const std::filesystem::path& file, const RobotState& s) {
   nlohmann::json history = nlohmann::json::array();
   for (const auto& h : s.history)
-    history.push_back({{"position", core::vec3Json(h.position)}, {"yaw", h.yaw}, {"reached", core::vec3Json(h.reached)},
-                       {"bearing_deg", core::radToDeg(h.chosen.bearing_rad)}, {"distance_m", h.chosen.distance_m},
+    history.push_back({{"position", core::vec3Json(h.position)},
+                       {"yaw", h.yaw},
+                       {"reached", core::vec3Json(h.reached)},
+                       {"bearing_deg", core::radToDeg(h.chosen.bearing_rad)},
+                       {"distance_m", h.chosen.distance_m},
                        {"backtrack", h.backtrack}});
-  const nlohmann::json j{{"format", kFormat}, {"instruction", s.instruction}, {"step", s.step}, {"done", s.done},
+  const nlohmann::json j{{"format", kFormat},
+                         {"instruction", s.instruction},
+                         {"step", s.step},
+                         {"done", s.done},
                          {"pose", {{"position", core::vec3Json(s.position)}, {"yaw", s.yaw}}},
                          {"history", history},
-                         {"navigator", s.navigator.empty() ? nlohmann::json::object() : nlohmann::json::parse(s.navigator)}};
+                         {"navigator", s.navigator.empty() ? nlohmann::json::object()
+                                                           : nlohmann::json::parse(s.navigator)}};
   core::writeFileAtomic(file, j.dump(2) + "\n");
 }
 

@@ -15,12 +15,12 @@ namespace smartway::nav {
 
 struct RobotState {
   std::string instruction;
-  int step = 0;                       ///< navigator steps taken: the history's size (+1 once stopped)
-  bool done = false;                  ///< the navigator stopped
-  core::Vec3 position;                ///< dead-reckoned, start = origin (the toolkit's Y-up frame)
-  double yaw = 0;                     ///< rad
+  int step = 0;         ///< navigator steps taken: the history's size (+1 once stopped)
+  bool done = false;    ///< the navigator stopped
+  core::Vec3 position;  ///< dead-reckoned, start = origin (the toolkit's Y-up frame)
+  double yaw = 0;       ///< rad
   std::vector<HistoryEntry> history;
-  std::string navigator;              ///< MllmNavigator::saveState ("" = none yet)
+  std::string navigator;  ///< MllmNavigator::saveState ("" = none yet)
 };
 
 /// Parses the text of a state file; InputError (naming `source`) if it is not one.

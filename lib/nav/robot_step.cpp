@@ -23,7 +23,8 @@ RobotStepConfig RobotStepConfig::fromConfig(const core::ConfigSection& root) {
   RobotStepConfig c;
   c.checkpoint = root.getString("checkpoint", "");
   c.precision = model::precisionOverride(root);
-  const auto source = root.getChoice("candidates", "predicted", {"predicted", "free_space", "uniform"});
+  const auto source =
+      root.getChoice("candidates", "predicted", {"predicted", "free_space", "uniform"});
   c.candidates = source == "free_space" ? CandidateSource::kFreeSpace
                  : source == "uniform"  ? CandidateSource::kUniform
                                         : CandidateSource::kPredicted;
@@ -33,49 +34,59 @@ RobotStepConfig RobotStepConfig::fromConfig(const core::ConfigSection& root) {
   c.navigator = NavigatorConfig::fromConfig(nav);
   if (!nav.has("type")) c.navigator.type = "mllm";
   if (!nav.section("tagger").has("type")) c.navigator.tagger.type = "none";
-  if (c.navigator.type != "mllm") nav.fail("type", "on a robot the navigator is mllm; " + c.navigator.type + " needs the simulator");
+  if (c.navigator.type != "mllm")
+    nav.fail("type",
+             "on a robot the navigator is mllm; " + c.navigator.type + " needs the simulator");
   if (c.navigator.tagger.type == "semantic")
-    nav.section("tagger").fail("type", "a robot has no semantic render: use torchscript (a tagging model) or none");
+    nav.section("tagger").fail(
+        "type", "a robot has no semantic render: use torchscript (a tagging model) or none");
   c.llm = llm::ClientConfig::fromConfig(root.section("llm"));
   model::rejectRetiredRigFlag(root);
   if (c.candidates == CandidateSource::kPredicted && c.checkpoint.empty())
-    root.fail("checkpoint", "predicted candidates need a train_waypoint checkpoint (or candidates: free_space)");
+    root.fail("checkpoint",
+              "predicted candidates need a train_waypoint checkpoint (or candidates: free_space)");
   return c;
 }
 
 std::string RobotAction::toJson() const {
   nlohmann::json j{{"action", decisionName(kind)}, {"step", step}};
   if (kind != Decision::Kind::kStop)
-    j["bearing_deg"] = bearing_deg, j["distance_m"] = distance_m, j["rotate_angle_rad"] = -core::degToRad(bearing_deg);
+    j["bearing_deg"] = bearing_deg, j["distance_m"] = distance_m,
+    j["rotate_angle_rad"] = -core::degToRad(bearing_deg);
   return j.dump();
 }
 
 namespace {
 
-fs::path viewFile(const fs::path& dir, const std::string& stem, std::initializer_list<const char*> exts) {
+fs::path viewFile(const fs::path& dir, const std::string& stem,
+                  std::initializer_list<const char*> exts) {
   for (const char* ext : exts)
     if (fs::is_regular_file(dir / (stem + ext))) return dir / (stem + ext);
   std::string tried;
   for (const char* ext : exts) tried += std::string(tried.empty() ? "" : " or ") + stem + ext;
-  throw core::InputError("navigate_step: " + dir.string() + " lacks " + tried + " (12 RGB views rgb_00..rgb_11 and 12 depth views depth_00..depth_11)");
+  throw core::InputError("navigate_step: " + dir.string() + " lacks " + tried +
+                         " (12 RGB views rgb_00..rgb_11 and 12 depth views depth_00..depth_11)");
 }
 
 }  // namespace
 
-RobotAction navigateStep(const RobotStepConfig& c, const fs::path& images_dir, const std::string& instruction,
-                         const fs::path& state_file, const fs::path& trace_dir) {
+RobotAction navigateStep(const RobotStepConfig& c, const fs::path& images_dir,
+                         const std::string& instruction, const fs::path& state_file,
+                         const fs::path& trace_dir) {
   RobotState state;
   const bool resume = fs::exists(state_file);
   if (resume) {
     state = readRobotState(state_file);
     if (!instruction.empty() && instruction != state.instruction)
-      throw core::InputError("navigate_step: " + state_file.string() + " belongs to another instruction (\"" +
-                             state.instruction.substr(0, 60) + "\"); delete it to start a new episode");
+      throw core::InputError(
+          "navigate_step: " + state_file.string() + " belongs to another instruction (\"" +
+          state.instruction.substr(0, 60) + "\"); delete it to start a new episode");
     if (state.done)
       throw core::InputError("navigate_step: the episode in " + state_file.string() +
                              " already stopped; delete the state file to start a new one");
   } else {
-    if (instruction.empty()) throw core::InputError("navigate_step: a new episode needs --instruction");
+    if (instruction.empty())
+      throw core::InputError("navigate_step: a new episode needs --instruction");
     state.instruction = instruction;
   }
   const int views = c.runner.rig.num_views;
@@ -91,11 +102,13 @@ RobotAction navigateStep(const RobotStepConfig& c, const fs::path& images_dir, c
   for (int k = 0; k < views; ++k)
     if (rgb[k].width != c.runner.rig.rgb.width || rgb[k].height != c.runner.rig.rgb.height ||
         depth[k].width != c.runner.rig.depth.width || depth[k].height != c.runner.rig.depth.height)
-      throw core::InputError("navigate_step: view " + std::to_string(k) + " is RGB " + std::to_string(rgb[k].width) + "x" +
-                             std::to_string(rgb[k].height) + ", depth " + std::to_string(depth[k].width) + "x" +
-                             std::to_string(depth[k].height) + "; the camera config says RGB " +
-                             std::to_string(c.runner.rig.rgb.width) + "x" + std::to_string(c.runner.rig.rgb.height) +
-                             ", depth " + std::to_string(c.runner.rig.depth.width) + "x" + std::to_string(c.runner.rig.depth.height));
+      throw core::InputError(
+          "navigate_step: view " + std::to_string(k) + " is RGB " + std::to_string(rgb[k].width) +
+          "x" + std::to_string(rgb[k].height) + ", depth " + std::to_string(depth[k].width) + "x" +
+          std::to_string(depth[k].height) + "; the camera config says RGB " +
+          std::to_string(c.runner.rig.rgb.width) + "x" + std::to_string(c.runner.rig.rgb.height) +
+          ", depth " + std::to_string(c.runner.rig.depth.width) + "x" +
+          std::to_string(c.runner.rig.depth.height));
 
   RunnerConfig runner = c.runner;
   std::unique_ptr<model::WaypointModel> model;
@@ -104,7 +117,8 @@ RobotAction navigateStep(const RobotStepConfig& c, const fs::path& images_dir, c
     const auto checkpoint = model::loadCheckpoint(c.checkpoint);
     model = model::modelFromCheckpoint(checkpoint, c.precision);
     const auto adapted = model::adaptRig(*model, checkpoint, runner.rig);
-    if (const auto what = adapted.describe(runner.rig); !what.empty()) spdlog::info("navigate_step: {}", what);
+    if (const auto what = adapted.describe(runner.rig); !what.empty())
+      spdlog::info("navigate_step: {}", what);
     predictor = std::make_unique<model::PanoramaPredictor>(*model);
   }
   Observation o;
@@ -113,7 +127,8 @@ RobotAction navigateStep(const RobotStepConfig& c, const fs::path& images_dir, c
   o.yaw = state.yaw;
   o.instruction = state.instruction;
   o.history = state.history;
-  o.candidates = panoramaCandidates(c.candidates, predictor.get(), rgb, depth, runner, state.position, state.yaw);
+  o.candidates = panoramaCandidates(c.candidates, predictor.get(), rgb, depth, runner,
+                                    state.position, state.yaw);
   // Each candidate's picture: the captured view nearest its bearing.
   auto tagger = makeTagger(c.navigator.tagger);
   for (auto& cand : o.candidates) {
@@ -121,8 +136,8 @@ RobotAction navigateStep(const RobotStepConfig& c, const fs::path& images_dir, c
     cand.tags = tagger->tags({nullptr, {}, runner.rig.rgb.hfov_deg, &cand.image});
   }
 
-  MllmNavigator navigator(c.navigator, std::make_shared<llm::Client>(c.llm), std::shared_ptr<const Tagger>(std::move(tagger)),
-                          trace_dir);
+  MllmNavigator navigator(c.navigator, std::make_shared<llm::Client>(c.llm),
+                          std::shared_ptr<const Tagger>(std::move(tagger)), trace_dir);
   navigator.begin("robot_step_" + std::to_string(state.step));  // one trace file per step
   if (resume && !state.navigator.empty()) navigator.restoreState(state.navigator);
   const Decision d = o.candidates.empty() ? Decision{} : navigator.decide(o);
@@ -143,11 +158,13 @@ RobotAction navigateStep(const RobotStepConfig& c, const fs::path& images_dir, c
     const core::Vec3 rel = target - state.position;
     action.bearing_deg = core::radToDeg(core::wrapPi(core::bearingOfVector(state.yaw, rel)));
     action.distance_m = rel.horizontalNorm();
-    entry.chosen.bearing_rad = core::degToRad(action.bearing_deg), entry.chosen.distance_m = action.distance_m;
+    entry.chosen.bearing_rad = core::degToRad(action.bearing_deg),
+    entry.chosen.distance_m = action.distance_m;
     entry.backtrack = true;
   } else if (d.kind == Decision::Kind::kReverse) {
     // SmartWay's blind backtrack: turn around, drive the last move's distance.
-    action.bearing_deg = 180.0, action.distance_m = state.history.empty() ? 0.0 : state.history.back().chosen.distance_m;
+    action.bearing_deg = 180.0,
+    action.distance_m = state.history.empty() ? 0.0 : state.history.back().chosen.distance_m;
     entry.chosen.bearing_rad = core::kPi, entry.chosen.distance_m = action.distance_m;
     entry.backtrack = true;
   }
@@ -155,7 +172,8 @@ RobotAction navigateStep(const RobotStepConfig& c, const fs::path& images_dir, c
     state.done = true;
   } else {
     const double b = core::degToRad(action.bearing_deg);
-    state.position = state.position + core::directionOfBearing(state.yaw, b) * static_cast<float>(action.distance_m);
+    state.position = state.position +
+                     core::directionOfBearing(state.yaw, b) * static_cast<float>(action.distance_m);
     state.yaw = core::wrapPi(state.yaw - b);
     entry.reached = state.position;
     state.history.push_back(entry);

@@ -27,11 +27,11 @@ class ConfigSection;
 namespace smartway::nav {
 
 struct RobotStepConfig {
-  std::filesystem::path checkpoint;    ///< the waypoint predictor (predicted candidates)
+  std::filesystem::path checkpoint;  ///< the waypoint predictor (predicted candidates)
   std::optional<model::PrecisionConfig> precision;  ///< `precision`: replaces the checkpoint's
   CandidateSource candidates = CandidateSource::kPredicted;  ///< predicted, free_space or uniform
-  RunnerConfig runner;                 ///< the rig (`camera`) and candidate settings
-  NavigatorConfig navigator;           ///< default type mllm, tagger none (no simulator on a robot)
+  RunnerConfig runner;        ///< the rig (`camera`) and candidate settings
+  NavigatorConfig navigator;  ///< default type mllm, tagger none (no simulator on a robot)
   llm::ClientConfig llm;
   /// Reads `checkpoint`, `candidates`, `camera`, `navigator`, `llm`, `eval`.
   static RobotStepConfig fromConfig(const core::ConfigSection& root);
@@ -39,9 +39,9 @@ struct RobotStepConfig {
 
 struct RobotAction {
   Decision::Kind kind = Decision::Kind::kStop;
-  double bearing_deg = 0;   ///< clockwise (to the right) from the current heading
+  double bearing_deg = 0;  ///< clockwise (to the right) from the current heading
   double distance_m = 0;
-  int step = 0;             ///< navigator step, from 0
+  int step = 0;  ///< navigator step, from 0
   /// {"action": "move" | "backtrack" | "stop", "bearing_deg", "distance_m", "rotate_angle_rad"
   ///  (REP-103: counter-clockwise positive, for RotateAngle), "step"}.
   std::string toJson() const;

@@ -33,27 +33,34 @@ const char* candidateSourceName(CandidateSource s) {
   return "?";
 }
 
-RunnerConfig RunnerConfig::fromConfig(const core::ConfigSection& s, const core::ConfigSection& root) {
+RunnerConfig RunnerConfig::fromConfig(const core::ConfigSection& s,
+                                      const core::ConfigSection& root) {
   using core::Bounds;
   RunnerConfig c;
-  const auto protocol = s.getChoice("protocol", "opennav", {"vlnce", "opennav", "robot", "smartway"});
+  const auto protocol =
+      s.getChoice("protocol", "opennav", {"vlnce", "opennav", "robot", "smartway"});
   for (auto p : {Protocol::kVlnce, Protocol::kOpenNav, Protocol::kRobot, Protocol::kSmartway})
     if (protocol == protocolName(p)) c.protocol = p;
   // robot runs SmartWay's loop on the robot (runner.h): its rules are smartway's, radius 2.0.
   const bool smartway = c.protocol == Protocol::kSmartway || c.protocol == Protocol::kRobot;
-  c.success_radius = s.getDouble("success_radius", c.protocol == Protocol::kRobot ? 2.0 : 3.0, Bounds::positive());
+  c.success_radius =
+      s.getDouble("success_radius", c.protocol == Protocol::kRobot ? 2.0 : 3.0, Bounds::positive());
   // smartway: MAX_EPISODE_STEPS 20 (Discrete-Continuous-VLN vlnce_task.yaml, Open-Nav vlnce_task_bertidx.yaml).
-  c.max_navigator_steps = s.getInt("max_navigator_steps", smartway ? 20 : c.max_navigator_steps, Bounds::between(1, 1000));
+  c.max_navigator_steps = s.getInt("max_navigator_steps", smartway ? 20 : c.max_navigator_steps,
+                                   Bounds::between(1, 1000));
   // smartway: base_il_trainer.py `if step >= 2: a_t_stop = ...`, else no STOP.
   c.stop_from_step = s.getInt("stop_from_step", smartway ? 2 : 0, Bounds::between(0, 1000));
   c.max_actions = s.getInt("max_actions", c.max_actions, Bounds::between(1, 100000));
-  const auto source = s.getChoice("candidates", "predicted", {"predicted", "graph", "uniform", "free_space"});
-  for (auto cs : {CandidateSource::kPredicted, CandidateSource::kGraph, CandidateSource::kUniform, CandidateSource::kFreeSpace})
+  const auto source =
+      s.getChoice("candidates", "predicted", {"predicted", "graph", "uniform", "free_space"});
+  for (auto cs : {CandidateSource::kPredicted, CandidateSource::kGraph, CandidateSource::kUniform,
+                  CandidateSource::kFreeSpace})
     if (source == candidateSourceName(cs)) c.candidates = cs;
   c.graph_snap_m = s.getDouble("graph_snap_m", c.graph_snap_m, Bounds::positive());
   // smartway: base_il_trainer.py calls fastdtw; vlnce: VLN-CE's NDTW measure with FDTW: True.
   const bool upstream_dtw = smartway || c.protocol == Protocol::kVlnce;  // smartway covers robot
-  c.dtw = *eval::dtwMethodOf(s.getChoice("dtw", upstream_dtw ? "fastdtw" : "exact", {"exact", "fastdtw", "fastdtw_py"}));
+  c.dtw = *eval::dtwMethodOf(
+      s.getChoice("dtw", upstream_dtw ? "fastdtw" : "exact", {"exact", "fastdtw", "fastdtw_py"}));
   c.rig = core::CameraRigConfig::fromConfig(root.section("camera"));
   c.agent = sim::AgentConfig::fromConfig(root.section("agent"));
   return c;
@@ -65,20 +72,25 @@ eval::MetricRules RunnerConfig::metricRules() const {
   switch (protocol) {
     case Protocol::kSmartway:  // base_il_trainer.py's metric block over the Position measure
     case Protocol::kRobot:     // the same loop on the robot (runner.h)
-      r.success_needs_stop = true, r.inclusive = true, r.endpoints_only = true, r.dtw_drop_repeats = false;
+      r.success_needs_stop = true, r.inclusive = true, r.endpoints_only = true,
+      r.dtw_drop_repeats = false;
       break;
     case Protocol::kVlnce:  // habitat-lab v0.1.7 Success / OracleSuccess, VLN-CE NDTW
-      r.success_needs_stop = true, r.inclusive = false, r.endpoints_only = false, r.dtw_drop_repeats = true;
+      r.success_needs_stop = true, r.inclusive = false, r.endpoints_only = false,
+      r.dtw_drop_repeats = true;
       break;
     case Protocol::kOpenNav:  // ours (see the header)
-      r.success_needs_stop = false, r.inclusive = true, r.endpoints_only = false, r.dtw_drop_repeats = false;
+      r.success_needs_stop = false, r.inclusive = true, r.endpoints_only = false,
+      r.dtw_drop_repeats = false;
       break;
   }
   return r;
 }
 
 namespace {
-double seconds(Clock::time_point since) { return std::chrono::duration<double>(Clock::now() - since).count(); }
+double seconds(Clock::time_point since) {
+  return std::chrono::duration<double>(Clock::now() - since).count();
+}
 
 Candidate towards(const core::Vec3& from, double yaw, const core::Vec3& to, float score) {
   const core::Vec3 rel = to - from;
@@ -87,12 +99,16 @@ Candidate towards(const core::Vec3& from, double yaw, const core::Vec3& to, floa
 
 core::ImageU8 panoramaStrip(const std::vector<core::ImageU8>& views, int px) {
   std::vector<core::ImageU8> small;
-  for (const auto& v : views) small.push_back(core::resizeImage(v, std::max(1, px * v.width / std::max(1, v.height)), px));
+  for (const auto& v : views)
+    small.push_back(core::resizeImage(v, std::max(1, px * v.width / std::max(1, v.height)), px));
   return core::hconcat(small);
 }
 
-std::vector<Candidate> graphCandidates(const SceneAssets& scene, const core::Vec3& at, double yaw, double snap_m) {
-  if (!scene.graph) throw core::InputError("candidates: graph, but scene " + scene.scene_id + " has no navigation graph");
+std::vector<Candidate> graphCandidates(const SceneAssets& scene, const core::Vec3& at, double yaw,
+                                       double snap_m) {
+  if (!scene.graph)
+    throw core::InputError("candidates: graph, but scene " + scene.scene_id +
+                           " has no navigation graph");
   const auto& g = *scene.graph;
   int node = -1;
   double best = snap_m;
@@ -103,51 +119,64 @@ std::vector<Candidate> graphCandidates(const SceneAssets& scene, const core::Vec
   std::vector<Candidate> out;
   if (node < 0) return out;
   const auto adjacency = g.adjacency();  // a temporary's element would dangle in the loop
-  for (int n : adjacency[static_cast<size_t>(node)]) out.push_back(towards(at, yaw, g.positions[n], 1.f));
+  for (int n : adjacency[static_cast<size_t>(node)])
+    out.push_back(towards(at, yaw, g.positions[n], 1.f));
   return out;
 }
 
 Candidate fromCell(int row, int column, const core::Vec3& at, double yaw, float score) {
   const double bearing = core::wrapPi(core::PolarGrid::bearingRadOfRow(row));
   const double distance = core::PolarGrid::distanceOfColumn(column);
-  return {bearing, distance, at + core::directionOfBearing(yaw, bearing) * static_cast<float>(distance), score, {}, {}};
+  return {
+      bearing, distance, at + core::directionOfBearing(yaw, bearing) * static_cast<float>(distance),
+      score,   {},       {}};
 }
 
-std::vector<Candidate> baselineCandidates(const core::Heatmap& map, const core::Vec3& at, double yaw) {
+std::vector<Candidate> baselineCandidates(const core::Heatmap& map, const core::Vec3& at,
+                                          double yaw) {
   std::vector<Candidate> out;
   for (int r = 0; r < core::PolarGrid::kRows; ++r)
     for (int c = 0; c < core::PolarGrid::kColumns; ++c)
-      if (map[core::cellIndex(r, c)] > 0) out.push_back(fromCell(r, c, at, yaw, map[core::cellIndex(r, c)]));
+      if (map[core::cellIndex(r, c)] > 0)
+        out.push_back(fromCell(r, c, at, yaw, map[core::cellIndex(r, c)]));
   return out;
 }
 
 // The rig's camera at the agent's pose, turned to a clockwise bearing.
-sim::CameraPose facing(const core::Vec3& at, double yaw, double bearing_rad, const RunnerConfig& config) {
-  return {at + core::Vec3{0.f, static_cast<float>(config.rig.camera_height_m), 0.f}, yaw - bearing_rad};
+sim::CameraPose facing(const core::Vec3& at, double yaw, double bearing_rad,
+                       const RunnerConfig& config) {
+  return {at + core::Vec3{0.f, static_cast<float>(config.rig.camera_height_m), 0.f},
+          yaw - bearing_rad};
 }
 
 }  // namespace
 
-std::vector<Candidate> panoramaCandidates(CandidateSource source, const model::PanoramaPredictor* predictor,
-                                          const std::vector<core::ImageU8>& rgb, const std::vector<core::ImageF32>& depth,
-                                          const RunnerConfig& config, const core::Vec3& at, double yaw,
-                                          model::PredictionTiming* timing) {
-  if (source == CandidateSource::kGraph) throw std::logic_error("panoramaCandidates: graph candidates need the scene's graph");
+std::vector<Candidate> panoramaCandidates(CandidateSource source,
+                                          const model::PanoramaPredictor* predictor,
+                                          const std::vector<core::ImageU8>& rgb,
+                                          const std::vector<core::ImageF32>& depth,
+                                          const RunnerConfig& config, const core::Vec3& at,
+                                          double yaw, model::PredictionTiming* timing) {
+  if (source == CandidateSource::kGraph)
+    throw std::logic_error("panoramaCandidates: graph candidates need the scene's graph");
   if (source != CandidateSource::kPredicted) {
-    const auto map = source == CandidateSource::kUniform ? data::uniformPriorMap() : data::freeSpaceMap(depth, config.rig);
+    const auto map = source == CandidateSource::kUniform ? data::uniformPriorMap()
+                                                         : data::freeSpaceMap(depth, config.rig);
     return baselineCandidates(map, at, yaw);
   }
-  if (!predictor) throw std::logic_error("panoramaCandidates: predicted candidates need a waypoint predictor");
+  if (!predictor)
+    throw std::logic_error("panoramaCandidates: predicted candidates need a waypoint predictor");
   std::vector<Candidate> out;
-  for (const auto& w : predictor->predict(rgb, depth, timing)) out.push_back(fromCell(w.row, w.column, at, yaw, w.score));
+  for (const auto& w : predictor->predict(rgb, depth, timing))
+    out.push_back(fromCell(w.row, w.column, at, yaw, w.score));
   return out;
 }
 
 namespace {
 // Walks a move (turn, then 0.25 m sub-steps with sliding), recording every sub-step; false when
 // the vlnce action budget ran out on the way.
-bool walk(sim::Agent& agent, double bearing_rad, double distance_m, const RunnerConfig& config, EpisodeResult& r,
-          StepRecord& rec, int& forward_steps, int& collided) {
+bool walk(sim::Agent& agent, double bearing_rad, double distance_m, const RunnerConfig& config,
+          EpisodeResult& r, StepRecord& rec, int& forward_steps, int& collided) {
   const double turn_step = core::degToRad(config.agent.turn_angle_deg);
   r.actions += static_cast<int>(std::ceil(std::abs(bearing_rad) / turn_step - 1e-9));
   const bool counted = config.protocol == Protocol::kVlnce;
@@ -177,8 +206,9 @@ int firstClockwise(const std::vector<Candidate>& candidates) {
 }
 }  // namespace
 
-EpisodeResult runEpisode(const Episode& episode, const SceneAssets& scene, const model::PanoramaPredictor* predictor,
-                         Navigator& navigator, const RunnerConfig& config) {
+EpisodeResult runEpisode(const Episode& episode, const SceneAssets& scene,
+                         const model::PanoramaPredictor* predictor, Navigator& navigator,
+                         const RunnerConfig& config) {
   const auto start = Clock::now();
   if (config.candidates == CandidateSource::kPredicted && !predictor)
     throw std::logic_error("runEpisode: predicted candidates need a waypoint predictor");
@@ -186,7 +216,8 @@ EpisodeResult runEpisode(const Episode& episode, const SceneAssets& scene, const
   sim::Agent agent(navmesh, config.agent);
   const auto snapped = navmesh.snap(episode.start_position);
   if (!snapped || (*snapped - episode.start_position).horizontalNorm() > 0.5f)
-    throw core::InputError("episode " + episode.id + ": the start position is off the navmesh of " + scene.scene_id);
+    throw core::InputError("episode " + episode.id + ": the start position is off the navmesh of " +
+                           scene.scene_id);
   agent.reset(*snapped, episode.start_yaw);
   navigator.beginEpisode(episode, scene, config.success_radius);
 
@@ -200,8 +231,9 @@ EpisodeResult runEpisode(const Episode& episode, const SceneAssets& scene, const
   const double turn_step = core::degToRad(config.agent.turn_angle_deg);
   const CandidateImages images = navigator.candidateImages();
   for (int step = 0;; ++step) {
-    const bool budget_left = config.protocol == Protocol::kVlnce ? r.actions < config.max_actions
-                                                                 : step < config.max_navigator_steps;
+    const bool budget_left = config.protocol == Protocol::kVlnce
+                                 ? r.actions < config.max_actions
+                                 : step < config.max_navigator_steps;
     if (!budget_left) break;
     StepRecord rec;
     rec.position = agent.position();
@@ -211,18 +243,22 @@ EpisodeResult runEpisode(const Episode& episode, const SceneAssets& scene, const
     if (config.candidates == CandidateSource::kGraph) {
       rec.candidates = graphCandidates(scene, agent.position(), agent.yaw(), config.graph_snap_m);
       if (config.keep_panorama_px > 0 || images == CandidateImages::kNearestView)
-        views = scene.renderer->renderPanorama(agent.position(), agent.yaw(), config.rig, true, false).rgb;
+        views =
+            scene.renderer->renderPanorama(agent.position(), agent.yaw(), config.rig, true, false)
+                .rgb;
       rec.render_s = seconds(t);
     } else {
       // RGB only for a model that looks at it (the baselines and depth-only heads do not), a
       // navigator shown the views, or a panorama kept for the report.
-      const bool rgb = (config.candidates == CandidateSource::kPredicted && predictor->needsRgb()) ||
-                       config.keep_panorama_px > 0 || images == CandidateImages::kNearestView;
-      auto pano = scene.renderer->renderPanorama(agent.position(), agent.yaw(), config.rig, rgb, true);
+      const bool rgb =
+          (config.candidates == CandidateSource::kPredicted && predictor->needsRgb()) ||
+          config.keep_panorama_px > 0 || images == CandidateImages::kNearestView;
+      auto pano =
+          scene.renderer->renderPanorama(agent.position(), agent.yaw(), config.rig, rgb, true);
       rec.render_s = seconds(t);
       model::PredictionTiming timing;
-      rec.candidates = panoramaCandidates(config.candidates, predictor, pano.rgb, pano.depth, config, agent.position(),
-                                          agent.yaw(), &timing);
+      rec.candidates = panoramaCandidates(config.candidates, predictor, pano.rgb, pano.depth,
+                                          config, agent.position(), agent.yaw(), &timing);
       rec.wait_s = timing.wait_s, rec.encode_s = timing.encode_s, rec.predict_s = timing.predict_s;
       views = std::move(pano.rgb);
     }
@@ -230,26 +266,35 @@ EpisodeResult runEpisode(const Episode& episode, const SceneAssets& scene, const
     const int view_count = config.rig.num_views;
     // Where each candidate is seen from: its exact bearing, or the nearest fixed view's.
     auto lookBearing = [&](const Candidate& cand) {
-      return images == CandidateImages::kNearestView ? nearestView(cand.bearing_rad, view_count) * 2 * core::kPi / view_count
-                                                     : cand.bearing_rad;
+      return images == CandidateImages::kNearestView
+                 ? nearestView(cand.bearing_rad, view_count) * 2 * core::kPi / view_count
+                 : cand.bearing_rad;
     };
     const Tagger* tagger = navigator.tagger();
     t = Clock::now();
     if (images == CandidateImages::kNearestView) {
-      for (auto& cand : rec.candidates) cand.image = views.at(static_cast<size_t>(nearestView(cand.bearing_rad, view_count)));
+      for (auto& cand : rec.candidates)
+        cand.image = views.at(static_cast<size_t>(nearestView(cand.bearing_rad, view_count)));
     } else if (images == CandidateImages::kFacing || (tagger && tagger->needsImage())) {
       for (auto& cand : rec.candidates)
-        cand.image = scene.renderer->renderRgb(facing(agent.position(), agent.yaw(), cand.bearing_rad, config), config.rig.rgb);
+        cand.image = scene.renderer->renderRgb(
+            facing(agent.position(), agent.yaw(), cand.bearing_rad, config), config.rig.rgb);
     }
     rec.images_s = seconds(t);
     t = Clock::now();
     if (tagger)
       for (auto& cand : rec.candidates)
-        cand.tags = tagger->tags({&scene, facing(agent.position(), agent.yaw(), lookBearing(cand), config), config.rig.rgb.hfov_deg,
-                                  cand.image.empty() ? nullptr : &cand.image});
+        cand.tags =
+            tagger->tags({&scene, facing(agent.position(), agent.yaw(), lookBearing(cand), config),
+                          config.rig.rgb.hfov_deg, cand.image.empty() ? nullptr : &cand.image});
     rec.tag_s = seconds(t);
     t = Clock::now();
-    Observation obs{step, agent.position(), agent.yaw(), episode.instruction, rec.candidates, history,
+    Observation obs{step,
+                    agent.position(),
+                    agent.yaw(),
+                    episode.instruction,
+                    rec.candidates,
+                    history,
                     step >= config.stop_from_step};
     if (obs.candidates.empty()) {
       // Nowhere to go: the episode ends; a STOP only where the protocol takes one now.
@@ -261,17 +306,23 @@ EpisodeResult runEpisode(const Episode& episode, const SceneAssets& scene, const
     rec.decision = navigator.decide(obs);
     rec.navigate_s = seconds(t);
     if (rec.decision.kind == Decision::Kind::kStop && !obs.stop_allowed)
-      rec.decision = {Decision::Kind::kMove, firstClockwise(rec.candidates), -1};  // upstream's index 0 (ours for offline navigators)
+      rec.decision = {Decision::Kind::kMove, firstClockwise(rec.candidates),
+                      -1};  // upstream's index 0 (ours for offline navigators)
     if (rec.decision.kind == Decision::Kind::kReverse && !history.empty()) {
       // SmartWay's blind backtrack: a pseudo candidate at angle pi and the last move's distance.
       t = Clock::now();
       const double distance = history.back().chosen.distance_m;
-      const bool in_budget = walk(agent, core::kPi, distance, config, r, rec, forward_steps, collided);
+      const bool in_budget =
+          walk(agent, core::kPi, distance, config, r, rec, forward_steps, collided);
       rec.move_s = seconds(t);
       r.move_ends.push_back(static_cast<int>(r.path.size()) - 1);
       rec.backtrack_target = agent.position();
       for (auto& cand : rec.candidates) cand.image = {};
-      history.push_back({rec.position, rec.yaw, {core::kPi, distance, agent.position(), 0.f, {}, {}}, agent.position(), true});
+      history.push_back({rec.position,
+                         rec.yaw,
+                         {core::kPi, distance, agent.position(), 0.f, {}, {}},
+                         agent.position(),
+                         true});
       r.steps.push_back(rec);
       if (!in_budget) break;
       continue;
@@ -285,7 +336,8 @@ EpisodeResult runEpisode(const Episode& episode, const SceneAssets& scene, const
       bool in_budget = true;
       for (size_t k = 1; k < corners.size() && in_budget; ++k) {
         const Candidate leg = towards(agent.position(), agent.yaw(), corners[k], 0.f);
-        in_budget = walk(agent, leg.bearing_rad, leg.distance_m, config, r, rec, forward_steps, collided);
+        in_budget =
+            walk(agent, leg.bearing_rad, leg.distance_m, config, r, rec, forward_steps, collided);
       }
       // Face away from where the agent was: along the way it came back.
       const core::Vec3 away = rec.backtrack_target - from;
@@ -297,7 +349,8 @@ EpisodeResult runEpisode(const Episode& episode, const SceneAssets& scene, const
       rec.move_s = seconds(t);
       r.move_ends.push_back(static_cast<int>(r.path.size()) - 1);
       for (auto& cand : rec.candidates) cand.image = {};
-      HistoryEntry entry{rec.position, rec.yaw, towards(from, rec.yaw, rec.backtrack_target, 0.f), agent.position(), true};
+      HistoryEntry entry{rec.position, rec.yaw, towards(from, rec.yaw, rec.backtrack_target, 0.f),
+                         agent.position(), true};
       history.push_back(entry);
       r.steps.push_back(rec);
       if (!in_budget) break;
@@ -313,10 +366,12 @@ EpisodeResult runEpisode(const Episode& episode, const SceneAssets& scene, const
     }
     t = Clock::now();
     const Candidate& c = rec.candidates[static_cast<size_t>(rec.decision.candidate)];
-    const bool in_budget = walk(agent, c.bearing_rad, c.distance_m, config, r, rec, forward_steps, collided);
+    const bool in_budget =
+        walk(agent, c.bearing_rad, c.distance_m, config, r, rec, forward_steps, collided);
     rec.move_s = seconds(t);
     r.move_ends.push_back(static_cast<int>(r.path.size()) - 1);
-    for (auto& cand : rec.candidates) cand.image = {};  // records and history keep numbers, not pictures
+    for (auto& cand : rec.candidates)
+      cand.image = {};  // records and history keep numbers, not pictures
     history.push_back({rec.position, rec.yaw, c, agent.position(), false});
     r.steps.push_back(rec);
     if (!in_budget) break;
@@ -334,9 +389,11 @@ EpisodeResult runEpisode(const Episode& episode, const SceneAssets& scene, const
   in.reference = episode.gt_locations.empty() ? episode.reference_path : episode.gt_locations;
   // smartway (`gt_length = distance[0]`) and vlnce (habitat's SPL) take d0 at reset; opennav the
   // episode file's.
-  const bool d0_at_reset = config.protocol == Protocol::kSmartway || config.protocol == Protocol::kRobot ||
+  const bool d0_at_reset = config.protocol == Protocol::kSmartway ||
+                           config.protocol == Protocol::kRobot ||
                            config.protocol == Protocol::kVlnce;
-  in.start_distance = !d0_at_reset && episode.geodesic_distance > 0 ? episode.geodesic_distance : in.distance_to_goal.front();
+  in.start_distance = !d0_at_reset && episode.geodesic_distance > 0 ? episode.geodesic_distance
+                                                                    : in.distance_to_goal.front();
   in.success_radius = config.success_radius;
   in.stop_called = r.stop_called;
   in.forward_steps = forward_steps, in.collided_steps = collided;

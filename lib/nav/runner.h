@@ -51,7 +51,7 @@ class ConfigSection;
 namespace smartway::model {
 class PanoramaPredictor;
 struct PredictionTiming;
-}
+}  // namespace smartway::model
 
 namespace smartway::nav {
 
@@ -63,38 +63,42 @@ const char* candidateSourceName(CandidateSource source);
 
 struct RunnerConfig {
   Protocol protocol = Protocol::kOpenNav;
-  double success_radius = 3.0;        ///< metres, > 0 (robot: 2.0 unless set)
-  int max_navigator_steps = 6;        ///< opennav / robot / smartway budget (smartway, robot: 20), [1, 1000]
-  int max_actions = 500;              ///< vlnce budget of low-level actions, [1, 100000]
+  double success_radius = 3.0;  ///< metres, > 0 (robot: 2.0 unless set)
+  int max_navigator_steps =
+      6;                  ///< opennav / robot / smartway budget (smartway, robot: 20), [1, 1000]
+  int max_actions = 500;  ///< vlnce budget of low-level actions, [1, 100000]
   CandidateSource candidates = CandidateSource::kPredicted;
-  double graph_snap_m = 1.0;          ///< graph candidates: the agent stands on a node within this
+  double graph_snap_m = 1.0;  ///< graph candidates: the agent stands on a node within this
   core::CameraRigConfig rig;
   sim::AgentConfig agent;
-  eval::DtwMethod dtw = eval::DtwMethod::kExact;  ///< `dtw: exact | fastdtw | fastdtw_py` (smartway, vlnce: fastdtw)
-  int stop_from_step = 0;             ///< the first decision that may STOP (smartway, robot: 2)
-  int keep_panorama_px = 0;           ///< > 0: keep each step's RGB views side by side, this many pixels
-                                      ///< high (the report's episode viewer; eval_vln sets it for vis episodes)
+  eval::DtwMethod dtw =
+      eval::DtwMethod::kExact;  ///< `dtw: exact | fastdtw | fastdtw_py` (smartway, vlnce: fastdtw)
+  int stop_from_step = 0;       ///< the first decision that may STOP (smartway, robot: 2)
+  int keep_panorama_px = 0;     ///< > 0: keep each step's RGB views side by side, this many pixels
+      ///< high (the report's episode viewer; eval_vln sets it for vis episodes)
 
   /// Reads `protocol`, `success_radius`, `max_navigator_steps`, `max_actions`, `candidates` and
   /// the `camera` and `agent` sections of `root`.
-  static RunnerConfig fromConfig(const core::ConfigSection& section, const core::ConfigSection& root);
+  static RunnerConfig fromConfig(const core::ConfigSection& section,
+                                 const core::ConfigSection& root);
   /// The protocol's metric rules with this config's DTW.
   eval::MetricRules metricRules() const;
 };
 const char* protocolName(Protocol protocol);
 
 struct StepRecord {
-  core::Vec3 position;                ///< where the step began
+  core::Vec3 position;  ///< where the step began
   double yaw = 0;
   std::vector<Candidate> candidates;
   Decision decision;
-  core::Vec3 backtrack_target;        ///< kBacktrack: the viewpoint returned to
-  core::ImageU8 panorama;             ///< keep_panorama_px > 0: views 0..11 left to right (view 0 = ahead)
+  core::Vec3 backtrack_target;  ///< kBacktrack: the viewpoint returned to
+  core::ImageU8 panorama;  ///< keep_panorama_px > 0: views 0..11 left to right (view 0 = ahead)
   int sub_steps = 0, collisions = 0;
   /// Seconds: the panorama's render; the predictor's queue wait and this panorama's share of its
   /// batch's encoders and head (model/panorama_predictor.h); the candidates' own images, their
   /// tags, the navigator's decision and the move.
-  double render_s = 0, wait_s = 0, encode_s = 0, predict_s = 0, images_s = 0, tag_s = 0, navigate_s = 0, move_s = 0;
+  double render_s = 0, wait_s = 0, encode_s = 0, predict_s = 0, images_s = 0, tag_s = 0,
+         navigate_s = 0, move_s = 0;
 };
 
 struct EpisodeResult {
@@ -103,24 +107,28 @@ struct EpisodeResult {
   std::vector<core::Vec3> path;       ///< start, then every sub-step position
   std::vector<bool> path_collided;    ///< per path position: the sub-step that reached it collided
   std::vector<double> path_distance;  ///< geodesic distance to the goal of every path position
-  std::vector<int> move_ends;         ///< path index where each move ended (the protocol's measured points)
+  std::vector<int>
+      move_ends;  ///< path index where each move ended (the protocol's measured points)
   std::vector<StepRecord> steps;
   bool stop_called = false;
-  int actions = 0;                    ///< low-level actions taken (turns of 15 deg + sub-steps)
-  NavigatorStats navigator;           ///< the navigator's counters (LLM calls, tokens, cost, ...)
+  int actions = 0;           ///< low-level actions taken (turns of 15 deg + sub-steps)
+  NavigatorStats navigator;  ///< the navigator's counters (LLM calls, tokens, cost, ...)
   double seconds = 0;
 };
 
 /// The candidates of a panorama's views at pose (at, yaw): predicted (needs `predictor`), uniform
 /// or free_space (graph candidates need the scene: runEpisode). `timing`: the predictor's.
-std::vector<Candidate> panoramaCandidates(CandidateSource source, const model::PanoramaPredictor* predictor,
-                                          const std::vector<core::ImageU8>& rgb, const std::vector<core::ImageF32>& depth,
-                                          const RunnerConfig& config, const core::Vec3& at, double yaw,
-                                          model::PredictionTiming* timing = nullptr);
+std::vector<Candidate> panoramaCandidates(CandidateSource source,
+                                          const model::PanoramaPredictor* predictor,
+                                          const std::vector<core::ImageU8>& rgb,
+                                          const std::vector<core::ImageF32>& depth,
+                                          const RunnerConfig& config, const core::Vec3& at,
+                                          double yaw, model::PredictionTiming* timing = nullptr);
 
 /// Runs one episode. `predictor` is needed for predicted candidates (shared by every worker).
 /// InputError for a start off the navmesh or graph candidates on a scene without a graph.
-EpisodeResult runEpisode(const Episode& episode, const SceneAssets& scene, const model::PanoramaPredictor* predictor,
-                         Navigator& navigator, const RunnerConfig& config);
+EpisodeResult runEpisode(const Episode& episode, const SceneAssets& scene,
+                         const model::PanoramaPredictor* predictor, Navigator& navigator,
+                         const RunnerConfig& config);
 
 }  // namespace smartway::nav

@@ -18,18 +18,22 @@ const SceneRoom* SceneAssets::roomAt(const core::Vec3& p) const {
 }
 
 namespace {
-core::Vec3 vec3(const nlohmann::json& j) { return {j.at(0).get<float>(), j.at(1).get<float>(), j.at(2).get<float>()}; }
+core::Vec3 vec3(const nlohmann::json& j) {
+  return {j.at(0).get<float>(), j.at(1).get<float>(), j.at(2).get<float>()};
+}
 
 void readSidecar(const fs::path& path, SceneAssets& a) {
   const auto j = core::readJson(path);
   try {
     for (const auto& r : j.value("rooms", nlohmann::json::array()))
-      a.rooms.push_back({r.at("name"), r.at("type"), r.at("min").at(0), r.at("min").at(1), r.at("max").at(0), r.at("max").at(1)});
+      a.rooms.push_back({r.at("name"), r.at("type"), r.at("min").at(0), r.at("min").at(1),
+                         r.at("max").at(0), r.at("max").at(1)});
     for (const auto& o : j.value("objects", nlohmann::json::array())) {
       const std::string category = o.at("category");
       // The building itself is no landmark: nobody says "stop next to the ceiling".
       if (sim::isStructureCategory(category)) continue;
-      a.objects.push_back({o.at("name"), category, o.at("room"), vec3(o.at("min")), vec3(o.at("max"))});
+      a.objects.push_back(
+          {o.at("name"), category, o.at("room"), vec3(o.at("min")), vec3(o.at("max"))});
     }
   } catch (const nlohmann::json::exception& e) {
     throw core::InputError("house sidecar " + path.string() + " is malformed: " + e.what());
@@ -37,7 +41,8 @@ void readSidecar(const fs::path& path, SceneAssets& a) {
 }
 }  // namespace
 
-std::shared_ptr<const SceneAssets> loadSceneAssets(const std::string& scene_id, const SceneCacheOptions& o) {
+std::shared_ptr<const SceneAssets> loadSceneAssets(const std::string& scene_id,
+                                                   const SceneCacheOptions& o) {
   auto a = std::make_shared<SceneAssets>();
   a->scene_id = scene_id;
   a->mesh_path = resolveScenePath(scene_id, o.scenes_dir);
@@ -58,8 +63,9 @@ std::shared_ptr<const SceneAssets> loadSceneAssets(const std::string& scene_id, 
     auto graphs = data::readNavGraphs(graph);
     if (!graphs.empty()) a->graph = graphs.begin()->second;
   }
-  spdlog::debug("scene {}: {} triangles, navmesh {:.1f} m^2, {} rooms, {} objects{}", scene_id, a->scene.triangleCount(),
-                a->navmesh->area(), a->rooms.size(), a->objects.size(), a->graph ? ", graph" : "");
+  spdlog::debug("scene {}: {} triangles, navmesh {:.1f} m^2, {} rooms, {} objects{}", scene_id,
+                a->scene.triangleCount(), a->navmesh->area(), a->rooms.size(), a->objects.size(),
+                a->graph ? ", graph" : "");
   return a;
 }
 

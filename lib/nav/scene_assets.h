@@ -33,7 +33,9 @@ struct SceneObjectBox {
 struct SceneRoom {
   std::string name, type;
   float min_x = 0, min_z = 0, max_x = 0, max_z = 0;
-  bool contains(const core::Vec3& p) const { return p.x >= min_x && p.x <= max_x && p.z >= min_z && p.z <= max_z; }
+  bool contains(const core::Vec3& p) const {
+    return p.x >= min_x && p.x <= max_x && p.z >= min_z && p.z <= max_z;
+  }
 };
 
 struct SceneAssets {
@@ -43,7 +45,7 @@ struct SceneAssets {
   std::unique_ptr<sim::NavMesh> navmesh;
   std::unique_ptr<sim::Renderer> renderer;  ///< refers to `scene`: SceneAssets never moves
   std::vector<SceneRoom> rooms;             ///< empty without a sidecar
-  std::vector<SceneObjectBox> objects;       ///< furniture (floor, walls and ceiling left out)
+  std::vector<SceneObjectBox> objects;      ///< furniture (floor, walls and ceiling left out)
   std::optional<data::NavGraph> graph;
 
   /// The room holding `p`, or nullptr.
@@ -51,10 +53,10 @@ struct SceneAssets {
 };
 
 struct SceneCacheOptions {
-  std::filesystem::path scenes_dir;  ///< where scene ids resolve (nav::resolveScenePath)
+  std::filesystem::path scenes_dir;      ///< where scene ids resolve (nav::resolveScenePath)
   sim::UpAxis up_axis = sim::UpAxis::Y;  ///< MP3D meshes are Z-up; procedural houses Y-up
   sim::NavMeshConfig navmesh;
-  int render_threads = 1;            ///< threads of each scene's renderer
+  int render_threads = 1;  ///< threads of each scene's renderer
 };
 
 class SceneCache {
@@ -71,6 +73,7 @@ class SceneCache {
 };
 
 /// Loads one scene's assets (what SceneCache::get does once per scene).
-std::shared_ptr<const SceneAssets> loadSceneAssets(const std::string& scene_id, const SceneCacheOptions& options);
+std::shared_ptr<const SceneAssets> loadSceneAssets(const std::string& scene_id,
+                                                   const SceneCacheOptions& options);
 
 }  // namespace smartway::nav

@@ -38,7 +38,8 @@ SmartwayPhrases SmartwayPhrases::load(const fs::path& dir) {
     if (line.empty() || line[0] == '#') continue;
     const size_t colon = line.find(": ");
     if (colon == std::string::npos)
-      throw core::InputError(phrases_file.string() + ":" + std::to_string(line_no) + ": expected `key: value`");
+      throw core::InputError(phrases_file.string() + ":" + std::to_string(line_no) +
+                             ": expected `key: value`");
     kv[line.substr(0, colon)] = line.substr(colon + 2);
   }
   auto take = [&](const char* key, std::string& into) {
@@ -49,31 +50,43 @@ SmartwayPhrases SmartwayPhrases::load(const fs::path& dir) {
   };
   take("option", p.option), take("stop", p.stop), take("backtrack", p.backtrack);
   take("image_label", p.image_label), take("first_history", p.first_history);
-  take("first_planning", p.first_planning), take("no_plan", p.no_plan), take("history_step", p.history_step);
+  take("first_planning", p.first_planning), take("no_plan", p.no_plan),
+      take("history_step", p.history_step);
   take("forward", p.forward), take("slight_left", p.slight_left), take("sharp_left", p.sharp_left);
-  take("around", p.around), take("sharp_right", p.sharp_right), take("slight_right", p.slight_right);
-  if (!kv.empty()) throw core::InputError(phrases_file.string() + ": unknown key `" + kv.begin()->first + "`");
+  take("around", p.around), take("sharp_right", p.sharp_right),
+      take("slight_right", p.slight_right);
+  if (!kv.empty())
+    throw core::InputError(phrases_file.string() + ": unknown key `" + kv.begin()->first + "`");
   // Unknown placeholders fail at load, not at the first step.
-  fillTemplate(p.step, {{"instruction", ""}, {"history", ""}, {"planning", ""}, {"step", ""}, {"options", ""}},
-               (dir / "step.txt").string());
+  fillTemplate(
+      p.step,
+      {{"instruction", ""}, {"history", ""}, {"planning", ""}, {"step", ""}, {"options", ""}},
+      (dir / "step.txt").string());
   fillTemplate(p.system, {}, (dir / "system.txt").string());
-  fillTemplate(p.option, {{"direction", ""}, {"place", ""}, {"tags", ""}}, phrases_file.string() + " option");
+  fillTemplate(p.option, {{"direction", ""}, {"place", ""}, {"tags", ""}},
+               phrases_file.string() + " option");
   fillTemplate(p.image_label, {{"place", ""}}, phrases_file.string() + " image_label");
-  fillTemplate(p.history_step, {{"step", ""}, {"action", ""}}, phrases_file.string() + " history_step");
+  fillTemplate(p.history_step, {{"step", ""}, {"action", ""}},
+               phrases_file.string() + " history_step");
   return p;
 }
 
 std::string pythonRepr(const std::string& s) {
   // CPython's unicode_repr: single quotes unless the text holds ' and no ".
-  const bool has_single = s.find('\'') != std::string::npos, has_double = s.find('"') != std::string::npos;
+  const bool has_single = s.find('\'') != std::string::npos,
+             has_double = s.find('"') != std::string::npos;
   const char quote = has_single && !has_double ? '"' : '\'';
   std::string out(1, quote);
   for (const char ch : s) {
     const auto c = static_cast<unsigned char>(ch);
-    if (ch == quote || ch == '\\') out += '\\', out += ch;
-    else if (ch == '\t') out += "\\t";
-    else if (ch == '\n') out += "\\n";
-    else if (ch == '\r') out += "\\r";
+    if (ch == quote || ch == '\\')
+      out += '\\', out += ch;
+    else if (ch == '\t')
+      out += "\\t";
+    else if (ch == '\n')
+      out += "\\n";
+    else if (ch == '\r')
+      out += "\\r";
     else if (c < 0x20 || c == 0x7f) {
       char buf[8];
       std::snprintf(buf, sizeof buf, "\\x%02x", c);
@@ -134,19 +147,24 @@ void SmartwayDialogue::reset() {
   last_was_backtrack_ = false;
 }
 
-SmartwayStep SmartwayDialogue::build(const Observation& o, bool backtrack_enabled, double last_move_m,
-                                     const std::vector<std::vector<uint8_t>>& images, const std::string& image_mime) const {
+SmartwayStep SmartwayDialogue::build(const Observation& o, bool backtrack_enabled,
+                                     double last_move_m,
+                                     const std::vector<std::vector<uint8_t>>& images,
+                                     const std::string& image_mime) const {
   SmartwayStep s;
   s.t = o.step;
   // Candidates as `batch_output_map.nonzero()` lists them: ascending clockwise angle (heatmap row),
   // then ascending distance (column) within a row.
   std::vector<int> order(o.candidates.size());
   std::iota(order.begin(), order.end(), 0);
-  auto clockwise = [&](int i) { return clockwiseDegrees(o.candidates[static_cast<size_t>(i)].bearing_rad); };
+  auto clockwise = [&](int i) {
+    return clockwiseDegrees(o.candidates[static_cast<size_t>(i)].bearing_rad);
+  };
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
     const double da = clockwise(a), db = clockwise(b);
     if (std::abs(da - db) > 1e-6) return da < db;
-    return o.candidates[static_cast<size_t>(a)].distance_m < o.candidates[static_cast<size_t>(b)].distance_m;
+    return o.candidates[static_cast<size_t>(a)].distance_m <
+           o.candidates[static_cast<size_t>(b)].distance_m;
   });
 
   s.order = order;
@@ -159,7 +177,9 @@ SmartwayStep SmartwayDialogue::build(const Observation& o, bool backtrack_enable
     std::string tags;
     for (size_t k = 0; k < c.tags.size(); ++k) tags += (k ? " | " : "") + c.tags[k];
     prompts.push_back(fillTemplate(phrases_.option,
-                                   {{"direction", smartwayTurn(phrases_, c.bearing_rad)}, {"place", std::to_string(place)}, {"tags", tags}},
+                                   {{"direction", smartwayTurn(phrases_, c.bearing_rad)},
+                                    {"place", std::to_string(place)},
+                                    {"tags", tags}},
                                    "phrases.txt option"));
     targets.push_back(i);
     places.push_back(place++);
@@ -174,18 +194,23 @@ SmartwayStep SmartwayDialogue::build(const Observation& o, bool backtrack_enable
     prompts.insert(prompts.begin(), phrases_.stop);
     targets.insert(targets.begin(), SmartwayStep::kStopOption);
   }
-  for (size_t j = 0; j < prompts.size(); ++j) s.options.push_back(std::string(1, optionLetter(j)) + ". " + prompts[j]);
+  for (size_t j = 0; j < prompts.size(); ++j)
+    s.options.push_back(std::string(1, optionLetter(j)) + ". " + prompts[j]);
   s.option_target = targets;
 
   s.text = fillTemplate(phrases_.step,
-                        {{"instruction", o.instruction}, {"history", o.step == 0 ? phrases_.first_history : history_},
-                         {"planning", planning_}, {"step", std::to_string(o.step)}, {"options", pythonListRepr(s.options)}},
+                        {{"instruction", o.instruction},
+                         {"history", o.step == 0 ? phrases_.first_history : history_},
+                         {"planning", planning_},
+                         {"step", std::to_string(o.step)},
+                         {"options", pythonListRepr(s.options)}},
                         "step.txt");
   llm::Message user{"user", {}, true};
   for (size_t k = 0; k < order.size(); ++k) {
     const auto i = static_cast<size_t>(order[k]);
     if (i >= images.size() || images[i].empty()) continue;
-    user.content.push_back(llm::ContentPart::ofText(fillTemplate(phrases_.image_label, {{"place", std::to_string(places[k])}}, "image_label")));
+    user.content.push_back(llm::ContentPart::ofText(
+        fillTemplate(phrases_.image_label, {{"place", std::to_string(places[k])}}, "image_label")));
     user.content.push_back(llm::ContentPart::ofImage(images[i], image_mime));
     s.image_places.push_back(places[k]);
   }
@@ -211,32 +236,42 @@ SmartwayOutcome SmartwayDialogue::read(const SmartwayStep& s, const std::string&
       out.note = "the reply has no \"Action\"";
     } else {
       const auto& a = j["Action"];
-      const std::string action = a.is_string() ? a.get<std::string>() : a.dump();  // str() of a non-string never is a letter
+      const std::string action = a.is_string()
+                                     ? a.get<std::string>()
+                                     : a.dump();  // str() of a non-string never is a letter
       for (size_t k = 0; k < s.options.size(); ++k)
-        if (action == std::string(1, optionLetter(k))) index = static_cast<int>(k), out.exact = true;
+        if (action == std::string(1, optionLetter(k)))
+          index = static_cast<int>(k), out.exact = true;
       if (!out.exact) out.note = "\"Action\" is not one of the option letters";
     }
-    if (j.is_object() && j.contains("Thought") && j["Thought"].is_string()) out.thought = j["Thought"].get<std::string>();
+    if (j.is_object() && j.contains("Thought") && j["Thought"].is_string())
+      out.thought = j["Thought"].get<std::string>();
   }
   // parse_json_planning: "New Planning" as it came (a non-string printed as JSON), else no plan.
   if (j.is_object() && j.contains("New Planning"))
-    out.plan = j["New Planning"].is_string() ? j["New Planning"].get<std::string>() : j["New Planning"].dump();
+    out.plan = j["New Planning"].is_string() ? j["New Planning"].get<std::string>()
+                                             : j["New Planning"].dump();
   else
     out.plan = phrases_.no_plan;
   planning_ = out.plan;
 
   out.option = s.options.empty() ? -1 : index;
-  const int target = s.options.empty() ? SmartwayStep::kStopOption : s.option_target[static_cast<size_t>(index)];
-  if (target == SmartwayStep::kStopOption) out.decision = {Decision::Kind::kStop, -1, -1};
-  else if (target == SmartwayStep::kReverseOption) out.decision = {Decision::Kind::kReverse, -1, -1};
-  else out.decision = {Decision::Kind::kMove, target, -1};
+  const int target =
+      s.options.empty() ? SmartwayStep::kStopOption : s.option_target[static_cast<size_t>(index)];
+  if (target == SmartwayStep::kStopOption)
+    out.decision = {Decision::Kind::kStop, -1, -1};
+  else if (target == SmartwayStep::kReverseOption)
+    out.decision = {Decision::Kind::kReverse, -1, -1};
+  else
+    out.decision = {Decision::Kind::kMove, target, -1};
 
   next_place_ += s.places_used;
   if (out.decision.kind != Decision::Kind::kStop) {
     // make_history: the chosen option's full text, without its letter.
     const std::string& option = s.options[static_cast<size_t>(index)];
-    const std::string entry = fillTemplate(phrases_.history_step, {{"step", std::to_string(s.t)}, {"action", option.substr(3)}},
-                                           "history_step");
+    const std::string entry =
+        fillTemplate(phrases_.history_step,
+                     {{"step", std::to_string(s.t)}, {"action", option.substr(3)}}, "history_step");
     history_ += (s.t == 0 ? "" : ", ") + entry;
   }
   last_was_backtrack_ = out.decision.kind == Decision::Kind::kReverse;
@@ -244,7 +279,9 @@ SmartwayOutcome SmartwayDialogue::read(const SmartwayStep& s, const std::string&
 }
 
 std::string SmartwayDialogue::save() const {
-  return nlohmann::json{{"history", history_}, {"planning", planning_}, {"next_place", next_place_},
+  return nlohmann::json{{"history", history_},
+                        {"planning", planning_},
+                        {"next_place", next_place_},
                         {"last_was_backtrack", last_was_backtrack_}}
       .dump();
 }

@@ -71,23 +71,23 @@ std::string smartwayTurn(const SmartwayPhrases& phrases, double bearing_rad);
 
 /// One decision's prompt.
 struct SmartwayStep {
-  int t = 0;                                 ///< the decision number (upstream's `step`)
+  int t = 0;  ///< the decision number (upstream's `step`)
   llm::ChatRequest request;
-  std::string text;                          ///< the user text part
-  std::vector<std::string> options;          ///< "A. ..." in letter order
+  std::string text;                  ///< the user text part
+  std::vector<std::string> options;  ///< "A. ..." in letter order
   /// Per option: >= 0 candidate index in the observation, kStopOption, kReverseOption.
   std::vector<int> option_target;
-  std::vector<int> order;                    ///< the observation's candidates in option order
-  std::vector<int> image_places;             ///< the Place id of each image sent, in order
-  int places_used = 0;                       ///< Place ids this decision takes (read() commits them)
+  std::vector<int> order;         ///< the observation's candidates in option order
+  std::vector<int> image_places;  ///< the Place id of each image sent, in order
+  int places_used = 0;            ///< Place ids this decision takes (read() commits them)
   static constexpr int kStopOption = -1, kReverseOption = -2;
 };
 
 struct SmartwayOutcome {
   Decision decision;
-  int option = -1;            ///< the option taken (index into SmartwayStep::options)
-  bool exact = false;         ///< the reply named an option letter exactly
-  std::string note;           ///< why the index-0 rule was applied (not JSON, no Action, not a letter)
+  int option = -1;     ///< the option taken (index into SmartwayStep::options)
+  bool exact = false;  ///< the reply named an option letter exactly
+  std::string note;    ///< why the index-0 rule was applied (not JSON, no Action, not a letter)
   std::string thought, plan;
 };
 
@@ -103,7 +103,8 @@ class SmartwayDialogue {
   /// encoded picture or empty). `backtrack_enabled`: navigator.backtrack != off. `last_move_m`:
   /// the distance the previous decision commanded (0 at the start).
   SmartwayStep build(const Observation& o, bool backtrack_enabled, double last_move_m,
-                     const std::vector<std::vector<uint8_t>>& images, const std::string& image_mime) const;
+                     const std::vector<std::vector<uint8_t>>& images,
+                     const std::string& image_mime) const;
   /// Reads a reply to `step` and moves the memory on (Place ids, planning, history).
   SmartwayOutcome read(const SmartwayStep& step, const std::string& reply);
 

@@ -32,8 +32,10 @@ TaggerConfig TaggerConfig::fromConfig(const core::ConfigSection& s) {
   c.thresholds = s.getString("thresholds", "");
   c.delete_list = s.getString("delete", "");
   c.label_order = s.getChoice("order", "score", {"score", "label_list"}) == "label_list";
-  if (c.type == "torchscript" && c.model.empty()) s.fail("model", "the torchscript tagger needs its .pt file");
-  if (c.type == "torchscript" && c.labels.empty()) s.fail("labels", "the torchscript tagger needs its label list (one per line)");
+  if (c.type == "torchscript" && c.model.empty())
+    s.fail("model", "the torchscript tagger needs its .pt file");
+  if (c.type == "torchscript" && c.labels.empty())
+    s.fail("labels", "the torchscript tagger needs its label list (one per line)");
   return c;
 }
 
@@ -51,10 +53,12 @@ class SemanticTagger : public Tagger {
   std::string name() const override { return "semantic"; }
   std::vector<std::string> tags(const TagView& v) const override {
     if (!v.scene)
-      throw core::InputError("the semantic tagger needs the simulator's semantic render; on a robot use tagger type "
-                             "torchscript (a tagging model) or none");
+      throw core::InputError(
+          "the semantic tagger needs the simulator's semantic render; on a robot use tagger type "
+          "torchscript (a tagging model) or none");
     const auto& names = sim::categoryNames();
-    const auto sem = v.scene->renderer->renderSemantic(v.pose, core::CameraSpec{c_.image_px, c_.image_px, v.hfov_deg});
+    const auto sem = v.scene->renderer->renderSemantic(
+        v.pose, core::CameraSpec{c_.image_px, c_.image_px, v.hfov_deg});
     std::vector<int> area(names.size(), 0);
     for (int id : sem.category.data)
       if (id > 0 && id < static_cast<int>(area.size())) ++area[static_cast<size_t>(id)];
@@ -63,7 +67,9 @@ class SemanticTagger : public Tagger {
       if (area[id] > 0 && !sim::isStructureCategory(names[id])) ids.push_back(static_cast<int>(id));
     std::stable_sort(ids.begin(), ids.end(), [&](int a, int b) { return area[a] > area[b]; });
     std::vector<std::string> out;
-    for (size_t k = 0; k < ids.size() && (c_.max_tags == 0 || static_cast<int>(k) < c_.max_tags); ++k) out.push_back(names[ids[k]]);
+    for (size_t k = 0; k < ids.size() && (c_.max_tags == 0 || static_cast<int>(k) < c_.max_tags);
+         ++k)
+      out.push_back(names[ids[k]]);
     return out;
   }
 
@@ -80,21 +86,24 @@ class TorchScriptTagger : public Tagger {
     if (!c_.thresholds.empty()) {
       const auto t = lines(c_.thresholds, "tagger.thresholds");
       if (t.size() > labels_.size())
-        throw core::InputError("tagger.thresholds: " + c_.thresholds + " has " + std::to_string(t.size()) + " lines for " +
+        throw core::InputError("tagger.thresholds: " + c_.thresholds + " has " +
+                               std::to_string(t.size()) + " lines for " +
                                std::to_string(labels_.size()) + " labels");
       for (size_t i = 0; i < t.size(); ++i) {
         char* end = nullptr;
         const double value = std::strtod(t[i].c_str(), &end);
         thresholds_[i] = static_cast<float>(value);
         if (end == t[i].c_str() || *end != '\0' || !(value >= 0 && value <= 1))
-          throw core::InputError("tagger.thresholds: " + c_.thresholds + " line " + std::to_string(i + 1) + " is not a number in [0, 1]: " + t[i]);
+          throw core::InputError("tagger.thresholds: " + c_.thresholds + " line " +
+                                 std::to_string(i + 1) + " is not a number in [0, 1]: " + t[i]);
       }
     }
     deleted_.assign(labels_.size(), false);
     if (!c_.delete_list.empty())
       for (const auto& name : lines(c_.delete_list, "tagger.delete")) {
         const auto it = std::find(labels_.begin(), labels_.end(), name);
-        if (it == labels_.end()) throw core::InputError("tagger.delete: " + name + " is not in " + c_.labels);
+        if (it == labels_.end())
+          throw core::InputError("tagger.delete: " + name + " is not in " + c_.labels);
         deleted_[static_cast<size_t>(it - labels_.begin())] = true;
       }
     // A TorchScript model is a program: only trusted files belong here. The archive check still
@@ -107,13 +116,15 @@ class TorchScriptTagger : public Tagger {
       std::istringstream in_bytes(bytes);
       module_ = torch::jit::load(in_bytes);
     } catch (const c10::Error& e) {
-      throw core::InputError("tagger.model: cannot load " + c_.model + " as TorchScript: " + e.what_without_backtrace());
+      throw core::InputError("tagger.model: cannot load " + c_.model +
+                             " as TorchScript: " + e.what_without_backtrace());
     }
     module_.eval();
     // One dry run: a model whose output does not match the label list fails here, not mid-run.
     const auto n = logits(torch::zeros({1, 3, c_.input_px, c_.input_px})).size(0);
     if (n != static_cast<int64_t>(labels_.size()))
-      throw core::InputError("tagger: " + c_.model + " outputs " + std::to_string(n) + " scores but " + c_.labels + " lists " +
+      throw core::InputError("tagger: " + c_.model + " outputs " + std::to_string(n) +
+                             " scores but " + c_.labels + " lists " +
                              std::to_string(labels_.size()) + " labels");
   }
   std::string name() const override { return "torchscript"; }
@@ -122,11 +133,16 @@ class TorchScriptTagger : public Tagger {
     if (!v.image || v.image->empty() || v.image->channels != 3)
       throw core::InputError("the torchscript tagger needs the candidate's RGB image");
     const auto& im = *v.image;
-    auto x = torch::from_blob(const_cast<uint8_t*>(im.data.data()), {1, im.height, im.width, 3}, torch::kUInt8)
-                 .permute({0, 3, 1, 2}).to(torch::kFloat32).div(255.0);
-    x = torch::nn::functional::interpolate(
-        x, torch::nn::functional::InterpolateFuncOptions().size(std::vector<int64_t>{c_.input_px, c_.input_px})
-               .mode(torch::kBilinear).align_corners(false));
+    auto x = torch::from_blob(const_cast<uint8_t*>(im.data.data()), {1, im.height, im.width, 3},
+                              torch::kUInt8)
+                 .permute({0, 3, 1, 2})
+                 .to(torch::kFloat32)
+                 .div(255.0);
+    x = torch::nn::functional::interpolate(x,
+                                           torch::nn::functional::InterpolateFuncOptions()
+                                               .size(std::vector<int64_t>{c_.input_px, c_.input_px})
+                                               .mode(torch::kBilinear)
+                                               .align_corners(false));
     const auto mean = torch::tensor({0.485f, 0.456f, 0.406f}).view({1, 3, 1, 1});
     const auto stdev = torch::tensor({0.229f, 0.224f, 0.225f}).view({1, 3, 1, 1});
     const auto scores = torch::sigmoid(logits((x - mean) / stdev));
@@ -139,9 +155,11 @@ class TorchScriptTagger : public Tagger {
       if (over && !deleted_[k]) kept.push_back({acc[i], i});
     }
     if (!c_.label_order)
-      std::stable_sort(kept.begin(), kept.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+      std::stable_sort(kept.begin(), kept.end(),
+                       [](const auto& a, const auto& b) { return a.first > b.first; });
     std::vector<std::string> out;
-    for (size_t k = 0; k < kept.size() && (c_.max_tags == 0 || static_cast<int>(k) < c_.max_tags); ++k)
+    for (size_t k = 0; k < kept.size() && (c_.max_tags == 0 || static_cast<int>(k) < c_.max_tags);
+         ++k)
       out.push_back(labels_[static_cast<size_t>(kept[k].second)]);
     return out;
   }
@@ -154,14 +172,19 @@ class TorchScriptTagger : public Tagger {
     try {
       y = module_.forward({x});
     } catch (const c10::Error& e) {
-      throw core::InputError("tagger: " + c_.model + " failed on a [1, 3, " + std::to_string(c_.input_px) + ", " +
-                             std::to_string(c_.input_px) + "] image: " + e.what_without_backtrace());
+      throw core::InputError("tagger: " + c_.model + " failed on a [1, 3, " +
+                             std::to_string(c_.input_px) + ", " + std::to_string(c_.input_px) +
+                             "] image: " + e.what_without_backtrace());
     }
     if (y.isTuple()) y = y.toTuple()->elements().at(0);
-    if (!y.isTensor()) throw core::InputError("tagger: " + c_.model + " returns neither a tensor nor a tuple of tensors");
+    if (!y.isTensor())
+      throw core::InputError("tagger: " + c_.model +
+                             " returns neither a tensor nor a tuple of tensors");
     auto t = y.toTensor().to(torch::kFloat32).contiguous();
     if (t.dim() == 2 && t.size(0) == 1) t = t[0];
-    if (t.dim() != 1) throw core::InputError("tagger: " + c_.model + " returns a tensor of " + std::to_string(t.dim()) + " dims, not [1, L]");
+    if (t.dim() != 1)
+      throw core::InputError("tagger: " + c_.model + " returns a tensor of " +
+                             std::to_string(t.dim()) + " dims, not [1, L]");
     return t;
   }
 

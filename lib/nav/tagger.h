@@ -37,15 +37,18 @@ namespace smartway::nav {
 struct SceneAssets;
 
 struct TaggerConfig {
-  std::string type = "semantic";   ///< semantic, none or torchscript
-  int max_tags = 5;                ///< tags kept per candidate, [0, 50]; 0: all
-  int image_px = 96;               ///< semantic: side of the render, [16, 1024]
-  std::string model, labels;       ///< torchscript: the .pt file and its label list
-  int input_px = 384;              ///< torchscript: the model's input side (RAM: 384), [16, 2048]
-  double threshold = 0.5;          ///< torchscript: sigmoid score to keep a label, [0, 1]
-  std::string thresholds;          ///< torchscript: per-label thresholds, one per line in label order ("" = none)
-  std::string delete_list;         ///< torchscript `delete`: label names never output, one per line ("" = none)
-  bool label_order = false;        ///< torchscript `order: label_list | score`: RAM++'s order and `>` rule
+  std::string type = "semantic";  ///< semantic, none or torchscript
+  int max_tags = 5;               ///< tags kept per candidate, [0, 50]; 0: all
+  int image_px = 96;              ///< semantic: side of the render, [16, 1024]
+  std::string model, labels;      ///< torchscript: the .pt file and its label list
+  int input_px = 384;             ///< torchscript: the model's input side (RAM: 384), [16, 2048]
+  double threshold = 0.5;         ///< torchscript: sigmoid score to keep a label, [0, 1]
+  std::string
+      thresholds;  ///< torchscript: per-label thresholds, one per line in label order ("" = none)
+  std::string
+      delete_list;  ///< torchscript `delete`: label names never output, one per line ("" = none)
+  bool label_order =
+      false;  ///< torchscript `order: label_list | score`: RAM++'s order and `>` rule
 
   /// Reads a `tagger` section. ConfigError for torchscript without model or labels.
   static TaggerConfig fromConfig(const core::ConfigSection& section);
@@ -53,9 +56,9 @@ struct TaggerConfig {
 
 /// What a tagger may look at for one candidate.
 struct TagView {
-  const SceneAssets* scene = nullptr;  ///< null on a robot
-  sim::CameraPose pose;                ///< the camera facing the candidate (simulator)
-  double hfov_deg = 90;                ///< the rig's RGB field of view
+  const SceneAssets* scene = nullptr;    ///< null on a robot
+  sim::CameraPose pose;                  ///< the camera facing the candidate (simulator)
+  double hfov_deg = 90;                  ///< the rig's RGB field of view
   const core::ImageU8* image = nullptr;  ///< RGB facing the candidate, when rendered or captured
 };
 

@@ -14,7 +14,8 @@
 namespace smartway::nav {
 
 /// `metres_per_px`: the map scale, (0, 1].
-core::ImageU8 topDownMap(const SceneAssets& scene, const Episode& episode, const EpisodeResult& result,
-                         double success_radius, double metres_per_px = 0.05);
+core::ImageU8 topDownMap(const SceneAssets& scene, const Episode& episode,
+                         const EpisodeResult& result, double success_radius,
+                         double metres_per_px = 0.05);
 
 }  // namespace smartway::nav

@@ -41,16 +41,16 @@ struct VlnEvalConfig {
   std::filesystem::path episodes_file, gt_file, scenes_dir;
   sim::UpAxis up_axis = sim::UpAxis::Y;
   EpisodeSubset subset;
-  std::filesystem::path checkpoint;   ///< the waypoint predictor (predicted candidates)
+  std::filesystem::path checkpoint;  ///< the waypoint predictor (predicted candidates)
   std::optional<model::PrecisionConfig> precision;  ///< `precision`: replaces the checkpoint's
   RunnerConfig runner;
   NavigatorConfig navigator;
-  llm::ClientConfig llm;              ///< navigator.type mllm: the `llm` section
-  int workers = 1;                    ///< episodes in parallel, [1, 256]
-  int batch_panoramas = 0;            ///< `vln.batch_panoramas`: the predictor service's batch (all
-                                      ///< workers' queued panoramas), 0 = what the queue holds, [0, 256]
-  int vis_episodes = 20;              ///< top-down pictures of the first N episodes, [0, 100000]
-  int vis_panorama_px = 96;           ///< their steps' panoramas, this many pixels high (0: none), [0, 1024]
+  llm::ClientConfig llm;     ///< navigator.type mllm: the `llm` section
+  int workers = 1;           ///< episodes in parallel, [1, 256]
+  int batch_panoramas = 0;   ///< `vln.batch_panoramas`: the predictor service's batch (all
+                             ///< workers' queued panoramas), 0 = what the queue holds, [0, 256]
+  int vis_episodes = 20;     ///< top-down pictures of the first N episodes, [0, 100000]
+  int vis_panorama_px = 96;  ///< their steps' panoramas, this many pixels high (0: none), [0, 1024]
 
   /// Reads `episodes: {file, gt_file, scenes_dir, up_axis, ids_file, limit}`, `vln: {...}`
   /// (RunnerConfig), `navigator: {...}`, `checkpoint`, `workers`, and `camera` / `agent`.
@@ -59,7 +59,7 @@ struct VlnEvalConfig {
 
 struct VlnEvalSummary {
   eval::VlnMetrics metrics;
-  NavigatorStats navigator;           ///< summed over the finished episodes
+  NavigatorStats navigator;  ///< summed over the finished episodes
   int num_failed = 0, ran_now = 0, skipped = 0;
 };
 

@@ -20,15 +20,16 @@
 namespace smartway::report {
 
 struct ReportConfig {
-  std::filesystem::path run_dir;       ///< the demo's run folder (runs/demo)
+  std::filesystem::path run_dir;  ///< the demo's run folder (runs/demo)
   std::string title = "SmartWay C++ demo report";
-  int episodes_per_run = 6;            ///< episodes of each vln run in the viewer, [0, 1000]
-  int heatmaps = 4;                    ///< eval/vis pictures shown, [0, 100]
+  int episodes_per_run = 6;  ///< episodes of each vln run in the viewer, [0, 1000]
+  int heatmaps = 4;          ///< eval/vis pictures shown, [0, 100]
 };
 
 struct ReportSummary {
   int waypoint_rows = 0, navigation_rows = 0, viewer_episodes = 0;
-  int robot_waypoint_rows = 0, robot_rows = 0;  ///< the TurtleBot camera's waypoint rows, Table IV's rows
+  int robot_waypoint_rows = 0,
+      robot_rows = 0;  ///< the TurtleBot camera's waypoint rows, Table IV's rows
 };
 
 /// Writes run_dir/report.html and run_dir/report.md atomically. InputError for a run folder that

@@ -21,7 +21,8 @@ Agent::Agent(const NavMesh& navmesh, AgentConfig config) : navmesh_(navmesh), co
 void Agent::reset(const Vec3& position, double yaw) {
   if (!navmesh_.isNavigable(position)) {
     std::ostringstream s;
-    s << "start position (" << position.x << ", " << position.y << ", " << position.z << ") is off the navmesh";
+    s << "start position (" << position.x << ", " << position.y << ", " << position.z
+      << ") is off the navmesh";
     throw core::InputError(s.str());
   }
   position_ = position;

@@ -28,8 +28,10 @@ struct BinBuilder {
   int floats(const std::vector<float>& data, int components, bool with_bounds) {
     const int v = view(data.data(), data.size() * sizeof(float), kArrayBuffer);
     static const char* types[] = {"", "SCALAR", "VEC2", "VEC3", "VEC4"};
-    nlohmann::json a = {{"bufferView", v}, {"componentType", kFloat},
-                        {"count", data.size() / components}, {"type", types[components]}};
+    nlohmann::json a = {{"bufferView", v},
+                        {"componentType", kFloat},
+                        {"count", data.size() / components},
+                        {"type", types[components]}};
     if (with_bounds) {  // glTF requires min/max on POSITION
       std::vector<float> lo(components, 1e30f), hi(components, -1e30f);
       for (size_t i = 0; i < data.size(); ++i) {
@@ -45,7 +47,10 @@ struct BinBuilder {
 
   int indices(const std::vector<uint32_t>& data) {
     const int v = view(data.data(), data.size() * sizeof(uint32_t), kElementArrayBuffer);
-    accessors.push_back({{"bufferView", v}, {"componentType", kUint32}, {"count", data.size()}, {"type", "SCALAR"}});
+    accessors.push_back({{"bufferView", v},
+                         {"componentType", kUint32},
+                         {"count", data.size()},
+                         {"type", "SCALAR"}});
     return static_cast<int>(accessors.size()) - 1;
   }
 };
@@ -66,13 +71,16 @@ void writeGlb(const std::filesystem::path& path, const Scene& scene) {
   nlohmann::json images = nlohmann::json::array(), textures = nlohmann::json::array();
   for (const auto& tex : scene.textures) {
     const auto png = core::encodeRgb(tex, ".png");
-    images.push_back({{"bufferView", bin.view(png.data(), png.size(), 0)}, {"mimeType", "image/png"}});
+    images.push_back(
+        {{"bufferView", bin.view(png.data(), png.size(), 0)}, {"mimeType", "image/png"}});
     textures.push_back({{"source", images.size() - 1}});
   }
   nlohmann::json materials = nlohmann::json::array();
   for (const auto& m : scene.materials) {
-    nlohmann::json pbr = {{"baseColorFactor", {m.base_color[0], m.base_color[1], m.base_color[2], 1.0}},
-                          {"metallicFactor", 0.0}, {"roughnessFactor", 1.0}};
+    nlohmann::json pbr = {
+        {"baseColorFactor", {m.base_color[0], m.base_color[1], m.base_color[2], 1.0}},
+        {"metallicFactor", 0.0},
+        {"roughnessFactor", 1.0}};
     if (m.texture >= 0) pbr["baseColorTexture"] = {{"index", m.texture}};
     materials.push_back({{"name", m.name}, {"pbrMetallicRoughness", pbr}});
   }
@@ -106,7 +114,8 @@ void writeGlb(const std::filesystem::path& path, const Scene& scene) {
       nlohmann::json attributes = {{"POSITION", bin.floats(pos, 3, true)}};
       if (!uv.empty()) attributes["TEXCOORD_0"] = bin.floats(uv, 2, false);
       if (!col.empty()) attributes["COLOR_0"] = bin.floats(col, 3, false);
-      primitives.push_back({{"attributes", attributes}, {"indices", bin.indices(idx)}, {"material", material}});
+      primitives.push_back(
+          {{"attributes", attributes}, {"indices", bin.indices(idx)}, {"material", material}});
     }
     meshes.push_back({{"name", scene.objects[o].name}, {"primitives", primitives}});
     nodes.push_back({{"name", scene.objects[o].name}, {"mesh", meshes.size() - 1}});
@@ -128,8 +137,8 @@ void writeGlb(const std::filesystem::path& path, const Scene& scene) {
     doc["textures"] = textures;
   }
   std::string chunks;
-  appendChunk(chunks, doc.dump(), 0x4E4F534A, ' ');   // "JSON"
-  appendChunk(chunks, bin.bytes, 0x004E4942, '\0');   // "BIN\0"
+  appendChunk(chunks, doc.dump(), 0x4E4F534A, ' ');  // "JSON"
+  appendChunk(chunks, bin.bytes, 0x004E4942, '\0');  // "BIN\0"
   std::string out = "glTF";
   const uint32_t version = 2, total = static_cast<uint32_t>(12 + chunks.size());
   out.append(reinterpret_cast<const char*>(&version), 4);

@@ -19,7 +19,9 @@ namespace {
 
 using Rng = std::mt19937_64;
 
-double uniform(Rng& rng, double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng); }
+double uniform(Rng& rng, double lo, double hi) {
+  return std::uniform_real_distribution<double>(lo, hi)(rng);
+}
 int uniformInt(Rng& rng, int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng); }
 
 struct Rect {
@@ -43,7 +45,8 @@ bool overlaps2d(const Box& a, const Box& b, float margin) {
 using Rgb = std::array<float, 3>;
 
 Rgb jitter(Rng& rng, Rgb c, double amount) {
-  for (auto& v : c) v = static_cast<float>(std::clamp(v + uniform(rng, -amount, amount), 0.05, 0.95));
+  for (auto& v : c)
+    v = static_cast<float>(std::clamp(v + uniform(rng, -amount, amount), 0.05, 0.95));
   return c;
 }
 
@@ -69,8 +72,8 @@ core::ImageU8 tileTexture(Rng& rng) {
       const bool grout = (x % 32) < 2 || (y % 32) < 2;
       const bool alt = ((x / 32) + (y / 32)) % 2;
       for (int c = 0; c < 3; ++c)
-        img.at(x, y, c) = static_cast<uint8_t>(std::clamp(
-            (grout ? 0.45 : base[c] - (alt ? 0.08 : 0.0)) * 255.0, 0.0, 255.0));
+        img.at(x, y, c) = static_cast<uint8_t>(
+            std::clamp((grout ? 0.45 : base[c] - (alt ? 0.08 : 0.0)) * 255.0, 0.0, 255.0));
     }
   return img;
 }
@@ -94,47 +97,197 @@ struct CatalogueItem {
 
 const std::vector<CatalogueItem>& catalogue() {
   static const std::vector<CatalogueItem> items = {
-      {"bed", 1.4, 1.8, 1.9, 2.1, {0.55f, 0.38f, 0.25f}, {0.80f, 0.82f, 0.90f}, false,
-       {{0, 0, 0, 1, 0.30, 1, 0}, {0.02, 0.30, 0.02, 0.98, 0.50, 0.98, 1}, {0, 0, 0, 1, 1.0, 0.05, 0}}},
-      {"sofa", 1.6, 2.2, 0.8, 0.95, {0.30f, 0.40f, 0.60f}, {0.25f, 0.33f, 0.50f}, false,
-       {{0, 0, 0, 1, 0.42, 1, 0}, {0, 0.42, 0, 1, 0.85, 0.25, 1}, {0, 0.42, 0, 0.1, 0.62, 1, 1},
+      {"bed",
+       1.4,
+       1.8,
+       1.9,
+       2.1,
+       {0.55f, 0.38f, 0.25f},
+       {0.80f, 0.82f, 0.90f},
+       false,
+       {{0, 0, 0, 1, 0.30, 1, 0},
+        {0.02, 0.30, 0.02, 0.98, 0.50, 0.98, 1},
+        {0, 0, 0, 1, 1.0, 0.05, 0}}},
+      {"sofa",
+       1.6,
+       2.2,
+       0.8,
+       0.95,
+       {0.30f, 0.40f, 0.60f},
+       {0.25f, 0.33f, 0.50f},
+       false,
+       {{0, 0, 0, 1, 0.42, 1, 0},
+        {0, 0.42, 0, 1, 0.85, 0.25, 1},
+        {0, 0.42, 0, 0.1, 0.62, 1, 1},
         {0.9, 0.42, 0, 1, 0.62, 1, 1}}},
-      {"armchair", 0.8, 0.9, 0.8, 0.9, {0.60f, 0.30f, 0.30f}, {0.50f, 0.24f, 0.24f}, false,
-       {{0, 0, 0, 1, 0.42, 1, 0}, {0, 0.42, 0, 1, 0.85, 0.25, 1}, {0, 0.42, 0, 0.15, 0.62, 1, 1},
+      {"armchair",
+       0.8,
+       0.9,
+       0.8,
+       0.9,
+       {0.60f, 0.30f, 0.30f},
+       {0.50f, 0.24f, 0.24f},
+       false,
+       {{0, 0, 0, 1, 0.42, 1, 0},
+        {0, 0.42, 0, 1, 0.85, 0.25, 1},
+        {0, 0.42, 0, 0.15, 0.62, 1, 1},
         {0.85, 0.42, 0, 1, 0.62, 1, 1}}},
-      {"table", 1.2, 1.6, 0.8, 0.9, {0.50f, 0.34f, 0.20f}, {0.42f, 0.28f, 0.16f}, true,
-       {{0, 0.72, 0, 1, 0.76, 1, 0}, {0.02, 0, 0.04, 0.07, 0.72, 0.12, 1}, {0.93, 0, 0.04, 0.98, 0.72, 0.12, 1},
-        {0.02, 0, 0.88, 0.07, 0.72, 0.96, 1}, {0.93, 0, 0.88, 0.98, 0.72, 0.96, 1}}},
-      {"desk", 1.1, 1.4, 0.6, 0.7, {0.75f, 0.72f, 0.65f}, {0.35f, 0.35f, 0.38f}, false,
+      {"table",
+       1.2,
+       1.6,
+       0.8,
+       0.9,
+       {0.50f, 0.34f, 0.20f},
+       {0.42f, 0.28f, 0.16f},
+       true,
+       {{0, 0.72, 0, 1, 0.76, 1, 0},
+        {0.02, 0, 0.04, 0.07, 0.72, 0.12, 1},
+        {0.93, 0, 0.04, 0.98, 0.72, 0.12, 1},
+        {0.02, 0, 0.88, 0.07, 0.72, 0.96, 1},
+        {0.93, 0, 0.88, 0.98, 0.72, 0.96, 1}}},
+      {"desk",
+       1.1,
+       1.4,
+       0.6,
+       0.7,
+       {0.75f, 0.72f, 0.65f},
+       {0.35f, 0.35f, 0.38f},
+       false,
        {{0, 0.72, 0, 1, 0.75, 1, 0}, {0, 0, 0, 0.05, 0.72, 1, 1}, {0.95, 0, 0, 1, 0.72, 1, 1}}},
-      {"chair", 0.45, 0.5, 0.45, 0.5, {0.35f, 0.25f, 0.18f}, {0.70f, 0.20f, 0.20f}, false,
-       {{0, 0.42, 0, 1, 0.47, 1, 1}, {0, 0.47, 0, 1, 0.95, 0.12, 0}, {0, 0, 0, 0.12, 0.42, 0.12, 0},
-        {0.88, 0, 0, 1, 0.42, 0.12, 0}, {0, 0, 0.88, 0.12, 0.42, 1, 0}, {0.88, 0, 0.88, 1, 0.42, 1, 0}}},
-      {"fridge", 0.7, 0.8, 0.65, 0.7, {0.88f, 0.88f, 0.90f}, {0.50f, 0.50f, 0.52f}, false,
+      {"chair",
+       0.45,
+       0.5,
+       0.45,
+       0.5,
+       {0.35f, 0.25f, 0.18f},
+       {0.70f, 0.20f, 0.20f},
+       false,
+       {{0, 0.42, 0, 1, 0.47, 1, 1},
+        {0, 0.47, 0, 1, 0.95, 0.12, 0},
+        {0, 0, 0, 0.12, 0.42, 0.12, 0},
+        {0.88, 0, 0, 1, 0.42, 0.12, 0},
+        {0, 0, 0.88, 0.12, 0.42, 1, 0},
+        {0.88, 0, 0.88, 1, 0.42, 1, 0}}},
+      {"fridge",
+       0.7,
+       0.8,
+       0.65,
+       0.7,
+       {0.88f, 0.88f, 0.90f},
+       {0.50f, 0.50f, 0.52f},
+       false,
        {{0, 0, 0, 1, 1.80, 1, 0}, {0.85, 0.9, 0.98, 0.9, 1.4, 1.04, 1}}},
-      {"stove", 0.6, 0.7, 0.6, 0.65, {0.25f, 0.25f, 0.27f}, {0.08f, 0.08f, 0.08f}, false,
+      {"stove",
+       0.6,
+       0.7,
+       0.6,
+       0.65,
+       {0.25f, 0.25f, 0.27f},
+       {0.08f, 0.08f, 0.08f},
+       false,
        {{0, 0, 0, 1, 0.88, 1, 0}, {0.05, 0.88, 0.05, 0.95, 0.92, 0.95, 1}}},
-      {"sink", 0.6, 0.9, 0.5, 0.6, {0.92f, 0.92f, 0.95f}, {0.45f, 0.55f, 0.60f}, false,
+      {"sink",
+       0.6,
+       0.9,
+       0.5,
+       0.6,
+       {0.92f, 0.92f, 0.95f},
+       {0.45f, 0.55f, 0.60f},
+       false,
        {{0, 0, 0, 1, 0.80, 1, 1}, {0.1, 0.80, 0.1, 0.9, 0.90, 0.9, 0}}},
-      {"counter", 1.2, 2.0, 0.6, 0.65, {0.80f, 0.78f, 0.72f}, {0.40f, 0.30f, 0.22f}, false,
+      {"counter",
+       1.2,
+       2.0,
+       0.6,
+       0.65,
+       {0.80f, 0.78f, 0.72f},
+       {0.40f, 0.30f, 0.22f},
+       false,
        {{0, 0, 0, 1, 0.86, 1, 1}, {0, 0.86, 0, 1, 0.91, 1, 0}}},
-      {"toilet", 0.4, 0.45, 0.65, 0.7, {0.95f, 0.95f, 0.96f}, {0.85f, 0.85f, 0.88f}, false,
+      {"toilet",
+       0.4,
+       0.45,
+       0.65,
+       0.7,
+       {0.95f, 0.95f, 0.96f},
+       {0.85f, 0.85f, 0.88f},
+       false,
        {{0.05, 0, 0.25, 0.95, 0.42, 1, 0}, {0, 0, 0, 1, 0.80, 0.25, 1}}},
-      {"bathtub", 1.5, 1.7, 0.7, 0.8, {0.93f, 0.94f, 0.96f}, {0.60f, 0.75f, 0.85f}, false,
+      {"bathtub",
+       1.5,
+       1.7,
+       0.7,
+       0.8,
+       {0.93f, 0.94f, 0.96f},
+       {0.60f, 0.75f, 0.85f},
+       false,
        {{0, 0, 0, 1, 0.55, 1, 0}, {0.06, 0.45, 0.08, 0.94, 0.56, 0.92, 1}}},
-      {"tv", 1.0, 1.4, 0.4, 0.45, {0.30f, 0.22f, 0.15f}, {0.05f, 0.05f, 0.07f}, false,
+      {"tv",
+       1.0,
+       1.4,
+       0.4,
+       0.45,
+       {0.30f, 0.22f, 0.15f},
+       {0.05f, 0.05f, 0.07f},
+       false,
        {{0, 0, 0, 1, 0.50, 1, 0}, {0.05, 0.50, 0.3, 0.95, 1.15, 0.45, 1}}},
-      {"bookshelf", 0.8, 1.2, 0.3, 0.4, {0.45f, 0.30f, 0.18f}, {0.70f, 0.25f, 0.20f}, false,
-       {{0, 0, 0, 1, 1.9, 1, 0}, {0.05, 0.4, 0.9, 0.95, 0.7, 1.02, 1}, {0.05, 1.0, 0.9, 0.95, 1.3, 1.02, 1}}},
-      {"plant", 0.4, 0.5, 0.4, 0.5, {0.20f, 0.55f, 0.22f}, {0.55f, 0.30f, 0.20f}, false,
+      {"bookshelf",
+       0.8,
+       1.2,
+       0.3,
+       0.4,
+       {0.45f, 0.30f, 0.18f},
+       {0.70f, 0.25f, 0.20f},
+       false,
+       {{0, 0, 0, 1, 1.9, 1, 0},
+        {0.05, 0.4, 0.9, 0.95, 0.7, 1.02, 1},
+        {0.05, 1.0, 0.9, 0.95, 1.3, 1.02, 1}}},
+      {"plant",
+       0.4,
+       0.5,
+       0.4,
+       0.5,
+       {0.20f, 0.55f, 0.22f},
+       {0.55f, 0.30f, 0.20f},
+       false,
        {{0.2, 0, 0.2, 0.8, 0.35, 0.8, 1}, {0, 0.35, 0, 1, 1.05, 1, 0}}},
-      {"lamp", 0.35, 0.4, 0.35, 0.4, {0.95f, 0.90f, 0.65f}, {0.25f, 0.25f, 0.25f}, false,
-       {{0, 0, 0, 1, 0.03, 1, 1}, {0.45, 0.03, 0.45, 0.55, 1.35, 0.55, 1}, {0, 1.35, 0, 1, 1.65, 1, 0}}},
-      {"wardrobe", 1.0, 1.5, 0.55, 0.6, {0.60f, 0.45f, 0.32f}, {0.30f, 0.22f, 0.15f}, false,
+      {"lamp",
+       0.35,
+       0.4,
+       0.35,
+       0.4,
+       {0.95f, 0.90f, 0.65f},
+       {0.25f, 0.25f, 0.25f},
+       false,
+       {{0, 0, 0, 1, 0.03, 1, 1},
+        {0.45, 0.03, 0.45, 0.55, 1.35, 0.55, 1},
+        {0, 1.35, 0, 1, 1.65, 1, 0}}},
+      {"wardrobe",
+       1.0,
+       1.5,
+       0.55,
+       0.6,
+       {0.60f, 0.45f, 0.32f},
+       {0.30f, 0.22f, 0.15f},
+       false,
        {{0, 0, 0, 1, 2.0, 1, 0}, {0.49, 0.1, 0.98, 0.51, 1.9, 1.02, 1}}},
-      {"nightstand", 0.4, 0.5, 0.4, 0.45, {0.52f, 0.36f, 0.22f}, {0.85f, 0.80f, 0.60f}, false,
+      {"nightstand",
+       0.4,
+       0.5,
+       0.4,
+       0.45,
+       {0.52f, 0.36f, 0.22f},
+       {0.85f, 0.80f, 0.60f},
+       false,
        {{0, 0, 0, 1, 0.55, 1, 0}}},
-      {"cabinet", 0.8, 1.2, 0.4, 0.5, {0.68f, 0.66f, 0.60f}, {0.30f, 0.30f, 0.30f}, false,
+      {"cabinet",
+       0.8,
+       1.2,
+       0.4,
+       0.5,
+       {0.68f, 0.66f, 0.60f},
+       {0.30f, 0.30f, 0.30f},
+       false,
        {{0, 0, 0, 1, 0.9, 1, 0}, {0.1, 0.7, 0.98, 0.9, 0.75, 1.02, 1}}},
   };
   return items;
@@ -177,13 +330,15 @@ struct RoomGrid {
     blocked.assign(static_cast<size_t>(nx) * nz, 0);
   }
   Vec3 centerOf(int i, int k) const {
-    return {static_cast<float>(rect.x0 + (i + 0.5) * kCell), 0.f, static_cast<float>(rect.z0 + (k + 0.5) * kCell)};
+    return {static_cast<float>(rect.x0 + (i + 0.5) * kCell), 0.f,
+            static_cast<float>(rect.z0 + (k + 0.5) * kCell)};
   }
   void block(const Box& b, double inflate) {
     for (int k = 0; k < nz; ++k)
       for (int i = 0; i < nx; ++i) {
         const Vec3 c = centerOf(i, k);
-        if (c.x > b.lo.x - inflate && c.x < b.hi.x + inflate && c.z > b.lo.z - inflate && c.z < b.hi.z + inflate)
+        if (c.x > b.lo.x - inflate && c.x < b.hi.x + inflate && c.z > b.lo.z - inflate &&
+            c.z < b.hi.z + inflate)
           blocked[static_cast<size_t>(k) * nx + i] = 1;
       }
   }
@@ -223,7 +378,7 @@ struct RoomGrid {
 
 const std::vector<std::string>& roomTypes() {
   static const std::vector<std::string> t = {"bedroom", "kitchen", "living_room", "bathroom",
-                                             "hallway", "office", "dining_room"};
+                                             "hallway", "office",  "dining_room"};
   return t;
 }
 
@@ -233,15 +388,20 @@ HouseGeneratorConfig HouseGeneratorConfig::fromConfig(const core::ConfigSection&
   c.min_rooms = s.getInt("min_rooms", c.min_rooms, Bounds::between(1, 12));
   c.max_rooms = s.getInt("max_rooms", c.max_rooms, Bounds::between(c.min_rooms, 12));
   c.room_area_min_m2 = s.getDouble("room_area_min_m2", c.room_area_min_m2, Bounds::between(6, 100));
-  c.room_area_max_m2 = s.getDouble("room_area_max_m2", c.room_area_max_m2, Bounds::between(c.room_area_min_m2, 200));
+  c.room_area_max_m2 =
+      s.getDouble("room_area_max_m2", c.room_area_max_m2, Bounds::between(c.room_area_min_m2, 200));
   c.door_width_m = s.getDouble("door_width_m", c.door_width_m, Bounds::between(0.6, 2.0));
-  c.min_room_side_m = s.getDouble("min_room_side_m", c.min_room_side_m, Bounds::between(c.door_width_m + 1.0, 10));
+  c.min_room_side_m =
+      s.getDouble("min_room_side_m", c.min_room_side_m, Bounds::between(c.door_width_m + 1.0, 10));
   c.wall_height_m = s.getDouble("wall_height_m", c.wall_height_m, {1.5, 5.0, true});
   c.wall_thickness_m = s.getDouble("wall_thickness_m", c.wall_thickness_m, {0.0, 0.5, true});
-  c.extra_door_probability = s.getDouble("extra_door_probability", c.extra_door_probability, Bounds::between(0, 1));
+  c.extra_door_probability =
+      s.getDouble("extra_door_probability", c.extra_door_probability, Bounds::between(0, 1));
   c.furniture_min = s.getInt("furniture_min", c.furniture_min, Bounds::between(0, 12));
-  c.furniture_max = s.getInt("furniture_max", c.furniture_max, Bounds::between(c.furniture_min, 12));
-  c.min_free_fraction = s.getDouble("min_free_fraction", c.min_free_fraction, Bounds::between(0, 0.9));
+  c.furniture_max =
+      s.getInt("furniture_max", c.furniture_max, Bounds::between(c.furniture_min, 12));
+  c.min_free_fraction =
+      s.getDouble("min_free_fraction", c.min_free_fraction, Bounds::between(0, 0.9));
   c.clearance_m = s.getDouble("clearance_m", c.clearance_m, Bounds::between(0, 1));
   c.ceiling = s.getBool("ceiling", c.ceiling);
   return c;
@@ -263,7 +423,9 @@ struct Builder {
   std::vector<Split> splits;
   std::map<std::string, int> counters;
 
-  std::string nextName(const std::string& base) { return base + "_" + std::to_string(counters[base]++); }
+  std::string nextName(const std::string& base) {
+    return base + "_" + std::to_string(counters[base]++);
+  }
 
   void partition(int n_rooms) {
     const double area = n_rooms * uniform(rng, cfg.room_area_min_m2, cfg.room_area_max_m2);
@@ -285,7 +447,8 @@ struct Builder {
       // Split the largest room that still can be split.
       std::vector<size_t> order(rects.size());
       std::iota(order.begin(), order.end(), 0);
-      std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return rects[a].area() > rects[b].area(); });
+      std::sort(order.begin(), order.end(),
+                [&](size_t a, size_t b) { return rects[a].area() > rects[b].area(); });
       bool split = false;
       for (size_t idx : order) {
         const Rect r = rects[idx];
@@ -316,21 +479,31 @@ struct Builder {
   void assignTypes() {
     std::vector<size_t> by_area(rects.size());
     std::iota(by_area.begin(), by_area.end(), 0);
-    std::sort(by_area.begin(), by_area.end(), [&](size_t a, size_t b) { return rects[a].area() > rects[b].area(); });
+    std::sort(by_area.begin(), by_area.end(),
+              [&](size_t a, size_t b) { return rects[a].area() > rects[b].area(); });
     std::vector<std::string> types(rects.size());
-    std::vector<std::string> pool = {"kitchen", "bedroom", "office", "dining_room", "hallway", "bedroom", "office"};
+    std::vector<std::string> pool = {"kitchen", "bedroom", "office", "dining_room",
+                                     "hallway", "bedroom", "office"};
     std::shuffle(pool.begin() + 1, pool.end(), rng);  // a kitchen in every house with 3+ rooms
     for (size_t rank = 0; rank < by_area.size(); ++rank) {
       std::string t;
-      if (rank == 0) t = "living_room";
-      else if (rank == by_area.size() - 1 && by_area.size() >= 3) t = "bathroom";
-      else t = pool[(rank - 1) % pool.size()];
+      if (rank == 0)
+        t = "living_room";
+      else if (rank == by_area.size() - 1 && by_area.size() >= 3)
+        t = "bathroom";
+      else
+        t = pool[(rank - 1) % pool.size()];
       types[by_area[rank]] = t;
     }
     for (size_t i = 0; i < rects.size(); ++i) {
       const Rect& r = rects[i];
-      house.rooms.push_back({nextName(types[i]), types[i], static_cast<float>(r.x0), static_cast<float>(r.z0),
-                             static_cast<float>(r.x1), static_cast<float>(r.z1), {}});
+      house.rooms.push_back({nextName(types[i]),
+                             types[i],
+                             static_cast<float>(r.x0),
+                             static_cast<float>(r.z0),
+                             static_cast<float>(r.x1),
+                             static_cast<float>(r.z1),
+                             {}});
     }
   }
 
@@ -346,10 +519,12 @@ struct Builder {
     for (size_t i = 0; i < rects.size(); ++i)
       for (size_t j = i + 1; j < rects.size(); ++j) {
         const Rect &a = rects[i], &b = rects[j];
-        auto tryEdge = [&](bool vertical, double ca, double cb, double a0, double a1, double b0, double b1) {
+        auto tryEdge = [&](bool vertical, double ca, double cb, double a0, double a1, double b0,
+                           double b1) {
           if (std::abs(ca - cb) > 1e-6) return;
           const double from = std::max(a0, b0), to = std::min(a1, b1);
-          if (to - from >= need) out.push_back({static_cast<int>(i), static_cast<int>(j), vertical, ca, from, to});
+          if (to - from >= need)
+            out.push_back({static_cast<int>(i), static_cast<int>(j), vertical, ca, from, to});
         };
         tryEdge(true, a.x1, b.x0, a.z0, a.z1, b.z0, b.z1);
         tryEdge(true, b.x1, a.x0, a.z0, a.z1, b.z0, b.z1);
@@ -364,7 +539,9 @@ struct Builder {
     std::shuffle(adj.begin(), adj.end(), rng);
     std::vector<int> parent(rects.size());
     std::iota(parent.begin(), parent.end(), 0);
-    std::function<int(int)> find = [&](int x) { return parent[x] == x ? x : parent[x] = find(parent[x]); };
+    std::function<int(int)> find = [&](int x) {
+      return parent[x] == x ? x : parent[x] = find(parent[x]);
+    };
     for (const auto& e : adj) {
       const int ra = find(e.a), rb = find(e.b);
       const bool tree = ra != rb;
@@ -396,51 +573,72 @@ struct Builder {
     const int wood = static_cast<int>(scene.textures.size());
     scene.textures.push_back(woodTexture(rng));
     scene.textures.push_back(tileTexture(rng));
-    const float h = static_cast<float>(cfg.wall_height_m), t = static_cast<float>(cfg.wall_thickness_m) / 2;
+    const float h = static_cast<float>(cfg.wall_height_m),
+                t = static_cast<float>(cfg.wall_thickness_m) / 2;
     // Floors: one textured quad per room (1 m texture repeat), facing up.
     for (auto& room : house.rooms) {
       const bool tiled = room.type == "kitchen" || room.type == "bathroom";
       const int mat = material("floor_" + room.name, {1.f, 1.f, 1.f}, wood + (tiled ? 1 : 0));
-      const std::vector<Vec3> v = {{room.min_x, 0, room.min_z}, {room.max_x, 0, room.min_z},
-                                   {room.max_x, 0, room.max_z}, {room.min_x, 0, room.max_z}};
+      const std::vector<Vec3> v = {{room.min_x, 0, room.min_z},
+                                   {room.max_x, 0, room.min_z},
+                                   {room.max_x, 0, room.max_z},
+                                   {room.min_x, 0, room.max_z}};
       std::vector<std::array<float, 2>> uv;
       for (const auto& p : v) uv.push_back({p.x, p.z});
-      const int obj = scene.addObject({nextName("floor"), "floor", categoryIdOf("floor"), room.name}, v,
-                                      {{0, 2, 1}, {0, 3, 2}}, mat, uv);
+      const int obj =
+          scene.addObject({nextName("floor"), "floor", categoryIdOf("floor"), room.name}, v,
+                          {{0, 2, 1}, {0, 3, 2}}, mat, uv);
       house.objects.push_back({scene.objects[obj].name, "floor", room.name, v[0], v[2]});
     }
     // Walls: the outer boundary and every split line, cut open at doors.
     const int wall_mat = material("wall", jitter(rng, {0.86f, 0.84f, 0.78f}, 0.05));
-    const int wall_obj = scene.addObject({nextName("wall"), "wall", categoryIdOf("wall"), ""}, {}, {}, wall_mat);
+    const int wall_obj =
+        scene.addObject({nextName("wall"), "wall", categoryIdOf("wall"), ""}, {}, {}, wall_mat);
     auto wallSegment = [&](bool vertical, double coord, double from, double to) {
       std::vector<std::pair<double, double>> gaps;
       for (const auto& d : house.doors) {
         if (vertical == d.along_x) continue;
-        const double dc = vertical ? d.center.x : d.center.z, dp = vertical ? d.center.z : d.center.x;
-        if (std::abs(dc - coord) < 1e-5 && dp > from && dp < to) gaps.push_back({dp - d.width / 2, dp + d.width / 2});
+        const double dc = vertical ? d.center.x : d.center.z,
+                     dp = vertical ? d.center.z : d.center.x;
+        if (std::abs(dc - coord) < 1e-5 && dp > from && dp < to)
+          gaps.push_back({dp - d.width / 2, dp + d.width / 2});
       }
       std::sort(gaps.begin(), gaps.end());
       double cursor = from - (vertical ? 0 : t);
       auto emit = [&](double a, double b) {
         if (b - a < 1e-3) return;
-        const float c = static_cast<float>(coord), fa = static_cast<float>(a), fb = static_cast<float>(b);
-        if (vertical) scene.addBox(wall_obj, {c - t, 0, fa}, {c + t, h, fb}, wall_mat);
-        else scene.addBox(wall_obj, {fa, 0, c - t}, {fb, h, c + t}, wall_mat);
+        const float c = static_cast<float>(coord), fa = static_cast<float>(a),
+                    fb = static_cast<float>(b);
+        if (vertical)
+          scene.addBox(wall_obj, {c - t, 0, fa}, {c + t, h, fb}, wall_mat);
+        else
+          scene.addBox(wall_obj, {fa, 0, c - t}, {fb, h, c + t}, wall_mat);
       };
       for (const auto& g : gaps) emit(cursor, g.first), cursor = g.second;
       emit(cursor, to + (vertical ? 0 : t));
     };
-    const Rect& all = rects.empty() ? Rect{0, 0, 0, 0} : Rect{
-        std::min_element(rects.begin(), rects.end(), [](auto& a, auto& b) { return a.x0 < b.x0; })->x0,
-        std::min_element(rects.begin(), rects.end(), [](auto& a, auto& b) { return a.z0 < b.z0; })->z0,
-        std::max_element(rects.begin(), rects.end(), [](auto& a, auto& b) { return a.x1 < b.x1; })->x1,
-        std::max_element(rects.begin(), rects.end(), [](auto& a, auto& b) { return a.z1 < b.z1; })->z1};
+    const Rect& all = rects.empty()
+                          ? Rect{0, 0, 0, 0}
+                          : Rect{std::min_element(rects.begin(), rects.end(),
+                                                  [](auto& a, auto& b) { return a.x0 < b.x0; })
+                                     ->x0,
+                                 std::min_element(rects.begin(), rects.end(),
+                                                  [](auto& a, auto& b) { return a.z0 < b.z0; })
+                                     ->z0,
+                                 std::max_element(rects.begin(), rects.end(),
+                                                  [](auto& a, auto& b) { return a.x1 < b.x1; })
+                                     ->x1,
+                                 std::max_element(rects.begin(), rects.end(), [](auto& a, auto& b) {
+                                   return a.z1 < b.z1;
+                                 })->z1};
     wallSegment(true, all.x0, all.z0 - t, all.z1 + t);
     wallSegment(true, all.x1, all.z0 - t, all.z1 + t);
     wallSegment(false, all.z0, all.x0, all.x1);
     wallSegment(false, all.z1, all.x0, all.x1);
     for (const auto& s : splits) wallSegment(s.vertical, s.coord, s.from, s.to);
-    house.objects.push_back({scene.objects[wall_obj].name, "wall", "",
+    house.objects.push_back({scene.objects[wall_obj].name,
+                             "wall",
+                             "",
                              {static_cast<float>(all.x0) - t, 0, static_cast<float>(all.z0) - t},
                              {static_cast<float>(all.x1) + t, h, static_cast<float>(all.z1) + t}});
     if (cfg.ceiling) {
@@ -460,8 +658,12 @@ struct Builder {
     for (const auto& d : house.doors) {
       if (d.room_a != r && d.room_b != r) continue;
       const float half = d.width / 2 + 0.15f, depth = 1.1f;
-      if (d.along_x) zones.push_back({{d.center.x - half, 0, d.center.z - depth}, {d.center.x + half, 2, d.center.z + depth}});
-      else zones.push_back({{d.center.x - depth, 0, d.center.z - half}, {d.center.x + depth, 2, d.center.z + half}});
+      if (d.along_x)
+        zones.push_back({{d.center.x - half, 0, d.center.z - depth},
+                         {d.center.x + half, 2, d.center.z + depth}});
+      else
+        zones.push_back({{d.center.x - depth, 0, d.center.z - half},
+                         {d.center.x + depth, 2, d.center.z + half}});
     }
     return zones;
   }
@@ -486,26 +688,35 @@ struct Builder {
       // The cell a step inside the room from the door's centre.
       Vec3 p = d.center;
       const Rect& rr = rect;
-      if (d.along_x) p.z += (std::abs(d.center.z - rr.z0) < 1e-4 ? 1 : -1) * static_cast<float>(cfg.clearance_m + t + 0.15);
-      else p.x += (std::abs(d.center.x - rr.x0) < 1e-4 ? 1 : -1) * static_cast<float>(cfg.clearance_m + t + 0.15);
+      if (d.along_x)
+        p.z += (std::abs(d.center.z - rr.z0) < 1e-4 ? 1 : -1) *
+               static_cast<float>(cfg.clearance_m + t + 0.15);
+      else
+        p.x += (std::abs(d.center.x - rr.x0) < 1e-4 ? 1 : -1) *
+               static_cast<float>(cfg.clearance_m + t + 0.15);
       const int l = label[grid.cellOf(p)];
       if (l < 0 || (target >= 0 && l != target)) return false;
       target = l;
     }
     if (target < 0) {  // a room without doors (a one-room house): its largest component
       std::map<int, int> sizes;
-      for (int l : label) if (l >= 0) ++sizes[l];
+      for (int l : label)
+        if (l >= 0) ++sizes[l];
       if (sizes.empty()) return false;
-      target = std::max_element(sizes.begin(), sizes.end(), [](auto& a, auto& b) { return a.second < b.second; })->first;
+      target = std::max_element(sizes.begin(), sizes.end(), [](auto& a, auto& b) {
+                 return a.second < b.second;
+               })->first;
     }
     const size_t free = std::count(label.begin(), label.end(), target);
     if (free < cfg.min_free_fraction * label.size()) return false;
     if (anchor) {  // the free cell of the component nearest the room centre
-      const Vec3 c{static_cast<float>((rect.x0 + rect.x1) / 2), 0.f, static_cast<float>((rect.z0 + rect.z1) / 2)};
+      const Vec3 c{static_cast<float>((rect.x0 + rect.x1) / 2), 0.f,
+                   static_cast<float>((rect.z0 + rect.z1) / 2)};
       float best = 1e30f;
       for (size_t cell = 0; cell < label.size(); ++cell) {
         if (label[cell] != target) continue;
-        const Vec3 p = grid.centerOf(static_cast<int>(cell % grid.nx), static_cast<int>(cell / grid.nx));
+        const Vec3 p =
+            grid.centerOf(static_cast<int>(cell % grid.nx), static_cast<int>(cell / grid.nx));
         const float dd = (p - c).horizontalNorm();
         if (dd < best) best = dd, *anchor = p;
       }
@@ -514,8 +725,9 @@ struct Builder {
   }
 
   // Candidate placement of `it` in room r; parts as world boxes.
-  std::vector<Box> candidate(const CatalogueItem& it, const Rect& inner, double width, double depth) {
-    int side;                  // 0: wall at z0, 1: at z1, 2: at x0, 3: at x1, 4: centre
+  std::vector<Box> candidate(const CatalogueItem& it, const Rect& inner, double width,
+                             double depth) {
+    int side;  // 0: wall at z0, 1: at z1, 2: at x0, 3: at x1, 4: centre
     double along_lo, along_hi;
     if (it.center) {
       side = 4;
@@ -547,8 +759,12 @@ struct Builder {
         }
       }
       const float y0 = static_cast<float>(p.y0), y1 = static_cast<float>(p.y1);
-      if (along_x) boxes.push_back({{static_cast<float>(a0), y0, static_cast<float>(c0)}, {static_cast<float>(a1), y1, static_cast<float>(c1)}});
-      else boxes.push_back({{static_cast<float>(c0), y0, static_cast<float>(a0)}, {static_cast<float>(c1), y1, static_cast<float>(a1)}});
+      if (along_x)
+        boxes.push_back({{static_cast<float>(a0), y0, static_cast<float>(c0)},
+                         {static_cast<float>(a1), y1, static_cast<float>(c1)}});
+      else
+        boxes.push_back({{static_cast<float>(c0), y0, static_cast<float>(a0)},
+                         {static_cast<float>(c1), y1, static_cast<float>(a1)}});
     }
     (void)along_hi;
     return boxes;
@@ -562,10 +778,12 @@ struct Builder {
       const Rect inner{rects[r].x0 + t, rects[r].z0 + t, rects[r].x1 - t, rects[r].z1 - t};
       const RoomRecipe& recipe = recipes().at(room.type);
       std::vector<std::string> wanted = recipe.required;
-      const int extra = std::max(0, uniformInt(rng, cfg.furniture_min, cfg.furniture_max) - static_cast<int>(wanted.size()));
+      const int extra = std::max(0, uniformInt(rng, cfg.furniture_min, cfg.furniture_max) -
+                                        static_cast<int>(wanted.size()));
       std::vector<std::string> optional = recipe.optional;
       std::shuffle(optional.begin(), optional.end(), rng);
-      for (int i = 0; i < extra && i < static_cast<int>(optional.size()); ++i) wanted.push_back(optional[i]);
+      for (int i = 0; i < extra && i < static_cast<int>(optional.size()); ++i)
+        wanted.push_back(optional[i]);
       if (cfg.furniture_max == 0) wanted.clear();
 
       const auto zones = doorZones(static_cast<int>(r));
@@ -580,7 +798,8 @@ struct Builder {
           Box foot = parts[0];
           for (const auto& b : parts) {
             foot.lo = {std::min(foot.lo.x, b.lo.x), 0, std::min(foot.lo.z, b.lo.z)};
-            foot.hi = {std::max(foot.hi.x, b.hi.x), std::max(foot.hi.y, b.hi.y), std::max(foot.hi.z, b.hi.z)};
+            foot.hi = {std::max(foot.hi.x, b.hi.x), std::max(foot.hi.y, b.hi.y),
+                       std::max(foot.hi.z, b.hi.z)};
           }
           bool clash = false;
           for (const auto& f : footprints) clash = clash || overlaps2d(foot, f, 0.05f);
@@ -593,15 +812,19 @@ struct Builder {
           }
           const Rgb main = jitter(rng, it.colour, 0.08), accent = jitter(rng, it.accent, 0.06);
           const std::string name = nextName(category);
-          const int mat_main = material(name, main), mat_accent = material(name + "_accent", accent);
-          const int obj = scene.addObject({name, category, categoryIdOf(category), room.name}, {}, {}, mat_main);
+          const int mat_main = material(name, main),
+                    mat_accent = material(name + "_accent", accent);
+          const int obj = scene.addObject({name, category, categoryIdOf(category), room.name}, {},
+                                          {}, mat_main);
           for (size_t p = 0; p < parts.size(); ++p)
-            scene.addBox(obj, parts[p].lo, parts[p].hi, it.parts[p].colour == 0 ? mat_main : mat_accent);
+            scene.addBox(obj, parts[p].lo, parts[p].hi,
+                         it.parts[p].colour == 0 ? mat_main : mat_accent);
           house.objects.push_back({name, category, room.name, foot.lo, foot.hi});
           break;
         }
       }
-      Vec3 anchor{static_cast<float>((inner.x0 + inner.x1) / 2), 0.f, static_cast<float>((inner.z0 + inner.z1) / 2)};
+      Vec3 anchor{static_cast<float>((inner.x0 + inner.x1) / 2), 0.f,
+                  static_cast<float>((inner.z0 + inner.z1) / 2)};
       walkable(static_cast<int>(r), footprints, &anchor);
       room.navigable_point = anchor;
     }
@@ -629,14 +852,22 @@ std::string House::sidecarJson() const {
   j["up_axis"] = "y";
   auto vec = [](const Vec3& v) { return nlohmann::json::array({v.x, v.y, v.z}); };
   for (const auto& r : rooms)
-    j["rooms"].push_back({{"name", r.name}, {"type", r.type}, {"min", {r.min_x, r.min_z}},
-                          {"max", {r.max_x, r.max_z}}, {"navigable_point", vec(r.navigable_point)}});
+    j["rooms"].push_back({{"name", r.name},
+                          {"type", r.type},
+                          {"min", {r.min_x, r.min_z}},
+                          {"max", {r.max_x, r.max_z}},
+                          {"navigable_point", vec(r.navigable_point)}});
   for (const auto& d : doors)
-    j["doors"].push_back({{"rooms", {rooms[d.room_a].name, rooms[d.room_b].name}}, {"center", vec(d.center)},
-                          {"width", d.width}, {"wall_along_x", d.along_x}});
+    j["doors"].push_back({{"rooms", {rooms[d.room_a].name, rooms[d.room_b].name}},
+                          {"center", vec(d.center)},
+                          {"width", d.width},
+                          {"wall_along_x", d.along_x}});
   for (const auto& o : objects)
-    j["objects"].push_back({{"name", o.name}, {"category", o.category}, {"room", o.room},
-                            {"min", vec(o.min)}, {"max", vec(o.max)}});
+    j["objects"].push_back({{"name", o.name},
+                            {"category", o.category},
+                            {"room", o.room},
+                            {"min", vec(o.min)},
+                            {"max", vec(o.max)}});
   return j.dump(2) + "\n";
 }
 

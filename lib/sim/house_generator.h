@@ -26,20 +26,20 @@ class ConfigSection;
 namespace smartway::sim {
 
 struct HouseGeneratorConfig {
-  int min_rooms = 3;                ///< [1, 12]
-  int max_rooms = 8;                ///< [min_rooms, 12]
-  double room_area_min_m2 = 12.0;   ///< average room area drawn in [min, max], m^2
+  int min_rooms = 3;               ///< [1, 12]
+  int max_rooms = 8;               ///< [min_rooms, 12]
+  double room_area_min_m2 = 12.0;  ///< average room area drawn in [min, max], m^2
   double room_area_max_m2 = 20.0;
-  double min_room_side_m = 2.8;     ///< no room narrower than this, metres, >= door_width + 1
-  double wall_height_m = 2.6;       ///< metres, (agent height, 5]
-  double wall_thickness_m = 0.1;    ///< metres, (0, 0.5]
-  double door_width_m = 1.0;        ///< clear doorway width, metres, [0.6, 2]
+  double min_room_side_m = 2.8;         ///< no room narrower than this, metres, >= door_width + 1
+  double wall_height_m = 2.6;           ///< metres, (agent height, 5]
+  double wall_thickness_m = 0.1;        ///< metres, (0, 0.5]
+  double door_width_m = 1.0;            ///< clear doorway width, metres, [0.6, 2]
   double extra_door_probability = 0.3;  ///< chance of a door on an adjacency beyond the tree
-  int furniture_min = 3;            ///< pieces attempted per room, [0, 12]
+  int furniture_min = 3;                ///< pieces attempted per room, [0, 12]
   int furniture_max = 6;
-  double min_free_fraction = 0.4;   ///< share of a room's floor left free of furniture, [0, 0.9]
-  double clearance_m = 0.2;         ///< obstacle inflation for the walkability check, metres
-  bool ceiling = true;              ///< close the house with a downward-facing ceiling
+  double min_free_fraction = 0.4;  ///< share of a room's floor left free of furniture, [0, 0.9]
+  double clearance_m = 0.2;        ///< obstacle inflation for the walkability check, metres
+  bool ceiling = true;             ///< close the house with a downward-facing ceiling
 
   static HouseGeneratorConfig fromConfig(const core::ConfigSection& section);
 };
@@ -53,8 +53,8 @@ struct HouseRoom {
 
 struct HouseDoor {
   int room_a, room_b;
-  Vec3 center;     ///< on the floor, in the wall
-  bool along_x;    ///< the wall runs along x (the door is crossed moving in z)
+  Vec3 center;   ///< on the floor, in the wall
+  bool along_x;  ///< the wall runs along x (the door is crossed moving in z)
   float width;
 };
 

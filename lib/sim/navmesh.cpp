@@ -26,9 +26,9 @@ namespace fs = std::filesystem;
 using core::InputError;
 
 namespace {
-constexpr unsigned short kWalkFlag = 1;   // habitat: 1 = walkable
+constexpr unsigned short kWalkFlag = 1;  // habitat: 1 = walkable
 constexpr int kMaxPath = 2048;
-constexpr int kMaxVisited = 256;          // engines.md: smaller buffers corrupt the last entry
+constexpr int kMaxVisited = 256;  // engines.md: smaller buffers corrupt the last entry
 constexpr char kMagic[4] = {'S', 'W', 'N', 'M'};
 constexpr uint32_t kCacheVersion = 1;
 
@@ -62,36 +62,43 @@ std::string tileDataProblem(const unsigned char* data, size_t size) {
   if (size < sizeof(dtMeshHeader)) return "shorter than a tile header";
   dtMeshHeader h;
   std::memcpy(&h, data, sizeof h);
-  if (h.magic != DT_NAVMESH_MAGIC || h.version != DT_NAVMESH_VERSION) return "not Detour tile data of version " + std::to_string(DT_NAVMESH_VERSION);
-  if (h.x != 0 || h.y != 0 || h.layer != 0 || h.offMeshConCount != 0) return "not a single tile without off-mesh links";
-  for (const int count : {h.polyCount, h.vertCount, h.maxLinkCount, h.detailMeshCount, h.detailVertCount, h.detailTriCount, h.bvNodeCount})
+  if (h.magic != DT_NAVMESH_MAGIC || h.version != DT_NAVMESH_VERSION)
+    return "not Detour tile data of version " + std::to_string(DT_NAVMESH_VERSION);
+  if (h.x != 0 || h.y != 0 || h.layer != 0 || h.offMeshConCount != 0)
+    return "not a single tile without off-mesh links";
+  for (const int count : {h.polyCount, h.vertCount, h.maxLinkCount, h.detailMeshCount,
+                          h.detailVertCount, h.detailTriCount, h.bvNodeCount})
     if (count < 0) return "a negative count";
-  if (h.polyCount == 0 || h.detailMeshCount != h.polyCount) return "polygon and detail mesh counts disagree";
+  if (h.polyCount == 0 || h.detailMeshCount != h.polyCount)
+    return "polygon and detail mesh counts disagree";
   const auto align4 = [](uint64_t n) { return (n + 3) & ~uint64_t(3); };
-  const uint64_t offsets[] = {
-      align4(sizeof(dtMeshHeader)),
-      align4(sizeof(float) * 3 * uint64_t(h.vertCount)),
-      align4(sizeof(dtPoly) * uint64_t(h.polyCount)),
-      align4(sizeof(dtLink) * uint64_t(h.maxLinkCount)),
-      align4(sizeof(dtPolyDetail) * uint64_t(h.detailMeshCount)),
-      align4(sizeof(float) * 3 * uint64_t(h.detailVertCount)),
-      align4(4 * uint64_t(h.detailTriCount)),
-      align4(sizeof(dtBVNode) * uint64_t(h.bvNodeCount))};
+  const uint64_t offsets[] = {align4(sizeof(dtMeshHeader)),
+                              align4(sizeof(float) * 3 * uint64_t(h.vertCount)),
+                              align4(sizeof(dtPoly) * uint64_t(h.polyCount)),
+                              align4(sizeof(dtLink) * uint64_t(h.maxLinkCount)),
+                              align4(sizeof(dtPolyDetail) * uint64_t(h.detailMeshCount)),
+                              align4(sizeof(float) * 3 * uint64_t(h.detailVertCount)),
+                              align4(4 * uint64_t(h.detailTriCount)),
+                              align4(sizeof(dtBVNode) * uint64_t(h.bvNodeCount))};
   uint64_t at[8], total = 0;
   for (int k = 0; k < 8; ++k) at[k] = total, total += offsets[k];
-  if (total != size) return "its counts describe " + std::to_string(total) + " bytes, the file holds " + std::to_string(size);
+  if (total != size)
+    return "its counts describe " + std::to_string(total) + " bytes, the file holds " +
+           std::to_string(size);
   // Coordinates inside the tile's bounds (within 1 m), and those within 1000 km: Detour's
   // closest-edge search starts at FLT_MAX and dereferences a null edge when every distance is
   // infinite or NaN (found by the navmesh fuzzer).
   for (int axis = 0; axis < 3; ++axis)
-    if (!(std::fabs(h.bmin[axis]) <= 1e6f && std::fabs(h.bmax[axis]) <= 1e6f && h.bmin[axis] <= h.bmax[axis]))
+    if (!(std::fabs(h.bmin[axis]) <= 1e6f && std::fabs(h.bmax[axis]) <= 1e6f &&
+          h.bmin[axis] <= h.bmax[axis]))
       return "tile bounds that are not finite, ordered and within 1000 km";
   for (const int section : {1, 5}) {  // vertices, detail vertices
     const uint64_t count = section == 1 ? h.vertCount : h.detailVertCount;
     for (uint64_t k = 0; k < 3 * count; ++k) {
       float v;
       std::memcpy(&v, data + at[section] + 4 * k, 4);
-      if (!(v >= h.bmin[k % 3] - 1.0f && v <= h.bmax[k % 3] + 1.0f)) return "a vertex outside the tile's bounds";
+      if (!(v >= h.bmin[k % 3] - 1.0f && v <= h.bmax[k % 3] + 1.0f))
+        return "a vertex outside the tile's bounds";
     }
   }
   const auto* polys = reinterpret_cast<const dtPoly*>(data + at[2]);
@@ -106,7 +113,8 @@ std::string tileDataProblem(const unsigned char* data, size_t size) {
     const dtPoly poly = polyAt(i);
     dtPolyDetail detail;
     std::memcpy(&detail, details + i, sizeof detail);
-    if (poly.vertCount < 3 || poly.vertCount > DT_VERTS_PER_POLYGON || poly.getType() != DT_POLYTYPE_GROUND)
+    if (poly.vertCount < 3 || poly.vertCount > DT_VERTS_PER_POLYGON ||
+        poly.getType() != DT_POLYTYPE_GROUND)
       return "polygon " + std::to_string(i) + " is not a ground polygon of 3 to 6 vertices";
     for (int j = 0; j < poly.vertCount; ++j) {
       const bool external = poly.neis[j] & DT_EXT_LINK;
@@ -124,7 +132,8 @@ std::string tileDataProblem(const unsigned char* data, size_t size) {
       const unsigned char* tri = tris + 4 * (uint64_t(detail.triBase) + t);
       for (int k = 0; k < 3; ++k) {
         if (tri[k] >= poly.vertCount + detail.vertCount || tri[k] == tri[(k + 1) % 3])
-          return "detail triangle of polygon " + std::to_string(i) + " names a vertex that is not there, or one twice";
+          return "detail triangle of polygon " + std::to_string(i) +
+                 " names a vertex that is not there, or one twice";
         boundary = boundary || (dtGetDetailTriEdgeFlags(tri[3], k) & DT_DETAIL_EDGE_BOUNDARY);
       }
     }
@@ -143,25 +152,32 @@ std::string tileDataProblem(const unsigned char* data, size_t size) {
     const int n = poly.vertCount;
     bool left = false, right = false;
     for (int j = 0; j < n; ++j) {
-      const unsigned short a = poly.verts[j], b = poly.verts[(j + 1) % n], c = poly.verts[(j + 2) % n];
-      const double turn = (xz(b, 0) - xz(a, 0)) * (xz(c, 2) - xz(b, 2)) - (xz(b, 2) - xz(a, 2)) * (xz(c, 0) - xz(b, 0));
+      const unsigned short a = poly.verts[j], b = poly.verts[(j + 1) % n],
+                           c = poly.verts[(j + 2) % n];
+      const double turn = (xz(b, 0) - xz(a, 0)) * (xz(c, 2) - xz(b, 2)) -
+                          (xz(b, 2) - xz(a, 2)) * (xz(c, 0) - xz(b, 0));
       left = left || turn > 0, right = right || turn < 0;
       if (poly.neis[j] == 0 || (poly.neis[j] & DT_EXT_LINK)) continue;
       const int k = poly.neis[j] - 1;
       const dtPoly other = polyAt(k);
       bool back = false;
       for (int m = 0; m < other.vertCount && !back && k != i; ++m)
-        back = other.neis[m] == i + 1 && other.verts[m] == b && other.verts[(m + 1) % other.vertCount] == a;
-      if (!back) return "polygon " + std::to_string(i) + "'s neighbour " + std::to_string(k) + " does not share that edge back";
+        back = other.neis[m] == i + 1 && other.verts[m] == b &&
+               other.verts[(m + 1) % other.vertCount] == a;
+      if (!back)
+        return "polygon " + std::to_string(i) + "'s neighbour " + std::to_string(k) +
+               " does not share that edge back";
     }
     if (left && right) return "polygon " + std::to_string(i) + " is not convex";
   }
   const auto* nodes = reinterpret_cast<const dtBVNode*>(data + at[7]);
   for (int n = 0; n < h.bvNodeCount; ++n) {
     int index;
-    std::memcpy(&index, reinterpret_cast<const unsigned char*>(nodes + n) + offsetof(dtBVNode, i), sizeof index);
+    std::memcpy(&index, reinterpret_cast<const unsigned char*>(nodes + n) + offsetof(dtBVNode, i),
+                sizeof index);
     // A leaf names a polygon; an inner node's escape index skips its subtree.
-    if (index >= h.polyCount || (index < 0 && (index == std::numeric_limits<int>::min() || n + int64_t(-index) > h.bvNodeCount)))
+    if (index >= h.polyCount || (index < 0 && (index == std::numeric_limits<int>::min() ||
+                                               n + int64_t(-index) > h.bvNodeCount)))
       return "bounding-volume node " + std::to_string(n) + " points outside the tree";
   }
   return "";
@@ -169,10 +185,12 @@ std::string tileDataProblem(const unsigned char* data, size_t size) {
 
 // Detour's status word as words: the failure and its detail bits.
 std::string statusText(dtStatus status) {
-  std::string out = dtStatusFailed(status) ? "failure" : dtStatusInProgress(status) ? "in progress" : "success";
+  std::string out = dtStatusFailed(status)       ? "failure"
+                    : dtStatusInProgress(status) ? "in progress"
+                                                 : "success";
   const std::pair<unsigned int, const char*> details[] = {
-      {DT_WRONG_MAGIC, "wrong magic"},       {DT_WRONG_VERSION, "wrong version"},
-      {DT_OUT_OF_MEMORY, "out of memory"},   {DT_INVALID_PARAM, "invalid parameter"},
+      {DT_WRONG_MAGIC, "wrong magic"},           {DT_WRONG_VERSION, "wrong version"},
+      {DT_OUT_OF_MEMORY, "out of memory"},       {DT_INVALID_PARAM, "invalid parameter"},
       {DT_BUFFER_TOO_SMALL, "buffer too small"}, {DT_OUT_OF_NODES, "out of nodes"},
       {DT_PARTIAL_RESULT, "partial result"}};
   for (const auto& [bit, name] : details)
@@ -248,7 +266,9 @@ template <typename T, void (*Free)(T*)>
 struct Owned {
   T* p;
   explicit Owned(T* ptr) : p(ptr) {}
-  ~Owned() { if (p) Free(p); }
+  ~Owned() {
+    if (p) Free(p);
+  }
   T* operator->() { return p; }
   T& operator*() { return *p; }
 };
@@ -268,26 +288,29 @@ NavMeshConfig NavMeshConfig::fromConfig(const core::ConfigSection& s) {
   c.agent_height = s.getDouble("agent_height", c.agent_height, Bounds::positive());
   c.agent_radius = s.getDouble("agent_radius", c.agent_radius, Bounds::between(0, 2));
   c.agent_max_climb = s.getDouble("agent_max_climb", c.agent_max_climb, Bounds::between(0, 2));
-  c.agent_max_slope_deg = s.getDouble("agent_max_slope_deg", c.agent_max_slope_deg, Bounds::between(0, 89.9));
+  c.agent_max_slope_deg =
+      s.getDouble("agent_max_slope_deg", c.agent_max_slope_deg, Bounds::between(0, 89.9));
   c.region_min_size = s.getDouble("region_min_size", c.region_min_size, Bounds::atLeast(0));
   c.region_merge_size = s.getDouble("region_merge_size", c.region_merge_size, Bounds::atLeast(0));
   c.edge_max_len = s.getDouble("edge_max_len", c.edge_max_len, Bounds::atLeast(0));
   c.edge_max_error = s.getDouble("edge_max_error", c.edge_max_error, Bounds::atLeast(0));
   c.verts_per_poly = s.getInt("verts_per_poly", c.verts_per_poly, Bounds::between(3, 6));
-  c.detail_sample_dist = s.getDouble("detail_sample_dist", c.detail_sample_dist, Bounds::atLeast(0));
-  c.detail_sample_max_error = s.getDouble("detail_sample_max_error", c.detail_sample_max_error, Bounds::atLeast(0));
+  c.detail_sample_dist =
+      s.getDouble("detail_sample_dist", c.detail_sample_dist, Bounds::atLeast(0));
+  c.detail_sample_max_error =
+      s.getDouble("detail_sample_max_error", c.detail_sample_max_error, Bounds::atLeast(0));
   return c;
 }
 
 struct NavMesh::Impl {
   NavMeshConfig config;
   dtNavMesh* mesh = nullptr;
-  mutable QueryPool queries;  // one Detour query per concurrent caller
-  dtQueryFilter filter;       // read-only after init: shared by all queries
-  std::vector<int> island_of_poly;   // by polygon index in the single tile
+  mutable QueryPool queries;        // one Detour query per concurrent caller
+  dtQueryFilter filter;             // read-only after init: shared by all queries
+  std::vector<int> island_of_poly;  // by polygon index in the single tile
   std::vector<double> island_area;
   int main_island = -1;
-  Vec3 extents{1.0f, 2.0f, 1.0f};    // snap half extents, metres
+  Vec3 extents{1.0f, 2.0f, 1.0f};  // snap half extents, metres
 
   ~Impl() {
     queries.clear();  // the queries point into the mesh: free them first
@@ -338,7 +361,8 @@ struct NavMesh::Impl {
         for (int k = 2; k < poly.vertCount; ++k) {
           const float* a = &t->verts[poly.verts[k - 1] * 3];
           const float* b = &t->verts[poly.verts[k] * 3];
-          island_area[id] += std::abs((a[0] - v0[0]) * (b[2] - v0[2]) - (b[0] - v0[0]) * (a[2] - v0[2])) / 2.0;
+          island_area[id] +=
+              std::abs((a[0] - v0[0]) * (b[2] - v0[2]) - (b[0] - v0[0]) * (a[2] - v0[2])) / 2.0;
         }
         for (unsigned int l = poly.firstLink; l != DT_NULL_LINK; l = t->links[l].next) {
           const dtPolyRef nref = t->links[l].ref;
@@ -351,15 +375,19 @@ struct NavMesh::Impl {
         }
       }
     }
-    main_island = island_area.empty() ? -1
-        : static_cast<int>(std::max_element(island_area.begin(), island_area.end()) - island_area.begin());
+    main_island = island_area.empty()
+                      ? -1
+                      : static_cast<int>(std::max_element(island_area.begin(), island_area.end()) -
+                                         island_area.begin());
   }
 
   // Nearest polygon and point; ref 0 on a miss (Detour returns success with ref 0).
   dtPolyRef nearest(const Query& query, const Vec3& p, Vec3* out, const Vec3& half) const {
     dtPolyRef ref = 0;
     float nearest_pt[3];
-    if (dtStatusFailed(query->findNearestPoly(ptr(p), ptr(half), &filter, &ref, nearest_pt)) || !ref) return 0;
+    if (dtStatusFailed(query->findNearestPoly(ptr(p), ptr(half), &filter, &ref, nearest_pt)) ||
+        !ref)
+      return 0;
     if (out) *out = vec(nearest_pt);
     return ref;
   }
@@ -387,7 +415,8 @@ NavMesh NavMesh::build(const Scene& scene, const NavMeshConfig& c) {
   std::vector<int> tris;
   tris.reserve(scene.triangles.size() * 3);
   for (const auto& t : scene.triangles) tris.insert(tris.end(), {int(t[0]), int(t[1]), int(t[2])});
-  const int nv = static_cast<int>(scene.vertices.size()), nt = static_cast<int>(scene.triangles.size());
+  const int nv = static_cast<int>(scene.vertices.size()),
+            nt = static_cast<int>(scene.triangles.size());
 
   // Recast wants voxels where the config has metres (engines.md).
   rcConfig cfg{};
@@ -402,7 +431,8 @@ NavMesh NavMesh::build(const Scene& scene, const NavMeshConfig& c) {
   cfg.minRegionArea = static_cast<int>(c.region_min_size * c.region_min_size);
   cfg.mergeRegionArea = static_cast<int>(c.region_merge_size * c.region_merge_size);
   cfg.maxVertsPerPoly = c.verts_per_poly;
-  cfg.detailSampleDist = c.detail_sample_dist < 0.9 ? 0.f : static_cast<float>(c.cell_size * c.detail_sample_dist);
+  cfg.detailSampleDist =
+      c.detail_sample_dist < 0.9 ? 0.f : static_cast<float>(c.cell_size * c.detail_sample_dist);
   cfg.detailSampleMaxError = static_cast<float>(c.cell_height * c.detail_sample_max_error);
   rcCalcBounds(verts.data(), nv, cfg.bmin, cfg.bmax);
   rcCalcGridSize(cfg.bmin, cfg.bmax, cfg.cs, &cfg.width, &cfg.height);
@@ -411,8 +441,10 @@ NavMesh NavMesh::build(const Scene& scene, const NavMeshConfig& c) {
   if (!rcCreateHeightfield(&ctx, *solid, cfg.width, cfg.height, cfg.bmin, cfg.bmax, cfg.cs, cfg.ch))
     throw core::EnvironmentError("recast: cannot create the heightfield: " + ctx.errors());
   std::vector<unsigned char> areas(nt, 0);  // zeroed: rcMarkWalkableTriangles only sets
-  rcMarkWalkableTriangles(&ctx, cfg.walkableSlopeAngle, verts.data(), nv, tris.data(), nt, areas.data());
-  if (!rcRasterizeTriangles(&ctx, verts.data(), nv, tris.data(), areas.data(), nt, *solid, cfg.walkableClimb))
+  rcMarkWalkableTriangles(&ctx, cfg.walkableSlopeAngle, verts.data(), nv, tris.data(), nt,
+                          areas.data());
+  if (!rcRasterizeTriangles(&ctx, verts.data(), nv, tris.data(), areas.data(), nt, *solid,
+                            cfg.walkableClimb))
     throw core::EnvironmentError("recast: rasterisation failed: " + ctx.errors());
   rcFilterLowHangingWalkableObstacles(&ctx, cfg.walkableClimb, *solid);
   rcFilterLedgeSpans(&ctx, cfg.walkableHeight, cfg.walkableClimb, *solid);
@@ -421,8 +453,10 @@ NavMesh NavMesh::build(const Scene& scene, const NavMeshConfig& c) {
   Owned<rcCompactHeightfield, rcFreeCompactHeightfield> chf(rcAllocCompactHeightfield());
   if (!rcBuildCompactHeightfield(&ctx, cfg.walkableHeight, cfg.walkableClimb, *solid, *chf))
     throw core::EnvironmentError("recast: cannot build the compact heightfield: " + ctx.errors());
-  if (!rcErodeWalkableArea(&ctx, cfg.walkableRadius, *chf)) throw core::EnvironmentError("recast: erosion failed: " + ctx.errors());
-  if (!rcBuildDistanceField(&ctx, *chf)) throw core::EnvironmentError("recast: distance field failed: " + ctx.errors());
+  if (!rcErodeWalkableArea(&ctx, cfg.walkableRadius, *chf))
+    throw core::EnvironmentError("recast: erosion failed: " + ctx.errors());
+  if (!rcBuildDistanceField(&ctx, *chf))
+    throw core::EnvironmentError("recast: distance field failed: " + ctx.errors());
   if (!rcBuildRegions(&ctx, *chf, 0, cfg.minRegionArea, cfg.mergeRegionArea))
     throw core::EnvironmentError("recast: region building failed: " + ctx.errors());
   Owned<rcContourSet, rcFreeContourSet> cset(rcAllocContourSet());
@@ -435,7 +469,8 @@ NavMesh NavMesh::build(const Scene& scene, const NavMeshConfig& c) {
     throw InputError("navmesh: the scene has no navigable area (no walkable surface with " +
                      std::to_string(c.agent_height) + " m clearance)");
   Owned<rcPolyMeshDetail, rcFreePolyMeshDetail> dmesh(rcAllocPolyMeshDetail());
-  if (!rcBuildPolyMeshDetail(&ctx, *pmesh, *chf, cfg.detailSampleDist, cfg.detailSampleMaxError, *dmesh))
+  if (!rcBuildPolyMeshDetail(&ctx, *pmesh, *chf, cfg.detailSampleDist, cfg.detailSampleMaxError,
+                             *dmesh))
     throw core::EnvironmentError("recast: detail mesh building failed: " + ctx.errors());
   // rcBuildPolyMesh leaves flags 0, which Detour's filters never include.
   for (int i = 0; i < pmesh->npolys; ++i) {
@@ -468,7 +503,9 @@ NavMesh NavMesh::build(const Scene& scene, const NavMeshConfig& c) {
   unsigned char* data = nullptr;
   int size = 0;
   if (!dtCreateNavMeshData(&params, &data, &size))
-    throw core::EnvironmentError("detour: cannot create navmesh data (dtCreateNavMeshData returned false: too many vertices or polygons for one tile?)");
+    throw core::EnvironmentError(
+        "detour: cannot create navmesh data (dtCreateNavMeshData returned false: too many vertices "
+        "or polygons for one tile?)");
 
   auto impl = std::make_unique<Impl>();
   impl->config = c;
@@ -479,9 +516,18 @@ NavMesh NavMesh::build(const Scene& scene, const NavMeshConfig& c) {
 // Cache layout: magic "SWNM", version, the NavMeshConfig fields, data size, Detour tile data.
 namespace {
 std::vector<double> configFields(const NavMeshConfig& c) {
-  return {c.cell_size, c.cell_height, c.agent_height, c.agent_radius, c.agent_max_climb,
-          c.agent_max_slope_deg, c.region_min_size, c.region_merge_size, c.edge_max_len,
-          c.edge_max_error, static_cast<double>(c.verts_per_poly), c.detail_sample_dist,
+  return {c.cell_size,
+          c.cell_height,
+          c.agent_height,
+          c.agent_radius,
+          c.agent_max_climb,
+          c.agent_max_slope_deg,
+          c.region_min_size,
+          c.region_merge_size,
+          c.edge_max_len,
+          c.edge_max_error,
+          static_cast<double>(c.verts_per_poly),
+          c.detail_sample_dist,
           c.detail_sample_max_error};
 }
 }  // namespace
@@ -502,7 +548,9 @@ void NavMesh::save(const fs::path& path) const {
 
 NavMesh NavMesh::load(const fs::path& path) {
   const std::string bytes = core::readFile(path);
-  auto fail = [&](const std::string& why) { return InputError("corrupt navmesh cache " + path.string() + ": " + why); };
+  auto fail = [&](const std::string& why) {
+    return InputError("corrupt navmesh cache " + path.string() + ": " + why);
+  };
   size_t pos = 0;
   auto take = [&](void* dst, size_t n) {
     if (pos + n > bytes.size()) throw fail("truncated");
@@ -514,7 +562,9 @@ NavMesh NavMesh::load(const fs::path& path) {
   if (std::memcmp(magic, kMagic, 4) != 0) throw fail("not a SmartWay navmesh file");
   uint32_t version = 0, nfields = 0, size = 0;
   take(&version, 4);
-  if (version != kCacheVersion) throw fail("cache version " + std::to_string(version) + " is not " + std::to_string(kCacheVersion));
+  if (version != kCacheVersion)
+    throw fail("cache version " + std::to_string(version) + " is not " +
+               std::to_string(kCacheVersion));
   take(&nfields, 4);
   if (nfields != configFields({}).size()) throw fail("unexpected config block");
   std::vector<double> f(nfields);
@@ -525,8 +575,11 @@ NavMesh NavMesh::load(const fs::path& path) {
   // within what NavMeshConfig allows.
   for (const double v : f)
     if (!(v >= 0 && v <= 1e6)) throw fail("a build setting that is not a number from 0 to 1e6");
-  if (f[10] != std::floor(f[10]) || f[10] < 3 || f[10] > 6) throw fail("verts_per_poly is not 3 to 6");
-  if (const std::string problem = tileDataProblem(reinterpret_cast<const unsigned char*>(bytes.data()) + pos, size); !problem.empty())
+  if (f[10] != std::floor(f[10]) || f[10] < 3 || f[10] > 6)
+    throw fail("verts_per_poly is not 3 to 6");
+  if (const std::string problem =
+          tileDataProblem(reinterpret_cast<const unsigned char*>(bytes.data()) + pos, size);
+      !problem.empty())
     throw fail("its Detour tile: " + problem);
   auto* data = static_cast<unsigned char*>(dtAlloc(size, DT_ALLOC_PERM));
   std::memcpy(data, bytes.data() + pos, size);
@@ -535,7 +588,8 @@ NavMesh NavMesh::load(const fs::path& path) {
   c.cell_size = f[0], c.cell_height = f[1], c.agent_height = f[2], c.agent_radius = f[3];
   c.agent_max_climb = f[4], c.agent_max_slope_deg = f[5], c.region_min_size = f[6];
   c.region_merge_size = f[7], c.edge_max_len = f[8], c.edge_max_error = f[9];
-  c.verts_per_poly = static_cast<int>(f[10]), c.detail_sample_dist = f[11], c.detail_sample_max_error = f[12];
+  c.verts_per_poly = static_cast<int>(f[10]), c.detail_sample_dist = f[11],
+  c.detail_sample_max_error = f[12];
   try {
     impl->init(data, static_cast<int>(size));
   } catch (const InputError&) {
@@ -551,7 +605,8 @@ int NavMesh::mainIsland() const { return impl_->main_island; }
 Vec3 NavMesh::snapHalfExtents() const { return impl_->extents; }
 
 double NavMesh::area(bool main_island_only) const {
-  if (main_island_only) return impl_->main_island < 0 ? 0.0 : impl_->island_area[impl_->main_island];
+  if (main_island_only)
+    return impl_->main_island < 0 ? 0.0 : impl_->island_area[impl_->main_island];
   double total = 0;
   for (double a : impl_->island_area) total += a;
   return total;
@@ -574,7 +629,8 @@ std::optional<Vec3> NavMesh::snap(const Vec3& point) const {
 bool NavMesh::isNavigable(const Vec3& point, double max_y_delta) const {
   const Query query = impl_->queries.lend();
   Vec3 out;
-  const dtPolyRef ref = impl_->nearest(query, point, &out, {0.05f, static_cast<float>(max_y_delta), 0.05f});
+  const dtPolyRef ref =
+      impl_->nearest(query, point, &out, {0.05f, static_cast<float>(max_y_delta), 0.05f});
   if (!ref) return false;
   return (out - point).horizontalNorm() < 0.01f && std::abs(out.y - point.y) <= max_y_delta;
 }
@@ -610,18 +666,21 @@ Vec3 NavMesh::randomPoint(std::mt19937_64& rng, int island) const {
 std::vector<Vec3> NavMesh::shortestPath(const Vec3& a, const Vec3& b) const {
   const Query query = impl_->queries.lend();
   Vec3 sa, sb;
-  const dtPolyRef ra = impl_->nearest(query, a, &sa, impl_->extents), rb = impl_->nearest(query, b, &sb, impl_->extents);
+  const dtPolyRef ra = impl_->nearest(query, a, &sa, impl_->extents),
+                  rb = impl_->nearest(query, b, &sb, impl_->extents);
   if (!ra || !rb) return {};
-  if (impl_->island_of_poly[impl_->polyIndex(ra)] != impl_->island_of_poly[impl_->polyIndex(rb)]) return {};
+  if (impl_->island_of_poly[impl_->polyIndex(ra)] != impl_->island_of_poly[impl_->polyIndex(rb)])
+    return {};
   std::vector<dtPolyRef> path(kMaxPath);
   int npath = 0;
-  const dtStatus st = query->findPath(ra, rb, ptr(sa), ptr(sb), &impl_->filter, path.data(), &npath, kMaxPath);
+  const dtStatus st =
+      query->findPath(ra, rb, ptr(sa), ptr(sb), &impl_->filter, path.data(), &npath, kMaxPath);
   // Anything but plain success (e.g. PARTIAL to the nearest reachable point) is unreachable.
   if (st != DT_SUCCESS || npath == 0 || path[npath - 1] != rb) return {};
   std::vector<float> straight(kMaxPath * 3);
   int nstraight = 0;
   if (dtStatusFailed(query->findStraightPath(ptr(sa), ptr(sb), path.data(), npath, straight.data(),
-                                                    nullptr, nullptr, &nstraight, kMaxPath)))
+                                             nullptr, nullptr, &nstraight, kMaxPath)))
     return {};
   std::vector<Vec3> out;
   for (int i = 0; i < nstraight; ++i) out.push_back(vec(&straight[i * 3]));
@@ -644,7 +703,8 @@ bool NavMesh::visible(const Vec3& a, const Vec3& b) const {
   float t = 0, normal[3];
   std::vector<dtPolyRef> path(kMaxPath);
   int npath = 0;
-  if (dtStatusFailed(query->raycast(ra, ptr(sa), ptr(b), &impl_->filter, &t, normal, path.data(), &npath, kMaxPath)))
+  if (dtStatusFailed(query->raycast(ra, ptr(sa), ptr(b), &impl_->filter, &t, normal, path.data(),
+                                    &npath, kMaxPath)))
     return false;
   return t >= 1.0f;  // FLT_MAX: the segment never leaves the mesh
 }
@@ -661,7 +721,8 @@ StepResult NavMesh::tryStep(const Vec3& start, const Vec3& end, bool allow_slidi
     float t = 0, normal[3];
     std::vector<dtPolyRef> path(kMaxPath);
     int npath = 0;
-    if (dtStatusSucceed(query->raycast(ref, ptr(s), ptr(end), &impl_->filter, &t, normal, path.data(), &npath, kMaxPath)) &&
+    if (dtStatusSucceed(query->raycast(ref, ptr(s), ptr(end), &impl_->filter, &t, normal,
+                                       path.data(), &npath, kMaxPath)) &&
         t < 1.0f) {
       const Vec3 delta = end - s;
       const float len = delta.horizontalNorm();
@@ -672,8 +733,9 @@ StepResult NavMesh::tryStep(const Vec3& start, const Vec3& end, bool allow_slidi
   float result[3];
   dtPolyRef visited[kMaxVisited];
   int nvisited = 0;
-  if (dtStatusFailed(query->moveAlongSurface(ref, ptr(s), ptr(target), &impl_->filter, result, visited,
-                                                    &nvisited, kMaxVisited)) || nvisited == 0)
+  if (dtStatusFailed(query->moveAlongSurface(ref, ptr(s), ptr(target), &impl_->filter, result,
+                                             visited, &nvisited, kMaxVisited)) ||
+      nvisited == 0)
     return {start, true};
   Vec3 moved = vec(result);
   // moveAlongSurface does not project y onto the surface.

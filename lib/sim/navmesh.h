@@ -32,25 +32,25 @@ namespace smartway::sim {
 
 /// Recast build settings, world units (Recast's voxel units are derived from them).
 struct NavMeshConfig {
-  double cell_size = 0.05;             ///< voxel xz size, metres, (0, 1]
-  double cell_height = 0.2;            ///< voxel y size, metres, (0, 1]
-  double agent_height = 1.5;           ///< clearance needed above the floor, metres, > 0
-  double agent_radius = 0.1;           ///< erosion from walls, metres, >= 0
-  double agent_max_climb = 0.2;        ///< highest step walked up, metres, >= 0
-  double agent_max_slope_deg = 45.0;   ///< steepest walkable slope, degrees, [0, 90)
-  double region_min_size = 20;         ///< regions smaller than this^2 cells are dropped
-  double region_merge_size = 20;       ///< regions smaller than this^2 cells merge
-  double edge_max_len = 12.0;          ///< longest contour edge, metres (habitat: 12)
-  double edge_max_error = 1.3;         ///< contour simplification error, voxels
-  int verts_per_poly = 6;              ///< [3, 6]
-  double detail_sample_dist = 6.0;     ///< detail mesh sample spacing, in cell sizes
-  double detail_sample_max_error = 1.0;///< detail mesh error, in cell heights
+  double cell_size = 0.05;               ///< voxel xz size, metres, (0, 1]
+  double cell_height = 0.2;              ///< voxel y size, metres, (0, 1]
+  double agent_height = 1.5;             ///< clearance needed above the floor, metres, > 0
+  double agent_radius = 0.1;             ///< erosion from walls, metres, >= 0
+  double agent_max_climb = 0.2;          ///< highest step walked up, metres, >= 0
+  double agent_max_slope_deg = 45.0;     ///< steepest walkable slope, degrees, [0, 90)
+  double region_min_size = 20;           ///< regions smaller than this^2 cells are dropped
+  double region_merge_size = 20;         ///< regions smaller than this^2 cells merge
+  double edge_max_len = 12.0;            ///< longest contour edge, metres (habitat: 12)
+  double edge_max_error = 1.3;           ///< contour simplification error, voxels
+  int verts_per_poly = 6;                ///< [3, 6]
+  double detail_sample_dist = 6.0;       ///< detail mesh sample spacing, in cell sizes
+  double detail_sample_max_error = 1.0;  ///< detail mesh error, in cell heights
 
   static NavMeshConfig fromConfig(const core::ConfigSection& section);
 };
 
 struct StepResult {
-  Vec3 position;       ///< where the agent ends up
+  Vec3 position;          ///< where the agent ends up
   bool collided = false;  ///< the navmesh shortened the step (habitat's rule)
 };
 

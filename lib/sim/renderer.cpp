@@ -23,11 +23,11 @@ void embreeError(void*, RTCError code, const char* message) {
 }
 
 struct Hit {
-  float t;        // z-depth, inf on a miss
-  int prim;       // triangle index, -1 on a miss
-  float u, v;     // barycentrics of vertices 1 and 2
-  Vec3 normal;    // unnormalised geometric normal
-  Vec3 dir;       // world ray direction (unnormalised)
+  float t;      // z-depth, inf on a miss
+  int prim;     // triangle index, -1 on a miss
+  float u, v;   // barycentrics of vertices 1 and 2
+  Vec3 normal;  // unnormalised geometric normal
+  Vec3 dir;     // world ray direction (unnormalised)
 };
 }  // namespace
 
@@ -48,7 +48,8 @@ struct Renderer::Impl {
   void traceRow(const CameraPose& pose, const core::CameraSpec& cam, int tr, Fn&& fn) const {
     const float f = static_cast<float>(cam.focalPx());
     const float cx = static_cast<float>(cam.cx()), cy = static_cast<float>(cam.cy());
-    const float c = static_cast<float>(std::cos(pose.yaw)), s = static_cast<float>(std::sin(pose.yaw));
+    const float c = static_cast<float>(std::cos(pose.yaw)),
+                s = static_cast<float>(std::sin(pose.yaw));
     const int tile_cols = (cam.width + kTile - 1) / kTile;
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
@@ -56,7 +57,8 @@ struct Renderer::Impl {
     // What Embree never writes is set once per row; per packet only the directions, tfar and
     // the hit ids change (profiled: the per-ray setup was a third of an RGB view's time).
     RTCRayHit16 rh;
-    alignas(64) int valid[16];  // Embree: the valid mask of rtcIntersect16 must be 64-byte aligned (AVX-512 loads fault otherwise)
+    alignas(64) int valid
+        [16];  // Embree: the valid mask of rtcIntersect16 must be 64-byte aligned (AVX-512 loads fault otherwise)
     float dy[16];
     for (int i = 0; i < 16; ++i) {
       rh.ray.org_x[i] = pose.position.x;
@@ -102,7 +104,8 @@ struct Renderer::Impl {
 
   // Every tile row of the camera (in parallel unless `serial`).
   template <typename Fn>
-  void trace(const CameraPose& pose, const core::CameraSpec& cam, Fn&& fn, bool serial = false) const {
+  void trace(const CameraPose& pose, const core::CameraSpec& cam, Fn&& fn,
+             bool serial = false) const {
     const int tile_rows = (cam.height + kTile - 1) / kTile;
     auto row = [&](int tr) { traceRow(pose, cam, tr, fn); };
     if (serial) {
@@ -121,15 +124,17 @@ Renderer::Renderer(const Scene& scene, RendererOptions options)
   rtcSetDeviceErrorFunction(impl_->device, embreeError, nullptr);
   impl_->scene = rtcNewScene(impl_->device);
   RTCGeometry geom = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
-  auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                                        3 * sizeof(float), scene.vertices.size()));
+  auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0,
+                                                        RTC_FORMAT_FLOAT3, 3 * sizeof(float),
+                                                        scene.vertices.size()));
   for (size_t i = 0; i < scene.vertices.size(); ++i) {
     v[3 * i] = scene.vertices[i].x;
     v[3 * i + 1] = scene.vertices[i].y;
     v[3 * i + 2] = scene.vertices[i].z;
   }
-  auto* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                                             3 * sizeof(unsigned), scene.triangles.size()));
+  auto* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0,
+                                                             RTC_FORMAT_UINT3, 3 * sizeof(unsigned),
+                                                             scene.triangles.size()));
   for (size_t t = 0; t < scene.triangles.size(); ++t)
     for (int k = 0; k < 3; ++k) idx[3 * t + k] = scene.triangles[t][k];
   rtcCommitGeometry(geom);
@@ -146,7 +151,8 @@ int Renderer::threads() const { return impl_->pool.size(); }
 namespace {
 std::array<float, 3> surfaceColour(const Scene& scene, const Hit& h) {
   const int mat = scene.triangle_material[h.prim];
-  std::array<float, 3> c = mat >= 0 ? scene.materials[mat].base_color : std::array<float, 3>{0.8f, 0.8f, 0.8f};
+  std::array<float, 3> c =
+      mat >= 0 ? scene.materials[mat].base_color : std::array<float, 3>{0.8f, 0.8f, 0.8f};
   const auto& tri = scene.triangles[h.prim];
   const float w0 = 1.f - h.u - h.v;
   if (mat >= 0 && scene.materials[mat].texture >= 0 && !scene.uvs.empty()) {
@@ -162,7 +168,9 @@ std::array<float, 3> surfaceColour(const Scene& scene, const Hit& h) {
   }
   if (!scene.colors.empty()) {
     for (int k = 0; k < 3; ++k)
-      c[k] *= (w0 * scene.colors[tri[0]][k] + h.u * scene.colors[tri[1]][k] + h.v * scene.colors[tri[2]][k]) / 255.f;
+      c[k] *= (w0 * scene.colors[tri[0]][k] + h.u * scene.colors[tri[1]][k] +
+               h.v * scene.colors[tri[2]][k]) /
+              255.f;
   }
   return c;
 }
@@ -178,7 +186,8 @@ std::array<uint8_t, 3> shade(const Scene& scene, const Hit& h, float ambient) {
   const float cosine = nn > 0 ? std::abs(h.normal.dot(h.dir)) / (nn * dn) : 1.f;
   const float light = ambient + (1.f - ambient) * cosine;
   std::array<uint8_t, 3> out;
-  for (int k = 0; k < 3; ++k) out[k] = static_cast<uint8_t>(std::clamp(c[k] * light * 255.f + 0.5f, 0.f, 255.f));
+  for (int k = 0; k < 3; ++k)
+    out[k] = static_cast<uint8_t>(std::clamp(c[k] * light * 255.f + 0.5f, 0.f, 255.f));
   return out;
 }
 }  // namespace
@@ -187,19 +196,24 @@ void Renderer::rgbInto(const CameraPose& pose, const core::CameraSpec& camera, c
                        bool serial) const {
   out = core::ImageU8(camera.width, camera.height, 3);
   const float ambient = impl_->options.ambient;
-  impl_->trace(pose, camera, [&](int x, int y, const Hit& h) {
-    const auto c = shade(scene_, h, ambient);
-    for (int k = 0; k < 3; ++k) out.at(x, y, k) = c[k];
-  }, serial);
+  impl_->trace(
+      pose, camera,
+      [&](int x, int y, const Hit& h) {
+        const auto c = shade(scene_, h, ambient);
+        for (int k = 0; k < 3; ++k) out.at(x, y, k) = c[k];
+      },
+      serial);
 }
 
 void Renderer::depthInto(const CameraPose& pose, const core::DepthSpec& camera, core::ImageF32& out,
                          bool serial) const {
   out = core::ImageF32(camera.width, camera.height, 1);
-  const float lo = static_cast<float>(camera.min_depth_m), hi = static_cast<float>(camera.max_depth_m);
-  impl_->trace(pose, camera, [&](int x, int y, const Hit& h) {
-    out.at(x, y) = h.prim < 0 ? hi : std::clamp(h.t, lo, hi);
-  }, serial);
+  const float lo = static_cast<float>(camera.min_depth_m),
+              hi = static_cast<float>(camera.max_depth_m);
+  impl_->trace(
+      pose, camera,
+      [&](int x, int y, const Hit& h) { out.at(x, y) = h.prim < 0 ? hi : std::clamp(h.t, lo, hi); },
+      serial);
 }
 
 core::ImageU8 Renderer::renderRgb(const CameraPose& pose, const core::CameraSpec& camera) const {
@@ -214,8 +228,10 @@ core::ImageF32 Renderer::renderDepth(const CameraPose& pose, const core::DepthSp
   return out;
 }
 
-SemanticImage Renderer::renderSemantic(const CameraPose& pose, const core::CameraSpec& camera) const {
-  SemanticImage out{core::ImageI32(camera.width, camera.height, 1), core::ImageI32(camera.width, camera.height, 1)};
+SemanticImage Renderer::renderSemantic(const CameraPose& pose,
+                                       const core::CameraSpec& camera) const {
+  SemanticImage out{core::ImageI32(camera.width, camera.height, 1),
+                    core::ImageI32(camera.width, camera.height, 1)};
   impl_->trace(pose, camera, [&](int x, int y, const Hit& h) {
     if (h.prim < 0) return;
     const int obj = scene_.triangle_object[h.prim];
@@ -226,11 +242,13 @@ SemanticImage Renderer::renderSemantic(const CameraPose& pose, const core::Camer
 }
 
 Panorama Renderer::renderPanorama(const Vec3& agent_position, double agent_yaw,
-                                  const core::CameraRigConfig& rig, bool with_rgb, bool with_depth) const {
+                                  const core::CameraRigConfig& rig, bool with_rgb,
+                                  bool with_depth) const {
   Panorama pano;
   const int n = rig.num_views;
   const Vec3 eye = agent_position + Vec3{0.f, static_cast<float>(rig.camera_height_m), 0.f};
-  for (int k = 0; k < n; ++k) pano.view_yaws.push_back(agent_yaw - core::degToRad(rig.viewBearingDeg(k)));
+  for (int k = 0; k < n; ++k)
+    pano.view_yaws.push_back(agent_yaw - core::degToRad(rig.viewBearingDeg(k)));
   if (with_rgb) pano.rgb.resize(n);
   if (with_depth) pano.depth.resize(n);
   // One job per (view, image kind): views are independent, and each job traces serially so
@@ -239,8 +257,10 @@ Panorama Renderer::renderPanorama(const Vec3& agent_position, double agent_yaw,
   impl_->pool.parallelFor(n * kinds, [&](int job) {
     const int view = job / std::max(1, kinds);
     const CameraPose pose{eye, pano.view_yaws[view]};
-    if (with_rgb && job % kinds == 0) rgbInto(pose, rig.rgb, pano.rgb[view], true);
-    else depthInto(pose, rig.depth, pano.depth[view], true);
+    if (with_rgb && job % kinds == 0)
+      rgbInto(pose, rig.rgb, pano.rgb[view], true);
+    else
+      depthInto(pose, rig.depth, pano.depth[view], true);
   });
   return pano;
 }
@@ -254,7 +274,8 @@ size_t Renderer::castRays(const CameraPose& pose, int frames) const {
   impl_->pool.parallelFor(frames * tile_rows, [&](int job) {
     const CameraPose view{pose.position, pose.yaw - 2.0 * core::kPi * (job / tile_rows) / frames};
     size_t local = 0;
-    impl_->traceRow(view, cam, job % tile_rows, [&](int, int, const Hit& h) { local += h.prim >= 0; });
+    impl_->traceRow(view, cam, job % tile_rows,
+                    [&](int, int, const Hit& h) { local += h.prim >= 0; });
     hits += local;
   });
   return hits.load();

@@ -78,8 +78,10 @@ class Renderer {
   int threads() const;
 
  private:
-  void rgbInto(const CameraPose& pose, const core::CameraSpec& camera, core::ImageU8& out, bool serial) const;
-  void depthInto(const CameraPose& pose, const core::DepthSpec& camera, core::ImageF32& out, bool serial) const;
+  void rgbInto(const CameraPose& pose, const core::CameraSpec& camera, core::ImageU8& out,
+               bool serial) const;
+  void depthInto(const CameraPose& pose, const core::DepthSpec& camera, core::ImageF32& out,
+                 bool serial) const;
   struct Impl;
   std::unique_ptr<Impl> impl_;
   const Scene& scene_;

@@ -18,24 +18,29 @@ namespace fs = std::filesystem;
 using core::InputError;
 
 bool isStructureCategory(const std::string& name) {
-  return name.empty() || name == "unknown" || name == "floor" || name == "wall" || name == "ceiling";
+  return name.empty() || name == "unknown" || name == "floor" || name == "wall" ||
+         name == "ceiling";
 }
 
 const std::vector<std::string>& categoryNames() {
   // Structure first, then the HouseGenerator catalogue, then common MP3D classes.
   static const std::vector<std::string> names = {
-      "unknown", "floor", "wall", "ceiling", "door", "bed", "sofa", "armchair", "table", "chair",
-      "desk", "fridge", "stove", "sink", "toilet", "bathtub", "tv", "bookshelf", "plant", "lamp",
-      "wardrobe", "cabinet", "counter", "nightstand", "rug", "shelf", "box", "stairs", "window",
-      "mirror", "picture", "shower", "towel", "cushion", "seating", "appliances", "furniture"};
+      "unknown",    "floor",    "wall",       "ceiling",   "door",   "bed",     "sofa",
+      "armchair",   "table",    "chair",      "desk",      "fridge", "stove",   "sink",
+      "toilet",     "bathtub",  "tv",         "bookshelf", "plant",  "lamp",    "wardrobe",
+      "cabinet",    "counter",  "nightstand", "rug",       "shelf",  "box",     "stairs",
+      "window",     "mirror",   "picture",    "shower",    "towel",  "cushion", "seating",
+      "appliances", "furniture"};
   return names;
 }
 
 int categoryIdOf(const std::string& name) {
   std::string base;
   for (char c : name) {
-    if (std::isalpha(static_cast<unsigned char>(c))) base += static_cast<char>(std::tolower(c));
-    else if (!base.empty()) break;  // "chair_3", "Chair.001" -> "chair"
+    if (std::isalpha(static_cast<unsigned char>(c)))
+      base += static_cast<char>(std::tolower(c));
+    else if (!base.empty())
+      break;  // "chair_3", "Chair.001" -> "chair"
   }
   const auto& names = categoryNames();
   const auto it = std::find(names.begin() + 1, names.end(), base);
@@ -67,8 +72,10 @@ int Scene::addObject(const SceneObject& object, const std::vector<Vec3>& verts,
   vertices.insert(vertices.end(), verts.begin(), verts.end());
   if (!object_uvs.empty() || !uvs.empty()) {
     uvs.resize(base, {0.f, 0.f});
-    if (object_uvs.empty()) uvs.resize(vertices.size(), {0.f, 0.f});
-    else uvs.insert(uvs.end(), object_uvs.begin(), object_uvs.end());
+    if (object_uvs.empty())
+      uvs.resize(vertices.size(), {0.f, 0.f});
+    else
+      uvs.insert(uvs.end(), object_uvs.begin(), object_uvs.end());
   }
   if (!colors.empty()) colors.resize(vertices.size(), {255, 255, 255});
   for (const auto& t : tris) {
@@ -155,7 +162,8 @@ struct Loader {
     Material out;
     out.name = m->GetName().C_Str();
     aiColor4D c;
-    if (m->Get(AI_MATKEY_BASE_COLOR, c) == AI_SUCCESS || m->Get(AI_MATKEY_COLOR_DIFFUSE, c) == AI_SUCCESS)
+    if (m->Get(AI_MATKEY_BASE_COLOR, c) == AI_SUCCESS ||
+        m->Get(AI_MATKEY_COLOR_DIFFUSE, c) == AI_SUCCESS)
       out.base_color = {c.r, c.g, c.b};
     aiString tex_path;
     if (m->GetTexture(aiTextureType_BASE_COLOR, 0, &tex_path) == AI_SUCCESS ||
@@ -173,11 +181,13 @@ struct Loader {
       obj.name = n->mName.C_Str();
       if (obj.name.empty()) obj.name = ai->mMeshes[n->mMeshes[0]]->mName.C_Str();
       obj.category_id = categoryIdOf(obj.name);
-      if (obj.category_id == 0) obj.category_id = categoryIdOf(ai->mMeshes[n->mMeshes[0]]->mName.C_Str());
+      if (obj.category_id == 0)
+        obj.category_id = categoryIdOf(ai->mMeshes[n->mMeshes[0]]->mName.C_Str());
       obj.category = obj.category_id ? categoryNames()[obj.category_id] : "";
       scene.objects.push_back(obj);
       const int object_id = static_cast<int>(scene.objects.size()) - 1;
-      for (unsigned k = 0; k < n->mNumMeshes; ++k) mesh(ai->mMeshes[n->mMeshes[k]], transform, object_id);
+      for (unsigned k = 0; k < n->mNumMeshes; ++k)
+        mesh(ai->mMeshes[n->mMeshes[k]], transform, object_id);
     }
     for (unsigned i = 0; i < n->mNumChildren; ++i) node(n->mChildren[i], transform);
   }
@@ -192,8 +202,9 @@ struct Loader {
     for (unsigned i = 0; i < m->mNumVertices; ++i) {
       scene.vertices.push_back(convert(transform * m->mVertices[i]));
       if (!scene.uvs.empty())
-        scene.uvs.push_back(has_uv ? std::array<float, 2>{m->mTextureCoords[0][i].x, m->mTextureCoords[0][i].y}
-                                   : std::array<float, 2>{0.f, 0.f});
+        scene.uvs.push_back(
+            has_uv ? std::array<float, 2>{m->mTextureCoords[0][i].x, m->mTextureCoords[0][i].y}
+                   : std::array<float, 2>{0.f, 0.f});
       if (!scene.colors.empty()) {
         std::array<uint8_t, 3> rgb{255, 255, 255};
         if (has_color) {
@@ -210,9 +221,11 @@ struct Loader {
     for (unsigned f = 0; f < m->mNumFaces; ++f) {
       const aiFace& face = m->mFaces[f];
       if (face.mNumIndices != 3) continue;  // points and lines carry no surface
-      scene.triangles.push_back(mirrored
-          ? std::array<uint32_t, 3>{base + face.mIndices[0], base + face.mIndices[2], base + face.mIndices[1]}
-          : std::array<uint32_t, 3>{base + face.mIndices[0], base + face.mIndices[1], base + face.mIndices[2]});
+      scene.triangles.push_back(
+          mirrored ? std::array<uint32_t, 3>{base + face.mIndices[0], base + face.mIndices[2],
+                                             base + face.mIndices[1]}
+                   : std::array<uint32_t, 3>{base + face.mIndices[0], base + face.mIndices[1],
+                                             base + face.mIndices[2]});
       scene.triangle_object.push_back(object_id);
       scene.triangle_material.push_back(mat);
     }
@@ -246,7 +259,8 @@ Scene loadScene(const fs::path& path, const SceneLoadOptions& options) {
   if (!fs::exists(path)) throw InputError("scene file not found: " + path.string());
   if (!(options.scale > 0)) throw InputError("scene scale must be positive");
   Assimp::Importer importer;
-  const aiScene* ai = importer.ReadFile(path.string(), aiProcess_Triangulate | aiProcess_SortByPType);
+  const aiScene* ai =
+      importer.ReadFile(path.string(), aiProcess_Triangulate | aiProcess_SortByPType);
   if (!ai || !ai->mRootNode)
     throw InputError("cannot load scene " + path.string() + ": " + importer.GetErrorString());
   Loader loader{ai, path.parent_path(), options, {}, {}, {}};

@@ -30,14 +30,14 @@ int categoryIdOf(const std::string& name);
 struct Material {
   std::string name;
   std::array<float, 3> base_color{0.8f, 0.8f, 0.8f};  ///< linear RGB in [0, 1]
-  int texture = -1;                                     ///< index into Scene::textures or -1
+  int texture = -1;                                   ///< index into Scene::textures or -1
 };
 
 struct SceneObject {
   std::string name;      ///< node name ("sofa_2")
   std::string category;  ///< category name ("sofa"), "" when unknown
   int category_id = 0;
-  std::string room;      ///< room label when known ("kitchen_1")
+  std::string room;  ///< room label when known ("kitchen_1")
 };
 
 struct Bounds3 {
@@ -54,11 +54,11 @@ struct Scene {
   std::vector<std::array<float, 2>> uvs;       ///< per vertex; empty when no material is textured
   std::vector<std::array<uint8_t, 3>> colors;  ///< per-vertex RGB; empty when the file has none
   std::vector<std::array<uint32_t, 3>> triangles;
-  std::vector<int32_t> triangle_object;        ///< object index per triangle
-  std::vector<int32_t> triangle_material;      ///< material index per triangle
+  std::vector<int32_t> triangle_object;    ///< object index per triangle
+  std::vector<int32_t> triangle_material;  ///< material index per triangle
   std::vector<SceneObject> objects;
   std::vector<Material> materials;
-  std::vector<core::ImageU8> textures;         ///< RGB
+  std::vector<core::ImageU8> textures;  ///< RGB
 
   Bounds3 bounds() const;
   size_t triangleCount() const { return triangles.size(); }

@@ -23,21 +23,24 @@ struct Distributed::Impl {
 
 Distributed::Distributed(int rank, int world, const std::string& url) : rank_(rank), world_(world) {
   if (world < 1 || rank < 0 || rank >= world)
-    throw core::InputError("distributed: rank " + std::to_string(rank) + " is not in [0, " + std::to_string(world) + ")");
+    throw core::InputError("distributed: rank " + std::to_string(rank) + " is not in [0, " +
+                           std::to_string(world) + ")");
   c10::intrusive_ptr<c10d::Store> store;
   if (url.rfind("file://", 0) == 0) {
     store = c10::make_intrusive<c10d::FileStore>(url.substr(7), world);
   } else if (url.rfind("tcp://", 0) == 0) {
     const std::string hostport = url.substr(6);
     const auto colon = hostport.rfind(':');
-    if (colon == std::string::npos) throw core::InputError("distributed: --store tcp://HOST:PORT, got " + url);
+    if (colon == std::string::npos)
+      throw core::InputError("distributed: --store tcp://HOST:PORT, got " + url);
     c10d::TCPStoreOptions opts;
     opts.port = static_cast<uint16_t>(std::stoi(hostport.substr(colon + 1)));
     opts.isServer = rank == 0;
     opts.numWorkers = world;
     store = c10::make_intrusive<c10d::TCPStore>(hostport.substr(0, colon), opts);
   } else {
-    throw core::InputError("distributed: --store must be file:///path or tcp://host:port, got '" + url + "'");
+    throw core::InputError("distributed: --store must be file:///path or tcp://host:port, got '" +
+                           url + "'");
   }
   auto options = c10d::ProcessGroupGloo::Options::create();
   options->devices.push_back(c10d::ProcessGroupGloo::createDeviceForHostname("127.0.0.1"));
@@ -79,8 +82,9 @@ int launchLocalWorkers(int argc, char** argv, int world, const std::string& stor
       if (a.rfind("--nproc=", 0) == 0) continue;
       args.push_back(a);
     }
-    for (const std::string& extra : {std::string("--rank"), std::to_string(rank), std::string("--world"),
-                                     std::to_string(world), std::string("--store"), "file://" + store_path})
+    for (const std::string& extra :
+         {std::string("--rank"), std::to_string(rank), std::string("--world"),
+          std::to_string(world), std::string("--store"), "file://" + store_path})
       args.push_back(extra);
     if (rank > 0) args.push_back("--log-level=warn");  // one voice on the console
     std::vector<char*> cargv;

@@ -20,9 +20,13 @@
 namespace smartway::train {
 namespace fs = std::filesystem;
 
-fs::path defaultFeatureCacheDir(const fs::path& dataset) { return dataset.parent_path() / "feature_cache"; }
+fs::path defaultFeatureCacheDir(const fs::path& dataset) {
+  return dataset.parent_path() / "feature_cache";
+}
 
-const char* protocolName(EvalProtocol p) { return p == EvalProtocol::kCwpCompat ? "cwp_compat" : "default"; }
+const char* protocolName(EvalProtocol p) {
+  return p == EvalProtocol::kCwpCompat ? "cwp_compat" : "default";
+}
 
 model::NmsOptions protocolNms(model::NmsOptions nms, EvalProtocol protocol) {
   nms.cwp_compat = protocol == EvalProtocol::kCwpCompat;
@@ -36,13 +40,14 @@ eval::WaypointEvalSample evalSampleOf(const data::WaypointSample& s, EvalProtoco
   e.occupancy = s.occupancy;
   e.source = s.position;
   e.yaw = s.yaw;
-  e.neighbours = protocol == EvalProtocol::kCwpCompat ? data::cwpGroundTruthNeighbours(s.position, s.yaw, s.neighbours)
-                                                      : s.neighbours;
+  e.neighbours = protocol == EvalProtocol::kCwpCompat
+                     ? data::cwpGroundTruthNeighbours(s.position, s.yaw, s.neighbours)
+                     : s.neighbours;
   return e;
 }
 
-TargetBatch readTargetBatch(const data::WaypointReader& reader, const std::vector<int64_t>& idx, bool for_eval,
-                            EvalProtocol protocol) {
+TargetBatch readTargetBatch(const data::WaypointReader& reader, const std::vector<int64_t>& idx,
+                            bool for_eval, EvalProtocol protocol) {
   const int64_t b = static_cast<int64_t>(idx.size());
   TargetBatch out{torch::empty({b, 120, 12}), torch::empty({b, 120, 12}), {}};
   for (int64_t k = 0; k < b; ++k) {
@@ -60,7 +65,8 @@ PredictorEvalResult evaluatePredictor(model::WaypointPredictor& predictor, const
   const data::WaypointReader reader(dataset);
   const FeatureCache cache(cache_path);
   if (cache.size() != reader.size())
-    throw core::InputError("feature cache " + cache_path.string() + " does not match " + dataset.string());
+    throw core::InputError("feature cache " + cache_path.string() + " does not match " +
+                           dataset.string());
   torch::NoGradGuard no_grad;
   predictor->eval();
   const bool compat = o.protocol == EvalProtocol::kCwpCompat;
@@ -71,12 +77,15 @@ PredictorEvalResult evaluatePredictor(model::WaypointPredictor& predictor, const
   const int64_t batch = std::max(1, o.batch_size);
   for (int64_t start = 0; start < reader.size(); start += batch) {
     std::vector<int64_t> idx;
-    for (int64_t i = start; i < std::min<int64_t>(reader.size(), start + batch); ++i) idx.push_back(i);
+    for (int64_t i = start; i < std::min<int64_t>(reader.size(), start + batch); ++i)
+      idx.push_back(i);
     const auto feats = cache.read(idx, predictor->options);
     auto targets = readTargetBatch(reader, idx, true, o.protocol);
     const auto logits = model::predictLogits(predictor, feats, o.head);
     if (o.loss)
-      loss_sum += waypointLoss(logits, targets.target, targets.occupancy, *o.loss).total.item<double>() * idx.size();
+      loss_sum +=
+          waypointLoss(logits, targets.target, targets.occupancy, *o.loss).total.item<double>() *
+          idx.size();
     for (size_t k = 0; k < idx.size(); ++k) {
       const auto map = model::nmsMap(logits[static_cast<int64_t>(k)], nms).contiguous();
       auto& sample = targets.eval[k];
@@ -92,18 +101,22 @@ PredictorEvalResult evaluatePredictor(model::WaypointPredictor& predictor, const
 
 std::string waypointTable(const std::vector<WaypointEvalRow>& rows) {
   std::string table =
-      "| method                 | |Delta| | Delta  |  %Open  | %Open(occ) | S_way  |  d_C  |  d_H  |\n"
+      "| method                 | |Delta| | Delta  |  %Open  | %Open(occ) | S_way  |  d_C  |  d_H  "
+      "|\n"
       "| ---------------------- | ------ | ------ | ------- | ------- | ------ | ----- | ----- |\n";
   for (const auto& [name, m] : rows) {
     char buf[256];
-    std::snprintf(buf, sizeof buf, "| %-22s | %6.2f | %6.2f | %7.2f | %7.2f | %6.2f | %5.2f | %5.2f |\n", name.c_str(),
-                  m.num_delta_abs, m.num_delta, m.open_pct, m.open_occ_pct, m.wayscore, m.chamfer, m.hausdorff);
+    std::snprintf(buf, sizeof buf,
+                  "| %-22s | %6.2f | %6.2f | %7.2f | %7.2f | %6.2f | %5.2f | %5.2f |\n",
+                  name.c_str(), m.num_delta_abs, m.num_delta, m.open_pct, m.open_occ_pct,
+                  m.wayscore, m.chamfer, m.hausdorff);
     table += buf;
   }
   return table;
 }
 
-std::vector<WaypointEvalRow> evaluateWaypointRun(const WaypointEvalRequest& r, const fs::path& out_dir) {
+std::vector<WaypointEvalRow> evaluateWaypointRun(const WaypointEvalRequest& r,
+                                                 const fs::path& out_dir) {
   if (!fs::exists(r.data)) throw core::InputError("data not found: " + r.data.string());
   const data::WaypointReader reader(r.data);
   std::vector<WaypointEvalRow> rows;
@@ -113,8 +126,10 @@ std::vector<WaypointEvalRow> evaluateWaypointRun(const WaypointEvalRequest& r, c
     auto model = model::modelFromCheckpoint(checkpoint, r.precision);
     const auto& cfg = model->config();
     const auto adapted = model::adaptRig(*model, checkpoint, reader.rig());
-    if (const auto what = adapted.describe(reader.rig()); !what.empty()) spdlog::warn("eval_waypoint: {}", what);
-    const auto cache = ensureFeatureCache(*model, r.data, r.cache_dir.empty() ? defaultFeatureCacheDir(r.data) : r.cache_dir);
+    if (const auto what = adapted.describe(reader.rig()); !what.empty())
+      spdlog::warn("eval_waypoint: {}", what);
+    const auto cache = ensureFeatureCache(
+        *model, r.data, r.cache_dir.empty() ? defaultFeatureCacheDir(r.data) : r.cache_dir);
     PredictorEvalOptions o;
     o.nms = cfg.nms;
     o.head = cfg.precision.head;
@@ -125,13 +140,17 @@ std::vector<WaypointEvalRow> evaluateWaypointRun(const WaypointEvalRequest& r, c
     picks = std::move(result.candidates);
     auto json = eval::toJson(result.metrics);
     json["protocol"] = protocolName(r.protocol);
-    json["precision"] = {{"rgb", model::precisionName(cfg.precision.rgb)}, {"depth", model::precisionName(cfg.precision.depth)},
-                         {"head", model::precisionName(cfg.precision.head)}, {"why", cfg.precision.reason}};
+    json["precision"] = {{"rgb", model::precisionName(cfg.precision.rgb)},
+                         {"depth", model::precisionName(cfg.precision.depth)},
+                         {"head", model::precisionName(cfg.precision.head)},
+                         {"why", cfg.precision.reason}};
     json["camera_rig"] = nlohmann::json::parse(adapted.toJson(reader.rig(), cfg.input_adapter));
     core::writeJsonAtomic(out_dir / "metrics.json", json);
   }
   spdlog::info("eval_waypoint: {} protocol{}", protocolName(r.protocol),
-               r.protocol == EvalProtocol::kCwpCompat ? " (WZ's NMS, ground-truth list, mirrored positions, S_way)" : "");
+               r.protocol == EvalProtocol::kCwpCompat
+                   ? " (WZ's NMS, ground-truth list, mirrored positions, S_way)"
+                   : "");
   const bool compat = r.protocol == EvalProtocol::kCwpCompat;
   eval::WaypointMetricsAccumulator uniform(compat), free_space(compat);
   for (int64_t i = 0; i < reader.size(); ++i) {
@@ -142,16 +161,19 @@ std::vector<WaypointEvalRow> evaluateWaypointRun(const WaypointEvalRequest& r, c
     e.nms = data::freeSpaceMap(data::decodeDepthViews(s.depth, reader.rig().depth), reader.rig());
     free_space.add(e);
     if (i < r.vis) {
-      const auto cells = i < static_cast<int64_t>(picks.size()) ? picks[i] : eval::candidates(e.nms);
-      core::writePng(out_dir / "vis" / (s.viewpoint_id + ".png"), data::sampleOverview(s, 6, cells));
+      const auto cells =
+          i < static_cast<int64_t>(picks.size()) ? picks[i] : eval::candidates(e.nms);
+      core::writePng(out_dir / "vis" / (s.viewpoint_id + ".png"),
+                     data::sampleOverview(s, 6, cells));
     }
   }
   rows.push_back({"baseline: uniform prior", uniform.result()});
   rows.push_back({"baseline: free space", free_space.result()});
   core::writeFileAtomic(out_dir / "table.md", waypointTable(rows));
-  core::writeJsonAtomic(out_dir / "baselines.json", {{"protocol", protocolName(r.protocol)},
-                                                     {"uniform_prior", eval::toJson(uniform.result())},
-                                                     {"free_space", eval::toJson(free_space.result())}});
+  core::writeJsonAtomic(out_dir / "baselines.json",
+                        {{"protocol", protocolName(r.protocol)},
+                         {"uniform_prior", eval::toJson(uniform.result())},
+                         {"free_space", eval::toJson(free_space.result())}});
   return rows;
 }
 

@@ -38,7 +38,8 @@ const char* protocolName(EvalProtocol protocol);
 model::NmsOptions protocolNms(model::NmsOptions nms, EvalProtocol protocol);
 
 /// The metric inputs of a stored sample under `protocol` (its NMS map left empty).
-eval::WaypointEvalSample evalSampleOf(const data::WaypointSample& sample, EvalProtocol protocol = EvalProtocol::kDefault);
+eval::WaypointEvalSample evalSampleOf(const data::WaypointSample& sample,
+                                      EvalProtocol protocol = EvalProtocol::kDefault);
 
 /// Targets and occupancy masks of `indices` as float tensors [B, 120, 12], and the metric inputs
 /// when `with_eval_samples`.
@@ -50,24 +51,26 @@ TargetBatch readTargetBatch(const data::WaypointReader& reader, const std::vecto
                             bool with_eval_samples, EvalProtocol protocol = EvalProtocol::kDefault);
 
 struct PredictorEvalOptions {
-  model::NmsOptions nms;     ///< the model's; protocolNms applies the protocol
+  model::NmsOptions nms;  ///< the model's; protocolNms applies the protocol
   model::Precision head = model::Precision::kFp32;  ///< as the model config says (Precision)
   EvalProtocol protocol = EvalProtocol::kDefault;
-  int batch_size = 64;        ///< samples per predictor call, >= 1
+  int batch_size = 64;               ///< samples per predictor call, >= 1
   const LossConfig* loss = nullptr;  ///< also compute the mean loss (validation)
-  int keep_candidates = 0;    ///< return the candidate cells of the first N samples (pictures)
+  int keep_candidates = 0;  ///< return the candidate cells of the first N samples (pictures)
 };
 
 struct PredictorEvalResult {
   eval::WaypointMetrics metrics;
-  double mean_loss = 0;  ///< when options.loss is set
+  double mean_loss = 0;                                      ///< when options.loss is set
   std::vector<std::vector<std::pair<int, int>>> candidates;  ///< first keep_candidates samples
 };
 
 /// Evaluates the predictor head on a dataset through its feature cache (eval mode, no grad).
 /// InputError when the cache does not belong to the dataset.
-PredictorEvalResult evaluatePredictor(model::WaypointPredictor& predictor, const std::filesystem::path& dataset,
-                                      const std::filesystem::path& cache, const PredictorEvalOptions& options);
+PredictorEvalResult evaluatePredictor(model::WaypointPredictor& predictor,
+                                      const std::filesystem::path& dataset,
+                                      const std::filesystem::path& cache,
+                                      const PredictorEvalOptions& options);
 
 /// What eval_waypoint runs.
 struct WaypointEvalRequest {
@@ -75,7 +78,7 @@ struct WaypointEvalRequest {
   std::filesystem::path data;        ///< the HDF5 split
   std::filesystem::path cache_dir;   ///< "" = defaultFeatureCacheDir(data)
   EvalProtocol protocol = EvalProtocol::kDefault;
-  int vis = 8;                       ///< pictures of the first N samples
+  int vis = 8;                                      ///< pictures of the first N samples
   std::optional<model::PrecisionConfig> precision;  ///< `precision`: replaces the checkpoint's
 };
 
@@ -87,7 +90,8 @@ struct WaypointEvalRow {
 /// Evaluates the checkpoint (if any) and both baselines; writes `out_dir`/metrics.json (the
 /// model, with "protocol" and "camera_rig": {training, evaluation, changed, resized}), baselines.json, table.md and vis/<viewpoint>.png. Returns the rows,
 /// model first.
-std::vector<WaypointEvalRow> evaluateWaypointRun(const WaypointEvalRequest& request, const std::filesystem::path& out_dir);
+std::vector<WaypointEvalRow> evaluateWaypointRun(const WaypointEvalRequest& request,
+                                                 const std::filesystem::path& out_dir);
 
 /// The rows in the layout of SmartWay's Table II (markdown).
 std::string waypointTable(const std::vector<WaypointEvalRow>& rows);

@@ -34,25 +34,29 @@ std::optional<CacheIdentity> readIdentity(const fs::path& path) {
 }
 }  // namespace
 
-fs::path ensureFeatureCache(const model::WaypointModel& model, const fs::path& dataset, const fs::path& cache_dir,
-                            int batch_size) {
+fs::path ensureFeatureCache(const model::WaypointModel& model, const fs::path& dataset,
+                            const fs::path& cache_dir, int batch_size) {
   quiet();
   const data::WaypointReader reader(dataset);
   // The RGB input rule and int8 RGB layers change the features, so they name the cache too (bf16
   // does through the weights' hash; int8 keeps the fp32 weights beside their quantized copies).
-  const bool hf = model.config().rgb_preprocess == model::RgbPreprocess::kHfDinov2 && model.config().rgb_encoder != model::RgbEncoder::kNone;
+  const bool hf = model.config().rgb_preprocess == model::RgbPreprocess::kHfDinov2 &&
+                  model.config().rgb_encoder != model::RgbEncoder::kNone;
   const bool int8 = model.config().precision.rgb == model::Precision::kInt8;
   const auto& rig = reader.rig();
-  const std::string encoders = std::string(model::rgbEncoderName(model.config().rgb_encoder)) + (hf ? "-hf" : "") +
-                               (int8 ? "-int8" : "") + "+ddppo" + (model.resizesInput(rig) ? ".resized" : "");
+  const std::string encoders = std::string(model::rgbEncoderName(model.config().rgb_encoder)) +
+                               (hf ? "-hf" : "") + (int8 ? "-int8" : "") + "+ddppo" +
+                               (model.resizesInput(rig) ? ".resized" : "");
   const std::string hash = model::encoderWeightsHash(model);
   const fs::path path = cache_dir / (dataset.stem().string() + "." + encoders + "." + hash + ".h5");
   if (fs::exists(path)) {
     const auto id = readIdentity(path);
-    if (id && id->encoders == encoders && id->hash == hash && id->samples == std::to_string(reader.size())) {
+    if (id && id->encoders == encoders && id->hash == hash &&
+        id->samples == std::to_string(reader.size())) {
       if (core::CameraRigConfig::fromJson(id->rig) != rig)
-        throw core::InputError("feature cache " + path.string() + " was computed from a dataset with another camera rig (" +
-                               id->rig + "); delete it or point cache_dir elsewhere");
+        throw core::InputError("feature cache " + path.string() +
+                               " was computed from a dataset with another camera rig (" + id->rig +
+                               "); delete it or point cache_dir elsewhere");
       spdlog::info("feature cache: reusing {}", path.string());
       return path;
     }
@@ -66,7 +70,8 @@ fs::path ensureFeatureCache(const model::WaypointModel& model, const fs::path& d
     if (file < 0) throw core::EnvironmentError("HDF5: cannot create " + tmp.string());
     const hsize_t views = reader.rig().num_views;
     Handle rgb, depth;
-    core::Progress progress("feature cache " + dataset.filename().string(), reader.size(), "sample");
+    core::Progress progress("feature cache " + dataset.filename().string(), reader.size(),
+                            "sample");
     for (int64_t start = 0; start < reader.size(); start += batch_size) {
       const int64_t n = std::min<int64_t>(batch_size, reader.size() - start);
       std::vector<torch::Tensor> rgbs, depths;
@@ -78,11 +83,13 @@ fs::path ensureFeatureCache(const model::WaypointModel& model, const fs::path& d
       }
       const auto f = model.encode(torch::stack(rgbs), torch::stack(depths));
       const auto dflat = f.depth.reshape({n, static_cast<int64_t>(views), -1}).contiguous();
-      if (depth < 0) depth = createExtendible(file, "depth", H5T_IEEE_F32LE, {views, hsize_t(dflat.size(2))}, 1);
+      if (depth < 0)
+        depth = createExtendible(file, "depth", H5T_IEEE_F32LE, {views, hsize_t(dflat.size(2))}, 1);
       appendRows(depth, H5T_NATIVE_FLOAT, start, n, dflat.data_ptr<float>());
       if (f.rgb.defined()) {
         const auto rflat = f.rgb.reshape({n, static_cast<int64_t>(views), -1}).contiguous();
-        if (rgb < 0) rgb = createExtendible(file, "rgb", H5T_IEEE_F32LE, {views, hsize_t(rflat.size(2))}, 1);
+        if (rgb < 0)
+          rgb = createExtendible(file, "rgb", H5T_IEEE_F32LE, {views, hsize_t(rflat.size(2))}, 1);
         appendRows(rgb, H5T_NATIVE_FLOAT, start, n, rflat.data_ptr<float>());
       }
       progress.advance(n);
@@ -112,7 +119,8 @@ FeatureCache::FeatureCache(const fs::path& path) : impl_(std::make_unique<Impl>(
   Handle access(H5Pcreate(H5P_DATASET_ACCESS), H5Pclose);
   H5Pset_chunk_cache(access, 521, 16 << 20, 1.0);
   impl_->depth = Handle(H5Dopen2(impl_->file, "depth", access), H5Dclose);
-  if (impl_->depth < 0) throw core::InputError("feature cache " + path.string() + " has no depth features");
+  if (impl_->depth < 0)
+    throw core::InputError("feature cache " + path.string() + " has no depth features");
   impl_->depth_dims = dims(impl_->depth);
   impl_->count = static_cast<int64_t>(impl_->depth_dims[0]);
   if (H5Lexists(impl_->file, "rgb", H5P_DEFAULT) > 0) {
@@ -125,7 +133,8 @@ FeatureCache::FeatureCache(FeatureCache&&) noexcept = default;
 int64_t FeatureCache::size() const { return impl_->count; }
 bool FeatureCache::hasRgb() const { return impl_->rgb >= 0; }
 
-model::ViewFeatures FeatureCache::read(const std::vector<int64_t>& indices, const model::PredictorOptions& o) const {
+model::ViewFeatures FeatureCache::read(const std::vector<int64_t>& indices,
+                                       const model::PredictorOptions& o) const {
   const int64_t b = static_cast<int64_t>(indices.size());
   // The rows of `indices` as [B * V, per-view features] (the predictor flattens each view).
   auto rows = [&](const Handle& set, const std::vector<hsize_t>& d) {
@@ -138,7 +147,8 @@ model::ViewFeatures FeatureCache::read(const std::vector<int64_t>& indices, cons
   model::ViewFeatures f;
   f.depth = rows(impl_->depth, impl_->depth_dims);
   if (o.fusion() != model::Fusion::kDepthOnly) {
-    if (!hasRgb()) throw core::InputError("feature cache " + impl_->path.string() + " has no RGB features");
+    if (!hasRgb())
+      throw core::InputError("feature cache " + impl_->path.string() + " has no RGB features");
     f.rgb = rows(impl_->rgb, impl_->rgb_dims);
   }
   return f;

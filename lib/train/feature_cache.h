@@ -23,8 +23,10 @@ namespace smartway::train {
 /// the dataset's images do not suit the encoders (WaypointModel::checkImageSizes), before any work.
 /// Views go through the model's input_adapter (in encode); a cache of resized views is a file of
 /// its own (".resized" in the name).
-std::filesystem::path ensureFeatureCache(const model::WaypointModel& model, const std::filesystem::path& dataset,
-                                         const std::filesystem::path& cache_dir, int batch_size = 1);
+std::filesystem::path ensureFeatureCache(const model::WaypointModel& model,
+                                         const std::filesystem::path& dataset,
+                                         const std::filesystem::path& cache_dir,
+                                         int batch_size = 1);
 
 /// Reads a cache file. Thread safety: one FeatureCache per thread (HDF5 handles are not shared).
 class FeatureCache {
@@ -35,7 +37,8 @@ class FeatureCache {
   int64_t size() const;
   bool hasRgb() const;
   /// Features of `indices`, stacked as the predictor takes them: [B*V, ...].
-  model::ViewFeatures read(const std::vector<int64_t>& indices, const model::PredictorOptions& shapes) const;
+  model::ViewFeatures read(const std::vector<int64_t>& indices,
+                           const model::PredictorOptions& shapes) const;
 
  private:
   struct Impl;

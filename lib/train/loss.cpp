@@ -11,19 +11,23 @@ LossConfig LossConfig::fromConfig(const core::ConfigSection& s) {
   LossConfig c;
   c.occupancy_weight = s.getDouble("occupancy_weight", c.occupancy_weight, Bounds::atLeast(0));
   const auto kind = s.getChoice("occupancy_loss", "all", {"all", "blocked", "none"});
-  c.occupancy_loss = kind == "all" ? OccupancyLoss::kAll : kind == "blocked" ? OccupancyLoss::kBlocked : OccupancyLoss::kNone;
+  c.occupancy_loss = kind == "all"       ? OccupancyLoss::kAll
+                     : kind == "blocked" ? OccupancyLoss::kBlocked
+                                         : OccupancyLoss::kNone;
   return c;
 }
 
-LossParts waypointLoss(const torch::Tensor& logits, const torch::Tensor& target, const torch::Tensor& occupancy,
-                       const LossConfig& config, int64_t global_batch, double global_blocked) {
+LossParts waypointLoss(const torch::Tensor& logits, const torch::Tensor& target,
+                       const torch::Tensor& occupancy, const LossConfig& config,
+                       int64_t global_batch, double global_blocked) {
   const double b = static_cast<double>(global_batch > 0 ? global_batch : logits.size(0));
   LossParts l;
   l.mse = (logits - target).pow(2).sum() / b / static_cast<double>(logits.size(1));
   if (!config.active()) {
     l.occupancy = torch::zeros({}, logits.options());
   } else {
-    const auto bce = torch::binary_cross_entropy_with_logits(logits, occupancy, {}, {}, at::Reduction::None);
+    const auto bce =
+        torch::binary_cross_entropy_with_logits(logits, occupancy, {}, {}, at::Reduction::None);
     if (config.occupancy_loss == OccupancyLoss::kAll) {
       l.occupancy = bce.sum() / (b * static_cast<double>(logits[0].numel()));
     } else {  // only the cells the mask calls blocked: teach "not there" without pushing free cells up

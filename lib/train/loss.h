@@ -19,7 +19,7 @@ namespace smartway::train {
 enum class OccupancyLoss { kAll, kBlocked, kNone };
 
 struct LossConfig {
-  double occupancy_weight = 0.5;                 ///< lambda of the occupancy BCE, >= 0
+  double occupancy_weight = 0.5;                       ///< lambda of the occupancy BCE, >= 0
   OccupancyLoss occupancy_loss = OccupancyLoss::kAll;  ///< all, blocked, none
 
   /// Reads `occupancy_weight` and `occupancy_loss` from the train section.
@@ -35,7 +35,8 @@ struct LossParts {
 /// Under data parallelism each rank sees a shard: `global_batch` (samples in the global batch)
 /// and `global_blocked` (blocked cells in it) normalise so that the ranks' losses sum to the
 /// single-process loss; both default to this batch.
-LossParts waypointLoss(const torch::Tensor& logits, const torch::Tensor& target, const torch::Tensor& occupancy,
-                       const LossConfig& config, int64_t global_batch = -1, double global_blocked = -1);
+LossParts waypointLoss(const torch::Tensor& logits, const torch::Tensor& target,
+                       const torch::Tensor& occupancy, const LossConfig& config,
+                       int64_t global_batch = -1, double global_blocked = -1);
 
 }  // namespace smartway::train

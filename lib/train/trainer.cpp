@@ -39,24 +39,30 @@ TrainConfig TrainConfig::fromConfig(const core::ConfigSection& s) {
   c.lr = s.getDouble("lr", c.lr, Bounds::positive());
   c.weight_decay = s.getDouble("weight_decay", c.weight_decay, Bounds::atLeast(0));
   c.loss = LossConfig::fromConfig(s);
-  c.best_metric = s.getChoice("best_metric", c.best_metric,
-                              {"open_pct", "chamfer", "hausdorff", "wayscore", "num_delta_abs", "val_loss"});
+  c.best_metric =
+      s.getChoice("best_metric", c.best_metric,
+                  {"open_pct", "chamfer", "hausdorff", "wayscore", "num_delta_abs", "val_loss"});
   c.cwp_compat_metrics = s.getBool("cwp_compat_metrics", c.cwp_compat_metrics);
   c.seed = static_cast<uint64_t>(s.getInt("seed", 0, Bounds::atLeast(0)));
   c.feature_batch = s.getInt("feature_batch", c.feature_batch, Bounds::between(1, 1024));
   c.checkpoint_every = s.getInt("checkpoint_every", c.checkpoint_every, Bounds::between(1, 100000));
   if (!c.cache_dir.empty()) {  // one folder for every split's cache: their file names must differ
-    std::vector<std::string> stems{fs::path(c.train_data).stem().string(), fs::path(c.val_data).stem().string()};
+    std::vector<std::string> stems{fs::path(c.train_data).stem().string(),
+                                   fs::path(c.val_data).stem().string()};
     for (const auto& path : c.extra_train_data) {
       const auto stem = fs::path(path).stem().string();
       if (std::find(stems.begin(), stems.end(), stem) != stems.end())
-        s.fail("extra_train_data", path + " has the file name of another split, and cache_dir puts every split's feature "
-                                   "cache in one folder; leave cache_dir unset (each split caches beside its file)");
+        s.fail(
+            "extra_train_data",
+            path +
+                " has the file name of another split, and cache_dir puts every split's feature "
+                "cache in one folder; leave cache_dir unset (each split caches beside its file)");
       stems.push_back(stem);
     }
   }
   for (const auto* path : {&c.train_data, &c.val_data})
-    if (!fs::exists(*path)) s.fail(path == &c.train_data ? "train_data" : "val_data", "file not found: " + *path);
+    if (!fs::exists(*path))
+      s.fail(path == &c.train_data ? "train_data" : "val_data", "file not found: " + *path);
   return c;
 }
 
@@ -82,12 +88,15 @@ std::vector<int64_t> range(int64_t from, int64_t to) {
 }
 
 // The key LibTorch's optimizers give a parameter's state: its TensorImpl's address.
-std::string optimizerStateKey(const torch::Tensor& param) { return c10::guts::to_string(param.unsafeGetTensorImpl()); }
+std::string optimizerStateKey(const torch::Tensor& param) {
+  return c10::guts::to_string(param.unsafeGetTensorImpl());
+}
 
 // AdamW's state as plain tensors, "<parameter>/<field>" (step as an int64 scalar), so a checkpoint
 // is data that model::unpickle checks, not a TorchScript archive (which LibTorch loads as a
 // program, trusting its storages). Parameters that never stepped have no entries.
-std::map<std::string, torch::Tensor> adamwState(torch::optim::AdamW& opt, const torch::nn::Module& predictor) {
+std::map<std::string, torch::Tensor> adamwState(torch::optim::AdamW& opt,
+                                                const torch::nn::Module& predictor) {
   std::map<std::string, torch::Tensor> out;
   for (const auto& p : predictor.named_parameters()) {
     const auto found = opt.state().find(optimizerStateKey(p.value()));
@@ -104,13 +113,17 @@ std::map<std::string, torch::Tensor> adamwState(torch::optim::AdamW& opt, const 
 // The inverse, checked as outside input: every entry names a parameter and a field, each state is
 // whole, each moment has its parameter's shape and dtype, each step is a positive count.
 void restoreAdamwState(torch::optim::AdamW& opt, const torch::nn::Module& predictor,
-                       const std::map<std::string, torch::Tensor>& state, const std::string& source) {
-  const auto bad = [&](const std::string& why) { throw core::InputError("--resume: the optimizer state in " + source + " " + why); };
+                       const std::map<std::string, torch::Tensor>& state,
+                       const std::string& source) {
+  const auto bad = [&](const std::string& why) {
+    throw core::InputError("--resume: the optimizer state in " + source + " " + why);
+  };
   const auto params = predictor.named_parameters();
   std::map<std::string, std::unique_ptr<torch::optim::AdamWParamState>> restored;
   for (const auto& [key, tensor] : state) {
     const size_t slash = key.rfind('/');
-    const std::string name = key.substr(0, slash == std::string::npos ? 0 : slash), field = key.substr(slash + 1);
+    const std::string name = key.substr(0, slash == std::string::npos ? 0 : slash),
+                      field = key.substr(slash + 1);
     const torch::Tensor* param = slash == std::string::npos ? nullptr : params.find(name);
     if (!param) bad("names no parameter of this model: '" + key + "'");
     auto& s = restored[name];
@@ -121,14 +134,20 @@ void restoreAdamwState(torch::optim::AdamW& opt, const torch::nn::Module& predic
       s->step(tensor.item<int64_t>());
       continue;
     }
-    if (field != "exp_avg" && field != "exp_avg_sq" && field != "max_exp_avg_sq") bad("has an unknown field: '" + key + "'");
+    if (field != "exp_avg" && field != "exp_avg_sq" && field != "max_exp_avg_sq")
+      bad("has an unknown field: '" + key + "'");
     if (tensor.sizes() != param->sizes() || tensor.scalar_type() != param->scalar_type())
-      bad("has '" + key + "' of shape " + c10::str(tensor.sizes()) + " " + std::string(c10::toString(tensor.scalar_type())) +
-          ", its parameter is " + c10::str(param->sizes()) + " " + std::string(c10::toString(param->scalar_type())));
-    torch::Tensor own = tensor.clone();  // AdamW updates it in place: never shared with another entry
-    if (field == "exp_avg") s->exp_avg(own);
-    else if (field == "exp_avg_sq") s->exp_avg_sq(own);
-    else s->max_exp_avg_sq(own);
+      bad("has '" + key + "' of shape " + c10::str(tensor.sizes()) + " " +
+          std::string(c10::toString(tensor.scalar_type())) + ", its parameter is " +
+          c10::str(param->sizes()) + " " + std::string(c10::toString(param->scalar_type())));
+    torch::Tensor own =
+        tensor.clone();  // AdamW updates it in place: never shared with another entry
+    if (field == "exp_avg")
+      s->exp_avg(own);
+    else if (field == "exp_avg_sq")
+      s->exp_avg_sq(own);
+    else
+      s->max_exp_avg_sq(own);
   }
   opt.state().clear();
   for (auto& [name, s] : restored) {
@@ -139,27 +158,34 @@ void restoreAdamwState(torch::optim::AdamW& opt, const torch::nn::Module& predic
 }
 
 void writePlots(const fs::path& out_dir, const std::vector<EpochRecord>& history) {
-  core::PlotSeries total{"train total", {}, {}}, mse{"train MSE", {}, {}}, occ{"train occupancy BCE", {}, {}},
-      val{"val total", {}, {}};
+  core::PlotSeries total{"train total", {}, {}}, mse{"train MSE", {}, {}},
+      occ{"train occupancy BCE", {}, {}}, val{"val total", {}, {}};
   for (const auto& r : history) {
     for (auto* s : {&total, &mse, &occ, &val}) s->x.push_back(r.epoch);
-    total.y.push_back(r.train_loss), mse.y.push_back(r.train_mse), occ.y.push_back(r.train_occupancy);
+    total.y.push_back(r.train_loss), mse.y.push_back(r.train_mse),
+        occ.y.push_back(r.train_occupancy);
     val.y.push_back(r.val_loss);
   }
-  core::writePng(out_dir / "loss.png", core::linePlot({total, mse, occ, val}, "waypoint predictor loss", "epoch"));
+  core::writePng(out_dir / "loss.png",
+                 core::linePlot({total, mse, occ, val}, "waypoint predictor loss", "epoch"));
 }
 
 nlohmann::json recordJson(const EpochRecord& r) {
   nlohmann::json j = eval::toJson(r.val);
-  j.update({{"epoch", r.epoch}, {"train_loss", r.train_loss}, {"train_mse", r.train_mse},
-            {"train_occupancy", r.train_occupancy}, {"val_loss", r.val_loss}, {"seconds", r.seconds}});
+  j.update({{"epoch", r.epoch},
+            {"train_loss", r.train_loss},
+            {"train_mse", r.train_mse},
+            {"train_occupancy", r.train_occupancy},
+            {"val_loss", r.val_loss},
+            {"seconds", r.seconds}});
   return j;
 }
 
 EpochRecord recordFromJson(const nlohmann::json& j) {
   EpochRecord r;
   r.epoch = j.at("epoch");
-  r.train_loss = j.at("train_loss"), r.train_mse = j.at("train_mse"), r.train_occupancy = j.at("train_occupancy");
+  r.train_loss = j.at("train_loss"), r.train_mse = j.at("train_mse"),
+  r.train_occupancy = j.at("train_occupancy");
   r.val_loss = j.at("val_loss");
   r.val = eval::metricsFromJson(j);
   r.seconds = j.at("seconds");
@@ -194,7 +220,9 @@ class TrainSplits {
                                                    const model::PredictorOptions& shapes) const {
     std::vector<std::vector<int64_t>> local(readers_.size());
     for (const int64_t i : indices) {
-      const size_t k = static_cast<size_t>(std::upper_bound(offsets_.begin(), offsets_.end(), i) - offsets_.begin()) - 1;
+      const size_t k = static_cast<size_t>(std::upper_bound(offsets_.begin(), offsets_.end(), i) -
+                                           offsets_.begin()) -
+                       1;
       local[k].push_back(i - offsets_[k]);
     }
     std::vector<torch::Tensor> rgb, depth, target, occupancy;
@@ -226,14 +254,17 @@ class TrainSplits {
 }  // namespace
 
 std::vector<EpochRecord> trainWaypointPredictor(const model::WaypointModelConfig& model_config,
-                                                const std::string& model_yaml, const TrainConfig& config,
-                                                const fs::path& out_dir, bool resume, const Distributed& dist) {
+                                                const std::string& model_yaml,
+                                                const TrainConfig& config, const fs::path& out_dir,
+                                                bool resume, const Distributed& dist) {
   const fs::path ckpt_dir = out_dir / "checkpoints";
-  const fs::path cache_dir = config.cache_dir.empty() ? defaultFeatureCacheDir(config.train_data) : fs::path(config.cache_dir);
+  const fs::path cache_dir = config.cache_dir.empty() ? defaultFeatureCacheDir(config.train_data)
+                                                      : fs::path(config.cache_dir);
   std::string rig_json;
   {
     const data::WaypointReader a(config.train_data), b(config.val_data);
-    if (a.rig() != b.rig()) throw core::InputError("train and val data were rendered with different camera rigs");
+    if (a.rig() != b.rig())
+      throw core::InputError("train and val data were rendered with different camera rigs");
     rig_json = a.rig().toJson();
     // Several training rigs: the checkpoint records them all, as a JSON list (model::adaptRig).
     std::vector<std::string> rigs{rig_json};
@@ -251,19 +282,23 @@ std::vector<EpochRecord> trainWaypointPredictor(const model::WaypointModelConfig
   const std::string encoder_hash = model::encoderWeightsHash(*model);
   // The leader fills the caches; the others then find and reuse them.
   if (!dist.leader()) dist.barrier();
-  std::vector<fs::path> train_caches{ensureFeatureCache(*model, config.train_data, cache_dir, config.feature_batch)};
+  std::vector<fs::path> train_caches{
+      ensureFeatureCache(*model, config.train_data, cache_dir, config.feature_batch)};
   // Each extra split caches beside its own file (two splits' caches in one folder would share
   // a name when their files do, train.h5 and train.h5).
   for (const auto& extra : config.extra_train_data)
-    train_caches.push_back(ensureFeatureCache(*model, extra, config.cache_dir.empty() ? defaultFeatureCacheDir(extra) : cache_dir,
-                                              config.feature_batch));
-  const fs::path val_cache = ensureFeatureCache(*model, config.val_data, cache_dir, config.feature_batch);
+    train_caches.push_back(ensureFeatureCache(
+        *model, extra, config.cache_dir.empty() ? defaultFeatureCacheDir(extra) : cache_dir,
+        config.feature_batch));
+  const fs::path val_cache =
+      ensureFeatureCache(*model, config.val_data, cache_dir, config.feature_batch);
   if (dist.leader()) dist.barrier();
   auto& predictor = model->predictor();
   // precision.head bf16: bf16 compute (autocast) over the fp32 master weights AdamW updates.
   const model::Precision head = model_config.precision.head;
-  torch::optim::AdamW optimizer(predictor->parameters(),
-                                torch::optim::AdamWOptions(config.lr).weight_decay(config.weight_decay));
+  torch::optim::AdamW optimizer(
+      predictor->parameters(),
+      torch::optim::AdamWOptions(config.lr).weight_decay(config.weight_decay));
   std::vector<EpochRecord> history;
   int first_epoch = 1;
   double best = 0;
@@ -272,10 +307,11 @@ std::vector<EpochRecord> trainWaypointPredictor(const model::WaypointModelConfig
     const std::string latest = (ckpt_dir / "latest.pt").string();
     const model::Checkpoint c = model::loadCheckpoint(latest);
     if (c.format_version < 2)
-      throw core::InputError("--resume: " + latest + " was written by an older SmartWay (checkpoint format v" +
-                             std::to_string(c.format_version) +
-                             "), whose optimizer state is a TorchScript archive this version does not load; "
-                             "start the run afresh in a new folder (the checkpoint still evaluates and exports)");
+      throw core::InputError(
+          "--resume: " + latest + " was written by an older SmartWay (checkpoint format v" +
+          std::to_string(c.format_version) +
+          "), whose optimizer state is a TorchScript archive this version does not load; "
+          "start the run afresh in a new folder (the checkpoint still evaluates and exports)");
     const auto stored = model::modelConfigOf(c);
     if (stored.fusion != model_config.fusion || stored.rgb_encoder != model_config.rgb_encoder)
       throw core::InputError("--resume: " + latest + " holds another architecture");
@@ -297,8 +333,8 @@ std::vector<EpochRecord> trainWaypointPredictor(const model::WaypointModelConfig
         const auto r = recordFromJson(nlohmann::json::parse(line));
         if (r.epoch < c.epoch) history.push_back(r);
       } catch (const nlohmann::json::exception& e) {
-        throw core::InputError((out_dir / "metrics.jsonl").string() + " line " + std::to_string(line_no) +
-                               " is not an epoch record: " + e.what());
+        throw core::InputError((out_dir / "metrics.jsonl").string() + " line " +
+                               std::to_string(line_no) + " is not an epoch record: " + e.what());
       }
     }
     try {
@@ -310,12 +346,14 @@ std::vector<EpochRecord> trainWaypointPredictor(const model::WaypointModelConfig
     spdlog::info("resuming after epoch {} ({} = {:.4f})", c.epoch, config.best_metric, best);
   }
   std::vector<std::string> train_files{config.train_data};
-  train_files.insert(train_files.end(), config.extra_train_data.begin(), config.extra_train_data.end());
+  train_files.insert(train_files.end(), config.extra_train_data.begin(),
+                     config.extra_train_data.end());
   const TrainSplits train_set(train_files, train_caches);
   const int64_t n = train_set.size();
   if (n == 0) throw core::InputError("no training samples in " + config.train_data);
   const int64_t steps = (n + config.batch_size - 1) / config.batch_size;
-  core::Progress progress("train_waypoint", static_cast<int64_t>(config.epochs - first_epoch + 1) * steps, "step", 5.0);
+  core::Progress progress(
+      "train_waypoint", static_cast<int64_t>(config.epochs - first_epoch + 1) * steps, "step", 5.0);
   for (int epoch = first_epoch; epoch <= config.epochs; ++epoch) {
     const auto t0 = std::chrono::steady_clock::now();
     // Everything random in an epoch derives from (seed, epoch): resuming replays it exactly.
@@ -327,12 +365,14 @@ std::vector<EpochRecord> trainWaypointPredictor(const model::WaypointModelConfig
     EpochRecord rec;
     rec.epoch = epoch;
     for (int64_t s = 0; s < steps; ++s) {
-      const int64_t b0 = s * config.batch_size, b1 = std::min<int64_t>(n, (s + 1) * config.batch_size);
+      const int64_t b0 = s * config.batch_size,
+                    b1 = std::min<int64_t>(n, (s + 1) * config.batch_size);
       // This rank's shard of the global batch (all of it in a single process).
       const int64_t len = b1 - b0;
-      const int64_t lo = b0 + len * dist.rank() / dist.world(), hi = b0 + len * (dist.rank() + 1) / dist.world();
+      const int64_t lo = b0 + len * dist.rank() / dist.world(),
+                    hi = b0 + len * (dist.rank() + 1) / dist.world();
       const std::vector<int64_t> idx(order.begin() + lo, order.begin() + hi);
-      optimizer.zero_grad();  // every step (WZ never called it)
+      optimizer.zero_grad();           // every step (WZ never called it)
       auto parts = torch::zeros({3});  // total, mse, occupancy of this shard
       if (!idx.empty()) {
         const auto [feats, batch] = train_set.read(idx, predictor->options);
@@ -343,7 +383,8 @@ std::vector<EpochRecord> trainWaypointPredictor(const model::WaypointModelConfig
           blocked = count.item<double>();
         }
         const auto logits = model::predictLogits(predictor, feats, head);
-        const auto loss = waypointLoss(logits, batch.target, batch.occupancy, config.loss, len, blocked);
+        const auto loss =
+            waypointLoss(logits, batch.target, batch.occupancy, config.loss, len, blocked);
         loss.total.backward();
         parts = torch::stack({loss.total, loss.mse, loss.occupancy}).detach();
       } else if (dist.active() && config.loss.occupancy_loss == OccupancyLoss::kBlocked) {
@@ -361,8 +402,9 @@ std::vector<EpochRecord> trainWaypointPredictor(const model::WaypointModelConfig
       }
       const double total = parts[0].item<double>();
       if (!std::isfinite(total))
-        throw std::runtime_error("loss is " + std::to_string(total) + " at epoch " + std::to_string(epoch) + " step " +
-                                 std::to_string(s) + "; no checkpoint was written (lower lr?)");
+        throw std::runtime_error("loss is " + std::to_string(total) + " at epoch " +
+                                 std::to_string(epoch) + " step " + std::to_string(s) +
+                                 "; no checkpoint was written (lower lr?)");
       optimizer.step();
       const double w = static_cast<double>(len) / n;
       rec.train_loss += total * w;
@@ -377,7 +419,8 @@ std::vector<EpochRecord> trainWaypointPredictor(const model::WaypointModelConfig
     PredictorEvalOptions val_options;
     val_options.nms = model_config.nms;
     val_options.head = head;
-    val_options.protocol = config.cwp_compat_metrics ? EvalProtocol::kCwpCompat : EvalProtocol::kDefault;
+    val_options.protocol =
+        config.cwp_compat_metrics ? EvalProtocol::kCwpCompat : EvalProtocol::kDefault;
     val_options.batch_size = config.batch_size;
     val_options.loss = &config.loss;
     const auto val = evaluatePredictor(predictor, config.val_data, val_cache, val_options);
@@ -385,9 +428,11 @@ std::vector<EpochRecord> trainWaypointPredictor(const model::WaypointModelConfig
     rec.val_loss = val.mean_loss;
     rec.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     history.push_back(rec);
-    spdlog::info("epoch {}: train {:.4f} (mse {:.4f}, occ {:.4f}) val {:.4f} | %Open {:.2f} d_C {:.3f} d_H {:.3f} |Delta| {:.2f}",
-                 epoch, rec.train_loss, rec.train_mse, rec.train_occupancy, rec.val_loss, rec.val.open_pct,
-                 rec.val.chamfer, rec.val.hausdorff, rec.val.num_delta_abs);
+    spdlog::info(
+        "epoch {}: train {:.4f} (mse {:.4f}, occ {:.4f}) val {:.4f} | %Open {:.2f} d_C {:.3f} d_H "
+        "{:.3f} |Delta| {:.2f}",
+        epoch, rec.train_loss, rec.train_mse, rec.train_occupancy, rec.val_loss, rec.val.open_pct,
+        rec.val.chamfer, rec.val.hausdorff, rec.val.num_delta_abs);
     const double value = metricValue(config.best_metric, rec);
     const bool improved = !have_best || betterMetric(config.best_metric, value, best);
     if (improved) best = value, have_best = true;
@@ -396,8 +441,15 @@ std::vector<EpochRecord> trainWaypointPredictor(const model::WaypointModelConfig
       dist.barrier();
       continue;
     }
-    model::Checkpoint c{model_yaml, epoch, model::stateDict(*predictor), adamwState(optimizer, *predictor), encoder_hash,
-                 recordJson(rec).dump(), best, static_cast<int64_t>(config.seed), rig_json};
+    model::Checkpoint c{model_yaml,
+                        epoch,
+                        model::stateDict(*predictor),
+                        adamwState(optimizer, *predictor),
+                        encoder_hash,
+                        recordJson(rec).dump(),
+                        best,
+                        static_cast<int64_t>(config.seed),
+                        rig_json};
     // The new checkpoint lands as best.pt (a hard link: the same bytes, no second write) before
     // it lands as latest.pt: a kill in between leaves latest.pt one epoch behind, and the resume
     // replays that epoch exactly, rather than a latest.pt that is ahead of a stale best.pt.

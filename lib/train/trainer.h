@@ -29,26 +29,27 @@ class ConfigSection;
 namespace smartway::train {
 
 struct TrainConfig {
-  std::string train_data;          ///< train split HDF5
+  std::string train_data;  ///< train split HDF5
   /// More train splits, trained on together with train_data (`extra_train_data: [FILE, ...]`),
   /// e.g. the same houses rendered with another camera rig: a rig-robust predictor
   /// (configs/waypoint/turtlebot_mixed.yaml). Each has its own feature cache; the checkpoint
   /// records every training rig.
   std::vector<std::string> extra_train_data;
-  std::string val_data;            ///< validation split HDF5 (val_unseen, as WZ selects)
-  std::string cache_dir;           ///< feature cache folder ("" = <train_data's folder>/feature_cache)
-  int epochs = 300;                ///< [1, 100000]
-  int batch_size = 128;            ///< [1, 65536]
-  double lr = 1e-6;                ///< AdamW learning rate, > 0
-  double weight_decay = 0.01;      ///< AdamW decoupled weight decay, >= 0
-  LossConfig loss;                 ///< occupancy_weight, occupancy_loss (train/loss.h)
-  std::string best_metric = "open_pct"; ///< open_pct, chamfer, hausdorff, wayscore, num_delta_abs, val_loss
+  std::string val_data;        ///< validation split HDF5 (val_unseen, as WZ selects)
+  std::string cache_dir;       ///< feature cache folder ("" = <train_data's folder>/feature_cache)
+  int epochs = 300;            ///< [1, 100000]
+  int batch_size = 128;        ///< [1, 65536]
+  double lr = 1e-6;            ///< AdamW learning rate, > 0
+  double weight_decay = 0.01;  ///< AdamW decoupled weight decay, >= 0
+  LossConfig loss;             ///< occupancy_weight, occupancy_loss (train/loss.h)
+  std::string best_metric =
+      "open_pct";  ///< open_pct, chamfer, hausdorff, wayscore, num_delta_abs, val_loss
   bool cwp_compat_metrics = false;  ///< validate with WZ's whole protocol (train::EvalProtocol)
   uint64_t seed = 0;
   /// Panoramas per encoder call while caching, [1, 1024]. One (12 views) is fastest here: 8 ran
   /// DINOv2 3x and DD-PPO 1.6x slower per sample (activations of 96 views thrash memory).
   int feature_batch = 1;
-  int checkpoint_every = 1;        ///< epochs between checkpoints (the last epoch always writes one)
+  int checkpoint_every = 1;  ///< epochs between checkpoints (the last epoch always writes one)
 
   static TrainConfig fromConfig(const core::ConfigSection& section);
 };
@@ -68,7 +69,8 @@ double metricValue(const std::string& metric, const EpochRecord& record);
 /// `model_yaml` is the resolved `model:` section, stored in checkpoints.
 /// With an active `dist`, every rank calls this; rank 0 validates and writes the run folder.
 std::vector<EpochRecord> trainWaypointPredictor(const model::WaypointModelConfig& model_config,
-                                                const std::string& model_yaml, const TrainConfig& config,
+                                                const std::string& model_yaml,
+                                                const TrainConfig& config,
                                                 const std::filesystem::path& out_dir, bool resume,
                                                 const Distributed& dist = Distributed());
 

@@ -34,8 +34,11 @@ static void BM_HeatmapTargets(benchmark::State& state) {
   const auto sets = neighbourSets(256);
   const data::TargetConfig cfg;
   size_t i = 0;
-  for (auto _ : state) benchmark::DoNotOptimize(data::groundTruthHeatmap({0, 0, 0}, 0.3, sets[i++ % sets.size()], cfg));
-  state.counters["viewpoints/s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  for (auto _ : state)
+    benchmark::DoNotOptimize(
+        data::groundTruthHeatmap({0, 0, 0}, 0.3, sets[i++ % sets.size()], cfg));
+  state.counters["viewpoints/s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_HeatmapTargets);
 
@@ -49,7 +52,8 @@ static void BM_ObstacleProbe(benchmark::State& state) {
     state.ResumeTiming();
     benchmark::DoNotOptimize(data::obstacleMapFromReach(data::probeReach(nav, p, 0.0)));
   }
-  state.counters["viewpoints/s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["viewpoints/s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_ObstacleProbe)->Unit(benchmark::kMicrosecond);
 
@@ -58,24 +62,35 @@ static void BM_OccupancyFromDepth(benchmark::State& state) {
   const sim::Renderer renderer(house.scene, {1});
   const core::CameraRigConfig rig;
   const auto pano = renderer.renderPanorama(house.rooms[0].navigable_point, 0.0, rig, false, true);
-  for (auto _ : state) benchmark::DoNotOptimize(data::occupancyFromDistances(data::obstacleDistances(pano.depth, rig, {})));
-  state.counters["viewpoints/s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  for (auto _ : state)
+    benchmark::DoNotOptimize(
+        data::occupancyFromDistances(data::obstacleDistances(pano.depth, rig, {})));
+  state.counters["viewpoints/s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_OccupancyFromDepth)->Unit(benchmark::kMicrosecond);
 
 // The whole builder (house, navmesh, graph, 12-view RGB-D renders, targets, HDF5) on one house.
 static void BM_WholeBuilder(benchmark::State& state) {
-  const auto cfg = core::Config::fromString("procedural: {train: {count: 1, seed: 3}}\nval_seen_fraction: 0\n");
+  const auto cfg =
+      core::Config::fromString("procedural: {train: {count: 1, seed: 3}}\nval_seen_fraction: 0\n");
   const auto config = data::DatasetConfig::fromConfig(cfg.root());
   int viewpoints = 0;
   for (auto _ : state) {
-    const auto dir = std::filesystem::temp_directory_path() / ("smartway_bench_" + std::to_string(::getpid()));
+    const auto dir =
+        std::filesystem::temp_directory_path() / ("smartway_bench_" + std::to_string(::getpid()));
     std::filesystem::remove_all(dir);
-    viewpoints += data::buildWaypointDataset(config, dir, static_cast<int>(state.range(0))).viewpoints;
+    viewpoints +=
+        data::buildWaypointDataset(config, dir, static_cast<int>(state.range(0))).viewpoints;
     std::filesystem::remove_all(dir);
   }
   state.counters["viewpoints/s"] = benchmark::Counter(viewpoints, benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_WholeBuilder)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK(BM_WholeBuilder)
+    ->Arg(1)
+    ->Arg(2)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(2);
 
 BENCHMARK_MAIN();

@@ -20,12 +20,14 @@ WaypointModelConfig config(const std::string& name, Precision rgb) {
   c.precision.rgb = rgb;
   if (name == "cwp") c.rgb_encoder = RgbEncoder::kResNet50, c.fusion = Fusion::kCwp;
   if (name == "depth_only") c.rgb_encoder = RgbEncoder::kNone, c.fusion = Fusion::kDepthOnly;
-  if (name == "smartway") c.rgb_encoder = RgbEncoder::kDinoV2Vits14Reg, c.fusion = Fusion::kCrossAttention;
+  if (name == "smartway")
+    c.rgb_encoder = RgbEncoder::kDinoV2Vits14Reg, c.fusion = Fusion::kCrossAttention;
   return c;
 }
 
 void run(benchmark::State& state, const std::string& name, Precision rgb) {
-  at::globalContext().setFlushDenormal(true);  // both sides: timings must not depend on random values
+  at::globalContext().setFlushDenormal(
+      true);  // both sides: timings must not depend on random values
   at::set_num_threads(static_cast<int>(state.range(0)));
   torch::manual_seed(0);
   const WaypointModel model(config(name, rgb));
@@ -53,10 +55,15 @@ static void BM_ResNet50Trunk(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(net->forward(x));
   state.SetLabel(state.range(0) ? "channels_last" : "nchw");
 }
-BENCHMARK(BM_ResNet50Trunk)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
+BENCHMARK(BM_ResNet50Trunk)
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(2);
 
-#define SMARTWAY_MODEL_BENCH(name, rgb, label)                                                    \
-  static void BM_##label(benchmark::State& s) { run(s, name, Precision::rgb); }                   \
+#define SMARTWAY_MODEL_BENCH(name, rgb, label)                                  \
+  static void BM_##label(benchmark::State& s) { run(s, name, Precision::rgb); } \
   BENCHMARK(BM_##label)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3)
 
 SMARTWAY_MODEL_BENCH("cwp", kFp32, CwpRgbd_fp32);

@@ -50,7 +50,8 @@ struct World {
       std::mt19937_64 rng(seed);
       data::NavGraphConfig gc;
       gc.spacing_m = 1.5;
-      data::writeNavGraphs(dir / "scenes" / (house.name + ".graph.json"), {data::buildNavGraph(navmesh, house.name, gc, rng)});
+      data::writeNavGraphs(dir / "scenes" / (house.name + ".graph.json"),
+                           {data::buildNavGraph(navmesh, house.name, gc, rng)});
       sim::writeHouseFiles(dir / "scenes", house, navmesh);
       nav::SceneCacheOptions so;
       so.scenes_dir = dir / "scenes";
@@ -62,12 +63,20 @@ struct World {
     }
     nav::writeEpisodes(episodes, dir / "val.json.gz", dir / "val_gt.json.gz");
     saveRandom(depth_only, "rgb_encoder: none\nfusion: depth_only\nrandom_init: true\n");
-    saveRandom(smartway, "rgb_encoder: dinov2_vits14_reg\nfusion: cross_attention\nrandom_init: true\n");
+    saveRandom(smartway,
+               "rgb_encoder: dinov2_vits14_reg\nfusion: cross_attention\nrandom_init: true\n");
   }
   static void saveRandom(const fs::path& file, const std::string& yaml) {
     const auto cfg = core::Config::fromString(yaml);
     auto model = model::buildSeededModel(model::WaypointModelConfig::fromConfig(cfg.root()), 0);
-    model::saveCheckpoint(file, {yaml, 1, model::stateDict(*model->predictor()), {}, model::encoderWeightsHash(*model), "{}", 0, 0});
+    model::saveCheckpoint(file, {yaml,
+                                 1,
+                                 model::stateDict(*model->predictor()),
+                                 {},
+                                 model::encoderWeightsHash(*model),
+                                 "{}",
+                                 0,
+                                 0});
   }
   // Predictor argument: 0 graph candidates (no predictor), 1 depth-only, 2 SmartWay.
   fs::path checkpointOf(int64_t predictor) const { return predictor == 2 ? smartway : depth_only; }
@@ -79,14 +88,16 @@ World& world() {
 }
 }  // namespace
 
-
 namespace {
-const char* predictorName(int64_t predictor) { return predictor == 0 ? "graph" : predictor == 1 ? "depth_only" : "smartway"; }
+const char* predictorName(int64_t predictor) {
+  return predictor == 0 ? "graph" : predictor == 1 ? "depth_only" : "smartway";
+}
 
 double processCpuSeconds() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
-  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
 
 nav::VlnEvalConfig evalConfig(int64_t workers, int64_t predictor) {
@@ -112,7 +123,8 @@ struct StepProfile {
     for (std::string line; std::getline(in, line);) {
       const auto record = nlohmann::json::parse(line);  // named: a temporary's member would dangle
       for (const auto& step : record.at("steps")) {
-        for (const auto& [key, value] : step.at("seconds").items()) seconds[key] += value.get<double>();
+        for (const auto& [key, value] : step.at("seconds").items())
+          seconds[key] += value.get<double>();
         ++steps;
       }
     }
@@ -125,7 +137,8 @@ double directModelMs(const fs::path& checkpoint) {
   const auto model = model::modelFromCheckpoint(model::loadCheckpoint(checkpoint));
   const core::CameraRigConfig rig;
   torch::NoGradGuard no_grad;
-  const auto rgb = torch::randint(0, 255, {1, rig.num_views, rig.rgb.height, rig.rgb.width, 3}, torch::kUInt8);
+  const auto rgb =
+      torch::randint(0, 255, {1, rig.num_views, rig.rgb.height, rig.rgb.width, 3}, torch::kUInt8);
   const auto depth = torch::rand({1, rig.num_views, rig.depth.height, rig.depth.width});
   model->predict(model->encode(rgb, depth));  // warm-up, as bench_model
   const auto t0 = std::chrono::steady_clock::now();
@@ -149,7 +162,8 @@ static void BM_EvalVln_OraclePredicted(benchmark::State& state) {
   const int64_t predictor = state.range(1);
   auto c = evalConfig(state.range(0), predictor);
   c.navigator.type = "oracle";
-  at::set_num_threads(static_cast<int>(std::thread::hardware_concurrency()));  // the service's pool: all cores
+  at::set_num_threads(
+      static_cast<int>(std::thread::hardware_concurrency()));  // the service's pool: all cores
   int64_t episodes = 0;
   StepProfile profile;
   double cpu = 0;
@@ -162,20 +176,28 @@ static void BM_EvalVln_OraclePredicted(benchmark::State& state) {
     profile.add(out / "episodes.jsonl");
     fs::remove_all(out);
   }
-  state.counters["episodes_per_min"] = benchmark::Counter(static_cast<double>(episodes) * 60.0, benchmark::Counter::kIsRate);
+  state.counters["episodes_per_min"] =
+      benchmark::Counter(static_cast<double>(episodes) * 60.0, benchmark::Counter::kIsRate);
   const double n = static_cast<double>(std::max<int64_t>(1, profile.steps));
-  for (const char* key : {"render", "wait", "encode", "predict", "images", "tag", "navigate", "move"})
+  for (const char* key :
+       {"render", "wait", "encode", "predict", "images", "tag", "navigate", "move"})
     state.counters[std::string(key) + "_ms"] = 1000 * profile.seconds[key] / n;
   state.counters["cpu_ms_per_step"] = 1000 * cpu / n;
   const double model_ms = directModelMs(c.checkpoint);
   state.counters["model_ms"] = model_ms;
-  state.counters["encode_vs_model"] = 1000 * (profile.seconds["encode"] + profile.seconds["predict"]) / n / model_ms;
+  state.counters["encode_vs_model"] =
+      1000 * (profile.seconds["encode"] + profile.seconds["predict"]) / n / model_ms;
   state.SetLabel(std::string(predictorName(predictor)) + " on " + core::cpuInfo().isa());
 }
 BENCHMARK(BM_EvalVln_OraclePredicted)
     ->ArgNames({"workers", "predictor"})
-    ->Args({1, 1})->Args({2, 1})->Args({1, 2})->Args({2, 2})
-    ->Unit(benchmark::kSecond)->UseRealTime()->Iterations(2);
+    ->Args({1, 1})
+    ->Args({2, 1})
+    ->Args({1, 2})
+    ->Args({2, 2})
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime()
+    ->Iterations(2);
 
 // The MLLM navigator against a loopback OpenAI-compatible server that answers after 500 ms (as
 // GPT-4o roughly does), with the candidates' images: the LLM wait must not hold a core, so the
@@ -216,7 +238,8 @@ static void BM_EvalVln_MllmLoopback500ms(benchmark::State& state) {
   const double cores = std::thread::hardware_concurrency();
   const double bound = one == oneWorker().end()
                            ? cores * 60.0 / cpu_per_episode
-                           : std::min(static_cast<double>(workers) * one->second.rate, cores * 60.0 / one->second.cpu_per_episode);
+                           : std::min(static_cast<double>(workers) * one->second.rate,
+                                      cores * 60.0 / one->second.cpu_per_episode);
   state.counters["episodes_per_min"] = rate;
   state.counters["bound_per_min"] = bound;
   state.counters["of_bound"] = rate / bound;
@@ -226,8 +249,16 @@ static void BM_EvalVln_MllmLoopback500ms(benchmark::State& state) {
 }
 BENCHMARK(BM_EvalVln_MllmLoopback500ms)
     ->ArgNames({"workers", "predictor"})
-    ->Args({1, 0})->Args({2, 0})->Args({4, 0})->Args({8, 0})
-    ->Args({1, 1})->Args({8, 1})->Args({1, 2})->Args({8, 2})
-    ->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
+    ->Args({1, 0})
+    ->Args({2, 0})
+    ->Args({4, 0})
+    ->Args({8, 0})
+    ->Args({1, 1})
+    ->Args({8, 1})
+    ->Args({1, 2})
+    ->Args({8, 2})
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime()
+    ->Iterations(1);
 
 BENCHMARK_MAIN();

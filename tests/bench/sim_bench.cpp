@@ -32,7 +32,8 @@ double bareMraysPerSecond(const sim::Renderer& renderer, const sim::CameraPose& 
   renderer.castRays(pose, frames);  // warm
   const auto t0 = std::chrono::steady_clock::now();
   int rounds = 0;
-  while (std::chrono::steady_clock::now() - t0 < std::chrono::milliseconds(500)) renderer.castRays(pose, frames), ++rounds;
+  while (std::chrono::steady_clock::now() - t0 < std::chrono::milliseconds(500))
+    renderer.castRays(pose, frames), ++rounds;
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return rounds * frames * 256.0 * 256.0 / 1e6 / s;
 }
@@ -51,9 +52,11 @@ static void BM_Panorama(benchmark::State& state) {
     yaw += 0.1;
   }
   const double rays = 12.0 * ((rgb ? 224 * 224 : 0) + (depth ? 256 * 256 : 0));
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const double mrays = state.iterations() * rays / 1e6;
-  state.counters["pano/s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["pano/s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
   state.counters["Mrays/s"] = benchmark::Counter(mrays, benchmark::Counter::kIsRate);
   const double bare = bareMraysPerSecond(renderer, {f.position + Vec3{0.f, 1.25f, 0.f}, 0.0});
   state.counters["bare_Mrays/s"] = bare;
@@ -62,8 +65,12 @@ static void BM_Panorama(benchmark::State& state) {
 }
 BENCHMARK(BM_Panorama)
     ->ArgNames({"threads", "kinds"})
-    ->Args({1, 0})->Args({2, 0})->Args({2, 1})->Args({2, 2})
-    ->UseRealTime()->Unit(benchmark::kMillisecond);
+    ->Args({1, 0})
+    ->Args({2, 0})
+    ->Args({2, 1})
+    ->Args({2, 2})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 
 static void BM_RawRays(benchmark::State& state) {
   auto& f = fixture();
@@ -71,8 +78,8 @@ static void BM_RawRays(benchmark::State& state) {
   const sim::CameraPose pose{f.position + Vec3{0.f, 1.25f, 0.f}, 0.0};
   const int frames = 12;  // one 256 x 256 frame per view
   for (auto _ : state) benchmark::DoNotOptimize(renderer.castRays(pose, frames));
-  state.counters["Mrays/s"] =
-      benchmark::Counter(state.iterations() * frames * 256.0 * 256.0 / 1e6, benchmark::Counter::kIsRate);
+  state.counters["Mrays/s"] = benchmark::Counter(state.iterations() * frames * 256.0 * 256.0 / 1e6,
+                                                 benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_RawRays)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 

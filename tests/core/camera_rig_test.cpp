@@ -63,8 +63,10 @@ TEST(CameraRig, HfovOutOfRangeIsAnError) {
 }
 
 TEST(CameraRig, JsonRoundTripAndEquality) {
-  const auto habitat = CameraRigConfig::fromConfig(Config::fromFile("configs/camera/r2r_habitat.yaml").root());
-  const auto turtle = CameraRigConfig::fromConfig(Config::fromFile("configs/camera/turtlebot4_oakd_pro.yaml").root());
+  const auto habitat =
+      CameraRigConfig::fromConfig(Config::fromFile("configs/camera/r2r_habitat.yaml").root());
+  const auto turtle = CameraRigConfig::fromConfig(
+      Config::fromFile("configs/camera/turtlebot4_oakd_pro.yaml").root());
   EXPECT_EQ(CameraRigConfig::fromJson(turtle.toJson()), turtle);
   EXPECT_EQ(CameraRigConfig::fromJson(turtle.toJson()).name, turtle.name);
   EXPECT_NE(habitat, turtle);
@@ -82,7 +84,8 @@ TEST(CameraRig, JsonRoundTripAndEquality) {
     CameraRigConfig::fromJson(j);
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("depth.height"), std::string::npos) << e.what();  // keys are sorted: depth first
+    EXPECT_NE(std::string(e.what()).find("depth.height"), std::string::npos)
+        << e.what();  // keys are sorted: depth first
   }
 }
 

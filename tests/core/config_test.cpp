@@ -84,13 +84,15 @@ TEST(Config, RequiredKeyMissing) {
 
 TEST(Config, ChoiceListsAlternatives) {
   const auto cfg = Config::fromString("fusion: concat_mlp");
-  const std::string msg =
-      errorOf([&] { cfg.root().getChoice("fusion", "cwp", {"cwp", "cross_attention", "depth_only"}); });
+  const std::string msg = errorOf([&] {
+    cfg.root().getChoice("fusion", "cwp", {"cwp", "cross_attention", "depth_only"});
+  });
   EXPECT_TRUE(contains(msg, "cross_attention")) << msg;
 }
 
 TEST(Config, OverridesApplyOverFileValues) {
-  const auto cfg = Config::fromString("optim: {lr: 0.1}", "x.yaml", {"optim.lr=0.5", "optim.batch=64"});
+  const auto cfg =
+      Config::fromString("optim: {lr: 0.1}", "x.yaml", {"optim.lr=0.5", "optim.batch=64"});
   EXPECT_DOUBLE_EQ(cfg.root().section("optim").getDouble("lr", 0), 0.5);
   EXPECT_EQ(cfg.root().section("optim").getInt("batch", 1), 64);
 }
@@ -103,9 +105,8 @@ TEST(Config, OverrideCreatesSectionsAndParsesYaml) {
 }
 
 TEST(Config, OverrideErrorsNameTheFlag) {
-  const std::string bad_type = errorOf([] {
-    Config::empty({"optim.lr=abc"}).root().section("optim").getDouble("lr", 0);
-  });
+  const std::string bad_type =
+      errorOf([] { Config::empty({"optim.lr=abc"}).root().section("optim").getDouble("lr", 0); });
   EXPECT_TRUE(contains(bad_type, "--set optim.lr=abc")) << bad_type;
   EXPECT_THROW(Config::empty({"novalue"}), ConfigError);
   EXPECT_THROW(Config::fromString("a: 3", "x", {"a.b=1"}), ConfigError);  // a is not a section
@@ -116,7 +117,8 @@ TEST(Config, OverrideErrorsNameTheFlag) {
 
 TEST(Config, IncludeMergesWithSiblingsOverriding) {
   smartway::testing::TempDir dir;
-  smartway::testing::writeText(dir / "camera/base.yaml", "height: 1.25\nrgb: {width: 224, hfov: 90}\n");
+  smartway::testing::writeText(dir / "camera/base.yaml",
+                               "height: 1.25\nrgb: {width: 224, hfov: 90}\n");
   smartway::testing::writeText(dir / "run/main.yaml",
                                "camera:\n  include: ../camera/base.yaml\n  rgb: {width: 64}\n");
   const auto cfg = Config::fromFile((dir / "run/main.yaml").string());

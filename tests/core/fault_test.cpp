@@ -55,7 +55,8 @@ TEST(Fault, KillsOnTheNthPassOfTheNamedPointOnly) {
 
 TEST(Fault, AKillMidWriteLeavesTheOldFileAndAHalfTemporary) {
   smartway::testing::TempDir dir;
-  smartway::testing::writeText(dir / "f.txt", "old");  // not writeFileAtomic: this process must not read the variable yet
+  smartway::testing::writeText(
+      dir / "f.txt", "old");  // not writeFileAtomic: this process must not read the variable yet
   const std::string fresh(1000, 'n');
   EXPECT_EQ(inChild("write:f.txt", [&] { writeFileAtomic(dir / "f.txt", fresh); }), SIGKILL);
   EXPECT_EQ(readFile(dir / "f.txt"), "old");

@@ -33,7 +33,7 @@ TEST(Geometry, BearingOfVectorInvertsDirection) {
 TEST(Geometry, WrapPiGivesTheShorterTurn) {
   EXPECT_NEAR(wrapPi(1.5 * kPi), -0.5 * kPi, 1e-12);
   EXPECT_NEAR(wrapPi(-0.25 * kPi), -0.25 * kPi, 1e-12);
-  EXPECT_NEAR(wrapPi(kPi), kPi, 1e-12);    // half a turn stays positive: (-pi, pi]
+  EXPECT_NEAR(wrapPi(kPi), kPi, 1e-12);  // half a turn stays positive: (-pi, pi]
   EXPECT_NEAR(wrapPi(-kPi), kPi, 1e-12);
   EXPECT_NEAR(wrapPi(4 * kPi + 0.1), 0.1, 1e-12);
 }

@@ -19,20 +19,25 @@ TEST(Image, BicubicResizeMatchesPillow) {
     int w, h, c, ow, oh;
   };
   size_t total = 0, equal = 0;
-  for (const Case k : {Case{224, 224, 3, 256, 256}, Case{37, 23, 3, 100, 51}, Case{300, 200, 3, 97, 61}, Case{64, 64, 1, 63, 129},
-                       Case{256, 160, 3, 409, 256}}) {
+  for (const Case k :
+       {Case{224, 224, 3, 256, 256}, Case{37, 23, 3, 100, 51}, Case{300, 200, 3, 97, 61},
+        Case{64, 64, 1, 63, 129}, Case{256, 160, 3, 409, 256}}) {
     ImageU8 img(k.w, k.h, k.c);
     // Smooth structure plus noise, as a rendered view has both.
     for (int y = 0; y < k.h; ++y)
       for (int x = 0; x < k.w; ++x)
-        for (int c = 0; c < k.c; ++c) img.at(x, y, c) = static_cast<uint8_t>((x * 7 + y * 3 + c * 50 + rng() % 40) % 256);
+        for (int c = 0; c < k.c; ++c)
+          img.at(x, y, c) = static_cast<uint8_t>((x * 7 + y * 3 + c * 50 + rng() % 40) % 256);
     writeFileAtomic(dir / "in.raw", std::string(img.data.begin(), img.data.end()));
     const std::string mode = k.c == 3 ? "RGB" : "L";
     const auto r = smartway::testing::runCommand(
-        smartway::testing::python() + " -c \"from PIL import Image; import sys; im = Image.frombytes('" + mode + "', (" +
-        std::to_string(k.w) + ", " + std::to_string(k.h) + "), open(sys.argv[1], 'rb').read()); "
-        "open(sys.argv[2], 'wb').write(im.resize((" + std::to_string(k.ow) + ", " + std::to_string(k.oh) +
-        "), Image.BICUBIC).tobytes())\" " + (dir / "in.raw").string() + " " + (dir / "out.raw").string());
+        smartway::testing::python() +
+        " -c \"from PIL import Image; import sys; im = Image.frombytes('" + mode + "', (" +
+        std::to_string(k.w) + ", " + std::to_string(k.h) +
+        "), open(sys.argv[1], 'rb').read()); "
+        "open(sys.argv[2], 'wb').write(im.resize((" +
+        std::to_string(k.ow) + ", " + std::to_string(k.oh) + "), Image.BICUBIC).tobytes())\" " +
+        (dir / "in.raw").string() + " " + (dir / "out.raw").string());
     ASSERT_EQ(r.exit_code, 0) << r.output;
     const std::string want = readFile(dir / "out.raw");
     const auto got = resizeBicubicPillow(img, k.ow, k.oh);

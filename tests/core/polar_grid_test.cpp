@@ -15,7 +15,7 @@ TEST(PolarGrid, FullTurnWraps) { EXPECT_EQ(PolarGrid::rowOfBearingDeg(720.0 + 6.
 
 TEST(PolarGrid, RowBinEdgesAreHalfOpen) {
   EXPECT_EQ(PolarGrid::rowOfBearingDeg(4.49), 1);
-  EXPECT_EQ(PolarGrid::rowOfBearingDeg(4.5), 2);   // 3a + 1.5 belongs to the next row
+  EXPECT_EQ(PolarGrid::rowOfBearingDeg(4.5), 2);  // 3a + 1.5 belongs to the next row
   EXPECT_EQ(PolarGrid::rowOfBearingDeg(1.5), 1);
   EXPECT_EQ(PolarGrid::rowOfBearingDeg(-1.5), 0);  // 3a - 1.5 belongs to row a
   EXPECT_EQ(PolarGrid::rowOfBearingDeg(-1.51), 119);

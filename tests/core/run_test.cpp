@@ -15,7 +15,8 @@ std::string info() { return (smartway::testing::binDir() / "smartway_info").stri
 
 TEST(Run, SmokeConfigRunsAndWritesRunFolder) {
   smartway::testing::TempDir dir;
-  const auto r = runCommand(info() + " --config configs/smoke/smartway_info.yaml --out " + dir.path().string());
+  const auto r = runCommand(info() + " --config configs/smoke/smartway_info.yaml --out " +
+                            dir.path().string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("turtlebot4_oakd_pro"), std::string::npos) << r.output;
   const std::string resolved = readFile(dir / "config.yaml");
@@ -26,8 +27,10 @@ TEST(Run, SmokeConfigRunsAndWritesRunFolder) {
 
 TEST(Run, CliOverridesApply) {
   smartway::testing::TempDir dir;
-  const auto r = runCommand(info() + " --config configs/smoke/smartway_info.yaml --set camera.rgb.width=64"
-                            " --set camera.camera_height_m=0.5 --out " + dir.path().string());
+  const auto r = runCommand(info() +
+                            " --config configs/smoke/smartway_info.yaml --set camera.rgb.width=64"
+                            " --set camera.camera_height_m=0.5 --out " +
+                            dir.path().string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const std::string resolved = readFile(dir / "config.yaml");
   EXPECT_NE(resolved.find("width: 64"), std::string::npos) << resolved;
@@ -35,7 +38,8 @@ TEST(Run, CliOverridesApply) {
 }
 
 TEST(Run, UnknownKeyExitsTwoAndNamesIt) {
-  const auto r = runCommand(info() + " --config configs/smoke/smartway_info.yaml --set camera.rgb.widht=64");
+  const auto r =
+      runCommand(info() + " --config configs/smoke/smartway_info.yaml --set camera.rgb.widht=64");
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("camera.rgb.widht"), std::string::npos) << r.output;
 }
@@ -81,16 +85,19 @@ TEST(Run, ARunFolderHasOneWriterAndAKilledWriterLeavesNoStaleLock) {
   // Another process holds the lock, then dies by SIGKILL: the app refuses, then runs.
   const std::string lock = (dir / "run" / ".lock").string();
   const std::string log = (dir / "holder.log").string();
-  const auto holder = runCommand(smartway::testing::python() + " -c \"import fcntl, time; f = open('" + lock +
-                                 "', 'a'); fcntl.flock(f, fcntl.LOCK_EX); print('locked', flush=True); time.sleep(60)\" > " + log +
-                                 " 2>&1 & echo $! > " + (dir / "pid").string() + "; for i in $(seq 100); do grep -q locked " +
-                                 log + " && break; sleep 0.05; done");
+  const auto holder = runCommand(
+      smartway::testing::python() + " -c \"import fcntl, time; f = open('" + lock +
+      "', 'a'); fcntl.flock(f, fcntl.LOCK_EX); print('locked', flush=True); time.sleep(60)\" > " +
+      log + " 2>&1 & echo $! > " + (dir / "pid").string() +
+      "; for i in $(seq 100); do grep -q locked " + log + " && break; sleep 0.05; done");
   ASSERT_EQ(holder.exit_code, 0) << holder.output;
-  auto r = runCommand(info() + " --config configs/smoke/smartway_info.yaml --out " + (dir / "run").string());
+  auto r = runCommand(info() + " --config configs/smoke/smartway_info.yaml --out " +
+                      (dir / "run").string());
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("is in use by"), std::string::npos) << r.output;
   ASSERT_EQ(runCommand("kill -9 $(cat " + (dir / "pid").string() + "); sleep 0.3").exit_code, 0);
-  r = runCommand(info() + " --config configs/smoke/smartway_info.yaml --out " + (dir / "run").string());
+  r = runCommand(info() + " --config configs/smoke/smartway_info.yaml --out " +
+                 (dir / "run").string());
   EXPECT_EQ(r.exit_code, 0) << r.output;
 }
 
@@ -100,16 +107,18 @@ TEST(Run, TemporariesOfDeadProcessesAreRemovedAndLiveOnesKept) {
   const auto r = runCommand("sh -c 'echo $$'");
   const std::string dead = r.output.substr(0, r.output.find('\n'));
   const std::string live = std::to_string(::getpid());
-  for (const auto& name : {"out/.metrics.json.tmp." + dead + ".0", "out/checkpoints/.latest.pt.tmp." + dead + ".3",
-                           "out/.log.tmp." + live + ".0", std::string("out/keep.tmp.1.2")})
+  for (const auto& name :
+       {"out/.metrics.json.tmp." + dead + ".0", "out/checkpoints/.latest.pt.tmp." + dead + ".3",
+        "out/.log.tmp." + live + ".0", std::string("out/keep.tmp.1.2")})
     smartway::testing::writeText(dir / name, "x");
   CommonOptions o;
   o.out_dir = (dir / "out").string();
   { core::Run run(o, "test"); }
   EXPECT_FALSE(std::filesystem::exists(dir / ("out/.metrics.json.tmp." + dead + ".0")));
   EXPECT_FALSE(std::filesystem::exists(dir / ("out/checkpoints/.latest.pt.tmp." + dead + ".3")));
-  EXPECT_TRUE(std::filesystem::exists(dir / ("out/.log.tmp." + live + ".0")));  // its writer may still run
-  EXPECT_TRUE(std::filesystem::exists(dir / "out/keep.tmp.1.2"));              // not one of ours
+  EXPECT_TRUE(
+      std::filesystem::exists(dir / ("out/.log.tmp." + live + ".0")));  // its writer may still run
+  EXPECT_TRUE(std::filesystem::exists(dir / "out/keep.tmp.1.2"));       // not one of ours
 }
 
 }  // namespace

@@ -15,7 +15,8 @@ TEST(ThreadPool, EveryIndexRunsExactlyOnce) {
   ThreadPool pool(3);
   EXPECT_EQ(pool.size(), 3);
   std::vector<std::atomic<int>> hits(1000);
-  for (int round = 0; round < 5; ++round) pool.parallelFor(1000, [&](int i) { hits[i]++; });  // reused
+  for (int round = 0; round < 5; ++round)
+    pool.parallelFor(1000, [&](int i) { hits[i]++; });  // reused
   for (const auto& h : hits) ASSERT_EQ(h.load(), 5);
   pool.parallelFor(0, [](int) { FAIL() << "no work for n = 0"; });
 }
@@ -34,7 +35,10 @@ TEST(ThreadPool, WorkSpreadsOverThreads) {
 
 TEST(ThreadPool, FirstExceptionIsRethrownAndThePoolStaysUsable) {
   ThreadPool pool(2);
-  EXPECT_THROW(pool.parallelFor(100, [](int i) { if (i == 37) throw std::runtime_error("index 37"); }),
+  EXPECT_THROW(pool.parallelFor(100,
+                                [](int i) {
+                                  if (i == 37) throw std::runtime_error("index 37");
+                                }),
                std::runtime_error);
   std::atomic<int> sum{0};
   pool.parallelFor(10, [&](int i) { sum += i; });

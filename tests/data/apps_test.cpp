@@ -14,9 +14,12 @@ using smartway::testing::runCommand;
 // Every dataset and attribute of two HDF5 files, compared in h5py (the files' bytes differ:
 // HDF5 stamps object headers with their creation time).
 std::string compareHdf5(const fs::path& a, const fs::path& b) {
-  const auto r = runCommand(smartway::testing::python() + " -c \"\n"
+  const auto r = runCommand(smartway::testing::python() +
+                            " -c \"\n"
                             "import h5py, numpy as np, sys\n"
-                            "fa, fb = h5py.File('" + a.string() + "', 'r'), h5py.File('" + b.string() + "', 'r')\n"
+                            "fa, fb = h5py.File('" +
+                            a.string() + "', 'r'), h5py.File('" + b.string() +
+                            "', 'r')\n"
                             "assert sorted(fa.keys()) == sorted(fb.keys()), (list(fa), list(fb))\n"
                             "assert dict(fa.attrs) == dict(fb.attrs)\n"
                             "for k in fa:\n"
@@ -27,8 +30,8 @@ std::string compareHdf5(const fs::path& a, const fs::path& b) {
 
 TEST(DataApps, BuildWaypointDataKilledAndRerunWritesTheSameData) {
   smartway::testing::TempDir dir;
-  const std::string cmd =
-      (smartway::testing::binDir() / "build_waypoint_data").string() + " --config configs/smoke/build_waypoint_data.yaml --out ";
+  const std::string cmd = (smartway::testing::binDir() / "build_waypoint_data").string() +
+                          " --config configs/smoke/build_waypoint_data.yaml --out ";
   auto r = runCommand(cmd + (dir / "straight").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const fs::path killed = dir / "killed";
@@ -36,14 +39,18 @@ TEST(DataApps, BuildWaypointDataKilledAndRerunWritesTheSameData) {
   // train shard; the train shard landed but not its val_seen shard; train.h5 merged, the other
   // splits not.
   int kills = 0;
-  for (const char* point : {"write:*@3", "append:house_000001.h5@4", "renamed:house_000001.h5@1", "renamed:train.h5@1"}) {
-    EXPECT_EQ(smartway::testing::runToKillPoint(cmd + killed.string(), dir / "log.txt", point, 300), 128 + SIGKILL)
-        << point << "\n" << core::readFile(dir / "log.txt");
+  for (const char* point : {"write:*@3", "append:house_000001.h5@4", "renamed:house_000001.h5@1",
+                            "renamed:train.h5@1"}) {
+    EXPECT_EQ(smartway::testing::runToKillPoint(cmd + killed.string(), dir / "log.txt", point, 300),
+              128 + SIGKILL)
+        << point << "\n"
+        << core::readFile(dir / "log.txt");
     ++kills;
     EXPECT_FALSE(fs::exists(killed / "metrics.json")) << point;
   }
   // And at moments nobody chose.
-  for (int ms : {300, 1500}) kills += smartway::testing::killAfter(cmd + killed.string(), dir / "log.txt", ms);
+  for (int ms : {300, 1500})
+    kills += smartway::testing::killAfter(cmd + killed.string(), dir / "log.txt", ms);
   EXPECT_GE(kills, 5);
   r = runCommand(cmd + killed.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
@@ -62,7 +69,9 @@ TEST(DataApps, BuildWaypointDataKilledAndRerunWritesTheSameData) {
   EXPECT_GE(compared, 6);
   for (const auto& f : fs::recursive_directory_iterator(killed)) {  // no temporaries left behind
     const std::string name = f.path().filename().string();
-    EXPECT_TRUE(name.find(".tmp.") == std::string::npos && name.find(".partial") == std::string::npos) << f.path();
+    EXPECT_TRUE(name.find(".tmp.") == std::string::npos &&
+                name.find(".partial") == std::string::npos)
+        << f.path();
   }
 }
 

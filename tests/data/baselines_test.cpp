@@ -11,7 +11,8 @@ using core::PolarGrid;
 TEST(Baselines, UniformPriorIsEvenlySpacedAtTwoMetres) {
   const auto m = uniformPriorMap(5);
   EXPECT_EQ(std::count(m.begin(), m.end(), 1.f), 5);
-  for (int i = 0; i < 5; ++i) EXPECT_EQ(m[core::cellIndex(i * 24, *PolarGrid::columnOfDistance(2.0))], 1.f);
+  for (int i = 0; i < 5; ++i)
+    EXPECT_EQ(m[core::cellIndex(i * 24, *PolarGrid::columnOfDistance(2.0))], 1.f);
 }
 
 TEST(Baselines, FreeSpacePicksTheOpenSideShortOfTheObstacle) {

@@ -28,12 +28,13 @@ TEST(ConvertCwp, WzFormatBecomesOurSchema) {
   smartway::testing::TempDir dir;
   std::filesystem::create_directories(dir / "imgs");
   smartway::testing::writeText(dir / "make.py", kMakeWz);
-  auto r = smartway::testing::runCommand(smartway::testing::python() + " " + (dir / "make.py").string() + " " +
-                                         dir.path().string());
+  auto r = smartway::testing::runCommand(smartway::testing::python() + " " +
+                                         (dir / "make.py").string() + " " + dir.path().string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  r = smartway::testing::runCommand(smartway::testing::python() + " scripts/convert_cwp_data.py --json " +
-                                    (dir / "wz.json").string() + " --images " + (dir / "imgs").string() + " --out " +
-                                    (dir / "train.h5").string());
+  r = smartway::testing::runCommand(
+      smartway::testing::python() + " scripts/convert_cwp_data.py --json " +
+      (dir / "wz.json").string() + " --images " + (dir / "imgs").string() + " --out " +
+      (dir / "train.h5").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const WaypointReader reader(dir / "train.h5");
   ASSERT_EQ(reader.size(), 2);
@@ -52,18 +53,21 @@ TEST(ConvertCwp, WzFormatBecomesOurSchema) {
   EXPECT_EQ(a.rgb[3].at(0, 0, 2), 3);
   EXPECT_NEAR(a.depth[5].at(100, 100), 0.23f, 1e-3);
   // Occupancy from the depth: the nearest points (the view centres, 2.3 m) close rows at 2.5 m.
-  EXPECT_EQ(a.occupancy[cellIndex(0, 8)], 1);   // 2.25 m <= 2.3 m: free
-  EXPECT_EQ(a.occupancy[cellIndex(0, 9)], 0);   // 2.5 m: blocked
+  EXPECT_EQ(a.occupancy[cellIndex(0, 8)], 1);  // 2.25 m <= 2.3 m: free
+  EXPECT_EQ(a.occupancy[cellIndex(0, 9)], 0);  // 2.5 m: blocked
   EXPECT_TRUE(reader.read(1).neighbours.empty());
 }
 
 TEST(ConvertCwp, MissingPickleExitsTwo) {
   smartway::testing::TempDir dir;
   std::filesystem::create_directories(dir / "imgs");
-  smartway::testing::writeText(dir / "wz.json", R"({"s": {"n": {"target": [], "obstacle": [], "source_pos": [0, 0], "target_pos": []}}})");
-  const auto r = smartway::testing::runCommand(smartway::testing::python() + " scripts/convert_cwp_data.py --json " +
-                                               (dir / "wz.json").string() + " --images " + (dir / "imgs").string() +
-                                               " --out " + (dir / "x.h5").string());
+  smartway::testing::writeText(
+      dir / "wz.json",
+      R"({"s": {"n": {"target": [], "obstacle": [], "source_pos": [0, 0], "target_pos": []}}})");
+  const auto r = smartway::testing::runCommand(
+      smartway::testing::python() + " scripts/convert_cwp_data.py --json " +
+      (dir / "wz.json").string() + " --images " + (dir / "imgs").string() + " --out " +
+      (dir / "x.h5").string());
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("missing image pickle"), std::string::npos) << r.output;
   EXPECT_FALSE(std::filesystem::exists(dir / "x.h5"));

@@ -23,13 +23,15 @@ TEST(DatasetBuilder, BuildsSplitsAndResumes) {
   const DatasetStats first = buildWaypointDataset(config, dir.path(), 2);
   EXPECT_EQ(first.scenes, 2);
   EXPECT_GT(first.kept, 0);
-  for (const auto& split : {"train", "val_seen", "val_unseen"}) EXPECT_TRUE(fs::exists(dir / (std::string(split) + ".h5")));
+  for (const auto& split : {"train", "val_seen", "val_unseen"})
+    EXPECT_TRUE(fs::exists(dir / (std::string(split) + ".h5")));
   const WaypointReader train(dir / "train.h5"), unseen(dir / "val_unseen.h5");
   EXPECT_GT(train.size() + unseen.size(), 0);
   // Scenes are disjoint across train and val_unseen.
   std::set<std::string> train_scenes;
   for (int64_t i = 0; i < train.size(); ++i) train_scenes.insert(train.read(i, false).scene_id);
-  for (int64_t i = 0; i < unseen.size(); ++i) EXPECT_FALSE(train_scenes.count(unseen.read(i, false).scene_id));
+  for (int64_t i = 0; i < unseen.size(); ++i)
+    EXPECT_FALSE(train_scenes.count(unseen.read(i, false).scene_id));
   // Every stored sample satisfies obstacle-first and keeps its neighbours.
   for (int64_t i = 0; i < train.size(); ++i) {
     const auto s = train.read(i, false);
@@ -63,8 +65,9 @@ TEST(DatasetBuilder, ExternalSceneWithItsGraph) {
   const auto cfg = core::Config::fromString(
       "camera: {rgb: {width: 16, height: 16}, depth: {width: 16, height: 16}}\n"
       "procedural: {}\n"
-      "scenes:\n  simple_room: {path: " + scene.string() + ", up_axis: z, split: val_unseen, graph: " +
-      (dir / "graph.json").string() + "}\n");
+      "scenes:\n  simple_room: {path: " +
+      scene.string() + ", up_axis: z, split: val_unseen, graph: " + (dir / "graph.json").string() +
+      "}\n");
   const DatasetConfig config = DatasetConfig::fromConfig(cfg.root());
   cfg.checkAllKeysUsed();
   const DatasetStats stats = buildWaypointDataset(config, dir / "out", 1);

@@ -53,15 +53,18 @@ TEST(NavGraph, MalformedJsonIsInputError) {
   smartway::testing::TempDir dir;
   smartway::testing::writeText(dir / "a.json", R"({"s": {"nodes": {"a": [0, 1]}}})");
   EXPECT_THROW(readNavGraphs(dir / "a.json"), core::InputError);
-  smartway::testing::writeText(dir / "b.json", R"({"s": {"nodes": {"a": [0, 1, 2]}, "edges": {"0": {"nodes": ["a", "zz"]}}}})");
+  smartway::testing::writeText(
+      dir / "b.json",
+      R"({"s": {"nodes": {"a": [0, 1, 2]}, "edges": {"0": {"nodes": ["a", "zz"]}}}})");
   EXPECT_THROW(readNavGraphs(dir / "b.json"), core::InputError);
   smartway::testing::writeText(dir / "c.json", "[1, 2]");
   EXPECT_THROW(readNavGraphs(dir / "c.json"), core::InputError);
   // Each of these once escaped as a JSON type error or a non-finite position.
-  for (const char* text : {R"({"s": 5})", R"({"s": {"nodes": {"a": [0, 1, 1e300]}}})",
-                           R"({"s": {"nodes": {"a": [0, 1, 2]}, "edges": {"0": {"nodes": [1, 2]}}}})",
-                           R"({"s": {"nodes": {"a": [0, 1, 2]}, "edges": [["a", "a"]]}})",
-                           R"({"s": {"nodes": {"a": [0, 1, 2]}, "edges": {"0": ["a", "a"]}}})"}) {
+  for (const char* text :
+       {R"({"s": 5})", R"({"s": {"nodes": {"a": [0, 1, 1e300]}}})",
+        R"({"s": {"nodes": {"a": [0, 1, 2]}, "edges": {"0": {"nodes": [1, 2]}}}})",
+        R"({"s": {"nodes": {"a": [0, 1, 2]}, "edges": [["a", "a"]]}})",
+        R"({"s": {"nodes": {"a": [0, 1, 2]}, "edges": {"0": ["a", "a"]}}})"}) {
     smartway::testing::writeText(dir / "d.json", text);
     EXPECT_THROW(readNavGraphs(dir / "d.json"), core::InputError) << text;
   }

@@ -16,7 +16,9 @@ namespace smartway::data {
 namespace {
 using core::PolarGrid;
 
-int argmaxCell(const Heatmap& h) { return static_cast<int>(std::max_element(h.begin(), h.end()) - h.begin()); }
+int argmaxCell(const Heatmap& h) {
+  return static_cast<int>(std::max_element(h.begin(), h.end()) - h.begin());
+}
 
 // A neighbour at `bearing_deg` clockwise and `dist` metres from an agent at the origin with yaw 0.
 Vec3 at(double bearing_deg, double dist) {
@@ -88,8 +90,9 @@ TEST(Targets, MatchesScipyReferenceOnRandomNeighbourSets) {
   }
   for (bool compat : {false, true}) {
     core::writeJsonAtomic(dir / "in.json", {{"cases", cases}, {"compat", compat}});
-    const auto r = smartway::testing::runCommand(smartway::testing::python() + " tests/data/heatmap_reference.py " + (dir / "in.json").string() +
-                                                 " " + (dir / "out.json").string());
+    const auto r = smartway::testing::runCommand(
+        smartway::testing::python() + " tests/data/heatmap_reference.py " +
+        (dir / "in.json").string() + " " + (dir / "out.json").string());
     ASSERT_EQ(r.exit_code, 0) << r.output;
     const auto ref = core::readJson(dir / "out.json")["heatmaps"];
     TargetConfig cfg;
@@ -97,7 +100,8 @@ TEST(Targets, MatchesScipyReferenceOnRandomNeighbourSets) {
     double worst = 0;
     for (size_t c = 0; c < sets.size(); ++c) {
       const Heatmap h = groundTruthHeatmap(sources[c].first, sources[c].second, sets[c], cfg);
-      for (int i = 0; i < kCells; ++i) worst = std::max(worst, std::abs(h[i] - ref[c][i].get<double>()));
+      for (int i = 0; i < kCells; ++i)
+        worst = std::max(worst, std::abs(h[i] - ref[c][i].get<double>()));
     }
     EXPECT_LT(worst, 1e-4) << "compat " << compat;
   }
@@ -182,19 +186,23 @@ namespace {
 TEST(Targets, OccupancyCoversEveryBearingForAnyFieldOfView) {
   const auto habitat = core::CameraRigConfig{};
   EXPECT_EQ(coveringViews(habitat), (std::vector<int>{0, 3, 6, 9}));
-  const auto robot = core::CameraRigConfig::fromConfig(core::Config::fromFile("configs/camera/turtlebot4_oakd_pro.yaml").root());
+  const auto robot = core::CameraRigConfig::fromConfig(
+      core::Config::fromFile("configs/camera/turtlebot4_oakd_pro.yaml").root());
   ASSERT_LT(robot.depth.hfov_deg, 90.0);
   EXPECT_EQ(coveringViews(robot).size(), 12u);
   for (const auto& rig : {habitat, robot}) {
-    std::vector<core::ImageF32> wall(static_cast<size_t>(rig.num_views), core::ImageF32(rig.depth.width, rig.depth.height, 1, 1.0f));
+    std::vector<core::ImageF32> wall(static_cast<size_t>(rig.num_views),
+                                     core::ImageF32(rig.depth.width, rig.depth.height, 1, 1.0f));
     auto uncovered = [&](const TargetConfig& c) {
       const auto d = obstacleDistances(wall, rig, c);
-      return std::count_if(d.begin(), d.end(), [&](double x) { return x >= rig.depth.max_depth_m; });
+      return std::count_if(d.begin(), d.end(),
+                           [&](double x) { return x >= rig.depth.max_depth_m; });
     };
     EXPECT_EQ(uncovered(TargetConfig{}), 0) << rig.name;
     TargetConfig four;
     four.occupancy_views = {0, 3, 6, 9};
-    if (rig.depth.hfov_deg < 90.0) EXPECT_GT(uncovered(four), 0) << rig.name;  // the gaps this fixes
+    if (rig.depth.hfov_deg < 90.0)
+      EXPECT_GT(uncovered(four), 0) << rig.name;  // the gaps this fixes
   }
 }
 }  // namespace

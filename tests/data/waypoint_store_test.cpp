@@ -33,8 +33,10 @@ WaypointSample sample(const core::CameraRigConfig& rig, int k) {
     for (size_t i = 0; i < d.data.size(); ++i) d.data[i] = 0.001f * i + 0.01f * v;
     s.depth.push_back(d);
   }
-  for (int i = 0; i < kCells; ++i) s.target[i] = 0.01f * i * k, s.obstacle[i] = i % 2, s.occupancy[i] = i % 3 == 0;
-  for (int n = 0; n < k; ++n) s.neighbours.push_back({1.f * n, 0.f, 4.f});  // 4 m: past the grid, kept
+  for (int i = 0; i < kCells; ++i)
+    s.target[i] = 0.01f * i * k, s.obstacle[i] = i % 2, s.occupancy[i] = i % 3 == 0;
+  for (int n = 0; n < k; ++n)
+    s.neighbours.push_back({1.f * n, 0.f, 4.f});  // 4 m: past the grid, kept
   return s;
 }
 
@@ -131,13 +133,18 @@ TEST(WaypointStore, WrongSchemaFromH5pyIsInputError) {
   smartway::testing::TempDir dir;
   const std::string script =
       "import h5py, numpy as np\n"
-      "f = h5py.File('" + (dir / "other.h5").string() + "', 'w')\n"
+      "f = h5py.File('" +
+      (dir / "other.h5").string() +
+      "', 'w')\n"
       "f.attrs['schema'] = 'someone.else'\nf['target'] = np.zeros((2, 120, 12), 'f4')\nf.close()\n"
-      "g = h5py.File('" + (dir / "v9.h5").string() + "', 'w')\n"
+      "g = h5py.File('" +
+      (dir / "v9.h5").string() +
+      "', 'w')\n"
       "g.attrs['schema'] = 'smartway.waypoints'\ng.attrs['schema_version'] = 9\n"
       "g.attrs['camera_rig'] = '{}'\ng.attrs['targets'] = '{}'\ng.close()\n";
   smartway::testing::writeText(dir / "make.py", script);
-  const auto r = smartway::testing::runCommand(smartway::testing::python() + " " + (dir / "make.py").string());
+  const auto r =
+      smartway::testing::runCommand(smartway::testing::python() + " " + (dir / "make.py").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   try {
     WaypointReader reader(dir / "other.h5");
@@ -157,7 +164,9 @@ TEST(WaypointStore, H5pyReadsOurFile) {
   }
   const std::string script =
       "import h5py, numpy as np\n"
-      "f = h5py.File('" + (dir / "t.h5").string() + "', 'r')\n"
+      "f = h5py.File('" +
+      (dir / "t.h5").string() +
+      "', 'r')\n"
       "assert f['depth'].dtype == np.float16, f['depth'].dtype\n"
       "assert f['rgb'].shape == (2, 12, 6, 8, 3)\n"
       "assert f.attrs['schema_version'] == 1\n"
@@ -166,7 +175,8 @@ TEST(WaypointStore, H5pyReadsOurFile) {
       "assert f['scene_id'][1].decode() == 'house_1'\n"
       "print('ok')\n";
   smartway::testing::writeText(dir / "read.py", script);
-  const auto r = smartway::testing::runCommand(smartway::testing::python() + " " + (dir / "read.py").string());
+  const auto r =
+      smartway::testing::runCommand(smartway::testing::python() + " " + (dir / "read.py").string());
   EXPECT_EQ(r.exit_code, 0) << r.output;
 }
 

@@ -10,13 +10,26 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
   const size_t cut = text.find('\n');  // the first line doubles as one --set override
   try {
-    const auto cfg = Config::fromString(text, "<fuzz>", {cut == std::string::npos ? std::string("a=1") : text.substr(0, cut)});
+    const auto cfg = Config::fromString(
+        text, "<fuzz>", {cut == std::string::npos ? std::string("a=1") : text.substr(0, cut)});
     const auto root = cfg.root();
     for (const auto& key : root.keys()) {
-      try { root.getDouble(key, 0); } catch (const InputError&) {}
-      try { root.getString(key, ""); } catch (const InputError&) {}
-      try { root.section(key).keys(); } catch (const InputError&) {}
-      try { root.getInts(key, {}); } catch (const InputError&) {}
+      try {
+        root.getDouble(key, 0);
+      } catch (const InputError&) {
+      }
+      try {
+        root.getString(key, "");
+      } catch (const InputError&) {
+      }
+      try {
+        root.section(key).keys();
+      } catch (const InputError&) {
+      }
+      try {
+        root.getInts(key, {});
+      } catch (const InputError&) {
+      }
     }
     cfg.resolvedYaml();
   } catch (const InputError&) {

@@ -24,10 +24,12 @@ int main(int argc, char** argv) {
   rig.rgb = {2, 2, 90};
   rig.depth.width = rig.depth.height = 2;
   torch::manual_seed(0);
-  const std::map<std::string, torch::Tensor> weights{{"fc.weight", torch::randn({2, 3})}, {"fc.bias", torch::zeros({2})}};
+  const std::map<std::string, torch::Tensor> weights{{"fc.weight", torch::randn({2, 3})},
+                                                     {"fc.bias", torch::zeros({2})}};
   // checkpoint_fuzz reads the first byte as the parser's pick (odd: checkpoint) and the rest as the file.
   const auto prefixed = [&](const fs::path& file, char pick) {
-    core::writeFileAtomic(corpus / "checkpoint" / file.filename(), std::string(1, pick) + core::readFile(file));
+    core::writeFileAtomic(corpus / "checkpoint" / file.filename(),
+                          std::string(1, pick) + core::readFile(file));
     fs::remove(file);
   };
   model::writeTensorDict(corpus / "tensor_dict.pt", weights);
@@ -35,8 +37,15 @@ int main(int argc, char** argv) {
   const std::map<std::string, torch::Tensor> adamw{{"fc.bias/step", torch::tensor(int64_t{3})},
                                                    {"fc.bias/exp_avg", torch::ones({2})},
                                                    {"fc.bias/exp_avg_sq", torch::full({2}, 0.5)}};
-  model::Checkpoint c{"rgb_encoder: none\nfusion: depth_only\n", 3, weights, adamw, "hash",
-                      "{\"epoch\": 3}", 0.5, 7, rig.toJson()};
+  model::Checkpoint c{"rgb_encoder: none\nfusion: depth_only\n",
+                      3,
+                      weights,
+                      adamw,
+                      "hash",
+                      "{\"epoch\": 3}",
+                      0.5,
+                      7,
+                      rig.toJson()};
   model::saveCheckpoint(corpus / "checkpoint.pt", c);
   prefixed(corpus / "checkpoint.pt", 1);
   std::printf("wrote the seeds under %s\n", corpus.c_str());

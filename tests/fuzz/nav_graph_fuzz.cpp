@@ -11,8 +11,10 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   namespace fs = std::filesystem;
-  static const fs::path file = fs::temp_directory_path() / ("smartway_fuzz_graph_" + std::to_string(::getpid()) + ".json");
-  std::ofstream(file, std::ios::binary | std::ios::trunc).write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
+  static const fs::path file =
+      fs::temp_directory_path() / ("smartway_fuzz_graph_" + std::to_string(::getpid()) + ".json");
+  std::ofstream(file, std::ios::binary | std::ios::trunc)
+      .write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
   try {
     for (const auto& [scan, g] : smartway::data::readNavGraphs(file)) {
       if (g.ids.size() != g.positions.size()) __builtin_trap();

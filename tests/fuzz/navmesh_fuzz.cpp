@@ -15,8 +15,10 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   namespace fs = std::filesystem;
-  static const fs::path file = fs::temp_directory_path() / ("smartway_fuzz_navmesh_" + std::to_string(::getpid()) + ".navmesh");
-  std::ofstream(file, std::ios::binary | std::ios::trunc).write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
+  static const fs::path file = fs::temp_directory_path() /
+                               ("smartway_fuzz_navmesh_" + std::to_string(::getpid()) + ".navmesh");
+  std::ofstream(file, std::ios::binary | std::ios::trunc)
+      .write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
   try {
     const auto nav = smartway::sim::NavMesh::load(file);
     const auto b = nav.bounds();
@@ -24,7 +26,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     smartway::core::Vec3 a = b.min;
     try {
       a = nav.randomPoint(rng);
-    } catch (const std::runtime_error&) {  // documented: a main island too small to hit in 1000 tries
+    } catch (
+        const std::runtime_error&) {  // documented: a main island too small to hit in 1000 tries
     }
     const auto c = nav.snap(b.center()).value_or(b.max);
     nav.geodesicDistance(a, c);

@@ -11,12 +11,16 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   namespace fs = std::filesystem;
-  static const fs::path file = fs::temp_directory_path() / ("smartway_fuzz_state_" + std::to_string(::getpid()) + ".json");
+  static const fs::path file =
+      fs::temp_directory_path() / ("smartway_fuzz_state_" + std::to_string(::getpid()) + ".json");
   try {
-    const auto s = smartway::nav::parseRobotState(std::string(reinterpret_cast<const char*>(data), size), "<fuzz>");
+    const auto s = smartway::nav::parseRobotState(
+        std::string(reinterpret_cast<const char*>(data), size), "<fuzz>");
     smartway::nav::writeRobotState(file, s);
     const auto again = smartway::nav::readRobotState(file);
-    if (again.step != s.step || again.history.size() != s.history.size() || again.instruction != s.instruction) __builtin_trap();
+    if (again.step != s.step || again.history.size() != s.history.size() ||
+        again.instruction != s.instruction)
+      __builtin_trap();
   } catch (const smartway::core::InputError&) {
   }
   return 0;

@@ -25,13 +25,23 @@ namespace {
 namespace fs = std::filesystem;
 using namespace smartway;
 
-const char* const kDatasets[] = {"rgb",      "depth",    "target",  "obstacle",            "occupancy",        "position",
-                                 "yaw",      "scene_id", "viewpoint_id", "neighbour_positions", "neighbour_offsets"};
+const char* const kDatasets[] = {"rgb",
+                                 "depth",
+                                 "target",
+                                 "obstacle",
+                                 "occupancy",
+                                 "position",
+                                 "yaw",
+                                 "scene_id",
+                                 "viewpoint_id",
+                                 "neighbour_positions",
+                                 "neighbour_offsets"};
 const char* const kAttributes[] = {"schema", "camera_rig", "targets", "schema_version"};
 
 const std::string& templateBytes() {
   static const std::string bytes = [] {
-    const fs::path file = fs::temp_directory_path() / ("smartway_fuzz_template_" + std::to_string(::getpid()) + ".h5");
+    const fs::path file = fs::temp_directory_path() /
+                          ("smartway_fuzz_template_" + std::to_string(::getpid()) + ".h5");
     core::CameraRigConfig rig;
     rig.num_views = 2;
     rig.rgb = {2, 2, 90};
@@ -85,13 +95,15 @@ void replaceDataset(hid_t file, const char* name, FuzzedDataProvider& in) {
   uint64_t elements = 1;  // meaningful while !large
   bool large = false;
   for (int d = 0; d < rank; ++d) {
-    dims[d] = in.ConsumeBool() ? in.ConsumeIntegralInRange<hsize_t>(0, 8) : in.ConsumeIntegralInRange<hsize_t>(0, hsize_t{1} << 40);
+    dims[d] = in.ConsumeBool() ? in.ConsumeIntegralInRange<hsize_t>(0, 8)
+                               : in.ConsumeIntegralInRange<hsize_t>(0, hsize_t{1} << 40);
     chunk[d] = std::max<hsize_t>(1, std::min<hsize_t>(dims[d], 8));
     if (dims[d] > 0 && elements > 4096 / dims[d]) large = true;
     elements *= large ? 1 : dims[d];
   }
   const hid_t type = pickType(in);
-  const hid_t space = rank ? H5Screate_simple(rank, dims.data(), max.data()) : H5Screate(H5S_SCALAR);
+  const hid_t space =
+      rank ? H5Screate_simple(rank, dims.data(), max.data()) : H5Screate(H5S_SCALAR);
   const hid_t plist = H5Pcreate(H5P_DATASET_CREATE);
   if (rank) H5Pset_chunk(plist, rank, chunk.data());
   const hid_t ds = H5Dcreate2(file, name, type, space, H5P_DEFAULT, plist, H5P_DEFAULT);
@@ -129,7 +141,8 @@ void setAttribute(hid_t file, const char* name, FuzzedDataProvider& in) {
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  static const fs::path file = fs::temp_directory_path() / ("smartway_fuzz_waypoints_" + std::to_string(::getpid()) + ".h5");
+  static const fs::path file =
+      fs::temp_directory_path() / ("smartway_fuzz_waypoints_" + std::to_string(::getpid()) + ".h5");
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   core::writeFileAtomic(file, templateBytes());
   FuzzedDataProvider in(data, size);
@@ -150,7 +163,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const data::WaypointReader reader(file);
     for (int64_t i = 0; i < reader.size() && i < 4; ++i) {
       const auto s = reader.read(i, true);
-      if (static_cast<int>(s.rgb.size()) != reader.rig().num_views || s.depth.size() != s.rgb.size()) __builtin_trap();
+      if (static_cast<int>(s.rgb.size()) != reader.rig().num_views ||
+          s.depth.size() != s.rgb.size())
+        __builtin_trap();
     }
   } catch (const core::InputError&) {
   }

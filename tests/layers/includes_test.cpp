@@ -24,13 +24,15 @@ LayerTable readLayerTable() {
     if (!std::regex_search(line, m, row)) continue;
     auto& uses = table[m[1]];
     const std::string cell = m[2];
-    for (std::sregex_iterator it(cell.begin(), cell.end(), name), end; it != end; ++it) uses.insert((*it)[1]);
+    for (std::sregex_iterator it(cell.begin(), cell.end(), name), end; it != end; ++it)
+      uses.insert((*it)[1]);
   }
   return table;
 }
 
 // The layers a file's "layer/..." includes name.
-std::vector<std::pair<int, std::string>> includedLayers(const fs::path& file, const LayerTable& table) {
+std::vector<std::pair<int, std::string>> includedLayers(const fs::path& file,
+                                                        const LayerTable& table) {
   std::vector<std::pair<int, std::string>> out;
   std::ifstream in(file);
   const std::regex include(R"(^\s*#\s*include\s+"([a-z_]+)/)");
@@ -65,7 +67,8 @@ TEST(Layers, LibraryIncludesFollowTheTable) {
       for (const auto& [line, used] : includedLayers(f.path(), table)) {
         ++checked;
         EXPECT_TRUE(used == layer || table.at(layer).count(used))
-            << f.path().string() << ":" << line << ": layer " << layer << " may not include " << used << "/";
+            << f.path().string() << ":" << line << ": layer " << layer << " may not include "
+            << used << "/";
       }
     }
   }
@@ -84,7 +87,8 @@ TEST(Layers, AppsIncludeOnlyWhatTheyLink) {
     const std::string name = (*it)[1], args = (*it)[2];
     std::set<std::string> allowed;
     std::vector<std::string> todo;
-    for (std::sregex_iterator d(args.begin(), args.end(), dep); d != end; ++d) todo.push_back((*d)[1]);
+    for (std::sregex_iterator d(args.begin(), args.end(), dep); d != end; ++d)
+      todo.push_back((*d)[1]);
     while (!todo.empty()) {  // what the linked layers bring with them
       const std::string l = todo.back();
       todo.pop_back();
@@ -94,7 +98,8 @@ TEST(Layers, AppsIncludeOnlyWhatTheyLink) {
     const fs::path source = fs::path("apps") / (name + ".cpp");
     ASSERT_TRUE(fs::exists(source)) << source;
     for (const auto& [line, used] : includedLayers(source, table))
-      EXPECT_TRUE(allowed.count(used)) << source.string() << ":" << line << ": " << name << " links no " << used;
+      EXPECT_TRUE(allowed.count(used))
+          << source.string() << ":" << line << ": " << name << " links no " << used;
     ++apps;
   }
   EXPECT_GE(apps, 7);

@@ -38,17 +38,21 @@ ClientConfig configFor(const LlmTestServer& server, const smartway::testing::Tem
 }
 
 // The error complete() raises: its kind and the words its message must hold.
-void expectFailure(Client& client, const ChatRequest& request, FailureKind kind, const std::vector<std::string>& words) {
+void expectFailure(Client& client, const ChatRequest& request, FailureKind kind,
+                   const std::vector<std::string>& words) {
   try {
     client.complete(request);
     ADD_FAILURE() << "no error";
   } catch (const LlmError& e) {
     EXPECT_EQ(e.kind(), kind) << e.what();
-    for (const auto& w : words) EXPECT_NE(std::string(e.what()).find(w), std::string::npos) << w << " not in: " << e.what();
+    for (const auto& w : words)
+      EXPECT_NE(std::string(e.what()).find(w), std::string::npos) << w << " not in: " << e.what();
   }
 }
 
-double secondsSince(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+double secondsSince(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
 
 TEST(Client, SendsTheKeyAsBearerAndCountsTokensAndCost) {
   smartway::testing::TempDir dir;
@@ -77,14 +81,19 @@ TEST(Client, AnUnsetKeyVariableIsAConfigErrorNamingIt) {
     Client client(c);
     FAIL();
   } catch (const core::ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("SMARTWAY_SURELY_UNSET_KEY"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("SMARTWAY_SURELY_UNSET_KEY"), std::string::npos)
+        << e.what();
   }
   EXPECT_EQ(server.requestCount(), 0);
 }
 
 TEST(Client, HonoursRetryAfterOn429ThenSucceeds) {
   smartway::testing::TempDir dir;
-  ScriptedReply limited{429, R"({"error":{"message":"Rate limit reached","type":"requests"}})", "application/json", 0, {{"Retry-After", "0.3"}}};
+  ScriptedReply limited{429,
+                        R"({"error":{"message":"Rate limit reached","type":"requests"}})",
+                        "application/json",
+                        0,
+                        {{"Retry-After", "0.3"}}};
   LlmTestServer server({limited, chatReply("ok")});
   Client client(configFor(server, dir));
   const auto t = Clock::now();
@@ -135,14 +144,18 @@ TEST(Client, ASlowAnswerPastTheTimeoutIsRetriedThenReported) {
 TEST(Client, AuthQuotaAndNotFoundAreFatalWithoutRetry) {
   smartway::testing::TempDir dir;
   const std::vector<std::pair<ScriptedReply, std::string>> cases = {
-      {{401, R"({"error":{"message":"Incorrect API key provided","code":"invalid_api_key"}})"}, "api_key_env"},
-      {{429, R"({"error":{"message":"You exceeded your current quota","type":"insufficient_quota","code":"insufficient_quota"}})"}, "credit"},
+      {{401, R"({"error":{"message":"Incorrect API key provided","code":"invalid_api_key"}})"},
+       "api_key_env"},
+      {{429,
+        R"({"error":{"message":"You exceeded your current quota","type":"insufficient_quota","code":"insufficient_quota"}})"},
+       "credit"},
       {{404, R"({"error":{"message":"The model does not exist"}})"}, "base_url"},
   };
   for (const auto& [reply, hint] : cases) {
     LlmTestServer server({reply});
     Client client(configFor(server, dir));
-    expectFailure(client, hello(), FailureKind::kFatal, {hint, "HTTP " + std::to_string(reply.status)});
+    expectFailure(client, hello(), FailureKind::kFatal,
+                  {hint, "HTTP " + std::to_string(reply.status)});
     EXPECT_EQ(server.requestCount(), 1) << "retried a final error " << reply.status;
   }
 }
@@ -239,8 +252,8 @@ TEST(Client, ConfigReadsPricesAndRefusesBadValues) {
   EXPECT_EQ(c.base_url, "http://localhost:8000/v1");
   EXPECT_DOUBLE_EQ(c.prices.at("qwen2-vl").output_per_million, 0.2);
   EXPECT_DOUBLE_EQ(c.prices.at("gpt-4o").input_per_million, 2.5);
-  for (const std::string bad : {"llm: {base_url: localhost:8000}", "llm: {cache: maybe}", "llm: {image_detail: ultra}",
-                                "llm: {max_concurrency: 0}"}) {
+  for (const std::string bad : {"llm: {base_url: localhost:8000}", "llm: {cache: maybe}",
+                                "llm: {image_detail: ultra}", "llm: {max_concurrency: 0}"}) {
     const auto b = core::Config::fromString(bad);
     EXPECT_THROW(ClientConfig::fromConfig(b.root().section("llm")), core::ConfigError) << bad;
   }

@@ -14,7 +14,8 @@ namespace {
 namespace fs = std::filesystem;
 
 WaypointModelConfig depthOnly() {
-  const auto cfg = core::Config::fromString("rgb_encoder: none\nfusion: depth_only\nrandom_init: true\n");
+  const auto cfg =
+      core::Config::fromString("rgb_encoder: none\nfusion: depth_only\nrandom_init: true\n");
   return WaypointModelConfig::fromConfig(cfg.root());
 }
 
@@ -22,9 +23,15 @@ TEST(Checkpoint, RoundTripRebuildsTheTrainedModel) {
   smartway::testing::TempDir dir;
   auto trained = buildSeededModel(depthOnly(), 7);
   for (auto& p : trained->predictor()->parameters()) p.data().uniform_(-0.1, 0.1);
-  Checkpoint c{"rgb_encoder: none\nfusion: depth_only\nrandom_init: true\n", 4, stateDict(*trained->predictor()),
-               {{"head.weight/step", torch::tensor(int64_t{12})}, {"head.weight/exp_avg", torch::randn({2, 3})}},
-               encoderWeightsHash(*trained), "{}", 1.5, 7};
+  Checkpoint c{"rgb_encoder: none\nfusion: depth_only\nrandom_init: true\n",
+               4,
+               stateDict(*trained->predictor()),
+               {{"head.weight/step", torch::tensor(int64_t{12})},
+                {"head.weight/exp_avg", torch::randn({2, 3})}},
+               encoderWeightsHash(*trained),
+               "{}",
+               1.5,
+               7};
   saveCheckpoint(dir / "c.pt", c);
   const auto back = loadCheckpoint(dir / "c.pt");
   EXPECT_EQ(back.epoch, 4);
@@ -33,11 +40,14 @@ TEST(Checkpoint, RoundTripRebuildsTheTrainedModel) {
   for (const auto& [k, v] : c.optimizer) EXPECT_TRUE(torch::equal(back.optimizer.at(k), v)) << k;
   // Python reads it too (full unpickling: pickle_save tags its typed dicts, see weights_test).
   const auto py = smartway::testing::runCommand(
-      smartway::testing::python() + " -c \"import torch; c = torch.load('" + (dir / "c.pt").string() +
-      "'); assert c['format'] == 'smartway.waypoint_checkpoint.v2'; assert c['optimizer']['head.weight/step'].item() == 12; "
+      smartway::testing::python() + " -c \"import torch; c = torch.load('" +
+      (dir / "c.pt").string() +
+      "'); assert c['format'] == 'smartway.waypoint_checkpoint.v2'; assert "
+      "c['optimizer']['head.weight/step'].item() == 12; "
       "print(c['epoch'], sorted(c['optimizer']))\"");
   EXPECT_EQ(py.exit_code, 0) << py.output;
-  EXPECT_NE(py.output.find("4 ['head.weight/exp_avg', 'head.weight/step']"), std::string::npos) << py.output;
+  EXPECT_NE(py.output.find("4 ['head.weight/exp_avg', 'head.weight/step']"), std::string::npos)
+      << py.output;
   EXPECT_EQ(back.best_value, 1.5);
   auto model = modelFromCheckpoint(back);
   const ViewFeatures f{torch::Tensor(), torch::randn({12, 128, 4, 4})};
@@ -53,14 +63,20 @@ TEST(Checkpoint, RoundTripRebuildsTheTrainedModel) {
 // hash is taken before the cast, so bf16 is the same model; int8 needs a DINOv2 encoder.
 TEST(Checkpoint, AnEvaluationsPrecisionReplacesTheCheckpoints) {
   smartway::testing::TempDir dir;
-  const std::string yaml = "rgb_encoder: dinov2_vits14_reg\nfusion: cross_attention\nrandom_init: true\nprecision: {rgb: fp32}\n";
+  const std::string yaml =
+      "rgb_encoder: dinov2_vits14_reg\nfusion: cross_attention\nrandom_init: true\nprecision: "
+      "{rgb: fp32}\n";
   const auto cfg = core::Config::fromString(yaml);
   auto trained = buildSeededModel(WaypointModelConfig::fromConfig(cfg.root()), 3);
-  saveCheckpoint(dir / "c.pt", {yaml, 1, stateDict(*trained->predictor()), {}, encoderWeightsHash(*trained), "{}", 0, 3});
+  saveCheckpoint(
+      dir / "c.pt",
+      {yaml, 1, stateDict(*trained->predictor()), {}, encoderWeightsHash(*trained), "{}", 0, 3});
   const auto back = loadCheckpoint(dir / "c.pt");
   EXPECT_EQ(modelFromCheckpoint(back)->config().precision.rgb, Precision::kFp32);
-  EXPECT_FALSE(precisionOverride(core::Config::fromString("checkpoint: c.pt\n").root()).has_value());
-  const auto int8 = precisionOverride(core::Config::fromString("precision: {rgb: int8, allow_emulated: true}\n").root());
+  EXPECT_FALSE(
+      precisionOverride(core::Config::fromString("checkpoint: c.pt\n").root()).has_value());
+  const auto int8 = precisionOverride(
+      core::Config::fromString("precision: {rgb: int8, allow_emulated: true}\n").root());
   ASSERT_TRUE(int8.has_value());
   const auto quantized = modelFromCheckpoint(back, int8);
   EXPECT_EQ(quantized->config().precision.rgb, Precision::kInt8);
@@ -71,14 +87,17 @@ TEST(Checkpoint, AnEvaluationsPrecisionReplacesTheCheckpoints) {
   // int8 on a depth-only checkpoint: refused, naming why.
   const std::string depth_yaml = "rgb_encoder: none\nfusion: depth_only\nrandom_init: true\n";
   auto depth = buildSeededModel(depthOnly(), 1);
-  saveCheckpoint(dir / "d.pt", {depth_yaml, 1, stateDict(*depth->predictor()), {}, encoderWeightsHash(*depth), "{}", 0, 1});
+  saveCheckpoint(
+      dir / "d.pt",
+      {depth_yaml, 1, stateDict(*depth->predictor()), {}, encoderWeightsHash(*depth), "{}", 0, 1});
   try {
     modelFromCheckpoint(loadCheckpoint(dir / "d.pt"), int8);
     FAIL();
   } catch (const core::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("int8"), std::string::npos) << e.what();
   }
-  const auto resnet = core::Config::fromString("rgb_encoder: resnet50\nfusion: cwp\nprecision: {rgb: int8}\n");
+  const auto resnet =
+      core::Config::fromString("rgb_encoder: resnet50\nfusion: cwp\nprecision: {rgb: int8}\n");
   EXPECT_THROW(WaypointModelConfig::fromConfig(resnet.root()), core::ConfigError);
 }
 
@@ -92,14 +111,15 @@ TEST(Checkpoint, JunkAndOtherArchitecturesAreRejected) {
   EXPECT_THROW(loadCheckpoint(dir / "missing.pt"), core::InputError);
 }
 
-
 TEST(Checkpoint, AnotherRigIsRefusedByExactAndResizedByResize) {
   auto exact_config = depthOnly();
   exact_config.input_adapter = InputAdapter::kExact;
   auto exact = buildSeededModel(exact_config, 7);
   auto model = buildSeededModel(depthOnly(), 7);  // input_adapter: resize, the default
-  const auto habitat = core::CameraRigConfig::fromConfig(core::Config::fromFile("configs/camera/r2r_habitat.yaml").root());
-  const auto turtle = core::CameraRigConfig::fromConfig(core::Config::fromFile("configs/camera/turtlebot4_oakd_pro.yaml").root());
+  const auto habitat = core::CameraRigConfig::fromConfig(
+      core::Config::fromFile("configs/camera/r2r_habitat.yaml").root());
+  const auto turtle = core::CameraRigConfig::fromConfig(
+      core::Config::fromFile("configs/camera/turtlebot4_oakd_pro.yaml").root());
   Checkpoint c;
   c.camera_rig = habitat.toJson();
   const auto same = adaptRig(*exact, c, habitat);
@@ -121,7 +141,8 @@ TEST(Checkpoint, AnotherRigIsRefusedByExactAndResizedByResize) {
   EXPECT_THROW(adaptRig(*exact, old, turtle), core::InputError);
   EXPECT_FALSE(adaptRig(*exact, old, habitat).rig_changed);
   EXPECT_TRUE(adaptRig(*model, old, turtle).resize);
-  c.camera_rig = turtle.toJson();  // a robot-matched checkpoint on its own rig: resized, not changed
+  c.camera_rig =
+      turtle.toJson();  // a robot-matched checkpoint on its own rig: resized, not changed
   const auto own = adaptRig(*model, c, turtle);
   EXPECT_FALSE(own.rig_changed);
   EXPECT_TRUE(own.resize);
@@ -132,8 +153,10 @@ TEST(Checkpoint, EveryTrainingRigOfAMixedCheckpointCountsAsItsOwn) {
   auto exact_config = depthOnly();
   exact_config.input_adapter = InputAdapter::kExact;
   auto model = buildSeededModel(exact_config, 7);
-  const auto habitat = core::CameraRigConfig::fromConfig(core::Config::fromFile("configs/camera/r2r_habitat.yaml").root());
-  auto turtle = core::CameraRigConfig::fromConfig(core::Config::fromFile("configs/camera/turtlebot4_oakd_pro.yaml").root());
+  const auto habitat = core::CameraRigConfig::fromConfig(
+      core::Config::fromFile("configs/camera/r2r_habitat.yaml").root());
+  auto turtle = core::CameraRigConfig::fromConfig(
+      core::Config::fromFile("configs/camera/turtlebot4_oakd_pro.yaml").root());
   turtle.depth.height = 256;  // exact takes only the encoders' sizes
   Checkpoint c;
   c.camera_rig = "[" + habitat.toJson() + ", " + turtle.toJson() + "]";
@@ -146,7 +169,8 @@ TEST(Checkpoint, EveryTrainingRigOfAMixedCheckpointCountsAsItsOwn) {
     adaptRig(*model, c, other);
     FAIL();
   } catch (const core::InputError& e) {
-    EXPECT_NE(std::string(e.what()).find(" and "), std::string::npos) << e.what();  // both training rigs named
+    EXPECT_NE(std::string(e.what()).find(" and "), std::string::npos)
+        << e.what();  // both training rigs named
   }
 }
 
@@ -164,7 +188,8 @@ TEST(Checkpoint, TheRetiredAllowRigChangeFlagSaysWhereTheRuleWent) {
 // A format-v1 file (an older SmartWay's; its optimizer state a TorchScript archive) still loads
 // for evaluation and export, without the optimizer state (the trainer refuses to resume it).
 TEST(Checkpoint, AFormatV1FileLoadsWithoutItsOptimizerState) {
-  const Checkpoint c = parseCheckpoint(smartway::testing::checkpointFuzzInput("checkpoint_v1.pt"), "v1.pt");
+  const Checkpoint c =
+      parseCheckpoint(smartway::testing::checkpointFuzzInput("checkpoint_v1.pt"), "v1.pt");
   EXPECT_EQ(c.format_version, 1);
   EXPECT_EQ(c.epoch, 3);
   EXPECT_TRUE(c.optimizer.empty());

@@ -51,8 +51,12 @@ void checkDino(const std::string& variant, DinoV2Options options) {
   EXPECT_LT(parity::maxAbsDiff(cls, io.at("output")), 1e-4) << variant;
 }
 
-TEST(Encoders, DinoV2Vits14MatchesHubStructure) { checkDino("dinov2_vits14", DinoV2Options::vits14()); }
-TEST(Encoders, DinoV2Vits14RegMatchesHubStructure) { checkDino("dinov2_vits14_reg", DinoV2Options::vits14_reg()); }
+TEST(Encoders, DinoV2Vits14MatchesHubStructure) {
+  checkDino("dinov2_vits14", DinoV2Options::vits14());
+}
+TEST(Encoders, DinoV2Vits14RegMatchesHubStructure) {
+  checkDino("dinov2_vits14_reg", DinoV2Options::vits14_reg());
+}
 
 TEST(Encoders, DinoV2InterpolationsDiffer) {
   DinoV2 a(DinoV2Options::vits14()), b(DinoV2Options::vits14_reg());
@@ -66,9 +70,9 @@ TEST(Encoders, DinoV2InterpolationsDiffer) {
 
 TEST(Encoders, DdppoFromHabitatCheckpointThroughExportScript) {
   const auto dir = parity::files("ddppo");
-  const auto r = smartway::testing::runCommand(smartway::testing::python() + " scripts/export_weights.py " +
-                                               (dir / "ddppo_checkpoint.pth").string() + " " +
-                                               (dir / "ddppo_export.pt").string());
+  const auto r = smartway::testing::runCommand(
+      smartway::testing::python() + " scripts/export_weights.py " +
+      (dir / "ddppo_checkpoint.pth").string() + " " + (dir / "ddppo_export.pt").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   DdppoDepthEncoder enc;
   loadStateDict(*enc, dir / "ddppo_export.pt", {"actor_critic.net.visual_encoder.", {}});
@@ -88,7 +92,8 @@ TEST(Encoders, DdppoFromHabitatCheckpointThroughExportScript) {
 struct Bf16Deviation {
   double relative = 0, cosine = 0;
 };
-Bf16Deviation bf16Deviation(torch::nn::Module& m, const std::function<torch::Tensor(const torch::Tensor&)>& fwd,
+Bf16Deviation bf16Deviation(torch::nn::Module& m,
+                            const std::function<torch::Tensor(const torch::Tensor&)>& fwd,
                             const torch::Tensor& x) {
   torch::NoGradGuard no_grad;
   m.eval();
@@ -103,22 +108,26 @@ Bf16Deviation bf16Deviation(torch::nn::Module& m, const std::function<torch::Ten
 TEST(Encoders, Bf16DeviationIsSmall) {
   ResNet50 net;
   loadStateDict(*net, parity::files("resnet50") / "resnet50_weights.pt", {"", {"fc."}});
-  const auto resnet = bf16Deviation(*net, [&](const torch::Tensor& x) { return net->forward(x); },
-                                    parity::io("resnet50").at("input"));
+  const auto resnet = bf16Deviation(
+      *net, [&](const torch::Tensor& x) { return net->forward(x); },
+      parity::io("resnet50").at("input"));
   DinoV2 vit(DinoV2Options::vits14_reg());
   loadStateDict(*vit, parity::files("dinov2_vits14_reg") / "dinov2_vits14_reg_weights.pt");
-  const auto dino = bf16Deviation(*vit, [&](const torch::Tensor& x) { return vit->forward(x); },
-                                  parity::io("dinov2_vits14_reg").at("input"));
+  const auto dino = bf16Deviation(
+      *vit, [&](const torch::Tensor& x) { return vit->forward(x); },
+      parity::io("dinov2_vits14_reg").at("input"));
   DdppoDepthEncoder enc;
   const auto dir = parity::files("ddppo");
   smartway::testing::runCommand(smartway::testing::python() + " scripts/export_weights.py " +
-                                (dir / "ddppo_checkpoint.pth").string() + " " + (dir / "ddppo_bf16.pt").string());
+                                (dir / "ddppo_checkpoint.pth").string() + " " +
+                                (dir / "ddppo_bf16.pt").string());
   loadStateDict(*enc, dir / "ddppo_bf16.pt", {"actor_critic.net.visual_encoder.", {}});
-  const auto ddppo = bf16Deviation(*enc, [&](const torch::Tensor& x) { return enc->forward(x); },
-                                   parity::io("ddppo").at("input"));
-  std::cout << "bf16 relative deviation / cosine: resnet50 " << resnet.relative << " / " << resnet.cosine
-            << ", dinov2_vits14_reg " << dino.relative << " / " << dino.cosine << ", ddppo " << ddppo.relative << " / "
-            << ddppo.cosine << std::endl;
+  const auto ddppo = bf16Deviation(
+      *enc, [&](const torch::Tensor& x) { return enc->forward(x); },
+      parity::io("ddppo").at("input"));
+  std::cout << "bf16 relative deviation / cosine: resnet50 " << resnet.relative << " / "
+            << resnet.cosine << ", dinov2_vits14_reg " << dino.relative << " / " << dino.cosine
+            << ", ddppo " << ddppo.relative << " / " << ddppo.cosine << std::endl;
   EXPECT_LT(resnet.relative, 0.15);
   EXPECT_LT(dino.relative, 0.08);
   EXPECT_GT(resnet.cosine, 0.99);
@@ -133,7 +142,9 @@ TEST(Encoders, ZeroInitResidualBranchesZeroesTheLastNormOfEveryBlock) {
     int blocks = 0, zero = 0;
     for (const auto& p : m.named_parameters()) {
       const auto& n = p.key();
-      if (n.size() < suffix.size() || n.compare(n.size() - suffix.size(), suffix.size(), suffix) != 0) continue;
+      if (n.size() < suffix.size() ||
+          n.compare(n.size() - suffix.size(), suffix.size(), suffix) != 0)
+        continue;
       ++blocks;
       zero += p.value().abs().max().item<double>() == 0.0;
     }
@@ -142,12 +153,14 @@ TEST(Encoders, ZeroInitResidualBranchesZeroesTheLastNormOfEveryBlock) {
   DdppoDepthEncoder depth;
   EXPECT_EQ(count_zeroed(*depth, ".convs.7.weight"), std::make_pair(16, 0));
   zeroInitResidualBranches(*depth);
-  EXPECT_EQ(count_zeroed(*depth, ".convs.7.weight"), std::make_pair(16, 16));  // 3 + 4 + 6 + 3 bottlenecks
+  EXPECT_EQ(count_zeroed(*depth, ".convs.7.weight"),
+            std::make_pair(16, 16));  // 3 + 4 + 6 + 3 bottlenecks
   ResNet50 rgb;
   zeroInitResidualBranches(*rgb);
   EXPECT_EQ(count_zeroed(*rgb, ".bn3.weight"), std::make_pair(16, 16));
   // Identity blocks: the trunk still maps different depth images to different features.
-  const auto a = depth->forward(torch::rand({1, 1, 256, 256})), b = depth->forward(torch::rand({1, 1, 256, 256}));
+  const auto a = depth->forward(torch::rand({1, 1, 256, 256})),
+             b = depth->forward(torch::rand({1, 1, 256, 256}));
   EXPECT_GT((a - b).abs().max().item<double>(), 1e-3);
   torch::nn::Linear not_a_resnet(2, 2);
   EXPECT_THROW(zeroInitResidualBranches(*not_a_resnet), c10::Error);

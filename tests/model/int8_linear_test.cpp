@@ -21,7 +21,8 @@ TEST(Int8Linear, MatchesPythonDynamicQuantization) {
   ASSERT_EQ(out.sizes(), io.at("output").sizes());
   EXPECT_LT((out - io.at("output")).abs().max().item<double>(), 1e-4);
   // And near the float layer, as quantization allows.
-  const auto diff = (out - io.at("float")).norm().item<double>() / io.at("float").norm().item<double>();
+  const auto diff =
+      (out - io.at("float")).norm().item<double>() / io.at("float").norm().item<double>();
   EXPECT_LT(diff, 0.03);  // 7-bit activations (reduce_range) on Gaussian data: ~2 %
   EXPECT_STREQ(Int8Linear::engine(), "onednn");
 }
@@ -38,7 +39,8 @@ TEST(Int8Linear, DinoV2CLSTokenStaysClose) {
   const auto low = vit->forward(x);
   const double cosine = torch::cosine_similarity(low.flatten(), ref.flatten(), 0).item<double>();
   const double relative = (low - ref).norm().item<double>() / ref.norm().item<double>();
-  std::cout << "int8 DINOv2 CLS: relative deviation " << relative << ", cosine " << cosine << std::endl;
+  std::cout << "int8 DINOv2 CLS: relative deviation " << relative << ", cosine " << cosine
+            << std::endl;
   EXPECT_GT(cosine, 0.99);
   EXPECT_LT(relative, 0.15);
   EXPECT_GT(relative, 0.0);  // the int8 path ran

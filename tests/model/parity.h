@@ -18,8 +18,9 @@ inline std::filesystem::path files(const std::string& component) {
   if (!dir) dir = new smartway::testing::TempDir();  // lives for the process: shared by the tests
   auto it = made.find(component);
   if (it != made.end()) return it->second;
-  const auto r = smartway::testing::runCommand(smartway::testing::python() + " tests/model/make_parity.py " +
-                                               component + " " + dir->path().string());
+  const auto r =
+      smartway::testing::runCommand(smartway::testing::python() + " tests/model/make_parity.py " +
+                                    component + " " + dir->path().string());
   EXPECT_EQ(r.exit_code, 0) << r.output;
   made[component] = dir->path();
   return dir->path();

@@ -31,11 +31,13 @@ TEST(Predictor, CwpMatchesPythonReference) {
 
 TEST(Predictor, CwpCheckpointRoundTripThroughExportScript) {
   const auto dir = parity::files("cwp");
-  const auto r = smartway::testing::runCommand(smartway::testing::python() + " scripts/export_weights.py " +
-                                               (dir / "cwp_checkpoint.pth").string() + " " + (dir / "cwp_export.pt").string());
+  const auto r = smartway::testing::runCommand(
+      smartway::testing::python() + " scripts/export_weights.py " +
+      (dir / "cwp_checkpoint.pth").string() + " " + (dir / "cwp_export.pt").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   WaypointPredictor p(small(Fusion::kCwp, 32 * 7 * 7));
-  loadStateDict(*p, dir / "cwp_export.pt");  // {'predictor': {'state_dict'}} with 'module.' prefixes
+  loadStateDict(*p,
+                dir / "cwp_export.pt");  // {'predictor': {'state_dict'}} with 'module.' prefixes
   EXPECT_LT(parity::maxAbsDiff(run(p, parity::io("cwp")), parity::io("cwp").at("output")), 1e-4);
 }
 
@@ -50,16 +52,21 @@ TEST(Predictor, SmartwayCrossAttentionMatchesAndNamesItsUnusedKeys) {
     EXPECT_NE(std::string(e.what()).find("visual_merge.0.weight"), std::string::npos) << e.what();
   }
   // ...and accepts them by name.
-  const auto report = loadStateDict(*p, dir / "cross_attention_weights.pt", {"", smartwayUnusedKeys()});
+  const auto report =
+      loadStateDict(*p, dir / "cross_attention_weights.pt", {"", smartwayUnusedKeys()});
   EXPECT_EQ(report.ignored.size(), 12u);
-  EXPECT_LT(parity::maxAbsDiff(run(p, parity::io("cross_attention")), parity::io("cross_attention").at("output")), 1e-4);
+  EXPECT_LT(parity::maxAbsDiff(run(p, parity::io("cross_attention")),
+                               parity::io("cross_attention").at("output")),
+            1e-4);
 }
 
 TEST(Predictor, DepthOnlyMatchesPythonReference) {
   const auto dir = parity::files("depth_only");
   WaypointPredictor p(small(Fusion::kDepthOnly, 1));
   loadStateDict(*p, dir / "depth_only_weights.pt");
-  EXPECT_LT(parity::maxAbsDiff(run(p, parity::io("depth_only")), parity::io("depth_only").at("output")), 1e-4);
+  EXPECT_LT(
+      parity::maxAbsDiff(run(p, parity::io("depth_only")), parity::io("depth_only").at("output")),
+      1e-4);
 }
 
 TEST(Predictor, FullSizeShapesAndParameterNames) {
@@ -70,7 +77,8 @@ TEST(Predictor, FullSizeShapesAndParameterNames) {
   EXPECT_EQ(out.sizes(), (std::vector<int64_t>{1, 120, 12}));
   const auto names = stateDict(*p);
   EXPECT_TRUE(names.count("pre_fuse.multihead_attn.in_proj_weight"));
-  EXPECT_EQ(names.at("pre_fuse.multihead_attn.in_proj_weight").sizes(), (std::vector<int64_t>{2304, 768}));
+  EXPECT_EQ(names.at("pre_fuse.multihead_attn.in_proj_weight").sizes(),
+            (std::vector<int64_t>{2304, 768}));
   EXPECT_TRUE(names.count("waypoint_TRM.bert.encoder.layer.1.attention.self.query.weight"));
   EXPECT_TRUE(names.count("vis_classifier.2.weight"));
 }
@@ -96,13 +104,15 @@ TEST(Predictor, FusionNamesRoundTrip) {
 
 TEST(Predictor, ShapeMismatchedWeightsAreNamed) {
   const auto dir = parity::files("depth_only");
-  WaypointPredictor p(PredictorOptions().fusion(Fusion::kDepthOnly));  // hidden 768 against a 96-wide file
+  WaypointPredictor p(
+      PredictorOptions().fusion(Fusion::kDepthOnly));  // hidden 768 against a 96-wide file
   try {
     loadStateDict(*p, dir / "depth_only_weights.pt");
     FAIL();
   } catch (const core::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("shape mismatches: "), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("visual_fc_depth.1.weight"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("visual_fc_depth.1.weight"), std::string::npos)
+        << e.what();
   }
 }
 

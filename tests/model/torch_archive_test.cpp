@@ -25,37 +25,47 @@ std::string messageOf(std::string_view bytes) {
 // A real archive written by LibTorch, and one written by Python's torch.save (a fuzz seed; its
 // first byte is the harness's parser selector).
 std::string libtorchArchive(const fs::path& dir) {
-  writeTensorDict(dir / "w.pt", {{"fc.weight", torch::randn({2, 3})}, {"fc.bias", torch::zeros({2})}});
+  writeTensorDict(dir / "w.pt",
+                  {{"fc.weight", torch::randn({2, 3})}, {"fc.bias", torch::zeros({2})}});
   return core::readFile(dir / "w.pt");
 }
 using smartway::testing::checkpointFuzzInput;
 // A fuzzer's input the archive check refuses for `why`, and so the weights reader too.
 void expectRefused(const std::string& corpus_name, const std::string& why) {
   const std::string input = checkpointFuzzInput(corpus_name);
-  EXPECT_NE(messageOf(input).find(why), std::string::npos) << corpus_name << ": " << messageOf(input);
+  EXPECT_NE(messageOf(input).find(why), std::string::npos)
+      << corpus_name << ": " << messageOf(input);
   EXPECT_THROW(parseTensorDict(input, "w.pt"), core::InputError) << corpus_name;
 }
 
 // The central-directory entry of the record whose name ends with `suffix`, and where its bytes are.
 struct Entry {
-  size_t directory = 0, name = 0, name_size = 0, start = 0, size = 0;  // offsets and lengths in bytes
+  size_t directory = 0, name = 0, name_size = 0, start = 0,
+         size = 0;  // offsets and lengths in bytes
 };
 Entry entryOf(const std::string& zip, const std::string& suffix) {
-  const auto u16 = [&](size_t i) { return size_t(uint8_t(zip[i])) | size_t(uint8_t(zip[i + 1])) << 8; };
+  const auto u16 = [&](size_t i) {
+    return size_t(uint8_t(zip[i])) | size_t(uint8_t(zip[i + 1])) << 8;
+  };
   const auto u32 = [&](size_t i) { return u16(i) | u16(i + 2) << 16; };
-  for (size_t at = zip.find("PK\x01\x02"); at != std::string::npos; at = zip.find("PK\x01\x02", at + 4)) {
+  for (size_t at = zip.find("PK\x01\x02"); at != std::string::npos;
+       at = zip.find("PK\x01\x02", at + 4)) {
     const std::string name = zip.substr(at + 46, u16(at + 28));
-    if (name.size() >= suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0) {
+    if (name.size() >= suffix.size() &&
+        name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0) {
       const size_t local = u32(at + 42);
-      return {at, at + 46, name.size(), local + 30 + u16(local + 26) + u16(local + 28), u32(at + 24)};
+      return {at, at + 46, name.size(), local + 30 + u16(local + 26) + u16(local + 28),
+              u32(at + 24)};
     }
   }
   ADD_FAILURE() << "no entry ending in " << suffix;
   return {};
 }
 void fixCrc(std::string& zip, const Entry& e) {
-  const uLong crc = crc32(0L, reinterpret_cast<const Bytef*>(zip.data() + e.start), static_cast<uInt>(e.size));
-  for (int i = 0; i < 4; ++i) zip[e.directory + 16 + i] = static_cast<char>((crc >> (8 * i)) & 0xff);
+  const uLong crc =
+      crc32(0L, reinterpret_cast<const Bytef*>(zip.data() + e.start), static_cast<uInt>(e.size));
+  for (int i = 0; i < 4; ++i)
+    zip[e.directory + 16 + i] = static_cast<char>((crc >> (8 * i)) & 0xff);
 }
 
 TEST(TorchArchive, ArchivesFromLibTorchAndPythonPass) {
@@ -87,10 +97,12 @@ TEST(TorchArchive, APickleThatPopsWhatIsNotThereIsRefused) {
   std::string cases[] = {good, good, good};
   cases[0][pickle.start + pickle.size - 1] = ')';  // STOP replaced: a second value, and no STOP
   ASSERT_EQ(good[pickle.start + pickle.size - 3], 'q');  // the last BINPUT, before STOP
-  cases[1][pickle.start + pickle.size - 3] = 'h';  // now a BINGET of the slot it was to write
-  cases[2][pickle.start + 2] = 'e';                // APPENDS with no mark
+  cases[1][pickle.start + pickle.size - 3] = 'h';        // now a BINGET of the slot it was to write
+  cases[2][pickle.start + 2] = 'e';                      // APPENDS with no mark
   const char* expected[] = {"ends without STOP", "memo slot", "needs a mark"};
-  for (int k = 0; k < 3; ++k) EXPECT_NE(messageOf(cases[k]).find(expected[k]), std::string::npos) << k << ": " << messageOf(cases[k]);
+  for (int k = 0; k < 3; ++k)
+    EXPECT_NE(messageOf(cases[k]).find(expected[k]), std::string::npos)
+        << k << ": " << messageOf(cases[k]);
 }
 
 TEST(TorchArchive, CompressedTruncatedAndForeignFilesAreRefused) {
@@ -112,7 +124,8 @@ TEST(TorchArchive, CompressedTruncatedAndForeignFilesAreRefused) {
   // An entry whose size runs past the file.
   std::string oversized = good;
   oversized[cd + 24 + 3] = oversized[cd + 20 + 3] = '\x7f';
-  EXPECT_NE(messageOf(oversized).find("more than the file holds"), std::string::npos) << messageOf(oversized);
+  EXPECT_NE(messageOf(oversized).find("more than the file holds"), std::string::npos)
+      << messageOf(oversized);
 }
 
 // LibTorch's reader leaks miniz's state whenever its constructor throws (a few hundred bytes per
@@ -130,7 +143,8 @@ TEST(TorchArchive, WhatLibTorchsReaderConstructorRefusesIsRefusedFirst) {
     std::string unsupported = good;
     unsupported[version.start] = digit;
     fixCrc(unsupported, version);
-    EXPECT_NE(messageOf(unsupported).find("file format version"), std::string::npos) << messageOf(unsupported);
+    EXPECT_NE(messageOf(unsupported).find("file format version"), std::string::npos)
+        << messageOf(unsupported);
   }
   std::string encrypted = good;
   encrypted[version.directory + 8] |= 1;
@@ -146,14 +160,16 @@ TEST(TorchArchive, WhatLibTorchsReaderConstructorRefusesIsRefusedFirst) {
   const size_t first = good.find("PK\x01\x02");
   for (size_t i = first + 46; i < first + 46 + uint8_t(good[first + 28]); ++i)
     if (flat[i] == '/') flat[i] = '_';
-  EXPECT_NE(messageOf(flat).find("not in the archive's folder"), std::string::npos) << messageOf(flat);
+  EXPECT_NE(messageOf(flat).find("not in the archive's folder"), std::string::npos)
+      << messageOf(flat);
   // What the fuzzer found leaking before this check.
   EXPECT_NE(messageOf(checkpointFuzzInput("torch_zip_init_leak")), "");
   EXPECT_NE(messageOf(checkpointFuzzInput("torch_zip_init_leak_2")), "");
   // A zip64 record that disagrees with the 32-bit directory (miniz believes the zip64 one).
   EXPECT_NE(messageOf(checkpointFuzzInput("torch_zip64_directory_leak")), "");
   // The version record flagged as a DOS directory, which miniz reads as empty.
-  EXPECT_NE(messageOf(checkpointFuzzInput("torch_zip_directory_leak")).find("is a directory"), std::string::npos);
+  EXPECT_NE(messageOf(checkpointFuzzInput("torch_zip_directory_leak")).find("is a directory"),
+            std::string::npos);
 }
 
 }  // namespace

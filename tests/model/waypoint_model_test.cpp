@@ -24,7 +24,8 @@ WaypointModelConfig parse(const std::string& yaml) {
 
 TEST(WaypointModel, MissingPretrainedFileIsAClearError) {
   try {
-    WaypointModel m(parse("rgb_encoder: none\nfusion: depth_only\nweights: {depth: /nonexistent/ddppo.pt}\n"));
+    WaypointModel m(
+        parse("rgb_encoder: none\nfusion: depth_only\nweights: {depth: /nonexistent/ddppo.pt}\n"));
     FAIL();
   } catch (const core::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/ddppo.pt"), std::string::npos) << e.what();
@@ -34,14 +35,16 @@ TEST(WaypointModel, MissingPretrainedFileIsAClearError) {
 
 TEST(WaypointModel, FusionAndEncoderMustAgree) {
   EXPECT_THROW(parse("rgb_encoder: resnet50\nfusion: cross_attention\n"), core::ConfigError);
-  EXPECT_NO_THROW(parse("rgb_encoder: dinov2_vits14_reg\nfusion: cwp\n"));  // Table III: DINOv2 with concat
+  EXPECT_NO_THROW(
+      parse("rgb_encoder: dinov2_vits14_reg\nfusion: cwp\n"));  // Table III: DINOv2 with concat
   EXPECT_THROW(parse("rgb_encoder: resnet50\nfusion: depth_only\n"), core::ConfigError);
   EXPECT_THROW(parse("fusion: concat\n"), core::ConfigError);
 }
 
 TEST(WaypointModel, DepthOnlyPanoramaToWaypoints) {
   torch::manual_seed(0);
-  const WaypointModel m(parse("rgb_encoder: none\nfusion: depth_only\nrandom_init: true\nnms: {max_waypoints: 3}\n"));
+  const WaypointModel m(
+      parse("rgb_encoder: none\nfusion: depth_only\nrandom_init: true\nnms: {max_waypoints: 3}\n"));
   const auto f = m.encode(torch::Tensor(), torch::rand({2, 12, 256, 256}));
   EXPECT_EQ(f.depth.sizes(), (std::vector<int64_t>{24, 128, 4, 4}));
   const auto logits = m.predict(f);
@@ -59,8 +62,10 @@ TEST(WaypointModel, SmartWayWithLoadedPredictorAndBf16) {
   auto sd = stateDict(*source);
   for (const auto& k : smartwayUnusedKeys()) sd[k] = torch::zeros({1});
   writeTensorDict(dir / "smartway.pt", sd);
-  const auto cfg = "rgb_encoder: dinov2_vits14_reg\nfusion: cross_attention\nrandom_init: true\nweights: {predictor: " +
-                   (dir / "smartway.pt").string() + "}\n";
+  const auto cfg =
+      "rgb_encoder: dinov2_vits14_reg\nfusion: cross_attention\nrandom_init: true\nweights: "
+      "{predictor: " +
+      (dir / "smartway.pt").string() + "}\n";
   const WaypointModel fp32(parse(cfg));
   const WaypointModel bf16(parse(cfg + "precision: {rgb: bf16, allow_emulated: true}\n"));
   const auto rgb = torch::randint(0, 255, {1, 12, 224, 224, 3}, torch::kUInt8);
@@ -79,12 +84,15 @@ TEST(WaypointModel, SmartWayWithLoadedPredictorAndBf16) {
 }
 
 TEST(WaypointModel, PrecisionBlockAndItsOldKeys) {
-  const auto c = parse("rgb_encoder: none\nfusion: depth_only\nprecision: {depth: bf16, head: bf16, allow_emulated: true}\n");
+  const auto c = parse(
+      "rgb_encoder: none\nfusion: depth_only\nprecision: {depth: bf16, head: bf16, allow_emulated: "
+      "true}\n");
   EXPECT_EQ(c.precision.rgb, Precision::kFp32);
   EXPECT_EQ(c.precision.depth, Precision::kBf16);
   EXPECT_EQ(c.precision.head, Precision::kBf16);
   // The keys of earlier versions name their replacements.
-  for (const std::string old : {"precision: bf16\n", "depth_bf16: true\n", "predictor_bf16: true\n"}) {
+  for (const std::string old :
+       {"precision: bf16\n", "depth_bf16: true\n", "predictor_bf16: true\n"}) {
     try {
       parse("rgb_encoder: none\nfusion: depth_only\n" + old);
       ADD_FAILURE() << old;
@@ -99,7 +107,9 @@ TEST(WaypointModel, Bf16HeadIsAutocastOverFp32Weights) {
   // One meaning everywhere: the head's weights stay fp32, its compute runs in bf16.
   WaypointModel fp32(parse("rgb_encoder: none\nfusion: depth_only\nrandom_init: true\n"));
   torch::manual_seed(0);
-  WaypointModel bf16(parse("rgb_encoder: none\nfusion: depth_only\nrandom_init: true\nprecision: {head: bf16, allow_emulated: true}\n"));
+  WaypointModel bf16(
+      parse("rgb_encoder: none\nfusion: depth_only\nrandom_init: true\nprecision: {head: bf16, "
+            "allow_emulated: true}\n"));
   EXPECT_EQ(bf16.predictor()->parameters().front().scalar_type(), torch::kFloat);
   loadStateDict(*bf16.predictor(), stateDict(*fp32.predictor()));
   ViewFeatures f{torch::Tensor(), torch::randn({12, 128, 4, 4})};
@@ -113,8 +123,12 @@ TEST(WaypointModel, Bf16HeadIsAutocastOverFp32Weights) {
 
 TEST(WaypointModel, Bf16AutocastRunsTheSmartWayHeadWithFp32Gradients) {
   torch::manual_seed(0);
-  WaypointPredictor head(PredictorOptions().fusion(Fusion::kCrossAttention).rgb_feature_dim(384).hidden_dropout(0)
-                                    .attention_dropout(0).fusion_dropout(0));
+  WaypointPredictor head(PredictorOptions()
+                             .fusion(Fusion::kCrossAttention)
+                             .rgb_feature_dim(384)
+                             .hidden_dropout(0)
+                             .attention_dropout(0)
+                             .fusion_dropout(0));
   const ViewFeatures f{torch::randn({2 * 12, 384}), torch::rand({2 * 12, 128, 4, 4})};
   const auto fp32 = predictLogits(head, f, Precision::kFp32);
   const auto bf16 = predictLogits(head, f, Precision::kBf16);
@@ -138,7 +152,8 @@ TEST(WaypointModel, ImageSizesThatDoNotSuitTheEncodersAreNamed) {
     EXPECT_NE(std::string(e.what()).find("depth 32x32"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("2048"), std::string::npos) << e.what();
   }
-  EXPECT_THROW(m.checkImageSizes(8, 32, 32, 256, 256), core::InputError);  // 8 views, the head takes 12
+  EXPECT_THROW(m.checkImageSizes(8, 32, 32, 256, 256),
+               core::InputError);  // 8 views, the head takes 12
 }
 
 TEST(WaypointModel, PanoramaTensorsStackAndTheResizeAdapterResizes) {
@@ -164,13 +179,18 @@ TEST(WaypointModel, PanoramaTensorsStackAndTheResizeAdapterResizes) {
 
 TEST(WaypointModel, WrongImageShapesAreClearErrors) {
   const WaypointModel m(parse("rgb_encoder: resnet50\nfusion: cwp\nrandom_init: true\n"));
-  EXPECT_THROW(m.encode(torch::zeros({1, 12, 224, 224, 3}, torch::kUInt8), torch::zeros({1, 11, 256, 256})), c10::Error);
-  EXPECT_THROW(m.encode(torch::zeros({1, 12, 224, 224}, torch::kUInt8), torch::zeros({1, 12, 256, 256})), c10::Error);
+  EXPECT_THROW(
+      m.encode(torch::zeros({1, 12, 224, 224, 3}, torch::kUInt8), torch::zeros({1, 11, 256, 256})),
+      c10::Error);
+  EXPECT_THROW(
+      m.encode(torch::zeros({1, 12, 224, 224}, torch::kUInt8), torch::zeros({1, 12, 256, 256})),
+      c10::Error);
 }
 
 // 32 x 32 RGB with the SmartWay model: resize (the default) takes it to 224; exact names the size.
 TEST(WaypointModel, TinyRgbWithTheSmartwayModelIsResizedOrNamed) {
-  const std::string yaml = "rgb_encoder: dinov2_vits14_reg\nfusion: cross_attention\nrandom_init: true\n";
+  const std::string yaml =
+      "rgb_encoder: dinov2_vits14_reg\nfusion: cross_attention\nrandom_init: true\n";
   core::CameraRigConfig rig;
   rig.rgb.width = rig.rgb.height = 32;
   const WaypointModel resize(parse(yaml));
@@ -194,8 +214,10 @@ namespace {
 // rgb_preprocess: hf_dinov2 is the DINOv2 processor's resize and crop: Pillow bicubic to 256 x 256,
 // centre 224 (transformers BitImageProcessor on a 224 view), byte for byte against Pillow.
 TEST(WaypointModel, HfDinov2InputIsPillowResizeAndCentreCrop) {
-  EXPECT_EQ(parse("rgb_encoder: dinov2_vits14\nfusion: cross_attention\nrgb_preprocess: hf_dinov2\n").rgb_preprocess,
-            RgbPreprocess::kHfDinov2);
+  EXPECT_EQ(
+      parse("rgb_encoder: dinov2_vits14\nfusion: cross_attention\nrgb_preprocess: hf_dinov2\n")
+          .rgb_preprocess,
+      RgbPreprocess::kHfDinov2);
   EXPECT_EQ(parse("rgb_encoder: resnet50\n").rgb_preprocess, RgbPreprocess::kDirect);
   EXPECT_THROW(parse("rgb_preprocess: pil\n"), core::ConfigError);
   torch::manual_seed(3);
@@ -204,13 +226,18 @@ TEST(WaypointModel, HfDinov2InputIsPillowResizeAndCentreCrop) {
   ASSERT_EQ(out.sizes(), (std::vector<int64_t>{2, 224, 224, 3}));
   smartway::testing::TempDir dir;
   const auto raw = views.contiguous();
-  core::writeFileAtomic(dir / "in.raw", std::string(reinterpret_cast<const char*>(raw.data_ptr<uint8_t>()), raw.numel()));
-  const auto r = smartway::testing::runCommand(
-      smartway::testing::python() +
-      " -c \"from PIL import Image; import sys; d = open(sys.argv[1], 'rb').read(); n = 224 * 224 * 3; "
-      "open(sys.argv[2], 'wb').write(b''.join(Image.frombytes('RGB', (224, 224), d[i * n:(i + 1) * n])"
-      ".resize((256, 256), Image.BICUBIC).crop((16, 16, 240, 240)).tobytes() for i in range(2)))\" " +
-      (dir / "in.raw").string() + " " + (dir / "out.raw").string());
+  core::writeFileAtomic(
+      dir / "in.raw",
+      std::string(reinterpret_cast<const char*>(raw.data_ptr<uint8_t>()), raw.numel()));
+  const auto r =
+      smartway::testing::runCommand(smartway::testing::python() +
+                                    " -c \"from PIL import Image; import sys; d = "
+                                    "open(sys.argv[1], 'rb').read(); n = 224 * 224 * 3; "
+                                    "open(sys.argv[2], 'wb').write(b''.join(Image.frombytes('RGB', "
+                                    "(224, 224), d[i * n:(i + 1) * n])"
+                                    ".resize((256, 256), Image.BICUBIC).crop((16, 16, 240, "
+                                    "240)).tobytes() for i in range(2)))\" " +
+                                    (dir / "in.raw").string() + " " + (dir / "out.raw").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const std::string want = core::readFile(dir / "out.raw");
   ASSERT_EQ(want.size(), static_cast<size_t>(out.numel()));
@@ -237,13 +264,16 @@ TEST(WaypointModel, PrecisionAutoFitsTheMachine) {
     EXPECT_EQ(c.precision.rgb, Precision::kBf16);
     EXPECT_EQ(c.precision.depth, Precision::kFp32);
     EXPECT_EQ(c.precision.head, Precision::kFp32);
-    EXPECT_NE(c.precision.reason.find("rgb auto -> bf16 (native bf16"), std::string::npos) << c.precision.reason;
-    EXPECT_EQ(parse(dino + "precision: {head: bf16}\n").precision.head, Precision::kBf16);  // native: no refusal
+    EXPECT_NE(c.precision.reason.find("rgb auto -> bf16 (native bf16"), std::string::npos)
+        << c.precision.reason;
+    EXPECT_EQ(parse(dino + "precision: {head: bf16}\n").precision.head,
+              Precision::kBf16);  // native: no refusal
   }
   Env emulated("0");
   const auto c = parse(dino);
   EXPECT_EQ(c.precision.rgb, Precision::kFp32);
-  EXPECT_NE(c.precision.reason.find("rgb auto -> fp32 (no native bf16"), std::string::npos) << c.precision.reason;
+  EXPECT_NE(c.precision.reason.find("rgb auto -> fp32 (no native bf16"), std::string::npos)
+      << c.precision.reason;
   try {
     parse(dino + "precision: {rgb: bf16}\n");
     ADD_FAILURE() << "emulated bf16 was taken";

@@ -25,12 +25,15 @@ TEST(Weights, RoundTripAndPythonReadsIt) {
   writeTensorDict(dir / "w.pt", stateDict(a));
   TinyImpl b;
   const auto report = loadStateDict(b, dir / "w.pt");
-  EXPECT_EQ(report.loaded, 7);  // fc.weight, fc.bias, bn.{weight, bias, running_mean, running_var, num_batches_tracked}
+  EXPECT_EQ(
+      report.loaded,
+      7);  // fc.weight, fc.bias, bn.{weight, bias, running_mean, running_var, num_batches_tracked}
   EXPECT_TRUE(torch::equal(a.fc->weight, b.fc->weight));
   // Full unpickling: torch::pickle_save tags its typed dicts (torch.jit._pickle.restore_type_tag),
   // which 1.13's weights_only loader refuses; the file is this test's own.
   const auto r = smartway::testing::runCommand(
-      smartway::testing::python() + " -c \"import torch; d = torch.load('" + (dir / "w.pt").string() +
+      smartway::testing::python() + " -c \"import torch; d = torch.load('" +
+      (dir / "w.pt").string() +
       "'); assert d['fc.weight'].shape == (2, 3), d.keys(); print(sorted(d))\"");
   EXPECT_EQ(r.exit_code, 0) << r.output;
 }
@@ -39,13 +42,19 @@ TEST(Weights, RoundTripAndPythonReadsIt) {
 // export script's safe loader refuses it, and takes it only with --trust-pickle.
 TEST(Weights, ExportScriptRefusesPickledObjectsUnlessTrusted) {
   smartway::testing::TempDir dir;
-  smartway::testing::writeText(dir / "make.py",
-                               "import argparse, sys, torch\n"
-                               "torch.save({'state_dict': {'actor_critic.net.visual_encoder.w': torch.ones(2)},\n"
-                               "            'config': argparse.Namespace(lr=1)}, sys.argv[1])\n");
+  smartway::testing::writeText(
+      dir / "make.py",
+      "import argparse, sys, torch\n"
+      "torch.save({'state_dict': {'actor_critic.net.visual_encoder.w': torch.ones(2)},\n"
+      "            'config': argparse.Namespace(lr=1)}, sys.argv[1])\n");
   const std::string py = smartway::testing::python();
-  ASSERT_EQ(smartway::testing::runCommand(py + " " + (dir / "make.py").string() + " " + (dir / "in.pth").string()).exit_code, 0);
-  const std::string cmd = py + " " + (smartway::testing::projectRoot() / "scripts/export_weights.py").string() + " " + (dir / "in.pth").string() + " " + (dir / "out.pt").string();
+  ASSERT_EQ(smartway::testing::runCommand(py + " " + (dir / "make.py").string() + " " +
+                                          (dir / "in.pth").string())
+                .exit_code,
+            0);
+  const std::string cmd =
+      py + " " + (smartway::testing::projectRoot() / "scripts/export_weights.py").string() + " " +
+      (dir / "in.pth").string() + " " + (dir / "out.pt").string();
   auto r = smartway::testing::runCommand(cmd);
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("--trust-pickle"), std::string::npos) << r.output;
@@ -90,7 +99,8 @@ TEST(Weights, BadFilesAreInputErrors) {
   EXPECT_THROW(loadStateDict(m, dir / "missing.pt"), core::InputError);
   smartway::testing::writeText(dir / "junk.pt", "not a pickle");
   EXPECT_THROW(loadStateDict(m, dir / "junk.pt"), core::InputError);
-  const auto r = smartway::testing::runCommand(smartway::testing::python() + " -c \"import torch; torch.save({'a': 1}, '" +
+  const auto r = smartway::testing::runCommand(smartway::testing::python() +
+                                               " -c \"import torch; torch.save({'a': 1}, '" +
                                                (dir / "nontensor.pt").string() + "')\"");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_THROW(readTensorDict(dir / "nontensor.pt"), core::InputError);
@@ -110,19 +120,23 @@ std::string messageOf(const std::string& bytes) {
 // rebuilt it and the reader copied past the buffer).
 TEST(Weights, ViewsInsideTheirStorageLoadAndOthersAreRefused) {
   smartway::testing::TempDir dir;
-  const auto r = smartway::testing::runCommand(
-      smartway::testing::python() + " -c \"import torch; t = torch.arange(12.).view(3, 4); torch.save({'v': t[:, 1:3], 'w': t}, '" +
-      (dir / "views.pt").string() + "')\"");
+  const auto r = smartway::testing::runCommand(smartway::testing::python() +
+                                               " -c \"import torch; t = torch.arange(12.).view(3, "
+                                               "4); torch.save({'v': t[:, 1:3], 'w': t}, '" +
+                                               (dir / "views.pt").string() + "')\"");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto d = readTensorDict(dir / "views.pt");
   EXPECT_TRUE(torch::equal(d.at("v"), torch::arange(12.).view({3, 4}).slice(1, 1, 3)));
   // Both name one storage record: it is read once and shared, as Python's torch.load does.
   EXPECT_EQ(d.at("v").storage().data(), d.at("w").storage().data());
-  EXPECT_NE(messageOf(smartway::testing::checkpointFuzzInput("torch_tensor_past_storage")).find("does not fit in its storage"), std::string::npos)
+  EXPECT_NE(messageOf(smartway::testing::checkpointFuzzInput("torch_tensor_past_storage"))
+                .find("does not fit in its storage"),
+            std::string::npos)
       << messageOf(smartway::testing::checkpointFuzzInput("torch_tensor_past_storage"));
   // A storage said to hold more than its record: LibTorch sized it by the pickle's claim and the
   // checkpoint reader copied past the record's 16 bytes (found by the fuzzer).
-  const std::string past_record = messageOf(smartway::testing::checkpointFuzzInput("torch_storage_past_record"));
+  const std::string past_record =
+      messageOf(smartway::testing::checkpointFuzzInput("torch_storage_past_record"));
   EXPECT_NE(past_record.find("its record holds 16"), std::string::npos) << past_record;
 }
 

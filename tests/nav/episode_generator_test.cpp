@@ -31,7 +31,8 @@ TEST(EpisodeGenerator, EpisodesAreR2RLike) {
     EXPECT_GE(edges, config.min_edges) << e.id;
     EXPECT_LE(edges, config.max_edges) << e.id;
     double length = 0;
-    for (size_t i = 1; i < e.reference_path.size(); ++i) length += (e.reference_path[i] - e.reference_path[i - 1]).norm();
+    for (size_t i = 1; i < e.reference_path.size(); ++i)
+      length += (e.reference_path[i] - e.reference_path[i - 1]).norm();
     EXPECT_GE(length, config.min_length_m) << e.id;
     EXPECT_LE(length, config.max_length_m) << e.id;
     EXPECT_EQ(e.goal, e.reference_path.back());
@@ -63,7 +64,8 @@ TEST(EpisodeGenerator, InstructionsNameOnlyWhatThePathPasses) {
     std::vector<Vec3> dense;
     for (size_t i = 1; i < e.reference_path.size(); ++i)
       for (int k = 0; k <= 20; ++k)
-        dense.push_back(e.reference_path[i - 1] + (e.reference_path[i] - e.reference_path[i - 1]) * (k / 20.f));
+        dense.push_back(e.reference_path[i - 1] +
+                        (e.reference_path[i] - e.reference_path[i - 1]) * (k / 20.f));
     for (const auto& category : facts.landmarks) {
       ++landmarks;
       std::string word = category;
@@ -72,9 +74,11 @@ TEST(EpisodeGenerator, InstructionsNameOnlyWhatThePathPasses) {
       for (const auto& o : scene->objects) {
         if (o.category != category) continue;
         for (const auto& p : dense) {
-          const double dx = std::max({0.f, o.min.x - p.x, p.x - o.max.x}), dz = std::max({0.f, o.min.z - p.z, p.z - o.max.z});
+          const double dx = std::max({0.f, o.min.x - p.x, p.x - o.max.x}),
+                       dz = std::max({0.f, o.min.z - p.z, p.z - o.max.z});
           const auto* room = scene->roomAt(p);  // seen: from a path point in the object's room
-          beside = beside || (room && room->name == o.room && std::hypot(dx, dz) <= config.landmark_m + 1e-3);
+          beside = beside ||
+                   (room && room->name == o.room && std::hypot(dx, dz) <= config.landmark_m + 1e-3);
         }
       }
       EXPECT_TRUE(beside) << e.id << ": '" << category << "' is not beside the path: " << text;

@@ -68,7 +68,7 @@ TEST(Episode, WriteReadRoundTripAndSubsets) {
   s.ids_file = dir / "ids.txt";
   const auto picked = selectEpisodes(back, s);
   ASSERT_EQ(picked.size(), 2u);
-  EXPECT_EQ(picked[0].id, "11");  // file order
+  EXPECT_EQ(picked[0].id, "11");                                  // file order
   EXPECT_EQ(selectEpisodes(back, parseShard("1/2")).size(), 2u);  // 11, 13
   EpisodeSubset limited;
   limited.limit = 3;
@@ -104,8 +104,9 @@ TEST(Episode, BadFilesNameTheFileAndTheEpisode) {
   } catch (const core::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("cut.json.gz"), std::string::npos) << e.what();
   }
-  smartway::testing::writeText(dir / "bad.json",
-                               R"({"episodes": [{"episode_id": 5, "scene_id": "s", "start_position": [1, 2],
+  smartway::testing::writeText(
+      dir / "bad.json",
+      R"({"episodes": [{"episode_id": 5, "scene_id": "s", "start_position": [1, 2],
                                    "start_rotation": [0, 0, 0, 1], "goals": [{"position": [0, 0, 0]}],
                                    "instruction": {"instruction_text": "x"}}]})");
   try {
@@ -126,7 +127,8 @@ TEST(Episode, ScenePathsResolveInsideScenesDir) {
   smartway::testing::writeText(dir / "xyz/xyz.glb", "x");
   smartway::testing::writeText(dir / "house_000003.glb", "x");
   EXPECT_EQ(resolveScenePath("mp3d/abc/abc.glb", dir.path()), dir / "mp3d/abc/abc.glb");
-  EXPECT_EQ(resolveScenePath("mp3d/xyz/xyz.glb", dir.path()), dir / "xyz/xyz.glb");  // <scan>/<scan>.glb
+  EXPECT_EQ(resolveScenePath("mp3d/xyz/xyz.glb", dir.path()),
+            dir / "xyz/xyz.glb");  // <scan>/<scan>.glb
   EXPECT_EQ(resolveScenePath("house_000003", dir.path()), dir / "house_000003.glb");
   EXPECT_THROW(resolveScenePath("mp3d/none/none.glb", dir.path()), core::InputError);
   EXPECT_THROW(resolveScenePath("../etc/passwd", dir.path()), core::InputError);

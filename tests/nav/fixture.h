@@ -41,7 +41,8 @@ inline const World& world() {
       const auto house = sim::HouseGenerator(hc).generate(seed, sim::houseName(seed));
       const auto navmesh = sim::NavMesh::build(house.scene);
       std::mt19937_64 rng(seed);
-      data::writeNavGraphs(world->scenes() / (house.name + ".graph.json"), {data::buildNavGraph(navmesh, house.name, gc, rng)});
+      data::writeNavGraphs(world->scenes() / (house.name + ".graph.json"),
+                           {data::buildNavGraph(navmesh, house.name, gc, rng)});
       sim::writeHouseFiles(world->scenes(), house, navmesh);
       SceneCacheOptions so;
       so.scenes_dir = world->scenes();

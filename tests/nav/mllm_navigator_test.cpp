@@ -23,7 +23,8 @@ using smartway::testing::chatReply;
 using smartway::testing::LlmTestServer;
 using smartway::testing::ScriptedReply;
 
-llm::ClientConfig clientConfig(const LlmTestServer& server, const fs::path& cache, llm::CacheMode mode = llm::CacheMode::kOff) {
+llm::ClientConfig clientConfig(const LlmTestServer& server, const fs::path& cache,
+                               llm::CacheMode mode = llm::CacheMode::kOff) {
   llm::ClientConfig c;
   c.base_url = server.baseUrl();
   c.api_key_env = "";
@@ -57,9 +58,11 @@ std::shared_ptr<const SceneAssets> sceneOf(const Episode& e) {
 
 std::string userTextOf(const std::string& body) {
   std::string out;
-  const auto request = nlohmann::json::parse(body);  // a temporary's member would dangle in the loop
+  const auto request =
+      nlohmann::json::parse(body);  // a temporary's member would dangle in the loop
   for (const auto& m : request.at("messages")) {
-    if (m.at("content").is_string()) out += m.at("content").get<std::string>();
+    if (m.at("content").is_string())
+      out += m.at("content").get<std::string>();
     else
       for (const auto& p : m.at("content"))
         if (p.at("type") == "text") out += p.at("text").get<std::string>();
@@ -71,10 +74,16 @@ TEST(MllmNavigator, AFullEpisodeWithABacktrackReturnsToTheEarlierViewpoint) {
   const auto& e = fixture::world().episodes.front();
   const auto scene = sceneOf(e);
   smartway::testing::TempDir dir;
-  LlmTestServer server({chatReply(R"({"thought": "the sofa is ahead", "new_planning": "1. reach the sofa 2. find the fridge", "action": "A"})", 900, 40),
-                        chatReply("Thought: this looks wrong.\nNew Planning: go back and try the other way\n"
-                                  "Action: Move back to last position in an opposite direction", 950, 30),
-                        chatReply("```json\n{\"thought\": \"here\", \"new_planning\": \"done\", \"action\": \"Stop\"}\n```", 1000, 20)});
+  LlmTestServer server(
+      {chatReply(
+           R"({"thought": "the sofa is ahead", "new_planning": "1. reach the sofa 2. find the fridge", "action": "A"})",
+           900, 40),
+       chatReply("Thought: this looks wrong.\nNew Planning: go back and try the other way\n"
+                 "Action: Move back to last position in an opposite direction",
+                 950, 30),
+       chatReply("```json\n{\"thought\": \"here\", \"new_planning\": \"done\", \"action\": "
+                 "\"Stop\"}\n```",
+                 1000, 20)});
   auto client = std::make_shared<llm::Client>(clientConfig(server, dir / "cache.sqlite"));
   NavigatorContext ctx{client, nullptr, dir / "traces"};
   auto nav = makeNavigator(mllmConfig(), ctx);
@@ -94,11 +103,17 @@ TEST(MllmNavigator, AFullEpisodeWithABacktrackReturnsToTheEarlierViewpoint) {
   const auto bodies = server.bodies();
   ASSERT_EQ(bodies.size(), 3u);
   const std::string second = userTextOf(bodies[1]), third = userTextOf(bodies[2]);
-  EXPECT_NE(second.find("Previous Planning:\n1. reach the sofa 2. find the fridge"), std::string::npos) << second;
-  EXPECT_NE(second.find("Step 1: " + turnPhrase(r.steps[0].candidates[0].bearing_rad)), std::string::npos) << second;
+  EXPECT_NE(second.find("Previous Planning:\n1. reach the sofa 2. find the fridge"),
+            std::string::npos)
+      << second;
+  EXPECT_NE(second.find("Step 1: " + turnPhrase(r.steps[0].candidates[0].bearing_rad)),
+            std::string::npos)
+      << second;
   EXPECT_NE(second.find("; arrived where you see: "), std::string::npos) << second;
   EXPECT_NE(second.find("Move back to last position in an opposite direction"), std::string::npos);
-  EXPECT_NE(third.find("Step 2: Move back to last position in an opposite direction; arrived"), std::string::npos) << third;
+  EXPECT_NE(third.find("Step 2: Move back to last position in an opposite direction; arrived"),
+            std::string::npos)
+      << third;
   EXPECT_NE(bodies[0].find("data:image/jpeg;base64,"), std::string::npos);  // candidate images sent
   EXPECT_NE(bodies[0].find("\"response_format\""), std::string::npos);
 
@@ -116,7 +131,8 @@ TEST(MllmNavigator, AFullEpisodeWithABacktrackReturnsToTheEarlierViewpoint) {
   ASSERT_EQ(lines.size(), 3u);
   EXPECT_EQ(lines[1].at("action").at("kind"), "backtrack");
   EXPECT_EQ(lines[1].at("action").at("how"), "option_text");
-  EXPECT_NE(lines[0].at("prompt").get<std::string>().find("Instruction: " + e.instruction), std::string::npos);
+  EXPECT_NE(lines[0].at("prompt").get<std::string>().find("Instruction: " + e.instruction),
+            std::string::npos);
   EXPECT_EQ(lines[0].at("replies").at(0).at("prompt_tokens"), 900);
   ASSERT_FALSE(lines[0].at("images").empty());
   EXPECT_TRUE(fs::exists(dir / "traces" / lines[0].at("images").at(0).get<std::string>()));
@@ -126,7 +142,8 @@ TEST(MllmNavigator, AnUnusableReplyIsReaskedThenFallsBack) {
   const auto& e = fixture::world().episodes.front();
   const auto scene = sceneOf(e);
   smartway::testing::TempDir dir;
-  LlmTestServer server({chatReply("I am not sure."), chatReply("Action: Stop"), chatReply("hmm"), chatReply("still no idea")});
+  LlmTestServer server({chatReply("I am not sure."), chatReply("Action: Stop"), chatReply("hmm"),
+                        chatReply("still no idea")});
   auto client = std::make_shared<llm::Client>(clientConfig(server, dir / "c.sqlite"));
   auto cfg = mllmConfig();
   cfg.images = false;
@@ -151,15 +168,19 @@ TEST(MllmNavigator, AnUnusableReplyIsReaskedThenFallsBack) {
   EXPECT_EQ(r.navigator.fallbacks, 1);
   ASSERT_EQ(r.steps[0].decision.kind, Decision::Kind::kMove);
   for (const auto& c : r.steps[0].candidates)
-    EXPECT_LE(std::abs(r.steps[0].candidates[static_cast<size_t>(r.steps[0].decision.candidate)].bearing_rad),
-              std::abs(c.bearing_rad) + 1e-9);
+    EXPECT_LE(
+        std::abs(
+            r.steps[0].candidates[static_cast<size_t>(r.steps[0].decision.candidate)].bearing_rad),
+        std::abs(c.bearing_rad) + 1e-9);
 }
 
 TEST(MllmNavigator, StateRoundTripsAndBadStateIsRefused) {
   smartway::testing::TempDir dir;
-  LlmTestServer server({chatReply(R"({"thought": "t", "new_planning": "the plan", "action": "A"})")});
+  LlmTestServer server(
+      {chatReply(R"({"thought": "t", "new_planning": "the plan", "action": "A"})")});
   auto client = std::make_shared<llm::Client>(clientConfig(server, dir / "c.sqlite"));
-  MllmNavigator a(mllmConfig(), client, std::shared_ptr<const Tagger>(makeTagger(mllmConfig().tagger)));
+  MllmNavigator a(mllmConfig(), client,
+                  std::shared_ptr<const Tagger>(makeTagger(mllmConfig().tagger)));
   a.begin("ep");
   Observation o;
   o.instruction = "go";
@@ -202,7 +223,8 @@ TEST(MllmNavigator, FailedEpisodesAreRecordedAndARerunResumesThem) {
   smartway::testing::TempDir dir;
   {
     LlmTestServer down({ScriptedReply(503, "<html>Service Unavailable</html>", "text/html")});
-    const auto s = runVlnEvaluation(evalConfig(down, dir / "cache.sqlite", llm::CacheMode::kWrite), dir / "run");
+    const auto s = runVlnEvaluation(evalConfig(down, dir / "cache.sqlite", llm::CacheMode::kWrite),
+                                    dir / "run");
     EXPECT_EQ(s.num_failed, 3);
     std::ifstream in(dir / "run" / "episodes.jsonl");
     for (std::string line; std::getline(in, line);) {
@@ -212,7 +234,8 @@ TEST(MllmNavigator, FailedEpisodesAreRecordedAndARerunResumesThem) {
     }
   }
   LlmTestServer up(firstOption());
-  const auto s = runVlnEvaluation(evalConfig(up, dir / "cache.sqlite", llm::CacheMode::kWrite), dir / "run");
+  const auto s =
+      runVlnEvaluation(evalConfig(up, dir / "cache.sqlite", llm::CacheMode::kWrite), dir / "run");
   EXPECT_EQ(s.num_failed, 0);
   EXPECT_EQ(s.ran_now, 3);
   EXPECT_EQ(s.metrics.num_episodes, 3);
@@ -227,10 +250,12 @@ TEST(MllmNavigator, ACachedRunReplaysTheSameTrajectoriesWithoutTheServer) {
   VlnEvalSummary first;
   {
     LlmTestServer up(firstOption());
-    first = runVlnEvaluation(evalConfig(up, dir / "cache.sqlite", llm::CacheMode::kWrite), dir / "a");
+    first =
+        runVlnEvaluation(evalConfig(up, dir / "cache.sqlite", llm::CacheMode::kWrite), dir / "a");
   }
   LlmTestServer gone({ScriptedReply(500, "should not be called")});
-  const auto replay = runVlnEvaluation(evalConfig(gone, dir / "cache.sqlite", llm::CacheMode::kRead), dir / "b");
+  const auto replay =
+      runVlnEvaluation(evalConfig(gone, dir / "cache.sqlite", llm::CacheMode::kRead), dir / "b");
   EXPECT_EQ(gone.requestCount(), 0);
   EXPECT_EQ(replay.num_failed, 0);
   EXPECT_DOUBLE_EQ(replay.metrics.tl, first.metrics.tl);
@@ -241,7 +266,8 @@ TEST(MllmNavigator, ACachedRunReplaysTheSameTrajectoriesWithoutTheServer) {
 
 TEST(MllmNavigator, ARefusedKeyStopsTheRunWithABadInputError) {
   smartway::testing::TempDir dir;
-  LlmTestServer refusing({ScriptedReply(401, R"({"error":{"message":"Incorrect API key provided"}})")});
+  LlmTestServer refusing(
+      {ScriptedReply(401, R"({"error":{"message":"Incorrect API key provided"}})")});
   auto c = evalConfig(refusing, dir / "cache.sqlite", llm::CacheMode::kOff);
   c.workers = 1;
   try {
@@ -271,8 +297,10 @@ TEST(MllmNavigator, SmartwayRunSendsUpstreamShapedRequests) {
   // Step 0: B, step 1: the last option (a backtrack when offered), step 2 on: a reply that is not
   // JSON (upstream's index 0: STOP).
   LlmTestServer server([](const std::string& body, int) {
-    const auto text = nlohmann::json::parse(body)["messages"][1]["content"].back()["text"].get<std::string>();
-    if (text.find("Action options (step 0)") != std::string::npos) return chatReply(R"({"Thought": "t", "New Planning": "p", "Action": "B"})");
+    const auto text =
+        nlohmann::json::parse(body)["messages"][1]["content"].back()["text"].get<std::string>();
+    if (text.find("Action options (step 0)") != std::string::npos)
+      return chatReply(R"({"Thought": "t", "New Planning": "p", "Action": "B"})");
     if (text.find("Action options (step 1)") != std::string::npos) {
       const auto last = text.rfind("', '");
       const char letter = last == std::string::npos ? 'A' : text[last + 4];
@@ -284,7 +312,8 @@ TEST(MllmNavigator, SmartwayRunSendsUpstreamShapedRequests) {
   c.episodes_file = w.dir / "val.json.gz";
   c.gt_file = w.dir / "val_gt.json.gz";
   c.scenes_dir = w.scenes();
-  const auto cfg = core::Config::fromString("vln: {protocol: smartway, candidates: uniform}\ncamera: {rgb: {width: 48, height: 48}}\n");
+  const auto cfg = core::Config::fromString(
+      "vln: {protocol: smartway, candidates: uniform}\ncamera: {rgb: {width: 48, height: 48}}\n");
   c.runner = RunnerConfig::fromConfig(cfg.root().section("vln"), cfg.root());
   c.navigator = mllmConfig();
   c.navigator.style = PromptStyle::kSmartway;
@@ -302,7 +331,9 @@ TEST(MllmNavigator, SmartwayRunSendsUpstreamShapedRequests) {
     const auto j = nlohmann::json::parse(b);
     const auto text = j["messages"][1]["content"].back()["text"].get<std::string>();
     t = text.find("Action options (step 0)") != std::string::npos ? 0 : t + 1;
-    EXPECT_NE(text.find("Action options (step " + std::to_string(t) + "): ['A. "), std::string::npos) << text;
+    EXPECT_NE(text.find("Action options (step " + std::to_string(t) + "): ['A. "),
+              std::string::npos)
+        << text;
     EXPECT_EQ(text.find("'A. stop'") != std::string::npos, t >= 2) << text;
     EXPECT_EQ(j["response_format"], nlohmann::json({{"type", "json_object"}}));
     EXPECT_EQ(j["max_tokens"], 600);
@@ -326,7 +357,8 @@ TEST(MllmNavigator, SmartwayRunSendsUpstreamShapedRequests) {
     EXPECT_EQ(j["steps"][1]["action"], "reverse");  // offered at step 1 and taken
     EXPECT_EQ(j["path_distance"].size(), j["path"].size());
     const auto id = j["episode_id"].get<std::string>();
-    const auto episode = std::find_if(episodes.begin(), episodes.end(), [&](const Episode& e) { return e.id == id; });
+    const auto episode = std::find_if(episodes.begin(), episodes.end(),
+                                      [&](const Episode& e) { return e.id == id; });
     ASSERT_NE(episode, episodes.end());
     SmartwayDialogue dialogue(SmartwayPhrases::load("configs/prompts/smartway"));
     std::ifstream trace(dir / "run" / "traces" / (episodeFileName(id) + ".jsonl"));
@@ -349,14 +381,17 @@ TEST(MllmNavigator, SmartwayRunSendsUpstreamShapedRequests) {
       const auto order = dialogue.build(o, true, last_move, {}, "image/jpeg").order;
       std::vector<std::vector<uint8_t>> images(o.candidates.size());
       for (size_t k = 0; k < tj["images"].size(); ++k) {
-        const std::string bytes = core::readFile(dir / "run" / "traces" / tj["images"][k].get<std::string>());
+        const std::string bytes =
+            core::readFile(dir / "run" / "traces" / tj["images"][k].get<std::string>());
         images[static_cast<size_t>(order[k])] = std::vector<uint8_t>(bytes.begin(), bytes.end());
       }
       const auto step = dialogue.build(o, true, last_move, images, "image/jpeg");
       ASSERT_LT(body, bodies.size());
-      EXPECT_EQ(llm::requestBody(step.request, c.llm.requestOptions()), bodies[body]) << id << " step " << t;
+      EXPECT_EQ(llm::requestBody(step.request, c.llm.requestOptions()), bodies[body])
+          << id << " step " << t;
       dialogue.read(step, tj["replies"][0]["text"].get<std::string>());
-      if (rec["action"] == "move") last_move = o.candidates[rec["candidate"].get<size_t>()].distance_m;
+      if (rec["action"] == "move")
+        last_move = o.candidates[rec["candidate"].get<size_t>()].distance_m;
     }
   }
   EXPECT_EQ(records, 3);

@@ -9,9 +9,11 @@ namespace smartway::nav {
 namespace {
 
 TEST(Navigator, InstructionLandmarksAndTurns) {
-  EXPECT_EQ(instructionLandmarks("Walk out of the bedroom and turn left. Go past the sofa and stop next to the fridge "
-                                 "in the kitchen."),
-            (std::vector<std::string>{"sofa", "fridge"}));
+  EXPECT_EQ(
+      instructionLandmarks(
+          "Walk out of the bedroom and turn left. Go past the sofa and stop next to the fridge "
+          "in the kitchen."),
+      (std::vector<std::string>{"sofa", "fridge"}));
   EXPECT_EQ(instructionLandmarks("Pass the two chairs, then the wall and the floor lamp."),
             (std::vector<std::string>{"chair", "lamp"}));  // plural, structure left out
   EXPECT_EQ(instructionFirstTurn("Leave the kitchen and turn slight right. Then left."), "right");
@@ -25,7 +27,8 @@ TEST(Navigator, RandomIsSeededByTheEpisode) {
   SceneCache cache(so);
   Observation o;
   for (int i = 0; i < 6; ++i) o.candidates.push_back({});
-  auto a = makeNavigator(NavigatorConfig::ofType("random", 5)), b = makeNavigator(NavigatorConfig::ofType("random", 5));
+  auto a = makeNavigator(NavigatorConfig::ofType("random", 5)),
+       b = makeNavigator(NavigatorConfig::ofType("random", 5));
   const auto& e = w.episodes.front();
   a->beginEpisode(e, *cache.get(e.scene_id), 3.0);
   b->beginEpisode(w.episodes.back(), *cache.get(w.episodes.back().scene_id), 3.0);
@@ -56,8 +59,8 @@ TEST(Navigator, LandmarkFollowsTheInstructionBetterThanRandom) {
     }
   }
   EXPECT_GT(tagged, 0);  // the runner tagged the candidates for it
-  std::cout << "landmark SR " << landmark.result().sr << " NE " << landmark.result().ne << " | random SR "
-            << random.result().sr << " NE " << random.result().ne << "\n";
+  std::cout << "landmark SR " << landmark.result().sr << " NE " << landmark.result().ne
+            << " | random SR " << random.result().sr << " NE " << random.result().ne << "\n";
   EXPECT_LT(landmark.result().ne, random.result().ne);
 }
 

@@ -43,9 +43,10 @@ TEST(Prompt, GoldenStepPromptAndMessageJson) {
   const auto o = fixedStep();
   const auto options = actionOptions(o, BacktrackMode::kLast);
   ASSERT_EQ(options.size(), 4u);
-  const auto p = buildStepPrompt(t, o, "1. pass the sofa 2. stop at the fridge",
-                                 {"Step 1: go forward (0 deg), 2.00 m; arrived where you see: sofa, table"}, options,
-                                 {{'j', 'p', 'g'}, {}}, "image/jpeg", 20);
+  const auto p =
+      buildStepPrompt(t, o, "1. pass the sofa 2. stop at the fridge",
+                      {"Step 1: go forward (0 deg), 2.00 m; arrived where you see: sofa, table"},
+                      options, {{'j', 'p', 'g'}, {}}, "image/jpeg", 20);
   const std::string user_text =
       "Instruction: Walk past the sofa and stop at the fridge.\n\n"
       "Previous Planning:\n1. pass the sofa 2. stop at the fridge\n\n"
@@ -56,7 +57,8 @@ TEST(Prompt, GoldenStepPromptAndMessageJson) {
       "B. turn sharp right (90 deg), 2.25 m\n"
       "C. Stop\n"
       "D. Move back to last position in an opposite direction\n\n"
-      "Choose one of A, B, C, D. Reply in JSON: {\"thought\": \"...\", \"new_planning\": \"...\", \"action\": \"<letter>\"}\n";
+      "Choose one of A, B, C, D. Reply in JSON: {\"thought\": \"...\", \"new_planning\": \"...\", "
+      "\"action\": \"<letter>\"}\n";
   EXPECT_EQ(p.text, t.system + "\n\n" + user_text);
   EXPECT_EQ(p.image_letters, std::vector<char>{'A'});
   llm::RequestOptions ro;
@@ -70,7 +72,11 @@ TEST(Prompt, GoldenStepPromptAndMessageJson) {
       R"({"type":"text","text":"B. turn sharp right (90 deg), 2.25 m\nC. Stop\nD. Move back to last position in an opposite direction\n\n)"
       R"(Choose one of A, B, C, D. Reply in JSON: {\"thought\": \"...\", \"new_planning\": \"...\", \"action\": \"<letter>\"}\n"}]})";
   EXPECT_NE(body.find(expected_user), std::string::npos) << body;
-  EXPECT_EQ(body.rfind(R"({"model":"gpt-4o-2024-08-06","messages":[{"role":"system","content":"You are an embodied robot)", 0), 0u);
+  EXPECT_EQ(
+      body.rfind(
+          R"({"model":"gpt-4o-2024-08-06","messages":[{"role":"system","content":"You are an embodied robot)",
+          0),
+      0u);
 }
 
 TEST(Prompt, BacktrackModesAndTheImageCap) {
@@ -84,7 +90,8 @@ TEST(Prompt, BacktrackModesAndTheImageCap) {
   o.history.clear();
   EXPECT_EQ(actionOptions(o, BacktrackMode::kLast).size(), 3u);  // nowhere to go back to yet
   const auto t = PromptTemplates::load("configs/prompts/plus");
-  const auto p = buildStepPrompt(t, o, "", {}, actionOptions(o, BacktrackMode::kLast), {{1}, {2}}, "image/jpeg", 1);
+  const auto p = buildStepPrompt(t, o, "", {}, actionOptions(o, BacktrackMode::kLast), {{1}, {2}},
+                                 "image/jpeg", 1);
   EXPECT_EQ(p.image_letters, std::vector<char>{'A'});  // the nearer-ahead candidate keeps its image
   EXPECT_NE(p.text.find("(none: this is the first step)"), std::string::npos);
   EXPECT_NE(p.text.find("(none yet)"), std::string::npos);
@@ -112,7 +119,8 @@ TEST(Prompt, AnInstructionCannotInjectThePlaceholder) {
   auto o = fixedStep();
   o.instruction = "go {{options}} now";
   const auto t = PromptTemplates::load("configs/prompts/plus");
-  const auto p = buildStepPrompt(t, o, "", {}, actionOptions(o, BacktrackMode::kLast), {}, "image/jpeg", 0);
+  const auto p =
+      buildStepPrompt(t, o, "", {}, actionOptions(o, BacktrackMode::kLast), {}, "image/jpeg", 0);
   EXPECT_NE(p.text.find("Instruction: go {{options}} now"), std::string::npos);
   EXPECT_NE(p.text.find("A. turn slight left"), std::string::npos);
 }

@@ -18,7 +18,8 @@ using smartway::testing::chatReply;
 using smartway::testing::LlmTestServer;
 
 core::CameraRigConfig turtlebot() {
-  return core::CameraRigConfig::fromConfig(core::Config::fromFile("configs/camera/turtlebot4_oakd_pro.yaml").root());
+  return core::CameraRigConfig::fromConfig(
+      core::Config::fromFile("configs/camera/turtlebot4_oakd_pro.yaml").root());
 }
 
 // What the robot's capture node writes: 12 RGB PNGs and 12 16-bit millimetre depth PNGs.
@@ -27,7 +28,8 @@ void capturePanorama(const fs::path& dir) {
   SceneCacheOptions so;
   so.scenes_dir = fixture::world().scenes();
   const auto scene = loadSceneAssets(e.scene_id, so);
-  const auto pano = scene->renderer->renderPanorama(e.start_position, e.start_yaw, turtlebot(), true, true);
+  const auto pano =
+      scene->renderer->renderPanorama(e.start_position, e.start_yaw, turtlebot(), true, true);
   char name[32];
   for (int k = 0; k < 12; ++k) {
     std::snprintf(name, sizeof name, "rgb_%02d.png", k);
@@ -39,7 +41,8 @@ void capturePanorama(const fs::path& dir) {
 
 RobotStepConfig robotConfig(const LlmTestServer& server) {
   const auto cfg = core::Config::fromString(
-      "camera: {include: " + (smartway::testing::projectRoot() / "configs/camera/turtlebot4_oakd_pro.yaml").string() +
+      "camera: {include: " +
+      (smartway::testing::projectRoot() / "configs/camera/turtlebot4_oakd_pro.yaml").string() +
       "}\ncandidates: free_space\nllm: {base_url: " + server.baseUrl() +
       ", api_key_env: '', cache: off, retry_base_s: 0.01}\n");
   return RobotStepConfig::fromConfig(cfg.root());
@@ -48,8 +51,10 @@ RobotStepConfig robotConfig(const LlmTestServer& server) {
 TEST(RobotStep, MoveBacktrackStopThroughTheStateFile) {
   smartway::testing::TempDir dir;
   capturePanorama(dir / "pano");
-  LlmTestServer server({chatReply(R"({"thought": "t", "new_planning": "find the fridge", "action": "A"})"),
-                        chatReply("Action: Move back to last position in an opposite direction"), chatReply("Action: Stop")});
+  LlmTestServer server(
+      {chatReply(R"({"thought": "t", "new_planning": "find the fridge", "action": "A"})"),
+       chatReply("Action: Move back to last position in an opposite direction"),
+       chatReply("Action: Stop")});
   const auto c = robotConfig(server);
   const fs::path state = dir / "episode.json";
   const std::string instruction = "Walk past the sofa and stop at the fridge.";
@@ -59,7 +64,8 @@ TEST(RobotStep, MoveBacktrackStopThroughTheStateFile) {
   EXPECT_GT(first.distance_m, 0);
   const auto j = nlohmann::json::parse(first.toJson());
   EXPECT_EQ(j.at("action"), "move");
-  EXPECT_NEAR(j.at("rotate_angle_rad").get<double>(), -core::degToRad(first.bearing_deg), 1e-12);  // REP-103: CCW positive
+  EXPECT_NEAR(j.at("rotate_angle_rad").get<double>(), -core::degToRad(first.bearing_deg),
+              1e-12);  // REP-103: CCW positive
 
   // The robot drove; the next panorama is taken where it stands (the same pictures will do here).
   const auto back = navigateStep(c, dir / "pano", "", state);
@@ -67,12 +73,14 @@ TEST(RobotStep, MoveBacktrackStopThroughTheStateFile) {
   EXPECT_NEAR(std::abs(back.bearing_deg), 180.0, 1e-3);  // straight back the way it came
   EXPECT_NEAR(back.distance_m, first.distance_m, 1e-5);
   const auto s = nlohmann::json::parse(core::readFile(state));
-  for (int i = 0; i < 3; ++i) EXPECT_NEAR(s.at("pose").at("position").at(i).get<double>(), 0.0, 1e-5);  // back at the start
+  for (int i = 0; i < 3; ++i)
+    EXPECT_NEAR(s.at("pose").at("position").at(i).get<double>(), 0.0, 1e-5);  // back at the start
   EXPECT_EQ(s.at("navigator").at("plan"), "find the fridge");
   EXPECT_EQ(s.at("history").size(), 2u);
 
   EXPECT_EQ(navigateStep(c, dir / "pano", instruction, state).kind, Decision::Kind::kStop);
-  EXPECT_THROW(navigateStep(c, dir / "pano", instruction, state), core::InputError);  // already stopped
+  EXPECT_THROW(navigateStep(c, dir / "pano", instruction, state),
+               core::InputError);  // already stopped
   EXPECT_EQ(server.requestCount(), 3);
   EXPECT_NE(server.bodies()[2].find("Step 2: Move back to last position"), std::string::npos);
   EXPECT_TRUE(fs::exists(dir / "traces" / "robot_step_0.jsonl"));
@@ -106,9 +114,11 @@ TEST(RobotStep, BadInputIsRefusedAndTheStateKept) {
   EXPECT_EQ(core::readFile(state), saved);  // nothing lost
   core::writeFileAtomic(dir / "junk.json", "{\"format\": \"something else\"}");
   EXPECT_THROW(navigateStep(c, dir / "pano", "x", dir / "junk.json"), core::InputError);
-  EXPECT_THROW(navigateStep(c, dir / "pano", "", dir / "new.json"), core::InputError);  // no instruction
+  EXPECT_THROW(navigateStep(c, dir / "pano", "", dir / "new.json"),
+               core::InputError);  // no instruction
   // A semantic tagger or a simulator navigator cannot run on a robot.
-  for (const std::string bad : {"navigator: {tagger: {type: semantic}}", "navigator: {type: oracle}", "candidates: graph"}) {
+  for (const std::string bad : {"navigator: {tagger: {type: semantic}}",
+                                "navigator: {type: oracle}", "candidates: graph"}) {
     const auto cfg = core::Config::fromString("candidates: free_space\n" + bad);
     EXPECT_THROW(RobotStepConfig::fromConfig(cfg.root()), core::ConfigError) << bad;
   }

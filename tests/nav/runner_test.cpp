@@ -55,7 +55,8 @@ TEST(Runner, OracleOnGraphCandidatesReachesTheGoalAndRandomDoesWorse) {
 TEST(Runner, PredictedCandidatesRunThePredictorOncePerStep) {
   const auto& e = fixture::world().episodes.front();
   const auto scene = sceneOf(e);
-  const auto cfg = core::Config::fromString("rgb_encoder: none\nfusion: depth_only\nrandom_init: true\n");
+  const auto cfg =
+      core::Config::fromString("rgb_encoder: none\nfusion: depth_only\nrandom_init: true\n");
   torch::manual_seed(0);
   const model::WaypointModel model(model::WaypointModelConfig::fromConfig(cfg.root()));
   RunnerConfig c;
@@ -81,21 +82,25 @@ TEST(Runner, PredictedCandidatesRunThePredictorOncePerStep) {
 TEST(Runner, RobotProtocolOnTheTurtlebotRigResizesForTheEncoders) {
   const auto& e = fixture::world().episodes.front();
   const auto scene = sceneOf(e);
-  const auto cfg = core::Config::fromString("rgb_encoder: none\nfusion: depth_only\nrandom_init: true\n");
+  const auto cfg =
+      core::Config::fromString("rgb_encoder: none\nfusion: depth_only\nrandom_init: true\n");
   const model::WaypointModel model(model::WaypointModelConfig::fromConfig(cfg.root()));
-  const auto root = core::Config::fromString("camera: {include: " +
-                                             (smartway::testing::projectRoot() / "configs/camera/turtlebot4_oakd_pro.yaml").string() +
-                                             "}\nvln: {protocol: robot, max_navigator_steps: 2}\n");
+  const auto root = core::Config::fromString(
+      "camera: {include: " +
+      (smartway::testing::projectRoot() / "configs/camera/turtlebot4_oakd_pro.yaml").string() +
+      "}\nvln: {protocol: robot, max_navigator_steps: 2}\n");
   RunnerConfig c = RunnerConfig::fromConfig(root.root().section("vln"), root.root());
   EXPECT_EQ(c.success_radius, 2.0);  // the real-world threshold
   EXPECT_EQ(c.rig.camera_height_m, 0.70);
   auto oracle = makeNavigator(NavigatorConfig::ofType("oracle", 0));
   const model::PanoramaPredictor predictor(model);
-  const auto r = runEpisode(e, *scene, &predictor, *oracle, c);  // input_adapter resize, the default
+  const auto r =
+      runEpisode(e, *scene, &predictor, *oracle, c);  // input_adapter resize, the default
   ASSERT_FALSE(r.steps.empty());
   EXPECT_EQ(r.steps[0].candidates.size(), 5u);
   // input_adapter exact: 256 x 160 depth straight into the encoder, a shape error.
-  const auto exact_cfg = core::Config::fromString("rgb_encoder: none\nfusion: depth_only\nrandom_init: true\ninput_adapter: exact\n");
+  const auto exact_cfg = core::Config::fromString(
+      "rgb_encoder: none\nfusion: depth_only\nrandom_init: true\ninput_adapter: exact\n");
   const model::WaypointModel exact(model::WaypointModelConfig::fromConfig(exact_cfg.root()));
   const model::PanoramaPredictor exact_predictor(exact);
   EXPECT_ANY_THROW(runEpisode(e, *scene, &exact_predictor, *oracle, c));
@@ -132,7 +137,8 @@ TEST(Runner, NavigatorsSeeTheInstructionHistoryAndImages) {
     }
   }
   for (const auto& s : r.steps)
-    for (const auto& cand : s.candidates) EXPECT_TRUE(cand.image.empty());  // records keep no pictures
+    for (const auto& cand : s.candidates)
+      EXPECT_TRUE(cand.image.empty());  // records keep no pictures
 }
 
 TEST(Runner, ProtocolsJudgeSuccessTheirWay) {
@@ -140,7 +146,8 @@ TEST(Runner, ProtocolsJudgeSuccessTheirWay) {
   const Episode* found = nullptr;
   for (const auto& ep : fixture::world().episodes) {
     auto oracle = makeNavigator(NavigatorConfig::ofType("oracle", 0));
-    if (!found && runEpisode(ep, *sceneOf(ep), nullptr, *oracle, graphConfig()).metrics.success) found = &ep;
+    if (!found && runEpisode(ep, *sceneOf(ep), nullptr, *oracle, graphConfig()).metrics.success)
+      found = &ep;
   }
   ASSERT_NE(found, nullptr);
   const Episode& e = *found;
@@ -150,7 +157,9 @@ TEST(Runner, ProtocolsJudgeSuccessTheirWay) {
     std::string name() const override { return "walker"; }
     const sim::NavMesh* nav = nullptr;
     core::Vec3 goal;
-    void beginEpisode(const Episode& ep, const SceneAssets& s, double) override { nav = s.navmesh.get(), goal = ep.goal; }
+    void beginEpisode(const Episode& ep, const SceneAssets& s, double) override {
+      nav = s.navmesh.get(), goal = ep.goal;
+    }
     Decision decide(const Observation& o) override {
       int best = 0;
       double bd = 1e9;
@@ -223,8 +232,11 @@ TEST(Runner, SmartwayProtocolRules) {
       return plan.at(seen.size() - 1);
     }
   } script;
-  script.plan = {{Decision::Kind::kStop, -1, -1}, {Decision::Kind::kReverse, -1, -1}, {Decision::Kind::kStop, -1, -1}};
-  const auto cfg = core::Config::fromString("vln: {protocol: smartway, candidates: uniform}\ncamera: {rgb: {width: 32, height: 32}}\n");
+  script.plan = {{Decision::Kind::kStop, -1, -1},
+                 {Decision::Kind::kReverse, -1, -1},
+                 {Decision::Kind::kStop, -1, -1}};
+  const auto cfg = core::Config::fromString(
+      "vln: {protocol: smartway, candidates: uniform}\ncamera: {rgb: {width: 32, height: 32}}\n");
   RunnerConfig c = RunnerConfig::fromConfig(cfg.root().section("vln"), cfg.root());
   EXPECT_EQ(c.max_navigator_steps, 20);
   EXPECT_EQ(c.stop_from_step, 2);
@@ -237,7 +249,8 @@ TEST(Runner, SmartwayProtocolRules) {
   // Step 0's STOP became a move to the first candidate clockwise.
   ASSERT_EQ(r.steps[0].decision.kind, Decision::Kind::kMove);
   double first = 1e9;
-  for (const auto& cand : r.steps[0].candidates) first = std::min(first, clockwiseDegrees(cand.bearing_rad));
+  for (const auto& cand : r.steps[0].candidates)
+    first = std::min(first, clockwiseDegrees(cand.bearing_rad));
   const auto& moved = r.steps[0].candidates[static_cast<size_t>(r.steps[0].decision.candidate)];
   EXPECT_NEAR(clockwiseDegrees(moved.bearing_rad), first, 1e-6);
   // Step 1 reversed it: back near the start (sliding may shorten either leg), facing back.
@@ -248,9 +261,11 @@ TEST(Runner, SmartwayProtocolRules) {
   ASSERT_EQ(r.move_ends.size(), 2u);
   EXPECT_EQ(r.path_distance.size(), r.path.size());
   // Images: candidate k's picture is the panorama view nearest its bearing.
-  const auto pano = scene->renderer->renderPanorama(script.seen[0].position, script.seen[0].yaw, c.rig, true, false);
+  const auto pano = scene->renderer->renderPanorama(script.seen[0].position, script.seen[0].yaw,
+                                                    c.rig, true, false);
   for (const auto& cand : script.seen[0].candidates)
-    EXPECT_EQ(cand.image.data, pano.rgb.at(static_cast<size_t>(nearestView(cand.bearing_rad))).data);
+    EXPECT_EQ(cand.image.data,
+              pano.rgb.at(static_cast<size_t>(nearestView(cand.bearing_rad))).data);
 }
 
 TEST(Runner, NearestViewRoundsHalfWayClockwise) {

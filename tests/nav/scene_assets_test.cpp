@@ -31,7 +31,8 @@ TEST(SceneAssets, ZUpSceneEpisodesLandInTheYUpFrame) {
   SceneCache cache(so);
   const auto scene = cache.get(loaded.scene_id);
   // The slab's top is at y = 0.146 in the Y-up world (engines.md): both points are on the floor.
-  const auto start = scene->navmesh->snap(loaded.start_position), goal = scene->navmesh->snap(loaded.goal);
+  const auto start = scene->navmesh->snap(loaded.start_position),
+             goal = scene->navmesh->snap(loaded.goal);
   ASSERT_TRUE(start && goal);
   EXPECT_NEAR(start->y, 0.146f, 0.2f);
   EXPECT_LT((*start - loaded.start_position).horizontalNorm(), 0.05f);
@@ -50,7 +51,8 @@ TEST(SceneAssets, CacheLoadsEachSceneOnceAcrossThreads) {
   SceneCache cache(so);
   std::vector<std::shared_ptr<const SceneAssets>> got(6);
   std::vector<std::thread> threads;
-  for (size_t i = 0; i < got.size(); ++i) threads.emplace_back([&, i] { got[i] = cache.get(w.episodes.front().scene_id); });
+  for (size_t i = 0; i < got.size(); ++i)
+    threads.emplace_back([&, i] { got[i] = cache.get(w.episodes.front().scene_id); });
   for (auto& t : threads) t.join();
   for (const auto& g : got) EXPECT_EQ(g.get(), got[0].get());  // one object, shared
   EXPECT_FALSE(got[0]->objects.empty());

@@ -46,28 +46,33 @@ TEST(SmartwayPrompt, TurnWordsOnUpstreamAngles) {
   const auto& p = phrases();
   auto turn = [&](int row) { return smartwayTurn(p, core::degToRad(3.0 * row)); };
   const std::vector<std::pair<int, std::string>> boundaries{
-      {0, "go forward"},         {10, "go forward"},       {11, "turn slight right"}, {30, "turn slight right"},
-      {31, "turn sharp right"},  {50, "turn sharp right"}, {51, "turn around"},       {70, "turn around"},
-      {71, "turn sharp left"},   {90, "turn sharp left"},  {91, "turn slight left"},  {109, "turn slight left"},
+      {0, "go forward"},         {10, "go forward"},       {11, "turn slight right"},
+      {30, "turn slight right"}, {31, "turn sharp right"}, {50, "turn sharp right"},
+      {51, "turn around"},       {70, "turn around"},      {71, "turn sharp left"},
+      {90, "turn sharp left"},   {91, "turn slight left"}, {109, "turn slight left"},
       {110, "go forward"}};
   for (const auto& [row, word] : boundaries) EXPECT_EQ(turn(row), word) << row;
   EXPECT_EQ(smartwayTurn(p, core::kPi), "turn around");
   // The float32 angles themselves, against torch (the same 1.13 as upstream's environment).
   smartway::testing::TempDir dir;
-  const auto r = smartway::testing::runCommand(
-      smartway::testing::python() +
-      " -c \"import torch, math, json; a = torch.arange(120); "
-      "print(json.dumps([math.degrees(x) for x in (2*math.pi - a.float()/120*2*math.pi).tolist()]))\" > " +
-      (dir / "angles.json").string());
+  const auto r =
+      smartway::testing::runCommand(smartway::testing::python() +
+                                    " -c \"import torch, math, json; a = torch.arange(120); "
+                                    "print(json.dumps([math.degrees(x) for x in (2*math.pi - "
+                                    "a.float()/120*2*math.pi).tolist()]))\" > " +
+                                    (dir / "angles.json").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto want = core::readJson(dir / "angles.json");
   for (int row = 0; row < 120; ++row)
-    EXPECT_EQ(upstreamCounterClockwiseDeg(core::degToRad(3.0 * row)), want[static_cast<size_t>(row)].get<double>()) << row;
+    EXPECT_EQ(upstreamCounterClockwiseDeg(core::degToRad(3.0 * row)),
+              want[static_cast<size_t>(row)].get<double>())
+        << row;
 }
 
 TEST(SmartwayPrompt, TemplatesAreCheckedAtLoad) {
   smartway::testing::TempDir dir;
-  for (const char* f : {"system.txt", "step.txt", "phrases.txt"}) fs::copy_file(fs::path("configs/prompts/smartway") / f, dir / f);
+  for (const char* f : {"system.txt", "step.txt", "phrases.txt"})
+    fs::copy_file(fs::path("configs/prompts/smartway") / f, dir / f);
   EXPECT_NO_THROW(SmartwayPhrases::load(dir.path()));
   const std::string good = core::readFile(dir / "phrases.txt");
   core::writeFileAtomic(dir / "phrases.txt", good + "bogus: x\n");
@@ -110,13 +115,16 @@ TEST(SmartwayPrompt, GoldenRequests) {
     o.instruction = "Walk past the sofa, turn left and stop at the fridge.";
     o.candidates = steps[t];
     std::vector<std::vector<uint8_t>> images;
-    for (size_t i = 0; i < o.candidates.size(); ++i) images.push_back({uint8_t(0xff), uint8_t(0xd8), uint8_t(t), uint8_t(i)});
+    for (size_t i = 0; i < o.candidates.size(); ++i)
+      images.push_back({uint8_t(0xff), uint8_t(0xd8), uint8_t(t), uint8_t(i)});
     const auto step = dialogue.build(o, true, last_move, images, "image/jpeg");
     if (t == 0 || t == 1 || t == 2 || t == 5) {
       const std::string body = llm::requestBody(step.request, options);
-      const fs::path golden = fs::path("tests/nav/golden") / ("smartway_step" + std::to_string(t) + ".json");
+      const fs::path golden =
+          fs::path("tests/nav/golden") / ("smartway_step" + std::to_string(t) + ".json");
       if (std::getenv("SMARTWAY_UPDATE_GOLDEN")) core::writeFileAtomic(golden, body + "\n");
-      EXPECT_EQ(body + "\n", core::readFile(golden)) << golden << " (SMARTWAY_UPDATE_GOLDEN=1 rewrites it)";
+      EXPECT_EQ(body + "\n", core::readFile(golden))
+          << golden << " (SMARTWAY_UPDATE_GOLDEN=1 rewrites it)";
     }
     // Stop is absent before step 2 and option A from it.
     EXPECT_EQ(step.options.front() == "A. stop", t >= 2) << t;
@@ -133,10 +141,12 @@ TEST(SmartwayPrompt, GoldenRequests) {
     if (t >= replies.size()) break;
     const auto out = dialogue.read(step, replies[t]);
     EXPECT_TRUE(out.exact);
-    if (out.decision.kind == Decision::Kind::kMove) last_move = o.candidates[static_cast<size_t>(out.decision.candidate)].distance_m;
+    if (out.decision.kind == Decision::Kind::kMove)
+      last_move = o.candidates[static_cast<size_t>(out.decision.candidate)].distance_m;
   }
   // The history carries each chosen option's full text; the reverse is step 1.
-  EXPECT_NE(dialogue.history().find("step 0: turn slight left towards Place 3"), std::string::npos) << dialogue.history();
+  EXPECT_NE(dialogue.history().find("step 0: turn slight left towards Place 3"), std::string::npos)
+      << dialogue.history();
   EXPECT_NE(dialogue.history().find(", step 1: " + phrases().backtrack), std::string::npos);
   EXPECT_EQ(dialogue.planning(), "p4");
 }
@@ -144,8 +154,9 @@ TEST(SmartwayPrompt, GoldenRequests) {
 // Upstream's index-0 rule: a reply that is not JSON, has no Action or names no letter takes the
 // first option: the first candidate before step 2, STOP after.
 TEST(SmartwayPrompt, UnusableRepliesTakeIndexZero) {
-  for (const std::string reply : {std::string("I think B."), std::string(R"({"Action": "b"})"), std::string(R"({"Action": 2})"),
-                                  std::string(R"(["A"])"), std::string(R"({"Thought": "x"})")}) {
+  for (const std::string reply : {std::string("I think B."), std::string(R"({"Action": "b"})"),
+                                  std::string(R"({"Action": 2})"), std::string(R"(["A"])"),
+                                  std::string(R"({"Thought": "x"})")}) {
     for (int t : {0, 1, 2, 7}) {
       SmartwayDialogue d(phrases());
       Observation o;
@@ -172,13 +183,15 @@ TEST(SmartwayPrompt, UnusableRepliesTakeIndexZero) {
 // labels, decisions and histories.
 TEST(SmartwayPrompt, MatchesThePythonTranscriptionOnRandomSteps) {
   std::mt19937_64 rng(97);
-  const std::vector<std::string> vocabulary{"sofa", "chair", "it's", "lamp", "say \"hi\"", "door", "fridge"};
+  const std::vector<std::string> vocabulary{"sofa",       "chair", "it's",  "lamp",
+                                            "say \"hi\"", "door",  "fridge"};
   nlohmann::json episodes = nlohmann::json::array();
   std::vector<nlohmann::json> got;
   int steps_total = 0;
   while (steps_total < 200) {
     SmartwayDialogue d(phrases());
-    nlohmann::json episode{{"instruction", "Go to the kitchen, it's on the left."}, {"backtrack", rng() % 4 != 0},
+    nlohmann::json episode{{"instruction", "Go to the kitchen, it's on the left."},
+                           {"backtrack", rng() % 4 != 0},
                            {"steps", nlohmann::json::array()}};
     double last_move = 0;
     std::vector<nlohmann::json> outputs;
@@ -190,7 +203,8 @@ TEST(SmartwayPrompt, MatchesThePythonTranscriptionOnRandomSteps) {
       nlohmann::json cands = nlohmann::json::array();
       for (int i = 0; i < n; ++i) {
         std::vector<std::string> tags;
-        for (int k = static_cast<int>(rng() % 3); k > 0; --k) tags.push_back(vocabulary[rng() % vocabulary.size()]);
+        for (int k = static_cast<int>(rng() % 3); k > 0; --k)
+          tags.push_back(vocabulary[rng() % vocabulary.size()]);
         const int row = static_cast<int>(rng() % 120), col = static_cast<int>(rng() % 12);
         o.candidates.push_back(cand(row, col, tags));
         cands.push_back({{"row", row}, {"col", col}, {"tags", tags}});
@@ -199,31 +213,45 @@ TEST(SmartwayPrompt, MatchesThePythonTranscriptionOnRandomSteps) {
       const auto step = d.build(o, episode["backtrack"], last_move, images, "image/jpeg");
       std::string reply;
       const int kind = static_cast<int>(rng() % 6);
-      const char letter = static_cast<char>('A' + rng() % (step.options.size() + 1));  // sometimes one too far
-      if (kind == 0) reply = "not json";
-      else if (kind == 1) reply = R"({"Thought": "x", "Action": ")" + std::string(1, static_cast<char>(letter + 32)) + "\"}";
-      else reply = R"({"Thought": "x", "New Planning": "plan )" + std::to_string(t) + R"(", "Action": ")" + std::string(1, letter) + "\"}";
+      const char letter =
+          static_cast<char>('A' + rng() % (step.options.size() + 1));  // sometimes one too far
+      if (kind == 0)
+        reply = "not json";
+      else if (kind == 1)
+        reply = R"({"Thought": "x", "Action": ")" + std::string(1, static_cast<char>(letter + 32)) +
+                "\"}";
+      else
+        reply = R"({"Thought": "x", "New Planning": "plan )" + std::to_string(t) +
+                R"(", "Action": ")" + std::string(1, letter) + "\"}";
       const auto out = d.read(step, reply);
       episode["steps"].push_back({{"candidates", cands}, {"reply", reply}});
-      got.push_back({{"options", step.options}, {"text", step.text}, {"image_places", step.image_places},
-                     {"kind", decisionName(out.decision.kind)}, {"candidate", out.decision.candidate},
-                     {"history", d.history()}, {"planning", d.planning()}});
+      got.push_back({{"options", step.options},
+                     {"text", step.text},
+                     {"image_places", step.image_places},
+                     {"kind", decisionName(out.decision.kind)},
+                     {"candidate", out.decision.candidate},
+                     {"history", d.history()},
+                     {"planning", d.planning()}});
       if (out.decision.kind == Decision::Kind::kStop) break;
-      last_move = out.decision.kind == Decision::Kind::kMove ? o.candidates[static_cast<size_t>(out.decision.candidate)].distance_m
-                                                             : last_move;
+      last_move = out.decision.kind == Decision::Kind::kMove
+                      ? o.candidates[static_cast<size_t>(out.decision.candidate)].distance_m
+                      : last_move;
     }
     episodes.push_back(episode);
   }
   smartway::testing::TempDir dir;
-  core::writeJsonAtomic(dir / "in.json", {{"episodes", episodes}, {"prompts", "configs/prompts/smartway"}});
-  const auto r = smartway::testing::runCommand(smartway::testing::python() + " tests/nav/smartway_options_reference.py " +
-                                               (dir / "in.json").string() + " " + (dir / "out.json").string());
+  core::writeJsonAtomic(dir / "in.json",
+                        {{"episodes", episodes}, {"prompts", "configs/prompts/smartway"}});
+  const auto r = smartway::testing::runCommand(
+      smartway::testing::python() + " tests/nav/smartway_options_reference.py " +
+      (dir / "in.json").string() + " " + (dir / "out.json").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto want = core::readJson(dir / "out.json");
   ASSERT_EQ(want.size(), got.size());
   int stops = 0, reverses = 0, index0 = 0;
   for (size_t k = 0; k < got.size(); ++k) {
-    for (const char* key : {"options", "text", "image_places", "kind", "candidate", "history", "planning"})
+    for (const char* key :
+         {"options", "text", "image_places", "kind", "candidate", "history", "planning"})
       EXPECT_EQ(got[k][key], want[k][key]) << "step " << k << " " << key;
     stops += got[k]["kind"] == "stop", reverses += got[k]["kind"] == "reverse";
     index0 += want[k]["index0"].get<bool>();
@@ -237,14 +265,17 @@ TEST(SmartwayPrompt, MatchesThePythonTranscriptionOnRandomSteps) {
 // loads, and a request carries the stand-in's strings exactly.
 TEST(SmartwayPrompt, ImportPromptsFromAnUpstreamShapedCheckout) {
   smartway::testing::TempDir dir;
-  const auto r = smartway::testing::runCommand(smartway::testing::python() +
-                                               " scripts/import_prompts.py tests/nav/data/upstream_standin " +
-                                               (dir / "prompts").string());
+  const auto r = smartway::testing::runCommand(
+      smartway::testing::python() + " scripts/import_prompts.py tests/nav/data/upstream_standin " +
+      (dir / "prompts").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto p = SmartwayPhrases::load(dir / "prompts");
-  EXPECT_EQ(p.system.substr(0, 64), "STANDIN role. STANDIN places with IDs. STANDIN images each step.");
-  EXPECT_NE(p.system.find("STANDIN history block.  \n        **STANDIN proof** line two.\nSTANDIN planning block."),
-            std::string::npos);
+  EXPECT_EQ(p.system.substr(0, 64),
+            "STANDIN role. STANDIN places with IDs. STANDIN images each step.");
+  EXPECT_NE(
+      p.system.find(
+          "STANDIN history block.  \n        **STANDIN proof** line two.\nSTANDIN planning block."),
+      std::string::npos);
   EXPECT_EQ(p.system.substr(p.system.size() - 24), "output: `\"Action\": \"A\"`.");
   EXPECT_EQ(p.stop, "STANDIN-stop");
   EXPECT_EQ(p.backtrack, "STANDIN back option");
@@ -257,12 +288,15 @@ TEST(SmartwayPrompt, ImportPromptsFromAnUpstreamShapedCheckout) {
   o.candidates = {cand(0, 3, {"door", "lamp"})};
   const auto step = d.build(o, true, 1.0, {{1}}, "image/jpeg");
   EXPECT_EQ(step.text,
-            "Instruction: go\nHistory: \nPrevious Planning:\nSTANDIN first planning.\nAction options (step 2): "
-            "['A. STANDIN-stop', 'B. w-forward STANDIN to 1 (Image 1) with door | lamp.', 'C. STANDIN back option']");
+            "Instruction: go\nHistory: \nPrevious Planning:\nSTANDIN first planning.\nAction "
+            "options (step 2): "
+            "['A. STANDIN-stop', 'B. w-forward STANDIN to 1 (Image 1) with door | lamp.', 'C. "
+            "STANDIN back option']");
   EXPECT_EQ(step.request.messages[1].content[0].text, "Image 1:");
   // A checkout without the files is bad input.
-  const auto bad = smartway::testing::runCommand(smartway::testing::python() + " scripts/import_prompts.py " +
-                                                 dir.path().string() + " " + (dir / "x").string());
+  const auto bad =
+      smartway::testing::runCommand(smartway::testing::python() + " scripts/import_prompts.py " +
+                                    dir.path().string() + " " + (dir / "x").string());
   EXPECT_EQ(bad.exit_code, 2) << bad.output;
 }
 

@@ -34,13 +34,21 @@ TEST(Tagger, SemanticTagsAreObjectsLargestFirstWithoutStructure) {
     tagged += !tags.empty();
   }
   EXPECT_GT(tagged, 0) << "no view of the house shows an object";
-  EXPECT_THROW(tagger->tags({nullptr, {}, 90, nullptr}), core::InputError);  // a robot has no semantic render
-  EXPECT_TRUE(makeTagger([] { TaggerConfig n; n.type = "none"; return n; }())->tags({scene.get(), {}, 90, nullptr}).empty());
+  EXPECT_THROW(tagger->tags({nullptr, {}, 90, nullptr}),
+               core::InputError);  // a robot has no semantic render
+  EXPECT_TRUE(makeTagger([] {
+                TaggerConfig n;
+                n.type = "none";
+                return n;
+              }())
+                  ->tags({scene.get(), {}, 90, nullptr})
+                  .empty());
 }
 
 // A tagging model exported from Python: scores "red thing" by how red the image is, "green
 // thing" by how green, "never" always low.
-void exportTaggingModel(const std::filesystem::path& pt, const std::filesystem::path& labels, int n_labels) {
+void exportTaggingModel(const std::filesystem::path& pt, const std::filesystem::path& labels,
+                        int n_labels) {
   const std::string script =
       "import torch, sys\n"
       "class M(torch.nn.Module):\n"
@@ -49,16 +57,19 @@ void exportTaggingModel(const std::filesystem::path& pt, const std::filesystem::
       "        return (torch.stack([r - g, g - r, torch.tensor(-5.0)]) * 10).unsqueeze(0)\n"
       "torch.jit.script(M()).save(sys.argv[1])\n";
   smartway::testing::writeText(pt.string() + ".py", script);
-  const auto r = smartway::testing::runCommand(smartway::testing::python() + " " + pt.string() + ".py " + pt.string());
+  const auto r = smartway::testing::runCommand(smartway::testing::python() + " " + pt.string() +
+                                               ".py " + pt.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   std::string text;
-  for (int i = 0; i < n_labels; ++i) text += std::vector<std::string>{"red thing", "green thing", "never", "extra"}[i] + "\n";
+  for (int i = 0; i < n_labels; ++i)
+    text += std::vector<std::string>{"red thing", "green thing", "never", "extra"}[i] + "\n";
   smartway::testing::writeText(labels, text);
 }
 
 TaggerConfig torchscriptConfig(const smartway::testing::TempDir& dir) {
   TaggerConfig c;
-  c.type = "torchscript", c.model = (dir / "tagger.pt").string(), c.labels = (dir / "labels.txt").string();
+  c.type = "torchscript", c.model = (dir / "tagger.pt").string(),
+  c.labels = (dir / "labels.txt").string();
   c.input_px = 32;
   return c;
 }
@@ -115,37 +126,45 @@ namespace {
 // tags), on images preprocessed as SmartWay does (/255, bilinear to 384, ImageNet normalisation).
 TEST(Tagger, RamPlusExportTagsAsGenerateTagDoes) {
   smartway::testing::TempDir dir;
-  const auto r = smartway::testing::runCommand(smartway::testing::python() +
-                                               " scripts/export_ram.py --module tests/nav/data/ram_standin.py --out " +
-                                               (dir / "ram").string());
+  const auto r = smartway::testing::runCommand(
+      smartway::testing::python() +
+      " scripts/export_ram.py --module tests/nav/data/ram_standin.py --out " +
+      (dir / "ram").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  const auto cfg = core::Config::fromString("type: torchscript\nmodel: " + (dir / "ram.pt").string() + "\nlabels: " +
-                                            (dir / "ram_tags.txt").string() + "\nthresholds: " + (dir / "ram_thresholds.txt").string() +
-                                            "\ndelete: " + (dir / "ram_delete.txt").string() + "\norder: label_list\nmax_tags: 0\n");
+  const auto cfg = core::Config::fromString(
+      "type: torchscript\nmodel: " + (dir / "ram.pt").string() + "\nlabels: " +
+      (dir / "ram_tags.txt").string() + "\nthresholds: " + (dir / "ram_thresholds.txt").string() +
+      "\ndelete: " + (dir / "ram_delete.txt").string() + "\norder: label_list\nmax_tags: 0\n");
   const auto tagger = makeTagger(TaggerConfig::fromConfig(cfg.root()));
   std::mt19937 rng(11);
-  std::string script = "import sys, torch, torch.nn.functional as F; sys.path.insert(0, 'tests/nav/data'); import ram_standin; "
-                       "from PIL import Image; import numpy as np; m = ram_standin.ram_plus(); m.eval(); out = []\n";
+  std::string script =
+      "import sys, torch, torch.nn.functional as F; sys.path.insert(0, 'tests/nav/data'); import "
+      "ram_standin; "
+      "from PIL import Image; import numpy as np; m = ram_standin.ram_plus(); m.eval(); out = []\n";
   std::vector<std::string> got;
   std::set<std::string> distinct;
   for (int k = 0; k < 6; ++k) {
     core::ImageU8 img(40 + 8 * k, 40 + 8 * k, 3);
-    for (auto& v : img.data) v = static_cast<uint8_t>(std::min<int>(255, static_cast<int>(rng() % 256) * (k + 1) / 4));
+    for (auto& v : img.data)
+      v = static_cast<uint8_t>(std::min<int>(255, static_cast<int>(rng() % 256) * (k + 1) / 4));
     const auto png = dir / ("view" + std::to_string(k) + ".png");
     core::writePng(png, img);
     std::string joined;
-    for (const auto& t : tagger->tags({nullptr, {}, 90, &img})) joined += (joined.empty() ? "" : " | ") + t;
+    for (const auto& t : tagger->tags({nullptr, {}, 90, &img}))
+      joined += (joined.empty() ? "" : " | ") + t;
     got.push_back(joined);
     distinct.insert(joined);
     script += "x = torch.from_numpy(np.array(Image.open('" + png.string() +
               "').convert('RGB'))).permute(2, 0, 1).float().unsqueeze(0) / 255.0\n"
               "x = F.interpolate(x, size=(384, 384), mode='bilinear', align_corners=False)\n"
-              "x = (x - torch.tensor([0.485, 0.456, 0.406]).view(1, 3, 1, 1)) / torch.tensor([0.229, 0.224, 0.225]).view(1, 3, 1, 1)\n"
+              "x = (x - torch.tensor([0.485, 0.456, 0.406]).view(1, 3, 1, 1)) / "
+              "torch.tensor([0.229, 0.224, 0.225]).view(1, 3, 1, 1)\n"
               "with torch.no_grad(): out.append(m.generate_tag(x)[0][0])\n";
   }
   script += "open(sys.argv[1], 'w').write('\\n'.join(out) + '\\n')\n";
   core::writeFileAtomic(dir / "reference.py", script);
-  const auto ref = smartway::testing::runCommand(smartway::testing::python() + " " + (dir / "reference.py").string() + " " +
+  const auto ref = smartway::testing::runCommand(smartway::testing::python() + " " +
+                                                 (dir / "reference.py").string() + " " +
                                                  (dir / "want.txt").string());
   ASSERT_EQ(ref.exit_code, 0) << ref.output;
   std::ifstream in(dir / "want.txt");
@@ -158,8 +177,10 @@ TEST(Tagger, RamPlusExportTagsAsGenerateTagDoes) {
   EXPECT_GE(distinct.size(), 3u);  // the images change the tags
   // A threshold file longer than the tag list, or a deleted tag not in it, is bad input.
   core::writeFileAtomic(dir / "bad_delete.txt", "nothing\n");
-  const auto bad = core::Config::fromString("type: torchscript\nmodel: " + (dir / "ram.pt").string() + "\nlabels: " +
-                                            (dir / "ram_tags.txt").string() + "\ndelete: " + (dir / "bad_delete.txt").string() + "\n");
+  const auto bad =
+      core::Config::fromString("type: torchscript\nmodel: " + (dir / "ram.pt").string() +
+                               "\nlabels: " + (dir / "ram_tags.txt").string() +
+                               "\ndelete: " + (dir / "bad_delete.txt").string() + "\n");
   EXPECT_THROW(makeTagger(TaggerConfig::fromConfig(bad.root())), core::InputError);
 }
 }  // namespace

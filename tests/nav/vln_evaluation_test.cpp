@@ -38,7 +38,8 @@ TEST(VlnEvaluation, WritesEpisodesMetricsAndTheTable) {
   const auto n = static_cast<int64_t>(fixture::world().episodes.size());
   EXPECT_EQ(s.metrics.num_episodes, n);
   const auto m = metricsOf(dir.path());
-  for (const char* key : {"TL", "NE", "OSR", "SR", "SPL", "nDTW", "SDTW", "collisions", "num_episodes", "num_failed"})
+  for (const char* key :
+       {"TL", "NE", "OSR", "SR", "SPL", "nDTW", "SDTW", "collisions", "num_episodes", "num_failed"})
     EXPECT_TRUE(m.contains(key)) << key;
   EXPECT_EQ(m.at("num_failed"), 0);
   EXPECT_EQ(m.at("protocol"), "opennav");
@@ -53,7 +54,8 @@ TEST(VlnEvaluation, WritesEpisodesMetricsAndTheTable) {
   EXPECT_EQ(lines, n);
   EXPECT_TRUE(fs::exists(dir / "table.md"));
   int pictures = 0;
-  for (const auto& f : fs::directory_iterator(dir / "vis")) pictures += f.path().extension() == ".png";
+  for (const auto& f : fs::directory_iterator(dir / "vis"))
+    pictures += f.path().extension() == ".png";
   EXPECT_EQ(pictures, std::min<int>(20, static_cast<int>(n)));
 }
 
@@ -72,13 +74,15 @@ TEST(VlnEvaluation, TwoWorkersAndAResumedRunGiveTheSameMetrics) {
   EXPECT_EQ(s.skipped, 2);
   EXPECT_EQ(s.ran_now, static_cast<int>(fixture::world().episodes.size()) - 2);
   const auto a = metricsOf(dir / "one"), b = metricsOf(dir / "two"), r = metricsOf(dir / "resumed");
-  for (const char* key : {"TL", "NE", "OSR", "SR", "SPL", "nDTW", "SDTW", "collisions", "num_episodes"}) {
+  for (const char* key :
+       {"TL", "NE", "OSR", "SR", "SPL", "nDTW", "SDTW", "collisions", "num_episodes"}) {
     EXPECT_EQ(a.at(key), b.at(key)) << key;
     EXPECT_EQ(a.at(key), r.at(key)) << key;
   }
   std::ifstream in(dir / "resumed/episodes.jsonl");
   std::set<std::string> ids;
-  for (std::string line; std::getline(in, line);) EXPECT_TRUE(ids.insert(nlohmann::json::parse(line).at("episode_id")).second);
+  for (std::string line; std::getline(in, line);)
+    EXPECT_TRUE(ids.insert(nlohmann::json::parse(line).at("episode_id")).second);
   EXPECT_EQ(ids.size(), fixture::world().episodes.size());  // none lost, none twice
 }
 
@@ -119,21 +123,28 @@ TEST(VlnEvaluation, AMissingSceneFailsItsEpisodesOnly) {
   bool named = false;
   for (std::string line; std::getline(in, line);) {
     const auto j = nlohmann::json::parse(line);
-    if (j.contains("error")) named = j.at("error").get<std::string>().find("house_999999") != std::string::npos;
+    if (j.contains("error"))
+      named = j.at("error").get<std::string>().find("house_999999") != std::string::npos;
   }
   EXPECT_TRUE(named);
 }
 
 TEST(VlnEvaluation, BatchSizeAndPrecisionAreConfigValues) {
   const std::string base = "episodes: {file: e.json.gz, scenes_dir: s}\nvln: {candidates: graph";
-  const auto ok = core::Config::fromString(base + ", batch_panoramas: 4}\nprecision: {rgb: int8}\n");
+  const auto ok =
+      core::Config::fromString(base + ", batch_panoramas: 4}\nprecision: {rgb: int8}\n");
   const auto c = VlnEvalConfig::fromConfig(ok.root());
   EXPECT_EQ(c.batch_panoramas, 4);
   ASSERT_TRUE(c.precision.has_value());
   EXPECT_EQ(c.precision->rgb, model::Precision::kInt8);
-  EXPECT_FALSE(VlnEvalConfig::fromConfig(core::Config::fromString(base + "}\n").root()).precision.has_value());
-  EXPECT_THROW(VlnEvalConfig::fromConfig(core::Config::fromString(base + ", batch_panoramas: 257}\n").root()), core::ConfigError);
-  EXPECT_THROW(VlnEvalConfig::fromConfig(core::Config::fromString(base + "}\nprecision: {rgb: int4}\n").root()), core::ConfigError);
+  EXPECT_FALSE(VlnEvalConfig::fromConfig(core::Config::fromString(base + "}\n").root())
+                   .precision.has_value());
+  EXPECT_THROW(VlnEvalConfig::fromConfig(
+                   core::Config::fromString(base + ", batch_panoramas: 257}\n").root()),
+               core::ConfigError);
+  EXPECT_THROW(VlnEvalConfig::fromConfig(
+                   core::Config::fromString(base + "}\nprecision: {rgb: int4}\n").root()),
+               core::ConfigError);
 }
 
 TEST(VlnEvaluation, ShippedConfigsResolve) {
@@ -150,34 +161,45 @@ TEST(VlnEvaluation, ShippedConfigsResolve) {
     ++checked;
   }
   EXPECT_EQ(checked, 11);
-  const auto smartway = VlnEvalConfig::fromConfig(core::Config::fromFile("configs/vln/smartway.yaml").root());
+  const auto smartway =
+      VlnEvalConfig::fromConfig(core::Config::fromFile("configs/vln/smartway.yaml").root());
   EXPECT_EQ(smartway.runner.protocol, Protocol::kSmartway);
   EXPECT_EQ(smartway.runner.max_navigator_steps, 20);
   EXPECT_EQ(smartway.navigator.style, PromptStyle::kSmartway);
   EXPECT_EQ(smartway.llm.jpeg_quality, 75);
-  EXPECT_EQ(VlnEvalConfig::fromConfig(core::Config::fromFile("configs/vln/smartway_r2r_ce.yaml").root()).runner.protocol,
-            Protocol::kSmartway);
-  const auto robot = VlnEvalConfig::fromConfig(core::Config::fromFile("configs/vln/robot.yaml").root());
-  EXPECT_EQ(robot.runner.success_radius, 2.0);  // the paper's real-world radius
+  EXPECT_EQ(
+      VlnEvalConfig::fromConfig(core::Config::fromFile("configs/vln/smartway_r2r_ce.yaml").root())
+          .runner.protocol,
+      Protocol::kSmartway);
+  const auto robot =
+      VlnEvalConfig::fromConfig(core::Config::fromFile("configs/vln/robot.yaml").root());
+  EXPECT_EQ(robot.runner.success_radius, 2.0);      // the paper's real-world radius
   EXPECT_EQ(robot.runner.max_navigator_steps, 20);  // SmartWay-Code's loop, not opennav's 6
   EXPECT_EQ(robot.runner.stop_from_step, 2);
   EXPECT_TRUE(robot.runner.metricRules().success_needs_stop);
-  EXPECT_NE(robot.checkpoint.string().find("train_turtlebot"), std::string::npos);  // the robot-matched predictor
-  EXPECT_EQ(VlnEvalConfig::fromConfig(core::Config::fromFile("configs/vln/robot_mllm.yaml").root()).navigator.type, "mllm");
-  const auto mllm = VlnEvalConfig::fromConfig(core::Config::fromFile("configs/vln/mllm.yaml").root());
+  EXPECT_NE(robot.checkpoint.string().find("train_turtlebot"),
+            std::string::npos);  // the robot-matched predictor
+  EXPECT_EQ(VlnEvalConfig::fromConfig(core::Config::fromFile("configs/vln/robot_mllm.yaml").root())
+                .navigator.type,
+            "mllm");
+  const auto mllm =
+      VlnEvalConfig::fromConfig(core::Config::fromFile("configs/vln/mllm.yaml").root());
   EXPECT_EQ(mllm.navigator.type, "mllm");
   EXPECT_EQ(mllm.llm.model, "gpt-4o-2024-08-06");
   EXPECT_EQ(mllm.llm.api_key_env, "OPENAI_API_KEY");
-  const auto local = VlnEvalConfig::fromConfig(core::Config::fromFile("configs/vln/mllm_local.yaml").root());
+  const auto local =
+      VlnEvalConfig::fromConfig(core::Config::fromFile("configs/vln/mllm_local.yaml").root());
   EXPECT_EQ(local.llm.base_url, "http://localhost:8000/v1");
   EXPECT_EQ(local.llm.api_key_env, "");
   EXPECT_FALSE(local.llm.structured_output);
   eval::VlnMetrics m;
   m.sr = 40, m.ne = 2.5, m.num_episodes = 25;
-  EXPECT_EQ(vlnTable({{"landmark", m}}, Protocol::kRobot), "| method | SR | NE | episodes |\n| --- | --- | --- | --- |\n"
-                                                            "| landmark | 40.0 | 2.50 | 25 |\n");
+  EXPECT_EQ(vlnTable({{"landmark", m}}, Protocol::kRobot),
+            "| method | SR | NE | episodes |\n| --- | --- | --- | --- |\n"
+            "| landmark | 40.0 | 2.50 | 25 |\n");
   // Predicted candidates without a checkpoint name the key to set.
-  const auto bad = core::Config::fromString("episodes: {file: a, scenes_dir: b}\nvln: {candidates: predicted}\n");
+  const auto bad = core::Config::fromString(
+      "episodes: {file: a, scenes_dir: b}\nvln: {candidates: predicted}\n");
   EXPECT_THROW(VlnEvalConfig::fromConfig(bad.root()), core::ConfigError);
 }
 

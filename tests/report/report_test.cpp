@@ -50,25 +50,40 @@ struct DemoRun {
     c.runner.success_radius = 2.0;
     c.vis_episodes = 0;
     nav::runVlnEvaluation(c, dir / "vln" / "robot_oracle_graph");
-    core::writeJsonAtomic(dir / "eval_turtlebot" / "metrics.json", {{"open_pct", 77.25}, {"chamfer", 1.11}, {"num_samples", 40}});
-    core::writeJsonAtomic(dir / "eval_turtlebot" / "baselines.json", {{"free_space", {{"open_pct", 55.5}, {"chamfer", 1.75}}}});
-    core::writeJsonAtomic(dir / "eval_turtlebot_habitat_predictor" / "metrics.json", {{"open_pct", 61.0}, {"chamfer", 2.5}});
-    core::writeJsonAtomic(dir / "eval" / "metrics.json", {{"num_delta_abs", 1.25}, {"open_pct", 81.5}, {"wayscore", 0.71},
-                                                          {"chamfer", 0.93}, {"hausdorff", 2.4}, {"num_samples", 66}});
-    core::writeJsonAtomic(dir / "eval" / "baselines.json",
-                          {{"uniform_prior", {{"num_delta_abs", 2.0}, {"open_pct", 29.1}, {"chamfer", 1.52}}}, {"protocol", "default"}});
-    core::writeJsonAtomic(dir / "waypoints" / "metrics.json", {{"samples_per_split", {{"train", 400}}},
-                                                               {"waypoints_per_viewpoint", {{"train", 3.45}}},
-                                                               {"graph", {{"viewpoints", 500}, {"mean_degree", 3.6}}}});
-    smartway::testing::writeText(dir / "commands.jsonl", "{\"stage\": \"eval_vln oracle\", \"command\": \"build/bin/eval_vln --config x\", \"seconds\": 12.5}\n");
+    core::writeJsonAtomic(dir / "eval_turtlebot" / "metrics.json",
+                          {{"open_pct", 77.25}, {"chamfer", 1.11}, {"num_samples", 40}});
+    core::writeJsonAtomic(dir / "eval_turtlebot" / "baselines.json",
+                          {{"free_space", {{"open_pct", 55.5}, {"chamfer", 1.75}}}});
+    core::writeJsonAtomic(dir / "eval_turtlebot_habitat_predictor" / "metrics.json",
+                          {{"open_pct", 61.0}, {"chamfer", 2.5}});
+    core::writeJsonAtomic(dir / "eval" / "metrics.json", {{"num_delta_abs", 1.25},
+                                                          {"open_pct", 81.5},
+                                                          {"wayscore", 0.71},
+                                                          {"chamfer", 0.93},
+                                                          {"hausdorff", 2.4},
+                                                          {"num_samples", 66}});
+    core::writeJsonAtomic(
+        dir / "eval" / "baselines.json",
+        {{"uniform_prior", {{"num_delta_abs", 2.0}, {"open_pct", 29.1}, {"chamfer", 1.52}}},
+         {"protocol", "default"}});
+    core::writeJsonAtomic(dir / "waypoints" / "metrics.json",
+                          {{"samples_per_split", {{"train", 400}}},
+                           {"waypoints_per_viewpoint", {{"train", 3.45}}},
+                           {"graph", {{"viewpoints", 500}, {"mean_degree", 3.6}}}});
+    smartway::testing::writeText(dir / "commands.jsonl",
+                                 "{\"stage\": \"eval_vln oracle\", \"command\": "
+                                 "\"build/bin/eval_vln --config x\", \"seconds\": 12.5}\n");
   }
 };
 
-std::string dumpDom(const fs::path& html, const std::string& hash, const fs::path& profile, std::string* log) {
-  const std::string cmd = "chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run "
-                          "--disable-background-networking --disable-component-update --disable-sync "
-                          "--enable-logging=stderr --v=0 --user-data-dir=" + profile.string() +
-                          " --virtual-time-budget=10000 --dump-dom 'file://" + fs::absolute(html).string() + hash + "'";
+std::string dumpDom(const fs::path& html, const std::string& hash, const fs::path& profile,
+                    std::string* log) {
+  const std::string cmd =
+      "chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run "
+      "--disable-background-networking --disable-component-update --disable-sync "
+      "--enable-logging=stderr --v=0 --user-data-dir=" +
+      profile.string() + " --virtual-time-budget=10000 --dump-dom 'file://" +
+      fs::absolute(html).string() + hash + "'";
   const auto r = runCommand(cmd + " 2>" + (profile / "stderr.txt").string());
   *log = fs::exists(profile / "stderr.txt") ? core::readFile(profile / "stderr.txt") : "";
   EXPECT_EQ(r.exit_code, 0) << *log;
@@ -95,7 +110,8 @@ std::string instructionShown(const std::string& dom) {
 }
 
 TEST(Report, RendersInChromiumWithTheRunsNumbersAndAWorkingViewer) {
-  ASSERT_EQ(runCommand("command -v chromium").exit_code, 0) << "chromium is missing: scripts/install_deps.sh installs it";
+  ASSERT_EQ(runCommand("command -v chromium").exit_code, 0)
+      << "chromium is missing: scripts/install_deps.sh installs it";
   DemoRun run;
   ReportConfig c;
   c.run_dir = run.dir.path();
@@ -104,7 +120,8 @@ TEST(Report, RendersInChromiumWithTheRunsNumbersAndAWorkingViewer) {
   EXPECT_EQ(s.waypoint_rows, 2);
   EXPECT_EQ(s.viewer_episodes, 6);
   const fs::path html = run.dir / "report.html";
-  EXPECT_EQ(core::readFile(html).find("http"), std::string::npos) << "the report must not load anything from a network";
+  EXPECT_EQ(core::readFile(html).find("http"), std::string::npos)
+      << "the report must not load anything from a network";
 
   smartway::testing::TempDir profile;
   std::string log;
@@ -125,7 +142,8 @@ TEST(Report, RendersInChromiumWithTheRunsNumbersAndAWorkingViewer) {
   const auto wp = core::readJson(run.dir / "eval" / "metrics.json");
   EXPECT_NE(rowOf(dom, "trained").find(cell(wp, "open_pct", 2)), std::string::npos);
   EXPECT_NE(rowOf(dom, "trained").find(cell(wp, "chamfer", 2)), std::string::npos);
-  EXPECT_NE(rowOf(dom, "published_nav_smartway").find("29.0"), std::string::npos);  // Table I, marked published
+  EXPECT_NE(rowOf(dom, "published_nav_smartway").find("29.0"),
+            std::string::npos);  // Table I, marked published
   EXPECT_NE(dom.find("mean degree 3.60"), std::string::npos);
 
   // The viewer: the first episode, then another one chosen through the selector.
@@ -138,7 +156,8 @@ TEST(Report, RendersInChromiumWithTheRunsNumbersAndAWorkingViewer) {
   EXPECT_NE(first.find(episodes[0].instruction.substr(0, 20)), std::string::npos) << first;
   EXPECT_NE(other_dom.find("mllm_graph / " + episodes[1].id), std::string::npos);
   EXPECT_NE(other_dom.find("Instruction: "), std::string::npos) << "the MLLM run's prompt is shown";
-  EXPECT_NE(other_dom.find("class=\"marker"), std::string::npos) << "candidates drawn over the panorama";
+  EXPECT_NE(other_dom.find("class=\"marker"), std::string::npos)
+      << "candidates drawn over the panorama";
   EXPECT_NE(other_dom.find("data-rendered=\"yes\""), std::string::npos);
 
   const std::string md = core::readFile(run.dir / "report.md");
@@ -158,7 +177,8 @@ TEST(Report, TableIVHoldsTheRobotRunsBesideThePublishedRowsAndResultsComeFirst) 
   ASSERT_FALSE(row.empty());
   EXPECT_NE(row.find(cell(m, "SR", 1)), std::string::npos) << row;
   EXPECT_NE(row.find(cell(m, "NE", 2)), std::string::npos) << row;
-  const size_t table4 = html.find("id=\"robot-table\""), table1 = html.find("id=\"navigation-table\"");
+  const size_t table4 = html.find("id=\"robot-table\""),
+               table1 = html.find("id=\"navigation-table\"");
   ASSERT_NE(table4, std::string::npos);
   EXPECT_GT(html.find("data-run=\"robot_oracle_graph\""), table4);  // in Table IV, not Table I
   EXPECT_LT(html.find("data-run=\"oracle_graph\""), table4);
@@ -166,13 +186,16 @@ TEST(Report, TableIVHoldsTheRobotRunsBesideThePublishedRowsAndResultsComeFirst) 
   EXPECT_NE(rowOf(html, "published_robot_smartway").find("36.0"), std::string::npos);
   EXPECT_NE(rowOf(html, "published_robot_smartway").find("3.06"), std::string::npos);
   EXPECT_NE(rowOf(html, "published_robot_no_backtrack").find("3.28"), std::string::npos);
-  EXPECT_NE(rowOf(html, "published_robot_smartway").find("published, real TurtleBot 4"), std::string::npos);
+  EXPECT_NE(rowOf(html, "published_robot_smartway").find("published, real TurtleBot 4"),
+            std::string::npos);
   EXPECT_NE(rowOf(html, "turtlebot_trained").find("77.25"), std::string::npos);
   EXPECT_NE(rowOf(html, "turtlebot_habitat_trained").find("61.00"), std::string::npos);
-  EXPECT_LT(html.find("id=\"viewer-section\""), html.find("<h2>What ran</h2>"));  // results, then the stages
+  EXPECT_LT(html.find("id=\"viewer-section\""),
+            html.find("<h2>What ran</h2>"));  // results, then the stages
   const std::string md = core::readFile(run.dir / "report.md");
   EXPECT_NE(md.find("## Navigation on the robot (Table IV layout"), std::string::npos) << md;
-  EXPECT_NE(md.find("| SmartWay (published, real TurtleBot 4) | 36.0 | 3.06 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| SmartWay (published, real TurtleBot 4) | 36.0 | 3.06 |"), std::string::npos)
+      << md;
   EXPECT_LT(md.find("## Navigation (Table I layout"), md.find("## Stages"));
 }
 

@@ -39,7 +39,7 @@ TEST_F(AgentTest, MoveToBearingWalksInSubSteps) {
   Agent agent(nav);
   agent.reset(start, 0.0);
   const auto steps = agent.moveTo(core::degToRad(90.0), 1.1);  // 90 deg right = +x
-  ASSERT_EQ(steps.size(), 5u);  // 4 x 0.25 + 0.1
+  ASSERT_EQ(steps.size(), 5u);                                 // 4 x 0.25 + 0.1
   for (const auto& s : steps) EXPECT_FALSE(s.collided);
   EXPECT_NEAR(agent.position().x - start.x, 1.1f, 1e-3);
   EXPECT_NEAR(agent.position().z, start.z, 1e-3);

@@ -29,8 +29,9 @@ TEST(Apps, GenScenesWritesGlbJsonNavmeshAndResumes) {
 TEST(Apps, RenderPanoOnSimpleRoom) {
   SMARTWAY_REQUIRE_SHARED(scene, "scenes/habitat_test_assets/simple_room.glb");
   smartway::testing::TempDir dir;
-  const auto r = runCommand(bin("render_pano") + " --scene " + scene.string() +
-                            " --up-axis z --position=3,0.15,3 --heading 30 --out " + dir.path().string());
+  const auto r =
+      runCommand(bin("render_pano") + " --scene " + scene.string() +
+                 " --up-axis z --position=3,0.15,3 --heading 30 --out " + dir.path().string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   for (int k = 0; k < 12; ++k) {
     char name[32];
@@ -54,19 +55,22 @@ TEST(Apps, RenderPanoBadInputExitsTwo) {
   auto r = runCommand(bin("render_pano") + " --scene /nonexistent.glb --position=0,0,0" + out);
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("not found"), std::string::npos) << r.output;
-  r = runCommand(bin("render_pano") + " --scene " + scene.string() + " --up-axis z --position=40,0,40" + out);
+  r = runCommand(bin("render_pano") + " --scene " + scene.string() +
+                 " --up-axis z --position=40,0,40" + out);
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("off the navmesh"), std::string::npos) << r.output;
   r = runCommand(bin("render_pano") + " --scene " + scene.string() + " --position=1,2" + out);
   EXPECT_EQ(r.exit_code, 2) << r.output;
-  r = runCommand(bin("render_pano") + " --scene " + scene.string() + " --up-axis w --position=1,2,3" + out);
+  r = runCommand(bin("render_pano") + " --scene " + scene.string() +
+                 " --up-axis w --position=1,2,3" + out);
   EXPECT_EQ(r.exit_code, 2) << r.output;
 }
 
 TEST(Apps, SmokeConfigsRun) {
   smartway::testing::TempDir dir;
-  auto r = runCommand(bin("gen_scenes") + " --config configs/smoke/gen_scenes.yaml --count 1 --out " +
-                      (dir / "houses").string());
+  auto r =
+      runCommand(bin("gen_scenes") + " --config configs/smoke/gen_scenes.yaml --count 1 --out " +
+                 (dir / "houses").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   r = runCommand(bin("render_pano") + " --config configs/smoke/render_pano.yaml --scene " +
                  (dir / "houses/house_000000.glb").string() + " --position=0,0,0 --no-snap --out " +

@@ -17,7 +17,8 @@ TEST(HouseGenerator, SameSeedSameHouse) {
   const House a = gen.generate(42, "h"), b = gen.generate(42, "h");
   EXPECT_EQ(a.sidecarJson(), b.sidecarJson());
   ASSERT_EQ(a.scene.vertices.size(), b.scene.vertices.size());
-  for (size_t i = 0; i < a.scene.vertices.size(); ++i) ASSERT_EQ(a.scene.vertices[i], b.scene.vertices[i]);
+  for (size_t i = 0; i < a.scene.vertices.size(); ++i)
+    ASSERT_EQ(a.scene.vertices[i], b.scene.vertices[i]);
   EXPECT_NE(a.sidecarJson(), gen.generate(43, "h").sidecarJson());
 }
 
@@ -48,11 +49,13 @@ TEST(HouseGenerator, EveryRoomReachableFromEveryOther) {
     const NavMesh nav = NavMesh::build(h.scene);
     for (const auto& r : h.rooms) {
       ASSERT_TRUE(nav.isNavigable(*nav.snap(r.navigable_point))) << r.name;
-      EXPECT_EQ(nav.islandOf(r.navigable_point), nav.mainIsland()) << "seed " << seed << " " << r.name;
+      EXPECT_EQ(nav.islandOf(r.navigable_point), nav.mainIsland())
+          << "seed " << seed << " " << r.name;
     }
     for (size_t i = 1; i < h.rooms.size(); ++i) {
       const double g = nav.geodesicDistance(h.rooms[0].navigable_point, h.rooms[i].navigable_point);
-      EXPECT_TRUE(std::isfinite(g)) << "seed " << seed << ": " << h.rooms[0].name << " -> " << h.rooms[i].name;
+      EXPECT_TRUE(std::isfinite(g))
+          << "seed " << seed << ": " << h.rooms[0].name << " -> " << h.rooms[i].name;
     }
   }
 }
@@ -85,7 +88,8 @@ TEST(HouseGenerator, HouseFilesAreWrittenOnceWithTheNavmeshLast) {
   EXPECT_TRUE(houseFilesComplete(dir.path(), house.name));
   for (const char* ext : {".glb", ".json", ".navmesh"})
     EXPECT_TRUE(std::filesystem::exists(dir / (house.name + ext))) << ext;
-  EXPECT_EQ(NavMesh::load(dir / (house.name + ".navmesh")).polygonCount(), NavMesh::build(house.scene).polygonCount());
+  EXPECT_EQ(NavMesh::load(dir / (house.name + ".navmesh")).polygonCount(),
+            NavMesh::build(house.scene).polygonCount());
 }
 
 }  // namespace

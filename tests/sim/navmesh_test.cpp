@@ -107,14 +107,17 @@ TEST(NavMesh, CorruptTileDataIsRefusedBeforeDetourReadsIt) {
   smartway::testing::TempDir dir;
   NavMesh::build(fixtures::wallScene()).save(dir / "ok.navmesh");
   const std::string good = core::readFile(dir / "ok.navmesh");
-  const size_t tile = 4 + 4 + 4 + 13 * sizeof(double) + 4;  // magic, version, config block, data size
+  const size_t tile =
+      4 + 4 + 4 + 13 * sizeof(double) + 4;  // magic, version, config block, data size
   dtMeshHeader h;
   std::memcpy(&h, good.data() + tile, sizeof h);
   ASSERT_EQ(h.magic, DT_NAVMESH_MAGIC);
   ASSERT_GT(h.bvNodeCount, 0);
-  const size_t polys = tile + 4 * ((sizeof(dtMeshHeader) + 3) / 4) + 4 * ((12 * size_t(h.vertCount) + 3) / 4);
+  const size_t polys =
+      tile + 4 * ((sizeof(dtMeshHeader) + 3) / 4) + 4 * ((12 * size_t(h.vertCount) + 3) / 4);
   const size_t nodes = good.size() - sizeof(dtBVNode) * size_t(h.bvNodeCount);
-  const auto corrupt = [&](const std::string& name, size_t at, const void* value, size_t n, const std::string& expected) {
+  const auto corrupt = [&](const std::string& name, size_t at, const void* value, size_t n,
+                           const std::string& expected) {
     std::string bytes = good;
     std::memcpy(bytes.data() + at, value, n);
     smartway::testing::writeText(dir / name, bytes);
@@ -126,19 +129,24 @@ TEST(NavMesh, CorruptTileDataIsRefusedBeforeDetourReadsIt) {
     }
   };
   const int more_polys = h.polyCount + 1000, more_verts = h.vertCount + 1;
-  corrupt("polys.navmesh", tile + offsetof(dtMeshHeader, polyCount), &more_polys, 4, "polygon and detail mesh counts disagree");
-  corrupt("verts.navmesh", tile + offsetof(dtMeshHeader, vertCount), &more_verts, 4, "counts describe");
+  corrupt("polys.navmesh", tile + offsetof(dtMeshHeader, polyCount), &more_polys, 4,
+          "polygon and detail mesh counts disagree");
+  corrupt("verts.navmesh", tile + offsetof(dtMeshHeader, vertCount), &more_verts, 4,
+          "counts describe");
   const unsigned short far_vertex = 0xfff0;
-  corrupt("vertex.navmesh", polys + offsetof(dtPoly, verts), &far_vertex, 2, "names a vertex or neighbour");
+  corrupt("vertex.navmesh", polys + offsetof(dtPoly, verts), &far_vertex, 2,
+          "names a vertex or neighbour");
   const int far_poly = h.polyCount + 5;
   corrupt("node.navmesh", nodes + offsetof(dtBVNode, i), &far_poly, 4, "bounding-volume node 0");
   // What the navmesh fuzzer found crashing Detour's queries (a null edge in its closest-point
   // search), hanging them (a raycast going round a broken adjacency) or a NaN build setting (UB
   // casting it), each refused at load; and the fuzzer's seed, a generated house, still loads.
-  EXPECT_GT(NavMesh::load(smartway::testing::fuzzCorpus("navmesh") / "house.navmesh").polygonCount(), 0);
-  for (const char* found : {"detour_null_edge_1", "detour_null_edge_2", "detour_null_boundary_edge", "detour_raycast_loop",
-                            "nan_build_setting"})
-    EXPECT_THROW(NavMesh::load(smartway::testing::fuzzCorpus("navmesh") / found), core::InputError) << found;
+  EXPECT_GT(
+      NavMesh::load(smartway::testing::fuzzCorpus("navmesh") / "house.navmesh").polygonCount(), 0);
+  for (const char* found : {"detour_null_edge_1", "detour_null_edge_2", "detour_null_boundary_edge",
+                            "detour_raycast_loop", "nan_build_setting"})
+    EXPECT_THROW(NavMesh::load(smartway::testing::fuzzCorpus("navmesh") / found), core::InputError)
+        << found;
 }
 
 TEST(NavMesh, SceneWithoutNavigableAreaIsInputError) {
@@ -154,13 +162,14 @@ TEST(NavMesh, SlidingAlongAWallMovesAndCollides) {
   const Vec3 end = start + Vec3{0.25f, 0.f, -0.25f} * 1.4142f;
   const StepResult slide = nav.tryStep(start, end, true);
   EXPECT_TRUE(slide.collided);
-  EXPECT_GT(slide.position.x - start.x, 0.1f);          // it moved along the wall
-  EXPECT_GT(slide.position.z, 0.1f + 0.1f - 0.02f);     // but not through it (face + radius)
+  EXPECT_GT(slide.position.x - start.x, 0.1f);       // it moved along the wall
+  EXPECT_GT(slide.position.z, 0.1f + 0.1f - 0.02f);  // but not through it (face + radius)
   // Without sliding the agent stops where the segment meets the eroded wall edge.
   const StepResult stop = nav.tryStep(start, end, false);
   EXPECT_TRUE(stop.collided);
   EXPECT_LT(stop.position.x - start.x, slide.position.x - start.x);
-  EXPECT_NEAR(stop.position.x - start.x, start.z - stop.position.z, 0.02f);  // stayed on the 45 deg line
+  EXPECT_NEAR(stop.position.x - start.x, start.z - stop.position.z,
+              0.02f);  // stayed on the 45 deg line
   // A free step is exact and not a collision.
   const StepResult free_step = nav.tryStep(start, start + Vec3{0.f, 0.f, 0.25f}, true);
   EXPECT_FALSE(free_step.collided);
@@ -205,7 +214,8 @@ TEST(NavMesh, ConcurrentQueriesMatchSerialResults) {
   auto ask = [&](size_t i) {
     const auto& [a, b] = pairs[i];
     const auto step = nav.tryStep(a, a + (b - a) * (0.5f / std::max(0.5f, (b - a).norm())));
-    return Answer{nav.geodesicDistance(a, b), nav.shortestPath(a, b).size(), nav.visible(a, b), step.position, step.collided};
+    return Answer{nav.geodesicDistance(a, b), nav.shortestPath(a, b).size(), nav.visible(a, b),
+                  step.position, step.collided};
   };
   std::vector<Answer> serial;
   for (size_t i = 0; i < pairs.size(); ++i) serial.push_back(ask(i));
@@ -226,8 +236,14 @@ TEST(NavMesh, ConcurrentQueriesMatchSerialResults) {
   }
   // Random points: each thread's own generator, the same sequence as serially.
   std::vector<Vec3> a(20), b(20);
-  std::thread t1([&] { std::mt19937_64 r(9); for (auto& p : a) p = nav.randomPoint(r); });
-  std::thread t2([&] { std::mt19937_64 r(9); for (auto& p : b) p = nav.randomPoint(r); });
+  std::thread t1([&] {
+    std::mt19937_64 r(9);
+    for (auto& p : a) p = nav.randomPoint(r);
+  });
+  std::thread t2([&] {
+    std::mt19937_64 r(9);
+    for (auto& p : b) p = nav.randomPoint(r);
+  });
   t1.join(), t2.join();
   for (size_t i = 0; i < a.size(); ++i) EXPECT_EQ((a[i] - b[i]).norm(), 0.f);
 }

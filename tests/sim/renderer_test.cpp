@@ -56,7 +56,8 @@ TEST(Renderer, RgbShowsTheSurfaceColour) {
 
 TEST(Renderer, ObjectNinetyDegreesRightAppearsInViewThree) {
   Scene scene = fixtures::floorScene(20.f);
-  const int chair = fixtures::addBoxObject(scene, "chair_0", {2.5f, 0.f, -0.5f}, {3.5f, 2.5f, 0.5f});
+  const int chair =
+      fixtures::addBoxObject(scene, "chair_0", {2.5f, 0.f, -0.5f}, {3.5f, 2.5f, 0.5f});
   const Renderer renderer(scene, {2});
   core::CameraRigConfig rig;
   rig.rgb = {32, 32, 90};
@@ -97,8 +98,8 @@ TEST(Renderer, TexturedFloorShowsTheTexture) {
   tex.at(0, 1, 0) = 255;
   s.textures.push_back(tex);
   const int mat = s.addMaterial({"floor", {1.f, 1.f, 1.f}, 0});
-  s.addObject({"floor_0", "floor", 1, ""}, {{-5, 0, -5}, {5, 0, -5}, {5, 0, 5}, {-5, 0, 5}}, {{0, 2, 1}, {0, 3, 2}},
-              mat, {{0.f, 0.f}, {10.f, 0.f}, {10.f, 10.f}, {0.f, 10.f}});
+  s.addObject({"floor_0", "floor", 1, ""}, {{-5, 0, -5}, {5, 0, -5}, {5, 0, 5}, {-5, 0, 5}},
+              {{0, 2, 1}, {0, 3, 2}}, mat, {{0.f, 0.f}, {10.f, 0.f}, {10.f, 10.f}, {0.f, 10.f}});
   const Renderer renderer(s, {1});
   const auto rgb = renderer.renderRgb({{0.3f, 1.f, 0.3f}, 0.0}, CameraSpec{64, 64, 90});
   int red = 0, dark = 0;

@@ -30,7 +30,8 @@ TEST(Scene, CategoryIdsFromNames) {
   EXPECT_EQ(categoryNames()[categoryIdOf("chair_3")], "chair");
   EXPECT_EQ(categoryNames()[categoryIdOf("Sofa.001")], "sofa");
   EXPECT_EQ(categoryIdOf("spaceship"), 0);
-  for (const char* s : {"floor", "wall", "ceiling", "unknown", ""}) EXPECT_TRUE(isStructureCategory(s)) << s;
+  for (const char* s : {"floor", "wall", "ceiling", "unknown", ""})
+    EXPECT_TRUE(isStructureCategory(s)) << s;
   for (const char* s : {"sofa", "door", "fridge"}) EXPECT_FALSE(isStructureCategory(s)) << s;
 }
 

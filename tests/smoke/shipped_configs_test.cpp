@@ -24,7 +24,9 @@ std::vector<std::string> runLines(const fs::path& config) {
 
 TEST(ShippedConfigs, EverySmokeConfigRunsAsDocumented) {
   const auto assets = smartway::testing::sharedData("scenes/habitat_test_assets");
-  if (assets.empty()) GTEST_SKIP() << "render_pano's documented command needs habitat's test assets (../shared/data here)";
+  if (assets.empty())
+    GTEST_SKIP()
+        << "render_pano's documented command needs habitat's test assets (../shared/data here)";
   // The documented place of the assets is data/scenes/habitat_test_assets (a user puts them
   // there); the test links it to the shared copy when it is not there yet.
   const fs::path documented = "data/scenes/habitat_test_assets";
@@ -45,14 +47,17 @@ TEST(ShippedConfigs, EverySmokeConfigRunsAsDocumented) {
       const std::string out = line.substr(line.rfind("--out ") + 6);
       ASSERT_EQ(out.rfind("runs/smoke_", 0), 0u) << "smoke outputs go to runs/smoke_*: " << line;
       fs::remove_all(out);  // every run starts clean; the chain builds its own data first
-      if (build != smartway::testing::projectRoot() / "build") line.replace(0, std::string("build/bin/").size(), (build / "bin/").string());
+      if (build != smartway::testing::projectRoot() / "build")
+        line.replace(0, std::string("build/bin/").size(), (build / "bin/").string());
       const auto r = smartway::testing::runCommand(line);
       ASSERT_EQ(r.exit_code, 0) << line << "\n" << r.output;
       for (const auto& c : configs)
-        if (line.find(c.filename().string()) != std::string::npos) exercised.insert(c.filename().string());
+        if (line.find(c.filename().string()) != std::string::npos)
+          exercised.insert(c.filename().string());
     }
   }
-  for (const auto& c : configs) EXPECT_TRUE(exercised.count(c.filename().string())) << c << " is never run";
+  for (const auto& c : configs)
+    EXPECT_TRUE(exercised.count(c.filename().string())) << c << " is never run";
   EXPECT_TRUE(fs::exists("runs/smoke_export/predictor.pt"));
   EXPECT_TRUE(fs::exists("runs/smoke_eval/metrics.json"));
 }

@@ -22,16 +22,21 @@ struct ScriptedReply {
   int status = 200;
   std::string body;
   std::string content_type = "application/json";
-  double delay_s = 0;                        ///< sleep before answering
+  double delay_s = 0;  ///< sleep before answering
   std::map<std::string, std::string> headers;
-  ScriptedReply(int status_ = 200, std::string body_ = {}, std::string content_type_ = "application/json",
-                double delay_s_ = 0, std::map<std::string, std::string> headers_ = {})
-      : status(status_), body(std::move(body_)), content_type(std::move(content_type_)), delay_s(delay_s_),
+  ScriptedReply(int status_ = 200, std::string body_ = {},
+                std::string content_type_ = "application/json", double delay_s_ = 0,
+                std::map<std::string, std::string> headers_ = {})
+      : status(status_),
+        body(std::move(body_)),
+        content_type(std::move(content_type_)),
+        delay_s(delay_s_),
         headers(std::move(headers_)) {}
 };
 
 /// A chat-completions body whose assistant message is `content`.
-ScriptedReply chatReply(const std::string& content, int prompt_tokens = 100, int completion_tokens = 20);
+ScriptedReply chatReply(const std::string& content, int prompt_tokens = 100,
+                        int completion_tokens = 20);
 
 class LlmTestServer {
  public:
@@ -42,7 +47,7 @@ class LlmTestServer {
   explicit LlmTestServer(std::vector<ScriptedReply> script);
   ~LlmTestServer();
 
-  std::string baseUrl() const;   ///< http://127.0.0.1:<port>/v1
+  std::string baseUrl() const;  ///< http://127.0.0.1:<port>/v1
   int port() const { return port_; }
   int requestCount() const { return count_; }
   std::vector<std::string> bodies() const;

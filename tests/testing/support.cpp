@@ -53,7 +53,9 @@ fs::path sharedData(const std::string& relative) {
   return fs::exists(p) ? p : fs::path();
 }
 
-fs::path fuzzCorpus(const std::string& harness) { return projectRoot() / "tests/fuzz/corpus" / harness; }
+fs::path fuzzCorpus(const std::string& harness) {
+  return projectRoot() / "tests/fuzz/corpus" / harness;
+}
 
 std::string checkpointFuzzInput(const std::string& name) {
   const fs::path path = fuzzCorpus("checkpoint") / name;
@@ -99,7 +101,9 @@ int BackgroundProcess::waitFor(double timeout_s) {
     int status = 0;
     const pid_t r = ::waitpid(pid_, &status, WNOHANG);
     if (r == pid_) {
-      status_ = WIFEXITED(status) ? WEXITSTATUS(status) : WIFSIGNALED(status) ? 128 + WTERMSIG(status) : 255;
+      status_ = WIFEXITED(status)     ? WEXITSTATUS(status)
+                : WIFSIGNALED(status) ? 128 + WTERMSIG(status)
+                                      : 255;
       break;
     }
     if (r < 0 || std::chrono::steady_clock::now() >= until) break;
@@ -115,7 +119,8 @@ bool BackgroundProcess::kill() {
   return waitFor(30) == 128 + SIGKILL;
 }
 
-int runToKillPoint(const std::string& command_line, const fs::path& log, const std::string& kill_at, double timeout_s) {
+int runToKillPoint(const std::string& command_line, const fs::path& log, const std::string& kill_at,
+                   double timeout_s) {
   BackgroundProcess p(command_line, log, {"SMARTWAY_KILL_AT=" + kill_at});
   return p.waitFor(timeout_s);
 }

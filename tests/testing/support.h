@@ -66,8 +66,8 @@ class BackgroundProcess {
 /// Runs `command_line` (stdout and stderr to `log`) with SMARTWAY_KILL_AT=`kill_at` (core/fault.h)
 /// and waits up to `timeout_s`: its exit code, 128 + SIGKILL when the kill point ended it, or -1
 /// if it still ran (it is then killed).
-int runToKillPoint(const std::string& command_line, const std::filesystem::path& log, const std::string& kill_at,
-                   double timeout_s);
+int runToKillPoint(const std::string& command_line, const std::filesystem::path& log,
+                   const std::string& kill_at, double timeout_s);
 /// Starts `command_line` and SIGKILLs it after `delay_ms`: true if the kill ended it, false if it
 /// had already finished.
 bool killAfter(const std::string& command_line, const std::filesystem::path& log, int delay_ms);
@@ -78,6 +78,6 @@ void writeText(const std::filesystem::path& path, const std::string& text);
 }  // namespace smartway::testing
 
 /// Skips the test with a clear message when a ../shared/data file is missing.
-#define SMARTWAY_REQUIRE_SHARED(var, relative)                                   \
-  const std::filesystem::path var = ::smartway::testing::sharedData(relative);   \
+#define SMARTWAY_REQUIRE_SHARED(var, relative)                                 \
+  const std::filesystem::path var = ::smartway::testing::sharedData(relative); \
   if (var.empty()) GTEST_SKIP() << "../shared/data/" << (relative) << " is absent"

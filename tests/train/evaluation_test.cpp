@@ -53,9 +53,12 @@ std::vector<RandomSample> randomSamples(int n, uint64_t seed) {
     std::vector<int> rows;
     for (int k = 0; k < count; ++k) {
       int row;
-      if (!rows.empty() && u(rng) < 0.4) row = rows[size_t(u(rng) * rows.size())];  // stacked
-      else if (u(rng) < 0.3) row = std::vector<int>{119, 0, 1}[size_t(u(rng) * 3)];  // the seam
-      else row = int(u(rng) * 120);
+      if (!rows.empty() && u(rng) < 0.4)
+        row = rows[size_t(u(rng) * rows.size())];  // stacked
+      else if (u(rng) < 0.3)
+        row = std::vector<int>{119, 0, 1}[size_t(u(rng) * 3)];  // the seam
+      else
+        row = int(u(rng) * 120);
       rows.push_back(row);
       const double bearing = core::degToRad(3.0 * row + (u(rng) * 2.4 - 1.2));  // inside the row
       const double dist = 0.1 + u(rng) * 3.9;
@@ -87,8 +90,9 @@ TEST(Evaluation, BothProtocolsMatchThePythonReferencePerSampleAndAveraged) {
   smartway::testing::TempDir dir;
   const auto samples = randomSamples(200, 15);
   core::writeJsonAtomic(dir / "in.json", toJson(samples));
-  const auto r = smartway::testing::runCommand(smartway::testing::python() + " tests/train/wz_eval_reference.py " +
-                                               (dir / "in.json").string() + " " + (dir / "out.json").string());
+  const auto r = smartway::testing::runCommand(
+      smartway::testing::python() + " tests/train/wz_eval_reference.py " +
+      (dir / "in.json").string() + " " + (dir / "out.json").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto ref = core::readJson(dir / "out.json");
   int stacked_rows_with_two_kept_cells = 0, wz_lists_shorter = 0;
@@ -101,7 +105,8 @@ TEST(Evaluation, BothProtocolsMatchThePythonReferencePerSampleAndAveraged) {
     for (size_t i = 0; i < samples.size(); ++i) {
       auto e = evalSampleOf(samples[i].stored, protocol);
       const auto logits = torch::tensor(samples[i].logits).reshape({120, 12});
-      const auto map = model::nmsMap(logits, protocolNms(model::NmsOptions{}, protocol)).contiguous();
+      const auto map =
+          model::nmsMap(logits, protocolNms(model::NmsOptions{}, protocol)).contiguous();
       std::copy(map.data_ptr<float>(), map.data_ptr<float>() + core::kCells, e.nms.begin());
       if (compat) {
         wz_lists_shorter += e.neighbours.size() < samples[i].stored.neighbours.size();
@@ -111,7 +116,8 @@ TEST(Evaluation, BothProtocolsMatchThePythonReferencePerSampleAndAveraged) {
       }
       const auto got = eval::evaluateSample(e, compat);
       const auto& want = expected.at(i);
-      const std::string where = std::string(protocolName(protocol)) + " sample " + std::to_string(i);
+      const std::string where =
+          std::string(protocolName(protocol)) + " sample " + std::to_string(i);
       ASSERT_EQ(got.candidates, want.at("candidates").get<int>()) << where;
       EXPECT_EQ(got.open, want.at("open").get<int>()) << where;
       EXPECT_EQ(got.open_occ, want.at("open_occ").get<int>()) << where;
@@ -123,7 +129,8 @@ TEST(Evaluation, BothProtocolsMatchThePythonReferencePerSampleAndAveraged) {
       EXPECT_NEAR(got.pred_distance, want.at("pred_distance").get<double>(), 1e-6) << where;
       acc.add(got);
       wayscore += want.at("wayscore").get<double>();
-      if (want.at("has_distances").get<bool>()) chamfer += want.at("chamfer").get<double>(), ++distance_samples;
+      if (want.at("has_distances").get<bool>())
+        chamfer += want.at("chamfer").get<double>(), ++distance_samples;
     }
     const auto m = acc.result();
     EXPECT_NEAR(m.wayscore, wayscore / samples.size(), 1e-6);  // the mean over samples
@@ -137,15 +144,17 @@ TEST(Evaluation, BothProtocolsMatchThePythonReferencePerSampleAndAveraged) {
 TEST(Evaluation, CwpGroundTruthListDropsANearerNeighbourListedAfterAFartherOne) {
   data::WaypointSample s;
   s.yaw = 0;
-  const Vec3 far{0.f, 0.f, -2.f}, near{0.f, 0.f, -1.f}, beyond{0.f, 0.f, -4.f}, right{1.5f, 0.f, 0.f};
-  s.neighbours = {far, near, right, beyond};  // near after far: WZ skips it; beyond is farther: kept
+  const Vec3 far{0.f, 0.f, -2.f}, near{0.f, 0.f, -1.f}, beyond{0.f, 0.f, -4.f},
+      right{1.5f, 0.f, 0.f};
+  s.neighbours = {far, near, right,
+                  beyond};  // near after far: WZ skips it; beyond is farther: kept
   const auto wz = evalSampleOf(s, EvalProtocol::kCwpCompat).neighbours;
   ASSERT_EQ(wz.size(), 3u);
   EXPECT_EQ(wz[0], far);
   EXPECT_EQ(wz[1], right);
   EXPECT_EQ(wz[2], beyond);
   EXPECT_EQ(evalSampleOf(s).neighbours.size(), 4u);  // the default keeps every neighbour
-  s.neighbours = {near, far};  // nearer first: both in WZ's list
+  s.neighbours = {near, far};                        // nearer first: both in WZ's list
   EXPECT_EQ(evalSampleOf(s, EvalProtocol::kCwpCompat).neighbours.size(), 2u);
 }
 
@@ -177,13 +186,21 @@ TEST(Evaluation, RunWritesTheProtocolAndTheBaselines) {
 TEST(Evaluation, AnotherRigFollowsTheCheckpointsInputAdapterAndIsRecorded) {
   smartway::testing::TempDir dir;
   const auto cfg = core::Config::fromString(
-      "camera: {include: " + (smartway::testing::projectRoot() / "configs/camera/turtlebot4_oakd_pro.yaml").string() +
+      "camera: {include: " +
+      (smartway::testing::projectRoot() / "configs/camera/turtlebot4_oakd_pro.yaml").string() +
       "}\nhouse: {min_rooms: 3, max_rooms: 3}\nprocedural: {val_unseen: {count: 1, seed: 500}}\n"
       "val_seen_fraction: 0\ngraph: {max_viewpoints: 6}\nvis_samples: 0\n");
   data::buildWaypointDataset(data::DatasetConfig::fromConfig(cfg.root()), dir / "turtle", 2);
   auto m = model::buildSeededModel(fixture::modelConfig(), 3);
-  model::Checkpoint c{fixture::modelYaml(), 1, model::stateDict(*m->predictor()), {}, model::encoderWeightsHash(*m), "{}",
-                      0, 3, data::WaypointReader(fixture::dataDir() / "train.h5").rig().toJson()};
+  model::Checkpoint c{fixture::modelYaml(),
+                      1,
+                      model::stateDict(*m->predictor()),
+                      {},
+                      model::encoderWeightsHash(*m),
+                      "{}",
+                      0,
+                      3,
+                      data::WaypointReader(fixture::dataDir() / "train.h5").rig().toJson()};
   model::saveCheckpoint(dir / "c.pt", c);
   c.model_yaml += "\ninput_adapter: exact\n";
   model::saveCheckpoint(dir / "exact.pt", c);

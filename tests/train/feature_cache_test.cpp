@@ -19,7 +19,8 @@ TEST(FeatureCache, FeatureCacheIsReusedAndKeyedByWeights) {
   const auto stamp = fs::last_write_time(p1);
   EXPECT_EQ(ensureFeatureCache(*m1, fixture::dataDir() / "train.h5", dir.path()), p1);
   EXPECT_EQ(fs::last_write_time(p1), stamp);
-  auto m2 = model::buildSeededModel(fixture::modelConfig(), 2);  // other random weights: another cache
+  auto m2 =
+      model::buildSeededModel(fixture::modelConfig(), 2);  // other random weights: another cache
   EXPECT_NE(ensureFeatureCache(*m2, fixture::dataDir() / "train.h5", dir.path()), p1);
   const FeatureCache cache(p1);
   EXPECT_EQ(cache.size(), data::WaypointReader(fixture::dataDir() / "train.h5").size());

@@ -26,7 +26,8 @@ inline const std::filesystem::path& dataDir() {
 }
 
 inline std::string modelYaml() {
-  return "rgb_encoder: none\nfusion: depth_only\nrandom_init: true\nweights: {depth: '', predictor: ''}\n";
+  return "rgb_encoder: none\nfusion: depth_only\nrandom_init: true\nweights: {depth: '', "
+         "predictor: ''}\n";
 }
 
 inline model::WaypointModelConfig modelConfig() {

@@ -13,7 +13,7 @@ TEST(Loss, LossIsCwpNormalisedMsePlusOccupancyBce) {
   const auto occ = torch::ones({2, 120, 12});
   auto l = waypointLoss(logits, target, occ, c);
   EXPECT_NEAR(l.mse.item<double>(), 2 * 1440.0 / 2 / 120, 1e-6);  // summed, / batch, / 120 = 12
-  EXPECT_NEAR(l.occupancy.item<double>(), std::log(2.0), 1e-6);    // BCE of logit 0
+  EXPECT_NEAR(l.occupancy.item<double>(), std::log(2.0), 1e-6);   // BCE of logit 0
   EXPECT_NEAR(l.total.item<double>(), 12 + 0.5 * std::log(2.0), 1e-5);
   c.occupancy_loss = OccupancyLoss::kBlocked;
   auto half = occ.clone();
