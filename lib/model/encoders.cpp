@@ -118,7 +118,10 @@ torch::Tensor DinoBlockImpl::forward(const torch::Tensor& x) {
 }
 
 void DinoBlockImpl::quantizeInt8() {
-  qkv_int8.emplace(qkv), proj_int8.emplace(proj), fc1_int8.emplace(fc1), fc2_int8.emplace(fc2);
+  qkv_int8.emplace(qkv);
+  proj_int8.emplace(proj);
+  fc1_int8.emplace(fc1);
+  fc2_int8.emplace(fc2);
 }
 
 DinoV2Impl::DinoV2Impl(DinoV2Options o) : options(o) {

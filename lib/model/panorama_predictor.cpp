@@ -96,7 +96,9 @@ struct PanoramaPredictor::Impl {
     for (auto* r : batch) {
       try {
         auto t = panoramaTensors(*r->rgb, *r->depth);
-        rgb.push_back(t.rgb), depth.push_back(t.depth), ok.push_back(r);
+        rgb.push_back(t.rgb);
+        depth.push_back(t.depth);
+        ok.push_back(r);
       } catch (...) {
         r->answer.set_exception(std::current_exception());
       }

@@ -259,7 +259,9 @@ EpisodeResult runEpisode(const Episode& episode, const SceneAssets& scene,
       model::PredictionTiming timing;
       rec.candidates = panoramaCandidates(config.candidates, predictor, pano.rgb, pano.depth,
                                           config, agent.position(), agent.yaw(), &timing);
-      rec.wait_s = timing.wait_s, rec.encode_s = timing.encode_s, rec.predict_s = timing.predict_s;
+      rec.wait_s = timing.wait_s;
+      rec.encode_s = timing.encode_s;
+      rec.predict_s = timing.predict_s;
       views = std::move(pano.rgb);
     }
     if (config.keep_panorama_px > 0) rec.panorama = panoramaStrip(views, config.keep_panorama_px);
