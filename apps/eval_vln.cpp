@@ -25,8 +25,9 @@ int main(int argc, char** argv) {
         const auto config = nav::VlnEvalConfig::fromConfig(run.root());
         run.finishConfig();
         const auto summary = nav::runVlnEvaluation(config, run.outDir());
-        std::cout << nav::vlnTable({{config.navigator.type, summary.metrics}},
-                                   config.runner.protocol);
+        std::cout << nav::vlnTable(
+            {{nav::navigatorTypeName(config.navigator.type), summary.metrics}},
+            config.runner.protocol);
         if (summary.num_failed)
           std::cout << summary.num_failed << " episode(s) failed: see episodes.jsonl\n";
         return 0;

@@ -1,4 +1,4 @@
-// eval_waypoint: waypoint metrics (reference.md section 6) of a trained predictor on an HDF5
+// eval_waypoint: waypoint metrics (docs/reference.md section 6) of a trained predictor on an HDF5
 // split, next to the checkpoint-free baselines, in the layout of SmartWay's Table II.
 //   eval_waypoint --checkpoint runs/x/checkpoints/best.pt --data data/waypoints/val_unseen.h5 --out runs/x/eval
 // Writes metrics.json (the model: num_delta_abs, num_delta, open_pct, open_occ_pct, wayscore,

@@ -43,7 +43,7 @@ class BadInput(Exception):
 
 
 def occupancy_mask(depth_views, rig, min_h=0.1, max_h=1.5, views=(0, 3, 6, 9)):
-    """M[row][j] = 1 if 0.25 (j+1) <= D[row]; D = nearest obstacle point per row (reference.md 4)."""
+    """M[row][j] = 1 if 0.25 (j+1) <= D[row]; D = nearest obstacle point per row (docs/reference.md 4)."""
     d = rig["depth"]
     h, w = d["height"], d["width"]
     f = w / (2 * math.tan(math.radians(d["hfov_deg"]) / 2))

@@ -2,7 +2,7 @@
 // Layer core: config, CLI shape, logging, progress, thread pool, PolarGrid, CameraRig, images,
 // JSON, atomic writes. Never knows about scenes, datasets, networks or navigation.
 //
-// CameraRig: the panorama sensor suite (reference.md section 2).
+// CameraRig: the panorama sensor suite (docs/reference.md section 2).
 //
 // `num_views` views, view k facing k * (360 / num_views) deg CLOCKWISE of the agent's forward
 // direction (view 0 = forward). Each view has an RGB and a depth pinhole camera at the same

@@ -273,7 +273,10 @@ void Config::checkAllKeysUsed() const {
       const std::string rest = used.substr(parent.size());
       if (rest.find('.') != std::string::npos) continue;
       const size_t d = editDistance(leaf, rest);
-      if (d < best_d) best_d = d, best = used;
+      if (d < best_d) {
+        best_d = d;
+        best = used;
+      }
     }
     if (!best.empty()) msg << ", did you mean '" << best << "'?";
   }

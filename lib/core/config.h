@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "core/enum_names.h"
 #include "core/errors.h"
 
 namespace smartway::core {
@@ -91,6 +92,11 @@ class ConfigSection {
   /// A string restricted to `choices`.
   std::string getChoice(const std::string& key, const std::string& fallback,
                         const std::vector<std::string>& choices) const;
+  /// One of an enum's values, by its name in the enum's table (core/enum_names.h).
+  template <typename E, std::size_t N>
+  E getEnum(const std::string& key, E fallback, const EnumName<E> (&table)[N]) const {
+    return *enumFromName(table, getChoice(key, enumName(table, fallback), enumNames(table)));
+  }
   std::vector<double> getDoubles(const std::string& key, const std::vector<double>& fallback,
                                  Bounds bounds = Bounds::any()) const;
   std::vector<int> getInts(const std::string& key, const std::vector<int>& fallback,

@@ -26,7 +26,9 @@ CpuInfo cpuInfo() {
   if (__get_cpuid(0, &a, &b, &cx, &d)) {
     const unsigned max_leaf = a;
     char vendor[13] = {};
-    std::memcpy(vendor, &b, 4), std::memcpy(vendor + 4, &d, 4), std::memcpy(vendor + 8, &cx, 4);
+    std::memcpy(vendor, &b, 4);
+    std::memcpy(vendor + 4, &d, 4);
+    std::memcpy(vendor + 8, &cx, 4);
     c.vendor = vendor;
     __get_cpuid(1, &a, &b, &cx, &d);
     const bool osxsave = cx & (1u << 27);
@@ -75,8 +77,11 @@ std::string CpuInfo::isa() const {
   auto add = [&](bool has, const char* name) {
     if (has) s += (s.empty() ? "" : " ") + std::string(name);
   };
-  add(avx2, "AVX2"), add(fma, "FMA"), add(avx512f, "AVX-512F"), add(avx512_bf16, "AVX512_BF16"),
-      add(amx_bf16, "AMX-BF16");
+  add(avx2, "AVX2");
+  add(fma, "FMA");
+  add(avx512f, "AVX-512F");
+  add(avx512_bf16, "AVX512_BF16");
+  add(amx_bf16, "AMX-BF16");
   return s.empty() ? "baseline x86-64" : s;
 }
 

@@ -2,7 +2,7 @@
 // Layer core: config, CLI shape, logging, progress, thread pool, PolarGrid, CameraRig, images,
 // JSON, atomic writes. Never knows about scenes, datasets, networks or navigation.
 //
-// World frame and heading conventions, in one place (reference.md section 1).
+// World frame and heading conventions, in one place (docs/reference.md section 1).
 //
 // World: habitat convention, Y up, metres. An agent with yaw 0 faces -Z; +X is to its right.
 // Yaw: rotation about +Y in radians, counter-clockwise seen from above (positive turns LEFT),

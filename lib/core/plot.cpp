@@ -16,14 +16,22 @@ ImageU8 linePlot(const std::vector<PlotSeries>& series, const std::string& title
   for (const auto& s : series)
     for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
       if (!std::isfinite(s.y[i])) continue;
-      x0 = std::min(x0, s.x[i]), x1 = std::max(x1, s.x[i]);
-      y0 = std::min(y0, s.y[i]), y1 = std::max(y1, s.y[i]);
+      x0 = std::min(x0, s.x[i]);
+      x1 = std::max(x1, s.x[i]);
+      y0 = std::min(y0, s.y[i]);
+      y1 = std::max(y1, s.y[i]);
     }
-  if (x0 > x1) x0 = 0, x1 = 1, y0 = 0, y1 = 1;
+  if (x0 > x1) {
+    x0 = 0;
+    x1 = 1;
+    y0 = 0;
+    y1 = 1;
+  }
   if (x1 == x0) x1 = x0 + 1;
   if (y1 == y0) y1 = y0 + 1;
   const double pad = 0.05 * (y1 - y0);
-  y0 -= pad, y1 += pad;
+  y0 -= pad;
+  y1 += pad;
   auto px = [&](double x) {
     return left + static_cast<int>((x - x0) / (x1 - x0) * (width - left - right));
   };

@@ -2,7 +2,7 @@
 // Layer core: config, CLI shape, logging, progress, thread pool, PolarGrid, CameraRig, images,
 // JSON, atomic writes. Never knows about scenes, datasets, networks or navigation.
 //
-// PolarGrid: geometry of the 120 x 12 waypoint heatmap P[row][column] (reference.md section 1).
+// PolarGrid: geometry of the 120 x 12 waypoint heatmap P[row][column] (docs/reference.md section 1).
 //
 //   row a     bearing a * 3 deg CLOCKWISE from the agent's forward direction (0 = forward,
 //             30 = 90 deg right, 60 = behind, 90 = 90 deg left). A bearing belongs to row

@@ -3,7 +3,7 @@
 // JSON, atomic writes. Never knows about scenes, datasets, networks or navigation.
 //
 // A fixed set of worker threads kept alive between calls: spawning threads per frame costs
-// more than rendering the frame (engines.md). parallelFor blocks until every index is done.
+// more than rendering the frame (docs/engines.md). parallelFor blocks until every index is done.
 //
 // Thread safety: parallelFor may be called from several threads at once, and from inside fn.
 // The workers serve one loop at a time; a call that finds them busy runs its loop on the

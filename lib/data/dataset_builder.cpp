@@ -56,7 +56,7 @@ DatasetConfig DatasetConfig::fromConfig(const core::ConfigSection& root) {
     SceneSource src;
     src.split = s.getChoice("split", "train", {"train", "val_unseen"});
     src.path = s.requireString("path");
-    src.up_axis = s.getChoice("up_axis", "y", {"y", "z"});
+    src.up_axis = s.getEnum("up_axis", src.up_axis, sim::kUpAxisNames);
     src.graph = s.getString("graph", "");
     src.scan = s.getString("scan", name);
     c.scenes.push_back(src);
@@ -121,7 +121,7 @@ DatasetStats buildWaypointDataset(const DatasetConfig& config, const fs::path& o
       navmesh.emplace(sim::NavMesh::build(scene, config.navmesh));
       sim::writeHouseFiles(scene_dir, house, *navmesh);
     } else {
-      scene = sim::loadScene(job.source.path, {sim::parseUpAxis(job.source.up_axis), 1.0});
+      scene = sim::loadScene(job.source.path, {job.source.up_axis, 1.0});
       navmesh.emplace(sim::NavMesh::build(scene, config.navmesh));
     }
     std::mt19937_64 rng(config.seed * 1000003ull + hashId(job.name));

@@ -21,6 +21,7 @@
 #include "data/targets.h"
 #include "sim/house_generator.h"
 #include "sim/navmesh.h"
+#include "sim/scene.h"
 
 namespace smartway::core {
 class ConfigSection;
@@ -29,11 +30,11 @@ class ConfigSection;
 namespace smartway::data {
 
 struct SceneSource {
-  std::string split;          ///< train or val_unseen
-  std::string path;           ///< mesh file
-  std::string up_axis = "y";  ///< y or z
-  std::string graph;          ///< connectivity-graph JSON ("" = build one on the navmesh)
-  std::string scan;           ///< scan id inside the graph file ("" = the mesh file's stem)
+  std::string split;                     ///< train or val_unseen
+  std::string path;                      ///< mesh file
+  sim::UpAxis up_axis = sim::UpAxis::Y;  ///< `up_axis: y | z`
+  std::string graph;  ///< connectivity-graph JSON ("" = build one on the navmesh)
+  std::string scan;   ///< scan id inside the graph file ("" = the mesh file's stem)
 };
 
 struct ProceduralSplit {

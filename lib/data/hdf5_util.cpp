@@ -7,7 +7,10 @@ namespace smartway::data::h5 {
 
 void quiet() {
   static bool done = false;
-  if (!done) H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr), done = true;
+  if (!done) {
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+    done = true;
+  }
 }
 
 hid_t halfType() {
@@ -60,7 +63,11 @@ std::string readStringAttr(hid_t obj, const char* name) {
 Handle createExtendible(hid_t file, const char* name, hid_t type,
                         const std::vector<hsize_t>& sample_shape, hsize_t chunk_rows) {
   std::vector<hsize_t> d{0}, maxdims{H5S_UNLIMITED}, chunk{chunk_rows};
-  for (hsize_t s : sample_shape) d.push_back(s), maxdims.push_back(s), chunk.push_back(s);
+  for (hsize_t s : sample_shape) {
+    d.push_back(s);
+    maxdims.push_back(s);
+    chunk.push_back(s);
+  }
   Handle space(H5Screate_simple(static_cast<int>(d.size()), d.data(), maxdims.data()), H5Sclose);
   Handle props(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
   H5Pset_chunk(props, static_cast<int>(chunk.size()), chunk.data());

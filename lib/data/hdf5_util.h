@@ -20,7 +20,9 @@ struct Handle {
   Handle(Handle&& o) noexcept : id(o.id), close(o.close) { o.id = -1; }
   Handle& operator=(Handle&& o) noexcept {
     reset();
-    id = o.id, close = o.close, o.id = -1;
+    id = o.id;
+    close = o.close;
+    o.id = -1;
     return *this;
   }
   ~Handle() { reset(); }

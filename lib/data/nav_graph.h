@@ -3,7 +3,7 @@
 // builder. Never runs a network, trains or evaluates.
 //
 // NavGraph: viewpoints and their traversable edges, the source of waypoint ground truth
-// (reference.md section 3). Reads and writes the habitat connectivity-graph JSON
+// (docs/reference.md section 3). Reads and writes the habitat connectivity-graph JSON
 //   {scan: {"nodes": {id: [x, y, z]}, "edges": {eid: {"nodes": [a, b]}}}}
 // so users can bring the MP3D graphs, or builds one on a navmesh with MP3D-like spacing.
 #include <filesystem>

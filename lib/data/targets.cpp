@@ -116,7 +116,7 @@ Heatmap groundTruthHeatmap(const Vec3& source, double yaw, const std::vector<Vec
 
 std::vector<Vec3> cwpGroundTruthNeighbours(const Vec3& source, double yaw,
                                            const std::vector<Vec3>& neighbours) {
-  const auto steps = targetLoop(source, yaw, neighbours, true);
+  const auto steps = targetLoop(source, yaw, neighbours, /*compat=*/true);
   std::vector<Vec3> out;
   for (size_t i = 0; i < steps.size(); ++i)
     if (steps[i].kept) out.push_back(neighbours[i]);
@@ -143,8 +143,8 @@ std::array<double, kRows> probeReach(const sim::NavMesh& navmesh, const Vec3& so
     Vec3 pos = source;
     reach[a] = std::numeric_limits<double>::infinity();
     for (int step = 0; step < kCols; ++step) {
-      const auto r =
-          navmesh.tryStep(pos, pos + dir * static_cast<float>(PolarGrid::kColumnStepM), false);
+      const auto r = navmesh.tryStep(pos, pos + dir * static_cast<float>(PolarGrid::kColumnStepM),
+                                     /*allow_sliding=*/false);
       pos = r.position;
       if (r.collided) {
         reach[a] = (pos - source).horizontalNorm();

@@ -2,7 +2,7 @@
 // Layer data: navigation graphs, waypoint targets, the HDF5 dataset schema, its reader and
 // builder. Never runs a network, trains or evaluates.
 //
-// Per-viewpoint training targets of the waypoint predictor (reference.md sections 3 and 4),
+// Per-viewpoint training targets of the waypoint predictor (docs/reference.md sections 3 and 4),
 // as pure functions on the PolarGrid (core/polar_grid.h: row = clockwise bearing, column =
 // distance). Maps are row-major [120][12].
 //
@@ -60,7 +60,7 @@ struct TargetConfig {
 Heatmap groundTruthHeatmap(const Vec3& source, double yaw, const std::vector<Vec3>& neighbours,
                            const TargetConfig& config);
 
-/// WZ's ground-truth position list (reference.md section 6): the neighbours, in stored order,
+/// WZ's ground-truth position list (docs/reference.md section 6): the neighbours, in stored order,
 /// that survive its order-dependent "keep the farther" step of the target loop (out-of-range
 /// ones included, as its column -2 quirk lets them through); a neighbour nearer than one kept
 /// before it in the same row is not in the list. The positions CWP-compat evaluation compares

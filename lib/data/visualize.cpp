@@ -51,12 +51,17 @@ core::ImageU8 sampleOverview(const WaypointSample& s, int cell_px,
               PolarGrid::rowOfBearingDeg((x - 1.0) / view_w * 360.0 / views - 180.0 / views) !=
                   row ||
               PolarGrid::rowOfBearingDeg((x + 1.0) / view_w * 360.0 / views - 180.0 / views) != row;
-          if (edge)
-            out.at(x, y0 + mc * cell_px + y, 0) = 0, out.at(x, y0 + mc * cell_px + y, 1) = 255,
-                                             out.at(x, y0 + mc * cell_px + y, 2) = 255;
+          if (edge) {
+            out.at(x, y0 + mc * cell_px + y, 0) = 0;
+            out.at(x, y0 + mc * cell_px + y, 1) = 255;
+            out.at(x, y0 + mc * cell_px + y, 2) = 255;
+          }
         }
-        for (int y = strip.height - 12; y < strip.height; ++y)
-          out.at(x, y, 0) = 0, out.at(x, y, 1) = 255, out.at(x, y, 2) = 255;
+        for (int y = strip.height - 12; y < strip.height; ++y) {
+          out.at(x, y, 0) = 0;
+          out.at(x, y, 1) = 255;
+          out.at(x, y, 2) = 255;
+        }
       }
     }
   }

@@ -324,9 +324,9 @@ WaypointReader::WaypointReader(const fs::path& path) : impl_(std::make_unique<Im
   impl_->open("yaw", {});
   impl_->open("scene_id", {});
   impl_->open("viewpoint_id", {});
-  impl_->open("neighbour_positions", {3}, false);
+  impl_->open("neighbour_positions", {3}, /*per_sample=*/false);
   {
-    const hid_t ds = impl_->open("neighbour_offsets", {}, false);
+    const hid_t ds = impl_->open("neighbour_offsets", {}, /*per_sample=*/false);
     Handle space(H5Dget_space(ds), H5Sclose);
     hsize_t n = 0;
     H5Sget_simple_extent_dims(space, &n, nullptr);

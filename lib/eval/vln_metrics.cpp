@@ -35,21 +35,6 @@ double dtwDistance(const std::vector<core::Vec3>& a, const std::vector<core::Vec
   return prev[b.size()];
 }
 
-const char* dtwMethodName(DtwMethod m) {
-  switch (m) {
-    case DtwMethod::kExact: return "exact";
-    case DtwMethod::kFastdtw: return "fastdtw";
-    case DtwMethod::kFastdtwPy: return "fastdtw_py";
-  }
-  return "?";
-}
-
-std::optional<DtwMethod> dtwMethodOf(const std::string& name) {
-  for (auto m : {DtwMethod::kExact, DtwMethod::kFastdtw, DtwMethod::kFastdtwPy})
-    if (name == dtwMethodName(m)) return m;
-  return std::nullopt;
-}
-
 namespace {
 // fastdtw works on float64 arrays (np.asanyarray(x, dtype='float')): halving averages in double.
 using Point = std::array<double, 3>;
@@ -93,8 +78,14 @@ DtwResult pyDtw(const std::vector<Point>& a, const std::vector<Point>& b,
                  diag = cost[at(i - 1, j - 1)] + d;
     double best = up;
     uint8_t dir = 0;
-    if (left < best) best = left, dir = 1;
-    if (diag < best) best = diag, dir = 2;
+    if (left < best) {
+      best = left;
+      dir = 1;
+    }
+    if (diag < best) {
+      best = diag;
+      dir = 2;
+    }
     cost[at(i, j)] = best;
     from[at(i, j)] = dir;
   };
@@ -112,8 +103,10 @@ DtwResult pyDtw(const std::vector<Point>& a, const std::vector<Point>& b,
       --i;
     else if (dir == 1)
       --j;
-    else
-      --i, --j;
+    else {
+      --i;
+      --j;
+    }
   }
   std::reverse(r.path.begin(), r.path.end());
   return r;

@@ -2,7 +2,7 @@
 // Layer eval: metrics as pure functions of arrays and paths. Never reads files, renders or runs
 // networks.
 //
-// VLN-CE episode metrics (reference.md section 7), from the agent's path and the geodesic
+// VLN-CE episode metrics (docs/reference.md section 7), from the agent's path and the geodesic
 // distances the caller measured on the navmesh (this layer knows no navmesh):
 //   TL    path length: sum of the Euclidean lengths of the agent's steps, metres
 //   NE    geodesic distance from the final position to the goal, metres
@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "core/enum_names.h"
 #include "core/geometry.h"
 
 namespace smartway::eval {
@@ -34,9 +35,14 @@ enum class DtwMethod {
   kFastdtwPy,  ///< the same package's pure-Python fallback (fastdtw.py): a set-built window, ties
                ///< up, then left, then diagonal
 };
-const char* dtwMethodName(DtwMethod method);
-/// "exact", "fastdtw" or "fastdtw_py"; nullopt for another name.
-std::optional<DtwMethod> dtwMethodOf(const std::string& name);
+inline constexpr core::EnumName<DtwMethod> kDtwMethodNames[] = {
+    {DtwMethod::kExact, "exact"},
+    {DtwMethod::kFastdtw, "fastdtw"},
+    {DtwMethod::kFastdtwPy, "fastdtw_py"},
+};
+inline const char* dtwMethodName(DtwMethod method) {
+  return core::enumName(kDtwMethodNames, method);
+}
 
 /// How one protocol family turns a path into metrics.
 struct MetricRules {

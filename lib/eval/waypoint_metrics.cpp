@@ -14,7 +14,10 @@ std::vector<std::pair<int, int>> candidates(const Heatmap& nms) {
     float best_v = 0.f;
     for (int d = 0; d < PolarGrid::kColumns; ++d) {
       const float v = nms[core::cellIndex(a, d)];
-      if (v > best_v) best_v = v, best = d;
+      if (v > best_v) {
+        best_v = v;
+        best = d;
+      }
     }
     if (best >= 0) out.push_back({a, best});
   }
@@ -105,7 +108,8 @@ WaypointMetrics WaypointMetricsAccumulator::result() const {
   WaypointMetrics m;
   m.num_samples = samples_;
   if (samples_ > 0) {
-    m.num_delta = delta_ / samples_, m.num_delta_abs = delta_abs_ / samples_;
+    m.num_delta = delta_ / samples_;
+    m.num_delta_abs = delta_abs_ / samples_;
     m.wayscore = wayscore_ / samples_;
   }
   if (candidates_ > 0) {

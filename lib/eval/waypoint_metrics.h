@@ -2,7 +2,7 @@
 // Layer eval: metrics as pure functions of arrays and paths. Never reads files, renders or runs
 // networks.
 //
-// Waypoint metrics of CWP's eval.py (reference.md section 6), as pure functions.
+// Waypoint metrics of CWP's eval.py (docs/reference.md section 6), as pure functions.
 //
 // Per sample the candidates are, for every heatmap row the NMS map keeps, that row's best
 // column. Then:

@@ -7,15 +7,6 @@
 namespace smartway::llm {
 using nlohmann::ordered_json;
 
-const char* failureKindName(FailureKind kind) {
-  switch (kind) {
-    case FailureKind::kTransient: return "transient";
-    case FailureKind::kRequest: return "request";
-    case FailureKind::kFatal: return "fatal";
-  }
-  return "?";
-}
-
 int imageCount(const ChatRequest& request) {
   int n = 0;
   for (const auto& m : request.messages)
@@ -34,11 +25,12 @@ std::string requestBody(const ChatRequest& request, const RequestOptions& option
       ordered_json parts = ordered_json::array();
       for (const auto& p : m.content) {
         if (p.isImage())
-          parts.push_back({{"type", "image_url"},
-                           {"image_url",
-                            {{"url", "data:" + p.mime + ";base64," +
-                                         core::base64Encode(p.image.data(), p.image.size())},
-                             {"detail", options.image_detail}}}});
+          parts.push_back(
+              {{"type", "image_url"},
+               {"image_url",
+                {{"url", "data:" + p.mime + ";base64," +
+                             core::base64Encode(p.image.data(), p.image.size())},
+                 {"detail", core::enumName(kImageDetailNames, options.image_detail)}}}});
         else
           parts.push_back({{"type", "text"}, {"text", p.text}});
       }

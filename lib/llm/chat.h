@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "core/enum_names.h"
+
 namespace smartway::llm {
 
 /// Why a request failed, which decides what the caller does next.
@@ -19,7 +21,22 @@ enum class FailureKind {
   kFatal,      ///< no request can succeed (401, 403, 404, insufficient_quota, a cache miss under
                ///< `cache: read`): stop the run and say what to fix
 };
-const char* failureKindName(FailureKind kind);
+inline constexpr core::EnumName<FailureKind> kFailureKindNames[] = {
+    {FailureKind::kTransient, "transient"},
+    {FailureKind::kRequest, "request"},
+    {FailureKind::kFatal, "fatal"},
+};
+inline const char* failureKindName(FailureKind kind) {
+  return core::enumName(kFailureKindNames, kind);
+}
+
+/// How closely the model looks at an image (OpenAI's `detail`): low is 85 tokens on gpt-4o.
+enum class ImageDetail { kLow, kHigh, kAuto };
+inline constexpr core::EnumName<ImageDetail> kImageDetailNames[] = {
+    {ImageDetail::kLow, "low"},
+    {ImageDetail::kHigh, "high"},
+    {ImageDetail::kAuto, "auto"},
+};
 
 class LlmError : public std::runtime_error {
  public:
@@ -65,8 +82,8 @@ struct RequestOptions {
   std::string model = "gpt-4o-2024-08-06";
   double temperature = 0;
   int max_tokens = 1000;
-  std::string image_detail = "low";  ///< low, high or auto
-  bool structured_output = true;     ///< send the schema as response_format when there is one
+  ImageDetail image_detail = ImageDetail::kLow;
+  bool structured_output = true;  ///< send the schema as response_format when there is one
 };
 
 /// The JSON body (compact, keys in a fixed order, so equal requests give equal bytes: the

@@ -40,8 +40,8 @@ ClientConfig ClientConfig::fromConfig(const core::ConfigSection& s) {
   c.temperature = s.getDouble("temperature", c.temperature, Bounds::between(0, 2));
   c.max_tokens = s.getInt("max_tokens", c.max_tokens, Bounds::between(1, 100000));
   c.structured_output = s.getBool("structured_output", c.structured_output);
-  c.image_detail = s.getChoice("image_detail", c.image_detail, {"low", "high", "auto"});
-  c.image_format = s.getChoice("image_format", c.image_format, {"jpeg", "png"});
+  c.image_detail = s.getEnum("image_detail", c.image_detail, kImageDetailNames);
+  c.image_format = s.getEnum("image_format", c.image_format, kImageFormatNames);
   c.jpeg_quality = s.getInt("jpeg_quality", c.jpeg_quality, Bounds::between(1, 100));
   c.max_images = s.getInt("max_images", c.max_images, Bounds::between(0, 1000));
   c.max_concurrency = s.getInt("max_concurrency", c.max_concurrency, Bounds::between(1, 1024));
@@ -51,10 +51,7 @@ ClientConfig ClientConfig::fromConfig(const core::ConfigSection& s) {
   c.max_retries = s.getInt("max_retries", c.max_retries, Bounds::between(0, 100));
   c.retry_base_s = s.getDouble("retry_base_s", c.retry_base_s, Bounds::between(1e-4, 600));
   c.retry_max_s = s.getDouble("retry_max_s", c.retry_max_s, Bounds::between(1e-4, 3600));
-  const auto cache = s.getChoice("cache", "write", {"write", "read", "off"});
-  c.cache = cache == "read"  ? CacheMode::kRead
-            : cache == "off" ? CacheMode::kOff
-                             : CacheMode::kWrite;
+  c.cache = s.getEnum("cache", CacheMode::kWrite, kCacheModeNames);
   c.cache_file = s.getString("cache_file", c.cache_file);
   const auto prices = s.section("prices");
   for (const auto& model : prices.keys()) {
@@ -67,16 +64,23 @@ ClientConfig ClientConfig::fromConfig(const core::ConfigSection& s) {
 
 RequestOptions ClientConfig::requestOptions() const {
   RequestOptions o;
-  o.model = model, o.temperature = temperature, o.max_tokens = max_tokens,
+  o.model = model;
+  o.temperature = temperature;
+  o.max_tokens = max_tokens;
   o.image_detail = image_detail;
   o.structured_output = structured_output;
   return o;
 }
 
 Usage& Usage::operator+=(const Usage& o) {
-  calls += o.calls, cache_hits += o.cache_hits, retries += o.retries, failures += o.failures;
-  prompt_tokens += o.prompt_tokens, completion_tokens += o.completion_tokens;
-  cost_usd += o.cost_usd, latency_s += o.latency_s;
+  calls += o.calls;
+  cache_hits += o.cache_hits;
+  retries += o.retries;
+  failures += o.failures;
+  prompt_tokens += o.prompt_tokens;
+  completion_tokens += o.completion_tokens;
+  cost_usd += o.cost_usd;
+  latency_s += o.latency_s;
   return *this;
 }
 
@@ -172,7 +176,8 @@ CallResult Client::complete(const ChatRequest& request) {
       r.cached = true;
       r.latency_s = std::chrono::duration<double>(Clock::now() - start).count();
       u.calls = u.cache_hits = 1;
-      u.prompt_tokens = hit->prompt_tokens, u.completion_tokens = hit->completion_tokens,
+      u.prompt_tokens = hit->prompt_tokens;
+      u.completion_tokens = hit->completion_tokens;
       u.latency_s = r.latency_s;
       std::lock_guard<std::mutex> lock(mutex_);
       total_ += u;
@@ -213,13 +218,95 @@ CallResult Client::complete(const ChatRequest& request) {
   if (cache_) cache_->store(r.request_key, config_.model, r.reply);
   r.latency_s = std::chrono::duration<double>(Clock::now() - start).count();
   r.cost_usd = costOf(r.reply.prompt_tokens, r.reply.completion_tokens);
-  u.calls = 1, u.retries = r.attempts - 1;
-  u.prompt_tokens = r.reply.prompt_tokens, u.completion_tokens = r.reply.completion_tokens;
-  u.cost_usd = r.cost_usd, u.latency_s = r.latency_s;
+  u.calls = 1;
+  u.retries = r.attempts - 1;
+  u.prompt_tokens = r.reply.prompt_tokens;
+  u.completion_tokens = r.reply.completion_tokens;
+  u.cost_usd = r.cost_usd;
+  u.latency_s = r.latency_s;
   std::lock_guard<std::mutex> lock(mutex_);
   total_ += u;
   return r;
 }
+
+namespace {
+// One POST of `body` as JSON, with the config's timeouts; what came back (or why nothing did).
+HttpAnswer postJson(const std::string& url, const std::string& body, const std::string& api_key,
+                    const ClientConfig& config) {
+  HttpAnswer a;
+  std::unique_ptr<CURL, decltype(&curl_easy_cleanup)> curl(curl_easy_init(), curl_easy_cleanup);
+  if (!curl) throw core::EnvironmentError("libcurl: cannot create a handle");
+  curl_slist* headers = nullptr;
+  headers = curl_slist_append(headers, "Content-Type: application/json");
+  const std::string auth = "Authorization: Bearer " + api_key;
+  if (!api_key.empty()) headers = curl_slist_append(headers, auth.c_str());
+  char errbuf[CURL_ERROR_SIZE] = {0};
+  CURL* h = curl.get();
+  curl_easy_setopt(h, CURLOPT_URL, url.c_str());
+  curl_easy_setopt(h, CURLOPT_HTTPHEADER, headers);
+  curl_easy_setopt(h, CURLOPT_POSTFIELDS, body.data());
+  curl_easy_setopt(h, CURLOPT_POSTFIELDSIZE_LARGE, static_cast<curl_off_t>(body.size()));
+  curl_easy_setopt(h, CURLOPT_WRITEFUNCTION, appendBody);
+  curl_easy_setopt(h, CURLOPT_WRITEDATA, &a.body);
+  curl_easy_setopt(h, CURLOPT_HEADERFUNCTION, readHeader);
+  curl_easy_setopt(h, CURLOPT_HEADERDATA, &a.retry_after_s);
+  curl_easy_setopt(h, CURLOPT_NOSIGNAL, 1L);  // timeouts without signals: safe in threads
+  curl_easy_setopt(h, CURLOPT_CONNECTTIMEOUT_MS,
+                   static_cast<long>(config.connect_timeout_s * 1000));
+  curl_easy_setopt(h, CURLOPT_TIMEOUT_MS, static_cast<long>(config.timeout_s * 1000));
+  curl_easy_setopt(h, CURLOPT_ERRORBUFFER, errbuf);
+  a.curl = curl_easy_perform(h);
+  curl_easy_getinfo(h, CURLINFO_RESPONSE_CODE, &a.status);
+  curl_slist_free_all(headers);
+  a.curl_error = errbuf[0] ? errbuf : curl_easy_strerror(a.curl);
+  return a;
+}
+
+// An HTTP error answer: throws the LlmError of one that no retry can mend, else returns the
+// message of a retryable one (429, 408, 5xx).
+std::string retryableHttpError(const HttpAnswer& a, const std::string& url,
+                               const ClientConfig& config) {
+  const int status = static_cast<int>(a.status);
+  const std::string code = errorCodeOf(a.body);
+  const std::string what =
+      "HTTP " + std::to_string(a.status) + " from " + url + ": " + errorMessageOf(a.body);
+  if (code == "insufficient_quota")
+    throw LlmError(FailureKind::kFatal, status,
+                   what +
+                       " (insufficient_quota: the account has no credit left; add credit or "
+                       "use another key)");
+  if (status == 401 || status == 403)
+    throw LlmError(FailureKind::kFatal, status,
+                   what +
+                       " (the server refused the key: check the variable named by llm.api_key_env" +
+                       (config.api_key_env.empty() ? std::string(", which is empty")
+                                                   : " (" + config.api_key_env + ")") +
+                       ")");
+  if (status == 404)
+    throw LlmError(
+        FailureKind::kFatal, status,
+        what + " (check llm.base_url, which must end before /chat/completions, and llm.model)");
+  if (status == 413)
+    throw LlmError(FailureKind::kRequest, status,
+                   what +
+                       " (the request is too large: lower llm.max_images, the image size or "
+                       "llm.jpeg_quality)");
+  if (status == 429 || status >= 500 || status == 408) return what;
+  throw LlmError(FailureKind::kRequest, status, what);
+}
+
+// Exponential backoff with full jitter in [0.5, 1] of the step; Retry-After wins when given.
+double backoffSeconds(std::atomic<uint64_t>& jitter_state, int attempt, double retry_after_s,
+                      const ClientConfig& config) {
+  uint64_t x = jitter_state.fetch_add(0x9e3779b97f4a7c15ull) + 0x9e3779b97f4a7c15ull;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
+  const double unit = static_cast<double>((x ^ (x >> 31)) >> 11) / 9007199254740992.0;
+  const double wait = std::min(config.retry_max_s, config.retry_base_s * std::pow(2.0, attempt)) *
+                      (0.5 + 0.5 * unit);
+  return retry_after_s >= 0 ? std::min(config.retry_max_s, retry_after_s) : wait;
+}
+}  // namespace
 
 ChatReply Client::send(const std::string& body, int* attempts) {
   const std::string url = config_.base_url + "/chat/completions";
@@ -227,90 +314,27 @@ ChatReply Client::send(const std::string& body, int* attempts) {
   int last_status = 0;
   for (int attempt = 0; attempt <= config_.max_retries; ++attempt) {
     *attempts = attempt + 1;
-    HttpAnswer a;
-    {
-      std::unique_ptr<CURL, decltype(&curl_easy_cleanup)> curl(curl_easy_init(), curl_easy_cleanup);
-      if (!curl) throw core::EnvironmentError("libcurl: cannot create a handle");
-      curl_slist* headers = nullptr;
-      headers = curl_slist_append(headers, "Content-Type: application/json");
-      const std::string auth = "Authorization: Bearer " + api_key_;
-      if (!api_key_.empty()) headers = curl_slist_append(headers, auth.c_str());
-      char errbuf[CURL_ERROR_SIZE] = {0};
-      CURL* h = curl.get();
-      curl_easy_setopt(h, CURLOPT_URL, url.c_str());
-      curl_easy_setopt(h, CURLOPT_HTTPHEADER, headers);
-      curl_easy_setopt(h, CURLOPT_POSTFIELDS, body.data());
-      curl_easy_setopt(h, CURLOPT_POSTFIELDSIZE_LARGE, static_cast<curl_off_t>(body.size()));
-      curl_easy_setopt(h, CURLOPT_WRITEFUNCTION, appendBody);
-      curl_easy_setopt(h, CURLOPT_WRITEDATA, &a.body);
-      curl_easy_setopt(h, CURLOPT_HEADERFUNCTION, readHeader);
-      curl_easy_setopt(h, CURLOPT_HEADERDATA, &a.retry_after_s);
-      curl_easy_setopt(h, CURLOPT_NOSIGNAL, 1L);  // timeouts without signals: safe in threads
-      curl_easy_setopt(h, CURLOPT_CONNECTTIMEOUT_MS,
-                       static_cast<long>(config_.connect_timeout_s * 1000));
-      curl_easy_setopt(h, CURLOPT_TIMEOUT_MS, static_cast<long>(config_.timeout_s * 1000));
-      curl_easy_setopt(h, CURLOPT_ERRORBUFFER, errbuf);
-      a.curl = curl_easy_perform(h);
-      curl_easy_getinfo(h, CURLINFO_RESPONSE_CODE, &a.status);
-      curl_slist_free_all(headers);
-      a.curl_error = errbuf[0] ? errbuf : curl_easy_strerror(a.curl);
-    }
-    bool retry = false;
+    const HttpAnswer a = postJson(url, body, api_key_, config_);
     if (a.curl != CURLE_OK) {
       last_status = 0;
       last_error = a.curl == CURLE_OPERATION_TIMEDOUT
                        ? "no answer from " + url +
                              " within llm.timeout_s = " + std::to_string(config_.timeout_s) + " s"
                        : "cannot reach " + url + ": " + a.curl_error + " (check llm.base_url)";
-      retry = true;
     } else if (a.status == 200) {
       try {
         return parseChatResponse(a.body);
       } catch (const LlmError& e) {
         if (e.kind() != FailureKind::kTransient) throw;
-        last_status = 200, last_error = e.what(), retry = true;
+        last_status = 200;
+        last_error = e.what();
       }
     } else {
       last_status = static_cast<int>(a.status);
-      const std::string code = errorCodeOf(a.body);
-      const std::string what =
-          "HTTP " + std::to_string(a.status) + " from " + url + ": " + errorMessageOf(a.body);
-      if (code == "insufficient_quota")
-        throw LlmError(FailureKind::kFatal, last_status,
-                       what +
-                           " (insufficient_quota: the account has no credit left; add credit or "
-                           "use another key)");
-      if (a.status == 401 || a.status == 403)
-        throw LlmError(
-            FailureKind::kFatal, last_status,
-            what + " (the server refused the key: check the variable named by llm.api_key_env" +
-                (config_.api_key_env.empty() ? std::string(", which is empty")
-                                             : " (" + config_.api_key_env + ")") +
-                ")");
-      if (a.status == 404)
-        throw LlmError(
-            FailureKind::kFatal, last_status,
-            what + " (check llm.base_url, which must end before /chat/completions, and llm.model)");
-      if (a.status == 413)
-        throw LlmError(FailureKind::kRequest, last_status,
-                       what +
-                           " (the request is too large: lower llm.max_images, the image size or "
-                           "llm.jpeg_quality)");
-      if (a.status == 429 || a.status >= 500 || a.status == 408) {
-        last_error = what, retry = true;
-      } else {
-        throw LlmError(FailureKind::kRequest, last_status, what);
-      }
+      last_error = retryableHttpError(a, url, config_);
     }
-    if (!retry || attempt == config_.max_retries) break;
-    // Exponential backoff with full jitter in [0.5, 1] of the step; Retry-After wins when given.
-    uint64_t x = jitter_state_.fetch_add(0x9e3779b97f4a7c15ull) + 0x9e3779b97f4a7c15ull;
-    x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
-    x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
-    const double unit = static_cast<double>((x ^ (x >> 31)) >> 11) / 9007199254740992.0;
-    double wait = std::min(config_.retry_max_s, config_.retry_base_s * std::pow(2.0, attempt)) *
-                  (0.5 + 0.5 * unit);
-    if (a.retry_after_s >= 0) wait = std::min(config_.retry_max_s, a.retry_after_s);
+    if (attempt == config_.max_retries) break;
+    const double wait = backoffSeconds(jitter_state_, attempt, a.retry_after_s, config_);
     spdlog::debug("llm: {} - retry {} of {} in {:.2f} s", last_error, attempt + 1,
                   config_.max_retries, wait);
     std::this_thread::sleep_for(std::chrono::duration<double>(wait));

@@ -32,6 +32,18 @@ enum class CacheMode {
   kRead,   ///< replay only: a miss is a fatal error, the server is never called
   kOff,    ///< always call, store nothing
 };
+inline constexpr core::EnumName<CacheMode> kCacheModeNames[] = {
+    {CacheMode::kWrite, "write"},
+    {CacheMode::kRead, "read"},
+    {CacheMode::kOff, "off"},
+};
+
+/// How candidate images are encoded for the request.
+enum class ImageFormat { kJpeg, kPng };
+inline constexpr core::EnumName<ImageFormat> kImageFormatNames[] = {
+    {ImageFormat::kJpeg, "jpeg"},
+    {ImageFormat::kPng, "png"},
+};
 
 /// US dollars per million tokens.
 struct Price {
@@ -48,16 +60,16 @@ struct ClientConfig {
   double temperature = 0;         ///< [0, 2]
   int max_tokens = 1000;          ///< completion tokens, [1, 100000]
   bool structured_output = true;  ///< JSON schema via response_format (gpt-4o-2024-08-06 and later)
-  std::string image_detail = "low";   ///< low (85 tokens an image on gpt-4o), high or auto
-  std::string image_format = "jpeg";  ///< jpeg or png
-  int jpeg_quality = 85;              ///< [1, 100]
-  int max_images = 20;                ///< per request (MapGPT's cap), [0, 1000]
-  int max_concurrency = 8;            ///< requests in flight for the whole process, [1, 1024]
-  double connect_timeout_s = 10;      ///< (0, 600]
-  double timeout_s = 120;             ///< whole request, (0, 3600]
-  int max_retries = 5;                ///< retries after the first try, [0, 100]
-  double retry_base_s = 1.0;          ///< first backoff; doubles each retry, (0, 600]
-  double retry_max_s = 60.0;          ///< cap on one wait (Retry-After too), (0, 3600]
+  ImageDetail image_detail = ImageDetail::kLow;  ///< low (85 tokens an image on gpt-4o)
+  ImageFormat image_format = ImageFormat::kJpeg;
+  int jpeg_quality = 85;          ///< [1, 100]
+  int max_images = 20;            ///< per request (MapGPT's cap), [0, 1000]
+  int max_concurrency = 8;        ///< requests in flight for the whole process, [1, 1024]
+  double connect_timeout_s = 10;  ///< (0, 600]
+  double timeout_s = 120;         ///< whole request, (0, 3600]
+  int max_retries = 5;            ///< retries after the first try, [0, 100]
+  double retry_base_s = 1.0;      ///< first backoff; doubles each retry, (0, 600]
+  double retry_max_s = 60.0;      ///< cap on one wait (Retry-After too), (0, 3600]
   CacheMode cache = CacheMode::kWrite;
   std::string cache_file = "data/cache/llm_responses.sqlite";
   std::map<std::string, Price> prices = defaultPrices();  ///< per model
@@ -66,7 +78,11 @@ struct ClientConfig {
   static ClientConfig fromConfig(const core::ConfigSection& section);
   RequestOptions requestOptions() const;
   /// The MIME type of image_format.
-  std::string imageMime() const { return image_format == "png" ? "image/png" : "image/jpeg"; }
+  std::string imageMime() const {
+    return image_format == ImageFormat::kPng ? "image/png" : "image/jpeg";
+  }
+  /// The file extension of image_format (for core::encodeRgb and trace files).
+  const char* imageExtension() const { return image_format == ImageFormat::kPng ? ".png" : ".jpg"; }
 };
 
 /// Usage summed over calls.

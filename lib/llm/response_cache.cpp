@@ -16,8 +16,10 @@ std::string sha256Hex(const std::string& bytes) {
     throw core::EnvironmentError("OpenSSL SHA-256 failed");
   static constexpr char kHex[] = "0123456789abcdef";
   std::string out;
-  for (unsigned int i = 0; i < length; ++i)
-    out += kHex[digest[i] >> 4], out += kHex[digest[i] & 15];
+  for (unsigned int i = 0; i < length; ++i) {
+    out += kHex[digest[i] >> 4];
+    out += kHex[digest[i] & 15];
+  }
   return out;
 }
 

@@ -46,7 +46,8 @@ ResNet50Impl::ResNet50Impl(ResNet50Options o) : options(o) {
     nn::Sequential seq;
     seq->push_back(Bottleneck(inplanes, planes, stride, stride != 1 || inplanes != planes * 4));
     inplanes = planes * 4;
-    for (int64_t i = 1; i < blocks; ++i) seq->push_back(Bottleneck(inplanes, planes, 1, false));
+    for (int64_t i = 1; i < blocks; ++i)
+      seq->push_back(Bottleneck(inplanes, planes, 1, /*downsample=*/false));
     return seq;
   };
   layer1 = register_module("layer1", layer(64, 3, 1));
@@ -57,10 +58,13 @@ ResNet50Impl::ResNet50Impl(ResNet50Options o) : options(o) {
   // torchvision's initialisation (kaiming normal, fan_out), so an untrained trunk keeps its
   // activation scale instead of decaying into subnormal floats (which run ~10x slower).
   torch::NoGradGuard no_grad;
-  for (auto& m : modules(false)) {
+  for (auto& m : modules(/*include_self=*/false)) {
     if (auto* c = m->as<nn::Conv2d>())
       nn::init::kaiming_normal_(c->weight, 0.0, torch::kFanOut, torch::kReLU);
-    if (auto* b = m->as<nn::BatchNorm2d>()) nn::init::ones_(b->weight), nn::init::zeros_(b->bias);
+    if (auto* b = m->as<nn::BatchNorm2d>()) {
+      nn::init::ones_(b->weight);
+      nn::init::zeros_(b->bias);
+    }
   }
 }
 
@@ -220,7 +224,7 @@ GnResNetImpl::GnResNetImpl(int64_t base, int64_t groups) {
         GnBottleneck(inplanes, planes, groups, stride, stride != 1 || inplanes != planes * 4));
     inplanes = planes * 4;
     for (int64_t i = 1; i < blocks; ++i)
-      seq->push_back(GnBottleneck(inplanes, planes, groups, 1, false));
+      seq->push_back(GnBottleneck(inplanes, planes, groups, 1, /*downsample=*/false));
     return seq;
   };
   layer1 = register_module("layer1", layer(base, 3, 1));
@@ -260,7 +264,10 @@ void zeroInitResidualBranches(torch::nn::Module& resnet) {
       return name.size() >= suffix.size() &&
              name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0;
     };
-    if (ends_with(".bn3.weight") || ends_with(".convs.7.weight")) item.value().zero_(), ++zeroed;
+    if (ends_with(".bn3.weight") || ends_with(".convs.7.weight")) {
+      item.value().zero_();
+      ++zeroed;
+    }
   }
   TORCH_CHECK(zeroed > 0, "zeroInitResidualBranches: no residual branch found in ", resnet.name());
 }

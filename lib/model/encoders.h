@@ -2,7 +2,7 @@
 // Layer model: encoders, fusion, transformer, NMS, weight import, checkpoints (LibTorch). Never
 // touches the simulator, datasets or any file other than weights and checkpoints.
 //
-// Frozen visual encoders of the waypoint predictor (reference.md section 5), as PyTorch C++
+// Frozen visual encoders of the waypoint predictor (docs/reference.md section 5), as PyTorch C++
 // frontend modules whose parameter and buffer names match the Python state dicts they load:
 //
 //   ResNet50          torchvision layout (conv1, bn1, layer1..4, fc); forward gives the

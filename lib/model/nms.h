@@ -2,7 +2,7 @@
 // Layer model: encoders, fusion, transformer, NMS, weight import, checkpoints (LibTorch). Never
 // touches the simulator, datasets or any file other than weights and checkpoints.
 //
-// Waypoint extraction from predictor logits (reference.md section 5): softmax over all
+// Waypoint extraction from predictor logits (docs/reference.md section 5): softmax over all
 // 120 x 12 cells, then up to K greedy picks of the global maximum, each suppressing the cells
 // within `row_window` rows (circularly) and `column_window` columns around it. A kept
 // waypoint carries its softmax value.

@@ -11,6 +11,7 @@
 #include <thread>
 #include <tuple>
 
+#include "core/cpu_budget.h"
 #include "core/errors.h"
 #include "model/waypoint_model.h"
 
@@ -63,12 +64,17 @@ struct PanoramaPredictor::Impl {
     service.join();
   }
 
-  // The next batch: the oldest request and every later one of its shape, up to max_batch.
-  std::vector<Request*> takeBatch() {
+  // Blocks until a request is queued; false once stopping with nothing left.
+  bool waitForWork() {
     std::unique_lock<std::mutex> lock(mutex);
     wake.wait(lock, [&] { return stopping || !queue.empty(); });
+    return !queue.empty();
+  }
+
+  // The next batch: the oldest request and every later one of its shape, up to max_batch.
+  std::vector<Request*> takeBatch() {
+    std::lock_guard<std::mutex> lock(mutex);
     std::vector<Request*> batch;
-    if (queue.empty()) return batch;  // stopping, nothing left
     const auto shape = queue.front()->shape();
     for (auto it = queue.begin(); it != queue.end();) {
       if ((options.max_batch == 0 || static_cast<int>(batch.size()) < options.max_batch) &&
@@ -83,10 +89,15 @@ struct PanoramaPredictor::Impl {
   }
 
   void serve() {
-    at::set_num_threads(
-        options.threads);  // a new thread starts with OpenMP's default, not the Run's
+    at::set_num_threads(options.threads);  // a new thread starts with OpenMP's default
     torch::NoGradGuard no_grad;
-    for (auto batch = takeBatch(); !batch.empty(); batch = takeBatch()) run(batch);
+    while (waitForWork()) {
+      // The cores first, then the batch: what was queued while renders held them joins it.
+      const auto cores = core::CpuBudget::acquireFrom(options.cpu_budget, options.threads,
+                                                      options.budget_priority);
+      auto batch = takeBatch();
+      run(batch);
+    }
   }
 
   void run(std::vector<Request*>& batch) {
@@ -153,6 +164,10 @@ std::vector<Waypoint> PanoramaPredictor::predict(const std::vector<core::ImageU8
 
 const WaypointModel& PanoramaPredictor::model() const { return impl_->model; }
 
+int PanoramaPredictor::threads() const { return impl_->options.threads; }
+
 bool PanoramaPredictor::needsRgb() const { return impl_->model.rgbEncoder() != nullptr; }
+
+int intraOpThreads() { return at::get_num_threads(); }
 
 }  // namespace smartway::model

@@ -17,6 +17,10 @@
 #include "core/image.h"
 #include "model/nms.h"
 
+namespace smartway::core {
+class CpuBudget;
+}
+
 namespace smartway::model {
 
 class WaypointModel;
@@ -25,6 +29,11 @@ struct PanoramaPredictorOptions {
   int max_batch = 0;  ///< panoramas per batch; 0: all that the queue holds, [0, 256]
   int threads = 0;    ///< the service thread's LibTorch intra-op threads; 0: the constructing
                       ///< thread's at::get_num_threads() (the Run's `threads`), [0, 1024]
+  /// Cores shared with the callers' own compute (their renders): each batch holds `threads` of
+  /// them while it runs, so renders and batches never oversubscribe the cores. Not owned; must
+  /// outlive the service. Null: none.
+  core::CpuBudget* cpu_budget = nullptr;
+  int budget_priority = 0;  ///< its batches' priority in cpu_budget (core::CpuBudget::acquire)
 };
 
 /// Where one panorama's time went, seconds. encode_s and predict_s are its share of its batch
@@ -52,6 +61,8 @@ class PanoramaPredictor {
                                 PredictionTiming* timing = nullptr) const;
 
   const WaypointModel& model() const;
+  /// The service's LibTorch intra-op threads.
+  int threads() const;
   /// Whether the model looks at RGB (callers render it only then).
   bool needsRgb() const;
 
@@ -59,5 +70,8 @@ class PanoramaPredictor {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+/// LibTorch's intra-op threads on the calling thread (the Run's `threads` on a Run's thread).
+int intraOpThreads();
 
 }  // namespace smartway::model

@@ -6,6 +6,8 @@
 // navigate_step) carry one to replace a checkpoint's (model/checkpoint.h).
 #include <string>
 
+#include "core/enum_names.h"
+
 namespace smartway::core {
 class ConfigSection;
 }
@@ -29,7 +31,14 @@ namespace smartway::model {
 ///              dynamic int8 quantization (model/int8_linear.h); a ConfigError for ResNet-50.
 ///              Its speed and its effect on the waypoint metrics: README "Performance".
 enum class Precision { kFp32, kBf16, kInt8 };
-const char* precisionName(Precision precision);
+inline constexpr core::EnumName<Precision> kPrecisionNames[] = {
+    {Precision::kFp32, "fp32"},
+    {Precision::kBf16, "bf16"},
+    {Precision::kInt8, "int8"},
+};
+inline const char* precisionName(Precision precision) {
+  return core::enumName(kPrecisionNames, precision);
+}
 
 struct PrecisionConfig {
   Precision rgb = Precision::kFp32;

@@ -18,26 +18,6 @@ torch::Tensor layerNorm(nn::LayerNorm& norm, const torch::Tensor& x) {
 }
 }  // namespace
 
-const char* fusionName(Fusion fusion) {
-  switch (fusion) {
-    case Fusion::kCwp: return "cwp";
-    case Fusion::kCrossAttention: return "cross_attention";
-    case Fusion::kDepthOnly: return "depth_only";
-  }
-  return "?";
-}
-
-std::vector<std::string> fusionNames() {
-  return {fusionName(Fusion::kCwp), fusionName(Fusion::kCrossAttention),
-          fusionName(Fusion::kDepthOnly)};
-}
-
-std::optional<Fusion> fusionFromName(const std::string& name) {
-  for (Fusion f : {Fusion::kCwp, Fusion::kCrossAttention, Fusion::kDepthOnly})
-    if (name == fusionName(f)) return f;
-  return std::nullopt;
-}
-
 torch::Tensor viewAttentionMask(int64_t views, int64_t k) {
   auto allowed = torch::zeros({views, views});
   for (int64_t r = 0; r < views; ++r)

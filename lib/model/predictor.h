@@ -3,7 +3,7 @@
 // touches the simulator, datasets or any file other than weights and checkpoints.
 //
 // The waypoint predictor head (CWP's BinaryDistPredictor_TRM and SmartWay's variant,
-// reference.md section 5), with the parameter names of their checkpoints:
+// docs/reference.md section 5), with the parameter names of their checkpoints:
 //
 //   fusion cwp                visual_fc_rgb (Flatten, Linear(100352, 768), ReLU),
 //                             visual_fc_depth (Flatten, Linear(2048, 768), ReLU),
@@ -28,20 +28,23 @@
 #include <string>
 #include <vector>
 
+#include "core/enum_names.h"
+
 namespace smartway::model {
 
-/// How RGB and depth features meet (reference.md section 5).
+/// How RGB and depth features meet (docs/reference.md section 5).
 enum class Fusion {
   kCwp,             ///< "cwp": concatenation MLP of CWP
   kCrossAttention,  ///< "cross_attention": SmartWay's masked cross-attention
   kDepthOnly,       ///< "depth_only": ETPNav, no RGB
 };
-/// The config name of a fusion ("cwp", "cross_attention", "depth_only").
-const char* fusionName(Fusion fusion);
-/// Every config name, in enum order.
-std::vector<std::string> fusionNames();
-/// Inverse of fusionName; std::nullopt for an unknown name.
-std::optional<Fusion> fusionFromName(const std::string& name);
+inline constexpr core::EnumName<Fusion> kFusionNames[] = {
+    {Fusion::kCwp, "cwp"},
+    {Fusion::kCrossAttention, "cross_attention"},
+    {Fusion::kDepthOnly, "depth_only"},
+};
+/// The config name of a fusion (kFusionNames).
+inline const char* fusionName(Fusion fusion) { return core::enumName(kFusionNames, fusion); }
 
 struct PredictorOptions {
   TORCH_ARG(Fusion, fusion) = Fusion::kCwp;

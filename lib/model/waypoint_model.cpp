@@ -16,30 +16,6 @@
 
 namespace smartway::model {
 
-const char* rgbEncoderName(RgbEncoder e) {
-  switch (e) {
-    case RgbEncoder::kResNet50: return "resnet50";
-    case RgbEncoder::kDinoV2Vits14: return "dinov2_vits14";
-    case RgbEncoder::kDinoV2Vits14Reg: return "dinov2_vits14_reg";
-    case RgbEncoder::kNone: return "none";
-  }
-  return "?";
-}
-
-std::vector<std::string> rgbEncoderNames() {
-  return {rgbEncoderName(RgbEncoder::kResNet50), rgbEncoderName(RgbEncoder::kDinoV2Vits14),
-          rgbEncoderName(RgbEncoder::kDinoV2Vits14Reg), rgbEncoderName(RgbEncoder::kNone)};
-}
-
-const char* precisionName(Precision p) {
-  switch (p) {
-    case Precision::kFp32: return "fp32";
-    case Precision::kBf16: return "bf16";
-    case Precision::kInt8: return "int8";
-  }
-  return "?";
-}
-
 namespace {
 // Measured on an AVX2-only AMD EPYC (bench_model, issue 24): what emulated bf16 costs.
 constexpr const char* kEmulatedCost =
@@ -70,21 +46,29 @@ PrecisionConfig PrecisionConfig::fromConfig(const core::ConfigSection& s) {
                                  ? "native bf16 (" + cpu.isa() + ", " + cpu.bf16_source + ")"
                                  : "no native bf16 (" + cpu.isa() + ", " + cpu.bf16_source + ")";
   std::string reason;
-  auto read = [&](const char* key, bool auto_bf16_if_native, const char* why_fp32) {
-    const bool rgb = std::string(key) == "rgb";  // int8 quantizes Linear layers: DINOv2's blocks
-    const auto v = rgb ? p->getChoice(key, "auto", {"auto", "fp32", "bf16", "int8"})
-                       : p->getChoice(key, "auto", {"auto", "fp32", "bf16"});
+  // `auto` or a precision; int8 quantizes Linear layers, which only DINOv2's blocks are.
+  enum class Choice { kAuto, kFp32, kBf16, kInt8 };
+  static constexpr core::EnumName<Choice> kRgbChoices[] = {{Choice::kAuto, "auto"},
+                                                           {Choice::kFp32, "fp32"},
+                                                           {Choice::kBf16, "bf16"},
+                                                           {Choice::kInt8, "int8"}};
+  static constexpr core::EnumName<Choice> kChoices[] = {
+      {Choice::kAuto, "auto"}, {Choice::kFp32, "fp32"}, {Choice::kBf16, "bf16"}};
+  auto read = [&](const char* key, const auto& choices, bool auto_bf16_if_native,
+                  const char* why_fp32) {
+    const Choice choice = p->getEnum(key, Choice::kAuto, choices);
+    const std::string v = core::enumName(kRgbChoices, choice);
     Precision out = Precision::kFp32;
-    if (v == "int8") {
+    if (choice == Choice::kInt8) {
       out = Precision::kInt8;
       reason += std::string(reason.empty() ? "" : "; ") + key +
                 " int8 (asked; dynamic quantization, " + cpu.isa() + ")";
-    } else if (v == "auto") {
+    } else if (choice == Choice::kAuto) {
       out = auto_bf16_if_native && cpu.native_bf16 ? Precision::kBf16 : Precision::kFp32;
       reason += std::string(reason.empty() ? "" : "; ") + key + " auto -> " + precisionName(out) +
                 " (" + (auto_bf16_if_native ? native : why_fp32) + ")";
     } else {
-      out = v == "bf16" ? Precision::kBf16 : Precision::kFp32;
+      out = choice == Choice::kBf16 ? Precision::kBf16 : Precision::kFp32;
       if (out == Precision::kBf16 && !cpu.native_bf16 && !c.allow_emulated)
         p->fail(key, std::string("bf16: ") + kEmulatedCost +
                          ". Use fp32 or auto, or set precision.allow_emulated: true");
@@ -94,9 +78,11 @@ PrecisionConfig PrecisionConfig::fromConfig(const core::ConfigSection& s) {
     }
     return out;
   };
-  c.rgb = read("rgb", true, "");
-  c.depth = read("depth", false, "GroupNorm in bf16 is slower and 11 % off");
-  c.head = read("head", false, "training and Python parity stay fp32");
+  c.rgb = read("rgb", kRgbChoices, /*auto_bf16_if_native=*/true, "");
+  c.depth = read("depth", kChoices, /*auto_bf16_if_native=*/false,
+                 "GroupNorm in bf16 is slower and 11 % off");
+  c.head =
+      read("head", kChoices, /*auto_bf16_if_native=*/false, "training and Python parity stay fp32");
   c.reason = reason;
   return c;
 }
@@ -135,20 +121,11 @@ class Bf16Autocast {
 };
 }  // namespace
 
-const char* inputAdapterName(InputAdapter adapter) {
-  return adapter == InputAdapter::kExact ? "exact" : "resize";
-}
-
 WaypointModelConfig WaypointModelConfig::fromConfig(const core::ConfigSection& s) {
   WaypointModelConfig c;
-  const auto encoder = s.getChoice("rgb_encoder", rgbEncoderName(c.rgb_encoder), rgbEncoderNames());
-  for (RgbEncoder e : {RgbEncoder::kResNet50, RgbEncoder::kDinoV2Vits14,
-                       RgbEncoder::kDinoV2Vits14Reg, RgbEncoder::kNone})
-    if (encoder == rgbEncoderName(e)) c.rgb_encoder = e;
-  c.fusion = *fusionFromName(s.getChoice("fusion", fusionName(c.fusion), fusionNames()));
-  c.rgb_preprocess = s.getChoice("rgb_preprocess", "direct", {"direct", "hf_dinov2"}) == "hf_dinov2"
-                         ? RgbPreprocess::kHfDinov2
-                         : RgbPreprocess::kDirect;
+  c.rgb_encoder = s.getEnum("rgb_encoder", c.rgb_encoder, kRgbEncoderNames);
+  c.fusion = s.getEnum("fusion", c.fusion, kFusionNames);
+  c.rgb_preprocess = s.getEnum("rgb_preprocess", RgbPreprocess::kDirect, kRgbPreprocessNames);
   const auto w = s.section("weights");
   c.rgb_weights = w.getString("rgb", "");
   c.depth_weights = w.getString("depth", "");
@@ -157,10 +134,7 @@ WaypointModelConfig WaypointModelConfig::fromConfig(const core::ConfigSection& s
   c.precision = PrecisionConfig::fromConfig(s);
   c.dropout = s.getBool("dropout", c.dropout);
   c.nms = NmsOptions::fromConfig(s.section("nms"));
-  c.input_adapter = s.getChoice("input_adapter", inputAdapterName(c.input_adapter),
-                                {"resize", "exact"}) == "exact"
-                        ? InputAdapter::kExact
-                        : InputAdapter::kResize;
+  c.input_adapter = s.getEnum("input_adapter", c.input_adapter, kInputAdapterNames);
   // Cross-field rules: which encoder each fusion needs.
   const bool has_rgb = c.rgb_encoder != RgbEncoder::kNone;
   if (c.fusion == Fusion::kDepthOnly && has_rgb)
@@ -234,7 +208,8 @@ WaypointModel::WaypointModel(const WaypointModelConfig& config) : config_(config
   if (!config.precision.reason.empty()) spdlog::info("precision: {}", config.precision.reason);
   if (config.rgb_encoder == RgbEncoder::kResNet50) {
     resnet_ = ResNet50();
-    loadOrInit(*resnet_, config.rgb_weights, "rgb", config.random_init, {"", {"fc."}}, true);
+    loadOrInit(*resnet_, config.rgb_weights, "rgb", config.random_init, {"", {"fc."}},
+               /*frozen_resnet=*/true);
     rgb_ = resnet_.ptr();
   } else if (config.rgb_encoder != RgbEncoder::kNone) {
     dino_ = DinoV2(config.rgb_encoder == RgbEncoder::kDinoV2Vits14 ? DinoV2Options::vits14()
@@ -252,7 +227,10 @@ WaypointModel::WaypointModel(const WaypointModelConfig& config) : config_(config
     loadOrInit(*predictor_, config.predictor_weights, "predictor", config.random_init,
                {"", smartwayUnusedKeys()});
   encoder_hash_ = hashOfWeights(rgb_.get(), *depth_);
-  if (rgb_) rgb_->to(dtypeOf(config.precision.rgb)), rgb_->eval();
+  if (rgb_) {
+    rgb_->to(dtypeOf(config.precision.rgb));
+    rgb_->eval();
+  }
   if (dino_ && config.precision.rgb == Precision::kInt8) dino_->quantizeInt8();
   depth_->to(dtypeOf(config.precision.depth));
   depth_->eval();

@@ -30,6 +30,7 @@
 #include <vector>
 
 #include "core/camera_rig.h"
+#include "core/enum_names.h"
 #include "core/image.h"
 #include "model/encoders.h"
 #include "model/nms.h"
@@ -49,8 +50,15 @@ enum class RgbEncoder {
   kDinoV2Vits14Reg,  ///< "dinov2_vits14_reg": with 4 register tokens (SmartWay's)
   kNone,             ///< "none": no RGB (depth_only fusion)
 };
-const char* rgbEncoderName(RgbEncoder encoder);
-std::vector<std::string> rgbEncoderNames();
+inline constexpr core::EnumName<RgbEncoder> kRgbEncoderNames[] = {
+    {RgbEncoder::kResNet50, "resnet50"},
+    {RgbEncoder::kDinoV2Vits14, "dinov2_vits14"},
+    {RgbEncoder::kDinoV2Vits14Reg, "dinov2_vits14_reg"},
+    {RgbEncoder::kNone, "none"},
+};
+inline const char* rgbEncoderName(RgbEncoder encoder) {
+  return core::enumName(kRgbEncoderNames, encoder);
+}
 
 /// How RGB views reach the RGB encoder (`rgb_preprocess`).
 enum class RgbPreprocess {
@@ -58,6 +66,10 @@ enum class RgbPreprocess {
   kHfDinov2,  ///< Hugging Face's facebook/dinov2-small processor, as SmartWay-Code feeds DINOv2
               ///< (base_il_trainer.py's DINO_processor): Pillow bicubic resize of the short edge to
               ///< 256, centre crop 224, then ImageNet normalisation
+};
+inline constexpr core::EnumName<RgbPreprocess> kRgbPreprocessNames[] = {
+    {RgbPreprocess::kDirect, "direct"},
+    {RgbPreprocess::kHfDinov2, "hf_dinov2"},
 };
 
 /// How views reach the encoders (`input_adapter`), applied inside WaypointModel::encode.
@@ -70,7 +82,13 @@ enum class RgbPreprocess {
 ///   kExact   views must have the encoders' sizes and the training rig; anything else is an
 ///            InputError naming both rigs.
 enum class InputAdapter { kResize, kExact };
-const char* inputAdapterName(InputAdapter adapter);
+inline constexpr core::EnumName<InputAdapter> kInputAdapterNames[] = {
+    {InputAdapter::kResize, "resize"},
+    {InputAdapter::kExact, "exact"},
+};
+inline const char* inputAdapterName(InputAdapter adapter) {
+  return core::enumName(kInputAdapterNames, adapter);
+}
 
 struct WaypointModelConfig {
   RgbEncoder rgb_encoder = RgbEncoder::kResNet50;

@@ -206,7 +206,8 @@ EpisodeSubset parseShard(const std::string& text, EpisodeSubset subset) {
   if (!digits(a) || !digits(b)) throw fail();
   const int i = std::stoi(a), n = std::stoi(b);
   if (n < 1 || i >= n) throw fail();
-  subset.shard_index = i, subset.shard_count = n;
+  subset.shard_index = i;
+  subset.shard_count = n;
   return subset;
 }
 

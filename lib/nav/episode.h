@@ -2,7 +2,7 @@
 // Layer nav: episodes, the navigation loop, navigators, prompts. Never trains a network or
 // writes datasets.
 //
-// VLN-CE episodes (reference.md section 7): `{split}.json.gz` holds {"episodes": [...]}, each
+// VLN-CE episodes (docs/reference.md section 7): `{split}.json.gz` holds {"episodes": [...]}, each
 // with episode_id, trajectory_id, scene_id ("mp3d/<scan>/<scan>.glb"), start_position [x,y,z],
 // start_rotation [x,y,z,w] (a rotation about Y), info.geodesic_distance, goals [{position,
 // radius}], reference_path [[x,y,z],...] and instruction.instruction_text; `{split}_gt.json.gz`

@@ -138,7 +138,10 @@ std::string describePath(const SceneAssets& scene, const std::vector<Vec3>& path
   double best = config.landmark_m;
   for (const auto& o : scene.objects) {
     const double d = horizontalDistanceToBox(path.back(), o);
-    if (d <= best && seen_from(path.back(), o)) best = d, stop = &o;
+    if (d <= best && seen_from(path.back(), o)) {
+      best = d;
+      stop = &o;
+    }
   }
   if (passed && stop && passed->category == stop->category) passed = nullptr;
   std::string second;
@@ -160,7 +163,10 @@ std::string describePath(const SceneAssets& scene, const std::vector<Vec3>& path
     last =
         pick({"Stop next to the ", "Wait by the ", "Stop in front of the "}, rng) + stop->category;
     f.landmarks.push_back(stop->category);
-    if (goal_room) last += " in the " + roomWord(goal_room), f.rooms.push_back(goal_room->type);
+    if (goal_room) {
+      last += " in the " + roomWord(goal_room);
+      f.rooms.push_back(goal_room->type);
+    }
   } else {
     last = goal_room ? "Stop in the " + roomWord(goal_room) : "Stop there";
     if (goal_room) f.rooms.push_back(goal_room->type);
@@ -196,7 +202,12 @@ std::vector<Episode> generateEpisodes(const SceneAssets& scene, const data::NavG
       if (d > dist[u]) continue;
       for (int v : adj[u]) {
         const double nd = d + (graph.positions[v] - graph.positions[u]).norm();
-        if (nd < dist[v]) dist[v] = nd, prev[v] = u, edges[v] = edges[u] + 1, queue.push({nd, v});
+        if (nd < dist[v]) {
+          dist[v] = nd;
+          prev[v] = u;
+          edges[v] = edges[u] + 1;
+          queue.push({nd, v});
+        }
       }
     }
     std::vector<int> goals;

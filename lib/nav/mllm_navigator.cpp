@@ -8,6 +8,7 @@
 
 #include "core/atomic_file.h"
 #include "core/errors.h"
+#include "core/jsonl.h"
 #include "llm/client.h"
 #include "nav/episode.h"
 #include "nav/reply_parser.h"
@@ -27,9 +28,7 @@ MllmNavigator::MllmNavigator(NavigatorConfig config, std::shared_ptr<llm::Client
     templates_ = PromptTemplates::load(config_.prompts);
 }
 
-MllmNavigator::~MllmNavigator() {
-  if (trace_) std::fclose(trace_);
-}
+MllmNavigator::~MllmNavigator() = default;
 
 void MllmNavigator::beginEpisode(const Episode& episode, const SceneAssets&, double) {
   begin(episode.id);
@@ -42,14 +41,12 @@ void MllmNavigator::begin(const std::string& episode_id) {
   stats_ = {};
   if (smartway_) smartway_->reset();
   episode_file_ = episodeFileName(episode_id);
-  if (trace_) std::fclose(trace_), trace_ = nullptr;
+  trace_.reset();
   if (!trace_dir_.empty()) {
     fs::create_directories(trace_dir_);
     // A rerun of an episode (resume after a failure) starts its trace afresh.
-    trace_ = std::fopen((trace_dir_ / (episode_file_ + ".jsonl")).c_str(), "wb");
-    if (!trace_)
-      throw core::EnvironmentError("cannot write the trace " +
-                                   (trace_dir_ / (episode_file_ + ".jsonl")).string());
+    trace_ = std::make_unique<core::JsonlAppender>(trace_dir_ / (episode_file_ + ".jsonl"),
+                                                   core::JsonlAppender::Open::kTruncate);
   }
 }
 
@@ -88,9 +85,10 @@ std::string MllmNavigator::ask(const llm::ChatRequest& request, nlohmann::json& 
   const auto r = client_->complete(request);
   ++stats_.llm_calls;
   stats_.cache_hits += r.cached;
-  stats_.prompt_tokens += r.reply.prompt_tokens,
-      stats_.completion_tokens += r.reply.completion_tokens;
-  stats_.cost_usd += r.cost_usd, stats_.llm_seconds += r.latency_s;
+  stats_.prompt_tokens += r.reply.prompt_tokens;
+  stats_.completion_tokens += r.reply.completion_tokens;
+  stats_.cost_usd += r.cost_usd;
+  stats_.llm_seconds += r.latency_s;
   replies.push_back({{"text", r.reply.content},
                      {"prompt_tokens", r.reply.prompt_tokens},
                      {"completion_tokens", r.reply.completion_tokens},
@@ -105,7 +103,7 @@ nlohmann::json MllmNavigator::traceImages(int step, const std::vector<std::strin
                                           const std::vector<std::vector<uint8_t>>& images) {
   nlohmann::json files = nlohmann::json::array();
   if (!trace_ || !config_.trace_images) return files;
-  const char* ext = client_->config().image_format == "png" ? ".png" : ".jpg";
+  const char* ext = client_->config().imageExtension();
   for (size_t k = 0; k < labels.size() && k < images.size(); ++k) {
     const std::string name = episode_file_ + "/step" + std::to_string(step) + "_" + labels[k] + ext;
     core::writeFileAtomic(trace_dir_ / name, std::string(images[k].begin(), images[k].end()));
@@ -115,11 +113,7 @@ nlohmann::json MllmNavigator::traceImages(int step, const std::vector<std::strin
 }
 
 void MllmNavigator::writeTrace(const nlohmann::json& trace) {
-  if (!trace_) return;
-  const std::string line = trace.dump() + "\n";
-  if (std::fwrite(line.data(), 1, line.size(), trace_) != line.size() || std::fflush(trace_) != 0)
-    throw core::EnvironmentError("cannot append to the trace of episode " + episode_file_ +
-                                 " (disk full?)");
+  if (trace_) trace_->append(trace);
 }
 
 namespace {
@@ -129,8 +123,7 @@ std::vector<std::vector<uint8_t>> encodedImages(const Observation& o, const llm:
   if (!enabled) return images;
   for (size_t i = 0; i < o.candidates.size(); ++i)
     if (!o.candidates[i].image.empty())
-      images[i] = core::encodeRgb(o.candidates[i].image, lc.image_format == "png" ? ".png" : ".jpg",
-                                  lc.jpeg_quality);
+      images[i] = core::encodeRgb(o.candidates[i].image, lc.imageExtension(), lc.jpeg_quality);
   return images;
 }
 }  // namespace
@@ -238,8 +231,10 @@ Decision MllmNavigator::decidePlus(const Observation& o) {
   const auto& chosen = prompt.options[static_cast<size_t>(option)];
   if (chosen.kind == ActionOption::Kind::kMove)
     d = {Decision::Kind::kMove, chosen.candidate, -1};
-  else if (chosen.kind == ActionOption::Kind::kBacktrack)
-    d = {Decision::Kind::kBacktrack, -1, chosen.history_index}, ++stats_.backtracks;
+  else if (chosen.kind == ActionOption::Kind::kBacktrack) {
+    d = {Decision::Kind::kBacktrack, -1, chosen.history_index};
+    ++stats_.backtracks;
+  }
   if (!parsed.plan.empty()) plan_ = parsed.plan;
   if (d.kind != Decision::Kind::kStop) {
     history_.push_back("Step " + std::to_string(history_.size() + 1) + ": " +
@@ -260,21 +255,11 @@ Decision MllmNavigator::decidePlus(const Observation& o) {
 }
 
 std::string MllmNavigator::saveState() const {
-  const auto& s = stats_;
   return nlohmann::json{{"plan", plan_},
                         {"history", history_},
                         {"describe_pending", describe_pending_},
                         {"smartway", smartway_ ? smartway_->save() : std::string()},
-                        {"stats",
-                         {{"llm_calls", s.llm_calls},
-                          {"cache_hits", s.cache_hits},
-                          {"reasks", s.reasks},
-                          {"fallbacks", s.fallbacks},
-                          {"backtracks", s.backtracks},
-                          {"prompt_tokens", s.prompt_tokens},
-                          {"completion_tokens", s.completion_tokens},
-                          {"cost_usd", s.cost_usd},
-                          {"llm_seconds", s.llm_seconds}}}}
+                        {"stats", stats_}}
       .dump();
 }
 
@@ -285,13 +270,7 @@ void MllmNavigator::restoreState(const std::string& text) {
     history_ = j.at("history").get<std::vector<std::string>>();
     describe_pending_ = j.at("describe_pending").get<bool>();
     if (smartway_) smartway_->restore(j.at("smartway").get<std::string>());
-    const auto& s = j.at("stats");
-    stats_.llm_calls = s.at("llm_calls"), stats_.cache_hits = s.at("cache_hits"),
-    stats_.reasks = s.at("reasks");
-    stats_.fallbacks = s.at("fallbacks"), stats_.backtracks = s.at("backtracks");
-    stats_.prompt_tokens = s.at("prompt_tokens"),
-    stats_.completion_tokens = s.at("completion_tokens");
-    stats_.cost_usd = s.at("cost_usd"), stats_.llm_seconds = s.at("llm_seconds");
+    j.at("stats").get_to(stats_);
   } catch (const nlohmann::json::exception& e) {
     throw core::InputError(std::string("not a navigator state: ") + e.what());
   }

@@ -13,7 +13,6 @@
 // LLM failures (llm::LlmError) propagate: the runner's caller records the episode as failed.
 //
 // Thread safety: one navigator per worker; the shared llm::Client and Tagger are thread-safe.
-#include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <nlohmann/json_fwd.hpp>
@@ -24,6 +23,10 @@
 #include "nav/navigator.h"
 #include "nav/prompt.h"
 #include "nav/smartway_prompt.h"
+
+namespace smartway::core {
+class JsonlAppender;
+}
 
 namespace smartway::nav {
 
@@ -71,7 +74,7 @@ class MllmNavigator : public Navigator {
   std::optional<SmartwayDialogue> smartway_;  ///< style smartway
   std::filesystem::path trace_dir_;
   std::string episode_file_;
-  std::FILE* trace_ = nullptr;
+  std::unique_ptr<core::JsonlAppender> trace_;  ///< this episode's traces/<episode>.jsonl
   std::string plan_;
   std::vector<std::string> history_;  ///< one line per step taken
   bool describe_pending_ = false;     ///< the last history line waits for "what was seen there"

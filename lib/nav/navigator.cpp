@@ -4,6 +4,7 @@
 #include <cctype>
 #include <cmath>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <set>
 
 #include "core/config.h"
@@ -25,10 +26,6 @@ const char* decisionName(Decision::Kind kind) {
   return "?";
 }
 
-const char* promptStyleName(PromptStyle style) {
-  return style == PromptStyle::kSmartway ? "smartway" : "plus";
-}
-
 double clockwiseDegrees(double bearing_rad) {
   double deg = std::fmod(core::radToDeg(bearing_rad), 360.0);
   if (deg < 0) deg += 360.0;
@@ -43,30 +40,53 @@ int nearestView(double bearing_rad, int views) {
 }
 
 NavigatorStats& NavigatorStats::operator+=(const NavigatorStats& o) {
-  llm_calls += o.llm_calls, cache_hits += o.cache_hits, reasks += o.reasks,
-      fallbacks += o.fallbacks;
-  backtracks += o.backtracks, prompt_tokens += o.prompt_tokens,
-      completion_tokens += o.completion_tokens;
-  cost_usd += o.cost_usd, llm_seconds += o.llm_seconds;
+  llm_calls += o.llm_calls;
+  cache_hits += o.cache_hits;
+  reasks += o.reasks;
+  fallbacks += o.fallbacks;
+  backtracks += o.backtracks;
+  prompt_tokens += o.prompt_tokens;
+  completion_tokens += o.completion_tokens;
+  cost_usd += o.cost_usd;
+  llm_seconds += o.llm_seconds;
   return *this;
+}
+
+void to_json(nlohmann::json& j, const NavigatorStats& s) {
+  j = {{"llm_calls", s.llm_calls},
+       {"cache_hits", s.cache_hits},
+       {"reasks", s.reasks},
+       {"fallbacks", s.fallbacks},
+       {"backtracks", s.backtracks},
+       {"prompt_tokens", s.prompt_tokens},
+       {"completion_tokens", s.completion_tokens},
+       {"cost_usd", s.cost_usd},
+       {"llm_seconds", s.llm_seconds}};
+}
+
+void from_json(const nlohmann::json& j, NavigatorStats& s) {
+  s = {};
+  if (j.is_null()) return;  // a record of a run before navigator stats
+  s.llm_calls = j.value("llm_calls", s.llm_calls);
+  s.cache_hits = j.value("cache_hits", s.cache_hits);
+  s.reasks = j.value("reasks", s.reasks);
+  s.fallbacks = j.value("fallbacks", s.fallbacks);
+  s.backtracks = j.value("backtracks", s.backtracks);
+  s.prompt_tokens = j.value("prompt_tokens", s.prompt_tokens);
+  s.completion_tokens = j.value("completion_tokens", s.completion_tokens);
+  s.cost_usd = j.value("cost_usd", s.cost_usd);
+  s.llm_seconds = j.value("llm_seconds", s.llm_seconds);
 }
 
 NavigatorConfig NavigatorConfig::fromConfig(const core::ConfigSection& s) {
   NavigatorConfig c;
-  c.type = s.getChoice("type", c.type, {"random", "oracle", "landmark", "mllm"});
+  c.type = s.getEnum("type", c.type, kNavigatorTypeNames);
   c.seed = static_cast<uint64_t>(s.getInt("seed", 0, core::Bounds::atLeast(0)));
   c.tagger = TaggerConfig::fromConfig(s.section("tagger"));
-  c.style = s.getChoice("style", "plus", {"plus", "smartway"}) == "smartway"
-                ? PromptStyle::kSmartway
-                : PromptStyle::kPlus;
+  c.style = s.getEnum("style", c.style, kPromptStyleNames);
   c.prompts = s.getString("prompts", std::string("configs/prompts/") + promptStyleName(c.style));
-  const auto backtrack = s.getChoice("backtrack", "last", {"last", "off", "any"});
-  c.backtrack = backtrack == "off"   ? BacktrackMode::kOff
-                : backtrack == "any" ? BacktrackMode::kAny
-                                     : BacktrackMode::kLast;
-  c.fallback = s.getChoice("fallback", "stop", {"stop", "forward"}) == "forward"
-                   ? Fallback::kForward
-                   : Fallback::kStop;
+  c.backtrack = s.getEnum("backtrack", c.backtrack, kBacktrackModeNames);
+  c.fallback = s.getEnum("fallback", c.fallback, kFallbackNames);
   c.images = s.getBool("images", c.images);
   c.trace_images = s.getBool("trace_images", c.trace_images);
   return c;
@@ -113,7 +133,10 @@ class OracleNavigator : public Navigator {
       const auto snapped = navmesh_->snap(o.candidates[i].position);
       const double d = snapped ? navmesh_->geodesicDistance(*snapped, goal_)
                                : std::numeric_limits<double>::infinity();
-      if (d < best_d) best_d = d, best = static_cast<int>(i);
+      if (d < best_d) {
+        best_d = d;
+        best = static_cast<int>(i);
+      }
     }
     if (best < 0) return {Decision::Kind::kStop, -1};
     return {Decision::Kind::kMove, best};
@@ -159,7 +182,10 @@ class LandmarkNavigator : public Navigator {
       } else if (std::abs(b) > 150) {
         score -= 1.0;  // do not walk back where we came from
       }
-      if (score > best_score) best_score = score, best = static_cast<int>(i);
+      if (score > best_score) {
+        best_score = score;
+        best = static_cast<int>(i);
+      }
     }
     // Advance past the landmarks the chosen view shows; STOP next step after the last one.
     const auto& tags = o.candidates[static_cast<size_t>(best)].tags;
@@ -220,16 +246,19 @@ std::string instructionFirstTurn(const std::string& instruction) {
 
 std::unique_ptr<Navigator> makeNavigator(const NavigatorConfig& c,
                                          const NavigatorContext& context) {
-  if (c.type == "random") return std::make_unique<RandomNavigator>(c.seed);
-  if (c.type == "oracle") return std::make_unique<OracleNavigator>();
-  std::shared_ptr<const Tagger> tagger =
-      context.tagger ? context.tagger : std::shared_ptr<const Tagger>(makeTagger(c.tagger));
-  if (c.type == "mllm") {
-    if (!context.llm)
-      throw std::logic_error("makeNavigator: the mllm navigator needs an llm::Client");
-    return std::make_unique<MllmNavigator>(c, context.llm, tagger, context.trace_dir);
+  const auto tagger = [&] {
+    return context.tagger ? context.tagger : std::shared_ptr<const Tagger>(makeTagger(c.tagger));
+  };
+  switch (c.type) {
+    case NavigatorType::kRandom: return std::make_unique<RandomNavigator>(c.seed);
+    case NavigatorType::kOracle: return std::make_unique<OracleNavigator>();
+    case NavigatorType::kMllm:
+      if (!context.llm)
+        throw std::logic_error("makeNavigator: the mllm navigator needs an llm::Client");
+      return std::make_unique<MllmNavigator>(c, context.llm, tagger(), context.trace_dir);
+    case NavigatorType::kLandmark: break;
   }
-  return std::make_unique<LandmarkNavigator>(tagger);
+  return std::make_unique<LandmarkNavigator>(tagger());
 }
 
 }  // namespace smartway::nav

@@ -12,11 +12,13 @@
 //             landmark; the default when no MLLM is configured
 //   mllm      SmartWay's MLLM navigator (nav/mllm_navigator.h), through an llm::Client
 #include <filesystem>
+#include <nlohmann/json_fwd.hpp>
 #include <memory>
 #include <random>
 #include <string>
 #include <vector>
 
+#include "core/enum_names.h"
 #include "core/geometry.h"
 #include "core/image.h"
 #include "nav/tagger.h"
@@ -81,6 +83,11 @@ struct NavigatorStats {
   double cost_usd = 0, llm_seconds = 0;
   NavigatorStats& operator+=(const NavigatorStats& other);
 };
+/// The one JSON mapping of NavigatorStats (episodes.jsonl "navigator", metrics.json
+/// "navigator_stats", the MLLM navigator's saved state): its field names as keys. Reading, a
+/// missing key is 0 (records of runs before a counter existed); a wrong type throws.
+void to_json(nlohmann::json& j, const NavigatorStats& s);
+void from_json(const nlohmann::json& j, NavigatorStats& s);
 
 /// A candidate's picture: none, a render facing its exact bearing (ours), or the fixed panorama
 /// view nearest its bearing, two candidates in one 30-degree sector sharing it (SmartWay:
@@ -99,7 +106,13 @@ enum class PromptStyle {
               ///< exact navmesh backtrack, strict json_schema
   kSmartway,  ///< SmartWay-Code 97af4df as it runs (nav/smartway_prompt.h)
 };
-const char* promptStyleName(PromptStyle style);
+inline constexpr core::EnumName<PromptStyle> kPromptStyleNames[] = {
+    {PromptStyle::kPlus, "plus"},
+    {PromptStyle::kSmartway, "smartway"},
+};
+inline const char* promptStyleName(PromptStyle style) {
+  return core::enumName(kPromptStyleNames, style);
+}
 
 class Navigator {
  public:
@@ -122,13 +135,39 @@ enum class BacktrackMode {
   kLast,  ///< "Move back to last position in an opposite direction" (SmartWay)
   kAny,   ///< also "Move back to place k" for every earlier viewpoint (beyond the paper)
 };
+inline constexpr core::EnumName<BacktrackMode> kBacktrackModeNames[] = {
+    {BacktrackMode::kOff, "off"},
+    {BacktrackMode::kLast, "last"},
+    {BacktrackMode::kAny, "any"},
+};
 /// What the MLLM navigator does when a reply stays unusable after one re-ask.
 enum class Fallback { kStop, kForward };
+inline constexpr core::EnumName<Fallback> kFallbackNames[] = {
+    {Fallback::kStop, "stop"},
+    {Fallback::kForward, "forward"},
+};
+
+/// Who chooses among the candidates (`navigator.type`).
+enum class NavigatorType {
+  kRandom,    ///< a seeded uniform choice
+  kOracle,    ///< the candidate nearest the goal by geodesic distance (an upper bound)
+  kLandmark,  ///< the offline text heuristic: instruction words against candidate tags
+  kMllm,      ///< a multimodal LLM (nav/mllm_navigator.h)
+};
+inline constexpr core::EnumName<NavigatorType> kNavigatorTypeNames[] = {
+    {NavigatorType::kRandom, "random"},
+    {NavigatorType::kOracle, "oracle"},
+    {NavigatorType::kLandmark, "landmark"},
+    {NavigatorType::kMllm, "mllm"},
+};
+inline const char* navigatorTypeName(NavigatorType type) {
+  return core::enumName(kNavigatorTypeNames, type);
+}
 
 struct NavigatorConfig {
-  std::string type = "landmark";  ///< random, oracle, landmark, mllm
-  uint64_t seed = 0;              ///< random: episode e draws from (seed, e)
-  TaggerConfig tagger;            ///< landmark and mllm: the candidates' object tags
+  NavigatorType type = NavigatorType::kLandmark;
+  uint64_t seed = 0;    ///< random: episode e draws from (seed, e)
+  TaggerConfig tagger;  ///< landmark and mllm: the candidates' object tags
   // mllm only:
   PromptStyle style = PromptStyle::kPlus;  ///< `style: plus | smartway`
   std::string prompts =
@@ -140,9 +179,10 @@ struct NavigatorConfig {
   /// Reads the `navigator` section (`tagger` is a subsection).
   static NavigatorConfig fromConfig(const core::ConfigSection& section);
   /// The defaults of a navigator type.
-  static NavigatorConfig ofType(const std::string& type, uint64_t seed = 0) {
+  static NavigatorConfig ofType(NavigatorType type, uint64_t seed = 0) {
     NavigatorConfig c;
-    c.type = type, c.seed = seed;
+    c.type = type;
+    c.seed = seed;
     return c;
   }
 };

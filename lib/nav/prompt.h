@@ -2,7 +2,7 @@
 // Layer nav: episodes, the navigation loop, navigators, prompts. Never trains a network or
 // writes datasets.
 //
-// SmartWay's history-aware single-expert prompt (reference.md section 8, MapGPT's layout): a
+// SmartWay's history-aware single-expert prompt (docs/reference.md section 8, MapGPT's layout): a
 // system message with the task, then one user message with the Instruction, the Previous
 // Planning, the History and the lettered Action options, one per candidate (its multi-scale
 // turn phrase, distance, object tags and image), then Stop, then "Move back to last position in

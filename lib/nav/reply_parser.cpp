@@ -32,9 +32,15 @@ std::string clean(std::string s) {
         s = trim(s.substr(wrap.size(), s.size() - 2 * wrap.size()));
         changed = true;
       }
-    while (!s.empty() && (s.front() == '*' || s.front() == '`')) s.erase(0, 1), changed = true;
-    while (!s.empty() && (s.back() == '*' || s.back() == '`' || s.back() == '.' || s.back() == '!'))
-      s.pop_back(), changed = true;
+    while (!s.empty() && (s.front() == '*' || s.front() == '`')) {
+      s.erase(0, 1);
+      changed = true;
+    }
+    while (!s.empty() &&
+           (s.back() == '*' || s.back() == '`' || s.back() == '.' || s.back() == '!')) {
+      s.pop_back();
+      changed = true;
+    }
     s = trim(s);
   }
   return s;
@@ -55,9 +61,14 @@ Resolved resolveAction(const std::string& raw, const std::vector<std::string>& o
   std::string v = clean(raw);
   std::string l = lower(v);
   for (const std::string prefix : {"option ", "choice ", "answer "})
-    if (l.rfind(prefix, 0) == 0) v = trim(v.substr(prefix.size())), l = lower(v);
-  if (!v.empty() && v.front() == '(' && v.size() >= 3 && v[2] == ')')
-    v = v.substr(1, 1) + v.substr(3), l = lower(v);
+    if (l.rfind(prefix, 0) == 0) {
+      v = trim(v.substr(prefix.size()));
+      l = lower(v);
+    }
+  if (!v.empty() && v.front() == '(' && v.size() >= 3 && v[2] == ')') {
+    v = v.substr(1, 1) + v.substr(3);
+    l = lower(v);
+  }
   if (!v.empty() && std::isalpha(static_cast<unsigned char>(v[0])) &&
       (v.size() == 1 || std::string(".):,; -").find(v[1]) != std::string::npos)) {
     const int idx = std::toupper(static_cast<unsigned char>(v[0])) - 'A';
@@ -191,7 +202,10 @@ ParsedReply parseReply(const std::string& reply, const std::vector<std::string>&
     }
     if (action) {
       const auto res = resolveAction(*action, options, "json");
-      r.option = res.option, r.how = res.how, r.error = res.error, r.ok = res.option >= 0;
+      r.option = res.option;
+      r.how = res.how;
+      r.error = res.error;
+      r.ok = res.option >= 0;
       return r;
     }
   }
@@ -201,7 +215,10 @@ ParsedReply parseReply(const std::string& reply, const std::vector<std::string>&
     // The first line of the section holds the choice; prose may follow.
     const std::string first = trim(a->substr(0, a->find('\n')));
     const auto res = resolveAction(first, options, "action_line");
-    r.option = res.option, r.how = res.how, r.error = res.error, r.ok = res.option >= 0;
+    r.option = res.option;
+    r.how = res.how;
+    r.error = res.error;
+    r.ok = res.option >= 0;
     return r;
   }
   // No Action line: the last "(X)" that names an option.
@@ -210,7 +227,9 @@ ParsedReply parseReply(const std::string& reply, const std::vector<std::string>&
     if (std::isalpha(static_cast<unsigned char>(reply[pos + 1])) && reply[pos + 2] == ')') {
       const int idx = std::toupper(static_cast<unsigned char>(reply[pos + 1])) - 'A';
       if (idx >= 0 && idx < static_cast<int>(options.size())) {
-        r.option = idx, r.how = "parenthesised", r.ok = true;
+        r.option = idx;
+        r.how = "parenthesised";
+        r.ok = true;
         return r;
       }
     }
@@ -219,7 +238,9 @@ ParsedReply parseReply(const std::string& reply, const std::vector<std::string>&
   // A bare letter or option text as the whole reply.
   const auto res = resolveAction(reply, options, "option_text");
   if (res.option >= 0) {
-    r.option = res.option, r.how = res.how, r.ok = true;
+    r.option = res.option;
+    r.how = res.how;
+    r.ok = true;
     return r;
   }
   r.error =

@@ -5,7 +5,7 @@
 // The robot step interface (apps/navigate_step): one navigator step on images a robot captured.
 // In: 12 RGB views `rgb_00 ... rgb_11` (.png or .jpg) and 12 depth views `depth_00 ... depth_11`
 // (.png, 16-bit millimetres, as the OAK-D publishes), view k facing k * 30 deg clockwise of the
-// robot's heading (reference.md section 1), sized as `camera` says (the TurtleBot 4 preset).
+// robot's heading (docs/reference.md section 1), sized as `camera` says (the TurtleBot 4 preset).
 // It predicts waypoints, asks the navigator and returns the action for RotateAngle +
 // DriveDistance; a state file carries the episode between calls: the instruction, the robot's
 // dead-reckoned poses (start = origin, heading 0; the toolkit's Y-up frame), the history, and

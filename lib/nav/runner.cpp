@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "core/config.h"
+#include "core/cpu_budget.h"
 #include "core/errors.h"
 #include "core/polar_grid.h"
 #include "data/baselines.h"
@@ -13,34 +14,11 @@
 namespace smartway::nav {
 using Clock = std::chrono::steady_clock;
 
-const char* protocolName(Protocol p) {
-  switch (p) {
-    case Protocol::kVlnce: return "vlnce";
-    case Protocol::kOpenNav: return "opennav";
-    case Protocol::kRobot: return "robot";
-    case Protocol::kSmartway: return "smartway";
-  }
-  return "?";
-}
-
-const char* candidateSourceName(CandidateSource s) {
-  switch (s) {
-    case CandidateSource::kPredicted: return "predicted";
-    case CandidateSource::kGraph: return "graph";
-    case CandidateSource::kUniform: return "uniform";
-    case CandidateSource::kFreeSpace: return "free_space";
-  }
-  return "?";
-}
-
 RunnerConfig RunnerConfig::fromConfig(const core::ConfigSection& s,
                                       const core::ConfigSection& root) {
   using core::Bounds;
   RunnerConfig c;
-  const auto protocol =
-      s.getChoice("protocol", "opennav", {"vlnce", "opennav", "robot", "smartway"});
-  for (auto p : {Protocol::kVlnce, Protocol::kOpenNav, Protocol::kRobot, Protocol::kSmartway})
-    if (protocol == protocolName(p)) c.protocol = p;
+  c.protocol = s.getEnum("protocol", c.protocol, kProtocolNames);
   // robot runs SmartWay's loop on the robot (runner.h): its rules are smartway's, radius 2.0.
   const bool smartway = c.protocol == Protocol::kSmartway || c.protocol == Protocol::kRobot;
   c.success_radius =
@@ -51,16 +29,12 @@ RunnerConfig RunnerConfig::fromConfig(const core::ConfigSection& s,
   // smartway: base_il_trainer.py `if step >= 2: a_t_stop = ...`, else no STOP.
   c.stop_from_step = s.getInt("stop_from_step", smartway ? 2 : 0, Bounds::between(0, 1000));
   c.max_actions = s.getInt("max_actions", c.max_actions, Bounds::between(1, 100000));
-  const auto source =
-      s.getChoice("candidates", "predicted", {"predicted", "graph", "uniform", "free_space"});
-  for (auto cs : {CandidateSource::kPredicted, CandidateSource::kGraph, CandidateSource::kUniform,
-                  CandidateSource::kFreeSpace})
-    if (source == candidateSourceName(cs)) c.candidates = cs;
+  c.candidates = s.getEnum("candidates", c.candidates, kCandidateSourceNames);
   c.graph_snap_m = s.getDouble("graph_snap_m", c.graph_snap_m, Bounds::positive());
   // smartway: base_il_trainer.py calls fastdtw; vlnce: VLN-CE's NDTW measure with FDTW: True.
   const bool upstream_dtw = smartway || c.protocol == Protocol::kVlnce;  // smartway covers robot
-  c.dtw = *eval::dtwMethodOf(
-      s.getChoice("dtw", upstream_dtw ? "fastdtw" : "exact", {"exact", "fastdtw", "fastdtw_py"}));
+  c.dtw = s.getEnum("dtw", upstream_dtw ? eval::DtwMethod::kFastdtw : eval::DtwMethod::kExact,
+                    eval::kDtwMethodNames);
   c.rig = core::CameraRigConfig::fromConfig(root.section("camera"));
   c.agent = sim::AgentConfig::fromConfig(root.section("agent"));
   return c;
@@ -72,15 +46,21 @@ eval::MetricRules RunnerConfig::metricRules() const {
   switch (protocol) {
     case Protocol::kSmartway:  // base_il_trainer.py's metric block over the Position measure
     case Protocol::kRobot:     // the same loop on the robot (runner.h)
-      r.success_needs_stop = true, r.inclusive = true, r.endpoints_only = true,
+      r.success_needs_stop = true;
+      r.inclusive = true;
+      r.endpoints_only = true;
       r.dtw_drop_repeats = false;
       break;
     case Protocol::kVlnce:  // habitat-lab v0.1.7 Success / OracleSuccess, VLN-CE NDTW
-      r.success_needs_stop = true, r.inclusive = false, r.endpoints_only = false,
+      r.success_needs_stop = true;
+      r.inclusive = false;
+      r.endpoints_only = false;
       r.dtw_drop_repeats = true;
       break;
     case Protocol::kOpenNav:  // ours (see the header)
-      r.success_needs_stop = false, r.inclusive = true, r.endpoints_only = false,
+      r.success_needs_stop = false;
+      r.inclusive = true;
+      r.endpoints_only = false;
       r.dtw_drop_repeats = false;
       break;
   }
@@ -114,7 +94,10 @@ std::vector<Candidate> graphCandidates(const SceneAssets& scene, const core::Vec
   double best = snap_m;
   for (int i = 0; i < g.nodeCount(); ++i) {
     const double d = (g.positions[i] - at).horizontalNorm();
-    if (d <= best) best = d, node = i;
+    if (d <= best) {
+      best = d;
+      node = i;
+    }
   }
   std::vector<Candidate> out;
   if (node < 0) return out;
@@ -187,8 +170,13 @@ bool walk(sim::Agent& agent, double bearing_rad, double distance_m, const Runner
   for (const auto& s : agent.moveTo(bearing_rad, distance_m)) {
     r.path.push_back(s.position);
     r.path_collided.push_back(s.collided);
-    ++rec.sub_steps, ++forward_steps, ++r.actions;
-    if (s.collided) ++rec.collisions, ++collided;
+    ++rec.sub_steps;
+    ++forward_steps;
+    ++r.actions;
+    if (s.collided) {
+      ++rec.collisions;
+      ++collided;
+    }
     if (counted && r.actions >= config.max_actions) return false;
   }
   return true;
@@ -200,9 +188,197 @@ int firstClockwise(const std::vector<Candidate>& candidates) {
   double best_deg = 1e9;
   for (size_t i = 0; i < candidates.size(); ++i) {
     const double deg = clockwiseDegrees(candidates[i].bearing_rad);
-    if (deg < best_deg) best_deg = deg, best = static_cast<int>(i);
+    if (deg < best_deg) {
+      best_deg = deg;
+      best = static_cast<int>(i);
+    }
   }
   return best;
+}
+
+// The cores a render of `scene` keeps busy, from the run's budget (none without one).
+core::CpuBudget::Lease renderCores(const RunnerConfig& config, const SceneAssets& scene,
+                                   int priority) {
+  return core::CpuBudget::acquireFrom(config.cpu_budget, scene.renderer->threads(), priority);
+}
+}  // namespace
+
+namespace {
+// One episode's walk: the agent, what it recorded so far and the history the navigator sees.
+struct EpisodeWalk {
+  const RunnerConfig& config;
+  sim::Agent agent;
+  EpisodeResult r;
+  std::vector<HistoryEntry> history;
+  int forward_steps = 0, collided = 0;
+
+  bool walkTo(double bearing_rad, double distance_m, StepRecord& rec) {
+    return walk(agent, bearing_rad, distance_m, config, r, rec, forward_steps, collided);
+  }
+  // A move's end: its time, its end on the path; records and history keep numbers, not pictures.
+  void endMove(StepRecord& rec, Clock::time_point t) {
+    rec.move_s = seconds(t);
+    r.move_ends.push_back(static_cast<int>(r.path.size()) - 1);
+    for (auto& cand : rec.candidates) cand.image = {};
+  }
+};
+
+// The step's candidates (and the panorama's RGB views, when rendered), with their timings.
+std::vector<core::ImageU8> senseCandidates(const SceneAssets& scene,
+                                           const model::PanoramaPredictor* predictor,
+                                           const RunnerConfig& config, CandidateImages images,
+                                           const sim::Agent& agent, StepRecord& rec) {
+  const auto t = Clock::now();
+  std::vector<core::ImageU8> views;
+  if (config.candidates == CandidateSource::kGraph) {
+    rec.candidates = graphCandidates(scene, agent.position(), agent.yaw(), config.graph_snap_m);
+    if (config.keep_panorama_px > 0 || images == CandidateImages::kNearestView) {
+      const auto cores = renderCores(config, scene, kPanoramaPriority);
+      views = scene.renderer
+                  ->renderPanorama(agent.position(), agent.yaw(), config.rig,
+                                   /*with_rgb=*/true, /*with_depth=*/false)
+                  .rgb;
+    }
+    rec.render_s = seconds(t);
+    return views;
+  }
+  // RGB only for a model that looks at it (the baselines and depth-only heads do not), a
+  // navigator shown the views, or a panorama kept for the report.
+  const bool rgb = (config.candidates == CandidateSource::kPredicted && predictor->needsRgb()) ||
+                   config.keep_panorama_px > 0 || images == CandidateImages::kNearestView;
+  sim::Panorama pano;
+  {
+    const auto cores = renderCores(config, scene, kPanoramaPriority);
+    pano = scene.renderer->renderPanorama(agent.position(), agent.yaw(), config.rig, rgb,
+                                          /*with_depth=*/true);
+  }
+  rec.render_s = seconds(t);
+  model::PredictionTiming timing;
+  rec.candidates = panoramaCandidates(config.candidates, predictor, pano.rgb, pano.depth, config,
+                                      agent.position(), agent.yaw(), &timing);
+  rec.wait_s = timing.wait_s;
+  rec.encode_s = timing.encode_s;
+  rec.predict_s = timing.predict_s;
+  return std::move(pano.rgb);
+}
+
+// Each candidate's picture and object tags, as the navigator asked for them.
+void attachImagesAndTags(const SceneAssets& scene, const RunnerConfig& config,
+                         CandidateImages images, const Tagger* tagger, const sim::Agent& agent,
+                         const std::vector<core::ImageU8>& views, StepRecord& rec) {
+  const int view_count = config.rig.num_views;
+  // Where each candidate is seen from: its exact bearing, or the nearest fixed view's.
+  auto lookBearing = [&](const Candidate& cand) {
+    return images == CandidateImages::kNearestView
+               ? nearestView(cand.bearing_rad, view_count) * 2 * core::kPi / view_count
+               : cand.bearing_rad;
+  };
+  auto t = Clock::now();
+  const bool renders_images =
+      images == CandidateImages::kFacing || (tagger && tagger->needsImage());
+  const auto cores = renders_images || tagger
+                         ? renderCores(config, scene, kCandidateImagesPriority)
+                         : core::CpuBudget::Lease();  // the navigator's wait holds no core
+  if (images == CandidateImages::kNearestView) {
+    for (auto& cand : rec.candidates)
+      cand.image = views.at(static_cast<size_t>(nearestView(cand.bearing_rad, view_count)));
+  } else if (renders_images) {
+    for (auto& cand : rec.candidates)
+      cand.image = scene.renderer->renderRgb(
+          facing(agent.position(), agent.yaw(), cand.bearing_rad, config), config.rig.rgb);
+  }
+  rec.images_s = seconds(t);
+  t = Clock::now();
+  if (tagger)
+    for (auto& cand : rec.candidates)
+      cand.tags =
+          tagger->tags({&scene, facing(agent.position(), agent.yaw(), lookBearing(cand), config),
+                        config.rig.rgb.hfov_deg, cand.image.empty() ? nullptr : &cand.image});
+  rec.tag_s = seconds(t);
+}
+
+// SmartWay's blind backtrack: a pseudo candidate at angle pi and the last move's distance.
+bool reverseMove(EpisodeWalk& w, StepRecord& rec) {
+  const auto t = Clock::now();
+  const double distance = w.history.back().chosen.distance_m;
+  const bool in_budget = w.walkTo(core::kPi, distance, rec);
+  w.endMove(rec, t);
+  rec.backtrack_target = w.agent.position();
+  w.history.push_back({rec.position,
+                       rec.yaw,
+                       {core::kPi, distance, w.agent.position(), 0.f, {}, {}},
+                       w.agent.position(),
+                       true});
+  return in_budget;
+}
+
+// Our exact backtrack: the navmesh's shortest path to an earlier viewpoint, then facing away
+// from where the agent was.
+bool backtrackMove(EpisodeWalk& w, const sim::NavMesh& navmesh, StepRecord& rec) {
+  const auto t = Clock::now();
+  const core::Vec3 from = w.agent.position();
+  rec.backtrack_target = w.history[static_cast<size_t>(rec.decision.backtrack_to)].position;
+  const auto corners = navmesh.shortestPath(from, rec.backtrack_target);
+  bool in_budget = true;
+  for (size_t k = 1; k < corners.size() && in_budget; ++k) {
+    const Candidate leg = towards(w.agent.position(), w.agent.yaw(), corners[k], 0.f);
+    in_budget = w.walkTo(leg.bearing_rad, leg.distance_m, rec);
+  }
+  const core::Vec3 away = rec.backtrack_target - from;
+  if (in_budget && away.horizontalNorm() > 1e-3) {
+    const double turn = core::wrapPi(core::bearingOfVector(w.agent.yaw(), away));
+    const double turn_step = core::degToRad(w.config.agent.turn_angle_deg);
+    w.r.actions += static_cast<int>(std::ceil(std::abs(turn) / turn_step - 1e-9));
+    w.agent.reset(w.agent.position(), w.agent.yaw() - turn);
+  }
+  w.endMove(rec, t);
+  w.history.push_back({rec.position, rec.yaw, towards(from, rec.yaw, rec.backtrack_target, 0.f),
+                       w.agent.position(), true});
+  return in_budget;
+}
+
+// A move to the chosen candidate.
+bool candidateMove(EpisodeWalk& w, StepRecord& rec) {
+  const auto t = Clock::now();
+  const Candidate& c = rec.candidates[static_cast<size_t>(rec.decision.candidate)];
+  const bool in_budget = w.walkTo(c.bearing_rad, c.distance_m, rec);
+  w.endMove(rec, t);
+  w.history.push_back({rec.position, rec.yaw, c, w.agent.position(), false});
+  return in_budget;
+}
+
+// The geodesic distance to the goal of every path position. A point the navmesh cannot route
+// from (a goal on another island) falls back to the straight-line distance, so NE stays a number.
+std::vector<double> distancesToGoal(const std::vector<core::Vec3>& path, const Episode& episode,
+                                    const sim::NavMesh& navmesh) {
+  std::vector<double> out;
+  for (const auto& p : path) {
+    const double d = navmesh.geodesicDistance(p, episode.goal);
+    out.push_back(std::isfinite(d) ? d : (episode.goal - p).norm());
+  }
+  return out;
+}
+
+// The protocol's metrics of the walked path (w.r.path_distance filled).
+eval::VlnEpisodeMetrics episodeMetrics(const EpisodeWalk& w, const Episode& episode) {
+  const RunnerConfig& config = w.config;
+  eval::VlnEpisodeInput in;
+  in.path = w.r.path;
+  in.distance_to_goal = w.r.path_distance;
+  in.move_ends = w.r.move_ends;
+  in.reference = episode.gt_locations.empty() ? episode.reference_path : episode.gt_locations;
+  // smartway (`gt_length = distance[0]`) and vlnce (habitat's SPL) take d0 at reset; opennav the
+  // episode file's.
+  const bool d0_at_reset = config.protocol == Protocol::kSmartway ||
+                           config.protocol == Protocol::kRobot ||
+                           config.protocol == Protocol::kVlnce;
+  in.start_distance = !d0_at_reset && episode.geodesic_distance > 0 ? episode.geodesic_distance
+                                                                    : in.distance_to_goal.front();
+  in.success_radius = config.success_radius;
+  in.stop_called = w.r.stop_called;
+  in.forward_steps = w.forward_steps;
+  in.collided_steps = w.collided;
+  return eval::vlnEpisodeMetrics(in, config.metricRules());
 }
 }  // namespace
 
@@ -213,22 +389,18 @@ EpisodeResult runEpisode(const Episode& episode, const SceneAssets& scene,
   if (config.candidates == CandidateSource::kPredicted && !predictor)
     throw std::logic_error("runEpisode: predicted candidates need a waypoint predictor");
   const sim::NavMesh& navmesh = *scene.navmesh;
-  sim::Agent agent(navmesh, config.agent);
+  EpisodeWalk w{config, sim::Agent(navmesh, config.agent), {}, {}};
   const auto snapped = navmesh.snap(episode.start_position);
   if (!snapped || (*snapped - episode.start_position).horizontalNorm() > 0.5f)
     throw core::InputError("episode " + episode.id + ": the start position is off the navmesh of " +
                            scene.scene_id);
-  agent.reset(*snapped, episode.start_yaw);
+  w.agent.reset(*snapped, episode.start_yaw);
   navigator.beginEpisode(episode, scene, config.success_radius);
-
-  EpisodeResult r;
+  EpisodeResult& r = w.r;
   r.episode_id = episode.id;
   r.scene_id = episode.scene_id;
-  r.path.push_back(agent.position());
+  r.path.push_back(w.agent.position());
   r.path_collided.push_back(false);
-  int forward_steps = 0, collided = 0;
-  std::vector<HistoryEntry> history;
-  const double turn_step = core::degToRad(config.agent.turn_angle_deg);
   const CandidateImages images = navigator.candidateImages();
   for (int step = 0;; ++step) {
     const bool budget_left = config.protocol == Protocol::kVlnce
@@ -236,68 +408,15 @@ EpisodeResult runEpisode(const Episode& episode, const SceneAssets& scene,
                                  : step < config.max_navigator_steps;
     if (!budget_left) break;
     StepRecord rec;
-    rec.position = agent.position();
-    rec.yaw = agent.yaw();
-    auto t = Clock::now();
-    std::vector<core::ImageU8> views;
-    if (config.candidates == CandidateSource::kGraph) {
-      rec.candidates = graphCandidates(scene, agent.position(), agent.yaw(), config.graph_snap_m);
-      if (config.keep_panorama_px > 0 || images == CandidateImages::kNearestView)
-        views =
-            scene.renderer->renderPanorama(agent.position(), agent.yaw(), config.rig, true, false)
-                .rgb;
-      rec.render_s = seconds(t);
-    } else {
-      // RGB only for a model that looks at it (the baselines and depth-only heads do not), a
-      // navigator shown the views, or a panorama kept for the report.
-      const bool rgb =
-          (config.candidates == CandidateSource::kPredicted && predictor->needsRgb()) ||
-          config.keep_panorama_px > 0 || images == CandidateImages::kNearestView;
-      auto pano =
-          scene.renderer->renderPanorama(agent.position(), agent.yaw(), config.rig, rgb, true);
-      rec.render_s = seconds(t);
-      model::PredictionTiming timing;
-      rec.candidates = panoramaCandidates(config.candidates, predictor, pano.rgb, pano.depth,
-                                          config, agent.position(), agent.yaw(), &timing);
-      rec.wait_s = timing.wait_s;
-      rec.encode_s = timing.encode_s;
-      rec.predict_s = timing.predict_s;
-      views = std::move(pano.rgb);
-    }
+    rec.position = w.agent.position();
+    rec.yaw = w.agent.yaw();
+    const auto views = senseCandidates(scene, predictor, config, images, w.agent, rec);
     if (config.keep_panorama_px > 0) rec.panorama = panoramaStrip(views, config.keep_panorama_px);
-    const int view_count = config.rig.num_views;
-    // Where each candidate is seen from: its exact bearing, or the nearest fixed view's.
-    auto lookBearing = [&](const Candidate& cand) {
-      return images == CandidateImages::kNearestView
-                 ? nearestView(cand.bearing_rad, view_count) * 2 * core::kPi / view_count
-                 : cand.bearing_rad;
-    };
-    const Tagger* tagger = navigator.tagger();
-    t = Clock::now();
-    if (images == CandidateImages::kNearestView) {
-      for (auto& cand : rec.candidates)
-        cand.image = views.at(static_cast<size_t>(nearestView(cand.bearing_rad, view_count)));
-    } else if (images == CandidateImages::kFacing || (tagger && tagger->needsImage())) {
-      for (auto& cand : rec.candidates)
-        cand.image = scene.renderer->renderRgb(
-            facing(agent.position(), agent.yaw(), cand.bearing_rad, config), config.rig.rgb);
-    }
-    rec.images_s = seconds(t);
-    t = Clock::now();
-    if (tagger)
-      for (auto& cand : rec.candidates)
-        cand.tags =
-            tagger->tags({&scene, facing(agent.position(), agent.yaw(), lookBearing(cand), config),
-                          config.rig.rgb.hfov_deg, cand.image.empty() ? nullptr : &cand.image});
-    rec.tag_s = seconds(t);
-    t = Clock::now();
-    Observation obs{step,
-                    agent.position(),
-                    agent.yaw(),
-                    episode.instruction,
-                    rec.candidates,
-                    history,
-                    step >= config.stop_from_step};
+    attachImagesAndTags(scene, config, images, navigator.tagger(), w.agent, views, rec);
+    const auto t = Clock::now();
+    const Observation obs{
+        step,      w.agent.position(),           w.agent.yaw(), episode.instruction, rec.candidates,
+        w.history, step >= config.stop_from_step};
     if (obs.candidates.empty()) {
       // Nowhere to go: the episode ends; a STOP only where the protocol takes one now.
       r.stop_called = obs.stop_allowed;
@@ -310,96 +429,28 @@ EpisodeResult runEpisode(const Episode& episode, const SceneAssets& scene,
     if (rec.decision.kind == Decision::Kind::kStop && !obs.stop_allowed)
       rec.decision = {Decision::Kind::kMove, firstClockwise(rec.candidates),
                       -1};  // upstream's index 0 (ours for offline navigators)
-    if (rec.decision.kind == Decision::Kind::kReverse && !history.empty()) {
-      // SmartWay's blind backtrack: a pseudo candidate at angle pi and the last move's distance.
-      t = Clock::now();
-      const double distance = history.back().chosen.distance_m;
-      const bool in_budget =
-          walk(agent, core::kPi, distance, config, r, rec, forward_steps, collided);
-      rec.move_s = seconds(t);
-      r.move_ends.push_back(static_cast<int>(r.path.size()) - 1);
-      rec.backtrack_target = agent.position();
-      for (auto& cand : rec.candidates) cand.image = {};
-      history.push_back({rec.position,
-                         rec.yaw,
-                         {core::kPi, distance, agent.position(), 0.f, {}, {}},
-                         agent.position(),
-                         true});
-      r.steps.push_back(rec);
-      if (!in_budget) break;
-      continue;
-    }
-    if (rec.decision.kind == Decision::Kind::kBacktrack && rec.decision.backtrack_to >= 0 &&
-        rec.decision.backtrack_to < static_cast<int>(history.size())) {
-      t = Clock::now();
-      const core::Vec3 from = agent.position();
-      rec.backtrack_target = history[static_cast<size_t>(rec.decision.backtrack_to)].position;
-      const auto corners = navmesh.shortestPath(from, rec.backtrack_target);
-      bool in_budget = true;
-      for (size_t k = 1; k < corners.size() && in_budget; ++k) {
-        const Candidate leg = towards(agent.position(), agent.yaw(), corners[k], 0.f);
-        in_budget =
-            walk(agent, leg.bearing_rad, leg.distance_m, config, r, rec, forward_steps, collided);
-      }
-      // Face away from where the agent was: along the way it came back.
-      const core::Vec3 away = rec.backtrack_target - from;
-      if (in_budget && away.horizontalNorm() > 1e-3) {
-        const double turn = core::wrapPi(core::bearingOfVector(agent.yaw(), away));
-        r.actions += static_cast<int>(std::ceil(std::abs(turn) / turn_step - 1e-9));
-        agent.reset(agent.position(), agent.yaw() - turn);
-      }
-      rec.move_s = seconds(t);
-      r.move_ends.push_back(static_cast<int>(r.path.size()) - 1);
-      for (auto& cand : rec.candidates) cand.image = {};
-      HistoryEntry entry{rec.position, rec.yaw, towards(from, rec.yaw, rec.backtrack_target, 0.f),
-                         agent.position(), true};
-      history.push_back(entry);
-      r.steps.push_back(rec);
-      if (!in_budget) break;
-      continue;
-    }
-    if (rec.decision.kind != Decision::Kind::kMove || rec.decision.candidate < 0 ||
-        rec.decision.candidate >= static_cast<int>(rec.candidates.size())) {
+    const auto& d = rec.decision;
+    bool in_budget;
+    if (d.kind == Decision::Kind::kReverse && !w.history.empty()) {
+      in_budget = reverseMove(w, rec);
+    } else if (d.kind == Decision::Kind::kBacktrack && d.backtrack_to >= 0 &&
+               d.backtrack_to < static_cast<int>(w.history.size())) {
+      in_budget = backtrackMove(w, navmesh, rec);
+    } else if (d.kind == Decision::Kind::kMove && d.candidate >= 0 &&
+               d.candidate < static_cast<int>(rec.candidates.size())) {
+      in_budget = candidateMove(w, rec);
+    } else {  // STOP, or a decision that names nothing: the episode ends with a STOP
       rec.decision = Decision{};
       r.stop_called = true;
       r.actions += 1;
       r.steps.push_back(rec);
       break;
     }
-    t = Clock::now();
-    const Candidate& c = rec.candidates[static_cast<size_t>(rec.decision.candidate)];
-    const bool in_budget =
-        walk(agent, c.bearing_rad, c.distance_m, config, r, rec, forward_steps, collided);
-    rec.move_s = seconds(t);
-    r.move_ends.push_back(static_cast<int>(r.path.size()) - 1);
-    for (auto& cand : rec.candidates)
-      cand.image = {};  // records and history keep numbers, not pictures
-    history.push_back({rec.position, rec.yaw, c, agent.position(), false});
     r.steps.push_back(rec);
     if (!in_budget) break;
   }
-  eval::VlnEpisodeInput in;
-  in.path = r.path;
-  for (const auto& p : r.path) {
-    // A point the navmesh cannot route from (a goal on another island) falls back to the
-    // straight-line distance, so NE stays a number.
-    const double d = navmesh.geodesicDistance(p, episode.goal);
-    in.distance_to_goal.push_back(std::isfinite(d) ? d : (episode.goal - p).norm());
-  }
-  r.path_distance = in.distance_to_goal;
-  in.move_ends = r.move_ends;
-  in.reference = episode.gt_locations.empty() ? episode.reference_path : episode.gt_locations;
-  // smartway (`gt_length = distance[0]`) and vlnce (habitat's SPL) take d0 at reset; opennav the
-  // episode file's.
-  const bool d0_at_reset = config.protocol == Protocol::kSmartway ||
-                           config.protocol == Protocol::kRobot ||
-                           config.protocol == Protocol::kVlnce;
-  in.start_distance = !d0_at_reset && episode.geodesic_distance > 0 ? episode.geodesic_distance
-                                                                    : in.distance_to_goal.front();
-  in.success_radius = config.success_radius;
-  in.stop_called = r.stop_called;
-  in.forward_steps = forward_steps, in.collided_steps = collided;
-  r.metrics = eval::vlnEpisodeMetrics(in, config.metricRules());
+  r.path_distance = distancesToGoal(r.path, episode, navmesh);
+  r.metrics = episodeMetrics(w, episode);
   r.navigator = navigator.episodeStats();
   r.seconds = seconds(start);
   return r;

@@ -30,7 +30,7 @@
 //   robot    SmartWay's real-world runs (paper Sec. V-D, Table IV) in simulation: the robot runs
 //            the same navigator loop, so every rule of `smartway` above (base_il_trainer.py: STOP
 //            needed and from the third decision, 20 env steps, NE / OSR at the move ends,
-//            fastdtw), with the paper's real-world success radius of 2.0 m (reference.md
+//            fastdtw), with the paper's real-world success radius of 2.0 m (docs/reference.md
 //            section 2). That the robot kept the simulator's 20-step budget is ours: the paper
 //            gives 25 instructions and the 2 m radius, no budget. Pair it with
 //            configs/camera/turtlebot4_oakd_pro.yaml
@@ -47,7 +47,8 @@
 
 namespace smartway::core {
 class ConfigSection;
-}
+class CpuBudget;
+}  // namespace smartway::core
 namespace smartway::model {
 class PanoramaPredictor;
 struct PredictionTiming;
@@ -55,11 +56,37 @@ struct PredictionTiming;
 
 namespace smartway::nav {
 
+/// Priorities of a step's compute in RunnerConfig::cpu_budget (ours, issue 24). Candidate
+/// images go first: they bring a worker to its navigator call, so workers leave for the LLM
+/// early and their waits overlap the other workers' compute. Panorama renders (one core each)
+/// go before the predictor's batch (every core): the batch then holds every panorama rendered
+/// meanwhile, and a core never idles while a one-core render waits behind an all-core batch.
+constexpr int kWaypointsPriority = 0;
+constexpr int kPanoramaPriority = 1;
+constexpr int kCandidateImagesPriority = 2;
+
 enum class Protocol { kVlnce, kOpenNav, kRobot, kSmartway };
+inline constexpr core::EnumName<Protocol> kProtocolNames[] = {
+    {Protocol::kVlnce, "vlnce"},
+    {Protocol::kOpenNav, "opennav"},
+    {Protocol::kRobot, "robot"},
+    {Protocol::kSmartway, "smartway"},
+};
+inline const char* protocolName(Protocol protocol) {
+  return core::enumName(kProtocolNames, protocol);
+}
 /// Where the candidates come from: the trained predictor, the navigation graph (upper bound), or
 /// one of the untrained baselines of data/baselines.h (what training must beat).
 enum class CandidateSource { kPredicted, kGraph, kUniform, kFreeSpace };
-const char* candidateSourceName(CandidateSource source);
+inline constexpr core::EnumName<CandidateSource> kCandidateSourceNames[] = {
+    {CandidateSource::kPredicted, "predicted"},
+    {CandidateSource::kGraph, "graph"},
+    {CandidateSource::kUniform, "uniform"},
+    {CandidateSource::kFreeSpace, "free_space"},
+};
+inline const char* candidateSourceName(CandidateSource source) {
+  return core::enumName(kCandidateSourceNames, source);
+}
 
 struct RunnerConfig {
   Protocol protocol = Protocol::kOpenNav;
@@ -83,8 +110,11 @@ struct RunnerConfig {
                                  const core::ConfigSection& root);
   /// The protocol's metric rules with this config's DTW.
   eval::MetricRules metricRules() const;
+  /// The run's cores, shared with other workers and the predictor service: each render holds
+  /// the renderer's threads while it runs (kPanoramaPriority, kCandidateImagesPriority). Not
+  /// owned; outlives the run. Null: renders take the cores they find.
+  core::CpuBudget* cpu_budget = nullptr;
 };
-const char* protocolName(Protocol protocol);
 
 struct StepRecord {
   core::Vec3 position;  ///< where the step began

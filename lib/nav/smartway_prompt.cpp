@@ -48,13 +48,20 @@ SmartwayPhrases SmartwayPhrases::load(const fs::path& dir) {
     into = it->second;
     kv.erase(it);
   };
-  take("option", p.option), take("stop", p.stop), take("backtrack", p.backtrack);
-  take("image_label", p.image_label), take("first_history", p.first_history);
-  take("first_planning", p.first_planning), take("no_plan", p.no_plan),
-      take("history_step", p.history_step);
-  take("forward", p.forward), take("slight_left", p.slight_left), take("sharp_left", p.sharp_left);
-  take("around", p.around), take("sharp_right", p.sharp_right),
-      take("slight_right", p.slight_right);
+  take("option", p.option);
+  take("stop", p.stop);
+  take("backtrack", p.backtrack);
+  take("image_label", p.image_label);
+  take("first_history", p.first_history);
+  take("first_planning", p.first_planning);
+  take("no_plan", p.no_plan);
+  take("history_step", p.history_step);
+  take("forward", p.forward);
+  take("slight_left", p.slight_left);
+  take("sharp_left", p.sharp_left);
+  take("around", p.around);
+  take("sharp_right", p.sharp_right);
+  take("slight_right", p.slight_right);
   if (!kv.empty())
     throw core::InputError(phrases_file.string() + ": unknown key `" + kv.begin()->first + "`");
   // Unknown placeholders fail at load, not at the first step.
@@ -79,9 +86,10 @@ std::string pythonRepr(const std::string& s) {
   std::string out(1, quote);
   for (const char ch : s) {
     const auto c = static_cast<unsigned char>(ch);
-    if (ch == quote || ch == '\\')
-      out += '\\', out += ch;
-    else if (ch == '\t')
+    if (ch == quote || ch == '\\') {
+      out += '\\';
+      out += ch;
+    } else if (ch == '\t')
       out += "\\t";
     else if (ch == '\n')
       out += "\\n";
@@ -240,8 +248,10 @@ SmartwayOutcome SmartwayDialogue::read(const SmartwayStep& s, const std::string&
                                      ? a.get<std::string>()
                                      : a.dump();  // str() of a non-string never is a letter
       for (size_t k = 0; k < s.options.size(); ++k)
-        if (action == std::string(1, optionLetter(k)))
-          index = static_cast<int>(k), out.exact = true;
+        if (action == std::string(1, optionLetter(k))) {
+          index = static_cast<int>(k);
+          out.exact = true;
+        }
       if (!out.exact) out.note = "\"Action\" is not one of the option letters";
     }
     if (j.is_object() && j.contains("Thought") && j["Thought"].is_string())

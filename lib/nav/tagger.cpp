@@ -22,7 +22,7 @@ namespace fs = std::filesystem;
 TaggerConfig TaggerConfig::fromConfig(const core::ConfigSection& s) {
   using core::Bounds;
   TaggerConfig c;
-  c.type = s.getChoice("type", c.type, {"semantic", "none", "torchscript"});
+  c.type = s.getEnum("type", c.type, kTaggerTypeNames);
   c.max_tags = s.getInt("max_tags", c.max_tags, Bounds::between(0, 50));
   c.image_px = s.getInt("image_px", c.image_px, Bounds::between(16, 1024));
   c.model = s.getString("model", "");
@@ -31,10 +31,10 @@ TaggerConfig TaggerConfig::fromConfig(const core::ConfigSection& s) {
   c.threshold = s.getDouble("threshold", c.threshold, Bounds::between(0, 1));
   c.thresholds = s.getString("thresholds", "");
   c.delete_list = s.getString("delete", "");
-  c.label_order = s.getChoice("order", "score", {"score", "label_list"}) == "label_list";
-  if (c.type == "torchscript" && c.model.empty())
+  c.order = s.getEnum("order", c.order, kTagOrderNames);
+  if (c.type == TaggerType::kTorchscript && c.model.empty())
     s.fail("model", "the torchscript tagger needs its .pt file");
-  if (c.type == "torchscript" && c.labels.empty())
+  if (c.type == TaggerType::kTorchscript && c.labels.empty())
     s.fail("labels", "the torchscript tagger needs its label list (one per line)");
   return c;
 }
@@ -151,10 +151,11 @@ class TorchScriptTagger : public Tagger {
     for (int i = 0; i < acc.size(0); ++i) {
       const auto k = static_cast<size_t>(i);
       // RAM++: sigmoid(logits) > class_threshold, deleted tags zeroed, tag-list order.
-      const bool over = c_.label_order ? acc[i] > thresholds_[k] : acc[i] >= thresholds_[k];
+      const bool over =
+          c_.order == TagOrder::kLabelList ? acc[i] > thresholds_[k] : acc[i] >= thresholds_[k];
       if (over && !deleted_[k]) kept.push_back({acc[i], i});
     }
-    if (!c_.label_order)
+    if (c_.order == TagOrder::kScore)
       std::stable_sort(kept.begin(), kept.end(),
                        [](const auto& a, const auto& b) { return a.first > b.first; });
     std::vector<std::string> out;
@@ -210,8 +211,11 @@ class TorchScriptTagger : public Tagger {
 }  // namespace
 
 std::unique_ptr<Tagger> makeTagger(const TaggerConfig& c) {
-  if (c.type == "none") return std::make_unique<NoTagger>();
-  if (c.type == "torchscript") return std::make_unique<TorchScriptTagger>(c);
+  switch (c.type) {
+    case TaggerType::kNone: return std::make_unique<NoTagger>();
+    case TaggerType::kTorchscript: return std::make_unique<TorchScriptTagger>(c);
+    case TaggerType::kSemantic: break;
+  }
   return std::make_unique<SemanticTagger>(c);
 }
 

@@ -24,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "core/enum_names.h"
 #include "core/camera_rig.h"
 #include "core/image.h"
 #include "sim/renderer.h"
@@ -36,19 +37,39 @@ namespace smartway::nav {
 
 struct SceneAssets;
 
+/// Where a candidate's object tags come from (`tagger.type`).
+enum class TaggerType {
+  kSemantic,     ///< the simulator's semantic render (ground truth)
+  kNone,         ///< no tags
+  kTorchscript,  ///< a tagging model exported to TorchScript (RAM++)
+};
+inline constexpr core::EnumName<TaggerType> kTaggerTypeNames[] = {
+    {TaggerType::kSemantic, "semantic"},
+    {TaggerType::kNone, "none"},
+    {TaggerType::kTorchscript, "torchscript"},
+};
+/// The order a torchscript tagger lists its labels in (`tagger.order`).
+enum class TagOrder {
+  kScore,      ///< highest score first, a label kept at score >= threshold (ours)
+  kLabelList,  ///< the label list's order and RAM++'s `>` rule
+};
+inline constexpr core::EnumName<TagOrder> kTagOrderNames[] = {
+    {TagOrder::kScore, "score"},
+    {TagOrder::kLabelList, "label_list"},
+};
+
 struct TaggerConfig {
-  std::string type = "semantic";  ///< semantic, none or torchscript
-  int max_tags = 5;               ///< tags kept per candidate, [0, 50]; 0: all
-  int image_px = 96;              ///< semantic: side of the render, [16, 1024]
-  std::string model, labels;      ///< torchscript: the .pt file and its label list
-  int input_px = 384;             ///< torchscript: the model's input side (RAM: 384), [16, 2048]
-  double threshold = 0.5;         ///< torchscript: sigmoid score to keep a label, [0, 1]
+  TaggerType type = TaggerType::kSemantic;
+  int max_tags = 5;           ///< tags kept per candidate, [0, 50]; 0: all
+  int image_px = 96;          ///< semantic: side of the render, [16, 1024]
+  std::string model, labels;  ///< torchscript: the .pt file and its label list
+  int input_px = 384;         ///< torchscript: the model's input side (RAM: 384), [16, 2048]
+  double threshold = 0.5;     ///< torchscript: sigmoid score to keep a label, [0, 1]
   std::string
       thresholds;  ///< torchscript: per-label thresholds, one per line in label order ("" = none)
   std::string
       delete_list;  ///< torchscript `delete`: label names never output, one per line ("" = none)
-  bool label_order =
-      false;  ///< torchscript `order: label_list | score`: RAM++'s order and `>` rule
+  TagOrder order = TagOrder::kScore;  ///< torchscript `order`
 
   /// Reads a `tagger` section. ConfigError for torchscript without model or labels.
   static TaggerConfig fromConfig(const core::ConfigSection& section);

@@ -60,7 +60,9 @@ core::ImageU8 topDownMap(const SceneAssets& scene, const Episode& episode,
   for (int r = 0; r < h + band; ++r)
     for (int c = 0; c < w; ++c) {
       const auto& v = canvas.at<cv::Vec3b>(r, c);
-      out.at(c, r, 0) = v[2], out.at(c, r, 1) = v[1], out.at(c, r, 2) = v[0];
+      out.at(c, r, 0) = v[2];
+      out.at(c, r, 1) = v[1];
+      out.at(c, r, 2) = v[0];
     }
   return out;
 }

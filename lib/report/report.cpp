@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cstdio>
 #include <ctime>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <sstream>
@@ -12,6 +11,7 @@
 #include "core/base64.h"
 #include "core/errors.h"
 #include "core/json_io.h"
+#include "core/jsonl.h"
 
 namespace smartway::report {
 namespace fs = std::filesystem;
@@ -36,16 +36,6 @@ std::string escapeHtml(const std::string& s) {
 std::optional<json> readIfThere(const fs::path& p) {
   if (!fs::is_regular_file(p)) return std::nullopt;
   return core::readJson(p);
-}
-
-std::vector<json> readJsonl(const fs::path& p) {
-  std::vector<json> out;
-  std::ifstream in(p);
-  for (std::string line; std::getline(in, line);) {
-    const auto j = json::parse(line, nullptr, false);
-    if (!j.is_discarded()) out.push_back(j);  // a torn last line of a killed run
-  }
-  return out;
 }
 
 std::string dataUrl(const fs::path& p) {
@@ -132,7 +122,7 @@ std::string mdTable(const std::vector<Column>& cols, const std::vector<Row>& row
   return t;
 }
 
-// SmartWay Table II (MP3D val-unseen) and Table I (the 100 Open-Nav episodes), reference.md.
+// SmartWay Table II (MP3D val-unseen) and Table I (the 100 Open-Nav episodes), docs/reference.md.
 std::vector<Row> publishedWaypointRows() {
   return {{"published_wp_smartway",
            "SmartWay",
@@ -159,7 +149,7 @@ std::vector<Row> publishedNavRows() {
           row("published_nav_smartway", "SmartWay", 13.09, 7.01, 51, 29, 22.46)};
 }
 
-// SmartWay Table IV: the real TurtleBot 4 / OAK-D Pro, 25 instructions, 2 m (reference.md section 2).
+// SmartWay Table IV: the real TurtleBot 4 / OAK-D Pro, 25 instructions, 2 m (docs/reference.md section 2).
 std::vector<Row> publishedRobotRows() {
   return {{"published_robot_no_backtrack",
            "SmartWay w/o backtracking",
@@ -201,14 +191,14 @@ std::string configBlock(const fs::path& dir) {
 json viewerEpisodes(const fs::path& run, const std::string& run_name, double hfov_deg, int limit) {
   json out = json::array();
   std::map<std::string, std::string> instructions;
-  for (const auto& record : readJsonl(run / "episodes.jsonl")) {
+  for (const auto& record : core::readJsonl(run / "episodes.jsonl", "an episode record")) {
     if (static_cast<int>(out.size()) >= limit) break;
     if (record.contains("error")) continue;
     const std::string file =
         core::safeFileName(record.at("episode_id").get<std::string>());  // as eval_vln names them
     const std::string map = dataUrl(run / "vis" / (file + ".png"));
     if (map.empty()) continue;
-    const auto traces = readJsonl(run / "traces" / (file + ".jsonl"));
+    const auto traces = core::readJsonl(run / "traces" / (file + ".jsonl"), "a trace record");
     json steps = json::array();
     const auto& rec_steps = record.at("steps");
     for (size_t k = 0; k < rec_steps.size(); ++k) {
@@ -345,7 +335,7 @@ ReportSummary writeReport(const ReportConfig& c) {
   // Results first; what ran and the data build close the report (md_after, and the HTML order).
   std::string md_after = "## Stages\n\n| stage | seconds | command |\n| --- | --- | --- |\n";
   double total = 0;
-  for (const auto& s : readJsonl(run / "commands.jsonl")) {
+  for (const auto& s : core::readJsonl(run / "commands.jsonl", "a stage record")) {
     const double sec = s.value("seconds", 0.0);
     total += sec;
     char buf[32];
@@ -387,7 +377,7 @@ ReportSummary writeReport(const ReportConfig& c) {
 
   // Table II layout.
   std::vector<Row> wp;
-  addWaypointRows(wp, run / "eval", "", "trained predictor", true);
+  addWaypointRows(wp, run / "eval", "", "trained predictor", /*baselines=*/true);
   addWaypointRows(wp, run / "eval_mixed_habitat", "mixed_", "rig-robust predictor (both cameras)",
                   false);
   summary.waypoint_rows = static_cast<int>(wp.size());
@@ -396,11 +386,12 @@ ReportSummary writeReport(const ReportConfig& c) {
 
   // The TurtleBot camera's waypoints: the robot-matched predictor, the habitat one across rigs.
   std::vector<Row> robot_wp;
-  addWaypointRows(robot_wp, run / "eval_turtlebot", "turtlebot_", "robot-matched predictor", true);
+  addWaypointRows(robot_wp, run / "eval_turtlebot", "turtlebot_", "robot-matched predictor",
+                  /*baselines=*/true);
   addWaypointRows(robot_wp, run / "eval_turtlebot_habitat_predictor", "turtlebot_habitat_",
-                  "habitat-camera predictor (resized)", false);
+                  "habitat-camera predictor (resized)", /*baselines=*/false);
   addWaypointRows(robot_wp, run / "eval_mixed_turtlebot", "turtlebot_mixed_",
-                  "rig-robust predictor (both cameras)", false);
+                  "rig-robust predictor (both cameras)", /*baselines=*/false);
   summary.robot_waypoint_rows = static_cast<int>(robot_wp.size());
   if (!robot_wp.empty())
     md += "## Waypoints on the TurtleBot 4 / OAK-D Pro camera (unseen houses)\n\n" +

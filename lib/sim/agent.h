@@ -2,7 +2,7 @@
 // Layer sim: scenes (Assimp), rendering (Embree), navmesh (Recast/Detour), agent, procedural
 // houses. Never reads datasets, runs networks or follows instructions.
 //
-// Agent: a point agent on a NavMesh with habitat's discrete actions (reference.md section 2)
+// Agent: a point agent on a NavMesh with habitat's discrete actions (docs/reference.md section 2)
 // and the waypoint move the navigators use: rotate to a bearing, then walk in 0.25 m
 // forward sub-steps with sliding, reporting each sub-step.
 #include <vector>

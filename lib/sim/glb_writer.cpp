@@ -111,9 +111,9 @@ void writeGlb(const std::filesystem::path& path, const Scene& scene) {
           }
           idx.push_back(it->second);
         }
-      nlohmann::json attributes = {{"POSITION", bin.floats(pos, 3, true)}};
-      if (!uv.empty()) attributes["TEXCOORD_0"] = bin.floats(uv, 2, false);
-      if (!col.empty()) attributes["COLOR_0"] = bin.floats(col, 3, false);
+      nlohmann::json attributes = {{"POSITION", bin.floats(pos, 3, /*with_bounds=*/true)}};
+      if (!uv.empty()) attributes["TEXCOORD_0"] = bin.floats(uv, 2, /*with_bounds=*/false);
+      if (!col.empty()) attributes["COLOR_0"] = bin.floats(col, 3, /*with_bounds=*/false);
       primitives.push_back(
           {{"attributes", attributes}, {"indices", bin.indices(idx)}, {"material", material}});
     }

@@ -365,7 +365,10 @@ struct RoomGrid {
           const int ii = i + di[n], kk = k + dk[n];
           if (ii < 0 || kk < 0 || ii >= nx || kk >= nz) continue;
           const size_t nc = static_cast<size_t>(kk) * nx + ii;
-          if (!blocked[nc] && label[nc] < 0) label[nc] = next, q.push(nc);
+          if (!blocked[nc] && label[nc] < 0) {
+            label[nc] = next;
+            q.push(nc);
+          }
         }
       }
       ++next;
@@ -440,7 +443,8 @@ struct Builder {
 
   void tryPartition(int n_rooms, double area, double aspect) {
     double w = std::sqrt(area * aspect), d = area / w;
-    w = std::max(w, cfg.min_room_side_m), d = std::max(d, cfg.min_room_side_m);
+    w = std::max(w, cfg.min_room_side_m);
+    d = std::max(d, cfg.min_room_side_m);
     rects = {{-w / 2, -d / 2, w / 2, d / 2}};
     const double min_side = cfg.min_room_side_m;
     while (static_cast<int>(rects.size()) < n_rooms) {
@@ -614,7 +618,10 @@ struct Builder {
         else
           scene.addBox(wall_obj, {fa, 0, c - t}, {fb, h, c + t}, wall_mat);
       };
-      for (const auto& g : gaps) emit(cursor, g.first), cursor = g.second;
+      for (const auto& g : gaps) {
+        emit(cursor, g.first);
+        cursor = g.second;
+      }
       emit(cursor, to + (vertical ? 0 : t));
     };
     const Rect& all = rects.empty()
@@ -718,7 +725,10 @@ struct Builder {
         const Vec3 p =
             grid.centerOf(static_cast<int>(cell % grid.nx), static_cast<int>(cell / grid.nx));
         const float dd = (p - c).horizontalNorm();
-        if (dd < best) best = dd, *anchor = p;
+        if (dd < best) {
+          best = dd;
+          *anchor = p;
+        }
       }
     }
     return true;
@@ -749,13 +759,26 @@ struct Builder {
       double d0 = p.z0 * depth, d1 = p.z1 * depth;
       double c0, c1;  // world coordinates on the depth axis
       switch (side) {
-        case 0: c0 = inner.z0 + d0, c1 = inner.z0 + d1; break;
-        case 1: c0 = inner.z1 - d1, c1 = inner.z1 - d0; break;
-        case 2: c0 = inner.x0 + d0, c1 = inner.x0 + d1; break;
-        case 3: c0 = inner.x1 - d1, c1 = inner.x1 - d0; break;
+        case 0:
+          c0 = inner.z0 + d0;
+          c1 = inner.z0 + d1;
+          break;
+        case 1:
+          c0 = inner.z1 - d1;
+          c1 = inner.z1 - d0;
+          break;
+        case 2:
+          c0 = inner.x0 + d0;
+          c1 = inner.x0 + d1;
+          break;
+        case 3:
+          c0 = inner.x1 - d1;
+          c1 = inner.x1 - d0;
+          break;
         default: {
           const double mid = along_x ? (inner.z0 + inner.z1) / 2 : (inner.x0 + inner.x1) / 2;
-          c0 = mid - depth / 2 + d0, c1 = mid - depth / 2 + d1;
+          c0 = mid - depth / 2 + d0;
+          c1 = mid - depth / 2 + d1;
         }
       }
       const float y0 = static_cast<float>(p.y0), y1 = static_cast<float>(p.y1);

@@ -28,7 +28,7 @@ using core::InputError;
 namespace {
 constexpr unsigned short kWalkFlag = 1;  // habitat: 1 = walkable
 constexpr int kMaxPath = 2048;
-constexpr int kMaxVisited = 256;  // engines.md: smaller buffers corrupt the last entry
+constexpr int kMaxVisited = 256;  // docs/engines.md: smaller buffers corrupt the last entry
 constexpr char kMagic[4] = {'S', 'W', 'N', 'M'};
 constexpr uint32_t kCacheVersion = 1;
 
@@ -81,7 +81,10 @@ std::string tileDataProblem(const unsigned char* data, size_t size) {
                               align4(4 * uint64_t(h.detailTriCount)),
                               align4(sizeof(dtBVNode) * uint64_t(h.bvNodeCount))};
   uint64_t at[8], total = 0;
-  for (int k = 0; k < 8; ++k) at[k] = total, total += offsets[k];
+  for (int k = 0; k < 8; ++k) {
+    at[k] = total;
+    total += offsets[k];
+  }
   if (total != size)
     return "its counts describe " + std::to_string(total) + " bytes, the file holds " +
            std::to_string(size);
@@ -156,7 +159,8 @@ std::string tileDataProblem(const unsigned char* data, size_t size) {
                            c = poly.verts[(j + 2) % n];
       const double turn = (xz(b, 0) - xz(a, 0)) * (xz(c, 2) - xz(b, 2)) -
                           (xz(b, 2) - xz(a, 2)) * (xz(c, 0) - xz(b, 0));
-      left = left || turn > 0, right = right || turn < 0;
+      left = left || turn > 0;
+      right = right || turn < 0;
       if (poly.neis[j] == 0 || (poly.neis[j] & DT_EXT_LINK)) continue;
       const int k = poly.neis[j] - 1;
       const dtPoly other = polyAt(k);
@@ -418,7 +422,7 @@ NavMesh NavMesh::build(const Scene& scene, const NavMeshConfig& c) {
   const int nv = static_cast<int>(scene.vertices.size()),
             nt = static_cast<int>(scene.triangles.size());
 
-  // Recast wants voxels where the config has metres (engines.md).
+  // Recast wants voxels where the config has metres (docs/engines.md).
   rcConfig cfg{};
   cfg.cs = static_cast<float>(c.cell_size);
   cfg.ch = static_cast<float>(c.cell_height);
@@ -491,7 +495,7 @@ NavMesh NavMesh::build(const Scene& scene, const NavMeshConfig& c) {
   params.detailVertsCount = dmesh->nverts;
   params.detailTris = dmesh->tris;
   params.detailTriCount = dmesh->ntris;
-  // World units here, unlike rcConfig (engines.md).
+  // World units here, unlike rcConfig (docs/engines.md).
   params.walkableHeight = static_cast<float>(c.agent_height);
   params.walkableRadius = static_cast<float>(c.agent_radius);
   params.walkableClimb = static_cast<float>(c.agent_max_climb);
@@ -585,10 +589,18 @@ NavMesh NavMesh::load(const fs::path& path) {
   std::memcpy(data, bytes.data() + pos, size);
   auto impl = std::make_unique<Impl>();
   NavMeshConfig& c = impl->config;
-  c.cell_size = f[0], c.cell_height = f[1], c.agent_height = f[2], c.agent_radius = f[3];
-  c.agent_max_climb = f[4], c.agent_max_slope_deg = f[5], c.region_min_size = f[6];
-  c.region_merge_size = f[7], c.edge_max_len = f[8], c.edge_max_error = f[9];
-  c.verts_per_poly = static_cast<int>(f[10]), c.detail_sample_dist = f[11],
+  c.cell_size = f[0];
+  c.cell_height = f[1];
+  c.agent_height = f[2];
+  c.agent_radius = f[3];
+  c.agent_max_climb = f[4];
+  c.agent_max_slope_deg = f[5];
+  c.region_min_size = f[6];
+  c.region_merge_size = f[7];
+  c.edge_max_len = f[8];
+  c.edge_max_error = f[9];
+  c.verts_per_poly = static_cast<int>(f[10]);
+  c.detail_sample_dist = f[11];
   c.detail_sample_max_error = f[12];
   try {
     impl->init(data, static_cast<int>(size));

@@ -3,7 +3,7 @@
 // houses. Never reads datasets, runs networks or follows instructions.
 //
 // NavMesh: walkable surface of a Scene, built with Recast and queried with Detour, with
-// habitat-sim's defaults (reference.md section 2; engines.md lists the Debian build's traps).
+// habitat-sim's defaults (docs/reference.md section 2; docs/engines.md lists the Debian build's traps).
 //
 // Points are world metres (Y up). A query point is first snapped to the nearest polygon
 // within `snap_half_extents_m`; points farther than that are "off the navmesh".

@@ -218,13 +218,13 @@ void Renderer::depthInto(const CameraPose& pose, const core::DepthSpec& camera, 
 
 core::ImageU8 Renderer::renderRgb(const CameraPose& pose, const core::CameraSpec& camera) const {
   core::ImageU8 out;
-  rgbInto(pose, camera, out, false);
+  rgbInto(pose, camera, out, /*serial=*/false);
   return out;
 }
 
 core::ImageF32 Renderer::renderDepth(const CameraPose& pose, const core::DepthSpec& camera) const {
   core::ImageF32 out;
-  depthInto(pose, camera, out, false);
+  depthInto(pose, camera, out, /*serial=*/false);
   return out;
 }
 
@@ -258,9 +258,9 @@ Panorama Renderer::renderPanorama(const Vec3& agent_position, double agent_yaw,
     const int view = job / std::max(1, kinds);
     const CameraPose pose{eye, pano.view_yaws[view]};
     if (with_rgb && job % kinds == 0)
-      rgbInto(pose, rig.rgb, pano.rgb[view], true);
+      rgbInto(pose, rig.rgb, pano.rgb[view], /*serial=*/true);
     else
-      depthInto(pose, rig.depth, pano.depth[view], true);
+      depthInto(pose, rig.depth, pano.depth[view], /*serial=*/true);
   });
   return pano;
 }

@@ -105,8 +105,9 @@ void Scene::addBox(int object, const Vec3& lo, const Vec3& hi, int material) {
 }
 
 UpAxis parseUpAxis(const std::string& text) {
-  if (text == "y" || text == "Y") return UpAxis::Y;
-  if (text == "z" || text == "Z") return UpAxis::Z;
+  std::string lower = text;
+  for (auto& ch : lower) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  if (const auto axis = core::enumFromName(kUpAxisNames, lower)) return *axis;
   throw InputError("up axis must be 'y' or 'z', got '" + text + "'");
 }
 

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "core/enum_names.h"
 #include "core/geometry.h"
 #include "core/image.h"
 
@@ -72,6 +73,7 @@ struct Scene {
 };
 
 enum class UpAxis { Y, Z };
+inline constexpr core::EnumName<UpAxis> kUpAxisNames[] = {{UpAxis::Y, "y"}, {UpAxis::Z, "z"}};
 
 struct SceneLoadOptions {
   UpAxis up_axis = UpAxis::Y;  ///< Z for MP3D and simple_room.glb: (x, y, z) -> (x, z, -y)
@@ -81,7 +83,7 @@ struct SceneLoadOptions {
 /// Loads a mesh file; InputError for a missing, unreadable or triangle-less file.
 Scene loadScene(const std::filesystem::path& path, const SceneLoadOptions& options = {});
 
-/// "y" / "z" -> UpAxis; InputError otherwise.
+/// "y" / "z" (either case, a command line's) -> UpAxis; InputError otherwise.
 UpAxis parseUpAxis(const std::string& text);
 
 }  // namespace smartway::sim

@@ -51,7 +51,7 @@ TargetBatch readTargetBatch(const data::WaypointReader& reader, const std::vecto
   const int64_t b = static_cast<int64_t>(idx.size());
   TargetBatch out{torch::empty({b, 120, 12}), torch::empty({b, 120, 12}), {}};
   for (int64_t k = 0; k < b; ++k) {
-    const auto s = reader.read(idx[k], false);
+    const auto s = reader.read(idx[k], /*with_images=*/false);
     std::copy(s.target.begin(), s.target.end(), out.target[k].data_ptr<float>());
     float* occ = out.occupancy[k].data_ptr<float>();
     for (int c = 0; c < core::kCells; ++c) occ[c] = s.occupancy[c];
@@ -80,7 +80,7 @@ PredictorEvalResult evaluatePredictor(model::WaypointPredictor& predictor, const
     for (int64_t i = start; i < std::min<int64_t>(reader.size(), start + batch); ++i)
       idx.push_back(i);
     const auto feats = cache.read(idx, predictor->options);
-    auto targets = readTargetBatch(reader, idx, true, o.protocol);
+    auto targets = readTargetBatch(reader, idx, /*for_eval=*/true, o.protocol);
     const auto logits = model::predictLogits(predictor, feats, o.head);
     if (o.loss)
       loss_sum +=
@@ -138,7 +138,7 @@ std::vector<WaypointEvalRow> evaluateWaypointRun(const WaypointEvalRequest& r,
     auto result = evaluatePredictor(model->predictor(), r.data, cache, o);
     rows.push_back({cfg.describe(), result.metrics});
     picks = std::move(result.candidates);
-    auto json = eval::toJson(result.metrics);
+    nlohmann::json json = result.metrics;
     json["protocol"] = protocolName(r.protocol);
     json["precision"] = {{"rgb", model::precisionName(cfg.precision.rgb)},
                          {"depth", model::precisionName(cfg.precision.depth)},
@@ -170,10 +170,9 @@ std::vector<WaypointEvalRow> evaluateWaypointRun(const WaypointEvalRequest& r,
   rows.push_back({"baseline: uniform prior", uniform.result()});
   rows.push_back({"baseline: free space", free_space.result()});
   core::writeFileAtomic(out_dir / "table.md", waypointTable(rows));
-  core::writeJsonAtomic(out_dir / "baselines.json",
-                        {{"protocol", protocolName(r.protocol)},
-                         {"uniform_prior", eval::toJson(uniform.result())},
-                         {"free_space", eval::toJson(free_space.result())}});
+  core::writeJsonAtomic(out_dir / "baselines.json", {{"protocol", protocolName(r.protocol)},
+                                                     {"uniform_prior", uniform.result()},
+                                                     {"free_space", free_space.result()}});
   return rows;
 }
 

@@ -4,7 +4,7 @@
 //
 // Waypoint evaluation of a predictor on an HDF5 split through its
 // feature cache, next to the checkpoint-free baselines (data/baselines.h), with the metrics of
-// reference.md section 6 (eval/waypoint_metrics.h). Used by train_waypoint's validation and by
+// docs/reference.md section 6 (eval/waypoint_metrics.h). Used by train_waypoint's validation and by
 // eval_waypoint (evaluateWaypointRun writes its whole run folder).
 #include <filesystem>
 #include <optional>
@@ -26,7 +26,7 @@ namespace smartway::train {
 /// The feature cache folder of a dataset when none is configured: <dataset's folder>/feature_cache.
 std::filesystem::path defaultFeatureCacheDir(const std::filesystem::path& dataset);
 
-/// The evaluation protocol (reference.md section 6).
+/// The evaluation protocol (docs/reference.md section 6).
 ///   default     corrected NMS (integer row, circular rows, no column wrap), every stored
 ///               neighbour as ground truth, true prediction positions, S_way per sample
 ///   cwp_compat  WZ's eval.py exactly: its NMS quirks, its ground-truth list

@@ -10,10 +10,7 @@ LossConfig LossConfig::fromConfig(const core::ConfigSection& s) {
   using core::Bounds;
   LossConfig c;
   c.occupancy_weight = s.getDouble("occupancy_weight", c.occupancy_weight, Bounds::atLeast(0));
-  const auto kind = s.getChoice("occupancy_loss", "all", {"all", "blocked", "none"});
-  c.occupancy_loss = kind == "all"       ? OccupancyLoss::kAll
-                     : kind == "blocked" ? OccupancyLoss::kBlocked
-                                         : OccupancyLoss::kNone;
+  c.occupancy_loss = s.getEnum("occupancy_loss", c.occupancy_loss, kOccupancyLossNames);
   return c;
 }
 

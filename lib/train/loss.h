@@ -2,13 +2,15 @@
 // Layer train: feature cache, losses, the training loop, validation, baselines, data parallel.
 // Never renders a scene or navigates.
 //
-// The waypoint training loss (reference.md sections 4 and 5):
+// The waypoint training loss (docs/reference.md sections 4 and 5):
 //   L = MSE(logits, target) with CWP's normalisation (summed, divided by batch and by 120)
 //     + occupancy_weight x BCE-with-logits(logits, M) against the occupancy mask M (1 = free):
 //       `all` averages over every cell (SmartWay), `blocked` over the cells M marks blocked only,
 //       `none` drops the term. Both parts are returned separately for the logs.
 #include <torch/types.h>  // LossParts holds tensors
 #include <string>
+
+#include "core/enum_names.h"
 
 namespace smartway::core {
 class ConfigSection;
@@ -17,6 +19,11 @@ class ConfigSection;
 namespace smartway::train {
 
 enum class OccupancyLoss { kAll, kBlocked, kNone };
+inline constexpr core::EnumName<OccupancyLoss> kOccupancyLossNames[] = {
+    {OccupancyLoss::kAll, "all"},
+    {OccupancyLoss::kBlocked, "blocked"},
+    {OccupancyLoss::kNone, "none"},
+};
 
 struct LossConfig {
   double occupancy_weight = 0.5;                       ///< lambda of the occupancy BCE, >= 0

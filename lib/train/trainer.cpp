@@ -4,7 +4,6 @@
 #include <torch/torch.h>
 
 #include <algorithm>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <random>
 
@@ -12,6 +11,7 @@
 #include "core/config.h"
 #include "core/errors.h"
 #include "core/fault.h"
+#include "core/jsonl.h"
 #include "core/plot.h"
 #include "core/progress.h"
 #include "data/waypoint_store.h"
@@ -39,9 +39,7 @@ TrainConfig TrainConfig::fromConfig(const core::ConfigSection& s) {
   c.lr = s.getDouble("lr", c.lr, Bounds::positive());
   c.weight_decay = s.getDouble("weight_decay", c.weight_decay, Bounds::atLeast(0));
   c.loss = LossConfig::fromConfig(s);
-  c.best_metric =
-      s.getChoice("best_metric", c.best_metric,
-                  {"open_pct", "chamfer", "hausdorff", "wayscore", "num_delta_abs", "val_loss"});
+  c.best_metric = s.getEnum("best_metric", c.best_metric, kBestMetricNames);
   c.cwp_compat_metrics = s.getBool("cwp_compat_metrics", c.cwp_compat_metrics);
   c.seed = static_cast<uint64_t>(s.getInt("seed", 0, Bounds::atLeast(0)));
   c.feature_batch = s.getInt("feature_batch", c.feature_batch, Bounds::between(1, 1024));
@@ -66,16 +64,20 @@ TrainConfig TrainConfig::fromConfig(const core::ConfigSection& s) {
   return c;
 }
 
-bool betterMetric(const std::string& metric, double candidate, double best) {
-  return (metric == "open_pct" || metric == "wayscore") ? candidate > best : candidate < best;
+bool betterMetric(BestMetric metric, double candidate, double best) {
+  return (metric == BestMetric::kOpenPct || metric == BestMetric::kWayscore) ? candidate > best
+                                                                             : candidate < best;
 }
 
-double metricValue(const std::string& metric, const EpochRecord& r) {
-  if (metric == "open_pct") return r.val.open_pct;
-  if (metric == "chamfer") return r.val.chamfer;
-  if (metric == "hausdorff") return r.val.hausdorff;
-  if (metric == "wayscore") return r.val.wayscore;
-  if (metric == "num_delta_abs") return r.val.num_delta_abs;
+double metricValue(BestMetric metric, const EpochRecord& r) {
+  switch (metric) {
+    case BestMetric::kOpenPct: return r.val.open_pct;
+    case BestMetric::kChamfer: return r.val.chamfer;
+    case BestMetric::kHausdorff: return r.val.hausdorff;
+    case BestMetric::kWayscore: return r.val.wayscore;
+    case BestMetric::kNumDeltaAbs: return r.val.num_delta_abs;
+    case BestMetric::kValLoss: return r.val_loss;
+  }
   return r.val_loss;
 }
 
@@ -162,8 +164,9 @@ void writePlots(const fs::path& out_dir, const std::vector<EpochRecord>& history
       occ{"train occupancy BCE", {}, {}}, val{"val total", {}, {}};
   for (const auto& r : history) {
     for (auto* s : {&total, &mse, &occ, &val}) s->x.push_back(r.epoch);
-    total.y.push_back(r.train_loss), mse.y.push_back(r.train_mse),
-        occ.y.push_back(r.train_occupancy);
+    total.y.push_back(r.train_loss);
+    mse.y.push_back(r.train_mse);
+    occ.y.push_back(r.train_occupancy);
     val.y.push_back(r.val_loss);
   }
   core::writePng(out_dir / "loss.png",
@@ -171,7 +174,7 @@ void writePlots(const fs::path& out_dir, const std::vector<EpochRecord>& history
 }
 
 nlohmann::json recordJson(const EpochRecord& r) {
-  nlohmann::json j = eval::toJson(r.val);
+  nlohmann::json j = r.val;
   j.update({{"epoch", r.epoch},
             {"train_loss", r.train_loss},
             {"train_mse", r.train_mse},
@@ -183,12 +186,13 @@ nlohmann::json recordJson(const EpochRecord& r) {
 
 EpochRecord recordFromJson(const nlohmann::json& j) {
   EpochRecord r;
-  r.epoch = j.at("epoch");
-  r.train_loss = j.at("train_loss"), r.train_mse = j.at("train_mse"),
-  r.train_occupancy = j.at("train_occupancy");
-  r.val_loss = j.at("val_loss");
-  r.val = eval::metricsFromJson(j);
-  r.seconds = j.at("seconds");
+  j.at("epoch").get_to(r.epoch);
+  j.at("train_loss").get_to(r.train_loss);
+  j.at("train_mse").get_to(r.train_mse);
+  j.at("train_occupancy").get_to(r.train_occupancy);
+  j.at("val_loss").get_to(r.val_loss);
+  j.get_to(r.val);
+  j.at("seconds").get_to(r.seconds);
   return r;
 }
 
@@ -229,7 +233,7 @@ class TrainSplits {
     for (size_t k = 0; k < readers_.size(); ++k) {
       if (local[k].empty()) continue;
       const auto f = features_[k]->read(local[k], shapes);
-      const auto t = readTargetBatch(*readers_[k], local[k], false);
+      const auto t = readTargetBatch(*readers_[k], local[k], /*for_eval=*/false);
       if (f.rgb.defined()) rgb.push_back(f.rgb);
       depth.push_back(f.depth);
       target.push_back(t.target);
@@ -324,26 +328,19 @@ std::vector<EpochRecord> trainWaypointPredictor(const model::WaypointModelConfig
     have_best = true;
     // The epochs before the checkpoint's from metrics.jsonl, its own from the checkpoint: a kill
     // between the checkpoint's rename and metrics.jsonl's leaves the file one epoch behind.
-    std::ifstream lines(out_dir / "metrics.jsonl");
-    int line_no = 0;
-    for (std::string line; std::getline(lines, line);) {
-      ++line_no;
-      if (line.empty()) continue;
-      try {
-        const auto r = recordFromJson(nlohmann::json::parse(line));
-        if (r.epoch < c.epoch) history.push_back(r);
-      } catch (const nlohmann::json::exception& e) {
-        throw core::InputError((out_dir / "metrics.jsonl").string() + " line " +
-                               std::to_string(line_no) + " is not an epoch record: " + e.what());
-      }
-    }
+    core::readJsonl(out_dir / "metrics.jsonl", "an epoch record",
+                    [&](const nlohmann::json& j, int) {
+                      const auto r = recordFromJson(j);
+                      if (r.epoch < c.epoch) history.push_back(r);
+                    });
     try {
       history.push_back(recordFromJson(nlohmann::json::parse(c.metrics_json)));
     } catch (const nlohmann::json::exception& e) {
       throw core::InputError("--resume: " + latest + " holds no epoch record: " + e.what());
     }
     writeHistory(out_dir, history);
-    spdlog::info("resuming after epoch {} ({} = {:.4f})", c.epoch, config.best_metric, best);
+    spdlog::info("resuming after epoch {} ({} = {:.4f})", c.epoch,
+                 core::enumName(kBestMetricNames, config.best_metric), best);
   }
   std::vector<std::string> train_files{config.train_data};
   train_files.insert(train_files.end(), config.extra_train_data.begin(),
@@ -435,7 +432,10 @@ std::vector<EpochRecord> trainWaypointPredictor(const model::WaypointModelConfig
         rec.val.chamfer, rec.val.hausdorff, rec.val.num_delta_abs);
     const double value = metricValue(config.best_metric, rec);
     const bool improved = !have_best || betterMetric(config.best_metric, value, best);
-    if (improved) best = value, have_best = true;
+    if (improved) {
+      best = value;
+      have_best = true;
+    }
     if (epoch % config.checkpoint_every != 0 && epoch != config.epochs && !improved) {
       // No checkpoint this epoch: metrics.jsonl keeps only epochs a resume can restart from.
       dist.barrier();

@@ -28,6 +28,14 @@ class ConfigSection;
 
 namespace smartway::train {
 
+/// The validation measure that picks best.pt (`best_metric`).
+enum class BestMetric { kOpenPct, kChamfer, kHausdorff, kWayscore, kNumDeltaAbs, kValLoss };
+inline constexpr core::EnumName<BestMetric> kBestMetricNames[] = {
+    {BestMetric::kOpenPct, "open_pct"},          {BestMetric::kChamfer, "chamfer"},
+    {BestMetric::kHausdorff, "hausdorff"},       {BestMetric::kWayscore, "wayscore"},
+    {BestMetric::kNumDeltaAbs, "num_delta_abs"}, {BestMetric::kValLoss, "val_loss"},
+};
+
 struct TrainConfig {
   std::string train_data;  ///< train split HDF5
   /// More train splits, trained on together with train_data (`extra_train_data: [FILE, ...]`),
@@ -42,8 +50,7 @@ struct TrainConfig {
   double lr = 1e-6;            ///< AdamW learning rate, > 0
   double weight_decay = 0.01;  ///< AdamW decoupled weight decay, >= 0
   LossConfig loss;             ///< occupancy_weight, occupancy_loss (train/loss.h)
-  std::string best_metric =
-      "open_pct";  ///< open_pct, chamfer, hausdorff, wayscore, num_delta_abs, val_loss
+  BestMetric best_metric = BestMetric::kOpenPct;  ///< which checkpoint is best.pt
   bool cwp_compat_metrics = false;  ///< validate with WZ's whole protocol (train::EvalProtocol)
   uint64_t seed = 0;
   /// Panoramas per encoder call while caching, [1, 1024]. One (12 views) is fastest here: 8 ran
@@ -62,8 +69,8 @@ struct EpochRecord {
 };
 
 /// Higher is better for open_pct and wayscore, lower for the rest.
-bool betterMetric(const std::string& metric, double candidate, double best);
-double metricValue(const std::string& metric, const EpochRecord& record);
+bool betterMetric(BestMetric metric, double candidate, double best);
+double metricValue(BestMetric metric, const EpochRecord& record);
 
 /// Runs (or, with `resume`, continues) training; writes the run folder under `out_dir`.
 /// `model_yaml` is the resolved `model:` section, stored in checkpoints.

@@ -18,10 +18,18 @@ WaypointModelConfig config(const std::string& name, Precision rgb) {
   WaypointModelConfig c;
   c.random_init = true;
   c.precision.rgb = rgb;
-  if (name == "cwp") c.rgb_encoder = RgbEncoder::kResNet50, c.fusion = Fusion::kCwp;
-  if (name == "depth_only") c.rgb_encoder = RgbEncoder::kNone, c.fusion = Fusion::kDepthOnly;
-  if (name == "smartway")
-    c.rgb_encoder = RgbEncoder::kDinoV2Vits14Reg, c.fusion = Fusion::kCrossAttention;
+  if (name == "cwp") {
+    c.rgb_encoder = RgbEncoder::kResNet50;
+    c.fusion = Fusion::kCwp;
+  }
+  if (name == "depth_only") {
+    c.rgb_encoder = RgbEncoder::kNone;
+    c.fusion = Fusion::kDepthOnly;
+  }
+  if (name == "smartway") {
+    c.rgb_encoder = RgbEncoder::kDinoV2Vits14Reg;
+    c.fusion = Fusion::kCrossAttention;
+  }
   return c;
 }
 

@@ -161,7 +161,7 @@ std::map<std::string, OneWorker>& oneWorker() {
 static void BM_EvalVln_OraclePredicted(benchmark::State& state) {
   const int64_t predictor = state.range(1);
   auto c = evalConfig(state.range(0), predictor);
-  c.navigator.type = "oracle";
+  c.navigator.type = nav::NavigatorType::kOracle;
   at::set_num_threads(
       static_cast<int>(std::thread::hardware_concurrency()));  // the service's pool: all cores
   int64_t episodes = 0;
@@ -212,7 +212,7 @@ static void BM_EvalVln_MllmLoopback500ms(benchmark::State& state) {
       },
       32);
   auto c = evalConfig(workers, predictor);
-  c.navigator.type = "mllm";
+  c.navigator.type = nav::NavigatorType::kMllm;
   c.llm.base_url = server.baseUrl();
   c.llm.api_key_env = "";
   c.llm.cache = llm::CacheMode::kOff;

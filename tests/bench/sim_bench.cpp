@@ -32,8 +32,10 @@ double bareMraysPerSecond(const sim::Renderer& renderer, const sim::CameraPose& 
   renderer.castRays(pose, frames);  // warm
   const auto t0 = std::chrono::steady_clock::now();
   int rounds = 0;
-  while (std::chrono::steady_clock::now() - t0 < std::chrono::milliseconds(500))
-    renderer.castRays(pose, frames), ++rounds;
+  while (std::chrono::steady_clock::now() - t0 < std::chrono::milliseconds(500)) {
+    renderer.castRays(pose, frames);
+    ++rounds;
+  }
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return rounds * frames * 256.0 * 256.0 / 1e6 / s;
 }

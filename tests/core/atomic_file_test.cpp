@@ -26,7 +26,10 @@ TEST(AtomicFile, FailedWriterLeavesOldFileAndNoTemporaries) {
                std::runtime_error);
   EXPECT_EQ(readFile(dir / "x.txt"), "old");
   int files = 0;
-  for (const auto& e : fs::directory_iterator(dir.path())) ++files, (void)e;
+  for (const auto& e : fs::directory_iterator(dir.path())) {
+    ++files;
+    (void)e;
+  }
   EXPECT_EQ(files, 1);
 }
 

@@ -2,7 +2,7 @@
 
 Reads JSON {"cases": [{"source": [x,y,z], "yaw": h, "neighbours": [[x,y,z],...]}], "compat": bool}
 from argv[1] and writes {"heatmaps": [[1440 floats], ...]} to argv[2]. Written from the
-definition in reference.md section 3 (and WZ's gaussian_filter call), independently of the C++.
+definition in docs/reference.md section 3 (and WZ's gaussian_filter call), independently of the C++.
 """
 import json
 import math

@@ -33,8 +33,11 @@ WaypointSample sample(const core::CameraRigConfig& rig, int k) {
     for (size_t i = 0; i < d.data.size(); ++i) d.data[i] = 0.001f * i + 0.01f * v;
     s.depth.push_back(d);
   }
-  for (int i = 0; i < kCells; ++i)
-    s.target[i] = 0.01f * i * k, s.obstacle[i] = i % 2, s.occupancy[i] = i % 3 == 0;
+  for (int i = 0; i < kCells; ++i) {
+    s.target[i] = 0.01f * i * k;
+    s.obstacle[i] = i % 2;
+    s.occupancy[i] = i % 3 == 0;
+  }
   for (int n = 0; n < k; ++n)
     s.neighbours.push_back({1.f * n, 0.f, 4.f});  // 4 m: past the grid, kept
   return s;

@@ -1,4 +1,4 @@
-"""VLN-CE episode metrics (reference.md section 7) in numpy with exact DTW, on the inputs a C++
+"""VLN-CE episode metrics (docs/reference.md section 7) in numpy with exact DTW, on the inputs a C++
 test writes. python3 vln_metrics_reference.py IN.json OUT.json
 
 IN:  {"episodes": [{"path": [[x,y,z]...], "distance_to_goal": [...], "reference": [[x,y,z]...],

@@ -29,12 +29,15 @@ nlohmann::json pointsJson(const std::vector<Vec3>& v) {
 
 TEST(VlnMetrics, StraightRunToTheGoal) {
   VlnEpisodeInput in;
-  for (int i = 0; i <= 8; ++i)
-    in.path.push_back({0.f, 0.f, -0.5f * i}), in.distance_to_goal.push_back(5.0 - 0.5 * i);
+  for (int i = 0; i <= 8; ++i) {
+    in.path.push_back({0.f, 0.f, -0.5f * i});
+    in.distance_to_goal.push_back(5.0 - 0.5 * i);
+  }
   in.reference = in.path;
   in.start_distance = 5.0;
   in.stop_called = true;
-  in.forward_steps = 16, in.collided_steps = 4;
+  in.forward_steps = 16;
+  in.collided_steps = 4;
   const auto m = vlnEpisodeMetrics(in, vlnceRules());
   EXPECT_NEAR(m.tl, 4.0, 1e-6);
   EXPECT_NEAR(m.ne, 1.0, 1e-12);
@@ -55,9 +58,10 @@ TEST(VlnMetrics, RuleSetsDifferWhereUpstreamDoes) {
   VlnEpisodeInput in;
   // Start 5 m away, pass exactly 3.0 m at a sub-step inside a move, end at 4 m after STOP.
   const std::vector<double> d{5.0, 4.0, 3.0, 3.5, 4.0, 4.0};
-  for (size_t i = 0; i < d.size(); ++i)
-    in.path.push_back({0.f, 0.f, -0.25f * std::min<size_t>(i, 4)}),
-        in.distance_to_goal.push_back(d[i]);
+  for (size_t i = 0; i < d.size(); ++i) {
+    in.path.push_back({0.f, 0.f, -0.25f * std::min<size_t>(i, 4)});
+    in.distance_to_goal.push_back(d[i]);
+  }
   in.move_ends = {3, 5};  // two moves: sub-steps 1..3, then 4..5 (the last one blocked)
   in.reference = {{0, 0, 0}, {0, 0, -0.5f}};  // the repeated end point costs 0.5 m more
   in.start_distance = 5.0;
@@ -114,8 +118,8 @@ TEST(VlnMetrics, FastdtwMatchesBothUpstreamImplementations) {
     differ += want[k]["cy"] != want[k]["py"];
   }
   EXPECT_GT(differ, 0);  // the tie order shows
-  EXPECT_EQ(dtwMethodOf("fastdtw"), DtwMethod::kFastdtw);
-  EXPECT_EQ(dtwMethodOf("fast"), std::nullopt);
+  EXPECT_EQ(core::enumFromName(kDtwMethodNames, "fastdtw"), DtwMethod::kFastdtw);
+  EXPECT_EQ(core::enumFromName(kDtwMethodNames, "fast"), std::nullopt);
 }
 
 TEST(VlnMetrics, DtwIsExact) {
@@ -157,7 +161,8 @@ TEST(VlnMetrics, MatchThePythonReferenceOnTheSharedEpisodes) {
       }
       for (const auto& p : in.path) in.distance_to_goal.push_back((goal - p).norm());
       in.stop_called = u(rng) < 0.7;
-      in.forward_steps = 10 + int(u(rng) * 40), in.collided_steps = int(u(rng) * 10);
+      in.forward_steps = 10 + int(u(rng) * 40);
+      in.collided_steps = int(u(rng) * 10);
       for (int k = 1; k < static_cast<int>(in.path.size()); k += 1 + int(u(rng) * 4))
         in.move_ends.push_back(k);
       in.move_ends.push_back(static_cast<int>(in.path.size()) - 1);

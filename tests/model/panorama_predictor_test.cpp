@@ -4,9 +4,12 @@
 #include <torch/torch.h>
 
 #include <algorithm>
+#include <chrono>
+#include <future>
 #include <random>
 #include <thread>
 
+#include "core/cpu_budget.h"
 #include "core/errors.h"
 #include "model/waypoint_model.h"
 
@@ -109,6 +112,23 @@ TEST(PanoramaPredictor, BatchSizeOutOfRangeIsRefused) {
   EXPECT_THROW(PanoramaPredictor(depthModel(), o), core::InputError);
   o.max_batch = -1;
   EXPECT_THROW(PanoramaPredictor(depthModel(), o), core::InputError);
+}
+
+TEST(PanoramaPredictor, ABatchWaitsForAllItsCoresInTheSharedBudget) {
+  core::CpuBudget cpu(2);
+  PanoramaPredictorOptions o;
+  o.threads = 2;
+  o.cpu_budget = &cpu;
+  const PanoramaPredictor predictor(depthModel(), o);
+  EXPECT_EQ(predictor.threads(), 2);
+  const auto input = randomDepth(9);
+  auto render = cpu.acquire(1);  // a worker's render holds one of the two cores
+  auto answer = std::async(std::launch::async, [&] { return predictor.predict({}, input); });
+  EXPECT_EQ(answer.wait_for(std::chrono::milliseconds(300)), std::future_status::timeout);
+  EXPECT_EQ(cpu.waiting(), 1);  // the service, for both cores
+  render = core::CpuBudget::Lease();
+  expectSame(answer.get(), direct(input));
+  EXPECT_EQ(cpu.freeCores(), 2);
 }
 
 TEST(PanoramaPredictor, SaysWhetherTheModelNeedsRgb) {

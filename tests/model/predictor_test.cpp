@@ -98,8 +98,9 @@ TEST(Predictor, WrongFeatureShapesAreClearErrors) {
 }
 
 TEST(Predictor, FusionNamesRoundTrip) {
-  for (const auto& name : fusionNames()) EXPECT_EQ(fusionName(*fusionFromName(name)), name);
-  EXPECT_FALSE(fusionFromName("concat").has_value());
+  for (const auto& name : core::enumNames(kFusionNames))
+    EXPECT_EQ(fusionName(*core::enumFromName(kFusionNames, name)), name);
+  EXPECT_FALSE(core::enumFromName(kFusionNames, "concat").has_value());
 }
 
 TEST(Predictor, ShapeMismatchedWeightsAreNamed) {

@@ -89,7 +89,8 @@ TEST(Episode, WriteReadRoundTripAndSubsets) {
 TEST(Episode, BadFilesNameTheFileAndTheEpisode) {
   smartway::testing::TempDir dir;
   std::vector<Episode> eps(2);
-  eps[0].id = "1", eps[1].id = "2";
+  eps[0].id = "1";
+  eps[1].id = "2";
   eps[0].scene_id = eps[1].scene_id = "s";
   writeEpisodes(eps, dir / "ok.json.gz", dir / "ok_gt.json.gz");
   // Truncated gzip.

@@ -45,7 +45,7 @@ RunnerConfig smallRunner() {
 }
 
 NavigatorConfig mllmConfig() {
-  auto c = NavigatorConfig::ofType("mllm");
+  auto c = NavigatorConfig::ofType(NavigatorType::kMllm);
   c.tagger.image_px = 32;
   return c;
 }

@@ -29,9 +29,12 @@ Observation fixedStep() {
   o.step = 1;
   o.instruction = "Walk past the sofa and stop at the fridge.";
   Candidate a;
-  a.bearing_rad = deg(-30), a.distance_m = 1.5, a.tags = {"sofa", "lamp"};
+  a.bearing_rad = deg(-30);
+  a.distance_m = 1.5;
+  a.tags = {"sofa", "lamp"};
   Candidate b;
-  b.bearing_rad = deg(90), b.distance_m = 2.25;
+  b.bearing_rad = deg(90);
+  b.distance_m = 2.25;
   o.candidates = {a, b};
   HistoryEntry h;
   o.history = {h};

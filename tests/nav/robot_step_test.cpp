@@ -91,7 +91,7 @@ TEST(RobotStep, TheShippedConfigResolves) {
   const auto c = RobotStepConfig::fromConfig(cfg.root());
   EXPECT_NO_THROW(cfg.checkAllKeysUsed());
   EXPECT_EQ(c.runner.rig.camera_height_m, 0.70);
-  EXPECT_EQ(c.navigator.tagger.type, "none");
+  EXPECT_EQ(c.navigator.tagger.type, TaggerType::kNone);
   EXPECT_EQ(c.llm.base_url, "https://api.openai.com/v1");
 }
 

@@ -3,7 +3,11 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include <chrono>
+#include <future>
+
 #include "core/config.h"
+#include "core/cpu_budget.h"
 #include "core/errors.h"
 #include "fixture.h"
 #include "model/panorama_predictor.h"
@@ -33,7 +37,7 @@ TEST(Runner, OracleOnGraphCandidatesReachesTheGoalAndRandomDoesWorse) {
   eval::VlnMetricsAccumulator oracle_acc, random_acc;
   for (const auto& e : w.episodes) {
     const auto scene = cache.get(e.scene_id);
-    auto oracle = makeNavigator(NavigatorConfig::ofType("oracle", 0));
+    auto oracle = makeNavigator(NavigatorConfig::ofType(NavigatorType::kOracle, 0));
     const auto r = runEpisode(e, *scene, nullptr, *oracle, graphConfig());
     oracle_acc.add(r.metrics);
     EXPECT_EQ(r.path.front(), *scene->navmesh->snap(e.start_position));
@@ -43,7 +47,7 @@ TEST(Runner, OracleOnGraphCandidatesReachesTheGoalAndRandomDoesWorse) {
     double tl = 0;
     for (size_t i = 1; i < r.path.size(); ++i) tl += (r.path[i] - r.path[i - 1]).norm();
     EXPECT_NEAR(r.metrics.tl, tl, 1e-4);  // float steps summed here, double in the metric
-    auto random = makeNavigator(NavigatorConfig::ofType("random", 3));
+    auto random = makeNavigator(NavigatorConfig::ofType(NavigatorType::kRandom, 3));
     random_acc.add(runEpisode(e, *scene, nullptr, *random, graphConfig()).metrics);
   }
   const auto oracle = oracle_acc.result(), random = random_acc.result();
@@ -62,7 +66,7 @@ TEST(Runner, PredictedCandidatesRunThePredictorOncePerStep) {
   RunnerConfig c;
   c.rig.rgb = {32, 32, 90};  // depth stays 256 x 256, as the DD-PPO encoder needs
   c.max_navigator_steps = 3;
-  auto oracle = makeNavigator(NavigatorConfig::ofType("oracle", 0));
+  auto oracle = makeNavigator(NavigatorConfig::ofType(NavigatorType::kOracle, 0));
   const model::PanoramaPredictor predictor(model);
   const auto r = runEpisode(e, *scene, &predictor, *oracle, c);
   ASSERT_FALSE(r.steps.empty());
@@ -92,7 +96,7 @@ TEST(Runner, RobotProtocolOnTheTurtlebotRigResizesForTheEncoders) {
   RunnerConfig c = RunnerConfig::fromConfig(root.root().section("vln"), root.root());
   EXPECT_EQ(c.success_radius, 2.0);  // the real-world threshold
   EXPECT_EQ(c.rig.camera_height_m, 0.70);
-  auto oracle = makeNavigator(NavigatorConfig::ofType("oracle", 0));
+  auto oracle = makeNavigator(NavigatorConfig::ofType(NavigatorType::kOracle, 0));
   const model::PanoramaPredictor predictor(model);
   const auto r =
       runEpisode(e, *scene, &predictor, *oracle, c);  // input_adapter resize, the default
@@ -145,7 +149,7 @@ TEST(Runner, ProtocolsJudgeSuccessTheirWay) {
   // An episode the oracle solves.
   const Episode* found = nullptr;
   for (const auto& ep : fixture::world().episodes) {
-    auto oracle = makeNavigator(NavigatorConfig::ofType("oracle", 0));
+    auto oracle = makeNavigator(NavigatorConfig::ofType(NavigatorType::kOracle, 0));
     if (!found && runEpisode(ep, *sceneOf(ep), nullptr, *oracle, graphConfig()).metrics.success)
       found = &ep;
   }
@@ -158,20 +162,24 @@ TEST(Runner, ProtocolsJudgeSuccessTheirWay) {
     const sim::NavMesh* nav = nullptr;
     core::Vec3 goal;
     void beginEpisode(const Episode& ep, const SceneAssets& s, double) override {
-      nav = s.navmesh.get(), goal = ep.goal;
+      nav = s.navmesh.get();
+      goal = ep.goal;
     }
     Decision decide(const Observation& o) override {
       int best = 0;
       double bd = 1e9;
       for (size_t i = 0; i < o.candidates.size(); ++i) {
         const double d = nav->geodesicDistance(*nav->snap(o.candidates[i].position), goal);
-        if (d < bd) bd = d, best = static_cast<int>(i);
+        if (d < bd) {
+          bd = d;
+          best = static_cast<int>(i);
+        }
       }
       return {Decision::Kind::kMove, best};
     }
   } walker;
   // The oracle's moves without its STOP: the walker chooses as the oracle does.
-  auto oracle = makeNavigator(NavigatorConfig::ofType("oracle", 0));
+  auto oracle = makeNavigator(NavigatorConfig::ofType(NavigatorType::kOracle, 0));
   const auto stopped = runEpisode(e, *scene, nullptr, *oracle, graphConfig());
   ASSERT_TRUE(stopped.stop_called && stopped.metrics.success);
   auto c = graphConfig();
@@ -195,7 +203,7 @@ TEST(Runner, UntrainedBaselinesGiveCandidatesFromThePanorama) {
     RunnerConfig c;
     c.candidates = source;
     c.max_navigator_steps = 2;
-    auto oracle = makeNavigator(NavigatorConfig::ofType("oracle", 0));
+    auto oracle = makeNavigator(NavigatorConfig::ofType(NavigatorType::kOracle, 0));
     const auto r = runEpisode(e, *scene, nullptr, *oracle, c);
     ASSERT_FALSE(r.steps.empty()) << candidateSourceName(source);
     EXPECT_EQ(r.steps[0].candidates.size(), 5u) << candidateSourceName(source);
@@ -203,11 +211,35 @@ TEST(Runner, UntrainedBaselinesGiveCandidatesFromThePanorama) {
   }
 }
 
+TEST(Runner, RendersWaitForTheirCoresInTheSharedBudgetAndChangeNothing) {
+  const auto& e = fixture::world().episodes.front();
+  const auto scene = sceneOf(e);
+  RunnerConfig c;
+  c.candidates = CandidateSource::kFreeSpace;
+  c.max_navigator_steps = 3;
+  auto oracle = makeNavigator(NavigatorConfig::ofType(NavigatorType::kOracle, 0));
+  const auto alone = runEpisode(e, *scene, nullptr, *oracle, c);
+  core::CpuBudget cpu(1);
+  c.cpu_budget = &cpu;
+  auto held = cpu.acquire(1);  // another worker's render
+  auto shared = std::async(std::launch::async, [&] {
+    auto navigator = makeNavigator(NavigatorConfig::ofType(NavigatorType::kOracle, 0));
+    return runEpisode(e, *scene, nullptr, *navigator, c);
+  });
+  EXPECT_EQ(shared.wait_for(std::chrono::milliseconds(300)), std::future_status::timeout);
+  EXPECT_EQ(cpu.waiting(), 1);
+  held = core::CpuBudget::Lease();
+  const auto r = shared.get();
+  ASSERT_EQ(r.path.size(), alone.path.size());
+  for (size_t i = 0; i < r.path.size(); ++i) EXPECT_EQ(r.path[i], alone.path[i]) << i;
+  EXPECT_EQ(cpu.freeCores(), 1);
+}
+
 TEST(Runner, StartOffTheNavmeshIsAnInputError) {
   auto e = fixture::world().episodes.front();
   const auto scene = sceneOf(e);
   e.start_position = {1000.f, 0.f, 1000.f};
-  auto oracle = makeNavigator(NavigatorConfig::ofType("oracle", 0));
+  auto oracle = makeNavigator(NavigatorConfig::ofType(NavigatorType::kOracle, 0));
   EXPECT_THROW(runEpisode(e, *scene, nullptr, *oracle, graphConfig()), core::InputError);
 }
 

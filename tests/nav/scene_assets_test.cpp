@@ -30,7 +30,7 @@ TEST(SceneAssets, ZUpSceneEpisodesLandInTheYUpFrame) {
   so.up_axis = sim::UpAxis::Z;
   SceneCache cache(so);
   const auto scene = cache.get(loaded.scene_id);
-  // The slab's top is at y = 0.146 in the Y-up world (engines.md): both points are on the floor.
+  // The slab's top is at y = 0.146 in the Y-up world (docs/engines.md): both points are on the floor.
   const auto start = scene->navmesh->snap(loaded.start_position),
              goal = scene->navmesh->snap(loaded.goal);
   ASSERT_TRUE(start && goal);

@@ -253,7 +253,8 @@ TEST(SmartwayPrompt, MatchesThePythonTranscriptionOnRandomSteps) {
     for (const char* key :
          {"options", "text", "image_places", "kind", "candidate", "history", "planning"})
       EXPECT_EQ(got[k][key], want[k][key]) << "step " << k << " " << key;
-    stops += got[k]["kind"] == "stop", reverses += got[k]["kind"] == "reverse";
+    stops += got[k]["kind"] == "stop";
+    reverses += got[k]["kind"] == "reverse";
     index0 += want[k]["index0"].get<bool>();
   }
   EXPECT_GT(stops, 5);  // every branch is exercised

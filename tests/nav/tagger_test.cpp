@@ -38,7 +38,7 @@ TEST(Tagger, SemanticTagsAreObjectsLargestFirstWithoutStructure) {
                core::InputError);  // a robot has no semantic render
   EXPECT_TRUE(makeTagger([] {
                 TaggerConfig n;
-                n.type = "none";
+                n.type = TaggerType::kNone;
                 return n;
               }())
                   ->tags({scene.get(), {}, 90, nullptr})
@@ -68,7 +68,8 @@ void exportTaggingModel(const std::filesystem::path& pt, const std::filesystem::
 
 TaggerConfig torchscriptConfig(const smartway::testing::TempDir& dir) {
   TaggerConfig c;
-  c.type = "torchscript", c.model = (dir / "tagger.pt").string(),
+  c.type = TaggerType::kTorchscript;
+  c.model = (dir / "tagger.pt").string();
   c.labels = (dir / "labels.txt").string();
   c.input_px = 32;
   return c;
@@ -80,8 +81,12 @@ TEST(Tagger, TorchScriptModelTagsTheCandidateImage) {
   const auto tagger = makeTagger(torchscriptConfig(dir));
   EXPECT_TRUE(tagger->needsImage());
   core::ImageU8 red(40, 30, 3, 0), green(40, 30, 3, 0);
-  for (int y = 0; y < 30; ++y)
-    for (int x = 0; x < 40; ++x) red.at(x, y, 0) = 230, green.at(x, y, 1) = 230;
+  for (int y = 0; y < 30; ++y) {
+    for (int x = 0; x < 40; ++x) {
+      red.at(x, y, 0) = 230;
+      green.at(x, y, 1) = 230;
+    }
+  }
   EXPECT_EQ(tagger->tags({nullptr, {}, 90, &red}), std::vector<std::string>{"red thing"});
   EXPECT_EQ(tagger->tags({nullptr, {}, 90, &green}), std::vector<std::string>{"green thing"});
   EXPECT_THROW(tagger->tags({nullptr, {}, 90, nullptr}), core::InputError);

@@ -15,7 +15,7 @@ namespace smartway::nav {
 namespace {
 namespace fs = std::filesystem;
 
-VlnEvalConfig config(const std::string& navigator = "oracle") {
+VlnEvalConfig config(NavigatorType navigator = NavigatorType::kOracle) {
   const auto& w = fixture::world();
   VlnEvalConfig c;
   c.episodes_file = w.dir / "val.json.gz";
@@ -61,7 +61,7 @@ TEST(VlnEvaluation, WritesEpisodesMetricsAndTheTable) {
 
 TEST(VlnEvaluation, TwoWorkersAndAResumedRunGiveTheSameMetrics) {
   smartway::testing::TempDir dir;
-  auto c = config("random");
+  auto c = config(NavigatorType::kRandom);
   runVlnEvaluation(c, dir / "one");
   c.workers = 2;
   runVlnEvaluation(c, dir / "two");
@@ -89,7 +89,7 @@ TEST(VlnEvaluation, TwoWorkersAndAResumedRunGiveTheSameMetrics) {
 // Valid JSON, wrong type: an InputError naming the file and line, before any episode runs.
 TEST(VlnEvaluation, AWrongTypedRecordInEpisodesJsonlNamesItsFileAndLine) {
   smartway::testing::TempDir dir;
-  auto c = config("random");
+  auto c = config(NavigatorType::kRandom);
   c.subset.limit = 2;
   runVlnEvaluation(c, dir / "run");
   const fs::path jsonl = dir / "run/episodes.jsonl";
@@ -181,10 +181,10 @@ TEST(VlnEvaluation, ShippedConfigsResolve) {
             std::string::npos);  // the robot-matched predictor
   EXPECT_EQ(VlnEvalConfig::fromConfig(core::Config::fromFile("configs/vln/robot_mllm.yaml").root())
                 .navigator.type,
-            "mllm");
+            NavigatorType::kMllm);
   const auto mllm =
       VlnEvalConfig::fromConfig(core::Config::fromFile("configs/vln/mllm.yaml").root());
-  EXPECT_EQ(mllm.navigator.type, "mllm");
+  EXPECT_EQ(mllm.navigator.type, NavigatorType::kMllm);
   EXPECT_EQ(mllm.llm.model, "gpt-4o-2024-08-06");
   EXPECT_EQ(mllm.llm.api_key_env, "OPENAI_API_KEY");
   const auto local =
@@ -193,7 +193,9 @@ TEST(VlnEvaluation, ShippedConfigsResolve) {
   EXPECT_EQ(local.llm.api_key_env, "");
   EXPECT_FALSE(local.llm.structured_output);
   eval::VlnMetrics m;
-  m.sr = 40, m.ne = 2.5, m.num_episodes = 25;
+  m.sr = 40;
+  m.ne = 2.5;
+  m.num_episodes = 25;
   EXPECT_EQ(vlnTable({{"landmark", m}}, Protocol::kRobot),
             "| method | SR | NE | episodes |\n| --- | --- | --- | --- |\n"
             "| landmark | 40.0 | 2.50 | 25 |\n");

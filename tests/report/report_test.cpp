@@ -36,16 +36,17 @@ struct DemoRun {
     c.subset.limit = 3;
     c.vis_episodes = 3;
     c.vis_panorama_px = 32;
-    c.navigator.type = "oracle";
+    c.navigator.type = nav::NavigatorType::kOracle;
     nav::runVlnEvaluation(c, dir / "vln" / "oracle_graph");
     smartway::testing::LlmTestServer server({smartway::testing::chatReply("Action: A", 700, 20)});
-    c.navigator = nav::NavigatorConfig::ofType("mllm");
+    c.navigator = nav::NavigatorConfig::ofType(nav::NavigatorType::kMllm);
     c.navigator.tagger.image_px = 32;
     c.llm.base_url = server.baseUrl();
     c.llm.api_key_env = "";
     c.llm.cache = llm::CacheMode::kOff;
     nav::runVlnEvaluation(c, dir / "vln" / "mllm_graph");
-    c.navigator = nav::NavigatorConfig::ofType("oracle");  // a robot-protocol run: Table IV
+    c.navigator = nav::NavigatorConfig::ofType(
+        nav::NavigatorType::kOracle);  // a robot-protocol run: Table IV
     c.runner.protocol = nav::Protocol::kRobot;
     c.runner.success_radius = 2.0;
     c.vis_episodes = 0;

@@ -244,7 +244,8 @@ TEST(NavMesh, ConcurrentQueriesMatchSerialResults) {
     std::mt19937_64 r(9);
     for (auto& p : b) p = nav.randomPoint(r);
   });
-  t1.join(), t2.join();
+  t1.join();
+  t2.join();
   for (size_t i = 0; i < a.size(); ++i) EXPECT_EQ((a[i] - b[i]).norm(), 0.f);
 }
 

@@ -129,8 +129,10 @@ TEST(Evaluation, BothProtocolsMatchThePythonReferencePerSampleAndAveraged) {
       EXPECT_NEAR(got.pred_distance, want.at("pred_distance").get<double>(), 1e-6) << where;
       acc.add(got);
       wayscore += want.at("wayscore").get<double>();
-      if (want.at("has_distances").get<bool>())
-        chamfer += want.at("chamfer").get<double>(), ++distance_samples;
+      if (want.at("has_distances").get<bool>()) {
+        chamfer += want.at("chamfer").get<double>();
+        ++distance_samples;
+      }
     }
     const auto m = acc.result();
     EXPECT_NEAR(m.wayscore, wayscore / samples.size(), 1e-6);  // the mean over samples

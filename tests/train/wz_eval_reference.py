@@ -7,7 +7,7 @@ IN:  {"samples": [{"logits": [1440], "target": [1440], "obstacle": [1440], "occu
                    "source": [x, y, z], "yaw": h, "neighbours": [[x, y, z], ...]}, ...]}
 OUT: {"cwp_compat": [per-sample metrics], "default": [...]}, each with candidates, open,
      open_occ, wayscore, delta, has_distances, chamfer, hausdorff, pred_distance.
-Written from reference.md sections 1, 3 and 6, independently of the C++ code.
+Written from docs/reference.md sections 1, 3 and 6, independently of the C++ code.
 """
 import json
 import math
