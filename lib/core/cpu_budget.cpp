@@ -13,8 +13,8 @@ CpuBudget::CpuBudget(int cores) : cores_(cores), free_(cores) {
 }
 
 bool CpuBudget::isNext(uint64_t ticket) const {
-  const auto first = std::min_element(
-      waiting_.begin(), waiting_.end(), [](const Request& a, const Request& b) {
+  const auto first =
+      std::min_element(waiting_.begin(), waiting_.end(), [](const Request& a, const Request& b) {
         return a.priority != b.priority ? a.priority > b.priority : a.ticket < b.ticket;
       });
   return first != waiting_.end() && first->ticket == ticket;

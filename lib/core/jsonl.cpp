@@ -21,8 +21,8 @@ void readJsonl(const fs::path& path, const std::string& what,
   const auto last_newline = text.rfind('\n');
   const size_t whole = last_newline == std::string::npos ? 0 : last_newline + 1;
   if (whole != text.size()) {
-    spdlog::warn("{}: dropping a torn last line ({} bytes) from an interrupted run",
-                 path.string(), text.size() - whole);
+    spdlog::warn("{}: dropping a torn last line ({} bytes) from an interrupted run", path.string(),
+                 text.size() - whole);
     if (tail == TornTail::kTruncate) fs::resize_file(path, whole);
     text.resize(whole);
   }

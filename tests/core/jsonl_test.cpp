@@ -69,7 +69,8 @@ TEST(Jsonl, ConcurrentAppendsKeepEveryLineWhole) {
     std::vector<std::thread> threads;
     for (int t = 0; t < 4; ++t)
       threads.emplace_back([&, t] {
-        for (int i = 0; i < 25; ++i) out.append({{"t", t}, {"i", i}, {"pad", std::string(300, 'x')}});
+        for (int i = 0; i < 25; ++i)
+          out.append({{"t", t}, {"i", i}, {"pad", std::string(300, 'x')}});
       });
     for (auto& t : threads) t.join();
   }
