@@ -56,13 +56,15 @@ struct PredictionTiming;
 
 namespace smartway::nav {
 
-/// Priorities of a step's compute in RunnerConfig::cpu_budget (ours, issue 24). Candidate
-/// images go first: they bring a worker to its navigator call, so workers leave for the LLM
-/// early and their waits overlap the other workers' compute. Panorama renders (one core each)
-/// go before the predictor's batch (every core): the batch then holds every panorama rendered
-/// meanwhile, and a core never idles while a one-core render waits behind an all-core batch.
-constexpr int kWaypointsPriority = 0;
-constexpr int kPanoramaPriority = 1;
+/// Priorities of a step's compute in RunnerConfig::cpu_budget (ours, issue 24): the work that
+/// brings a worker to its navigator call goes first (candidate images, then the predictor's
+/// batch, then a new step's panorama). Workers then leave for the LLM one or two at a time and
+/// their waits overlap the other workers' compute; batches stay small. Panoramas first instead
+/// gathered every worker into one big batch, released them together into the LLM wait (a convoy:
+/// the cores idle while all wait) and ran DINOv2 on up to 96 views at once, which costs twice the
+/// CPU per view here (bench_nav: 43 % and 44 % of the bound at 8 workers, against 99 %).
+constexpr int kPanoramaPriority = 0;
+constexpr int kWaypointsPriority = 1;
 constexpr int kCandidateImagesPriority = 2;
 
 enum class Protocol { kVlnce, kOpenNav, kRobot, kSmartway };
