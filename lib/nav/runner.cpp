@@ -276,9 +276,9 @@ void attachImagesAndTags(const SceneAssets& scene, const RunnerConfig& config,
   auto t = Clock::now();
   const bool renders_images =
       images == CandidateImages::kFacing || (tagger && tagger->needsImage());
-  const auto cores = renders_images || tagger
-                         ? renderCores(config, scene, kCandidateImagesPriority)
-                         : core::CpuBudget::Lease();  // the navigator's wait holds no core
+  // Held until this returns: the navigator's wait that follows holds no core.
+  const auto cores = renders_images || tagger ? renderCores(config, scene, kCandidateImagesPriority)
+                                              : core::CpuBudget::Lease();
   if (images == CandidateImages::kNearestView) {
     for (auto& cand : rec.candidates)
       cand.image = views.at(static_cast<size_t>(nearestView(cand.bearing_rad, view_count)));

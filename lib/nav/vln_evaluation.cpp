@@ -1,13 +1,10 @@
 #include "nav/vln_evaluation.h"
 
 #include <spdlog/spdlog.h>
-#include <unistd.h>
 
 #include <atomic>
 #include <cctype>
-#include <cerrno>
 #include <cstdio>
-#include <cstring>
 #include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -18,7 +15,6 @@
 #include "core/cpu_budget.h"
 #include "core/config.h"
 #include "core/errors.h"
-#include "core/fault.h"
 #include "core/json_io.h"
 #include "core/jsonl.h"
 #include "core/progress.h"
@@ -284,13 +280,11 @@ void summarize(const std::vector<Episode>& episodes,
   summary.metrics = acc.result();
 }
 
-// The workers' shared state: the queue of episodes, the records, the first fatal error.
+// The workers' shared state: the queue of episodes and the first fatal error.
 struct EpisodeQueue {
   std::vector<const Episode*> todo;
   std::atomic<size_t> next{0};
-  std::mutex mutex;  // guards done, summary.ran_now and fatal
-  std::map<std::string, nlohmann::json>& done;
-  VlnEvalSummary& summary;
+  std::mutex mutex;  // guards fatal, and the run's records and ran_now (runVlnEvaluation)
   std::exception_ptr fatal;
 
   // Stops every worker after its current episode, keeping the first error.
@@ -352,7 +346,7 @@ VlnEvalSummary runVlnEvaluation(const VlnEvalConfig& c, const fs::path& out_dir)
   const fs::path jsonl = out_dir / "episodes.jsonl";
   auto done = readDone(jsonl);
   VlnEvalSummary summary;
-  EpisodeQueue queue{episodesToRun(episodes, done, summary), {}, {}, done, summary, {}};
+  EpisodeQueue queue{episodesToRun(episodes, done, summary), {}, {}, {}};
   if (c.navigator.type == NavigatorType::kLandmark)
     spdlog::info(
         "eval_vln: navigator landmark (the offline text heuristic; no MLLM is configured)");
