@@ -6,7 +6,7 @@
 
 #include "core/errors.h"
 #include "core/run.h"
-#include "nav/vln_evaluation.h"
+#include "runs/vln_evaluation.h"
 
 using namespace smartway;
 
@@ -22,10 +22,10 @@ int main(int argc, char** argv) {
       nullptr,
       [&](core::Run& run) {
         if (!run.hasOutDir()) throw core::InputError("eval_vln needs --out DIR");
-        const auto config = nav::VlnEvalConfig::fromConfig(run.root());
+        const auto config = runs::VlnEvalConfig::fromConfig(run.root());
         run.finishConfig();
-        const auto summary = nav::runVlnEvaluation(config, run.outDir());
-        std::cout << nav::vlnTable(
+        const auto summary = runs::runVlnEvaluation(config, run.outDir());
+        std::cout << runs::vlnTable(
             {{nav::navigatorTypeName(config.navigator.type), summary.metrics}},
             config.runner.protocol);
         if (summary.num_failed)

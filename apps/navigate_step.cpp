@@ -1,4 +1,4 @@
-// navigate_step: one SmartWay step on a robot's captured panorama (nav/robot_step.h).
+// navigate_step: one SmartWay step on a robot's captured panorama (runs/robot_step.h).
 //   navigate_step --config configs/robot/navigate_step.yaml --images DIR --instruction TEXT --state F
 // prints the action as one JSON line, {"action": "move", "bearing_deg": ..., "distance_m": ...,
 // "rotate_angle_rad": ...}, "backtrack" (the same fields) or "stop", and updates the state file.
@@ -8,7 +8,7 @@
 
 #include "core/errors.h"
 #include "core/run.h"
-#include "nav/robot_step.h"
+#include "runs/robot_step.h"
 
 using namespace smartway;
 
@@ -30,9 +30,9 @@ int main(int argc, char** argv) {
         cli.add_option("--trace", trace, "Folder for the step's prompt/reply trace");
       },
       [&](core::Run& run) {
-        const auto config = nav::RobotStepConfig::fromConfig(run.root());
+        const auto config = runs::RobotStepConfig::fromConfig(run.root());
         run.finishConfig();
-        const auto action = nav::navigateStep(config, images, instruction, state, trace);
+        const auto action = runs::navigateStep(config, images, instruction, state, trace);
         std::cout << action.toJson() << std::endl;
         return 0;
       });

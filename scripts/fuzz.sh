@@ -32,12 +32,12 @@ command -v clang++ >/dev/null || { echo "fuzz: clang++ is missing (apt-get insta
 
 CORE="lib/core/atomic_file.cpp lib/core/fault.cpp"
 declare -A SOURCES=(
-  [reply_parser]="lib/nav/reply_parser.cpp"
+  [reply_parser]="lib/mllm/reply_parser.cpp"
   [chat_response]="lib/llm/chat.cpp lib/core/base64.cpp"
   [config]="lib/core/config.cpp $CORE"
   [episodes]="lib/nav/episode.cpp lib/core/json_io.cpp $CORE"
   [nav_graph]="lib/data/nav_graph_io.cpp lib/core/json_io.cpp $CORE"
-  [robot_state]="lib/nav/robot_state.cpp lib/core/json_io.cpp $CORE"
+  [robot_state]="lib/runs/robot_state.cpp lib/core/json_io.cpp $CORE"
   [waypoint_reader]="lib/data/waypoint_store.cpp lib/data/hdf5_util.cpp lib/core/camera_rig.cpp lib/core/config.cpp $CORE"
   [checkpoint]="lib/model/checkpoint_file.cpp lib/model/weights.cpp lib/model/torch_archive.cpp $CORE"
   [navmesh]="lib/sim/navmesh.cpp lib/sim/scene.cpp lib/core/image.cpp lib/core/json_io.cpp lib/core/config.cpp $CORE"

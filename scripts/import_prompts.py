@@ -8,7 +8,7 @@ The project ships configs/prompts/smartway/ in its own words (same eight blocks,
 same rules). With a checkout of sxyxs/SmartWay-Code (97af4df), this script reads
 vlnce_baselines/GPT/one_stage_prompt_manager.py and vlnce_baselines/GPT/api.py with Python's
 `ast` (nothing of them is run) and writes system.txt, step.txt and phrases.txt in the layout
-nav/smartway_prompt.h reads, so the requests carry the authors' text byte for byte.
+mllm/smartway_prompt.h reads, so the requests carry the authors' text byte for byte.
 Exit 2 when a file or an expected string is missing (a different upstream revision).
 """
 import ast

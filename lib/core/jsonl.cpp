@@ -38,6 +38,9 @@ void readJsonl(const fs::path& path, const std::string& what,
     } catch (const nlohmann::json::exception& e) {
       throw InputError(path.string() + " line " + std::to_string(line_number) + " is not " + what +
                        ": " + e.what());
+    } catch (const InputError& e) {  // a record type's own check (a point that is not [x, y, z])
+      throw InputError(path.string() + " line " + std::to_string(line_number) + " is not " + what +
+                       ": " + e.what());
     }
   }
 }

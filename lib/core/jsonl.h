@@ -27,8 +27,8 @@ enum class TornTail {
 };
 
 /// Calls `record(value, line_number)` for every line of `path` (none for a missing file).
-/// `what` names a record in messages ("an episode record"). A json exception `record` throws
-/// becomes an InputError "<path> line <n> is not <what>: ...".
+/// `what` names a record in messages ("an episode record"). A json exception or InputError that
+/// `record` throws becomes an InputError "<path> line <n> is not <what>: ...".
 void readJsonl(const std::filesystem::path& path, const std::string& what,
                const std::function<void(const nlohmann::json& value, int line)>& record,
                TornTail tail = TornTail::kSkip);

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "core/stopwatch.h"
+
 namespace smartway::core {
 
 std::string formatDuration(double seconds) {
@@ -31,13 +33,13 @@ Progress::~Progress() {
 }
 
 double Progress::rate() const {
-  const double elapsed = std::chrono::duration<double>(Clock::now() - start_).count();
+  const double elapsed = secondsSince(start_);
   return elapsed > 0 ? done_ / elapsed : 0.0;
 }
 
 std::string Progress::line() const {
   const double r = rate();
-  const double elapsed = std::chrono::duration<double>(Clock::now() - start_).count();
+  const double elapsed = secondsSince(start_);
   char buf[256];
   if (total_ > 0) {
     const double eta = r > 0 ? (total_ - done_) / r : NAN;

@@ -11,6 +11,7 @@
 #include "core/errors.h"
 #include "core/hash.h"
 #include "core/progress.h"
+#include "core/stopwatch.h"
 #include "data/visualize.h"
 #include "data/waypoint_store.h"
 #include "sim/glb_writer.h"
@@ -78,10 +79,9 @@ uint64_t hashId(const std::string& s) { return core::Fnv1a64().add(s).value(); }
 
 }  // namespace
 
-DatasetStats buildWaypointDataset(const DatasetConfig& config, const fs::path& out_dir,
-                                  int threads) {
-  const auto start = std::chrono::steady_clock::now();
-  DatasetStats stats;
+namespace {
+
+std::vector<SceneJob> sceneJobs(const DatasetConfig& config) {
   std::vector<SceneJob> jobs;
   for (const auto& p : config.procedural)
     for (int i = 0; i < p.count; ++i)
@@ -93,103 +93,125 @@ DatasetStats buildWaypointDataset(const DatasetConfig& config, const fs::path& o
   }
   if (jobs.empty())
     throw core::InputError("no scenes: set procedural.<split>.count or list scenes");
-  const std::string targets_json =
-      nlohmann::json{{"cwp_compat", config.targets.cwp_compat},
-                     {"peak", config.targets.peak},
-                     {"min_masked_peak", config.targets.min_masked_peak},
-                     {"occupancy_min_height_m", config.targets.occupancy_min_height_m},
-                     {"occupancy_max_height_m", config.targets.occupancy_max_height_m}}
-          .dump();
-  const sim::HouseGenerator generator(config.house);
-  int vis_written = 0;
-  core::Progress progress("build_waypoint_data", static_cast<int64_t>(jobs.size()), "scene", 5.0);
-  for (const auto& job : jobs) {
-    const fs::path shard = out_dir / "shards" / job.split / (job.name + ".h5");
-    const fs::path seen_shard = out_dir / "shards" / "val_seen" / (job.name + ".h5");
-    if (fs::exists(shard) && (job.split != "train" || fs::exists(seen_shard))) {
-      ++stats.scenes_skipped;
-      progress.advance();
-      continue;
-    }
-    // Scene, navmesh, graph.
-    sim::Scene scene;
-    std::optional<sim::NavMesh> navmesh;
-    const fs::path scene_dir = out_dir / "scenes";
-    if (job.procedural) {
-      const sim::House house = generator.generate(job.seed, job.name);
-      scene = house.scene;
-      navmesh.emplace(sim::NavMesh::build(scene, config.navmesh));
-      sim::writeHouseFiles(scene_dir, house, *navmesh);
-    } else {
-      scene = sim::loadScene(job.source.path, {job.source.up_axis, 1.0});
-      navmesh.emplace(sim::NavMesh::build(scene, config.navmesh));
-    }
-    std::mt19937_64 rng(config.seed * 1000003ull + hashId(job.name));
-    NavGraph graph;
-    if (!job.procedural && !job.source.graph.empty()) {
-      auto graphs = readNavGraphs(job.source.graph);
-      auto it = graphs.find(job.name);
-      if (it == graphs.end())
-        throw core::InputError("graph " + job.source.graph + " has no scan '" + job.name + "'");
-      graph = it->second;
-    } else {
-      graph = buildNavGraph(*navmesh, job.name, config.graph, rng);
-    }
-    writeNavGraphs(out_dir / "graphs" / (job.name + ".json"), {graph});
+  return jobs;
+}
 
-    const sim::Renderer renderer(scene, {threads});
-    WaypointWriter writer(shard, config.camera, targets_json);
-    std::optional<WaypointWriter> seen;
-    if (job.split == "train") seen.emplace(seen_shard, config.camera, targets_json);
-    const auto adjacency = graph.adjacency();
-    std::uniform_real_distribution<double> yaw_dist(0.0, 2 * core::kPi);
-    for (int node = 0; node < graph.nodeCount(); ++node) {
-      ++stats.viewpoints;
-      const Vec3 source = graph.positions[node];
-      const double yaw = yaw_dist(rng);
-      std::vector<Vec3> neighbours;
-      for (int n : adjacency[node]) neighbours.push_back(graph.positions[n]);
-      WaypointSample sample;
-      sample.target = groundTruthHeatmap(source, yaw, neighbours, config.targets);
-      if (*std::max_element(sample.target.begin(), sample.target.end()) <= 0.f) {
-        ++stats.dropped_no_target;
-        continue;
-      }
-      sample.obstacle = obstacleMapFromReach(probeReach(*navmesh, source, yaw));
-      if (!applyObstacleFirst(sample.target, sample.obstacle, config.targets)) {
-        ++stats.dropped_low_peak;
-        continue;
-      }
-      auto pano = renderer.renderPanorama(source, yaw, config.camera);
-      sample.occupancy =
-          occupancyFromDistances(obstacleDistances(pano.depth, config.camera, config.targets));
-      for (auto& d : pano.depth) sim::encodeDepth(d, config.camera.depth);
-      sample.rgb = std::move(pano.rgb);
-      sample.depth = std::move(pano.depth);
-      sample.scene_id = job.name;
-      sample.viewpoint_id = graph.ids[node];
-      sample.position = source;
-      sample.yaw = static_cast<float>(yaw);
-      sample.neighbours = std::move(neighbours);
-      if (vis_written < config.vis_samples) {
-        core::writePng(out_dir / "vis" / (sample.viewpoint_id + ".png"), sampleOverview(sample));
-        ++vis_written;
-      }
-      const bool to_seen =
-          seen && (hashId(sample.viewpoint_id) % 10000) < config.val_seen_fraction * 10000;
-      (to_seen ? *seen : writer).append(sample);
-      ++stats.kept;
-    }
-    writer.commit();
-    if (seen) seen->commit();
-    ++stats.scenes;
-    spdlog::info("{} ({}): {} viewpoints, {} edges, {} samples", job.name, job.split,
-                 graph.nodeCount(), graph.edges.size(), writer.size() + (seen ? seen->size() : 0));
-    progress.advance();
+// The target settings every shard records (a reader can tell how its targets were made).
+std::string targetsJson(const TargetConfig& targets) {
+  return nlohmann::json{{"cwp_compat", targets.cwp_compat},
+                        {"peak", targets.peak},
+                        {"min_masked_peak", targets.min_masked_peak},
+                        {"occupancy_min_height_m", targets.occupancy_min_height_m},
+                        {"occupancy_max_height_m", targets.occupancy_max_height_m}}
+      .dump();
+}
+
+// One scene's walkable world: its mesh, navmesh and navigation graph (a procedural house's
+// files are written beside the dataset).
+struct SceneWorld {
+  sim::Scene scene;
+  std::optional<sim::NavMesh> navmesh;
+  NavGraph graph;
+};
+SceneWorld loadSceneWorld(const SceneJob& job, const DatasetConfig& config,
+                          const sim::HouseGenerator& generator, const fs::path& out_dir,
+                          std::mt19937_64& rng) {
+  SceneWorld w;
+  if (job.procedural) {
+    const sim::House house = generator.generate(job.seed, job.name);
+    w.scene = house.scene;
+    w.navmesh.emplace(sim::NavMesh::build(w.scene, config.navmesh));
+    sim::writeHouseFiles(out_dir / "scenes", house, *w.navmesh);
+  } else {
+    w.scene = sim::loadScene(job.source.path, {job.source.up_axis, 1.0});
+    w.navmesh.emplace(sim::NavMesh::build(w.scene, config.navmesh));
   }
-  progress.finish();
+  if (!job.procedural && !job.source.graph.empty()) {
+    auto graphs = readNavGraphs(job.source.graph);
+    auto it = graphs.find(job.name);
+    if (it == graphs.end())
+      throw core::InputError("graph " + job.source.graph + " has no scan '" + job.name + "'");
+    w.graph = it->second;
+  } else {
+    w.graph = buildNavGraph(*w.navmesh, job.name, config.graph, rng);
+  }
+  writeNavGraphs(out_dir / "graphs" / (job.name + ".json"), {w.graph});
+  return w;
+}
 
-  // Merge the shards of each split into DIR/<split>.h5.
+// The sample of a viewpoint seen at `yaw`, or nullopt (counted in `stats`) when its target has
+// no peak left.
+std::optional<WaypointSample> viewpointSample(const SceneWorld& w, const sim::Renderer& renderer,
+                                              int node, double yaw,
+                                              const std::vector<std::vector<int>>& adjacency,
+                                              const DatasetConfig& config, DatasetStats& stats) {
+  const Vec3 source = w.graph.positions[node];
+  std::vector<Vec3> neighbours;
+  for (int n : adjacency[node]) neighbours.push_back(w.graph.positions[n]);
+  WaypointSample sample;
+  sample.target = groundTruthHeatmap(source, yaw, neighbours, config.targets);
+  if (*std::max_element(sample.target.begin(), sample.target.end()) <= 0.f) {
+    ++stats.dropped_no_target;
+    return std::nullopt;
+  }
+  sample.obstacle = obstacleMapFromReach(probeReach(*w.navmesh, source, yaw));
+  if (!applyObstacleFirst(sample.target, sample.obstacle, config.targets)) {
+    ++stats.dropped_low_peak;
+    return std::nullopt;
+  }
+  auto pano = renderer.renderPanorama(source, yaw, config.camera);
+  sample.occupancy =
+      occupancyFromDistances(obstacleDistances(pano.depth, config.camera, config.targets));
+  for (auto& d : pano.depth) sim::encodeDepth(d, config.camera.depth);
+  sample.rgb = std::move(pano.rgb);
+  sample.depth = std::move(pano.depth);
+  sample.viewpoint_id = w.graph.ids[node];
+  sample.position = source;
+  sample.yaw = static_cast<float>(yaw);
+  sample.neighbours = std::move(neighbours);
+  return sample;
+}
+
+// One scene's samples into its shard (train: its val_seen share into a val_seen shard).
+void buildSceneShard(const SceneJob& job, const DatasetConfig& config, const fs::path& out_dir,
+                     int threads, const sim::HouseGenerator& generator,
+                     const std::string& targets_json, DatasetStats& stats, int& vis_written) {
+  std::mt19937_64 rng(config.seed * 1000003ull + hashId(job.name));
+  const SceneWorld w = loadSceneWorld(job, config, generator, out_dir, rng);
+  const sim::Renderer renderer(w.scene, {threads});
+  WaypointWriter writer(out_dir / "shards" / job.split / (job.name + ".h5"), config.camera,
+                        targets_json);
+  std::optional<WaypointWriter> seen;
+  if (job.split == "train")
+    seen.emplace(out_dir / "shards" / "val_seen" / (job.name + ".h5"), config.camera, targets_json);
+  const auto adjacency = w.graph.adjacency();
+  std::uniform_real_distribution<double> yaw_dist(0.0, 2 * core::kPi);
+  for (int node = 0; node < w.graph.nodeCount(); ++node) {
+    ++stats.viewpoints;
+    const double yaw = yaw_dist(rng);
+    auto sample = viewpointSample(w, renderer, node, yaw, adjacency, config, stats);
+    if (!sample) continue;
+    sample->scene_id = job.name;
+    if (vis_written < config.vis_samples) {
+      core::writePng(out_dir / "vis" / (sample->viewpoint_id + ".png"), sampleOverview(*sample));
+      ++vis_written;
+    }
+    const bool to_seen =
+        seen && (hashId(sample->viewpoint_id) % 10000) < config.val_seen_fraction * 10000;
+    (to_seen ? *seen : writer).append(*sample);
+    ++stats.kept;
+  }
+  writer.commit();
+  if (seen) seen->commit();
+  ++stats.scenes;
+  spdlog::info("{} ({}): {} viewpoints, {} edges, {} samples", job.name, job.split,
+               w.graph.nodeCount(), w.graph.edges.size(),
+               writer.size() + (seen ? seen->size() : 0));
+}
+
+// Merges the shards of each split into DIR/<split>.h5.
+void mergeShards(const std::vector<SceneJob>& jobs, const DatasetConfig& config,
+                 const fs::path& out_dir, const std::string& targets_json, DatasetStats& stats) {
   for (const auto& split : splitNames()) {
     std::vector<fs::path> shards;
     for (const auto& job : jobs) {
@@ -216,6 +238,11 @@ DatasetStats buildWaypointDataset(const DatasetConfig& config, const fs::path& o
         merged.size() ? static_cast<double>(waypoints) / merged.size() : 0.0;
     merged.commit();
   }
+}
+
+// The graphs' size and mean degree over every scene.
+void addGraphStats(const std::vector<SceneJob>& jobs, const fs::path& out_dir,
+                   DatasetStats& stats) {
   for (const auto& job : jobs) {
     const fs::path p = out_dir / "graphs" / (job.name + ".json");
     if (!fs::exists(p)) continue;
@@ -227,7 +254,33 @@ DatasetStats buildWaypointDataset(const DatasetConfig& config, const fs::path& o
   stats.graph_mean_degree =
       stats.graph_viewpoints ? 2.0 * static_cast<double>(stats.graph_edges) / stats.graph_viewpoints
                              : 0.0;
-  stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+}  // namespace
+
+DatasetStats buildWaypointDataset(const DatasetConfig& config, const fs::path& out_dir,
+                                  int threads) {
+  const auto start = core::SteadyClock::now();
+  DatasetStats stats;
+  const std::vector<SceneJob> jobs = sceneJobs(config);
+  const std::string targets_json = targetsJson(config.targets);
+  const sim::HouseGenerator generator(config.house);
+  int vis_written = 0;
+  core::Progress progress("build_waypoint_data", static_cast<int64_t>(jobs.size()), "scene", 5.0);
+  for (const auto& job : jobs) {
+    const fs::path shard = out_dir / "shards" / job.split / (job.name + ".h5");
+    const fs::path seen_shard = out_dir / "shards" / "val_seen" / (job.name + ".h5");
+    if (fs::exists(shard) && (job.split != "train" || fs::exists(seen_shard))) {
+      ++stats.scenes_skipped;  // built before a kill: resume after it
+    } else {
+      buildSceneShard(job, config, out_dir, threads, generator, targets_json, stats, vis_written);
+    }
+    progress.advance();
+  }
+  progress.finish();
+  mergeShards(jobs, config, out_dir, targets_json, stats);
+  addGraphStats(jobs, out_dir, stats);
+  stats.seconds = core::secondsSince(start);
   return stats;
 }
 

@@ -44,6 +44,19 @@ inline const char* dtwMethodName(DtwMethod method) {
   return core::enumName(kDtwMethodNames, method);
 }
 
+/// The rule families of a VLN run (`vln.protocol`; nav/runner.h states every rule and its
+/// upstream line): VLN-CE's measures, ours after Open-Nav, the robot runs, SmartWay-Code's loop.
+enum class Protocol { kVlnce, kOpenNav, kRobot, kSmartway };
+inline constexpr core::EnumName<Protocol> kProtocolNames[] = {
+    {Protocol::kVlnce, "vlnce"},
+    {Protocol::kOpenNav, "opennav"},
+    {Protocol::kRobot, "robot"},
+    {Protocol::kSmartway, "smartway"},
+};
+inline const char* protocolName(Protocol protocol) {
+  return core::enumName(kProtocolNames, protocol);
+}
+
 /// How one protocol family turns a path into metrics.
 struct MetricRules {
   bool success_needs_stop = true;  ///< SR needs the last action to be STOP

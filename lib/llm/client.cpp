@@ -13,10 +13,11 @@
 
 #include "core/config.h"
 #include "core/errors.h"
+#include "core/stopwatch.h"
 #include "llm/response_cache.h"
 
 namespace smartway::llm {
-using Clock = std::chrono::steady_clock;
+using Clock = core::SteadyClock;
 
 std::map<std::string, Price> defaultPrices() {
   return {{"gpt-4o-2024-08-06", {2.5, 10.0}},
@@ -174,7 +175,7 @@ CallResult Client::complete(const ChatRequest& request) {
     if (auto hit = cache_->find(r.request_key)) {
       r.reply = *hit;
       r.cached = true;
-      r.latency_s = std::chrono::duration<double>(Clock::now() - start).count();
+      r.latency_s = core::secondsSince(start);
       u.calls = u.cache_hits = 1;
       u.prompt_tokens = hit->prompt_tokens;
       u.completion_tokens = hit->completion_tokens;
@@ -216,7 +217,7 @@ CallResult Client::complete(const ChatRequest& request) {
     throw;
   }
   if (cache_) cache_->store(r.request_key, config_.model, r.reply);
-  r.latency_s = std::chrono::duration<double>(Clock::now() - start).count();
+  r.latency_s = core::secondsSince(start);
   r.cost_usd = costOf(r.reply.prompt_tokens, r.reply.completion_tokens);
   u.calls = 1;
   u.retries = r.attempts - 1;

@@ -13,14 +13,13 @@
 
 #include "core/cpu_budget.h"
 #include "core/errors.h"
+#include "core/stopwatch.h"
 #include "model/waypoint_model.h"
 
 namespace smartway::model {
 namespace {
-using Clock = std::chrono::steady_clock;
-double secondsSince(Clock::time_point t) {
-  return std::chrono::duration<double>(Clock::now() - t).count();
-}
+using Clock = core::SteadyClock;
+using core::secondsSince;
 
 struct Request {
   const std::vector<core::ImageU8>* rgb;

@@ -41,6 +41,7 @@ struct Bytes {
 // dicts are built from (key, value) pairs, every memo get names a slot put before, and STOP
 // leaves exactly one value. LibTorch 1.13's unpickler checks none of the stack: a TUPLE2 on a
 // one-item stack freed a wild pointer, an odd SETITEMS read a value from past the stack's end.
+// Long by design (over 80 lines): an opcode interpreter, one case per pickle opcode.
 void walkPickle(const Bytes& b, const std::string& name) {
   const std::string_view p = b.data;
   auto fail = [&](size_t at, const std::string& why) {
@@ -243,6 +244,7 @@ void walkPickle(const Bytes& b, const std::string& name) {
 
 }  // namespace
 
+// Long by design (over 80 lines): a linear checklist, one check per archive rule, in file order.
 void checkTorchArchive(std::string_view data, const std::string& what) {
   const Bytes b{data, what};
   if (!b.signature(0, "PK\x03\x04")) b.fail("not a torch.save zip archive");

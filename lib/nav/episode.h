@@ -1,6 +1,6 @@
 #pragma once
-// Layer nav: episodes, the navigation loop, navigators, prompts. Never trains a network or
-// writes datasets.
+// Layer nav: episodes, the episode loop, the offline navigators and taggers. Never calls an LLM,
+// trains a network or writes datasets.
 //
 // VLN-CE episodes (docs/reference.md section 7): `{split}.json.gz` holds {"episodes": [...]}, each
 // with episode_id, trajectory_id, scene_id ("mp3d/<scan>/<scan>.glb"), start_position [x,y,z],

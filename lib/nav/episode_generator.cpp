@@ -8,6 +8,7 @@
 
 #include "core/config.h"
 #include "core/errors.h"
+#include "nav/turns.h"
 
 namespace smartway::nav {
 using core::Vec3;
@@ -35,15 +36,7 @@ double turnAngle(const std::vector<Vec3>& path, size_t i) {
   return core::wrapPi(core::bearingOfVector(heading, b));  // clockwise, right positive
 }
 
-std::string turnWord(double t) {
-  const double deg = core::radToDeg(t), mag = std::abs(deg);
-  const std::string side = deg > 0 ? "right" : "left";
-  if (mag < 20) return "straight";
-  if (mag < 50) return "slight " + side;
-  if (mag < 115) return side;
-  if (mag < 150) return "sharp " + side;
-  return "around";
-}
+std::string turnWord(double t) { return turnWords(kInstructionTurns, t); }
 
 namespace {
 double horizontalDistanceToBox(const Vec3& p, const SceneObjectBox& o) {
@@ -84,6 +77,55 @@ std::string roomWord(const SceneRoom* room) {
 }
 }  // namespace
 
+namespace {
+// What can be seen from a path: an object close to a path point in the object's own room (rooms
+// are open rectangles, so nothing but furniture stands between; through a wall does not count).
+struct PathSight {
+  const SceneAssets& scene;
+  const EpisodeGeneratorConfig& config;
+  std::vector<Vec3> dense;  ///< points along the path every 0.25 m
+  bool seenFrom(const Vec3& p, const SceneObjectBox& o) const {
+    const SceneRoom* r = scene.roomAt(p);
+    return r && r->name == o.room && horizontalDistanceToBox(p, o) <= config.landmark_m;
+  }
+  bool nearPath(const SceneObjectBox& o, size_t from, size_t to) const {
+    for (size_t i = from; i < to && i < dense.size(); ++i)
+      if (seenFrom(dense[i], o)) return true;
+    return false;
+  }
+};
+
+// The first turn of a path that is not straight, or "".
+std::string firstTurn(const std::vector<Vec3>& path) {
+  for (size_t i = 1; i + 1 < path.size(); ++i) {
+    const std::string w = turnWord(turnAngle(path, i));
+    if (w != "straight") return w;
+  }
+  return "";
+}
+
+// A landmark passed on the way (not in the last quarter, which holds the stop landmark).
+const SceneObjectBox* passedLandmark(const PathSight& sight) {
+  for (const auto& o : sight.scene.objects)
+    if (sight.nearPath(o, 0, sight.dense.size() * 3 / 4)) return &o;
+  return nullptr;
+}
+
+// The stop landmark: the object nearest the goal within landmark_m.
+const SceneObjectBox* stopLandmark(const PathSight& sight, const Vec3& goal) {
+  const SceneObjectBox* stop = nullptr;
+  double best = sight.config.landmark_m;
+  for (const auto& o : sight.scene.objects) {
+    const double d = horizontalDistanceToBox(goal, o);
+    if (d <= best && sight.seenFrom(goal, o)) {
+      best = d;
+      stop = &o;
+    }
+  }
+  return stop;
+}
+}  // namespace
+
 std::string describePath(const SceneAssets& scene, const std::vector<Vec3>& path,
                          const EpisodeGeneratorConfig& config, std::mt19937_64& rng,
                          InstructionFacts* facts) {
@@ -91,19 +133,7 @@ std::string describePath(const SceneAssets& scene, const std::vector<Vec3>& path
   std::vector<std::string> sentences;
   const SceneRoom* start_room = scene.roomAt(path.front());
   const SceneRoom* goal_room = scene.roomAt(path.back());
-  // Dense points along the path, to find what it passes.
-  const auto dense = resample(path, 0.25);
-  // Seen from the path: close to a path point in the object's own room (rooms are open
-  // rectangles, so nothing but furniture stands between; through a wall does not count).
-  auto seen_from = [&](const Vec3& p, const SceneObjectBox& o) {
-    const SceneRoom* r = scene.roomAt(p);
-    return r && r->name == o.room && horizontalDistanceToBox(p, o) <= config.landmark_m;
-  };
-  auto near_path = [&](const SceneObjectBox& o, size_t from, size_t to) {
-    for (size_t i = from; i < to && i < dense.size(); ++i)
-      if (seen_from(dense[i], o)) return true;
-    return false;
-  };
+  const PathSight sight{scene, config, resample(path, 0.25)};
   std::string first;
   if (start_room && goal_room != start_room) {
     first = pick({"Walk out of the ", "Leave the ", "Exit the "}, rng) + roomWord(start_room);
@@ -111,38 +141,13 @@ std::string describePath(const SceneAssets& scene, const std::vector<Vec3>& path
   } else {
     first = pick({"Walk forward", "Go ahead", "Start walking"}, rng);
   }
-  // The first turn that is not straight, if any.
-  std::string turn;
-  for (size_t i = 1; i + 1 < path.size(); ++i) {
-    const std::string w = turnWord(turnAngle(path, i));
-    if (w != "straight") {
-      turn = w;
-      break;
-    }
-  }
-  if (!turn.empty()) {
+  if (const std::string turn = firstTurn(path); !turn.empty()) {
     first += turn == "around" ? " and turn around" : " and turn " + turn;
     f.turns.push_back(turn);
   }
   sentences.push_back(first + ".");
-  // A landmark passed on the way (not in the last quarter, which holds the stop landmark).
-  std::set<std::string> used;
-  const SceneObjectBox* passed = nullptr;
-  for (const auto& o : scene.objects)
-    if (near_path(o, 0, dense.size() * 3 / 4)) {
-      passed = &o;
-      break;
-    }
-  // The stop landmark: the object nearest the goal within landmark_m.
-  const SceneObjectBox* stop = nullptr;
-  double best = config.landmark_m;
-  for (const auto& o : scene.objects) {
-    const double d = horizontalDistanceToBox(path.back(), o);
-    if (d <= best && seen_from(path.back(), o)) {
-      best = d;
-      stop = &o;
-    }
-  }
+  const SceneObjectBox* passed = passedLandmark(sight);
+  const SceneObjectBox* stop = stopLandmark(sight, path.back());
   if (passed && stop && passed->category == stop->category) passed = nullptr;
   std::string second;
   if (passed) {
@@ -177,6 +182,29 @@ std::string describePath(const SceneAssets& scene, const std::vector<Vec3>& path
   if (facts) *facts = f;
   return text;
 }
+
+namespace {
+// How many room changes a path makes (walked 0.25 m at a time).
+int roomsCrossed(const SceneAssets& scene, const std::vector<Vec3>& path) {
+  std::vector<const SceneRoom*> rooms;
+  for (const auto& p : resample(path, 0.25)) {
+    const SceneRoom* r = scene.roomAt(p);
+    if (r && (rooms.empty() || rooms.back() != r)) rooms.push_back(r);
+  }
+  return static_cast<int>(rooms.size()) - 1;
+}
+
+// The navmesh's shortest paths between consecutive viewpoints, joined; empty when a leg has none.
+std::vector<Vec3> navmeshWalk(const SceneAssets& scene, const std::vector<Vec3>& path) {
+  std::vector<Vec3> walk;
+  for (size_t i = 1; i < path.size(); ++i) {
+    const auto leg = scene.navmesh->shortestPath(path[i - 1], path[i]);
+    if (leg.empty()) return {};
+    walk.insert(walk.end(), leg.begin() + (walk.empty() ? 0 : 1), leg.end());
+  }
+  return walk;
+}
+}  // namespace
 
 std::vector<Episode> generateEpisodes(const SceneAssets& scene, const data::NavGraph& graph,
                                       const EpisodeGeneratorConfig& config, std::mt19937_64& rng) {
@@ -222,23 +250,10 @@ std::vector<Episode> generateEpisodes(const SceneAssets& scene, const data::NavG
     std::reverse(nodes.begin(), nodes.end());
     std::vector<Vec3> path;
     for (int v : nodes) path.push_back(graph.positions[v]);
-    if (config.min_rooms_crossed > 0) {
-      std::vector<const SceneRoom*> rooms;
-      for (const auto& p : resample(path, 0.25)) {
-        const SceneRoom* r = scene.roomAt(p);
-        if (r && (rooms.empty() || rooms.back() != r)) rooms.push_back(r);
-      }
-      if (static_cast<int>(rooms.size()) - 1 < config.min_rooms_crossed) continue;
-    }
-    // Dense gt locations along the navmesh between consecutive viewpoints.
-    std::vector<Vec3> walk;
-    bool reachable = true;
-    for (size_t i = 1; i < path.size() && reachable; ++i) {
-      const auto leg = scene.navmesh->shortestPath(path[i - 1], path[i]);
-      if (leg.empty()) reachable = false;
-      walk.insert(walk.end(), leg.begin() + (walk.empty() ? 0 : 1), leg.end());
-    }
-    if (!reachable) continue;
+    if (config.min_rooms_crossed > 0 && roomsCrossed(scene, path) < config.min_rooms_crossed)
+      continue;
+    const std::vector<Vec3> walk = navmeshWalk(scene, path);
+    if (walk.empty()) continue;
     used.insert({s, g});
     Episode e;
     e.id = scene.scene_id + "_" + std::to_string(out.size());

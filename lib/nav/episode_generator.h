@@ -1,6 +1,6 @@
 #pragma once
-// Layer nav: episodes, the navigation loop, navigators, prompts. Never trains a network or
-// writes datasets.
+// Layer nav: episodes, the episode loop, the offline navigators and taggers. Never calls an LLM,
+// trains a network or writes datasets.
 //
 // Synthetic R2R-style episodes in procedural houses (gen_episodes). The reference path is a
 // shortest path over the house's navigation graph with `min_edges`..`max_edges` edges and a

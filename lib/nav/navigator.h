@@ -1,26 +1,27 @@
 #pragma once
-// Layer nav: episodes, the navigation loop, navigators, prompts. Never trains a network or
-// writes datasets.
+// Layer nav: episodes, the episode loop, the offline navigators and taggers. Never calls an LLM,
+// trains a network or writes datasets.
 //
 // The Navigator interface every navigator plugs into (the episode runner, nav/runner.h, calls
-// it once per navigator step), and the two reference navigators of Table I:
-//   random  a uniformly random choice among the candidates and STOP (the Random row)
+// it once per navigator step), what a navigator needs of the runner (NavigatorNeeds, declared
+// once per type in its registry entry, nav/navigator_registry.h), and the navigator config.
+// Navigator types (`navigator.type`):
+//   random    a uniformly random choice among the candidates and STOP (Table I's Random row)
 //   oracle    the candidate with the smallest geodesic distance to the goal, STOP once inside
 //             the success radius: an upper bound that measures the candidates, not the navigator
 //   landmark  offline and text only: matches the instruction's landmarks and first turn word
 //             to the candidates' object tags and bearings, STOP after moving to the last
 //             landmark; the default when no MLLM is configured
-//   mllm      SmartWay's MLLM navigator (nav/mllm_navigator.h), through an llm::Client
+//   mllm      SmartWay's MLLM navigator (mllm/mllm_navigator.h), through an llm::Client
 #include <filesystem>
-#include <nlohmann/json_fwd.hpp>
 #include <memory>
-#include <random>
 #include <string>
 #include <vector>
 
 #include "core/enum_names.h"
 #include "core/geometry.h"
 #include "core/image.h"
+#include "eval/records.h"
 #include "nav/tagger.h"
 
 namespace smartway::core {
@@ -76,18 +77,8 @@ struct Decision {
 };
 const char* decisionName(Decision::Kind kind);
 
-/// Per-episode counters of a navigator (all zero for the offline ones).
-struct NavigatorStats {
-  int64_t llm_calls = 0, cache_hits = 0, reasks = 0, fallbacks = 0, backtracks = 0;
-  int64_t prompt_tokens = 0, completion_tokens = 0;
-  double cost_usd = 0, llm_seconds = 0;
-  NavigatorStats& operator+=(const NavigatorStats& other);
-};
-/// The one JSON mapping of NavigatorStats (episodes.jsonl "navigator", metrics.json
-/// "navigator_stats", the MLLM navigator's saved state): its field names as keys. Reading, a
-/// missing key is 0 (records of runs before a counter existed); a wrong type throws.
-void to_json(nlohmann::json& j, const NavigatorStats& s);
-void from_json(const nlohmann::json& j, NavigatorStats& s);
+/// Per-episode counters of a navigator, with their one JSON mapping (eval/records.h).
+using NavigatorStats = eval::NavigatorStats;
 
 /// A candidate's picture: none, a render facing its exact bearing (ours), or the fixed panorama
 /// view nearest its bearing, two candidates in one 30-degree sector sharing it (SmartWay:
@@ -104,7 +95,7 @@ double clockwiseDegrees(double bearing_rad);
 enum class PromptStyle {
   kPlus,      ///< ours: numbers in the options, score order, tolerant parser with one re-ask,
               ///< exact navmesh backtrack, strict json_schema
-  kSmartway,  ///< SmartWay-Code 97af4df as it runs (nav/smartway_prompt.h)
+  kSmartway,  ///< SmartWay-Code 97af4df as it runs (mllm/smartway_prompt.h)
 };
 inline constexpr core::EnumName<PromptStyle> kPromptStyleNames[] = {
     {PromptStyle::kPlus, "plus"},
@@ -114,20 +105,32 @@ inline const char* promptStyleName(PromptStyle style) {
   return core::enumName(kPromptStyleNames, style);
 }
 
+/// What a navigator needs of the runner, declared once per navigator type (its registry entry,
+/// nav/navigator_registry.h) and read by the runner once per episode.
+struct NavigatorNeeds {
+  CandidateImages images = CandidateImages::kNone;  ///< the picture attached to each candidate
+  bool tags = false;       ///< each candidate's object tags, by RunnerConfig::tagger
+  bool history = false;    ///< Observation::history (left empty otherwise)
+  bool llm = false;        ///< an llm::Client (NavigatorContext::llm)
+  bool simulator = false;  ///< the episode's goal or the scene's navmesh: never on a robot
+};
+
 class Navigator {
  public:
+  explicit Navigator(NavigatorNeeds needs = {}) : needs_(needs) {}
   virtual ~Navigator() = default;
   virtual std::string name() const = 0;
+  /// What the runner gives this navigator: its registry entry's declaration.
+  const NavigatorNeeds& needs() const { return needs_; }
   /// Called before an episode's first step. `scene` is shared and read-only.
   virtual void beginEpisode(const Episode& episode, const SceneAssets& scene,
                             double success_radius) {}
   virtual Decision decide(const Observation& observation) = 0;
-  /// The tagger the runner should tag the candidates with, or null for no tags.
-  virtual const Tagger* tagger() const { return nullptr; }
-  /// What picture of each candidate the runner should attach (Candidate::image).
-  virtual CandidateImages candidateImages() const { return CandidateImages::kNone; }
   /// Counters of the episode since beginEpisode.
   virtual NavigatorStats episodeStats() const { return {}; }
+
+ private:
+  NavigatorNeeds needs_;
 };
 
 enum class BacktrackMode {
@@ -152,7 +155,7 @@ enum class NavigatorType {
   kRandom,    ///< a seeded uniform choice
   kOracle,    ///< the candidate nearest the goal by geodesic distance (an upper bound)
   kLandmark,  ///< the offline text heuristic: instruction words against candidate tags
-  kMllm,      ///< a multimodal LLM (nav/mllm_navigator.h)
+  kMllm,      ///< a multimodal LLM (mllm/mllm_navigator.h)
 };
 inline constexpr core::EnumName<NavigatorType> kNavigatorTypeNames[] = {
     {NavigatorType::kRandom, "random"},
@@ -187,21 +190,16 @@ struct NavigatorConfig {
   }
 };
 
-/// What a run shares among its navigators.
+/// What a run gives the navigators it makes.
 struct NavigatorContext {
-  std::shared_ptr<llm::Client> llm;      ///< mllm: the one client of the run
-  std::shared_ptr<const Tagger> tagger;  ///< the one tagger of the run (made from config when null)
-  std::filesystem::path trace_dir;       ///< mllm: traces/<episode>.jsonl go here ("" = none)
+  std::shared_ptr<llm::Client> llm;  ///< needs.llm: the one client of the run
+  std::filesystem::path trace_dir;   ///< mllm: traces/<episode>.jsonl go here ("" = none)
 };
-
-/// A new navigator (one per worker: navigators keep per-episode state). mllm needs context.llm.
-std::unique_ptr<Navigator> makeNavigator(const NavigatorConfig& config,
-                                         const NavigatorContext& context = {});
 
 /// The object categories the instruction names, in the order it names them (whole words of
 /// sim::categoryNames(), structure like floor and wall left out).
 std::vector<std::string> instructionLandmarks(const std::string& instruction);
-/// The first turn word of an instruction: "left", "right", "around", "straight" or "".
+/// The first turn word of an instruction that nav::kLandmarkTurnWords knows, or "".
 std::string instructionFirstTurn(const std::string& instruction);
 
 }  // namespace smartway::nav

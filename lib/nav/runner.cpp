@@ -3,16 +3,19 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 #include "core/config.h"
 #include "core/cpu_budget.h"
 #include "core/errors.h"
 #include "core/polar_grid.h"
+#include "core/stopwatch.h"
 #include "data/baselines.h"
 #include "model/panorama_predictor.h"
 
 namespace smartway::nav {
-using Clock = std::chrono::steady_clock;
+using Clock = core::SteadyClock;
+using core::secondsSince;
 
 RunnerConfig RunnerConfig::fromConfig(const core::ConfigSection& s,
                                       const core::ConfigSection& root) {
@@ -68,9 +71,6 @@ eval::MetricRules RunnerConfig::metricRules() const {
 }
 
 namespace {
-double seconds(Clock::time_point since) {
-  return std::chrono::duration<double>(Clock::now() - since).count();
-}
 
 Candidate towards(const core::Vec3& from, double yaw, const core::Vec3& to, float score) {
   const core::Vec3 rel = to - from;
@@ -217,7 +217,7 @@ struct EpisodeWalk {
   }
   // A move's end: its time, its end on the path; records and history keep numbers, not pictures.
   void endMove(StepRecord& rec, Clock::time_point t) {
-    rec.move_s = seconds(t);
+    rec.move_s = secondsSince(t);
     r.move_ends.push_back(static_cast<int>(r.path.size()) - 1);
     for (auto& cand : rec.candidates) cand.image = {};
   }
@@ -239,7 +239,7 @@ std::vector<core::ImageU8> senseCandidates(const SceneAssets& scene,
                                    /*with_rgb=*/true, /*with_depth=*/false)
                   .rgb;
     }
-    rec.render_s = seconds(t);
+    rec.render_s = secondsSince(t);
     return views;
   }
   // RGB only for a model that looks at it (the baselines and depth-only heads do not), a
@@ -252,7 +252,7 @@ std::vector<core::ImageU8> senseCandidates(const SceneAssets& scene,
     pano = scene.renderer->renderPanorama(agent.position(), agent.yaw(), config.rig, rgb,
                                           /*with_depth=*/true);
   }
-  rec.render_s = seconds(t);
+  rec.render_s = secondsSince(t);
   model::PredictionTiming timing;
   rec.candidates = panoramaCandidates(config.candidates, predictor, pano.rgb, pano.depth, config,
                                       agent.position(), agent.yaw(), &timing);
@@ -287,14 +287,14 @@ void attachImagesAndTags(const SceneAssets& scene, const RunnerConfig& config,
       cand.image = scene.renderer->renderRgb(
           facing(agent.position(), agent.yaw(), cand.bearing_rad, config), config.rig.rgb);
   }
-  rec.images_s = seconds(t);
+  rec.images_s = secondsSince(t);
   t = Clock::now();
   if (tagger)
     for (auto& cand : rec.candidates)
       cand.tags =
           tagger->tags({&scene, facing(agent.position(), agent.yaw(), lookBearing(cand), config),
                         config.rig.rgb.hfov_deg, cand.image.empty() ? nullptr : &cand.image});
-  rec.tag_s = seconds(t);
+  rec.tag_s = secondsSince(t);
 }
 
 // SmartWay's blind backtrack: a pseudo candidate at angle pi and the last move's distance.
@@ -380,6 +380,28 @@ eval::VlnEpisodeMetrics episodeMetrics(const EpisodeWalk& w, const Episode& epis
   in.collided_steps = w.collided;
   return eval::vlnEpisodeMetrics(in, config.metricRules());
 }
+// Carries out a step's decision and records the step; false when the episode ends (a STOP, a
+// decision that names nothing, which ends it with a STOP, or the budget spent).
+bool executeDecision(EpisodeWalk& w, const sim::NavMesh& navmesh, StepRecord& rec) {
+  const Decision& d = rec.decision;
+  bool in_budget;
+  if (d.kind == Decision::Kind::kReverse && !w.history.empty()) {
+    in_budget = reverseMove(w, rec);
+  } else if (d.kind == Decision::Kind::kBacktrack && d.backtrack_to >= 0 &&
+             d.backtrack_to < static_cast<int>(w.history.size())) {
+    in_budget = backtrackMove(w, navmesh, rec);
+  } else if (d.kind == Decision::Kind::kMove && d.candidate >= 0 &&
+             d.candidate < static_cast<int>(rec.candidates.size())) {
+    in_budget = candidateMove(w, rec);
+  } else {
+    rec.decision = Decision{};
+    w.r.stop_called = true;
+    w.r.actions += 1;
+    in_budget = false;
+  }
+  w.r.steps.push_back(rec);
+  return in_budget;
+}
 }  // namespace
 
 EpisodeResult runEpisode(const Episode& episode, const SceneAssets& scene,
@@ -401,7 +423,13 @@ EpisodeResult runEpisode(const Episode& episode, const SceneAssets& scene,
   r.scene_id = episode.scene_id;
   r.path.push_back(w.agent.position());
   r.path_collided.push_back(false);
-  const CandidateImages images = navigator.candidateImages();
+  const NavigatorNeeds& needs = navigator.needs();
+  if (needs.tags && !config.tagger)
+    throw std::logic_error("runEpisode: the " + navigator.name() +
+                           " navigator needs tags: set RunnerConfig::tagger");
+  const CandidateImages images = needs.images;
+  const Tagger* tagger = needs.tags ? config.tagger : nullptr;
+  const std::vector<HistoryEntry> no_history;
   for (int step = 0;; ++step) {
     const bool budget_left = config.protocol == Protocol::kVlnce
                                  ? r.actions < config.max_actions
@@ -412,11 +440,15 @@ EpisodeResult runEpisode(const Episode& episode, const SceneAssets& scene,
     rec.yaw = w.agent.yaw();
     const auto views = senseCandidates(scene, predictor, config, images, w.agent, rec);
     if (config.keep_panorama_px > 0) rec.panorama = panoramaStrip(views, config.keep_panorama_px);
-    attachImagesAndTags(scene, config, images, navigator.tagger(), w.agent, views, rec);
+    attachImagesAndTags(scene, config, images, tagger, w.agent, views, rec);
     const auto t = Clock::now();
-    const Observation obs{
-        step,      w.agent.position(),           w.agent.yaw(), episode.instruction, rec.candidates,
-        w.history, step >= config.stop_from_step};
+    const Observation obs{step,
+                          w.agent.position(),
+                          w.agent.yaw(),
+                          episode.instruction,
+                          rec.candidates,
+                          needs.history ? w.history : no_history,
+                          step >= config.stop_from_step};
     if (obs.candidates.empty()) {
       // Nowhere to go: the episode ends; a STOP only where the protocol takes one now.
       r.stop_called = obs.stop_allowed;
@@ -425,34 +457,16 @@ EpisodeResult runEpisode(const Episode& episode, const SceneAssets& scene,
       break;
     }
     rec.decision = navigator.decide(obs);
-    rec.navigate_s = seconds(t);
+    rec.navigate_s = secondsSince(t);
     if (rec.decision.kind == Decision::Kind::kStop && !obs.stop_allowed)
       rec.decision = {Decision::Kind::kMove, firstClockwise(rec.candidates),
                       -1};  // upstream's index 0 (ours for offline navigators)
-    const auto& d = rec.decision;
-    bool in_budget;
-    if (d.kind == Decision::Kind::kReverse && !w.history.empty()) {
-      in_budget = reverseMove(w, rec);
-    } else if (d.kind == Decision::Kind::kBacktrack && d.backtrack_to >= 0 &&
-               d.backtrack_to < static_cast<int>(w.history.size())) {
-      in_budget = backtrackMove(w, navmesh, rec);
-    } else if (d.kind == Decision::Kind::kMove && d.candidate >= 0 &&
-               d.candidate < static_cast<int>(rec.candidates.size())) {
-      in_budget = candidateMove(w, rec);
-    } else {  // STOP, or a decision that names nothing: the episode ends with a STOP
-      rec.decision = Decision{};
-      r.stop_called = true;
-      r.actions += 1;
-      r.steps.push_back(rec);
-      break;
-    }
-    r.steps.push_back(rec);
-    if (!in_budget) break;
+    if (!executeDecision(w, navmesh, rec)) break;
   }
   r.path_distance = distancesToGoal(r.path, episode, navmesh);
   r.metrics = episodeMetrics(w, episode);
   r.navigator = navigator.episodeStats();
-  r.seconds = seconds(start);
+  r.seconds = secondsSince(start);
   return r;
 }
 

@@ -1,6 +1,6 @@
 #pragma once
-// Layer nav: episodes, the navigation loop, navigators, prompts. Never trains a network or
-// writes datasets.
+// Layer nav: episodes, the episode loop, the offline navigators and taggers. Never calls an LLM,
+// trains a network or writes datasets.
 //
 // The episode runner. Per navigator step: render the panorama at the agent's pose with the
 // configured rig; get the candidates (`predicted`: the waypoint model, once per pose; `graph`:
@@ -10,8 +10,9 @@
 // sim::Agent::moveTo (rotate, then 0.25 m forward sub-steps with sliding), recording every
 // sub-step and collision; a backtrack walks the navmesh's shortest path back to the earlier
 // viewpoint and then faces away from where the agent was; stop on STOP or when the budget is
-// spent. Candidates are tagged by the navigator's tagger (nav/tagger.h) when it has one. Then the VLN-CE metrics
-// (eval/vln_metrics.h) with geodesic distances on the scene's navmesh.
+// spent. What the runner renders and attaches (candidate images, object tags by the run's tagger,
+// history) is what the navigator needs (Navigator::needs(), nav/navigator_registry.h). Then the
+// VLN-CE metrics (eval/vln_metrics.h) with geodesic distances on the scene's navmesh.
 //
 // Protocols (`protocol`; the README's protocol table gives every rule and its upstream file):
 //   smartway SmartWay-Code 97af4df's eval loop (vlnce_baselines/common/base_il_trainer.py):
@@ -67,16 +68,11 @@ constexpr int kPanoramaPriority = 0;
 constexpr int kWaypointsPriority = 1;
 constexpr int kCandidateImagesPriority = 2;
 
-enum class Protocol { kVlnce, kOpenNav, kRobot, kSmartway };
-inline constexpr core::EnumName<Protocol> kProtocolNames[] = {
-    {Protocol::kVlnce, "vlnce"},
-    {Protocol::kOpenNav, "opennav"},
-    {Protocol::kRobot, "robot"},
-    {Protocol::kSmartway, "smartway"},
-};
-inline const char* protocolName(Protocol protocol) {
-  return core::enumName(kProtocolNames, protocol);
-}
+// The protocols (banner above) are eval's (eval/vln_metrics.h): metrics.json records one, and
+// the report reads it back through the same name table.
+using eval::kProtocolNames;
+using eval::Protocol;
+using eval::protocolName;
 /// Where the candidates come from: the trained predictor, the navigation graph (upper bound), or
 /// one of the untrained baselines of data/baselines.h (what training must beat).
 enum class CandidateSource { kPredicted, kGraph, kUniform, kFreeSpace };
@@ -116,6 +112,9 @@ struct RunnerConfig {
   /// the renderer's threads while it runs (kPanoramaPriority, kCandidateImagesPriority). Not
   /// owned; outlives the run. Null: renders take the cores they find.
   core::CpuBudget* cpu_budget = nullptr;
+  /// The run's one tagger: tags the candidates of navigators that need tags (required then).
+  /// Not owned; outlives the run.
+  const Tagger* tagger = nullptr;
 };
 
 struct StepRecord {

@@ -1,6 +1,6 @@
 #pragma once
-// Layer nav: episodes, the navigation loop, navigators, prompts. Never trains a network or
-// writes datasets.
+// Layer nav: episodes, the episode loop, the offline navigators and taggers. Never calls an LLM,
+// trains a network or writes datasets.
 //
 // SceneAssets: everything the episodes of one scene share, loaded once and then read-only: the
 // mesh, its navmesh (cached beside the mesh as <stem>.navmesh when writable), a renderer, the

@@ -1,6 +1,6 @@
 #pragma once
-// Layer nav: episodes, the navigation loop, navigators, prompts. Never trains a network or
-// writes datasets.
+// Layer nav: episodes, the episode loop, the offline navigators and taggers. Never calls an LLM,
+// trains a network or writes datasets.
 //
 // Object tags for a candidate (the words a navigator matches to the instruction), behind one
 // interface, so the simulator's ground truth and a robot's tagging model are interchangeable:

@@ -95,6 +95,7 @@ struct CatalogueItem {
   std::vector<Part> parts;
 };
 
+// Long by design (over 80 lines): a table, one row per furniture item.
 const std::vector<CatalogueItem>& catalogue() {
   static const std::vector<CatalogueItem> items = {
       {"bed",

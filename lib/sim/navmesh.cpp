@@ -58,6 +58,7 @@ class LoggingContext : public rcContext {
 // index in them without a bounds check. A cache file from elsewhere is checked against the
 // layout dtCreateNavMeshData writes (one tile, no off-mesh connections) before Detour sees it.
 // Returns why it is not such a tile, or "" when it is.
+// Long by design (over 80 lines): a linear checklist, one check per field of Detour's tile.
 std::string tileDataProblem(const unsigned char* data, size_t size) {
   if (size < sizeof(dtMeshHeader)) return "shorter than a tile header";
   dtMeshHeader h;
@@ -410,19 +411,9 @@ NavMesh::NavMesh(NavMesh&&) noexcept = default;
 NavMesh& NavMesh::operator=(NavMesh&&) noexcept = default;
 NavMesh::~NavMesh() = default;
 
-NavMesh NavMesh::build(const Scene& scene, const NavMeshConfig& c) {
-  if (scene.triangles.empty()) throw InputError("navmesh: the scene has no triangles");
-  LoggingContext ctx;
-  std::vector<float> verts;
-  verts.reserve(scene.vertices.size() * 3);
-  for (const auto& v : scene.vertices) verts.insert(verts.end(), {v.x, v.y, v.z});
-  std::vector<int> tris;
-  tris.reserve(scene.triangles.size() * 3);
-  for (const auto& t : scene.triangles) tris.insert(tris.end(), {int(t[0]), int(t[1]), int(t[2])});
-  const int nv = static_cast<int>(scene.vertices.size()),
-            nt = static_cast<int>(scene.triangles.size());
-
-  // Recast wants voxels where the config has metres (docs/engines.md).
+namespace {
+// Recast wants voxels where the config has metres (docs/engines.md).
+rcConfig recastConfig(const NavMeshConfig& c, const std::vector<float>& verts, int vertex_count) {
   rcConfig cfg{};
   cfg.cs = static_cast<float>(c.cell_size);
   cfg.ch = static_cast<float>(c.cell_height);
@@ -438,9 +429,62 @@ NavMesh NavMesh::build(const Scene& scene, const NavMeshConfig& c) {
   cfg.detailSampleDist =
       c.detail_sample_dist < 0.9 ? 0.f : static_cast<float>(c.cell_size * c.detail_sample_dist);
   cfg.detailSampleMaxError = static_cast<float>(c.cell_height * c.detail_sample_max_error);
-  rcCalcBounds(verts.data(), nv, cfg.bmin, cfg.bmax);
+  rcCalcBounds(verts.data(), vertex_count, cfg.bmin, cfg.bmax);
   rcCalcGridSize(cfg.bmin, cfg.bmax, cfg.cs, &cfg.width, &cfg.height);
 
+  return cfg;
+}
+
+// The Detour tile of Recast's meshes (dtAlloc'd; the caller owns it).
+std::pair<unsigned char*, int> detourTileData(const rcPolyMesh& pmesh,
+                                              const rcPolyMeshDetail& dmesh, const rcConfig& cfg,
+                                              const NavMeshConfig& c) {
+  dtNavMeshCreateParams params{};
+  params.verts = pmesh.verts;
+  params.vertCount = pmesh.nverts;
+  params.polys = pmesh.polys;
+  params.polyAreas = pmesh.areas;
+  params.polyFlags = pmesh.flags;
+  params.polyCount = pmesh.npolys;
+  params.nvp = pmesh.nvp;
+  params.detailMeshes = dmesh.meshes;
+  params.detailVerts = dmesh.verts;
+  params.detailVertsCount = dmesh.nverts;
+  params.detailTris = dmesh.tris;
+  params.detailTriCount = dmesh.ntris;
+  // World units here, unlike rcConfig (docs/engines.md).
+  params.walkableHeight = static_cast<float>(c.agent_height);
+  params.walkableRadius = static_cast<float>(c.agent_radius);
+  params.walkableClimb = static_cast<float>(c.agent_max_climb);
+  rcVcopy(params.bmin, pmesh.bmin);
+  rcVcopy(params.bmax, pmesh.bmax);
+  params.cs = cfg.cs;
+  params.ch = cfg.ch;
+  params.buildBvTree = true;
+  unsigned char* data = nullptr;
+  int size = 0;
+  if (!dtCreateNavMeshData(&params, &data, &size))
+    throw core::EnvironmentError(
+        "detour: cannot create navmesh data (dtCreateNavMeshData returned false: too many vertices "
+        "or polygons for one tile?)");
+
+  return {data, size};
+}
+}  // namespace
+
+NavMesh NavMesh::build(const Scene& scene, const NavMeshConfig& c) {
+  if (scene.triangles.empty()) throw InputError("navmesh: the scene has no triangles");
+  LoggingContext ctx;
+  std::vector<float> verts;
+  verts.reserve(scene.vertices.size() * 3);
+  for (const auto& v : scene.vertices) verts.insert(verts.end(), {v.x, v.y, v.z});
+  std::vector<int> tris;
+  tris.reserve(scene.triangles.size() * 3);
+  for (const auto& t : scene.triangles) tris.insert(tris.end(), {int(t[0]), int(t[1]), int(t[2])});
+  const int nv = static_cast<int>(scene.vertices.size()),
+            nt = static_cast<int>(scene.triangles.size());
+
+  const rcConfig cfg = recastConfig(c, verts, nv);
   Owned<rcHeightfield, rcFreeHeightField> solid(rcAllocHeightfield());
   if (!rcCreateHeightfield(&ctx, *solid, cfg.width, cfg.height, cfg.bmin, cfg.bmax, cfg.cs, cfg.ch))
     throw core::EnvironmentError("recast: cannot create the heightfield: " + ctx.errors());
@@ -482,35 +526,7 @@ NavMesh NavMesh::build(const Scene& scene, const NavMeshConfig& c) {
     pmesh->areas[i] = 0;
   }
 
-  dtNavMeshCreateParams params{};
-  params.verts = pmesh->verts;
-  params.vertCount = pmesh->nverts;
-  params.polys = pmesh->polys;
-  params.polyAreas = pmesh->areas;
-  params.polyFlags = pmesh->flags;
-  params.polyCount = pmesh->npolys;
-  params.nvp = pmesh->nvp;
-  params.detailMeshes = dmesh->meshes;
-  params.detailVerts = dmesh->verts;
-  params.detailVertsCount = dmesh->nverts;
-  params.detailTris = dmesh->tris;
-  params.detailTriCount = dmesh->ntris;
-  // World units here, unlike rcConfig (docs/engines.md).
-  params.walkableHeight = static_cast<float>(c.agent_height);
-  params.walkableRadius = static_cast<float>(c.agent_radius);
-  params.walkableClimb = static_cast<float>(c.agent_max_climb);
-  rcVcopy(params.bmin, pmesh->bmin);
-  rcVcopy(params.bmax, pmesh->bmax);
-  params.cs = cfg.cs;
-  params.ch = cfg.ch;
-  params.buildBvTree = true;
-  unsigned char* data = nullptr;
-  int size = 0;
-  if (!dtCreateNavMeshData(&params, &data, &size))
-    throw core::EnvironmentError(
-        "detour: cannot create navmesh data (dtCreateNavMeshData returned false: too many vertices "
-        "or polygons for one tile?)");
-
+  const auto [data, size] = detourTileData(*pmesh, *dmesh, cfg, c);
   auto impl = std::make_unique<Impl>();
   impl->config = c;
   impl->init(data, size);

@@ -14,6 +14,7 @@
 #include "core/jsonl.h"
 #include "core/plot.h"
 #include "core/progress.h"
+#include "core/stopwatch.h"
 #include "data/waypoint_store.h"
 #include "eval/metrics_json.h"
 #include "model/checkpoint.h"
@@ -255,6 +256,208 @@ class TrainSplits {
   int64_t size_ = 0;
 };
 
+// The rig a checkpoint records: the training data's, or, with several training rigs, all of them
+// as a JSON list (model::adaptRig reads either).
+std::string checkpointRigJson(const TrainConfig& config) {
+  const data::WaypointReader a(config.train_data), b(config.val_data);
+  if (a.rig() != b.rig())
+    throw core::InputError("train and val data were rendered with different camera rigs");
+  std::vector<std::string> rigs{a.rig().toJson()};
+  for (const auto& extra : config.extra_train_data) {
+    const auto r = data::WaypointReader(extra).rig().toJson();
+    if (std::find(rigs.begin(), rigs.end(), r) == rigs.end()) rigs.push_back(r);
+  }
+  if (rigs.size() == 1) return rigs[0];
+  std::string list = "[";
+  for (size_t i = 0; i < rigs.size(); ++i) list += (i ? ", " : "") + rigs[i];
+  return list + "]";
+}
+
+struct FeatureCaches {
+  std::vector<fs::path> train;  ///< train_data's, then each extra_train_data's
+  fs::path val;
+};
+
+// The frozen encoders' features of every split, cached in HDF5. The leader fills the caches; the
+// other ranks wait, then find and reuse them.
+FeatureCaches ensureFeatureCaches(const model::WaypointModel& model, const TrainConfig& config,
+                                  const Distributed& dist) {
+  const fs::path cache_dir = config.cache_dir.empty() ? defaultFeatureCacheDir(config.train_data)
+                                                      : fs::path(config.cache_dir);
+  if (!dist.leader()) dist.barrier();
+  FeatureCaches caches;
+  caches.train.push_back(
+      ensureFeatureCache(model, config.train_data, cache_dir, config.feature_batch));
+  // Each extra split caches beside its own file (two splits' caches in one folder would share
+  // a name when their files do, train.h5 and train.h5).
+  for (const auto& extra : config.extra_train_data)
+    caches.train.push_back(ensureFeatureCache(
+        model, extra, config.cache_dir.empty() ? defaultFeatureCacheDir(extra) : cache_dir,
+        config.feature_batch));
+  caches.val = ensureFeatureCache(model, config.val_data, cache_dir, config.feature_batch);
+  if (dist.leader()) dist.barrier();
+  return caches;
+}
+
+// Where a run stands: the epochs done and the best value so far.
+struct TrainingState {
+  std::vector<EpochRecord> history;
+  int first_epoch = 1;
+  double best = 0;
+  bool have_best = false;
+};
+
+// --resume: the predictor and AdamW state of checkpoints/latest.pt and the epochs before it.
+TrainingState resumeFromLatest(const model::WaypointModelConfig& model_config,
+                               const TrainConfig& config, const std::string& encoder_hash,
+                               model::WaypointPredictor& predictor, torch::optim::AdamW& optimizer,
+                               const fs::path& out_dir) {
+  const std::string latest = (out_dir / "checkpoints" / "latest.pt").string();
+  const model::Checkpoint c = model::loadCheckpoint(latest);
+  if (c.format_version < 2)
+    throw core::InputError(
+        "--resume: " + latest + " was written by an older SmartWay (checkpoint format v" +
+        std::to_string(c.format_version) +
+        "), whose optimizer state is a TorchScript archive this version does not load; "
+        "start the run afresh in a new folder (the checkpoint still evaluates and exports)");
+  const auto stored = model::modelConfigOf(c);
+  if (stored.fusion != model_config.fusion || stored.rgb_encoder != model_config.rgb_encoder)
+    throw core::InputError("--resume: " + latest + " holds another architecture");
+  if (c.encoder_hash != encoder_hash)
+    throw core::InputError("--resume: the encoders' weights differ from the checkpoint's");
+  model::loadStateDict(*predictor, c.predictor);
+  restoreAdamwState(optimizer, *predictor, c.optimizer, latest);
+  TrainingState state;
+  state.first_epoch = c.epoch + 1;
+  state.best = c.best_value;
+  state.have_best = true;
+  // The epochs before the checkpoint's from metrics.jsonl, its own from the checkpoint: a kill
+  // between the checkpoint's rename and metrics.jsonl's leaves the file one epoch behind.
+  core::readJsonl(out_dir / "metrics.jsonl", "an epoch record", [&](const nlohmann::json& j, int) {
+    const auto r = recordFromJson(j);
+    if (r.epoch < c.epoch) state.history.push_back(r);
+  });
+  try {
+    state.history.push_back(recordFromJson(nlohmann::json::parse(c.metrics_json)));
+  } catch (const nlohmann::json::exception& e) {
+    throw core::InputError("--resume: " + latest + " holds no epoch record: " + e.what());
+  }
+  writeHistory(out_dir, state.history);
+  spdlog::info("resuming after epoch {} ({} = {:.4f})", c.epoch,
+               core::enumName(kBestMetricNames, config.best_metric), state.best);
+  return state;
+}
+
+// One optimizer step on this rank's shard [lo, hi) of the global batch [b0, b1) of `order`:
+// forward, loss, backward, the gradients summed over the ranks, AdamW. Adds the batch's share of
+// the epoch's losses to `rec`.
+void trainStep(model::WaypointPredictor& predictor, torch::optim::AdamW& optimizer,
+               const TrainSplits& train_set, const std::vector<int64_t>& order, int64_t b0,
+               int64_t b1, const TrainConfig& config, model::Precision head,
+               const Distributed& dist, EpochRecord& rec, int64_t step) {
+  const int64_t n = train_set.size();
+  const int64_t len = b1 - b0;
+  const int64_t lo = b0 + len * dist.rank() / dist.world(),
+                hi = b0 + len * (dist.rank() + 1) / dist.world();
+  const std::vector<int64_t> idx(order.begin() + lo, order.begin() + hi);
+  const bool blocked_loss = config.loss.occupancy_loss == OccupancyLoss::kBlocked;
+  optimizer.zero_grad();           // every step (WZ never called it)
+  auto parts = torch::zeros({3});  // total, mse, occupancy of this shard
+  if (!idx.empty()) {
+    const auto [feats, batch] = train_set.read(idx, predictor->options);
+    double blocked = -1;
+    if (dist.active() && blocked_loss) {
+      auto count = (1.0 - batch.occupancy).sum().reshape({1});
+      dist.allreduceSum({count});
+      blocked = count.item<double>();
+    }
+    const auto logits = model::predictLogits(predictor, feats, head);
+    const auto loss =
+        waypointLoss(logits, batch.target, batch.occupancy, config.loss, len, blocked);
+    loss.total.backward();
+    parts = torch::stack({loss.total, loss.mse, loss.occupancy}).detach();
+  } else if (dist.active() && blocked_loss) {
+    auto count = torch::zeros({1});
+    dist.allreduceSum({count});  // join the collective the other ranks make
+  }
+  if (dist.active()) {
+    std::vector<torch::Tensor> grads;
+    for (auto& p : predictor->parameters()) {
+      if (!p.grad().defined()) p.mutable_grad() = torch::zeros_like(p);
+      grads.push_back(p.grad());
+    }
+    grads.push_back(parts);
+    dist.allreduceSum(grads);
+  }
+  const double total = parts[0].item<double>();
+  if (!std::isfinite(total))
+    throw std::runtime_error("loss is " + std::to_string(total) + " at epoch " +
+                             std::to_string(rec.epoch) + " step " + std::to_string(step) +
+                             "; no checkpoint was written (lower lr?)");
+  optimizer.step();
+  const double w = static_cast<double>(len) / n;
+  rec.train_loss += total * w;
+  rec.train_mse += parts[1].item<double>() * w;
+  rec.train_occupancy += parts[2].item<double>() * w;
+}
+
+// The training half of an epoch: a shuffled pass over the training samples.
+EpochRecord trainEpoch(int epoch, model::WaypointPredictor& predictor,
+                       torch::optim::AdamW& optimizer, const TrainSplits& train_set,
+                       const TrainConfig& config, model::Precision head, const Distributed& dist,
+                       core::Progress& progress) {
+  const int64_t n = train_set.size();
+  const int64_t steps = (n + config.batch_size - 1) / config.batch_size;
+  // Everything random in an epoch derives from (seed, epoch): resuming replays it exactly.
+  torch::manual_seed(config.seed * 1000003ull + static_cast<uint64_t>(epoch));
+  std::mt19937_64 rng(config.seed * 1000003ull + static_cast<uint64_t>(epoch));
+  auto order = range(0, n);
+  std::shuffle(order.begin(), order.end(), rng);
+  predictor->train();
+  EpochRecord rec;
+  rec.epoch = epoch;
+  for (int64_t s = 0; s < steps; ++s) {
+    const int64_t b0 = s * config.batch_size,
+                  b1 = std::min<int64_t>(n, (s + 1) * config.batch_size);
+    trainStep(predictor, optimizer, train_set, order, b0, b1, config, head, dist, rec, s);
+    progress.advance();
+  }
+  return rec;
+}
+
+// The validation half: loss and waypoint metrics on val_data (the leader only).
+void validateEpoch(model::WaypointPredictor& predictor,
+                   const model::WaypointModelConfig& model_config, const TrainConfig& config,
+                   const fs::path& val_cache, EpochRecord& rec) {
+  PredictorEvalOptions val_options;
+  val_options.nms = model_config.nms;
+  val_options.head = model_config.precision.head;
+  val_options.protocol =
+      config.cwp_compat_metrics ? EvalProtocol::kCwpCompat : EvalProtocol::kDefault;
+  val_options.batch_size = config.batch_size;
+  val_options.loss = &config.loss;
+  const auto val = evaluatePredictor(predictor, config.val_data, val_cache, val_options);
+  rec.val = val.metrics;
+  rec.val_loss = val.mean_loss;
+}
+
+// The epoch's checkpoint: lands as best.pt (a hard link: the same bytes, no second write) before
+// it lands as latest.pt, so a kill in between leaves latest.pt one epoch behind, and the resume
+// replays that epoch exactly, rather than a latest.pt that is ahead of a stale best.pt.
+void writeEpochCheckpoint(const fs::path& ckpt_dir, model::Checkpoint checkpoint, bool improved) {
+  const fs::path next = ckpt_dir / ".next.pt";
+  model::saveCheckpoint(next, checkpoint);
+  if (improved) {
+    const fs::path link = ckpt_dir / ".best.pt.link";
+    fs::remove(link);
+    fs::create_hard_link(next, link);
+    fs::rename(link, ckpt_dir / "best.pt");
+    core::killPoint("renamed:best.pt");
+  }
+  fs::rename(next, ckpt_dir / "latest.pt");
+  core::killPoint("renamed:latest.pt");
+}
+
 }  // namespace
 
 std::vector<EpochRecord> trainWaypointPredictor(const model::WaypointModelConfig& model_config,
@@ -262,212 +465,65 @@ std::vector<EpochRecord> trainWaypointPredictor(const model::WaypointModelConfig
                                                 const TrainConfig& config, const fs::path& out_dir,
                                                 bool resume, const Distributed& dist) {
   const fs::path ckpt_dir = out_dir / "checkpoints";
-  const fs::path cache_dir = config.cache_dir.empty() ? defaultFeatureCacheDir(config.train_data)
-                                                      : fs::path(config.cache_dir);
-  std::string rig_json;
-  {
-    const data::WaypointReader a(config.train_data), b(config.val_data);
-    if (a.rig() != b.rig())
-      throw core::InputError("train and val data were rendered with different camera rigs");
-    rig_json = a.rig().toJson();
-    // Several training rigs: the checkpoint records them all, as a JSON list (model::adaptRig).
-    std::vector<std::string> rigs{rig_json};
-    for (const auto& extra : config.extra_train_data) {
-      const auto r = data::WaypointReader(extra).rig().toJson();
-      if (std::find(rigs.begin(), rigs.end(), r) == rigs.end()) rigs.push_back(r);
-    }
-    if (rigs.size() > 1) {
-      rig_json = "[";
-      for (size_t i = 0; i < rigs.size(); ++i) rig_json += (i ? ", " : "") + rigs[i];
-      rig_json += "]";
-    }
-  }
+  const std::string rig_json = checkpointRigJson(config);
   auto model = model::buildSeededModel(model_config, config.seed);
   const std::string encoder_hash = model::encoderWeightsHash(*model);
-  // The leader fills the caches; the others then find and reuse them.
-  if (!dist.leader()) dist.barrier();
-  std::vector<fs::path> train_caches{
-      ensureFeatureCache(*model, config.train_data, cache_dir, config.feature_batch)};
-  // Each extra split caches beside its own file (two splits' caches in one folder would share
-  // a name when their files do, train.h5 and train.h5).
-  for (const auto& extra : config.extra_train_data)
-    train_caches.push_back(ensureFeatureCache(
-        *model, extra, config.cache_dir.empty() ? defaultFeatureCacheDir(extra) : cache_dir,
-        config.feature_batch));
-  const fs::path val_cache =
-      ensureFeatureCache(*model, config.val_data, cache_dir, config.feature_batch);
-  if (dist.leader()) dist.barrier();
+  const FeatureCaches caches = ensureFeatureCaches(*model, config, dist);
   auto& predictor = model->predictor();
   // precision.head bf16: bf16 compute (autocast) over the fp32 master weights AdamW updates.
   const model::Precision head = model_config.precision.head;
   torch::optim::AdamW optimizer(
       predictor->parameters(),
       torch::optim::AdamWOptions(config.lr).weight_decay(config.weight_decay));
-  std::vector<EpochRecord> history;
-  int first_epoch = 1;
-  double best = 0;
-  bool have_best = false;
-  if (resume && fs::exists(ckpt_dir / "latest.pt")) {
-    const std::string latest = (ckpt_dir / "latest.pt").string();
-    const model::Checkpoint c = model::loadCheckpoint(latest);
-    if (c.format_version < 2)
-      throw core::InputError(
-          "--resume: " + latest + " was written by an older SmartWay (checkpoint format v" +
-          std::to_string(c.format_version) +
-          "), whose optimizer state is a TorchScript archive this version does not load; "
-          "start the run afresh in a new folder (the checkpoint still evaluates and exports)");
-    const auto stored = model::modelConfigOf(c);
-    if (stored.fusion != model_config.fusion || stored.rgb_encoder != model_config.rgb_encoder)
-      throw core::InputError("--resume: " + latest + " holds another architecture");
-    if (c.encoder_hash != encoder_hash)
-      throw core::InputError("--resume: the encoders' weights differ from the checkpoint's");
-    model::loadStateDict(*predictor, c.predictor);
-    restoreAdamwState(optimizer, *predictor, c.optimizer, latest);
-    first_epoch = c.epoch + 1;
-    best = c.best_value;
-    have_best = true;
-    // The epochs before the checkpoint's from metrics.jsonl, its own from the checkpoint: a kill
-    // between the checkpoint's rename and metrics.jsonl's leaves the file one epoch behind.
-    core::readJsonl(out_dir / "metrics.jsonl", "an epoch record",
-                    [&](const nlohmann::json& j, int) {
-                      const auto r = recordFromJson(j);
-                      if (r.epoch < c.epoch) history.push_back(r);
-                    });
-    try {
-      history.push_back(recordFromJson(nlohmann::json::parse(c.metrics_json)));
-    } catch (const nlohmann::json::exception& e) {
-      throw core::InputError("--resume: " + latest + " holds no epoch record: " + e.what());
-    }
-    writeHistory(out_dir, history);
-    spdlog::info("resuming after epoch {} ({} = {:.4f})", c.epoch,
-                 core::enumName(kBestMetricNames, config.best_metric), best);
-  }
+  TrainingState state;
+  if (resume && fs::exists(ckpt_dir / "latest.pt"))
+    state = resumeFromLatest(model_config, config, encoder_hash, predictor, optimizer, out_dir);
   std::vector<std::string> train_files{config.train_data};
   train_files.insert(train_files.end(), config.extra_train_data.begin(),
                      config.extra_train_data.end());
-  const TrainSplits train_set(train_files, train_caches);
+  const TrainSplits train_set(train_files, caches.train);
   const int64_t n = train_set.size();
   if (n == 0) throw core::InputError("no training samples in " + config.train_data);
   const int64_t steps = (n + config.batch_size - 1) / config.batch_size;
-  core::Progress progress(
-      "train_waypoint", static_cast<int64_t>(config.epochs - first_epoch + 1) * steps, "step", 5.0);
-  for (int epoch = first_epoch; epoch <= config.epochs; ++epoch) {
-    const auto t0 = std::chrono::steady_clock::now();
-    // Everything random in an epoch derives from (seed, epoch): resuming replays it exactly.
-    torch::manual_seed(config.seed * 1000003ull + static_cast<uint64_t>(epoch));
-    std::mt19937_64 rng(config.seed * 1000003ull + static_cast<uint64_t>(epoch));
-    auto order = range(0, n);
-    std::shuffle(order.begin(), order.end(), rng);
-    predictor->train();
-    EpochRecord rec;
-    rec.epoch = epoch;
-    for (int64_t s = 0; s < steps; ++s) {
-      const int64_t b0 = s * config.batch_size,
-                    b1 = std::min<int64_t>(n, (s + 1) * config.batch_size);
-      // This rank's shard of the global batch (all of it in a single process).
-      const int64_t len = b1 - b0;
-      const int64_t lo = b0 + len * dist.rank() / dist.world(),
-                    hi = b0 + len * (dist.rank() + 1) / dist.world();
-      const std::vector<int64_t> idx(order.begin() + lo, order.begin() + hi);
-      optimizer.zero_grad();           // every step (WZ never called it)
-      auto parts = torch::zeros({3});  // total, mse, occupancy of this shard
-      if (!idx.empty()) {
-        const auto [feats, batch] = train_set.read(idx, predictor->options);
-        double blocked = -1;
-        if (dist.active() && config.loss.occupancy_loss == OccupancyLoss::kBlocked) {
-          auto count = (1.0 - batch.occupancy).sum().reshape({1});
-          dist.allreduceSum({count});
-          blocked = count.item<double>();
-        }
-        const auto logits = model::predictLogits(predictor, feats, head);
-        const auto loss =
-            waypointLoss(logits, batch.target, batch.occupancy, config.loss, len, blocked);
-        loss.total.backward();
-        parts = torch::stack({loss.total, loss.mse, loss.occupancy}).detach();
-      } else if (dist.active() && config.loss.occupancy_loss == OccupancyLoss::kBlocked) {
-        auto count = torch::zeros({1});
-        dist.allreduceSum({count});  // join the collective the other ranks make
-      }
-      if (dist.active()) {
-        std::vector<torch::Tensor> grads;
-        for (auto& p : predictor->parameters()) {
-          if (!p.grad().defined()) p.mutable_grad() = torch::zeros_like(p);
-          grads.push_back(p.grad());
-        }
-        grads.push_back(parts);
-        dist.allreduceSum(grads);
-      }
-      const double total = parts[0].item<double>();
-      if (!std::isfinite(total))
-        throw std::runtime_error("loss is " + std::to_string(total) + " at epoch " +
-                                 std::to_string(epoch) + " step " + std::to_string(s) +
-                                 "; no checkpoint was written (lower lr?)");
-      optimizer.step();
-      const double w = static_cast<double>(len) / n;
-      rec.train_loss += total * w;
-      rec.train_mse += parts[1].item<double>() * w;
-      rec.train_occupancy += parts[2].item<double>() * w;
-      progress.advance();
-    }
+  core::Progress progress("train_waypoint",
+                          static_cast<int64_t>(config.epochs - state.first_epoch + 1) * steps,
+                          "step", 5.0);
+  for (int epoch = state.first_epoch; epoch <= config.epochs; ++epoch) {
+    const auto t0 = core::SteadyClock::now();
+    EpochRecord rec =
+        trainEpoch(epoch, predictor, optimizer, train_set, config, head, dist, progress);
     if (!dist.leader()) {  // the leader validates and writes the run folder
       dist.barrier();
       continue;
     }
-    PredictorEvalOptions val_options;
-    val_options.nms = model_config.nms;
-    val_options.head = head;
-    val_options.protocol =
-        config.cwp_compat_metrics ? EvalProtocol::kCwpCompat : EvalProtocol::kDefault;
-    val_options.batch_size = config.batch_size;
-    val_options.loss = &config.loss;
-    const auto val = evaluatePredictor(predictor, config.val_data, val_cache, val_options);
-    rec.val = val.metrics;
-    rec.val_loss = val.mean_loss;
-    rec.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    history.push_back(rec);
+    validateEpoch(predictor, model_config, config, caches.val, rec);
+    rec.seconds = core::secondsSince(t0);
+    state.history.push_back(rec);
     spdlog::info(
         "epoch {}: train {:.4f} (mse {:.4f}, occ {:.4f}) val {:.4f} | %Open {:.2f} d_C {:.3f} d_H "
         "{:.3f} |Delta| {:.2f}",
         epoch, rec.train_loss, rec.train_mse, rec.train_occupancy, rec.val_loss, rec.val.open_pct,
         rec.val.chamfer, rec.val.hausdorff, rec.val.num_delta_abs);
     const double value = metricValue(config.best_metric, rec);
-    const bool improved = !have_best || betterMetric(config.best_metric, value, best);
+    const bool improved = !state.have_best || betterMetric(config.best_metric, value, state.best);
     if (improved) {
-      best = value;
-      have_best = true;
+      state.best = value;
+      state.have_best = true;
     }
     if (epoch % config.checkpoint_every != 0 && epoch != config.epochs && !improved) {
       // No checkpoint this epoch: metrics.jsonl keeps only epochs a resume can restart from.
       dist.barrier();
       continue;
     }
-    model::Checkpoint c{model_yaml,
-                        epoch,
-                        model::stateDict(*predictor),
-                        adamwState(optimizer, *predictor),
-                        encoder_hash,
-                        recordJson(rec).dump(),
-                        best,
-                        static_cast<int64_t>(config.seed),
-                        rig_json};
-    // The new checkpoint lands as best.pt (a hard link: the same bytes, no second write) before
-    // it lands as latest.pt: a kill in between leaves latest.pt one epoch behind, and the resume
-    // replays that epoch exactly, rather than a latest.pt that is ahead of a stale best.pt.
-    const fs::path next = ckpt_dir / ".next.pt";
-    model::saveCheckpoint(next, c);
-    if (improved) {
-      const fs::path link = ckpt_dir / ".best.pt.link";
-      fs::remove(link);
-      fs::create_hard_link(next, link);
-      fs::rename(link, ckpt_dir / "best.pt");
-      core::killPoint("renamed:best.pt");
-    }
-    fs::rename(next, ckpt_dir / "latest.pt");
-    core::killPoint("renamed:latest.pt");
-    writeHistory(out_dir, history);
+    writeEpochCheckpoint(ckpt_dir,
+                         {model_yaml, epoch, model::stateDict(*predictor),
+                          adamwState(optimizer, *predictor), encoder_hash, recordJson(rec).dump(),
+                          state.best, static_cast<int64_t>(config.seed), rig_json},
+                         improved);
+    writeHistory(out_dir, state.history);
     dist.barrier();
   }
-  return history;
+  return state.history;
 }
 
 }  // namespace smartway::train

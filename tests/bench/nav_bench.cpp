@@ -29,7 +29,7 @@
 #include "model/waypoint_model.h"
 #include "model/weights.h"
 #include "nav/episode_generator.h"
-#include "nav/vln_evaluation.h"
+#include "runs/vln_evaluation.h"
 #include "sim/house_generator.h"
 #include "testing/llm_server.h"
 
@@ -100,9 +100,9 @@ double processCpuSeconds() {
          1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
 
-nav::VlnEvalConfig evalConfig(int64_t workers, int64_t predictor) {
+runs::VlnEvalConfig evalConfig(int64_t workers, int64_t predictor) {
   auto& w = world();
-  nav::VlnEvalConfig c;
+  runs::VlnEvalConfig c;
   c.episodes_file = w.dir / "val.json.gz";
   c.gt_file = w.dir / "val_gt.json.gz";
   c.scenes_dir = w.dir / "scenes";
@@ -170,7 +170,7 @@ static void BM_EvalVln_OraclePredicted(benchmark::State& state) {
   for (auto _ : state) {
     const fs::path out = world().dir / ("run_" + std::to_string(episodes));
     const double cpu0 = processCpuSeconds();
-    const auto s = nav::runVlnEvaluation(c, out);
+    const auto s = runs::runVlnEvaluation(c, out);
     cpu += processCpuSeconds() - cpu0;
     episodes += s.ran_now;
     profile.add(out / "episodes.jsonl");
@@ -224,7 +224,7 @@ static void BM_EvalVln_MllmLoopback500ms(benchmark::State& state) {
     const fs::path out = world().dir / ("mllm_run_" + std::to_string(episodes));
     const double cpu0 = processCpuSeconds();
     const auto t0 = std::chrono::steady_clock::now();
-    const auto s = nav::runVlnEvaluation(c, out);
+    const auto s = runs::runVlnEvaluation(c, out);
     wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     cpu += processCpuSeconds() - cpu0;
     episodes += s.ran_now;

@@ -50,6 +50,10 @@ TEST(Layers, TableIsReadable) {
   EXPECT_GE(table.size(), 6u);
   EXPECT_TRUE(table.at("core").empty());
   EXPECT_EQ(table.at("train"), (std::set<std::string>{"core", "data", "model", "eval"}));
+  // The episode loop never knows the LLM; the MLLM navigator never knows runs or the renderer.
+  EXPECT_FALSE(table.at("nav").count("llm") || table.at("nav").count("mllm"));
+  EXPECT_EQ(table.at("mllm"), (std::set<std::string>{"core", "eval", "nav", "llm"}));
+  EXPECT_TRUE(table.at("runs").count("mllm"));
   for (const auto& [layer, uses] : table)
     for (const auto& u : uses) EXPECT_TRUE(table.count(u)) << layer << " uses unknown layer " << u;
 }

@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include "fixture.h"
+#include "nav/navigator_registry.h"
 #include "nav/runner.h"
+#include "nav/tagger.h"
 
 namespace smartway::nav {
 namespace {
@@ -27,8 +29,8 @@ TEST(Navigator, RandomIsSeededByTheEpisode) {
   SceneCache cache(so);
   Observation o;
   for (int i = 0; i < 6; ++i) o.candidates.push_back({});
-  auto a = makeNavigator(NavigatorConfig::ofType(NavigatorType::kRandom, 5)),
-       b = makeNavigator(NavigatorConfig::ofType(NavigatorType::kRandom, 5));
+  auto a = offlineNavigators().make(NavigatorConfig::ofType(NavigatorType::kRandom, 5)),
+       b = offlineNavigators().make(NavigatorConfig::ofType(NavigatorType::kRandom, 5));
   const auto& e = w.episodes.front();
   a->beginEpisode(e, *cache.get(e.scene_id), 3.0);
   b->beginEpisode(w.episodes.back(), *cache.get(w.episodes.back().scene_id), 3.0);
@@ -41,20 +43,22 @@ TEST(Navigator, LandmarkFollowsTheInstructionBetterThanRandom) {
   SceneCacheOptions so;
   so.scenes_dir = w.scenes();
   SceneCache cache(so);
+  const auto tagger = makeTagger(NavigatorConfig::ofType(NavigatorType::kLandmark).tagger);
   RunnerConfig c;
   c.candidates = CandidateSource::kGraph;
   c.max_navigator_steps = 8;
+  c.tagger = tagger.get();
   eval::VlnMetricsAccumulator landmark, random;
   int tagged = 0;
   for (const auto& e : w.episodes) {
     const auto scene = cache.get(e.scene_id);
-    auto l = makeNavigator(NavigatorConfig::ofType(NavigatorType::kLandmark, 0));
+    auto l = offlineNavigators().make(NavigatorConfig::ofType(NavigatorType::kLandmark, 0));
     const auto r = runEpisode(e, *scene, nullptr, *l, c);
     for (const auto& s : r.steps)
       for (const auto& cand : s.candidates) tagged += !cand.tags.empty();
     landmark.add(r.metrics);
     for (uint64_t seed = 0; seed < 5; ++seed) {  // random's mean over seeds
-      auto n = makeNavigator(NavigatorConfig::ofType(NavigatorType::kRandom, seed));
+      auto n = offlineNavigators().make(NavigatorConfig::ofType(NavigatorType::kRandom, seed));
       random.add(runEpisode(e, *scene, nullptr, *n, c).metrics);
     }
   }

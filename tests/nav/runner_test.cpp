@@ -12,9 +12,18 @@
 #include "fixture.h"
 #include "model/panorama_predictor.h"
 #include "model/waypoint_model.h"
+#include "nav/navigator_registry.h"
 
 namespace smartway::nav {
 namespace {
+
+// What a test navigator that looks at images and history declares.
+NavigatorNeeds imagesAndHistory(CandidateImages images) {
+  NavigatorNeeds needs;
+  needs.images = images;
+  needs.history = true;
+  return needs;
+}
 
 RunnerConfig graphConfig() {
   RunnerConfig c;
@@ -37,7 +46,7 @@ TEST(Runner, OracleOnGraphCandidatesReachesTheGoalAndRandomDoesWorse) {
   eval::VlnMetricsAccumulator oracle_acc, random_acc;
   for (const auto& e : w.episodes) {
     const auto scene = cache.get(e.scene_id);
-    auto oracle = makeNavigator(NavigatorConfig::ofType(NavigatorType::kOracle, 0));
+    auto oracle = offlineNavigators().make(NavigatorConfig::ofType(NavigatorType::kOracle, 0));
     const auto r = runEpisode(e, *scene, nullptr, *oracle, graphConfig());
     oracle_acc.add(r.metrics);
     EXPECT_EQ(r.path.front(), *scene->navmesh->snap(e.start_position));
@@ -47,7 +56,7 @@ TEST(Runner, OracleOnGraphCandidatesReachesTheGoalAndRandomDoesWorse) {
     double tl = 0;
     for (size_t i = 1; i < r.path.size(); ++i) tl += (r.path[i] - r.path[i - 1]).norm();
     EXPECT_NEAR(r.metrics.tl, tl, 1e-4);  // float steps summed here, double in the metric
-    auto random = makeNavigator(NavigatorConfig::ofType(NavigatorType::kRandom, 3));
+    auto random = offlineNavigators().make(NavigatorConfig::ofType(NavigatorType::kRandom, 3));
     random_acc.add(runEpisode(e, *scene, nullptr, *random, graphConfig()).metrics);
   }
   const auto oracle = oracle_acc.result(), random = random_acc.result();
@@ -66,7 +75,7 @@ TEST(Runner, PredictedCandidatesRunThePredictorOncePerStep) {
   RunnerConfig c;
   c.rig.rgb = {32, 32, 90};  // depth stays 256 x 256, as the DD-PPO encoder needs
   c.max_navigator_steps = 3;
-  auto oracle = makeNavigator(NavigatorConfig::ofType(NavigatorType::kOracle, 0));
+  auto oracle = offlineNavigators().make(NavigatorConfig::ofType(NavigatorType::kOracle, 0));
   const model::PanoramaPredictor predictor(model);
   const auto r = runEpisode(e, *scene, &predictor, *oracle, c);
   ASSERT_FALSE(r.steps.empty());
@@ -96,7 +105,7 @@ TEST(Runner, RobotProtocolOnTheTurtlebotRigResizesForTheEncoders) {
   RunnerConfig c = RunnerConfig::fromConfig(root.root().section("vln"), root.root());
   EXPECT_EQ(c.success_radius, 2.0);  // the real-world threshold
   EXPECT_EQ(c.rig.camera_height_m, 0.70);
-  auto oracle = makeNavigator(NavigatorConfig::ofType(NavigatorType::kOracle, 0));
+  auto oracle = offlineNavigators().make(NavigatorConfig::ofType(NavigatorType::kOracle, 0));
   const model::PanoramaPredictor predictor(model);
   const auto r =
       runEpisode(e, *scene, &predictor, *oracle, c);  // input_adapter resize, the default
@@ -114,8 +123,8 @@ TEST(Runner, NavigatorsSeeTheInstructionHistoryAndImages) {
   const auto& e = fixture::world().episodes.front();
   const auto scene = sceneOf(e);
   struct Recorder : Navigator {
+    Recorder() : Navigator(imagesAndHistory(CandidateImages::kFacing)) {}
     std::string name() const override { return "recorder"; }
-    CandidateImages candidateImages() const override { return CandidateImages::kFacing; }
     std::vector<Observation> seen;
     Decision decide(const Observation& o) override {
       seen.push_back(o);
@@ -149,7 +158,7 @@ TEST(Runner, ProtocolsJudgeSuccessTheirWay) {
   // An episode the oracle solves.
   const Episode* found = nullptr;
   for (const auto& ep : fixture::world().episodes) {
-    auto oracle = makeNavigator(NavigatorConfig::ofType(NavigatorType::kOracle, 0));
+    auto oracle = offlineNavigators().make(NavigatorConfig::ofType(NavigatorType::kOracle, 0));
     if (!found && runEpisode(ep, *sceneOf(ep), nullptr, *oracle, graphConfig()).metrics.success)
       found = &ep;
   }
@@ -179,7 +188,7 @@ TEST(Runner, ProtocolsJudgeSuccessTheirWay) {
     }
   } walker;
   // The oracle's moves without its STOP: the walker chooses as the oracle does.
-  auto oracle = makeNavigator(NavigatorConfig::ofType(NavigatorType::kOracle, 0));
+  auto oracle = offlineNavigators().make(NavigatorConfig::ofType(NavigatorType::kOracle, 0));
   const auto stopped = runEpisode(e, *scene, nullptr, *oracle, graphConfig());
   ASSERT_TRUE(stopped.stop_called && stopped.metrics.success);
   auto c = graphConfig();
@@ -203,7 +212,7 @@ TEST(Runner, UntrainedBaselinesGiveCandidatesFromThePanorama) {
     RunnerConfig c;
     c.candidates = source;
     c.max_navigator_steps = 2;
-    auto oracle = makeNavigator(NavigatorConfig::ofType(NavigatorType::kOracle, 0));
+    auto oracle = offlineNavigators().make(NavigatorConfig::ofType(NavigatorType::kOracle, 0));
     const auto r = runEpisode(e, *scene, nullptr, *oracle, c);
     ASSERT_FALSE(r.steps.empty()) << candidateSourceName(source);
     EXPECT_EQ(r.steps[0].candidates.size(), 5u) << candidateSourceName(source);
@@ -217,13 +226,13 @@ TEST(Runner, RendersWaitForTheirCoresInTheSharedBudgetAndChangeNothing) {
   RunnerConfig c;
   c.candidates = CandidateSource::kFreeSpace;
   c.max_navigator_steps = 3;
-  auto oracle = makeNavigator(NavigatorConfig::ofType(NavigatorType::kOracle, 0));
+  auto oracle = offlineNavigators().make(NavigatorConfig::ofType(NavigatorType::kOracle, 0));
   const auto alone = runEpisode(e, *scene, nullptr, *oracle, c);
   core::CpuBudget cpu(1);
   c.cpu_budget = &cpu;
   auto held = cpu.acquire(1);  // another worker's render
   auto shared = std::async(std::launch::async, [&] {
-    auto navigator = makeNavigator(NavigatorConfig::ofType(NavigatorType::kOracle, 0));
+    auto navigator = offlineNavigators().make(NavigatorConfig::ofType(NavigatorType::kOracle, 0));
     return runEpisode(e, *scene, nullptr, *navigator, c);
   });
   EXPECT_EQ(shared.wait_for(std::chrono::milliseconds(300)), std::future_status::timeout);
@@ -239,7 +248,7 @@ TEST(Runner, StartOffTheNavmeshIsAnInputError) {
   auto e = fixture::world().episodes.front();
   const auto scene = sceneOf(e);
   e.start_position = {1000.f, 0.f, 1000.f};
-  auto oracle = makeNavigator(NavigatorConfig::ofType(NavigatorType::kOracle, 0));
+  auto oracle = offlineNavigators().make(NavigatorConfig::ofType(NavigatorType::kOracle, 0));
   EXPECT_THROW(runEpisode(e, *scene, nullptr, *oracle, graphConfig()), core::InputError);
 }
 
@@ -255,8 +264,8 @@ TEST(Runner, SmartwayProtocolRules) {
   const auto& e = fixture::world().episodes.front();
   const auto scene = sceneOf(e);
   struct Script : Navigator {
+    Script() : Navigator(imagesAndHistory(CandidateImages::kNearestView)) {}
     std::string name() const override { return "script"; }
-    CandidateImages candidateImages() const override { return CandidateImages::kNearestView; }
     std::vector<Observation> seen;
     std::vector<Decision> plan;
     Decision decide(const Observation& o) override {

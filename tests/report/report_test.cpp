@@ -11,7 +11,7 @@
 #include "core/errors.h"
 #include "core/json_io.h"
 #include "nav/fixture.h"
-#include "nav/vln_evaluation.h"
+#include "runs/vln_evaluation.h"
 #include "testing/llm_server.h"
 #include "testing/support.h"
 
@@ -26,7 +26,7 @@ struct DemoRun {
   smartway::testing::TempDir dir;
   DemoRun() {
     const auto& w = nav::fixture::world();
-    nav::VlnEvalConfig c;
+    runs::VlnEvalConfig c;
     c.episodes_file = w.dir / "val.json.gz";
     c.gt_file = w.dir / "val_gt.json.gz";
     c.scenes_dir = w.scenes();
@@ -37,20 +37,20 @@ struct DemoRun {
     c.vis_episodes = 3;
     c.vis_panorama_px = 32;
     c.navigator.type = nav::NavigatorType::kOracle;
-    nav::runVlnEvaluation(c, dir / "vln" / "oracle_graph");
+    runs::runVlnEvaluation(c, dir / "vln" / "oracle_graph");
     smartway::testing::LlmTestServer server({smartway::testing::chatReply("Action: A", 700, 20)});
     c.navigator = nav::NavigatorConfig::ofType(nav::NavigatorType::kMllm);
     c.navigator.tagger.image_px = 32;
     c.llm.base_url = server.baseUrl();
     c.llm.api_key_env = "";
     c.llm.cache = llm::CacheMode::kOff;
-    nav::runVlnEvaluation(c, dir / "vln" / "mllm_graph");
+    runs::runVlnEvaluation(c, dir / "vln" / "mllm_graph");
     c.navigator = nav::NavigatorConfig::ofType(
         nav::NavigatorType::kOracle);  // a robot-protocol run: Table IV
     c.runner.protocol = nav::Protocol::kRobot;
     c.runner.success_radius = 2.0;
     c.vis_episodes = 0;
-    nav::runVlnEvaluation(c, dir / "vln" / "robot_oracle_graph");
+    runs::runVlnEvaluation(c, dir / "vln" / "robot_oracle_graph");
     core::writeJsonAtomic(dir / "eval_turtlebot" / "metrics.json",
                           {{"open_pct", 77.25}, {"chamfer", 1.11}, {"num_samples", 40}});
     core::writeJsonAtomic(dir / "eval_turtlebot" / "baselines.json",

@@ -1,0 +1,32 @@
+#pragma once
+// Layer runs: run orchestration: eval_vln, the robot step, the run's navigators. Never trains
+// a network or writes datasets.
+//
+// navigate_step's state file (format "smartway.navigate_step.v1"): the episode a robot is in
+// between two calls. It comes from disk, so it is parsed as outside input: every field checked,
+// an InputError naming the file otherwise (fuzzed: tests/fuzz/robot_state_fuzz.cpp).
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "nav/navigator.h"
+
+namespace smartway::runs {
+
+struct RobotState {
+  std::string instruction;
+  int step = 0;         ///< navigator steps taken: the history's size (+1 once stopped)
+  bool done = false;    ///< the navigator stopped
+  core::Vec3 position;  ///< dead-reckoned, start = origin (the toolkit's Y-up frame)
+  double yaw = 0;       ///< rad
+  std::vector<nav::HistoryEntry> history;
+  std::string navigator;  ///< MllmNavigator::saveState ("" = none yet)
+};
+
+/// Parses the text of a state file; InputError (naming `source`) if it is not one.
+RobotState parseRobotState(const std::string& text, const std::string& source);
+RobotState readRobotState(const std::filesystem::path& file);
+/// Writes atomically: a call killed part-way leaves the previous state.
+void writeRobotState(const std::filesystem::path& file, const RobotState& state);
+
+}  // namespace smartway::runs

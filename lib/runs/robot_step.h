@@ -1,0 +1,58 @@
+#pragma once
+// Layer runs: run orchestration: eval_vln, the robot step, the run's navigators. Never trains
+// a network or writes datasets.
+//
+// The robot step interface (apps/navigate_step): one navigator step on images a robot captured.
+// In: 12 RGB views `rgb_00 ... rgb_11` (.png or .jpg) and 12 depth views `depth_00 ... depth_11`
+// (.png, 16-bit millimetres, as the OAK-D publishes), view k facing k * 30 deg clockwise of the
+// robot's heading (docs/reference.md section 1), sized as `camera` says (the TurtleBot 4 preset).
+// It predicts waypoints, asks the navigator and returns the action for RotateAngle +
+// DriveDistance; a state file carries the episode between calls: the instruction, the robot's
+// dead-reckoned poses (start = origin, heading 0; the toolkit's Y-up frame), the history, and
+// the navigator's memory (plan, history lines, counters). The state is written atomically, so a
+// call killed part-way leaves the previous state.
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include "llm/client.h"
+#include "model/precision.h"
+#include "nav/navigator.h"
+#include "nav/runner.h"
+
+namespace smartway::core {
+class ConfigSection;
+}
+
+namespace smartway::runs {
+
+struct RobotStepConfig {
+  std::filesystem::path checkpoint;  ///< the waypoint predictor (predicted candidates)
+  std::optional<model::PrecisionConfig> precision;  ///< `precision`: replaces the checkpoint's
+  nav::CandidateSource candidates =
+      nav::CandidateSource::kPredicted;  ///< predicted, free_space or uniform
+  nav::RunnerConfig runner;              ///< the rig (`camera`) and candidate settings
+  nav::NavigatorConfig navigator;  ///< default type mllm, tagger none (no simulator on a robot)
+  llm::ClientConfig llm;
+  /// Reads `checkpoint`, `candidates`, `camera`, `navigator`, `llm`, `eval`.
+  static RobotStepConfig fromConfig(const core::ConfigSection& root);
+};
+
+struct RobotAction {
+  nav::Decision::Kind kind = nav::Decision::Kind::kStop;
+  double bearing_deg = 0;  ///< clockwise (to the right) from the current heading
+  double distance_m = 0;
+  int step = 0;  ///< navigator step, from 0
+  /// {"action": "move" | "backtrack" | "stop", "bearing_deg", "distance_m", "rotate_angle_rad"
+  ///  (REP-103: counter-clockwise positive, for RotateAngle), "step"}.
+  std::string toJson() const;
+};
+
+/// Runs one step. `state_file` absent = a new episode with `instruction`; present = the next step
+/// (InputError when it holds another instruction, an episode that already stopped, or is not a
+/// state file). `trace_dir` "" = no trace.
+RobotAction navigateStep(const RobotStepConfig& config, const std::filesystem::path& images_dir,
+                         const std::string& instruction, const std::filesystem::path& state_file,
+                         const std::filesystem::path& trace_dir = {});
+
+}  // namespace smartway::runs

@@ -1,0 +1,415 @@
+#include "runs/vln_evaluation.h"
+
+#include <spdlog/spdlog.h>
+
+#include <atomic>
+#include <cctype>
+#include <cstdio>
+#include <map>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <thread>
+
+#include "core/atomic_file.h"
+#include "core/cpu_budget.h"
+#include "core/config.h"
+#include "core/errors.h"
+#include "core/json_io.h"
+#include "core/jsonl.h"
+#include "core/progress.h"
+#include "core/image.h"
+#include "eval/metrics_json.h"
+#include "eval/records.h"
+#include "llm/client.h"
+#include "model/checkpoint.h"
+#include "model/panorama_predictor.h"
+#include "runs/navigators.h"
+#include "runs/top_down.h"
+
+namespace smartway::runs {
+namespace fs = std::filesystem;
+using nav::CandidateSource;
+using nav::candidateSourceName;
+using nav::Decision;
+using nav::decisionName;
+using nav::Episode;
+using nav::episodeFileName;
+using nav::EpisodeResult;
+using nav::kWaypointsPriority;
+using nav::loadEpisodes;
+using nav::Navigator;
+using nav::NavigatorConfig;
+using nav::NavigatorStats;
+using nav::navigatorTypeName;
+using nav::parseShard;
+using nav::promptStyleName;
+using nav::Protocol;
+using nav::protocolName;
+using nav::runEpisode;
+using nav::RunnerConfig;
+using nav::SceneAssets;
+using nav::SceneCache;
+using nav::SceneCacheOptions;
+using nav::selectEpisodes;
+
+VlnEvalConfig VlnEvalConfig::fromConfig(const core::ConfigSection& root) {
+  VlnEvalConfig c;
+  const auto e = root.section("episodes");
+  c.episodes_file = e.requireString("file");
+  c.gt_file = e.getString("gt_file", "");
+  c.scenes_dir = e.requireString("scenes_dir");
+  c.up_axis = e.getEnum("up_axis", sim::UpAxis::Y, sim::kUpAxisNames);
+  c.subset.ids_file = e.getString("ids_file", "");
+  c.subset.limit = e.getInt("limit", 0, core::Bounds::atLeast(0));
+  if (const auto shard = e.getString("shard", ""); !shard.empty())
+    c.subset = parseShard(shard, c.subset);  // "i/n"
+  c.checkpoint = root.getString("checkpoint", "");
+  c.precision = model::precisionOverride(root);
+  c.runner = RunnerConfig::fromConfig(root.section("vln"), root);
+  c.batch_panoramas =
+      root.section("vln").getInt("batch_panoramas", 0, core::Bounds::between(0, 256));
+  c.navigator = NavigatorConfig::fromConfig(root.section("navigator"));
+  if (navigators().needs(c.navigator).llm)
+    c.llm = llm::ClientConfig::fromConfig(root.section("llm"));
+  c.workers = root.getInt("workers", 1, core::Bounds::between(1, 256));
+  c.vis_episodes = root.getInt("vis_episodes", c.vis_episodes, core::Bounds::between(0, 100000));
+  c.vis_panorama_px =
+      root.getInt("vis_panorama_px", c.vis_panorama_px, core::Bounds::between(0, 1024));
+  model::rejectRetiredRigFlag(root);
+  if (c.runner.candidates == CandidateSource::kPredicted && c.checkpoint.empty())
+    root.fail(
+        "checkpoint",
+        "predicted candidates need a train_waypoint checkpoint (or set vln.candidates: graph)");
+  return c;
+}
+
+namespace {
+
+// Which rule set produced metrics.json, spelled out so a reader needs no source.
+nlohmann::json metricRulesJson(const RunnerConfig& runner) {
+  const auto rules = runner.metricRules();
+  return {{"rule_set", protocolName(runner.protocol)},
+          {"success_needs_stop", rules.success_needs_stop},
+          {"radius_inclusive", rules.inclusive},
+          {"distances_at", rules.endpoints_only ? "start_and_move_ends" : "every_position"},
+          {"dtw", eval::dtwMethodName(rules.dtw)},
+          {"dtw_drop_repeats", rules.dtw_drop_repeats},
+          {"stop_from_step", runner.stop_from_step},
+          {"budget", runner.protocol == Protocol::kVlnce
+                         ? std::to_string(runner.max_actions) + " actions"
+                         : std::to_string(runner.max_navigator_steps) + " navigator steps"}};
+}
+
+// An episode's line of episodes.jsonl (eval/records.h).
+eval::EpisodeRecord episodeRecord(const EpisodeResult& r, const std::string& instruction) {
+  eval::EpisodeRecord record;
+  record.episode_id = r.episode_id;
+  record.scene_id = r.scene_id;
+  record.instruction = instruction;
+  record.metrics = r.metrics;
+  record.stop_called = r.stop_called;
+  record.actions = r.actions;
+  record.path = r.path;
+  record.path_distance = r.path_distance;
+  record.move_ends = r.move_ends;
+  record.navigator = r.navigator;
+  record.seconds = r.seconds;
+  for (const auto& s : r.steps) {
+    eval::EpisodeStep step;
+    step.position = s.position;
+    step.yaw = s.yaw;
+    for (const auto& c : s.candidates)
+      step.candidates.push_back({core::radToDeg(c.bearing_rad), c.distance_m, c.score, c.tags});
+    step.action = decisionName(s.decision.kind);
+    step.candidate = s.decision.candidate;
+    step.sub_steps = s.sub_steps;
+    step.collisions = s.collisions;
+    step.seconds = {s.render_s, s.wait_s, s.encode_s,   s.predict_s,
+                    s.images_s, s.tag_s,  s.navigate_s, s.move_s};
+    if (s.decision.kind == Decision::Kind::kBacktrack ||
+        s.decision.kind == Decision::Kind::kReverse)
+      step.backtrack_to = eval::EpisodeStep::Backtrack{s.decision.backtrack_to, s.backtrack_target};
+    record.steps.push_back(std::move(step));
+  }
+  return record;
+}
+
+eval::EpisodeRecord failedRecord(const Episode& e, const std::string& error,
+                                 std::optional<std::string> error_kind = std::nullopt) {
+  eval::EpisodeRecord record;
+  record.episode_id = e.id;
+  record.scene_id = e.scene_id;
+  record.error = error;
+  record.error_kind = std::move(error_kind);
+  return record;
+}
+
+// The records of episodes.jsonl (the last line per id wins), typed as they are read, so a
+// wrong-typed field names its line; a torn last line (a kill during the append) is cut so the
+// next append starts clean.
+std::map<std::string, eval::EpisodeRecord> readDone(const fs::path& file) {
+  std::map<std::string, eval::EpisodeRecord> done;
+  core::readJsonl(
+      file, "an episode record",
+      [&](const nlohmann::json& j, int) {
+        auto record = j.get<eval::EpisodeRecord>();
+        done[record.episode_id] = std::move(record);
+      },
+      core::TornTail::kTruncate);
+  return done;
+}
+}  // namespace
+
+std::string vlnTable(const std::vector<std::pair<std::string, eval::VlnMetrics>>& rows,
+                     Protocol protocol) {
+  if (protocol == Protocol::kRobot) {
+    std::string t = "| method | SR | NE | episodes |\n| --- | --- | --- | --- |\n";
+    for (const auto& [name, m] : rows) {
+      char buf[256];
+      std::snprintf(buf, sizeof buf, "| %s | %.1f | %.2f | %lld |\n", name.c_str(), m.sr, m.ne,
+                    static_cast<long long>(m.num_episodes));
+      t += buf;
+    }
+    return t;
+  }
+  std::string t =
+      "| method | TL | NE | OSR | SR | SPL | nDTW | SDTW | collisions | episodes |\n"
+      "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+  for (const auto& [name, m] : rows) {
+    char buf[512];
+    std::snprintf(buf, sizeof buf,
+                  "| %s | %.2f | %.2f | %.1f | %.1f | %.2f | %.2f | %.2f | %.2f | %lld |\n",
+                  name.c_str(), m.tl, m.ne, m.osr, m.sr, m.spl, m.ndtw, m.sdtw, m.collisions,
+                  static_cast<long long>(m.num_episodes));
+    t += buf;
+  }
+  return t;
+}
+
+namespace {
+// The waypoint model and the one service that runs it for every worker (predicted candidates;
+// empty otherwise). `service` is declared after `model`: it joins before the model goes.
+struct PredictorService {
+  std::unique_ptr<model::WaypointModel> model;
+  std::unique_ptr<model::PanoramaPredictor> service;
+  model::RigAdaptation adapted;
+};
+
+PredictorService startPredictor(const VlnEvalConfig& c, core::CpuBudget& cpu) {
+  PredictorService p;
+  if (c.runner.candidates != CandidateSource::kPredicted) return p;
+  const auto checkpoint = model::loadCheckpoint(c.checkpoint);
+  p.model = model::modelFromCheckpoint(checkpoint, c.precision);
+  p.adapted = model::adaptRig(*p.model, checkpoint, c.runner.rig);
+  if (const auto what = p.adapted.describe(c.runner.rig); !what.empty())
+    spdlog::warn("eval_vln: {}", what);
+  model::PanoramaPredictorOptions po;
+  po.max_batch = c.batch_panoramas;
+  po.cpu_budget = &cpu;
+  po.budget_priority = kWaypointsPriority;
+  p.service = std::make_unique<model::PanoramaPredictor>(*p.model, po);
+  return p;
+}
+
+// What the run's navigators share (runs/navigators.h), logged once.
+RunNavigators runNavigators(const VlnEvalConfig& c, const fs::path& out_dir) {
+  RunNavigators run = setUpNavigators(c.navigator, c.llm, out_dir / "traces");
+  spdlog::info("eval_vln: navigator {} ({})", navigatorTypeName(c.navigator.type),
+               navigators().at(c.navigator.type).summary);
+  if (run.needs.llm)
+    spdlog::info("eval_vln: LLM {} at {} (cache: {})", c.llm.model, c.llm.base_url,
+                 core::enumName(llm::kCacheModeNames, c.llm.cache));
+  return run;
+}
+
+// The top-down map and the kept panoramas of a vis episode.
+void writeEpisodeVisuals(const fs::path& out_dir, const SceneAssets& scene, const Episode& e,
+                         const EpisodeResult& result, double success_radius) {
+  const std::string name = episodeFileName(e.id);
+  core::writePng(out_dir / "vis" / (name + ".png"), topDownMap(scene, e, result, success_radius));
+  for (size_t k = 0; k < result.steps.size(); ++k)
+    if (!result.steps[k].panorama.empty()) {
+      const auto jpg = core::encodeRgb(result.steps[k].panorama, ".jpg", 80);
+      core::writeFileAtomic(out_dir / "vis" / name / ("step" + std::to_string(k) + ".jpg"),
+                            std::string(jpg.begin(), jpg.end()));
+    }
+}
+
+// metrics.json: the VLN-CE keys (eval/metrics_json.h) and what produced them.
+nlohmann::json runMetricsJson(const VlnEvalConfig& c, const VlnEvalSummary& summary,
+                              const PredictorService& p) {
+  const auto* model = p.model.get();
+  const NavigatorStats& stats = summary.navigator;
+  nlohmann::json metrics = summary.metrics;
+  metrics.update(
+      {{"num_failed", summary.num_failed},
+       {"protocol", protocolName(c.runner.protocol)},
+       {"success_radius", c.runner.success_radius},
+       {"navigator", navigatorTypeName(c.navigator.type)},
+       {"dtw", eval::dtwMethodName(c.runner.dtw)},
+       {"metric_rules", metricRulesJson(c.runner)},
+       {"navigator_style", promptStyleName(c.navigator.style)},
+       {"precision",
+        model ? nlohmann::json{{"rgb", model::precisionName(model->config().precision.rgb)},
+                               {"depth", model::precisionName(model->config().precision.depth)},
+                               {"head", model::precisionName(model->config().precision.head)},
+                               {"why", model->config().precision.reason}}
+              : nlohmann::json(nullptr)},
+       {"candidates", candidateSourceName(c.runner.candidates)},
+       {"camera_rig",
+        nlohmann::json::parse(p.adapted.toJson(
+            c.runner.rig, model ? model->config().input_adapter : model::InputAdapter::kResize))},
+       {"navigator_stats", stats},
+       {"llm", navigators().needs(c.navigator).llm
+                   ? nlohmann::json{{"model", c.llm.model},
+                                    {"base_url", c.llm.base_url},
+                                    {"prompt_tokens", stats.prompt_tokens},
+                                    {"completion_tokens", stats.completion_tokens},
+                                    {"cost_usd", stats.cost_usd}}
+                   : nlohmann::json()}});
+  return metrics;
+}
+
+// The work list: every selected episode without a finished record (failed ones run again).
+std::vector<const Episode*> episodesToRun(const std::vector<Episode>& episodes,
+                                          const std::map<std::string, eval::EpisodeRecord>& done,
+                                          VlnEvalSummary& summary) {
+  std::vector<const Episode*> todo;
+  for (const auto& e : episodes) {
+    auto it = done.find(e.id);
+    if (it != done.end() && !it->second.failed())
+      ++summary.skipped;
+    else
+      todo.push_back(&e);
+  }
+  return todo;
+}
+
+// Metrics over the selected episodes, in episode order (independent of worker timing).
+void summarize(const std::vector<Episode>& episodes,
+               const std::map<std::string, eval::EpisodeRecord>& done, VlnEvalSummary& summary) {
+  eval::VlnMetricsAccumulator acc;
+  for (const auto& e : episodes) {
+    const auto it = done.find(e.id);
+    if (it == done.end()) continue;
+    if (it->second.failed()) {
+      ++summary.num_failed;
+      continue;
+    }
+    acc.add(it->second.metrics);
+    summary.navigator += it->second.navigator;
+  }
+  summary.metrics = acc.result();
+}
+
+// The workers' shared state: the queue of episodes and the first fatal error.
+struct EpisodeQueue {
+  std::vector<const Episode*> todo;
+  std::atomic<size_t> next{0};
+  std::mutex mutex;  // guards fatal, and the run's records and ran_now (runVlnEvaluation)
+  std::exception_ptr fatal;
+
+  // Stops every worker after its current episode, keeping the first error.
+  void fail(std::exception_ptr error) {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (!fatal) fatal = std::move(error);
+    next = todo.size();
+  }
+};
+
+// One episode's record: its result, or the error that failed only this episode. Errors that would
+// fail every episode (a fatal LLM error, a bug) stop the run through `queue.fail` (nullopt).
+std::optional<eval::EpisodeRecord> runOne(const Episode& e, bool vis, const VlnEvalConfig& c,
+                                          const RunnerConfig& runner, SceneCache& scenes,
+                                          const model::PanoramaPredictor* predictor,
+                                          Navigator& navigator, const fs::path& out_dir,
+                                          core::JsonlAppender& appender, EpisodeQueue& queue) {
+  try {
+    const auto scene = scenes.get(e.scene_id);
+    RunnerConfig episode_runner = runner;
+    if (vis) episode_runner.keep_panorama_px = c.vis_panorama_px;
+    const auto result = runEpisode(e, *scene, predictor, navigator, episode_runner);
+    auto record = episodeRecord(result, e.instruction);
+    if (vis) writeEpisodeVisuals(out_dir, *scene, e, result, c.runner.success_radius);
+    return record;
+  } catch (const core::InputError& err) {  // this episode's input: record it, run the rest
+    spdlog::error("episode {}: {}", e.id, err.what());
+    return failedRecord(e, err.what());
+  } catch (const llm::LlmError& err) {
+    // A request that failed (retries spent, too large, refused) fails this episode; a rerun
+    // retries it. A fatal one (key, quota, URL, cache miss) would fail every episode: stop.
+    spdlog::error("episode {}: LLM: {}", e.id, err.what());
+    const auto record =
+        failedRecord(e, std::string("LLM: ") + err.what(), llm::failureKindName(err.kind()));
+    if (err.kind() != llm::FailureKind::kFatal) return record;
+    appender.append(record);
+    queue.fail(std::make_exception_ptr(core::InputError(std::string("LLM: ") + err.what())));
+    return std::nullopt;
+  } catch (...) {
+    queue.fail(std::current_exception());
+    return std::nullopt;
+  }
+}
+}  // namespace
+
+VlnEvalSummary runVlnEvaluation(const VlnEvalConfig& c, const fs::path& out_dir) {
+  const auto all = loadEpisodes(c.episodes_file, c.gt_file);
+  const auto episodes = selectEpisodes(all, c.subset);
+  // The run's cores, taken in turns by the workers' renders and the predictor's batches (ours:
+  // issue 24, eight workers' renders preempting the service's threads doubled a step's CPU).
+  core::CpuBudget cpu(model::intraOpThreads());
+  const PredictorService predictor = startPredictor(c, cpu);
+  RunnerConfig runner = c.runner;
+  runner.cpu_budget = &cpu;
+  fs::create_directories(out_dir);
+  const fs::path jsonl = out_dir / "episodes.jsonl";
+  auto done = readDone(jsonl);
+  VlnEvalSummary summary;
+  EpisodeQueue queue{episodesToRun(episodes, done, summary), {}, {}, {}};
+  if (summary.skipped)
+    spdlog::info("eval_vln: resuming, {} of {} episodes already done", summary.skipped,
+                 episodes.size());
+  spdlog::info("eval_vln: {} episodes, protocol {}, navigator {}, {} candidates, {} worker(s)",
+               queue.todo.size(), protocolName(c.runner.protocol),
+               navigatorTypeName(c.navigator.type), candidateSourceName(c.runner.candidates),
+               c.workers);
+  const RunNavigators run_navigators = runNavigators(c, out_dir);
+  runner.tagger = run_navigators.tagger.get();
+  SceneCacheOptions so;
+  so.scenes_dir = c.scenes_dir;
+  so.up_axis = c.up_axis;
+  so.render_threads = 1;
+  SceneCache scenes(so);
+  core::JsonlAppender appender(jsonl);
+  core::Progress progress("eval_vln", static_cast<int64_t>(queue.todo.size()), "episode", 5.0);
+  auto worker = [&] {
+    auto navigator = run_navigators.make();
+    for (size_t i = queue.next++; i < queue.todo.size(); i = queue.next++) {
+      const Episode& e = *queue.todo[i];
+      const auto record = runOne(e, static_cast<int>(i) < c.vis_episodes, c, runner, scenes,
+                                 predictor.service.get(), *navigator, out_dir, appender, queue);
+      if (!record) return;
+      appender.append(*record);
+      {
+        std::lock_guard<std::mutex> lock(queue.mutex);
+        done[e.id] = *record;
+        ++summary.ran_now;
+      }
+      progress.advance();
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int w = 1; w < c.workers; ++w) threads.emplace_back(worker);
+  worker();
+  for (auto& t : threads) t.join();
+  if (queue.fatal) std::rethrow_exception(queue.fatal);
+  summarize(episodes, done, summary);
+  core::writeJsonAtomic(out_dir / "metrics.json", runMetricsJson(c, summary, predictor));
+  core::writeFileAtomic(
+      out_dir / "table.md",
+      vlnTable({{navigatorTypeName(c.navigator.type), summary.metrics}}, c.runner.protocol));
+  return summary;
+}
+
+}  // namespace smartway::runs

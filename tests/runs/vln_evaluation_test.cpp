@@ -1,0 +1,210 @@
+#include "runs/vln_evaluation.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <set>
+
+#include "core/atomic_file.h"
+#include "core/config.h"
+#include "core/errors.h"
+#include "core/json_io.h"
+#include "nav/fixture.h"
+
+namespace smartway::runs {
+namespace {
+using namespace smartway::nav;
+namespace fs = std::filesystem;
+
+VlnEvalConfig config(NavigatorType navigator = NavigatorType::kOracle) {
+  const auto& w = fixture::world();
+  VlnEvalConfig c;
+  c.episodes_file = w.dir / "val.json.gz";
+  c.gt_file = w.dir / "val_gt.json.gz";
+  c.scenes_dir = w.scenes();
+  c.runner.candidates = CandidateSource::kGraph;
+  c.runner.max_navigator_steps = 10;
+  c.navigator.type = navigator;
+  return c;
+}
+
+nlohmann::json metricsOf(const fs::path& dir) {
+  auto m = core::readJson(dir / "metrics.json");
+  return m;
+}
+
+TEST(VlnEvaluation, WritesEpisodesMetricsAndTheTable) {
+  smartway::testing::TempDir dir;
+  const auto s = runVlnEvaluation(config(), dir.path());
+  const auto n = static_cast<int64_t>(fixture::world().episodes.size());
+  EXPECT_EQ(s.metrics.num_episodes, n);
+  const auto m = metricsOf(dir.path());
+  for (const char* key :
+       {"TL", "NE", "OSR", "SR", "SPL", "nDTW", "SDTW", "collisions", "num_episodes", "num_failed"})
+    EXPECT_TRUE(m.contains(key)) << key;
+  EXPECT_EQ(m.at("num_failed"), 0);
+  EXPECT_EQ(m.at("protocol"), "opennav");
+  std::ifstream in(dir / "episodes.jsonl");
+  int lines = 0;
+  for (std::string line; std::getline(in, line);) {
+    const auto j = nlohmann::json::parse(line);
+    EXPECT_FALSE(j.at("path").empty());
+    EXPECT_FALSE(j.at("steps").empty());
+    ++lines;
+  }
+  EXPECT_EQ(lines, n);
+  EXPECT_TRUE(fs::exists(dir / "table.md"));
+  int pictures = 0;
+  for (const auto& f : fs::directory_iterator(dir / "vis"))
+    pictures += f.path().extension() == ".png";
+  EXPECT_EQ(pictures, std::min<int>(20, static_cast<int>(n)));
+}
+
+TEST(VlnEvaluation, TwoWorkersAndAResumedRunGiveTheSameMetrics) {
+  smartway::testing::TempDir dir;
+  auto c = config(NavigatorType::kRandom);
+  runVlnEvaluation(c, dir / "one");
+  c.workers = 2;
+  runVlnEvaluation(c, dir / "two");
+  // Interrupted: two episodes, a torn line from a kill during an append, then the rest.
+  auto partial = c;
+  partial.subset.limit = 2;
+  runVlnEvaluation(partial, dir / "resumed");
+  { std::ofstream(dir / "resumed/episodes.jsonl", std::ios::app) << "{\"episode_id\": \"torn"; }
+  const auto s = runVlnEvaluation(c, dir / "resumed");
+  EXPECT_EQ(s.skipped, 2);
+  EXPECT_EQ(s.ran_now, static_cast<int>(fixture::world().episodes.size()) - 2);
+  const auto a = metricsOf(dir / "one"), b = metricsOf(dir / "two"), r = metricsOf(dir / "resumed");
+  for (const char* key :
+       {"TL", "NE", "OSR", "SR", "SPL", "nDTW", "SDTW", "collisions", "num_episodes"}) {
+    EXPECT_EQ(a.at(key), b.at(key)) << key;
+    EXPECT_EQ(a.at(key), r.at(key)) << key;
+  }
+  std::ifstream in(dir / "resumed/episodes.jsonl");
+  std::set<std::string> ids;
+  for (std::string line; std::getline(in, line);)
+    EXPECT_TRUE(ids.insert(nlohmann::json::parse(line).at("episode_id")).second);
+  EXPECT_EQ(ids.size(), fixture::world().episodes.size());  // none lost, none twice
+}
+
+// Valid JSON, wrong type: an InputError naming the file and line, before any episode runs.
+TEST(VlnEvaluation, AWrongTypedRecordInEpisodesJsonlNamesItsFileAndLine) {
+  smartway::testing::TempDir dir;
+  auto c = config(NavigatorType::kRandom);
+  c.subset.limit = 2;
+  runVlnEvaluation(c, dir / "run");
+  const fs::path jsonl = dir / "run/episodes.jsonl";
+  std::string text = core::readFile(jsonl);
+  const size_t tl = text.find("\"TL\":", text.find('\n'));  // the second record's TL
+  ASSERT_NE(tl, std::string::npos);
+  text.replace(tl, text.find(',', tl) - tl, "\"TL\":\"oops\"");
+  smartway::testing::writeText(jsonl, text);
+  try {
+    runVlnEvaluation(c, dir / "run");
+    FAIL();
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("episodes.jsonl line 2"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(core::readFile(jsonl), text);  // nothing lost
+}
+
+TEST(VlnEvaluation, AMissingSceneFailsItsEpisodesOnly) {
+  smartway::testing::TempDir dir;
+  auto episodes = fixture::world().episodes;
+  episodes[0].scene_id = "house_999999";
+  writeEpisodes(episodes, dir / "val.json.gz", dir / "val_gt.json.gz");
+  auto c = config();
+  c.episodes_file = dir / "val.json.gz";
+  c.gt_file = dir / "val_gt.json.gz";
+  const auto s = runVlnEvaluation(c, dir / "run");
+  EXPECT_EQ(s.num_failed, 1);
+  EXPECT_EQ(s.metrics.num_episodes, static_cast<int64_t>(episodes.size()) - 1);
+  EXPECT_EQ(metricsOf(dir / "run").at("num_failed"), 1);
+  std::ifstream in(dir / "run/episodes.jsonl");
+  bool named = false;
+  for (std::string line; std::getline(in, line);) {
+    const auto j = nlohmann::json::parse(line);
+    if (j.contains("error"))
+      named = j.at("error").get<std::string>().find("house_999999") != std::string::npos;
+  }
+  EXPECT_TRUE(named);
+}
+
+TEST(VlnEvaluation, BatchSizeAndPrecisionAreConfigValues) {
+  const std::string base = "episodes: {file: e.json.gz, scenes_dir: s}\nvln: {candidates: graph";
+  const auto ok =
+      core::Config::fromString(base + ", batch_panoramas: 4}\nprecision: {rgb: int8}\n");
+  const auto c = VlnEvalConfig::fromConfig(ok.root());
+  EXPECT_EQ(c.batch_panoramas, 4);
+  ASSERT_TRUE(c.precision.has_value());
+  EXPECT_EQ(c.precision->rgb, model::Precision::kInt8);
+  EXPECT_FALSE(VlnEvalConfig::fromConfig(core::Config::fromString(base + "}\n").root())
+                   .precision.has_value());
+  EXPECT_THROW(VlnEvalConfig::fromConfig(
+                   core::Config::fromString(base + ", batch_panoramas: 257}\n").root()),
+               core::ConfigError);
+  EXPECT_THROW(VlnEvalConfig::fromConfig(
+                   core::Config::fromString(base + "}\nprecision: {rgb: int4}\n").root()),
+               core::ConfigError);
+}
+
+TEST(VlnEvaluation, ShippedConfigsResolve) {
+  int checked = 0;
+  std::vector<std::string> names{"configs/smoke/eval_vln.yaml"};
+  for (const auto& f : fs::directory_iterator("configs/vln"))
+    if (f.path().filename() != "gen_episodes.yaml") names.push_back(f.path().string());
+  for (const auto& name : names) {
+    const auto cfg = core::Config::fromFile(name);
+    cfg.root().getInt("threads", 0);
+    const auto c = VlnEvalConfig::fromConfig(cfg.root());
+    EXPECT_NO_THROW(cfg.checkAllKeysUsed()) << name;
+    EXPECT_FALSE(c.episodes_file.empty()) << name;
+    ++checked;
+  }
+  EXPECT_EQ(checked, 11);
+  const auto smartway =
+      VlnEvalConfig::fromConfig(core::Config::fromFile("configs/vln/smartway.yaml").root());
+  EXPECT_EQ(smartway.runner.protocol, Protocol::kSmartway);
+  EXPECT_EQ(smartway.runner.max_navigator_steps, 20);
+  EXPECT_EQ(smartway.navigator.style, PromptStyle::kSmartway);
+  EXPECT_EQ(smartway.llm.jpeg_quality, 75);
+  EXPECT_EQ(
+      VlnEvalConfig::fromConfig(core::Config::fromFile("configs/vln/smartway_r2r_ce.yaml").root())
+          .runner.protocol,
+      Protocol::kSmartway);
+  const auto robot =
+      VlnEvalConfig::fromConfig(core::Config::fromFile("configs/vln/robot.yaml").root());
+  EXPECT_EQ(robot.runner.success_radius, 2.0);      // the paper's real-world radius
+  EXPECT_EQ(robot.runner.max_navigator_steps, 20);  // SmartWay-Code's loop, not opennav's 6
+  EXPECT_EQ(robot.runner.stop_from_step, 2);
+  EXPECT_TRUE(robot.runner.metricRules().success_needs_stop);
+  EXPECT_NE(robot.checkpoint.string().find("train_turtlebot"),
+            std::string::npos);  // the robot-matched predictor
+  EXPECT_EQ(VlnEvalConfig::fromConfig(core::Config::fromFile("configs/vln/robot_mllm.yaml").root())
+                .navigator.type,
+            NavigatorType::kMllm);
+  const auto mllm =
+      VlnEvalConfig::fromConfig(core::Config::fromFile("configs/vln/mllm.yaml").root());
+  EXPECT_EQ(mllm.navigator.type, NavigatorType::kMllm);
+  EXPECT_EQ(mllm.llm.model, "gpt-4o-2024-08-06");
+  EXPECT_EQ(mllm.llm.api_key_env, "OPENAI_API_KEY");
+  const auto local =
+      VlnEvalConfig::fromConfig(core::Config::fromFile("configs/vln/mllm_local.yaml").root());
+  EXPECT_EQ(local.llm.base_url, "http://localhost:8000/v1");
+  EXPECT_EQ(local.llm.api_key_env, "");
+  EXPECT_FALSE(local.llm.structured_output);
+  eval::VlnMetrics m;
+  m.sr = 40;
+  m.ne = 2.5;
+  m.num_episodes = 25;
+  EXPECT_EQ(vlnTable({{"landmark", m}}, Protocol::kRobot),
+            "| method | SR | NE | episodes |\n| --- | --- | --- | --- |\n"
+            "| landmark | 40.0 | 2.50 | 25 |\n");
+  // Predicted candidates without a checkpoint name the key to set.
+  const auto bad = core::Config::fromString(
+      "episodes: {file: a, scenes_dir: b}\nvln: {candidates: predicted}\n");
+  EXPECT_THROW(VlnEvalConfig::fromConfig(bad.root()), core::ConfigError);
+}
+
+}  // namespace
+}  // namespace smartway::runs
