@@ -44,15 +44,15 @@ NavigatorNeeds mllmNavigatorNeeds(const NavigatorConfig& config) {
 nav::NavigatorEntry mllmNavigatorEntry() {
   return {nav::NavigatorType::kMllm, "a multimodal LLM through an OpenAI-compatible server",
           mllmNavigatorNeeds,
-          [](const NavigatorConfig& c, const NavigatorNeeds& needs,
+          [](const NavigatorConfig& c, const NavigatorNeeds&,
              const nav::NavigatorContext& context) -> std::unique_ptr<Navigator> {
-            return std::make_unique<MllmNavigator>(c, needs, context.llm, context.trace_dir);
+            return std::make_unique<MllmNavigator>(c, context.llm, context.trace_dir);
           }};
 }
 
-MllmNavigator::MllmNavigator(NavigatorConfig config, const NavigatorNeeds& needs,
-                             std::shared_ptr<llm::Client> client, fs::path trace_dir)
-    : Navigator(needs),
+MllmNavigator::MllmNavigator(NavigatorConfig config, std::shared_ptr<llm::Client> client,
+                             fs::path trace_dir)
+    : Navigator(mllmNavigatorNeeds(config)),
       config_(std::move(config)),
       client_(std::move(client)),
       trace_dir_(std::move(trace_dir)) {

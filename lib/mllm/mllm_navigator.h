@@ -33,9 +33,9 @@ namespace smartway::mllm {
 
 class MllmNavigator : public nav::Navigator {
  public:
-  /// `needs` are mllmNavigatorNeeds(config) (the registry passes them).
-  MllmNavigator(nav::NavigatorConfig config, const nav::NavigatorNeeds& needs,
-                std::shared_ptr<llm::Client> client, std::filesystem::path trace_dir = {});
+  /// Its needs are mllmNavigatorNeeds(config), as its registry entry declares them.
+  MllmNavigator(nav::NavigatorConfig config, std::shared_ptr<llm::Client> client,
+                std::filesystem::path trace_dir = {});
   ~MllmNavigator() override;
 
   std::string name() const override { return "mllm"; }

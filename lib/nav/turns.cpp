@@ -6,18 +6,16 @@
 
 namespace smartway::nav {
 
-const char* turnBandWords(const TurnVocabulary& vocabulary, double angle_deg) {
-  for (int i = 0; i < vocabulary.band_count; ++i) {
-    const TurnBand& band = vocabulary.bands[i];
-    if (angle_deg < band.up_to_deg || (band.inclusive && angle_deg == band.up_to_deg))
-      return band.words;
-  }
-  return vocabulary.bands[vocabulary.band_count - 1].words;
+const char* turnBandWords(const TurnBand* bands, size_t count, double angle_deg) {
+  for (size_t i = 0; i + 1 < count; ++i)
+    if (angle_deg < bands[i].up_to_deg || (bands[i].inclusive && angle_deg == bands[i].up_to_deg))
+      return bands[i].words;
+  return bands[count - 1].words;
 }
 
-std::string turnWords(const TurnVocabulary& vocabulary, double bearing_rad) {
+std::string turnWords(const TurnBand* bands, size_t count, double bearing_rad) {
   const double deg = core::radToDeg(core::wrapPi(bearing_rad));
-  std::string words = turnBandWords(vocabulary, std::abs(deg));
+  std::string words = turnBandWords(bands, count, std::abs(deg));
   const auto at = words.find("{side}");
   if (at != std::string::npos) words.replace(at, 6, deg < 0 ? "left" : "right");
   return words;

@@ -13,59 +13,54 @@
 //                      words themselves are data (configs/prompts/smartway/phrases.txt keys)
 //   kLandmarkTurnWords the bearings an instruction's first turn word points at (ours: the
 //                      landmark navigator's first step)
+#include <cstddef>
 #include <string>
 #include <vector>
 
 namespace smartway::nav {
 
-/// One band of a vocabulary. Bands are read in order; the first whose bound holds takes the
-/// angle: angle < up_to_deg, or <= when `inclusive`.
+/// One band of a vocabulary (a table of them, in order). The first band whose bound holds takes
+/// the angle: angle < up_to_deg, or <= when `inclusive`; the last band takes any angle left.
 struct TurnBand {
   double up_to_deg;
   bool inclusive;
   const char* words;  ///< "{side}" becomes "left" or "right" (the bearing's sign)
 };
 
-/// A vocabulary over |bearing| in [0, 180] degrees (the side from the bearing's sign), or over
-/// upstream's counter-clockwise angle in [0, 360] (no side).
-struct TurnVocabulary {
-  const char* purpose;
-  TurnBand bands[7];
-  int band_count;
-};
-
 inline constexpr double kTurnAnyAngle = 1e9;  ///< the bound of a vocabulary's last band
 
-inline constexpr TurnVocabulary kPromptTurns{"plus prompt: a candidate's direction",
-                                             {{15, false, "go forward"},
-                                              {45, false, "turn slight {side}"},
-                                              {75, false, "turn {side}"},
-                                              {150, false, "turn sharp {side}"},
-                                              {kTurnAnyAngle, false, "turn around"}},
-                                             5};
-inline constexpr TurnVocabulary kInstructionTurns{"instruction generator: a path's turn",
-                                                  {{20, false, "straight"},
-                                                   {50, false, "slight {side}"},
-                                                   {115, false, "{side}"},
-                                                   {150, false, "sharp {side}"},
-                                                   {kTurnAnyAngle, false, "around"}},
-                                                  5};
-/// Forward below 30 or from 330 deg, slight left [30, 90), sharp left [90, 150), around
-/// [150, 210], sharp right (210, 270), slight right [270, 330); words are phrases.txt keys.
-inline constexpr TurnVocabulary kSmartwayTurns{"smartway prompt: an option's direction",
-                                               {{30, false, "forward"},
-                                                {90, false, "slight_left"},
-                                                {150, false, "sharp_left"},
-                                                {210, true, "around"},
-                                                {270, false, "sharp_right"},
-                                                {330, false, "slight_right"},
-                                                {kTurnAnyAngle, false, "forward"}},
-                                               7};
+/// Vocabularies over |bearing| in [0, 180] degrees, the side from the bearing's sign.
+inline constexpr TurnBand kPromptTurns[] = {{15, false, "go forward"},
+                                            {45, false, "turn slight {side}"},
+                                            {75, false, "turn {side}"},
+                                            {150, false, "turn sharp {side}"},
+                                            {kTurnAnyAngle, false, "turn around"}};
+inline constexpr TurnBand kInstructionTurns[] = {{20, false, "straight"},
+                                                 {50, false, "slight {side}"},
+                                                 {115, false, "{side}"},
+                                                 {150, false, "sharp {side}"},
+                                                 {kTurnAnyAngle, false, "around"}};
+/// Over upstream's counter-clockwise angle in [0, 360] (no side): forward below 30 or from 330
+/// deg, slight left [30, 90), sharp left [90, 150), around [150, 210], sharp right (210, 270),
+/// slight right [270, 330); the words are phrases.txt keys.
+inline constexpr TurnBand kSmartwayTurns[] = {
+    {30, false, "forward"},           {90, false, "slight_left"},
+    {150, false, "sharp_left"},       {210, true, "around"},
+    {270, false, "sharp_right"},      {330, false, "slight_right"},
+    {kTurnAnyAngle, false, "forward"}};
 
-/// The words of a clockwise bearing (radians, wrapped to [-pi, pi]) in a |bearing| vocabulary.
-std::string turnWords(const TurnVocabulary& vocabulary, double bearing_rad);
 /// The band word of an angle in degrees, as the table has it (no side filled in).
-const char* turnBandWords(const TurnVocabulary& vocabulary, double angle_deg);
+const char* turnBandWords(const TurnBand* bands, size_t count, double angle_deg);
+template <size_t N>
+const char* turnBandWords(const TurnBand (&bands)[N], double angle_deg) {
+  return turnBandWords(bands, N, angle_deg);
+}
+/// The words of a clockwise bearing (radians, wrapped to [-pi, pi]) in a |bearing| vocabulary.
+std::string turnWords(const TurnBand* bands, size_t count, double bearing_rad);
+template <size_t N>
+std::string turnWords(const TurnBand (&bands)[N], double bearing_rad) {
+  return turnWords(bands, N, bearing_rad);
+}
 
 /// An instruction's turn word and the candidate bearings it points at: above_deg < |bearing| <
 /// below_deg, on the side given (0: either).

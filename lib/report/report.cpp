@@ -194,8 +194,9 @@ std::string configBlock(const fs::path& dir) {
 json viewerEpisodes(const fs::path& run, const std::string& run_name, double hfov_deg, int limit) {
   json out = json::array();
   core::readJsonl(run / "episodes.jsonl", "an episode record", [&](const json& line, int) {
+    if (static_cast<int>(out.size()) >= limit) return;  // the rest are not shown
     const auto record = line.get<eval::EpisodeRecord>();
-    if (static_cast<int>(out.size()) >= limit || record.failed()) return;
+    if (record.failed()) return;
     const std::string file = core::safeFileName(record.episode_id);  // as eval_vln names them
     const std::string map = dataUrl(run / "vis" / (file + ".png"));
     if (map.empty()) return;

@@ -214,7 +214,7 @@ RobotAction navigateStep(const RobotStepConfig& c, const fs::path& images_dir,
     cand.tags = run.tagger->tags({nullptr, {}, c.runner.rig.rgb.hfov_deg, &cand.image});
   }
   // The MLLM navigator itself, not navigators().make(): its memory crosses steps in the state file.
-  mllm::MllmNavigator navigator(c.navigator, run.needs, run.context.llm, run.context.trace_dir);
+  mllm::MllmNavigator navigator(c.navigator, run.context.llm, run.context.trace_dir);
   navigator.begin("robot_step_" + std::to_string(state.step));            // one trace file per step
   if (!state.navigator.empty()) navigator.restoreState(state.navigator);  // a resumed episode
   const Decision d = o.candidates.empty() ? Decision{} : navigator.decide(o);

@@ -191,7 +191,7 @@ TEST(MllmNavigator, StateRoundTripsAndBadStateIsRefused) {
   LlmTestServer server(
       {chatReply(R"({"thought": "t", "new_planning": "the plan", "action": "A"})")});
   auto client = std::make_shared<llm::Client>(clientConfig(server, dir / "c.sqlite"));
-  MllmNavigator a(mllmConfig(), mllmNavigatorNeeds(mllmConfig()), client);
+  MllmNavigator a(mllmConfig(), client);
   a.begin("ep");
   Observation o;
   o.instruction = "go";
@@ -199,7 +199,7 @@ TEST(MllmNavigator, StateRoundTripsAndBadStateIsRefused) {
   c.tags = {"sofa"};
   o.candidates = {c};
   EXPECT_EQ(a.decide(o).kind, Decision::Kind::kMove);
-  MllmNavigator b(mllmConfig(), mllmNavigatorNeeds(mllmConfig()), client);
+  MllmNavigator b(mllmConfig(), client);
   b.begin("ep");
   b.restoreState(a.saveState());
   EXPECT_EQ(b.plan(), "the plan");

@@ -1,10 +1,13 @@
 #pragma once
 // A folder with two procedural houses as gen_episodes writes them (mesh, sidecar, navmesh,
 // navigation graph) and a few episodes in them, made once per test process.
+#include <cstdio>
 #include <filesystem>
 #include <random>
 
+#include "core/camera_rig.h"
 #include "core/hash.h"
+#include "core/image.h"
 #include "data/nav_graph.h"
 #include "nav/episode.h"
 #include "nav/episode_generator.h"
@@ -55,6 +58,25 @@ inline const World& world() {
     return world;
   }();
   return *w;
+}
+
+// What a robot's capture node writes, from the first episode's start seen by `rig`: 12 RGB PNGs
+// and 12 16-bit millimetre depth PNGs (rgb_00.png, depth_00.png, ...) in `folder`.
+inline void writeRobotCapture(const core::CameraRigConfig& rig,
+                              const std::filesystem::path& folder) {
+  const auto& e = world().episodes.front();
+  SceneCacheOptions so;
+  so.scenes_dir = world().scenes();
+  const auto scene = loadSceneAssets(e.scene_id, so);
+  const auto pano = scene->renderer->renderPanorama(e.start_position, e.start_yaw, rig,
+                                                    /*with_rgb=*/true, /*with_depth=*/true);
+  char name[32];
+  for (int k = 0; k < 12; ++k) {
+    std::snprintf(name, sizeof name, "rgb_%02d.png", k);
+    core::writePng(folder / name, pano.rgb[static_cast<size_t>(k)]);
+    std::snprintf(name, sizeof name, "depth_%02d.png", k);
+    core::writeDepthPng16(folder / name, pano.depth[static_cast<size_t>(k)]);
+  }
 }
 
 }  // namespace smartway::nav::fixture

@@ -45,23 +45,6 @@ fs::path writeConfig(const fs::path& dir) {
   return dir / "eval.yaml";
 }
 
-// What navigate_step reads from a robot: the fixture's first episode start rendered with `rig`,
-// as rgb_00..11.png and 16-bit depth_00..11.png in `folder`.
-void writeRobotCapture(const core::CameraRigConfig& rig, const fs::path& folder) {
-  const auto& e = fixture::world().episodes.front();
-  SceneCacheOptions so;
-  so.scenes_dir = fixture::world().scenes();
-  const auto scene = loadSceneAssets(e.scene_id, so);
-  const auto pano = scene->renderer->renderPanorama(e.start_position, e.start_yaw, rig, true, true);
-  char name[32];
-  for (int k = 0; k < 12; ++k) {
-    std::snprintf(name, sizeof name, "rgb_%02d.png", k);
-    core::writePng(folder / name, pano.rgb[static_cast<size_t>(k)]);
-    std::snprintf(name, sizeof name, "depth_%02d.png", k);
-    core::writeDepthPng16(folder / name, pano.depth[static_cast<size_t>(k)]);
-  }
-}
-
 std::vector<std::string> ids(const fs::path& jsonl) {
   std::vector<std::string> out;
   std::ifstream in(jsonl);
@@ -228,7 +211,7 @@ TEST(NavApps, NavigateStepPrintsTheActionAndBadInputExits2) {
   smartway::testing::TempDir dir;
   const auto rig = core::CameraRigConfig::fromConfig(
       core::Config::fromFile("configs/camera/turtlebot4_oakd_pro.yaml").root());
-  writeRobotCapture(rig, dir / "pano");
+  fixture::writeRobotCapture(rig, dir / "pano");
   smartway::testing::LlmTestServer server({smartway::testing::chatReply("Action: A")});
   const std::string cmd = bin("navigate_step") +
                           " --config configs/robot/navigate_step.yaml --set candidates=free_space" +
@@ -312,7 +295,7 @@ TEST(NavApps, OneInputRuleFromDataToTheRobotStep) {
   const auto got = scripted.forward({rgb, depth}).toTensor();
   EXPECT_LT((got - expected).abs().max().item<double>(), 1e-4);
   // navigate_step on the robot preset with this checkpoint.
-  writeRobotCapture(rig, dir / "pano");
+  fixture::writeRobotCapture(rig, dir / "pano");
   smartway::testing::LlmTestServer server({smartway::testing::chatReply("Action: A")});
   r = runCommand(bin("navigate_step") +
                  " --config configs/robot/navigate_step.yaml --set checkpoint=" + ckpt.string() +

@@ -23,23 +23,6 @@ core::CameraRigConfig turtlebot() {
       core::Config::fromFile("configs/camera/turtlebot4_oakd_pro.yaml").root());
 }
 
-// What the robot's capture node writes: 12 RGB PNGs and 12 16-bit millimetre depth PNGs.
-void capturePanorama(const fs::path& dir) {
-  const auto& e = fixture::world().episodes.front();
-  SceneCacheOptions so;
-  so.scenes_dir = fixture::world().scenes();
-  const auto scene = loadSceneAssets(e.scene_id, so);
-  const auto pano =
-      scene->renderer->renderPanorama(e.start_position, e.start_yaw, turtlebot(), true, true);
-  char name[32];
-  for (int k = 0; k < 12; ++k) {
-    std::snprintf(name, sizeof name, "rgb_%02d.png", k);
-    core::writePng(dir / name, pano.rgb[static_cast<size_t>(k)]);
-    std::snprintf(name, sizeof name, "depth_%02d.png", k);
-    core::writeDepthPng16(dir / name, pano.depth[static_cast<size_t>(k)]);
-  }
-}
-
 RobotStepConfig robotConfig(const LlmTestServer& server) {
   const auto cfg = core::Config::fromString(
       "camera: {include: " +
@@ -51,7 +34,7 @@ RobotStepConfig robotConfig(const LlmTestServer& server) {
 
 TEST(RobotStep, MoveBacktrackStopThroughTheStateFile) {
   smartway::testing::TempDir dir;
-  capturePanorama(dir / "pano");
+  fixture::writeRobotCapture(turtlebot(), dir / "pano");
   LlmTestServer server(
       {chatReply(R"({"thought": "t", "new_planning": "find the fridge", "action": "A"})"),
        chatReply("Action: Move back to last position in an opposite direction"),
@@ -98,7 +81,7 @@ TEST(RobotStep, TheShippedConfigResolves) {
 
 TEST(RobotStep, BadInputIsRefusedAndTheStateKept) {
   smartway::testing::TempDir dir;
-  capturePanorama(dir / "pano");
+  fixture::writeRobotCapture(turtlebot(), dir / "pano");
   LlmTestServer server({chatReply("Action: A")});
   const auto c = robotConfig(server);
   const fs::path state = dir / "episode.json";
