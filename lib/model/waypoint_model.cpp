@@ -6,7 +6,9 @@
 #include <spdlog/spdlog.h>
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <filesystem>
+#include <vector>
 
 #include "core/config.h"
 #include "core/cpu.h"
@@ -258,6 +260,19 @@ torch::Tensor hfDinov2Resize(const torch::Tensor& rgb_u8) {
   return out;
 }
 
+namespace {
+// `encode` on consecutive slices of `chunk` views, concatenated.
+template <class Encode>
+torch::Tensor inViewChunks(const torch::Tensor& views, int64_t chunk, Encode&& encode) {
+  const int64_t n = views.size(0);
+  if (n <= chunk) return encode(views);
+  std::vector<torch::Tensor> parts;
+  for (int64_t i = 0; i < n; i += chunk)
+    parts.push_back(encode(views.slice(0, i, std::min(n, i + chunk))));
+  return torch::cat(parts, 0);
+}
+}  // namespace
+
 ViewFeatures WaypointModel::encode(const torch::Tensor& rgb_u8, const torch::Tensor& depth) const {
   torch::NoGradGuard no_grad;
   TORCH_CHECK(depth.dim() == 4, "depth must be [B, V, H, W], got ", depth.sizes());
@@ -276,10 +291,16 @@ ViewFeatures WaypointModel::encode(const torch::Tensor& rgb_u8, const torch::Ten
   f.depth =
       depth_->forward(in.depth.unsqueeze(1).to(dtypeOf(config_.precision.depth))).to(torch::kFloat);
   if (rgb_) {
-    auto views = in.rgb;
-    if (config_.rgb_preprocess == RgbPreprocess::kHfDinov2) views = hfDinov2Resize(views);
-    const auto x = ResNet50Impl::preprocess(views).to(dtypeOf(config_.precision.rgb));
-    f.rgb = (resnet_ ? resnet_->forward(x) : dino_->forward(x)).to(torch::kFloat);
+    // int8 Linear layers quantize each call's input by its own range, so a batch of panoramas
+    // (eval_vln's service) runs one panorama per call: a panorama's features must not depend on
+    // which others share its batch (ours). fp32 and bf16 take the batch whole: on an AVX2 EPYC a
+    // two-panorama call cost 8 % less per panorama than two calls (bench_model, fp32).
+    const int64_t chunk = config_.precision.rgb == Precision::kInt8 ? v : b * v;
+    f.rgb = inViewChunks(in.rgb, chunk, [&](torch::Tensor views) {
+      if (config_.rgb_preprocess == RgbPreprocess::kHfDinov2) views = hfDinov2Resize(views);
+      const auto x = ResNet50Impl::preprocess(views).to(dtypeOf(config_.precision.rgb));
+      return (resnet_ ? resnet_->forward(x) : dino_->forward(x)).to(torch::kFloat);
+    });
   }
   return f;
 }

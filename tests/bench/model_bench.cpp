@@ -8,6 +8,8 @@
 #include <ATen/Context.h>
 #include <torch/torch.h>
 
+#include <cstdlib>
+
 #include "core/cpu.h"
 #include "model/waypoint_model.h"
 
@@ -33,20 +35,32 @@ WaypointModelConfig config(const std::string& name, Precision rgb) {
   return c;
 }
 
-void run(benchmark::State& state, const std::string& name, Precision rgb) {
+// `panoramas` per call: 2 is what eval_vln's predictor service runs when two workers' panoramas
+// share a batch; pano_per_s makes the rows comparable.
+void run(benchmark::State& state, const std::string& name, Precision rgb, int64_t panoramas = 1) {
+  const auto cpu = smartway::core::cpuInfo();
+  // Emulated bf16 costs 30-70x fp32 (minutes per row): a user asks for it, it is not the default.
+  if (rgb == Precision::kBf16 && !cpu.native_bf16 && !std::getenv("SMARTWAY_BENCH_EMULATED")) {
+    state.SkipWithError(
+        ("bf16 is emulated on " + cpu.isa() + " (30-70x fp32); SMARTWAY_BENCH_EMULATED=1 runs it")
+            .c_str());
+    return;
+  }
   at::globalContext().setFlushDenormal(
       true);  // both sides: timings must not depend on random values
   at::set_num_threads(static_cast<int>(state.range(0)));
   torch::manual_seed(0);
   const WaypointModel model(config(name, rgb));
-  const auto rgb_views = torch::randint(0, 255, {1, 12, 224, 224, 3}, torch::kUInt8);
-  const auto depth = torch::rand({1, 12, 256, 256});
+  const auto rgb_views = torch::randint(0, 255, {panoramas, 12, 224, 224, 3}, torch::kUInt8);
+  const auto depth = torch::rand({panoramas, 12, 256, 256});
   model.predict(model.encode(rgb_views, depth));  // warm-up (oneDNN primitive caches)
   for (auto _ : state) {
     torch::NoGradGuard no_grad;
     benchmark::DoNotOptimize(model.predict(model.encode(rgb_views, depth)));
   }
-  state.SetLabel(std::string(precisionName(rgb)) + " RGB on " + smartway::core::cpuInfo().isa());
+  state.counters["pano_per_s"] = benchmark::Counter(static_cast<double>(panoramas),
+                                                    benchmark::Counter::kIsIterationInvariantRate);
+  state.SetLabel(std::string(precisionName(rgb)) + " RGB on " + cpu.isa());
 }
 }  // namespace
 
@@ -81,5 +95,22 @@ SMARTWAY_MODEL_BENCH("depth_only", kBf16, DepthOnly_bf16);
 SMARTWAY_MODEL_BENCH("smartway", kFp32, SmartWay_fp32);
 SMARTWAY_MODEL_BENCH("smartway", kBf16, SmartWay_bf16);
 SMARTWAY_MODEL_BENCH("smartway", kInt8, SmartWay_int8);
+
+static void BM_SmartWay_fp32_2panoramas(benchmark::State& s) {
+  run(s, "smartway", Precision::kFp32, 2);
+}
+BENCHMARK(BM_SmartWay_fp32_2panoramas)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(3);
+static void BM_DepthOnly_fp32_2panoramas(benchmark::State& s) {
+  run(s, "depth_only", Precision::kFp32, 2);
+}
+BENCHMARK(BM_DepthOnly_fp32_2panoramas)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(3);
 
 BENCHMARK_MAIN();

@@ -1,7 +1,8 @@
 """Python torch side of bench_model: the same three waypoint models (reference modules of
 tests/model/make_parity.py, torchvision ResNet-50), random weights, one 12-view panorama,
-fp32 and bf16 encoders, 1 and 2 threads. Prints milliseconds per panorama.
-    /usr/bin/python3 tests/bench/model_reference.py
+fp32, bf16 and (SmartWay) int8 RGB encoders, 1 and 2 threads. Prints milliseconds per panorama. As bench_model, it
+skips bf16 where the CPU has no native bf16 (30-70x slower than fp32 there) unless --emulated.
+    /usr/bin/python3 tests/bench/model_reference.py [--emulated]
 """
 import sys
 import time
@@ -40,27 +41,54 @@ def panorama(rgb_enc, depth_enc, head, rgb_u8, depth, dtype):
         return head(r, d)
 
 
+def native_bf16():
+    """AVX512_BF16 or AMX-BF16 in /proc/cpuinfo (bench_model asks cpuid the same question)."""
+    try:
+        with open("/proc/cpuinfo") as f:
+            flags = f.read().split()
+    except OSError:
+        return False
+    return "avx512_bf16" in flags or "amx_bf16" in flags
+
+
 def main():
+    dtypes = [torch.float32]
+    if native_bf16() or "--emulated" in sys.argv[1:]:
+        dtypes.append(torch.bfloat16)
+    else:
+        print("bf16 rows skipped: no native bf16 on this CPU (--emulated runs them)", flush=True)
     torch.set_flush_denormal(True)  # as bench_model: timings must not depend on random values
     torch.manual_seed(0)
     rgb_u8 = torch.randint(0, 255, (1, 12, 224, 224, 3), dtype=torch.uint8)
     depth = torch.rand(1, 12, 256, 256)
     for name in ("cwp", "depth_only", "smartway"):
         rgb_enc, depth_enc, head = build(name)
-        for dtype in (torch.float32, torch.bfloat16):
-            if rgb_enc is not None:
-                rgb_enc.to(dtype)
+        for tag, rgb, dtype in variants(name, rgb_enc, dtypes):
             depth_enc.to(dtype)
             for threads in (1, 2):
                 torch.set_num_threads(threads)
-                panorama(rgb_enc, depth_enc, head, rgb_u8, depth, dtype)  # warm-up
+                panorama(rgb, depth_enc, head, rgb_u8, depth, dtype)  # warm-up
                 start = time.perf_counter()
                 for _ in range(3):
-                    panorama(rgb_enc, depth_enc, head, rgb_u8, depth, dtype)
+                    panorama(rgb, depth_enc, head, rgb_u8, depth, dtype)
                 ms = (time.perf_counter() - start) / 3 * 1000
-                tag = "fp32" if dtype == torch.float32 else "bf16"
                 print(f"{name:11s} {tag} threads={threads}: {ms:8.1f} ms/panorama", flush=True)
 
+
+def variants(name, rgb_enc, dtypes):
+    """(tag, RGB encoder, dtype of the encoders' input) per row; SmartWay adds int8 RGB: torch.ao's
+    dynamic quantization of DINOv2's Linear layers (per channel, oneDNN), what precision.rgb: int8
+    runs in C++ (model/int8_linear.h), with depth in fp32."""
+    for dtype in dtypes:
+        if rgb_enc is not None:
+            rgb_enc.to(dtype)
+        yield ("fp32" if dtype == torch.float32 else "bf16"), rgb_enc, dtype
+    if name == "smartway":
+        torch.backends.quantized.engine = "onednn"
+        rgb_enc.to(torch.float32)
+        q = torch.ao.quantization.quantize_dynamic(
+            rgb_enc, {nn.Linear: torch.ao.quantization.per_channel_dynamic_qconfig}, dtype=torch.qint8)
+        yield "int8", q, torch.float32
 
 if __name__ == "__main__":
     main()

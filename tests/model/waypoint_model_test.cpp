@@ -78,9 +78,26 @@ TEST(WaypointModel, SmartWayWithLoadedPredictorAndBf16) {
   EXPECT_TRUE(torch::allclose(fp32.predict(f), source->forward(f.rgb, f.depth), 1e-5, 1e-5));
   // Random encoders differ between the two models, so compare bf16 with fp32 on one model's
   // predictor: the bf16 head on the same features stays close.
-  EXPECT_EQ(bf16.encode(rgb, depth).rgb.dtype(), torch::kFloat);
+  // One view: without native bf16 (AVX2) oneDNN emulates it, 12 views took two minutes there.
+  EXPECT_EQ(bf16.encode(rgb.slice(1, 0, 1), depth.slice(1, 0, 1)).rgb.dtype(), torch::kFloat);
   EXPECT_EQ(bf16.rgbEncoder()->parameters().front().scalar_type(), torch::kBFloat16);
   EXPECT_EQ(bf16.depthEncoder()->parameters().front().scalar_type(), torch::kFloat);
+}
+
+// int8 quantizes each call's input by its range: a panorama batched with a much brighter one
+// must still come out as it does alone (eval_vln's service batches whatever workers sent).
+TEST(WaypointModel, Int8PanoramaFeaturesDoNotDependOnItsBatch) {
+  torch::manual_seed(2);
+  const WaypointModel m(parse(
+      "rgb_encoder: dinov2_vits14_reg\nfusion: cross_attention\nrandom_init: true\nprecision: "
+      "{rgb: int8}\n"));
+  const auto dim = torch::randint(0, 40, {1, 2, 224, 224, 3}, torch::kUInt8);
+  const auto bright = torch::full({1, 2, 224, 224, 3}, 255, torch::kUInt8);
+  const auto depth = torch::rand({1, 2, 256, 256});
+  const auto alone = m.encode(dim, depth).rgb;
+  const auto batched = m.encode(torch::cat({dim, bright}), torch::cat({depth, depth})).rgb;
+  EXPECT_TRUE(torch::equal(batched.slice(0, 0, 2), alone));
+  EXPECT_FALSE(torch::allclose(batched.slice(0, 2, 4), alone));
 }
 
 TEST(WaypointModel, PrecisionBlockAndItsOldKeys) {
