@@ -3,7 +3,7 @@
 // on them) behind eval_vln's one predictor service (model/panorama_predictor.h):
 //   OraclePredicted   the oracle navigator, 1 and 2 workers: episodes/min, where a step's time
 //                     goes (render, queue wait, encode and predict shares, candidate images, tags,
-//                     navigate, move), the CPU seconds a step costs, and model_ms, the same
+//                     navigate, move), the CPU seconds and page faults a step costs, and model_ms, the same
 //                     model's encoders and head on one panorama called directly in this process
 //                     (what bench_model times), so encode_vs_model is the step's overhead
 //   MllmLoopback500ms the MLLM navigator against a loopback server answering after 500 ms, beside
@@ -100,6 +100,13 @@ double processCpuSeconds() {
          1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
 
+// Page faults so far (minor: memory the kernel maps and zeroes, e.g. a freshly mmapped tensor).
+double processMinorFaults() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_minflt);
+}
+
 runs::VlnEvalConfig evalConfig(int64_t workers, int64_t predictor) {
   auto& w = world();
   runs::VlnEvalConfig c;
@@ -166,12 +173,13 @@ static void BM_EvalVln_OraclePredicted(benchmark::State& state) {
       static_cast<int>(std::thread::hardware_concurrency()));  // the service's pool: all cores
   int64_t episodes = 0;
   StepProfile profile;
-  double cpu = 0;
+  double cpu = 0, faults = 0;
   for (auto _ : state) {
     const fs::path out = world().dir / ("run_" + std::to_string(episodes));
-    const double cpu0 = processCpuSeconds();
+    const double cpu0 = processCpuSeconds(), faults0 = processMinorFaults();
     const auto s = runs::runVlnEvaluation(c, out);
     cpu += processCpuSeconds() - cpu0;
+    faults += processMinorFaults() - faults0;
     episodes += s.ran_now;
     profile.add(out / "episodes.jsonl");
     fs::remove_all(out);
@@ -183,6 +191,7 @@ static void BM_EvalVln_OraclePredicted(benchmark::State& state) {
        {"render", "wait", "encode", "predict", "images", "tag", "navigate", "move"})
     state.counters[std::string(key) + "_ms"] = 1000 * profile.seconds[key] / n;
   state.counters["cpu_ms_per_step"] = 1000 * cpu / n;
+  state.counters["faults_per_step"] = faults / n;
   const double model_ms = directModelMs(c.checkpoint);
   state.counters["model_ms"] = model_ms;
   state.counters["encode_vs_model"] =
