@@ -291,11 +291,13 @@ ViewFeatures WaypointModel::encode(const torch::Tensor& rgb_u8, const torch::Ten
   f.depth =
       depth_->forward(in.depth.unsqueeze(1).to(dtypeOf(config_.precision.depth))).to(torch::kFloat);
   if (rgb_) {
-    // int8 Linear layers quantize each call's input by its own range, so a batch of panoramas
-    // (eval_vln's service) runs one panorama per call: a panorama's features must not depend on
-    // which others share its batch (ours). fp32 and bf16 take the batch whole: on an AVX2 EPYC a
-    // two-panorama call cost 8 % less per panorama than two calls (bench_model, fp32).
-    const int64_t chunk = config_.precision.rgb == Precision::kInt8 ? v : b * v;
+    // One panorama per call (ours, issue 24). int8 Linear layers quantize each call's input by
+    // its own range, so a panorama's features must not depend on which others share its batch
+    // (eval_vln's service batches whatever the workers sent). In fp32 DINOv2's attention maps and
+    // MLP activations for two panoramas pass 32 MB, glibc's largest heap block, and are mmapped
+    // and page-faulted at every layer: on an AVX2 EPYC, two workers' SmartWay steps faulted 106k
+    // pages and cost 4.44 CPU-s in whole batches, 52k and 3.87 s this way (bench_nav).
+    const int64_t chunk = v;
     f.rgb = inViewChunks(in.rgb, chunk, [&](torch::Tensor views) {
       if (config_.rgb_preprocess == RgbPreprocess::kHfDinov2) views = hfDinov2Resize(views);
       const auto x = ResNet50Impl::preprocess(views).to(dtypeOf(config_.precision.rgb));

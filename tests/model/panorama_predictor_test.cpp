@@ -124,10 +124,16 @@ TEST(PanoramaPredictor, ABatchWaitsForAllItsCoresInTheSharedBudget) {
   const auto input = randomDepth(9);
   auto render = cpu.acquire(1);  // a worker's render holds one of the two cores
   auto answer = std::async(std::launch::async, [&] { return predictor.predict({}, input); });
-  EXPECT_EQ(answer.wait_for(std::chrono::milliseconds(300)), std::future_status::timeout);
-  EXPECT_EQ(cpu.waiting(), 1);  // the service, for both cores
+  // The service queues for both cores (polled: on a loaded machine its thread may start late).
+  for (int i = 0; i < 1000 && cpu.waiting() == 0; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  EXPECT_EQ(cpu.waiting(), 1);
+  EXPECT_EQ(answer.wait_for(std::chrono::milliseconds(100)), std::future_status::timeout);
   render = core::CpuBudget::Lease();
   expectSame(answer.get(), direct(input));
+  // The service hands its cores back just after it answers: polled, not raced.
+  for (int i = 0; i < 1000 && cpu.freeCores() != 2; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
   EXPECT_EQ(cpu.freeCores(), 2);
 }
 
