@@ -96,21 +96,11 @@ SMARTWAY_MODEL_BENCH("smartway", kFp32, SmartWay_fp32);
 SMARTWAY_MODEL_BENCH("smartway", kBf16, SmartWay_bf16);
 SMARTWAY_MODEL_BENCH("smartway", kInt8, SmartWay_int8);
 
-static void BM_SmartWay_fp32_2panoramas(benchmark::State& s) {
-  run(s, "smartway", Precision::kFp32, 2);
-}
-BENCHMARK(BM_SmartWay_fp32_2panoramas)
-    ->Arg(2)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime()
-    ->Iterations(3);
-static void BM_DepthOnly_fp32_2panoramas(benchmark::State& s) {
-  run(s, "depth_only", Precision::kFp32, 2);
-}
-BENCHMARK(BM_DepthOnly_fp32_2panoramas)
-    ->Arg(2)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime()
-    ->Iterations(3);
+#define SMARTWAY_MODEL_BENCH_2PANORAMAS(name, rgb, label)                          \
+  static void BM_##label(benchmark::State& s) { run(s, name, Precision::rgb, 2); } \
+  BENCHMARK(BM_##label)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3)
+
+SMARTWAY_MODEL_BENCH_2PANORAMAS("smartway", kFp32, SmartWay_fp32_2panoramas);
+SMARTWAY_MODEL_BENCH_2PANORAMAS("depth_only", kFp32, DepthOnly_fp32_2panoramas);
 
 BENCHMARK_MAIN();

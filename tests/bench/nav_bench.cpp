@@ -93,18 +93,17 @@ const char* predictorName(int64_t predictor) {
   return predictor == 0 ? "graph" : predictor == 1 ? "depth_only" : "smartway";
 }
 
-double processCpuSeconds() {
+// This process's CPU seconds and minor page faults (memory the kernel maps and zeroes, e.g. a
+// freshly mmapped tensor) so far.
+struct Usage {
+  double cpu_s = 0, minor_faults = 0;
+};
+Usage processUsage() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
-  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
-         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-}
-
-// Page faults so far (minor: memory the kernel maps and zeroes, e.g. a freshly mmapped tensor).
-double processMinorFaults() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return static_cast<double>(u.ru_minflt);
+  return {static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+              1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec),
+          static_cast<double>(u.ru_minflt)};
 }
 
 runs::VlnEvalConfig evalConfig(int64_t workers, int64_t predictor) {
@@ -176,10 +175,11 @@ static void BM_EvalVln_OraclePredicted(benchmark::State& state) {
   double cpu = 0, faults = 0;
   for (auto _ : state) {
     const fs::path out = world().dir / ("run_" + std::to_string(episodes));
-    const double cpu0 = processCpuSeconds(), faults0 = processMinorFaults();
+    const Usage before = processUsage();
     const auto s = runs::runVlnEvaluation(c, out);
-    cpu += processCpuSeconds() - cpu0;
-    faults += processMinorFaults() - faults0;
+    const Usage after = processUsage();
+    cpu += after.cpu_s - before.cpu_s;
+    faults += after.minor_faults - before.minor_faults;
     episodes += s.ran_now;
     profile.add(out / "episodes.jsonl");
     fs::remove_all(out);
@@ -231,11 +231,11 @@ static void BM_EvalVln_MllmLoopback500ms(benchmark::State& state) {
   double cpu = 0, wall = 0;
   for (auto _ : state) {
     const fs::path out = world().dir / ("mllm_run_" + std::to_string(episodes));
-    const double cpu0 = processCpuSeconds();
+    const double cpu0 = processUsage().cpu_s;
     const auto t0 = std::chrono::steady_clock::now();
     const auto s = runs::runVlnEvaluation(c, out);
     wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    cpu += processCpuSeconds() - cpu0;
+    cpu += processUsage().cpu_s - cpu0;
     episodes += s.ran_now;
     calls += s.navigator.llm_calls;
     fs::remove_all(out);
