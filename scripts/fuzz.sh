@@ -42,40 +42,50 @@ declare -A SOURCES=(
   [checkpoint]="lib/model/checkpoint_file.cpp lib/model/weights.cpp lib/model/torch_archive.cpp $CORE"
   [navmesh]="lib/sim/navmesh.cpp lib/sim/scene.cpp lib/core/image.cpp lib/core/json_io.cpp lib/core/config.cpp $CORE"
 )
-HDF5="-I/usr/include/hdf5/serial -L/usr/lib/x86_64-linux-gnu/hdf5/serial -lhdf5"
-TORCH="-I/usr/include/torch/csrc/api/include -ltorch -ltorch_cpu -lc10"
+HDF5_INCLUDE="-I/usr/include/hdf5/serial"
+HDF5="-L/usr/lib/x86_64-linux-gnu/hdf5/serial -lhdf5"
+TORCH_INCLUDE="-I/usr/include/torch/csrc/api/include"
+TORCH="-ltorch -ltorch_cpu -lc10"
 declare -A LIBS=([reply_parser]="" [chat_response]="" [config]="-lyaml-cpp -lfmt" [episodes]="-lz" [nav_graph]="-lz"
                  [robot_state]="-lz" [waypoint_reader]="$HDF5 -lyaml-cpp -lfmt" [checkpoint]="$TORCH -lspdlog -lfmt -lz"
-                 [navmesh]="-I/usr/include/recastnavigation -I/usr/include/opencv4 -lDetour -lRecast -lassimp -lopencv_core -lopencv_imgproc -lopencv_imgcodecs -lz -lspdlog -lfmt -lyaml-cpp")
+                 [navmesh]="-lDetour -lRecast -lassimp -lopencv_core -lopencv_imgproc -lopencv_imgcodecs -lz -lspdlog -lfmt -lyaml-cpp")
 OUT=build-fuzz
 # Leaks inside third-party libraries (each entry says which and why); ours are fixed instead.
 export LSAN_OPTIONS="suppressions=$PWD/tests/sanitizer/lsan.supp:print_suppressions=0"
 mkdir -p "$OUT"
-FLAGS="-std=c++17 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -Ilib"
+FLAGS="-std=c++17 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -I$PWD/lib"
+INCLUDES="$HDF5_INCLUDE $TORCH_INCLUDE -I/usr/include/recastnavigation -I/usr/include/opencv4"
 for h in "${HARNESSES[@]}"; do
   [[ -n "${SOURCES[$h]:-}" ]] || { echo "fuzz: unknown harness $h"; exit 2; }
 done
-# Compiles first, one clang++ per stale harness in parallel (each is one single-threaded
-# compile of all its sources; the torch one takes minutes), then runs them one by one.
-# Rebuilt only when a source or header changed.
-stale() {
-  local bin="$OUT/${1}_fuzz"
-  [[ ! -x "$bin" ]] || [[ -n "$(find lib "tests/fuzz/${1}_fuzz.cpp" scripts/fuzz.sh -newer "$bin" \( -name '*.cpp' -o -name '*.h' -o -name fuzz.sh \) -print -quit)" ]]
-}
-built=()
-for h in "${HARNESSES[@]}"; do
-  stale "$h" || continue
-  while (($(jobs -rp | wc -l) >= $(nproc))); do wait -n || true; done
-  rm -f "$OUT/$h.build.ok"
-  # shellcheck disable=SC2086
-  (clang++ $FLAGS "tests/fuzz/${h}_fuzz.cpp" ${SOURCES[$h]} ${LIBS[$h]} -o "$OUT/${h}_fuzz.tmp" &&
-     mv "$OUT/${h}_fuzz.tmp" "$OUT/${h}_fuzz" && touch "$OUT/$h.build.ok") >"$OUT/$h.build.log" 2>&1 &
-  built+=("$h")
-done
-wait
-for h in "${built[@]}"; do
-  [[ -f "$OUT/$h.build.ok" ]] || { echo "fuzz: building $h failed:"; cat "$OUT/$h.build.log"; exit 1; }
-done
+# Builds through a generated ninja file: every source is compiled once however many harnesses
+# link it (json_io.cpp serves four), in parallel, and again only when it or a header it
+# includes changed (clang's depfiles).
+{
+  echo "flags = $FLAGS $INCLUDES"
+  echo "rule cxx"
+  echo '  command = clang++ $flags -MD -MF $out.d -c $in -o $out'
+  echo '  depfile = $out.d'
+  echo '  deps = gcc'
+  echo "rule link"
+  echo '  command = clang++ $flags $in $libs -o $out'
+  declare -A compiled=()
+  for h in "${HARNESSES[@]}"; do
+    objects=()
+    for src in "tests/fuzz/${h}_fuzz.cpp" ${SOURCES[$h]}; do
+      obj="obj/${src%.cpp}.o"
+      [[ -n "${compiled[$src]:-}" ]] || echo "build $obj: cxx ../$src"
+      compiled[$src]=1
+      objects+=("$obj")
+    done
+    echo "build ${h}_fuzz: link ${objects[*]}"
+    echo "  libs = ${LIBS[$h]}"
+  done
+} >"$OUT/build.ninja.tmp"
+mv "$OUT/build.ninja.tmp" "$OUT/build.ninja"
+targets=()
+for h in "${HARNESSES[@]}"; do targets+=("${h}_fuzz"); done
+ninja -C "$OUT" -j "$(nproc)" "${targets[@]}" >"$OUT/build.log" 2>&1 || { echo "fuzz: building failed:"; cat "$OUT/build.log"; exit 1; }
 status=0
 for h in "${HARNESSES[@]}"; do
   bin="$OUT/${h}_fuzz"

@@ -87,16 +87,18 @@ TEST(Encoders, DdppoFromHabitatCheckpointThroughExportScript) {
 // bf16 encoders on the parity weights and inputs: the relative deviation from fp32
 // (max |bf16 - fp32| / max |fp32|) and the cosine similarity of the flattened outputs.
 // The deviation depends on the CPU: oneDNN's bf16 kernels round differently with and without
-// AVX-512 (measured on an AVX2-only AMD EPYC: resnet50 0.092, dinov2 0.030, ddppo 0.258;
+// AVX-512 (measured on an AVX2-only AMD EPYC: resnet50 0.091, dinov2 0.039, ddppo 0.269;
 // earlier hosts gave less), so the bounds hold for both and the cosine carries the check.
 struct Bf16Deviation {
   double relative = 0, cosine = 0;
 };
 Bf16Deviation bf16Deviation(torch::nn::Module& m,
                             const std::function<torch::Tensor(const torch::Tensor&)>& fwd,
-                            const torch::Tensor& x) {
+                            const torch::Tensor& batch) {
   torch::NoGradGuard no_grad;
   m.eval();
+  // One sample: bf16 is emulated (30-70x slower than fp32) on hosts without AVX512_BF16.
+  const auto x = batch.slice(0, 0, 1);
   const auto ref = fwd(x);
   m.to(torch::kBFloat16);
   const auto low = fwd(x.to(torch::kBFloat16)).to(torch::kFloat);
