@@ -2,7 +2,6 @@
 //   build_waypoint_data --config configs/data/synthetic.yaml --out data/waypoints
 // writes DIR/train.h5, DIR/val_seen.h5, DIR/val_unseen.h5 (schema: README), DIR/scenes/,
 // DIR/graphs/, DIR/shards/ (per-scene pieces; a re-run resumes from them), DIR/metrics.json.
-#include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
 #include "core/errors.h"

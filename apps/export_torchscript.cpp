@@ -4,7 +4,6 @@
 // forward(rgb_feats, depth_feats) -> logits [B, 120, 12]; with --with-encoders
 // forward(rgb uint8 [B, 12, H, W, 3], depth [B, 12, h, w]) -> logits at the sizes of the camera
 // the checkpoint was trained on; its model.input_adapter runs inside (model::adaptRig).
-#include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
 #include "core/errors.h"
@@ -20,12 +19,11 @@ int main(int argc, char** argv) {
   int64_t batch = 1;
   return core::runApp(
       "export_torchscript", "Export a trained waypoint predictor to TorchScript", argc, argv,
-      [&](CLI::App& cli) {
-        cli.add_option("--checkpoint", checkpoint, "train_waypoint checkpoint")->required();
-        cli.add_flag("--with-encoders", with_encoders,
-                     "Include the frozen encoders: forward(rgb, depth)");
-        cli.add_option("--batch", batch, "Batch size the trace fixes (panoramas)")
-            ->check(CLI::Range(1, 1024));
+      [&](core::AppFlags& flags) {
+        flags.option("--checkpoint", checkpoint, "train_waypoint checkpoint").required();
+        flags.flag("--with-encoders", with_encoders,
+                   "Include the frozen encoders: forward(rgb, depth)");
+        flags.option("--batch", batch, "Batch size the trace fixes (panoramas)").range(1, 1024);
       },
       [&](core::Run& run) {
         if (!run.hasOutDir()) throw core::InputError("export_torchscript needs --out FILE");

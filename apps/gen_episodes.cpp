@@ -2,7 +2,6 @@
 //   gen_episodes --config configs/vln/gen_episodes.yaml --out data/episodes [--min-rooms-crossed 2]
 // writes DIR/scenes/<house>.{glb,json,navmesh,graph.json} and DIR/<split>.json.gz +
 // DIR/<split>_gt.json.gz (VLN-CE format), DIR/metrics.json. Finished houses are kept on a re-run.
-#include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
 #include <random>
@@ -25,10 +24,11 @@ int main(int argc, char** argv) {
   int min_rooms = -1;
   return core::runApp(
       "gen_episodes", "Generate R2R-style episodes in procedural houses", argc, argv,
-      [&](CLI::App& cli) {
-        cli.add_option("--min-rooms-crossed", min_rooms,
-                       "Rooms each path must enter after its start room")
-            ->check(CLI::Range(0, 12));
+      [&](core::AppFlags& flags) {
+        flags
+            .option("--min-rooms-crossed", min_rooms,
+                    "Rooms each path must enter after its start room")
+            .range(0, 12);
       },
       [&](core::Run& run) {
         if (!run.hasOutDir()) throw core::InputError("gen_episodes needs --out DIR");

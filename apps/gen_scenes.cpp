@@ -2,7 +2,6 @@
 // DIR/<house>.json (rooms, doors, objects with boxes) and DIR/<house>.navmesh (Recast cache).
 // House i uses seed S + i, so a folder is reproducible from (N, S) and the config.
 //   gen_scenes --count 4 --seed 7 --out data/houses [--config configs/sim/houses.yaml]
-#include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
 #include "core/errors.h"
@@ -19,10 +18,10 @@ int main(int argc, char** argv) {
   bool skip_existing = true;
   return core::runApp(
       "gen_scenes", "Generate procedural houses (.glb + .json + .navmesh)", argc, argv,
-      [&](CLI::App& cli) {
-        cli.add_option("--count", count, "Number of houses")->check(CLI::Range(1, 100000));
-        cli.add_option("--seed", seed, "Seed of the first house (house i uses seed + i)");
-        cli.add_flag("!--overwrite", skip_existing, "Regenerate houses whose files already exist");
+      [&](core::AppFlags& flags) {
+        flags.option("--count", count, "Number of houses").range(1, 100000);
+        flags.option("--seed", seed, "Seed of the first house (house i uses seed + i)");
+        flags.flag("!--overwrite", skip_existing, "Regenerate houses whose files already exist");
       },
       [&](core::Run& run) {
         if (!run.hasOutDir()) throw core::InputError("gen_scenes needs --out DIR");

@@ -1,6 +1,5 @@
 // make_report: the demo's report a person reads in a browser (report/report.h).
 //   make_report --run runs/demo      -> runs/demo/report.html (self-contained) and report.md
-#include <CLI/CLI.hpp>
 
 #include <iostream>
 
@@ -13,12 +12,13 @@ int main(int argc, char** argv) {
   report::ReportConfig config;
   return core::runApp(
       "make_report", "Write report.html and report.md from a demo run folder", argc, argv,
-      [&](CLI::App& cli) {
-        cli.add_option("--run", config.run_dir, "The run folder (scripts/demo.sh's runs/demo)")
-            ->required();
-        cli.add_option("--episodes-per-run", config.episodes_per_run,
-                       "Episodes of each vln run in the viewer")
-            ->check(CLI::Range(0, 1000));
+      [&](core::AppFlags& flags) {
+        flags.option("--run", config.run_dir, "The run folder (scripts/demo.sh's runs/demo)")
+            .required();
+        flags
+            .option("--episodes-per-run", config.episodes_per_run,
+                    "Episodes of each vln run in the viewer")
+            .range(0, 1000);
       },
       [&](core::Run& run) {
         run.finishConfig();

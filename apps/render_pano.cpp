@@ -4,7 +4,6 @@
 // z-depth) and DIR/strip.png (the 12 RGB views side by side, view 0 = forward on the left,
 // then clockwise). --position is the agent's base; it is snapped to the navmesh unless
 // --no-snap is given, and a point off the navmesh is an error (exit 2).
-#include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
 #include <cstdio>
@@ -47,14 +46,14 @@ int main(int argc, char** argv) {
   bool no_snap = false;
   return core::runApp(
       "render_pano", "Render a 12-view RGB-D panorama", argc, argv,
-      [&](CLI::App& cli) {
-        cli.add_option("--scene", scene_path, "Scene mesh (.glb/.gltf/.obj/.ply)")->required();
-        cli.add_option("--position", position_text, "Agent base position x,y,z (world, Y up)")
-            ->required();
-        cli.add_option("--heading", heading_deg,
-                       "Agent yaw in degrees (habitat: CCW from above, 0 faces -Z)");
-        cli.add_option("--up-axis", up_axis, "Up axis of the file: y or z (MP3D, simple_room.glb)");
-        cli.add_flag("--no-snap", no_snap, "Render at the exact position without a navmesh");
+      [&](core::AppFlags& flags) {
+        flags.option("--scene", scene_path, "Scene mesh (.glb/.gltf/.obj/.ply)").required();
+        flags.option("--position", position_text, "Agent base position x,y,z (world, Y up)")
+            .required();
+        flags.option("--heading", heading_deg,
+                     "Agent yaw in degrees (habitat: CCW from above, 0 faces -Z)");
+        flags.option("--up-axis", up_axis, "Up axis of the file: y or z (MP3D, simple_room.glb)");
+        flags.flag("--no-snap", no_snap, "Render at the exact position without a navmesh");
       },
       [&](core::Run& run) {
         if (!run.hasOutDir()) throw core::InputError("render_pano needs --out DIR");

@@ -1,7 +1,6 @@
 // smartway_info: prints what this build of the toolkit has (camera rig, heatmap geometry,
 // threads, apps) and, with --out, writes the resolved config and info.json. The smallest app:
 // it checks an install end to end (config, overrides, logging, run folder).
-#include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
 #include <iostream>

@@ -3,7 +3,6 @@
 // Run folder: config.yaml, log.txt, metrics.jsonl, loss.png, checkpoints/{latest,best}.pt.
 // Data parallel (c10d Gloo): --nproc N on one machine, or on each of several machines
 //   train_waypoint ... --rank R --world W --store tcp://HOST:PORT
-#include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
 #include "core/errors.h"
@@ -18,14 +17,13 @@ int main(int argc, char** argv) {
   std::string store;
   return core::runApp(
       "train_waypoint", "Train the waypoint predictor", argc, argv,
-      [&](CLI::App& cli) {
-        cli.add_flag("--resume", resume, "Continue from DIR/checkpoints/latest.pt");
-        cli.add_option("--nproc", nproc, "Data-parallel processes on this machine")
-            ->check(CLI::Range(1, 64));
-        cli.add_option("--rank", rank, "This process's rank (multi-machine launch)");
-        cli.add_option("--world", world, "Number of processes in all (multi-machine launch)")
-            ->check(CLI::Range(1, 4096));
-        cli.add_option("--store", store, "Rendezvous: file:///path or tcp://host:port");
+      [&](core::AppFlags& flags) {
+        flags.flag("--resume", resume, "Continue from DIR/checkpoints/latest.pt");
+        flags.option("--nproc", nproc, "Data-parallel processes on this machine").range(1, 64);
+        flags.option("--rank", rank, "This process's rank (multi-machine launch)");
+        flags.option("--world", world, "Number of processes in all (multi-machine launch)")
+            .range(1, 4096);
+        flags.option("--store", store, "Rendezvous: file:///path or tcp://host:port");
       },
       [&](core::Run& run) {
         if (!run.hasOutDir()) throw core::InputError("train_waypoint needs --out DIR");

@@ -137,8 +137,48 @@ void Run::finishConfig() {
     writeFileAtomic(out_dir_ / "config.yaml", config_.resolvedYaml());
 }
 
+AppFlags& AppFlags::option(const std::string& name, std::string& value, const std::string& help) {
+  last_ = cli_.add_option(name, value, help);
+  return *this;
+}
+AppFlags& AppFlags::option(const std::string& name, std::filesystem::path& value,
+                           const std::string& help) {
+  last_ = cli_.add_option(name, value, help);
+  return *this;
+}
+AppFlags& AppFlags::option(const std::string& name, int& value, const std::string& help) {
+  last_ = cli_.add_option(name, value, help);
+  return *this;
+}
+AppFlags& AppFlags::option(const std::string& name, std::int64_t& value, const std::string& help) {
+  last_ = cli_.add_option(name, value, help);
+  return *this;
+}
+AppFlags& AppFlags::option(const std::string& name, std::uint64_t& value, const std::string& help) {
+  last_ = cli_.add_option(name, value, help);
+  return *this;
+}
+AppFlags& AppFlags::option(const std::string& name, double& value, const std::string& help) {
+  last_ = cli_.add_option(name, value, help);
+  return *this;
+}
+AppFlags& AppFlags::flag(const std::string& name, bool& value, const std::string& help) {
+  last_ = cli_.add_flag(name, value, help);
+  return *this;
+}
+AppFlags& AppFlags::required() {
+  if (!last_) throw std::logic_error("AppFlags::required() before any flag");
+  last_->required();
+  return *this;
+}
+AppFlags& AppFlags::range(std::int64_t min, std::int64_t max) {
+  if (!last_) throw std::logic_error("AppFlags::range() before any flag");
+  last_->check(CLI::Range(min, max));
+  return *this;
+}
+
 int runApp(const std::string& name, const std::string& description, int argc, char** argv,
-           const std::function<void(CLI::App&)>& add_flags, const std::function<int(Run&)>& body,
+           const std::function<void(AppFlags&)>& add_flags, const std::function<int(Run&)>& body,
            bool out_is_file, const std::vector<ConfigFlag>& config_flags) {
   CLI::App cli{description, name};
   CommonOptions options;
@@ -165,7 +205,8 @@ int runApp(const std::string& name, const std::string& description, int argc, ch
       cli.add_option(f.flag, flag_values[i], help);
     }
   }
-  if (add_flags) add_flags(cli);
+  AppFlags app_flags(cli);
+  if (add_flags) add_flags(app_flags);
   try {
     cli.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

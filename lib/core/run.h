@@ -7,11 +7,12 @@
 //
 //   int main(int argc, char** argv) {
 //     return smartway::core::runApp("train_waypoint", "Train the waypoint predictor", argc, argv,
-//         [](CLI::App& cli) { /* extra flags */ },
+//         [](smartway::core::AppFlags& flags) { /* extra flags */ },
 //         [](smartway::core::Run& run) { /* the job */ return 0; });
 //   }
 //
 // runApp maps errors to exit codes: bad input (InputError, CLI errors) 2, anything else 1.
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <string>
@@ -21,7 +22,8 @@
 
 namespace CLI {
 class App;
-}
+class Option;
+}  // namespace CLI
 
 namespace smartway::core {
 
@@ -74,11 +76,37 @@ struct ConfigFlag {
   bool is_switch = false;
 };
 
+/// An app's own flags, declared in runApp's `add_flags` and parsed with the common ones. CLI11
+/// stays behind it, in run.cpp: its header costs every app about 8 s to compile at -O3.
+///   flags.option("--batch", batch, "Batch size").range(1, 1024);
+///   flags.option("--state", state, "The state file").required();
+class AppFlags {
+ public:
+  explicit AppFlags(CLI::App& cli) : cli_(cli) {}
+  /// --name VALUE.
+  AppFlags& option(const std::string& name, std::string& value, const std::string& help);
+  AppFlags& option(const std::string& name, std::filesystem::path& value, const std::string& help);
+  AppFlags& option(const std::string& name, int& value, const std::string& help);
+  AppFlags& option(const std::string& name, std::int64_t& value, const std::string& help);
+  AppFlags& option(const std::string& name, std::uint64_t& value, const std::string& help);
+  AppFlags& option(const std::string& name, double& value, const std::string& help);
+  /// --name without a value sets `value` to true; "!--name" sets it to false.
+  AppFlags& flag(const std::string& name, bool& value, const std::string& help);
+  /// The flag declared last must be given.
+  AppFlags& required();
+  /// The flag declared last must lie in [min, max] (a parse error, exit 2, otherwise).
+  AppFlags& range(std::int64_t min, std::int64_t max);
+
+ private:
+  CLI::App& cli_;
+  CLI::Option* last_ = nullptr;
+};
+
 /// Parses the CLI (common flags, `config_flags`, and those `add_flags` adds), starts the Run and
 /// calls `body`. With `out_is_file` the app's --out names its one output file (no run folder,
 /// console log).
 int runApp(const std::string& name, const std::string& description, int argc, char** argv,
-           const std::function<void(CLI::App&)>& add_flags, const std::function<int(Run&)>& body,
+           const std::function<void(AppFlags&)>& add_flags, const std::function<int(Run&)>& body,
            bool out_is_file = false, const std::vector<ConfigFlag>& config_flags = {});
 
 /// Where a thread count goes besides core's own users (the renderer's and builders' pools): the

@@ -4,6 +4,10 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cstdint>
+#include <functional>
+#include <vector>
+
 #include "core/atomic_file.h"
 #include "testing/support.h"
 
@@ -57,6 +61,62 @@ TEST(Run, MissingConfigFileAndBadFlagsExitTwo) {
   EXPECT_EQ(runCommand(info() + " --config /nonexistent.yaml").exit_code, 2);
   EXPECT_EQ(runCommand(info() + " --no-such-flag").exit_code, 2);
   EXPECT_EQ(runCommand(info() + " --log-level loud").exit_code, 2);
+}
+
+// An app's own flags, in process: each type parses, required() and range() refuse with exit 2.
+int runWithFlags(std::vector<std::string> args, const std::function<void(AppFlags&)>& add_flags,
+                 bool* body_ran = nullptr) {
+  args.insert(args.begin(), "flags_app");
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  return runApp("flags_app", "AppFlags test", static_cast<int>(argv.size()), argv.data(), add_flags,
+                [&](Run&) {
+                  if (body_ran) *body_ran = true;
+                  return 0;
+                });
+}
+
+TEST(Run, AppFlagsParseEveryTypeAndRefuseMissingOrOutOfRangeValues) {
+  std::string text;
+  std::filesystem::path path;
+  int count = 0;
+  std::int64_t batch = 0;
+  std::uint64_t seed = 0;
+  double heading = 0;
+  bool on = false, keep = true;
+  auto declare = [&](AppFlags& flags) {
+    flags.option("--text", text, "text").required();
+    flags.option("--path", path, "path");
+    flags.option("--count", count, "count").range(1, 10);
+    flags.option("--batch", batch, "batch");
+    flags.option("--seed", seed, "seed");
+    flags.option("--heading", heading, "heading");
+    flags.flag("--on", on, "on");
+    flags.flag("!--drop", keep, "drop");
+  };
+  bool ran = false;
+  ASSERT_EQ(runWithFlags({"--text", "hi", "--path", "a/b", "--count", "7", "--batch", "9000000000",
+                          "--seed", "18446744073709551615", "--heading", "-12.5", "--on", "--drop"},
+                         declare, &ran),
+            0);
+  EXPECT_TRUE(ran);
+  EXPECT_EQ(text, "hi");
+  EXPECT_EQ(path, std::filesystem::path("a/b"));
+  EXPECT_EQ(count, 7);
+  EXPECT_EQ(batch, 9000000000LL);
+  EXPECT_EQ(seed, 18446744073709551615ULL);
+  EXPECT_DOUBLE_EQ(heading, -12.5);
+  EXPECT_TRUE(on);
+  EXPECT_FALSE(keep);
+  for (const auto& bad :
+       std::vector<std::vector<std::string>>{{"--count", "3"},  // --text is required
+                                             {"--text", "hi", "--count", "11"},  // out of range
+                                             {"--text", "hi", "--count", "0"},
+                                             {"--text", "hi", "--count", "x"}}) {  // not a number
+    ran = false;
+    EXPECT_EQ(runWithFlags(bad, declare, &ran), kExitBadInput) << bad[bad.size() - 1];
+    EXPECT_FALSE(ran);
+  }
 }
 
 TEST(Run, ThreadsFlagSetsTorchThreads) {
