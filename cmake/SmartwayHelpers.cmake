@@ -55,6 +55,10 @@ function(smartway_test path)
   add_executable(${name} ${PROJECT_SOURCE_DIR}/tests/${path}_test.cpp $<TARGET_OBJECTS:smartway_heap>)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} smartway_testing GTest::gtest_main)
+  # A test's own code needs no -O3 (the library it links keeps its flags): -Og halves the
+  # compile of a test file (mllm_navigator_test.cpp 15.5 -> 8.4 s) and, unlike -O0, still
+  # defines __OPTIMIZE__, which the shared torch PCH (built at -O3) requires.
+  target_compile_options(${name} PRIVATE $<$<CONFIG:Release,RelWithDebInfo>:-Og>)
   if(ARG_TORCH)
     smartway_use_torch(${name})
   endif()
