@@ -287,17 +287,21 @@ ViewFeatures WaypointModel::encode(const torch::Tensor& rgb_u8, const torch::Ten
   if (config_.input_adapter == InputAdapter::kResize)
     in = resizeToEncoderInput(in.rgb, in.depth, inputSize(),
                               config_.rgb_preprocess == RgbPreprocess::kDirect);
+  // One panorama per encoder call (ours, issue 24). int8 Linear layers quantize each call's
+  // input by its own range, so a panorama's features must not depend on which others share its
+  // batch (eval_vln's service batches whatever the workers sent). And two panoramas' activations
+  // pass 32 MB, glibc's largest heap block (DINOv2's attention maps and MLP activations, the
+  // DD-PPO stem's 24 x 32 x 128 x 128 floats), so they were mmapped and page-faulted at every
+  // layer: on an AVX2 EPYC, two workers' SmartWay steps faulted 106k pages and cost 4.44 CPU-s
+  // with whole batches, 52k and 3.87 s with the RGB encoder per panorama (bench_nav). The depth
+  // encoder per panorama too: 2.86 against 3.16 CPU-s a step, in runs minutes apart.
+  const int64_t chunk = v;
   ViewFeatures f;
-  f.depth =
-      depth_->forward(in.depth.unsqueeze(1).to(dtypeOf(config_.precision.depth))).to(torch::kFloat);
+  f.depth = inViewChunks(in.depth, chunk, [&](const torch::Tensor& views) {
+    return depth_->forward(views.unsqueeze(1).to(dtypeOf(config_.precision.depth)))
+        .to(torch::kFloat);
+  });
   if (rgb_) {
-    // One panorama per call (ours, issue 24). int8 Linear layers quantize each call's input by
-    // its own range, so a panorama's features must not depend on which others share its batch
-    // (eval_vln's service batches whatever the workers sent). In fp32 DINOv2's attention maps and
-    // MLP activations for two panoramas pass 32 MB, glibc's largest heap block, and are mmapped
-    // and page-faulted at every layer: on an AVX2 EPYC, two workers' SmartWay steps faulted 106k
-    // pages and cost 4.44 CPU-s in whole batches, 52k and 3.87 s this way (bench_nav).
-    const int64_t chunk = v;
     f.rgb = inViewChunks(in.rgb, chunk, [&](torch::Tensor views) {
       if (config_.rgb_preprocess == RgbPreprocess::kHfDinov2) views = hfDinov2Resize(views);
       const auto x = ResNet50Impl::preprocess(views).to(dtypeOf(config_.precision.rgb));

@@ -100,6 +100,17 @@ TEST(WaypointModel, Int8PanoramaFeaturesDoNotDependOnItsBatch) {
   EXPECT_FALSE(torch::allclose(batched.slice(0, 2, 4), alone));
 }
 
+// The depth encoder also runs one panorama per call, so its features are the same bits whatever
+// else shares the service's batch (and with it, however many workers eval_vln runs).
+TEST(WaypointModel, DepthPanoramaFeaturesDoNotDependOnItsBatch) {
+  torch::manual_seed(3);
+  const WaypointModel m(parse("rgb_encoder: none\nfusion: depth_only\nrandom_init: true\n"));
+  const auto depth = torch::rand({1, 12, 256, 256}), other = torch::rand({2, 12, 256, 256});
+  const auto alone = m.encode({}, depth).depth;
+  const auto batched = m.encode({}, torch::cat({other, depth})).depth;
+  EXPECT_TRUE(torch::equal(batched.slice(0, 24, 36), alone));
+}
+
 TEST(WaypointModel, PrecisionBlockAndItsOldKeys) {
   const auto c = parse(
       "rgb_encoder: none\nfusion: depth_only\nprecision: {depth: bf16, head: bf16, allow_emulated: "
