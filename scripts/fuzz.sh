@@ -42,9 +42,7 @@ declare -A SOURCES=(
   [checkpoint]="lib/model/checkpoint_file.cpp lib/model/weights.cpp lib/model/torch_archive.cpp $CORE"
   [navmesh]="lib/sim/navmesh.cpp lib/sim/scene.cpp lib/core/image.cpp lib/core/json_io.cpp lib/core/config.cpp $CORE"
 )
-HDF5_INCLUDE="-I/usr/include/hdf5/serial"
 HDF5="-L/usr/lib/x86_64-linux-gnu/hdf5/serial -lhdf5"
-TORCH_INCLUDE="-I/usr/include/torch/csrc/api/include"
 TORCH="-ltorch -ltorch_cpu -lc10"
 declare -A LIBS=([reply_parser]="" [chat_response]="" [config]="-lyaml-cpp -lfmt" [episodes]="-lz" [nav_graph]="-lz"
                  [robot_state]="-lz" [waypoint_reader]="$HDF5 -lyaml-cpp -lfmt" [checkpoint]="$TORCH -lspdlog -lfmt -lz"
@@ -54,7 +52,7 @@ OUT=build-fuzz
 export LSAN_OPTIONS="suppressions=$PWD/tests/sanitizer/lsan.supp:print_suppressions=0"
 mkdir -p "$OUT"
 FLAGS="-std=c++17 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -I$PWD/lib"
-INCLUDES="$HDF5_INCLUDE $TORCH_INCLUDE -I/usr/include/recastnavigation -I/usr/include/opencv4"
+INCLUDES="-I/usr/include/hdf5/serial -I/usr/include/torch/csrc/api/include -I/usr/include/recastnavigation -I/usr/include/opencv4"
 for h in "${HARNESSES[@]}"; do
   [[ -n "${SOURCES[$h]:-}" ]] || { echo "fuzz: unknown harness $h"; exit 2; }
 done

@@ -137,30 +137,29 @@ void Run::finishConfig() {
     writeFileAtomic(out_dir_ / "config.yaml", config_.resolvedYaml());
 }
 
-AppFlags& AppFlags::option(const std::string& name, std::string& value, const std::string& help) {
+template <class T>
+AppFlags& AppFlags::addOption(const std::string& name, T& value, const std::string& help) {
   last_ = cli_.add_option(name, value, help);
   return *this;
+}
+AppFlags& AppFlags::option(const std::string& name, std::string& value, const std::string& help) {
+  return addOption(name, value, help);
 }
 AppFlags& AppFlags::option(const std::string& name, std::filesystem::path& value,
                            const std::string& help) {
-  last_ = cli_.add_option(name, value, help);
-  return *this;
+  return addOption(name, value, help);
 }
 AppFlags& AppFlags::option(const std::string& name, int& value, const std::string& help) {
-  last_ = cli_.add_option(name, value, help);
-  return *this;
+  return addOption(name, value, help);
 }
 AppFlags& AppFlags::option(const std::string& name, std::int64_t& value, const std::string& help) {
-  last_ = cli_.add_option(name, value, help);
-  return *this;
+  return addOption(name, value, help);
 }
 AppFlags& AppFlags::option(const std::string& name, std::uint64_t& value, const std::string& help) {
-  last_ = cli_.add_option(name, value, help);
-  return *this;
+  return addOption(name, value, help);
 }
 AppFlags& AppFlags::option(const std::string& name, double& value, const std::string& help) {
-  last_ = cli_.add_option(name, value, help);
-  return *this;
+  return addOption(name, value, help);
 }
 AppFlags& AppFlags::flag(const std::string& name, bool& value, const std::string& help) {
   last_ = cli_.add_flag(name, value, help);

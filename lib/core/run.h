@@ -77,7 +77,7 @@ struct ConfigFlag {
 };
 
 /// An app's own flags, declared in runApp's `add_flags` and parsed with the common ones. CLI11
-/// stays behind it, in run.cpp: its header costs every app about 8 s to compile at -O3.
+/// stays behind it, in run.cpp: its header costs every app about 9 s to compile at -O3.
 ///   flags.option("--batch", batch, "Batch size").range(1, 1024);
 ///   flags.option("--state", state, "The state file").required();
 class AppFlags {
@@ -98,6 +98,9 @@ class AppFlags {
   AppFlags& range(std::int64_t min, std::int64_t max);
 
  private:
+  template <class T>  // defined in run.cpp, the one place CLI11's header is included
+  AppFlags& addOption(const std::string& name, T& value, const std::string& help);
+
   CLI::App& cli_;
   CLI::Option* last_ = nullptr;
 };
