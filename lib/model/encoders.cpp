@@ -1,5 +1,7 @@
 #include "model/encoders.h"
 
+#include <ATen/Parallel.h>
+#include <ATen/ThreadLocalState.h>
 #include <torch/torch.h>
 
 #include <cmath>
@@ -107,6 +109,36 @@ torch::Tensor linearOf(nn::Linear& fp, const std::optional<Int8Linear>& int8,
                        const torch::Tensor& x) {
   return int8 ? (*int8)(x) : fp(x);
 }
+
+// softmax(q k^T) v for q, k, v [B, heads, N, d] (q already scaled) -> [B, N, heads * d].
+// In fp32 inference, one (image, head) pair per task, over the intra-op threads (ours, issue 24):
+// the pair's N x N map goes from the first GEMM through softmax to the second while it is in
+// cache, where bmm writes all 72 maps of a panorama (19.6 MB) before softmax reads them again; the
+// GEMMs read q, k, v where the qkv layer left them and write the output in place, with no copies.
+// Measured on an AVX2 EPYC, SmartWay int8 at one thread: median 1.68 s against 1.80 s, faster in
+// 7 of 8 alternating runs; two threads, within the host's noise. bf16 keeps bmm (its oneDNN
+// path); autograd, the plain ops.
+torch::Tensor attend(const torch::Tensor& q, const torch::Tensor& k, const torch::Tensor& v) {
+  const int64_t b = q.size(0), heads = q.size(1), n = q.size(2), d = q.size(3);
+  const bool grad = torch::GradMode::is_enabled() &&
+                    (q.requires_grad() || k.requires_grad() || v.requires_grad());
+  if (q.scalar_type() != torch::kFloat || grad) {
+    auto attn = torch::softmax(torch::matmul(q, k.transpose(-2, -1)), -1);
+    return torch::matmul(attn, v).transpose(1, 2).reshape({b, n, heads * d});
+  }
+  auto out = torch::empty({b, n, heads, d}, q.options());
+  const at::ThreadLocalState state;  // OpenMP's threads do not inherit it (grad mode, dispatch)
+  at::parallel_for(0, b * heads, 1, [&](int64_t begin, int64_t end) {
+    const at::ThreadLocalStateGuard guard(state);
+    for (int64_t i = begin; i < end; ++i) {
+      const int64_t image = i / heads, head = i % heads;
+      const auto probs = torch::softmax(torch::mm(q[image][head], k[image][head].t()), -1);
+      auto slot = out.select(0, image).select(1, head);  // [N, d], rows heads * d apart
+      torch::mm_out(slot, probs, v[image][head]);
+    }
+  });
+  return out.view({b, n, heads * d});
+}
 }  // namespace
 
 torch::Tensor DinoBlockImpl::forward(const torch::Tensor& x) {
@@ -114,8 +146,7 @@ torch::Tensor DinoBlockImpl::forward(const torch::Tensor& x) {
   auto q_k_v =
       linearOf(qkv, qkv_int8, norm1(x)).reshape({b, n, 3, heads_, d}).permute({2, 0, 3, 1, 4});
   const auto q = q_k_v[0] * (1.0 / std::sqrt(static_cast<double>(d)));
-  auto attn = torch::softmax(torch::matmul(q, q_k_v[1].transpose(-2, -1)), -1);
-  auto y = torch::matmul(attn, q_k_v[2]).transpose(1, 2).reshape({b, n, c});
+  auto y = attend(q, q_k_v[1], q_k_v[2]);
   auto h = x + gamma1 * linearOf(proj, proj_int8, y);
   return h + gamma2 * linearOf(fc2, fc2_int8,
                                F::gelu(linearOf(fc1, fc1_int8, norm2(h))));  // exact (erf) GELU

@@ -1,5 +1,6 @@
 #include "model/encoders.h"
 
+#include <ATen/Parallel.h>
 #include <gtest/gtest.h>
 
 #include <functional>
@@ -56,6 +57,23 @@ TEST(Encoders, DinoV2Vits14MatchesHubStructure) {
 }
 TEST(Encoders, DinoV2Vits14RegMatchesHubStructure) {
   checkDino("dinov2_vits14_reg", DinoV2Options::vits14_reg());
+}
+
+// fp32 inference attention (one image and head per task, encoders.cpp) against the plain ops
+// autograd takes, at one and two threads.
+TEST(Encoders, DinoBlockInferenceAttentionMatchesThePlainOps) {
+  torch::manual_seed(0);
+  DinoBlock block(384, 6, 4);
+  const auto x = torch::randn({3, 261, 384});
+  const auto plain = block->forward(x.clone().requires_grad_());
+  ASSERT_TRUE(plain.grad_fn() != nullptr);
+  const int threads_before = at::get_num_threads();
+  for (const int threads : {1, 2}) {
+    at::set_num_threads(threads);
+    torch::NoGradGuard no_grad;
+    EXPECT_LT(parity::maxAbsDiff(block->forward(x), plain.detach()), 1e-5) << threads;
+  }
+  at::set_num_threads(threads_before);
 }
 
 TEST(Encoders, DinoV2InterpolationsDiffer) {
