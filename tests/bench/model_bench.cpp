@@ -8,7 +8,10 @@
 #include <ATen/Context.h>
 #include <torch/torch.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cstdlib>
+#include <limits>
 
 #include "core/cpu.h"
 #include "model/waypoint_model.h"
@@ -54,10 +57,17 @@ void run(benchmark::State& state, const std::string& name, Precision rgb, int64_
   const auto rgb_views = torch::randint(0, 255, {panoramas, 12, 224, 224, 3}, torch::kUInt8);
   const auto depth = torch::rand({panoramas, 12, 256, 256});
   model.predict(model.encode(rgb_views, depth));  // warm-up (oneDNN primitive caches)
+  // The fastest iteration beside the mean: on a shared host, slow iterations are other tenants.
+  double best_ms = std::numeric_limits<double>::infinity();
   for (auto _ : state) {
+    const auto start = std::chrono::steady_clock::now();
     torch::NoGradGuard no_grad;
     benchmark::DoNotOptimize(model.predict(model.encode(rgb_views, depth)));
+    best_ms = std::min(
+        best_ms, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+                     .count());
   }
+  state.counters["best_s_per_pano"] = best_ms / 1000.0 / static_cast<double>(panoramas);
   state.counters["pano_per_s"] = benchmark::Counter(static_cast<double>(panoramas),
                                                     benchmark::Counter::kIsIterationInvariantRate);
   state.SetLabel(std::string(precisionName(rgb)) + " RGB on " + cpu.isa());

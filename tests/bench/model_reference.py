@@ -68,11 +68,13 @@ def main():
             for threads in (1, 2):
                 torch.set_num_threads(threads)
                 panorama(rgb, depth_enc, head, rgb_u8, depth, dtype)  # warm-up
-                start = time.perf_counter()
+                times = []
                 for _ in range(3):
+                    start = time.perf_counter()
                     panorama(rgb, depth_enc, head, rgb_u8, depth, dtype)
-                ms = (time.perf_counter() - start) / 3 * 1000
-                print(f"{name:11s} {tag} threads={threads}: {ms:8.1f} ms/panorama", flush=True)
+                    times.append((time.perf_counter() - start) * 1000)
+                print(f"{name:11s} {tag} threads={threads}: {sum(times) / 3:8.1f} ms/panorama "
+                      f"(best {min(times):.1f})", flush=True)
 
 
 def variants(name, rgb_enc, dtypes):
