@@ -130,9 +130,12 @@ torch::Tensor attend(const torch::Tensor& q, const torch::Tensor& k, const torch
   const at::ThreadLocalState state;  // OpenMP's threads do not inherit it (grad mode, dispatch)
   at::parallel_for(0, b * heads, 1, [&](int64_t begin, int64_t end) {
     const at::ThreadLocalStateGuard guard(state);
+    // One map and its softmax per thread, reused: the pool threads allocate nothing per pair.
+    auto scores = torch::empty({n, n}, q.options()), probs = torch::empty({n, n}, q.options());
     for (int64_t i = begin; i < end; ++i) {
       const int64_t image = i / heads, head = i % heads;
-      const auto probs = torch::softmax(torch::mm(q[image][head], k[image][head].t()), -1);
+      torch::mm_out(scores, q[image][head], k[image][head].t());
+      at::_softmax_out(probs, scores, -1, /*half_to_float=*/false);
       auto slot = out.select(0, image).select(1, head);  // [N, d], rows heads * d apart
       torch::mm_out(slot, probs, v[image][head]);
     }
