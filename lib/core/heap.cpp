@@ -17,16 +17,19 @@ bool userSetMalloc() {
 }
 
 bool applied = false;
+bool one_arena = false;
 
 struct HeapPolicy {
   HeapPolicy() {
-    if (!userSetMalloc())
-      applied = mallopt(M_MMAP_THRESHOLD, kHeapMmapThresholdBytes) == 1 &&
-                mallopt(M_TRIM_THRESHOLD, kHeapTrimThresholdBytes) == 1;
+    if (userSetMalloc()) return;
+    applied = mallopt(M_MMAP_THRESHOLD, kHeapMmapThresholdBytes) == 1 &&
+              mallopt(M_TRIM_THRESHOLD, kHeapTrimThresholdBytes) == 1;
+    if (!std::getenv("MALLOC_ARENA_MAX")) one_arena = mallopt(M_ARENA_MAX, 1) == 1;
   }
 } const policy;
 }  // namespace
 
 bool keepsFreedBuffersInHeap() { return applied; }
+bool allThreadsShareOneArena() { return one_arena; }
 
 }  // namespace smartway::core

@@ -9,6 +9,13 @@
 // by the kernel. Keeping them halves the encoders' time here (README "Benchmarks": CWP fp32
 // 1.69 -> 0.71 s, SmartWay fp32 1.90 -> 1.23 s a panorama at 2 threads on a 2-core AMD EPYC with
 // AVX512_BF16). The cost: a process keeps its peak heap instead of returning it between steps.
+//
+// All threads share one arena (ours, issue 24). glibc gives each new thread an arena of its own
+// heaps (64 MB each), and such a heap is unmapped whole whenever it empties, whatever the trim
+// threshold says, so the threads of eval_vln's workers and of LibTorch's pool page-faulted their
+// buffers in again step after step. In alternating bench_nav runs on a 2-core AVX2 EPYC
+// (SmartWay, no LLM), two workers ran 1.075x and 1.04x one worker's rate with one arena against
+// 0.99x and 0.94x with glibc's arenas; MALLOC_ARENA_MAX of the user's own replaces it.
 // lib/core/heap.cpp applies it before main in every binary of the project (the app, test and
 // bench helpers of cmake/SmartwayHelpers.cmake link it in); GLIBC_TUNABLES malloc settings or
 // MALLOC_*_ variables of the user's own replace ours.
@@ -23,5 +30,8 @@ constexpr int kHeapTrimThresholdBytes = 1 << 30;
 /// Whether this process runs with the settings above (false where the user set their own, or
 /// under a sanitizer's allocator).
 bool keepsFreedBuffersInHeap();
+/// Whether every thread allocates from the one main arena (false where the user set
+/// MALLOC_ARENA_MAX or any malloc setting of their own, or under a sanitizer's allocator).
+bool allThreadsShareOneArena();
 
 }  // namespace smartway::core

@@ -3,6 +3,10 @@
 #include <gtest/gtest.h>
 #include <malloc.h>
 
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <thread>
 #include <vector>
 
 namespace smartway::core {
@@ -19,6 +23,28 @@ TEST(Heap, FreedLargeBuffersStayInTheHeap) {
   const auto free_before = mallinfo2().fordblks;
   { std::vector<char> block(bytes, 1); }
   EXPECT_GE(mallinfo2().fordblks, free_before + bytes / 2);
+}
+
+// A thread's allocations come from the main arena: malloc_info lists one heap, where glibc's
+// default gives the thread an arena of its own (a second heap in the list).
+TEST(Heap, ThreadsAllocateFromTheOneMainArena) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "AddressSanitizer's allocator replaces glibc's";
+#endif
+  ASSERT_TRUE(allThreadsShareOneArena());
+  std::thread([] {
+    std::vector<char> block(1u << 20, 1);
+    char* buffer = nullptr;
+    size_t size = 0;
+    FILE* report = open_memstream(&buffer, &size);
+    ASSERT_NE(report, nullptr);
+    ASSERT_EQ(malloc_info(0, report), 0);
+    std::fclose(report);
+    const std::string xml(buffer, size);
+    std::free(buffer);
+    EXPECT_NE(xml.find("<heap nr=\"0\">"), std::string::npos) << xml;
+    EXPECT_EQ(xml.find("<heap nr=\"1\">"), std::string::npos) << xml;
+  }).join();
 }
 
 }  // namespace
