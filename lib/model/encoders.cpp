@@ -2,6 +2,7 @@
 
 #include <ATen/Parallel.h>
 #include <ATen/ThreadLocalState.h>
+#include <torch/csrc/jit/frontend/tracer.h>
 #include <torch/torch.h>
 
 #include <cmath>
@@ -117,12 +118,13 @@ torch::Tensor linearOf(nn::Linear& fp, const std::optional<Int8Linear>& int8,
 // GEMMs read q, k, v where the qkv layer left them and write the output in place, with no copies.
 // Measured on an AVX2 EPYC, SmartWay int8 at one thread: median 1.68 s against 1.80 s, faster in
 // 7 of 8 alternating runs; two threads, within the host's noise. bf16 keeps bmm (its oneDNN
-// path); autograd, the plain ops.
+// path); autograd, the plain ops; so does a TorchScript trace, which would otherwise record
+// 144 mm nodes a layer, from several threads into one graph.
 torch::Tensor attend(const torch::Tensor& q, const torch::Tensor& k, const torch::Tensor& v) {
   const int64_t b = q.size(0), heads = q.size(1), n = q.size(2), d = q.size(3);
   const bool grad = torch::GradMode::is_enabled() &&
                     (q.requires_grad() || k.requires_grad() || v.requires_grad());
-  if (q.scalar_type() != torch::kFloat || grad) {
+  if (q.scalar_type() != torch::kFloat || grad || torch::jit::tracer::isTracing()) {
     auto attn = torch::softmax(torch::matmul(q, k.transpose(-2, -1)), -1);
     return torch::matmul(attn, v).transpose(1, 2).reshape({b, n, heads * d});
   }
