@@ -27,13 +27,15 @@ if (($#)) || [[ "${SMARTWAY_SANITIZE:-1}" == 0 ]]; then exit 0; fi
 # Left to stage 1 (README, Reliability): the fuzzers (already under ASan + UBSan, built by
 # clang) and the committed-seed check, and the tests whose time goes to LibTorch's own
 # (uninstrumented) kernels: training runs (TrainApps, Trainer, Distributed), waypoint evaluation
-# runs (Evaluation), encoder and predictor numerics (Encoders, Predictor, WaypointModel), the
-# robot-camera chain through train_waypoint (NavApps.OneInputRule...) and the smoke configs.
+# runs (Evaluation), encoder and predictor numerics (Encoders, Predictor, WaypointModel, the
+# traced SmartWay of TorchScriptExport), the robot-camera chain through train_waypoint
+# (NavApps.OneInputRule...) and the smoke configs.
 # Their binaries are not built there either; the sanitized stage keeps everything that parses
 # outside input or owns raw memory (HDF5, feature caches, checkpoints, pickles, navmesh tiles,
 # renderer, JSON, the LLM client, episodes, the runner and eval_vln).
-SANITIZE_SKIP='^(Fuzz\.|FuzzSeeds\.|ShippedConfigs\.|TrainApps\.|Trainer\.|Distributed\.|Encoders\.|Evaluation\.|Predictor\.|WaypointModel\.|NavApps\.OneInputRule)'
+SANITIZE_SKIP='^(Fuzz\.|FuzzSeeds\.|ShippedConfigs\.|TrainApps\.|Trainer\.|Distributed\.|Encoders\.|TorchScriptExport\.|Evaluation\.|Predictor\.|WaypointModel\.|NavApps\.OneInputRule)'
 SANITIZE_SKIP_BINARIES=(test_train_apps test_train_distributed test_train_trainer test_train_evaluation test_model_encoders
+                        test_model_torchscript_export
                         test_model_predictor test_model_waypoint_model test_smoke_shipped_configs
                         train_waypoint eval_waypoint export_torchscript)
 targets=()
