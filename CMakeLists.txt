@@ -33,6 +33,14 @@ if(CCACHE_PROGRAM)
 endif()
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+# LLVM's lld links a torch test binary in 0.1-0.3 s where GNU ld takes 1.5-2.2 s (measured on the
+# 2-core AVX2 host); a build links about 100 binaries, twice in scripts/test.sh. GNU ld where the
+# compiler cannot use lld.
+include(CheckLinkerFlag)
+check_linker_flag(CXX -fuse-ld=lld SMARTWAY_HAS_LLD)
+if(SMARTWAY_HAS_LLD)
+  add_link_options(-fuse-ld=lld)
+endif()
 if(SMARTWAY_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
