@@ -7,8 +7,8 @@ project(smartway_cpp VERSION 0.1.0 LANGUAGES CXX C)
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
-# No explicit -fPIC/-fPIE: Debian gcc builds PIE by default, and one setting for libraries and
-# executables lets them all reuse the one torch precompiled header.
+# No explicit -fPIC/-fPIE: Debian's gcc and clang build PIE by default, and one setting for
+# libraries and executables lets them all reuse the one torch precompiled header.
 set(CMAKE_POSITION_INDEPENDENT_CODE OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 if(NOT CMAKE_BUILD_TYPE)

@@ -14,6 +14,12 @@ if [[ "${1:-}" == "--sanitize" ]]; then
   options=(-DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1"
            -DSMARTWAY_SANITIZE=ON -DSMARTWAY_BUILD_BENCH=OFF)
 fi
+# clang++ when present (scripts/install_deps.sh installs it): it compiles a source that includes
+# LibTorch in about half GCC's time, because its precompiled header carries the template
+# instantiations GCC redoes in every such source (README, Build time). CXX set by the user wins.
+if [[ -z "${CXX:-}" ]] && command -v clang++ >/dev/null && command -v clang >/dev/null; then
+  options+=(-DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang)
+fi
 generator=()
 if command -v ninja >/dev/null && [[ ! -f $dir/CMakeCache.txt || -f $dir/build.ninja ]]; then
   generator=(-G Ninja)

@@ -9,26 +9,39 @@
 #include <thread>
 #include <vector>
 
+// GCC says AddressSanitizer is on with __SANITIZE_ADDRESS__, clang 14 with __has_feature.
+#if defined(__SANITIZE_ADDRESS__)
+#define SMARTWAY_TEST_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define SMARTWAY_TEST_ASAN 1
+#endif
+#endif
+
 namespace smartway::core {
 namespace {
 
 // A freed 20 MB block (a layer's activations, a panorama's images) stays in the heap for the
 // next one instead of going back to the OS, so the next allocation does not page-fault it in.
 TEST(Heap, FreedLargeBuffersStayInTheHeap) {
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(SMARTWAY_TEST_ASAN)
   GTEST_SKIP() << "AddressSanitizer's allocator replaces glibc's";
 #endif
   ASSERT_TRUE(keepsFreedBuffersInHeap());  // the test runs without GLIBC_TUNABLES of its own
   const size_t bytes = 20u << 20;
   const auto free_before = mallinfo2().fordblks;
-  { std::vector<char> block(bytes, 1); }
+  {
+    std::vector<char> block(bytes, 1);
+    // clang may drop an allocation nothing reads (C++14 lets it): keep this one.
+    asm volatile("" : : "r"(block.data()) : "memory");
+  }
   EXPECT_GE(mallinfo2().fordblks, free_before + bytes / 2);
 }
 
 // A thread's allocations come from the main arena: malloc_info lists one heap, where glibc's
 // default gives the thread an arena of its own (a second heap in the list).
 TEST(Heap, ThreadsAllocateFromTheOneMainArena) {
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(SMARTWAY_TEST_ASAN)
   GTEST_SKIP() << "AddressSanitizer's allocator replaces glibc's";
 #endif
   ASSERT_TRUE(allThreadsShareOneArena());
