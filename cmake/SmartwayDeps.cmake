@@ -26,8 +26,9 @@ target_link_libraries(smartway_recast INTERFACE ${DETOUR_LIBRARY} ${RECAST_LIBRA
 add_library(smartway_torch_pch OBJECT ${PROJECT_SOURCE_DIR}/cmake/torch_pch.cpp)
 target_link_libraries(smartway_torch_pch PUBLIC ${TORCH_LIBRARIES})
 target_precompile_headers(smartway_torch_pch PUBLIC <torch/torch.h>)
-# clang writes the headers' modification times into the precompiled header; without them a
-# rebuilt but identical header leaves ccache's hits intact (ccache's manual, "Precompiled headers").
+# clang writes the headers' modification times into the precompiled header, so each build
+# directory's header differs and ccache misses every torch source; without them it hits
+# (ccache's manual, "Precompiled headers").
 if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   target_compile_options(smartway_torch_pch PRIVATE -Xclang -fno-pch-timestamp)
 endif()

@@ -31,9 +31,10 @@ struct Checkpoint {
   std::string encoder_hash;  ///< encoderWeightsHash of the encoders it was trained on
   std::string metrics_json;
   double best_value = 0;
-  int64_t seed = 0;        ///< the torch seed random-init encoders were built with
-  std::string camera_rig;  ///< CameraRigConfig JSON of the training data, a JSON list of them when
-                           ///< training took several rigs ("" = unknown, older files)
+  int64_t seed = 0;  ///< the torch seed random-init encoders were built with
+  /// CameraRigConfig JSON of the training data, a JSON list of them when training took several
+  /// rigs ("" = unknown, older files; `{}` lets an aggregate initializer leave it out unwarned).
+  std::string camera_rig{};
   int format_version =
       2;  ///< as read; 1: an older file, `optimizer` left empty (its archive is not read)
 };

@@ -76,8 +76,7 @@ struct World {
                                  model::encoderWeightsHash(*model),
                                  "{}",
                                  0,
-                                 0,
-                                 ""});
+                                 0});
   }
   // Predictor argument: 0 graph candidates (no predictor), 1 depth-only, 2 SmartWay.
   fs::path checkpointOf(int64_t predictor) const { return predictor == 2 ? smartway : depth_only; }

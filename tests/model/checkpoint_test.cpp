@@ -31,8 +31,7 @@ TEST(Checkpoint, RoundTripRebuildsTheTrainedModel) {
                encoderWeightsHash(*trained),
                "{}",
                1.5,
-               7,
-               /*camera_rig=*/""};
+               7};
   saveCheckpoint(dir / "c.pt", c);
   const auto back = loadCheckpoint(dir / "c.pt");
   EXPECT_EQ(back.epoch, 4);
@@ -69,15 +68,9 @@ TEST(Checkpoint, AnEvaluationsPrecisionReplacesTheCheckpoints) {
       "{rgb: fp32}\n";
   const auto cfg = core::Config::fromString(yaml);
   auto trained = buildSeededModel(WaypointModelConfig::fromConfig(cfg.root()), 3);
-  saveCheckpoint(dir / "c.pt", {yaml,
-                                1,
-                                stateDict(*trained->predictor()),
-                                {},
-                                encoderWeightsHash(*trained),
-                                "{}",
-                                0,
-                                3,
-                                ""});
+  saveCheckpoint(
+      dir / "c.pt",
+      {yaml, 1, stateDict(*trained->predictor()), {}, encoderWeightsHash(*trained), "{}", 0, 3});
   const auto back = loadCheckpoint(dir / "c.pt");
   EXPECT_EQ(modelFromCheckpoint(back)->config().precision.rgb, Precision::kFp32);
   EXPECT_FALSE(
@@ -94,15 +87,9 @@ TEST(Checkpoint, AnEvaluationsPrecisionReplacesTheCheckpoints) {
   // int8 on a depth-only checkpoint: refused, naming why.
   const std::string depth_yaml = "rgb_encoder: none\nfusion: depth_only\nrandom_init: true\n";
   auto depth = buildSeededModel(depthOnly(), 1);
-  saveCheckpoint(dir / "d.pt", {depth_yaml,
-                                1,
-                                stateDict(*depth->predictor()),
-                                {},
-                                encoderWeightsHash(*depth),
-                                "{}",
-                                0,
-                                1,
-                                ""});
+  saveCheckpoint(
+      dir / "d.pt",
+      {depth_yaml, 1, stateDict(*depth->predictor()), {}, encoderWeightsHash(*depth), "{}", 0, 1});
   try {
     modelFromCheckpoint(loadCheckpoint(dir / "d.pt"), int8);
     FAIL();

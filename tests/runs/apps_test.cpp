@@ -32,15 +32,9 @@ fs::path writeConfig(const fs::path& dir) {
   const std::string yaml = "rgb_encoder: none\nfusion: depth_only\nrandom_init: true\n";
   const auto cfg = core::Config::fromString(yaml);
   auto m = model::buildSeededModel(model::WaypointModelConfig::fromConfig(cfg.root()), 0);
-  model::saveCheckpoint(dir / "model.pt", {yaml,
-                                           1,
-                                           model::stateDict(*m->predictor()),
-                                           {},
-                                           model::encoderWeightsHash(*m),
-                                           "{}",
-                                           0,
-                                           0,
-                                           ""});
+  model::saveCheckpoint(
+      dir / "model.pt",
+      {yaml, 1, model::stateDict(*m->predictor()), {}, model::encoderWeightsHash(*m), "{}", 0, 0});
   smartway::testing::writeText(
       dir / "eval.yaml", "threads: 1\nworkers: 1\ncheckpoint: " + (dir / "model.pt").string() +
                              "\nepisodes:\n  file: " + (w.dir / "val.json.gz").string() +
