@@ -5,7 +5,9 @@
 //                     goes (render, queue wait, encode and predict shares, candidate images, tags,
 //                     navigate, move), the CPU seconds and page faults a step costs, and model_ms, the same
 //                     model's encoders and head on one panorama called directly in this process
-//                     (what bench_model times), so encode_vs_model is the step's overhead
+//                     (what bench_model times) before each run and after the last, so
+//                     encode_vs_model is the step's overhead and model_spread how far the host's
+//                     speed moved meanwhile (slowest / fastest direct timing)
 //   MllmLoopback500ms the MLLM navigator against a loopback server answering after 500 ms, beside
 //                     the bound the hardware allows: min(workers x the one-worker rate,
 //                     cores / the one-worker run's CPU seconds per episode), both measured here
@@ -138,19 +140,46 @@ struct StepProfile {
 };
 
 // The model's encoders and head on one panorama of the rig's sizes, called directly (bench_model's
-// measure), ms: the floor the step's encode + predict shares are compared with.
-double directModelMs(const fs::path& checkpoint) {
-  const auto model = model::modelFromCheckpoint(model::loadCheckpoint(checkpoint));
-  const core::CameraRigConfig rig;
-  torch::NoGradGuard no_grad;
-  const auto rgb =
-      torch::randint(0, 255, {1, rig.num_views, rig.rgb.height, rig.rgb.width, 3}, torch::kUInt8);
-  const auto depth = torch::rand({1, rig.num_views, rig.depth.height, rig.depth.width});
-  model->predict(model->encode(rgb, depth));  // warm-up, as bench_model
-  const auto t0 = std::chrono::steady_clock::now();
-  for (int i = 0; i < 3; ++i) benchmark::DoNotOptimize(model->predict(model->encode(rgb, depth)));
-  return 1000.0 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / 3;
-}
+// measure): the floor the step's encode + predict shares are compared with. Timed before every
+// eval_vln run and after the last, so that the comparison brackets the runs: a shared host's
+// speed drifts (1.5x within minutes on the 2-core AVX2 EPYC), and one timing after the runs
+// compares the steps with another moment's speed. The spread of the brackets is printed beside it.
+class DirectModel {
+ public:
+  explicit DirectModel(const fs::path& checkpoint)
+      : model_(model::modelFromCheckpoint(model::loadCheckpoint(checkpoint))) {
+    const core::CameraRigConfig rig;
+    rgb_ =
+        torch::randint(0, 255, {1, rig.num_views, rig.rgb.height, rig.rgb.width, 3}, torch::kUInt8);
+    depth_ = torch::rand({1, rig.num_views, rig.depth.height, rig.depth.width});
+    torch::NoGradGuard no_grad;
+    model_->predict(model_->encode(rgb_, depth_));  // warm-up, as bench_model
+  }
+  /// Times two calls now; ms per call.
+  void measure() {
+    torch::NoGradGuard no_grad;
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int i = 0; i < 2; ++i)
+      benchmark::DoNotOptimize(model_->predict(model_->encode(rgb_, depth_)));
+    brackets_ms_.push_back(
+        500.0 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
+  double meanMs() const {
+    double sum = 0;
+    for (const double ms : brackets_ms_) sum += ms;
+    return sum / static_cast<double>(std::max<size_t>(1, brackets_ms_.size()));
+  }
+  /// Slowest over fastest bracket: how far the host's speed moved during the runs.
+  double spread() const {
+    const auto [lo, hi] = std::minmax_element(brackets_ms_.begin(), brackets_ms_.end());
+    return brackets_ms_.empty() ? 1.0 : *hi / *lo;
+  }
+
+ private:
+  std::unique_ptr<model::WaypointModel> model_;
+  torch::Tensor rgb_, depth_;
+  std::vector<double> brackets_ms_;
+};
 
 // One worker's rate and CPU seconds per episode, per predictor, from the workers=1 run of the same
 // benchmark (run first): the bound uses the one-worker CPU cost, the work itself, so contention
@@ -173,7 +202,11 @@ static void BM_EvalVln_OraclePredicted(benchmark::State& state) {
   int64_t episodes = 0;
   StepProfile profile;
   double cpu = 0, faults = 0;
+  DirectModel direct(c.checkpoint);
   for (auto _ : state) {
+    state.PauseTiming();
+    direct.measure();
+    state.ResumeTiming();
     const fs::path out = world().dir / ("run_" + std::to_string(episodes));
     const Usage before = processUsage();
     const auto s = runs::runVlnEvaluation(c, out);
@@ -192,8 +225,10 @@ static void BM_EvalVln_OraclePredicted(benchmark::State& state) {
     state.counters[std::string(key) + "_ms"] = 1000 * profile.seconds[key] / n;
   state.counters["cpu_ms_per_step"] = 1000 * cpu / n;
   state.counters["faults_per_step"] = faults / n;
-  const double model_ms = directModelMs(c.checkpoint);
+  direct.measure();
+  const double model_ms = direct.meanMs();
   state.counters["model_ms"] = model_ms;
+  state.counters["model_spread"] = direct.spread();
   state.counters["encode_vs_model"] =
       1000 * (profile.seconds["encode"] + profile.seconds["predict"]) / n / model_ms;
   state.SetLabel(std::string(predictorName(predictor)) + " on " + core::cpuInfo().isa());
