@@ -10,6 +10,13 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(embree 3 REQUIRED)
 find_package(assimp REQUIRED)
 find_package(Torch REQUIRED)
+# A LibTorch built on OpenMP runs at::parallel_for's region only in sources compiled with OpenMP
+# against its runtime, libgomp; model/parallel.cpp opens libgomp's regions itself and links it.
+find_file(SMARTWAY_ATEN_CONFIG ATen/Config.h PATHS ${TORCH_INCLUDE_DIRS} NO_DEFAULT_PATH REQUIRED)
+file(STRINGS ${SMARTWAY_ATEN_CONFIG} aten_on_openmp REGEX "define AT_PARALLEL_OPENMP 1")
+if(aten_on_openmp)
+  find_library(SMARTWAY_GOMP_LIBRARY NAMES gomp libgomp.so.1 REQUIRED)
+endif()
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)

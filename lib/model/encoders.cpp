@@ -1,11 +1,12 @@
 #include "model/encoders.h"
 
-#include <ATen/Parallel.h>
 #include <ATen/ThreadLocalState.h>
 #include <torch/csrc/jit/frontend/tracer.h>
 #include <torch/torch.h>
 
 #include <cmath>
+
+#include "model/parallel.h"
 
 namespace smartway::model {
 namespace nn = torch::nn;
@@ -117,7 +118,8 @@ torch::Tensor linearOf(nn::Linear& fp, const std::optional<Int8Linear>& int8,
 // cache, where bmm writes all 72 maps of a panorama (19.6 MB) before softmax reads them again; the
 // GEMMs read q, k, v where the qkv layer left them and write the output in place, with no copies.
 // Measured on an AVX2 EPYC, SmartWay int8 at one thread: median 1.68 s against 1.80 s, faster in
-// 7 of 8 alternating runs; two threads, within the host's noise. bf16 keeps bmm (its oneDNN
+// 7 of 8 alternating runs. The pairs are split by model/parallel.h, since at::parallel_for ran
+// them all on one thread in our sources (see there). bf16 keeps bmm (its oneDNN
 // path); autograd, the plain ops; so does a TorchScript trace, which would otherwise record
 // 144 mm nodes a layer, from several threads into one graph.
 torch::Tensor attend(const torch::Tensor& q, const torch::Tensor& k, const torch::Tensor& v) {
@@ -130,7 +132,7 @@ torch::Tensor attend(const torch::Tensor& q, const torch::Tensor& k, const torch
   }
   auto out = torch::empty({b, n, heads, d}, q.options());
   const at::ThreadLocalState state;  // OpenMP's threads do not inherit it (grad mode, dispatch)
-  at::parallel_for(0, b * heads, 1, [&](int64_t begin, int64_t end) {
+  parallelFor(0, b * heads, [&](int64_t begin, int64_t end) {
     const at::ThreadLocalStateGuard guard(state);
     // One map and its softmax per thread, reused: the pool threads allocate nothing per pair.
     auto scores = torch::empty({n, n}, q.options()), probs = torch::empty({n, n}, q.options());

@@ -12,8 +12,12 @@
 #include <chrono>
 #include <cstdlib>
 #include <limits>
+#include <optional>
+#include <utility>
+#include <vector>
 
 #include "core/cpu.h"
+#include "model/parallel.h"
 #include "model/waypoint_model.h"
 
 using namespace smartway::model;
@@ -93,6 +97,109 @@ BENCHMARK(BM_ResNet50Trunk)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->Iterations(2);
+
+// What a SmartWay panorama cannot go below with these kernels on this CPU: the encoders' GEMMs
+// and convolutions of one 12-view panorama, each timed alone on inputs made in advance, without
+// the norms, GELU, softmax, quantization ranges, copies and adds between them. Every iteration
+// runs the whole model (as the SmartWay row of the same precision) and then the kernels, so
+// `floor_of_model` is a paired ratio that this host's drift cannot bias. Shapes come from
+// DinoV2Options; the Linear layers run at `rgb` (int8: Int8Linear, as `precision.rgb: int8`),
+// the rest fp32. `conv_s` is the DD-PPO encoder whole (its GroupNorms included) and DINOv2's
+// patch embedding.
+static void smartWayFloor(benchmark::State& state, Precision rgb) {
+  at::globalContext().setFlushDenormal(true);
+  at::set_num_threads(static_cast<int>(state.range(0)));
+  torch::manual_seed(0);
+  torch::NoGradGuard no_grad;
+  const WaypointModel model(config("smartway", rgb));
+  const auto rgb_views = torch::randint(0, 255, {1, 12, 224, 224, 3}, torch::kUInt8);
+  const auto depth = torch::rand({1, 12, 256, 256});
+
+  const DinoV2Options vit;
+  const int64_t views = 12, c = vit.embed_dim(), heads = vit.heads(), d = c / heads;
+  const int64_t tokens = (224 / vit.patch_size()) * (224 / vit.patch_size()) + 1 +
+                         vit.register_tokens();  // 261 for ViT-S/14-reg at 224 px
+  struct Layer {
+    torch::nn::Linear fp32;
+    std::optional<Int8Linear> int8;
+    torch::Tensor input;
+  };
+  std::vector<Layer> layers;  // one block's qkv, proj, fc1, fc2; the 12 blocks share them
+  for (const auto& [in, out] :
+       {std::pair{c, 3 * c}, {c, c}, {c, vit.mlp_ratio() * c}, {vit.mlp_ratio() * c, c}}) {
+    torch::nn::Linear linear(in, out);
+    std::optional<Int8Linear> int8;
+    if (rgb == Precision::kInt8) int8.emplace(linear);
+    layers.push_back({linear, int8, torch::randn({views, tokens, in})});
+  }
+  const auto q = torch::randn({views, heads, tokens, d}), k = torch::randn_like(q),
+             v = torch::randn_like(q);
+  auto depth_encoder = model.depthEncoder();
+  const auto depth_views = torch::rand({views, 1, 256, 256});
+  torch::nn::Conv2d patch_embed(
+      torch::nn::Conv2dOptions(3, c, vit.patch_size()).stride(vit.patch_size()));
+  const auto pixels = torch::randn({views, 3, 224, 224});
+
+  const auto gemms = [&] {
+    for (int64_t block = 0; block < vit.depth(); ++block)
+      for (auto& layer : layers)
+        benchmark::DoNotOptimize(layer.int8 ? (*layer.int8)(layer.input)
+                                            : layer.fp32->forward(layer.input));
+  };
+  const auto attention = [&] {  // q k^T and (q k^T) v per image and head, as the model runs them
+    for (int64_t block = 0; block < vit.depth(); ++block)
+      parallelFor(0, views * heads, [&](int64_t begin, int64_t end) {
+        auto scores = torch::empty({tokens, tokens}), out = torch::empty({tokens, d});
+        for (int64_t i = begin; i < end; ++i) {
+          torch::mm_out(scores, q[i / heads][i % heads], k[i / heads][i % heads].t());
+          torch::mm_out(out, scores, v[i / heads][i % heads]);
+        }
+      });
+  };
+  const auto convolutions = [&] {
+    benchmark::DoNotOptimize(depth_encoder->forward(depth_views));
+    benchmark::DoNotOptimize(patch_embed->forward(pixels));
+  };
+  const auto panorama = [&] {
+    benchmark::DoNotOptimize(model.predict(model.encode(rgb_views, depth)));
+  };
+  using Clock = std::chrono::steady_clock;
+  const auto timed = [](const auto& work) {
+    const auto start = Clock::now();
+    work();
+    return std::chrono::duration<double>(Clock::now() - start).count();
+  };
+  panorama(), gemms(), attention(), convolutions();  // warm-up (oneDNN primitive caches)
+  double model_s = 0, linear_s = 0, attention_s = 0, conv_s = 0;
+  for (auto _ : state) {
+    model_s += timed(panorama);
+    linear_s += timed(gemms);
+    attention_s += timed(attention);
+    conv_s += timed(convolutions);
+  }
+  const auto n = static_cast<double>(state.iterations());
+  state.counters["model_s"] = model_s / n;
+  state.counters["linear_s"] = linear_s / n;
+  state.counters["attention_s"] = attention_s / n;
+  state.counters["conv_s"] = conv_s / n;
+  state.counters["floor_s"] = (linear_s + attention_s + conv_s) / n;
+  state.counters["floor_of_model"] = (linear_s + attention_s + conv_s) / model_s;
+  state.SetLabel(std::string(precisionName(rgb)) + " Linear on " + smartway::core::cpuInfo().isa());
+}
+static void BM_SmartWayFloor_fp32(benchmark::State& s) { smartWayFloor(s, Precision::kFp32); }
+static void BM_SmartWayFloor_int8(benchmark::State& s) { smartWayFloor(s, Precision::kInt8); }
+BENCHMARK(BM_SmartWayFloor_fp32)
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(3);
+BENCHMARK(BM_SmartWayFloor_int8)
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(3);
 
 #define SMARTWAY_MODEL_BENCH(name, rgb, label)                                  \
   static void BM_##label(benchmark::State& s) { run(s, name, Precision::rgb); } \
