@@ -9,7 +9,6 @@
 #include <torch/torch.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cstdlib>
 #include <limits>
 #include <optional>
@@ -17,6 +16,7 @@
 #include <vector>
 
 #include "core/cpu.h"
+#include "core/stopwatch.h"
 #include "model/parallel.h"
 #include "model/waypoint_model.h"
 
@@ -64,12 +64,10 @@ void run(benchmark::State& state, const std::string& name, Precision rgb, int64_
   // The fastest iteration beside the mean: on a shared host, slow iterations are other tenants.
   double best_ms = std::numeric_limits<double>::infinity();
   for (auto _ : state) {
-    const auto start = std::chrono::steady_clock::now();
+    const auto start = smartway::core::SteadyClock::now();
     torch::NoGradGuard no_grad;
     benchmark::DoNotOptimize(model.predict(model.encode(rgb_views, depth)));
-    best_ms = std::min(
-        best_ms, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
-                     .count());
+    best_ms = std::min(best_ms, 1000.0 * smartway::core::secondsSince(start));
   }
   state.counters["best_s_per_pano"] = best_ms / 1000.0 / static_cast<double>(panoramas);
   state.counters["pano_per_s"] = benchmark::Counter(static_cast<double>(panoramas),
@@ -163,11 +161,10 @@ static void smartWayFloor(benchmark::State& state, Precision rgb) {
   const auto panorama = [&] {
     benchmark::DoNotOptimize(model.predict(model.encode(rgb_views, depth)));
   };
-  using Clock = std::chrono::steady_clock;
   const auto timed = [](const auto& work) {
-    const auto start = Clock::now();
+    const auto start = smartway::core::SteadyClock::now();
     work();
-    return std::chrono::duration<double>(Clock::now() - start).count();
+    return smartway::core::secondsSince(start);
   };
   panorama(), gemms(), attention(), convolutions();  // warm-up (oneDNN primitive caches)
   double model_s = 0, linear_s = 0, attention_s = 0, conv_s = 0;

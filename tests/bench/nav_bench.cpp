@@ -24,6 +24,7 @@
 
 #include "core/config.h"
 #include "core/hash.h"
+#include "core/stopwatch.h"
 #include "data/nav_graph.h"
 #include "model/checkpoint.h"
 #include "core/cpu.h"
@@ -158,11 +159,10 @@ class DirectModel {
   /// Times two calls now; ms per call.
   void measure() {
     torch::NoGradGuard no_grad;
-    const auto t0 = std::chrono::steady_clock::now();
+    const auto t0 = core::SteadyClock::now();
     for (int i = 0; i < 2; ++i)
       benchmark::DoNotOptimize(model_->predict(model_->encode(rgb_, depth_)));
-    brackets_ms_.push_back(
-        500.0 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    brackets_ms_.push_back(500.0 * core::secondsSince(t0));
   }
   double meanMs() const {
     double sum = 0;
@@ -267,9 +267,9 @@ static void BM_EvalVln_MllmLoopback500ms(benchmark::State& state) {
   for (auto _ : state) {
     const fs::path out = world().dir / ("mllm_run_" + std::to_string(episodes));
     const double cpu0 = processUsage().cpu_s;
-    const auto t0 = std::chrono::steady_clock::now();
+    const auto t0 = core::SteadyClock::now();
     const auto s = runs::runVlnEvaluation(c, out);
-    wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    wall += core::secondsSince(t0);
     cpu += processUsage().cpu_s - cpu0;
     episodes += s.ran_now;
     calls += s.navigator.llm_calls;

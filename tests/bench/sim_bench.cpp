@@ -4,9 +4,8 @@
 //   build/bin/bench_sim --benchmark_counters_tabular=true
 #include <benchmark/benchmark.h>
 
-#include <chrono>
-
 #include "core/camera_rig.h"
+#include "core/stopwatch.h"
 #include "sim/house_generator.h"
 #include "sim/navmesh.h"
 #include "sim/renderer.h"
@@ -30,13 +29,13 @@ Fixture& fixture() {
 double bareMraysPerSecond(const sim::Renderer& renderer, const sim::CameraPose& pose) {
   const int frames = 12;
   renderer.castRays(pose, frames);  // warm
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = core::SteadyClock::now();
   int rounds = 0;
-  while (std::chrono::steady_clock::now() - t0 < std::chrono::milliseconds(500)) {
+  while (core::secondsSince(t0) < 0.5) {
     renderer.castRays(pose, frames);
     ++rounds;
   }
-  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double s = core::secondsSince(t0);
   return rounds * frames * 256.0 * 256.0 / 1e6 / s;
 }
 
@@ -47,15 +46,14 @@ static void BM_Panorama(benchmark::State& state) {
   const core::CameraRigConfig rig;  // RGB 224, depth 256, 12 views
   const bool rgb = state.range(1) != 1, depth = state.range(1) != 2;
   double yaw = 0;
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = core::SteadyClock::now();
   for (auto _ : state) {
     auto pano = renderer.renderPanorama(f.position, yaw, rig, rgb, depth);
     benchmark::DoNotOptimize(pano.view_yaws.data());
     yaw += 0.1;
   }
   const double rays = 12.0 * ((rgb ? 224 * 224 : 0) + (depth ? 256 * 256 : 0));
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double seconds = core::secondsSince(t0);
   const double mrays = state.iterations() * rays / 1e6;
   state.counters["pano/s"] =
       benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
