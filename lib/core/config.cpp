@@ -5,6 +5,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cstdio>
 #include <type_traits>
 #include <cmath>
@@ -17,10 +18,17 @@
 namespace smartway::core {
 namespace fs = std::filesystem;
 
+namespace {
+// The shortest text that reads back as `v`: "-1" for an integer key, not "-1.000000".
+std::string shortestNumber(double v) {
+  char text[32];
+  const auto end = std::to_chars(text, text + sizeof text, v).ptr;
+  return std::string(text, end);
+}
+}  // namespace
+
 std::string Bounds::describe() const {
-  std::ostringstream s;
-  s << (min_exclusive ? "(" : "[") << min << ", " << max << "]";
-  return s.str();
+  return (min_exclusive ? "(" : "[") + shortestNumber(min) + ", " + shortestNumber(max) + "]";
 }
 
 struct Config::State {
@@ -423,7 +431,7 @@ std::vector<T> readList(const std::shared_ptr<Config::State>& state,
 #define SMARTWAY_BOUNDS_CHECK(bounds)                                                              \
   [&](const std::string& dotted, double v) {                                                       \
     if (!std::isfinite(v) || !(bounds).contains(v))                                                \
-      raise(*state_, dotted, "value " + std::to_string(v) + " is outside " + (bounds).describe()); \
+      raise(*state_, dotted, "value " + shortestNumber(v) + " is outside " + (bounds).describe()); \
   }
 
 double ConfigSection::getDouble(const std::string& key, double fallback, Bounds bounds) const {

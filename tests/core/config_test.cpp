@@ -67,7 +67,14 @@ TEST(Config, OutOfRangeNamesBounds) {
   const auto cfg = Config::fromString("batch: 0");
   const std::string msg = errorOf([&] { cfg.root().getInt("batch", 8, Bounds::between(1, 4096)); });
   EXPECT_TRUE(contains(msg, "'batch'")) << msg;
-  EXPECT_TRUE(contains(msg, "[1, 4096]")) << msg;
+  EXPECT_TRUE(contains(msg, "value 0 is outside [1, 4096]")) << msg;
+}
+
+TEST(Config, OutOfRangeFractionReadsAsWritten) {
+  const auto cfg = Config::fromString("ambient: 1.35");
+  const std::string msg =
+      errorOf([&] { cfg.root().getDouble("ambient", 0.35, Bounds::between(0, 1)); });
+  EXPECT_TRUE(contains(msg, "value 1.35 is outside [0, 1]")) << msg;
 }
 
 TEST(Config, SectionThatIsNotAMap) {
