@@ -20,78 +20,79 @@
 
 namespace smartway::eval {
 
-inline void to_json(nlohmann::json& j, const WaypointMetrics& m) {
-  j = {{"num_delta_abs", m.num_delta_abs},
-       {"num_delta", m.num_delta},
-       {"open_pct", m.open_pct},
-       {"open_occ_pct", m.open_occ_pct},
-       {"wayscore", m.wayscore},
-       {"pred_distance", m.pred_distance},
-       {"chamfer", m.chamfer},
-       {"hausdorff", m.hausdorff},
-       {"num_samples", m.num_samples}};
-}
+// Each type's keys, listed once: field(key, member) for each, in the order above.
+// to_json and from_json below both walk this list, so the two directions cannot drift apart.
+template <class Metrics>
+struct JsonFields;
 
-inline void from_json(const nlohmann::json& j, WaypointMetrics& m) {
-  j.at("num_delta_abs").get_to(m.num_delta_abs);
-  j.at("num_delta").get_to(m.num_delta);
-  j.at("open_pct").get_to(m.open_pct);
-  j.at("open_occ_pct").get_to(m.open_occ_pct);
-  j.at("wayscore").get_to(m.wayscore);
-  j.at("pred_distance").get_to(m.pred_distance);
-  j.at("chamfer").get_to(m.chamfer);
-  j.at("hausdorff").get_to(m.hausdorff);
-  j.at("num_samples").get_to(m.num_samples);
-}
+template <>
+struct JsonFields<WaypointMetrics> {
+  template <class M, class Visit>
+  static void visit(M& m, Visit&& field) {
+    field("num_delta_abs", m.num_delta_abs);
+    field("num_delta", m.num_delta);
+    field("open_pct", m.open_pct);
+    field("open_occ_pct", m.open_occ_pct);
+    field("wayscore", m.wayscore);
+    field("pred_distance", m.pred_distance);
+    field("chamfer", m.chamfer);
+    field("hausdorff", m.hausdorff);
+    field("num_samples", m.num_samples);
+  }
+};
 
-inline void to_json(nlohmann::json& j, const VlnEpisodeMetrics& m) {
-  j = {{"TL", m.tl},
-       {"NE", m.ne},
-       {"oracle_success", m.oracle_success},
-       {"success", m.success},
-       {"SPL", m.spl},
-       {"nDTW", m.ndtw},
-       {"SDTW", m.sdtw},
-       {"collision_rate", m.collision_rate},
-       {"collisions", m.collisions}};
-}
+template <>
+struct JsonFields<VlnEpisodeMetrics> {
+  template <class M, class Visit>
+  static void visit(M& m, Visit&& field) {
+    field("TL", m.tl);
+    field("NE", m.ne);
+    field("oracle_success", m.oracle_success);
+    field("success", m.success);
+    field("SPL", m.spl);
+    field("nDTW", m.ndtw);
+    field("SDTW", m.sdtw);
+    field("collision_rate", m.collision_rate);
+    field("collisions", m.collisions);
+  }
+};
 
+template <>
+struct JsonFields<VlnMetrics> {
+  template <class M, class Visit>
+  static void visit(M& m, Visit&& field) {
+    field("TL", m.tl);
+    field("NE", m.ne);
+    field("OSR", m.osr);
+    field("SR", m.sr);
+    field("SPL", m.spl);
+    field("nDTW", m.ndtw);
+    field("SDTW", m.sdtw);
+    field("collisions", m.collisions);
+    field("collision_count", m.collision_count);
+    field("num_episodes", m.num_episodes);
+  }
+};
+
+namespace detail {
+template <class M>
+void fieldsToJson(nlohmann::json& j, const M& m) {
+  j = nlohmann::json::object();
+  JsonFields<M>::visit(m, [&](const char* key, const auto& value) { j[key] = value; });
+}
+template <class M>
+void fieldsFromJson(const nlohmann::json& j, M& m) {
+  JsonFields<M>::visit(m, [&](const char* key, auto& value) { j.at(key).get_to(value); });
+}
+}  // namespace detail
+
+inline void to_json(nlohmann::json& j, const WaypointMetrics& m) { detail::fieldsToJson(j, m); }
+inline void from_json(const nlohmann::json& j, WaypointMetrics& m) { detail::fieldsFromJson(j, m); }
+inline void to_json(nlohmann::json& j, const VlnEpisodeMetrics& m) { detail::fieldsToJson(j, m); }
 inline void from_json(const nlohmann::json& j, VlnEpisodeMetrics& m) {
-  j.at("TL").get_to(m.tl);
-  j.at("NE").get_to(m.ne);
-  j.at("oracle_success").get_to(m.oracle_success);
-  j.at("success").get_to(m.success);
-  j.at("SPL").get_to(m.spl);
-  j.at("nDTW").get_to(m.ndtw);
-  j.at("SDTW").get_to(m.sdtw);
-  j.at("collision_rate").get_to(m.collision_rate);
-  j.at("collisions").get_to(m.collisions);
+  detail::fieldsFromJson(j, m);
 }
-
-inline void to_json(nlohmann::json& j, const VlnMetrics& m) {
-  j = {{"TL", m.tl},
-       {"NE", m.ne},
-       {"OSR", m.osr},
-       {"SR", m.sr},
-       {"SPL", m.spl},
-       {"nDTW", m.ndtw},
-       {"SDTW", m.sdtw},
-       {"collisions", m.collisions},
-       {"collision_count", m.collision_count},
-       {"num_episodes", m.num_episodes}};
-}
-
-inline void from_json(const nlohmann::json& j, VlnMetrics& m) {
-  j.at("TL").get_to(m.tl);
-  j.at("NE").get_to(m.ne);
-  j.at("OSR").get_to(m.osr);
-  j.at("SR").get_to(m.sr);
-  j.at("SPL").get_to(m.spl);
-  j.at("nDTW").get_to(m.ndtw);
-  j.at("SDTW").get_to(m.sdtw);
-  j.at("collisions").get_to(m.collisions);
-  j.at("collision_count").get_to(m.collision_count);
-  j.at("num_episodes").get_to(m.num_episodes);
-}
+inline void to_json(nlohmann::json& j, const VlnMetrics& m) { detail::fieldsToJson(j, m); }
+inline void from_json(const nlohmann::json& j, VlnMetrics& m) { detail::fieldsFromJson(j, m); }
 
 }  // namespace smartway::eval
