@@ -53,8 +53,8 @@ TEST(MetricsJson, VlnMetricsKeys) {
   VlnMetrics m;
   m.sr = 37.5;
   m.num_episodes = 40;
-  expectMapping(m, {"TL", "NE", "OSR", "SR", "SPL", "nDTW", "SDTW", "collisions",
-                    "collision_count", "num_episodes"});
+  expectMapping(m, {"TL", "NE", "OSR", "SR", "SPL", "nDTW", "SDTW", "collisions", "collision_count",
+                    "num_episodes"});
   EXPECT_EQ(json(m)["SR"], 37.5);
 }
 
