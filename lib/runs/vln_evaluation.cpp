@@ -353,6 +353,13 @@ std::optional<eval::EpisodeRecord> runOne(const Episode& e, bool vis, const VlnE
 }
 }  // namespace
 
+int renderThreadsPerWorker(int cores, int workers) {
+  // One render thread per worker left a one-worker run's second core idle through its renders
+  // (bench_nav depth-only on two cores: 36.7 ms of render a step that way, 17.8 on both; README).
+  // A render holds its threads in the CPU budget, so a wider render never overlaps a batch.
+  return std::max(1, cores / std::max(1, workers));
+}
+
 VlnEvalSummary runVlnEvaluation(const VlnEvalConfig& c, const fs::path& out_dir) {
   const auto all = loadEpisodes(c.episodes_file, c.gt_file);
   const auto episodes = selectEpisodes(all, c.subset);
@@ -379,7 +386,7 @@ VlnEvalSummary runVlnEvaluation(const VlnEvalConfig& c, const fs::path& out_dir)
   SceneCacheOptions so;
   so.scenes_dir = c.scenes_dir;
   so.up_axis = c.up_axis;
-  so.render_threads = 1;
+  so.render_threads = renderThreadsPerWorker(model::intraOpThreads(), c.workers);
   SceneCache scenes(so);
   core::JsonlAppender appender(jsonl);
   core::Progress progress("eval_vln", static_cast<int64_t>(queue.todo.size()), "episode", 5.0);

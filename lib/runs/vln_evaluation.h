@@ -66,6 +66,10 @@ struct VlnEvalSummary {
 /// Runs (or resumes) the evaluation into `out_dir`; see above.
 VlnEvalSummary runVlnEvaluation(const VlnEvalConfig& config, const std::filesystem::path& out_dir);
 
+/// Threads of each scene's renderer for `workers` workers sharing `cores` (ours): the cores the
+/// workers leave free while they render, at least one. One worker on two cores renders on both.
+int renderThreadsPerWorker(int cores, int workers);
+
 /// The rows as markdown: SmartWay's Table I layout (TL, NE, OSR, SR, SPL, nDTW, SDTW,
 /// collisions), or for the robot protocol its Table IV layout (SR, NE).
 std::string vlnTable(const std::vector<std::pair<std::string, eval::VlnMetrics>>& rows,

@@ -148,6 +148,14 @@ TEST(VlnEvaluation, BatchSizeAndPrecisionAreConfigValues) {
                core::ConfigError);
 }
 
+TEST(VlnEvaluation, RendersTakeTheCoresTheWorkersLeave) {
+  EXPECT_EQ(renderThreadsPerWorker(2, 1), 2);
+  EXPECT_EQ(renderThreadsPerWorker(2, 2), 1);
+  EXPECT_EQ(renderThreadsPerWorker(2, 8), 1);
+  EXPECT_EQ(renderThreadsPerWorker(16, 3), 5);
+  EXPECT_EQ(renderThreadsPerWorker(1, 1), 1);
+}
+
 TEST(VlnEvaluation, ShippedConfigsResolve) {
   int checked = 0;
   std::vector<std::string> names{"configs/smoke/eval_vln.yaml"};
