@@ -386,7 +386,7 @@ VlnEvalSummary runVlnEvaluation(const VlnEvalConfig& c, const fs::path& out_dir)
   SceneCacheOptions so;
   so.scenes_dir = c.scenes_dir;
   so.up_axis = c.up_axis;
-  so.render_threads = renderThreadsPerWorker(model::intraOpThreads(), c.workers);
+  so.render_threads = renderThreadsPerWorker(cpu.cores(), c.workers);  // taken from `cpu`
   SceneCache scenes(so);
   core::JsonlAppender appender(jsonl);
   core::Progress progress("eval_vln", static_cast<int64_t>(queue.todo.size()), "episode", 5.0);
