@@ -103,7 +103,7 @@ BENCHMARK(BM_ResNet50Trunk)
 // `floor_of_model` is a paired ratio that this host's drift cannot bias. Shapes come from
 // DinoV2Options; the Linear layers run at `rgb` (int8: Int8Linear, as `precision.rgb: int8`),
 // the rest fp32. `conv_s` is the DD-PPO encoder whole (its GroupNorms included) and DINOv2's
-// patch embedding.
+// patch embedding. `linear_gops`, the GEMMs' rate, says how fast the host ran in this run.
 static void smartWayFloor(benchmark::State& state, Precision rgb) {
   at::globalContext().setFlushDenormal(true);
   at::set_num_threads(static_cast<int>(state.range(0)));
@@ -123,8 +123,10 @@ static void smartWayFloor(benchmark::State& state, Precision rgb) {
     torch::Tensor input;
   };
   std::vector<Layer> layers;  // one block's qkv, proj, fc1, fc2; the 12 blocks share them
+  double linear_ops = 0;      // multiplies and adds of the 48 GEMMs
   for (const auto& [in, out] :
        {std::pair{c, 3 * c}, {c, c}, {c, vit.mlp_ratio() * c}, {vit.mlp_ratio() * c, c}}) {
+    linear_ops += 2.0 * static_cast<double>(vit.depth() * views * tokens * in * out);
     torch::nn::Linear linear(in, out);
     std::optional<Int8Linear> int8;
     if (rgb == Precision::kInt8) int8.emplace(linear);
@@ -177,6 +179,8 @@ static void smartWayFloor(benchmark::State& state, Precision rgb) {
   const auto n = static_cast<double>(state.iterations());
   state.counters["model_s"] = model_s / n;
   state.counters["linear_s"] = linear_s / n;
+  // GFLOPS at fp32, GOPS at int8: a shared host's speed moves 1.5x within minutes.
+  state.counters["linear_gops"] = linear_ops * n / linear_s / 1e9;
   state.counters["attention_s"] = attention_s / n;
   state.counters["conv_s"] = conv_s / n;
   state.counters["floor_s"] = (linear_s + attention_s + conv_s) / n;
