@@ -112,7 +112,8 @@ torch::Tensor linearOf(nn::Linear& fp, const std::optional<Int8Linear>& int8,
   return int8 ? (*int8)(x) : fp(x);
 }
 
-// softmax(q k^T) v for q, k, v [B, heads, N, d] (q already scaled) -> [B, N, heads * d].
+// softmax(q k^T) v for q [B, heads, N, d] (already scaled) and k, v [B, heads, keys, d]
+// -> [B, N, heads * d].
 // In fp32 inference, one (image, head) pair per task, over the intra-op threads (ours, issue 24):
 // the pair's N x N map goes from the first GEMM through softmax to the second while it is in
 // cache, where bmm writes all 72 maps of a panorama (19.6 MB) before softmax reads them again; the
@@ -123,7 +124,7 @@ torch::Tensor linearOf(nn::Linear& fp, const std::optional<Int8Linear>& int8,
 // path); autograd, the plain ops; so does a TorchScript trace, which would otherwise record
 // 144 mm nodes a layer, from several threads into one graph.
 torch::Tensor attend(const torch::Tensor& q, const torch::Tensor& k, const torch::Tensor& v) {
-  const int64_t b = q.size(0), heads = q.size(1), n = q.size(2), d = q.size(3);
+  const int64_t b = q.size(0), heads = q.size(1), n = q.size(2), keys = k.size(2), d = q.size(3);
   const bool grad = torch::GradMode::is_enabled() &&
                     (q.requires_grad() || k.requires_grad() || v.requires_grad());
   if (q.scalar_type() != torch::kFloat || grad || torch::jit::tracer::isTracing()) {
@@ -135,7 +136,8 @@ torch::Tensor attend(const torch::Tensor& q, const torch::Tensor& k, const torch
   parallelFor(0, b * heads, [&](int64_t begin, int64_t end) {
     const at::ThreadLocalStateGuard guard(state);
     // One map and its softmax per thread, reused: the pool threads allocate nothing per pair.
-    auto scores = torch::empty({n, n}, q.options()), probs = torch::empty({n, n}, q.options());
+    auto scores = torch::empty({n, keys}, q.options()),
+         probs = torch::empty({n, keys}, q.options());
     for (int64_t i = begin; i < end; ++i) {
       const int64_t image = i / heads, head = i % heads;
       torch::mm_out(scores, q[image][head], k[image][head].t());
@@ -148,13 +150,17 @@ torch::Tensor attend(const torch::Tensor& q, const torch::Tensor& k, const torch
 }
 }  // namespace
 
-torch::Tensor DinoBlockImpl::forward(const torch::Tensor& x) {
+torch::Tensor DinoBlockImpl::forward(const torch::Tensor& x) { return forwardRows(x, x.size(1)); }
+
+torch::Tensor DinoBlockImpl::forwardRows(const torch::Tensor& x, int64_t rows) {
+  TORCH_CHECK(rows >= 1 && rows <= x.size(1), "DinoBlock: rows ", rows, " outside 1..", x.size(1));
   const int64_t b = x.size(0), n = x.size(1), c = x.size(2), d = c / heads_;
   auto q_k_v =
       linearOf(qkv, qkv_int8, norm1(x)).reshape({b, n, 3, heads_, d}).permute({2, 0, 3, 1, 4});
-  const auto q = q_k_v[0] * (1.0 / std::sqrt(static_cast<double>(d)));
+  // Every token is a key and a value; only the first `rows` ask (their queries).
+  const auto q = q_k_v[0].narrow(2, 0, rows) * (1.0 / std::sqrt(static_cast<double>(d)));
   auto y = attend(q, q_k_v[1], q_k_v[2]);
-  auto h = x + gamma1 * linearOf(proj, proj_int8, y);
+  auto h = x.narrow(1, 0, rows) + gamma1 * linearOf(proj, proj_int8, y);
   return h + gamma2 * linearOf(fc2, fc2_int8,
                                F::gelu(linearOf(fc1, fc1_int8, norm2(h))));  // exact (erf) GELU
 }
@@ -210,7 +216,7 @@ torch::Tensor DinoV2Impl::interpolatePosEmbed(int64_t h, int64_t w) const {
       {pos_embed.index({torch::indexing::Slice(), torch::indexing::Slice(0, 1)}), patch}, 1);
 }
 
-torch::Tensor DinoV2Impl::tokens(const torch::Tensor& x) {
+torch::Tensor DinoV2Impl::embed(const torch::Tensor& x) {
   const int64_t p = options.patch_size();
   TORCH_CHECK(x.dim() == 4 && x.size(1) == 3 && x.size(2) % p == 0 && x.size(3) % p == 0,
               "DinoV2 expects [N, 3, H, W] with H, W multiples of ", p, ", got ", x.sizes());
@@ -224,11 +230,26 @@ torch::Tensor DinoV2Impl::tokens(const torch::Tensor& x) {
                     t.index({Slice(), Slice(1)})},
                    1);
   }
+  return t;
+}
+
+torch::Tensor DinoV2Impl::tokens(const torch::Tensor& x) {
+  auto t = embed(x);
   for (auto& blk : blocks) t = blk(t);
   return norm(t);
 }
 
-torch::Tensor DinoV2Impl::forward(const torch::Tensor& x) { return tokens(x).select(1, 0); }
+// The CLS token alone leaves the last block: its other rows would feed nothing (every op after
+// the last attention is per token), so they are not computed (ours, issue 24): the last block
+// keeps its qkv layer and little else, the same arithmetic in fp32 and bf16. In int8 its proj, fc1
+// and fc2 then quantize the CLS row by its own range instead of every token's; on the parity
+// weights the CLS token stays as far from fp32 (relative 0.0462 against 0.0461 with all tokens).
+torch::Tensor DinoV2Impl::forward(const torch::Tensor& x) {
+  auto t = embed(x);
+  for (size_t i = 0; i + 1 < blocks.size(); ++i) t = blocks[i](t);
+  if (!blocks.empty()) t = blocks.back()->forwardRows(t, 1);
+  return norm(t).select(1, 0);
+}
 
 void DinoV2Impl::quantizeInt8() {
   for (auto& blk : blocks) blk->quantizeInt8();

@@ -91,6 +91,9 @@ class DinoBlockImpl : public torch::nn::Module {
  public:
   DinoBlockImpl(int64_t dim, int64_t heads, int64_t mlp_ratio);
   torch::Tensor forward(const torch::Tensor& x);
+  /// The block's output for the first `rows` tokens only, every token still a key and a value:
+  /// forward(x).narrow(1, 0, rows), without the work for the other rows.
+  torch::Tensor forwardRows(const torch::Tensor& x, int64_t rows);
   /// From now on qkv, proj, fc1 and fc2 run as Int8Linear (the weights as they are now).
   void quantizeInt8();
 
@@ -119,6 +122,9 @@ class DinoV2Impl : public torch::nn::Module {
   DinoV2Options options;
 
  private:
+  /// Patch embedding, CLS and register tokens, position add: the first block's input.
+  torch::Tensor embed(const torch::Tensor& x);
+
   torch::nn::Conv2d patch_proj{nullptr};
   torch::Tensor cls_token, pos_embed, register_tokens, mask_token;
   std::vector<DinoBlock> blocks;

@@ -76,6 +76,31 @@ TEST(Encoders, DinoBlockInferenceAttentionMatchesThePlainOps) {
   at::set_num_threads(threads_before);
 }
 
+// forwardRows: the first rows of forward, every token still a key (what DINOv2's CLS-only last
+// block relies on), on both attention paths.
+TEST(Encoders, DinoBlockForwardRowsIsTheFirstRowsOfForward) {
+  torch::manual_seed(1);
+  DinoBlock block(384, 6, 4);
+  torch::NoGradGuard no_grad;
+  const auto x = torch::randn({2, 261, 384});
+  const auto all = block->forward(x);
+  for (const int64_t rows : {1, 5, 261})
+    EXPECT_LT(parity::maxAbsDiff(block->forwardRows(x, rows), all.narrow(1, 0, rows)), 1e-5)
+        << rows;
+  EXPECT_THROW(block->forwardRows(x, 0), c10::Error);
+  EXPECT_THROW(block->forwardRows(x, 262), c10::Error);
+}
+
+// forward computes the CLS token alone through the last block; tokens() computes them all.
+TEST(Encoders, DinoV2ForwardIsTheClsOfAllTokens) {
+  DinoV2 vit(DinoV2Options::vits14_reg());
+  loadStateDict(*vit, parity::files("dinov2_vits14_reg") / "dinov2_vits14_reg_weights.pt");
+  vit->eval();
+  torch::NoGradGuard no_grad;
+  const auto x = parity::io("dinov2_vits14_reg").at("input");
+  EXPECT_LT(parity::maxAbsDiff(vit->forward(x), vit->tokens(x).select(1, 0)), 1e-5);
+}
+
 TEST(Encoders, DinoV2InterpolationsDiffer) {
   DinoV2 a(DinoV2Options::vits14()), b(DinoV2Options::vits14_reg());
   torch::NoGradGuard no_grad;

@@ -39,11 +39,15 @@ TEST(Int8Linear, DinoV2CLSTokenStaysClose) {
   const auto low = vit->forward(x);
   const double cosine = torch::cosine_similarity(low.flatten(), ref.flatten(), 0).item<double>();
   const double relative = (low - ref).norm().item<double>() / ref.norm().item<double>();
-  std::cout << "int8 DINOv2 CLS: relative deviation " << relative << ", cosine " << cosine
-            << std::endl;
+  // All tokens through the last block: its int8 layers take every token's range, not the CLS's.
+  const auto all = vit->tokens(x).select(1, 0);
+  const double relative_all = (all - ref).norm().item<double>() / ref.norm().item<double>();
+  std::cout << "int8 DINOv2 CLS: relative deviation " << relative << " (all tokens " << relative_all
+            << "), cosine " << cosine << std::endl;
   EXPECT_GT(cosine, 0.99);
   EXPECT_LT(relative, 0.15);
-  EXPECT_GT(relative, 0.0);  // the int8 path ran
+  EXPECT_GT(relative, 0.0);                                 // the int8 path ran
+  EXPECT_NEAR(relative, relative_all, 0.1 * relative_all);  // the CLS-only range costs nothing
 }
 
 }  // namespace
