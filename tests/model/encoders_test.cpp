@@ -44,8 +44,7 @@ TEST(Encoders, ResNet50RejectsFcKeysUnlessIgnored) {
 void checkDino(const std::string& variant, DinoV2Options options) {
   const auto io = parity::io(variant);
   DinoV2 vit(options);
-  loadStateDict(*vit, parity::files(variant) / (variant + "_weights.pt"));
-  vit->eval();
+  parity::loadWeights(vit, variant);
   torch::NoGradGuard no_grad;
   const auto cls = vit->forward(io.at("input"));
   EXPECT_EQ(cls.sizes(), (std::vector<int64_t>{2, 384}));
@@ -94,8 +93,7 @@ TEST(Encoders, DinoBlockForwardRowsIsTheFirstRowsOfForward) {
 // forward computes the CLS token alone through the last block; tokens() computes them all.
 TEST(Encoders, DinoV2ForwardIsTheClsOfAllTokens) {
   DinoV2 vit(DinoV2Options::vits14_reg());
-  loadStateDict(*vit, parity::files("dinov2_vits14_reg") / "dinov2_vits14_reg_weights.pt");
-  vit->eval();
+  parity::loadWeights(vit, "dinov2_vits14_reg");
   torch::NoGradGuard no_grad;
   const auto x = parity::io("dinov2_vits14_reg").at("input");
   EXPECT_LT(parity::maxAbsDiff(vit->forward(x), vit->tokens(x).select(1, 0)), 1e-5);
@@ -157,7 +155,7 @@ TEST(Encoders, Bf16DeviationIsSmall) {
       *net, [&](const torch::Tensor& x) { return net->forward(x); },
       parity::io("resnet50").at("input"));
   DinoV2 vit(DinoV2Options::vits14_reg());
-  loadStateDict(*vit, parity::files("dinov2_vits14_reg") / "dinov2_vits14_reg_weights.pt");
+  parity::loadWeights(vit, "dinov2_vits14_reg");
   const auto dino = bf16Deviation(
       *vit, [&](const torch::Tensor& x) { return vit->forward(x); },
       parity::io("dinov2_vits14_reg").at("input"));

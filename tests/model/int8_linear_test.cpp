@@ -30,8 +30,7 @@ TEST(Int8Linear, MatchesPythonDynamicQuantization) {
 // DINOv2 with int8 blocks gives nearly the fp32 CLS token (what the waypoint head sees).
 TEST(Int8Linear, DinoV2CLSTokenStaysClose) {
   DinoV2 vit(DinoV2Options::vits14_reg());
-  loadStateDict(*vit, parity::files("dinov2_vits14_reg") / "dinov2_vits14_reg_weights.pt");
-  vit->eval();
+  parity::loadWeights(vit, "dinov2_vits14_reg");
   torch::NoGradGuard no_grad;
   const auto x = parity::io("dinov2_vits14_reg").at("input");
   const auto ref = vit->forward(x);

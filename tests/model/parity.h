@@ -30,6 +30,13 @@ inline std::map<std::string, torch::Tensor> io(const std::string& component) {
   return readTensorDict(files(component) / (component + "_io.pt"));
 }
 
+/// `component`'s parity weights into `module` (a module holder), in eval mode.
+template <typename Holder>
+void loadWeights(Holder& module, const std::string& component) {
+  loadStateDict(*module, files(component) / (component + "_weights.pt"));
+  module->eval();
+}
+
 /// Largest absolute difference.
 inline double maxAbsDiff(const torch::Tensor& a, const torch::Tensor& b) {
   EXPECT_EQ(a.sizes(), b.sizes());
