@@ -115,7 +115,7 @@ torch::Tensor linearOf(nn::Linear& fp, const std::optional<Int8Linear>& int8,
 // softmax(q k^T) v for q [B, heads, N, d] (already scaled) and k, v [B, heads, keys, d]
 // -> [B, N, heads * d].
 // In fp32 inference, one (image, head) pair per task, over the intra-op threads (ours, issue 24):
-// the pair's N x N map goes from the first GEMM through softmax to the second while it is in
+// the pair's N x keys map goes from the first GEMM through softmax to the second while it is in
 // cache, where bmm writes all 72 maps of a panorama (19.6 MB) before softmax reads them again; the
 // GEMMs read q, k, v where the qkv layer left them and write the output in place, with no copies.
 // Measured on an AVX2 EPYC, SmartWay int8 at one thread: median 1.68 s against 1.80 s, faster in
