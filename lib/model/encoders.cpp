@@ -90,6 +90,16 @@ torch::Tensor ResNet50Impl::preprocess(const torch::Tensor& rgb_u8) {
 
 // ---- DINOv2 -----------------------------------------------------------------------------------
 
+torch::Tensor layerNormInFloat(nn::LayerNorm& norm, const torch::Tensor& x) {
+  if (x.scalar_type() == torch::kFloat) return norm->forward(x);
+  const auto fp32 = [](const torch::Tensor& t) { return t.to(torch::kFloat); };
+  return F::layer_norm(fp32(x), F::LayerNormFuncOptions(norm->options.normalized_shape())
+                                    .weight(fp32(norm->weight))
+                                    .bias(fp32(norm->bias))
+                                    .eps(norm->options.eps()))
+      .to(x.scalar_type());
+}
+
 DinoBlockImpl::DinoBlockImpl(int64_t dim, int64_t heads, int64_t mlp_ratio) : heads_(heads) {
   norm1 = register_module("norm1", nn::LayerNorm(nn::LayerNormOptions({dim}).eps(1e-6)));
   // Names as the hub's Block: attn.qkv, attn.proj, ls1.gamma, mlp.fc1, mlp.fc2, ls2.gamma.
@@ -155,14 +165,16 @@ torch::Tensor DinoBlockImpl::forward(const torch::Tensor& x) { return forwardRow
 torch::Tensor DinoBlockImpl::forwardRows(const torch::Tensor& x, int64_t rows) {
   TORCH_CHECK(rows >= 1 && rows <= x.size(1), "DinoBlock: rows ", rows, " outside 1..", x.size(1));
   const int64_t b = x.size(0), n = x.size(1), c = x.size(2), d = c / heads_;
-  auto q_k_v =
-      linearOf(qkv, qkv_int8, norm1(x)).reshape({b, n, 3, heads_, d}).permute({2, 0, 3, 1, 4});
+  auto q_k_v = linearOf(qkv, qkv_int8, layerNormInFloat(norm1, x))
+                   .reshape({b, n, 3, heads_, d})
+                   .permute({2, 0, 3, 1, 4});
   // Every token is a key and a value; only the first `rows` ask (their queries).
   const auto q = q_k_v[0].narrow(2, 0, rows) * (1.0 / std::sqrt(static_cast<double>(d)));
   auto y = attend(q, q_k_v[1], q_k_v[2]);
   auto h = x.narrow(1, 0, rows) + gamma1 * linearOf(proj, proj_int8, y);
   return h + gamma2 * linearOf(fc2, fc2_int8,
-                               F::gelu(linearOf(fc1, fc1_int8, norm2(h))));  // exact (erf) GELU
+                               F::gelu(linearOf(fc1, fc1_int8,
+                                                layerNormInFloat(norm2, h))));  // exact (erf) GELU
 }
 
 void DinoBlockImpl::quantizeInt8() {
@@ -236,7 +248,7 @@ torch::Tensor DinoV2Impl::embed(const torch::Tensor& x) {
 torch::Tensor DinoV2Impl::tokens(const torch::Tensor& x) {
   auto t = embed(x);
   for (auto& blk : blocks) t = blk(t);
-  return norm(t);
+  return layerNormInFloat(norm, t);
 }
 
 // The CLS token alone leaves the last block: its other rows would feed nothing (every op after
@@ -248,7 +260,7 @@ torch::Tensor DinoV2Impl::forward(const torch::Tensor& x) {
   auto t = embed(x);
   for (size_t i = 0; i + 1 < blocks.size(); ++i) t = blocks[i](t);
   if (!blocks.empty()) t = blocks.back()->forwardRows(t, 1);
-  return norm(t).select(1, 0);
+  return layerNormInFloat(norm, t).select(1, 0);
 }
 
 void DinoV2Impl::quantizeInt8() {

@@ -132,6 +132,13 @@ class DinoV2Impl : public torch::nn::Module {
 };
 TORCH_MODULE(DinoV2);
 
+/// `norm` over `x` computed in fp32 whatever their dtype, the output in x's dtype (ours, issue
+/// 24). DINOv2 normalizes with it: this LibTorch's bf16 LayerNorm ran ~8x slower than its fp32
+/// one on a native-bf16 CPU (2-core AMD EPYC with AVX512_BF16: 10.7-13.9 against 1.4 ms over a
+/// panorama's 3132 x 384 tokens, the round trip 0.4 ms), and the statistics are exact in fp32;
+/// only the output is rounded. fp32 input is `norm->forward(x)` itself.
+torch::Tensor layerNormInFloat(torch::nn::LayerNorm& norm, const torch::Tensor& x);
+
 // ---- DD-PPO depth encoder ------------------------------------------------------------------
 
 class GnBottleneckImpl : public torch::nn::Module {

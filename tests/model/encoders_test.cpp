@@ -3,6 +3,7 @@
 #include <ATen/Parallel.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <functional>
 #include <iostream>
 
@@ -107,6 +108,29 @@ TEST(Encoders, DinoV2InterpolationsDiffer) {
   const auto pa = a->interpolatePosEmbed(16, 16), pb = b->interpolatePosEmbed(16, 16);
   EXPECT_EQ(pa.sizes(), pb.sizes());
   EXPECT_GT(parity::maxAbsDiff(pa, pb), 1e-3);  // scale-factor sampling vs antialiased resize
+}
+
+// bf16 in, bf16 out, statistics in fp32: within bf16's rounding (2^-8 relative) of the fp32
+// LayerNorm of the same bf16 values and parameters (this LibTorch's own bf16 LayerNorm misses
+// that by up to 0.25 on this input); fp32 input is the module's own forward.
+TEST(Encoders, LayerNormInFloatRoundsOnlyItsOutput) {
+  torch::NoGradGuard no_grad;
+  torch::manual_seed(0);
+  torch::nn::LayerNorm norm(torch::nn::LayerNormOptions({384}).eps(1e-6));
+  norm->weight.normal_(1.0, 0.2);
+  norm->bias.normal_(0.0, 0.2);
+  const auto x = 40.0 + 3.0 * torch::randn({2, 7, 384});  // an offset bf16 statistics would feel
+  EXPECT_TRUE(torch::equal(layerNormInFloat(norm, x), norm->forward(x)));
+
+  norm->to(torch::kBFloat16);
+  const auto low = x.to(torch::kBFloat16);
+  const auto out = layerNormInFloat(norm, low);
+  EXPECT_EQ(out.scalar_type(), torch::kBFloat16);
+  const auto exact = torch::layer_norm(low.to(torch::kFloat), {384}, norm->weight.to(torch::kFloat),
+                                       norm->bias.to(torch::kFloat), 1e-6);
+  const auto error = (out.to(torch::kFloat) - exact).abs();
+  EXPECT_TRUE((error <= exact.abs() * std::ldexp(1.0, -8) + 1e-30).all().item<bool>())
+      << "max error " << error.max().item<double>();
 }
 
 TEST(Encoders, DdppoFromHabitatCheckpointThroughExportScript) {
