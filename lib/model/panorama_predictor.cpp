@@ -14,6 +14,7 @@
 #include "core/cpu_budget.h"
 #include "core/errors.h"
 #include "core/stopwatch.h"
+#include "model/parallel.h"
 #include "model/waypoint_model.h"
 
 namespace smartway::model {
@@ -51,6 +52,9 @@ struct PanoramaPredictor::Impl {
       throw core::InputError("batch_panoramas must be in [0, 256], got " +
                              std::to_string(options.max_batch));
     if (options.threads <= 0) options.threads = at::get_num_threads();
+    // The callers' LibTorch work is the service's from now on: an idle pool of the constructing
+    // thread would slow every region of the service's (model/parallel.h).
+    releaseCallingThreadPool();
     service = std::thread([this] { serve(); });
   }
 

@@ -15,6 +15,7 @@ extern "C" {
 void GOMP_parallel(void (*fn)(void*), void* data, unsigned num_threads, unsigned flags);
 int omp_get_thread_num();
 int omp_get_num_threads();
+int omp_pause_resource_all(int kind);  // OpenMP 5.0 (libgomp since GCC 10); 1 = omp_pause_soft
 }
 #endif
 
@@ -58,6 +59,14 @@ void parallelFor(int64_t begin, int64_t end, const std::function<void(int64_t, i
   if (region.error) std::rethrow_exception(region.error);
 #else
   at::parallel_for(begin, end, 1, fn);
+#endif
+}
+
+bool releaseCallingThreadPool() {
+#if SMARTWAY_GOMP_REGION
+  return !at::in_parallel_region() && omp_pause_resource_all(/*omp_pause_soft=*/1) == 0;
+#else
+  return false;
 #endif
 }
 

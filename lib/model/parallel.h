@@ -21,4 +21,15 @@ namespace smartway::model {
 /// calling thread with one thread, one item, or when already inside such a region.
 void parallelFor(int64_t begin, int64_t end, const std::function<void(int64_t, int64_t)>& fn);
 
+/// Lets the calling thread's idle intra-op threads exit (libgomp: omp_pause_resource_all with
+/// omp_pause_soft); LibTorch starts them again the next time this thread runs an operator on
+/// several threads. For a thread that hands its LibTorch work to another (PanoramaPredictor's
+/// callers), ours (issue 24): libgomp lets a pool's threads spin between parallel regions only
+/// while the process holds no more OpenMP threads than CPUs. One idle pool beside the working one
+/// exceeds that on two cores, and every region then starts with a futex wake-up. The depth-only
+/// model on a second thread took 81-93 ms a panorama against 65 ms once the first thread's pool
+/// was released (2-core AMD EPYC with AVX512_BF16, alternating in one process). Returns whether
+/// a pool was released or none was held; false inside a parallel region or without libgomp.
+bool releaseCallingThreadPool();
+
 }  // namespace smartway::model

@@ -3,6 +3,9 @@
 #include <ATen/Parallel.h>
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <filesystem>
+#include <iterator>
 #include <mutex>
 #include <set>
 #include <stdexcept>
@@ -62,6 +65,36 @@ TEST(Parallel, RethrowsTheFirstException) {
                              if (begin == 1) throw std::invalid_argument("chunk 1");
                            }),
                std::invalid_argument);
+}
+
+size_t processThreads() {
+  return static_cast<size_t>(std::distance(std::filesystem::directory_iterator("/proc/self/task"),
+                                           std::filesystem::directory_iterator{}));
+}
+
+// The pool's idle thread exits (it is gone from /proc within a second), the next region starts
+// a new one, and inside a region nothing is released.
+TEST(Parallel, ReleaseCallingThreadPoolEndsItsIdleThreads) {
+  at::set_num_threads(2);
+  const auto noop = [](int64_t, int64_t) {};
+  parallelFor(0, 2, noop);
+  const size_t with_pool = processThreads();
+  ASSERT_TRUE(releaseCallingThreadPool());
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (processThreads() >= with_pool && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  EXPECT_LT(processThreads(), with_pool);
+
+  Chunks again;
+  again.visits.assign(2, 0);
+  parallelFor(0, 2, [&](int64_t begin, int64_t end) { again.run(begin, end); });
+  EXPECT_EQ(again.threads.size(), 2u);
+
+  bool released_inside = true;
+  parallelFor(0, 2, [&](int64_t begin, int64_t) {
+    if (begin == 0) released_inside = releaseCallingThreadPool();
+  });
+  EXPECT_FALSE(released_inside);
 }
 
 }  // namespace
