@@ -12,6 +12,7 @@
 #include "core/atomic_file.h"
 #include "core/config.h"
 #include "core/errors.h"
+#include "model/parallel.h"
 #include "model/torch_archive.h"
 #include "nav/scene_assets.h"
 #include "sim/scene.h"
@@ -167,6 +168,12 @@ class TorchScriptTagger : public Tagger {
 
  private:
   torch::Tensor logits(const torch::Tensor& x) const {
+    // eval_vln's workers tag beside the predictor service: an idle OpenMP pool left on a worker's
+    // thread would make libgomp sleep between the service's regions (model/parallel.h). Released
+    // after the forward and the preprocessing before it, the last of a tag's multi-thread work.
+    const struct PoolRelease {
+      ~PoolRelease() { model::releaseCallingThreadPool(); }
+    } release;
     std::lock_guard<std::mutex> lock(mutex_);
     torch::NoGradGuard no_grad;
     torch::jit::IValue y;

@@ -1,10 +1,17 @@
 #include "nav/tagger.h"
 
+#include <ATen/Parallel.h>
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <random>
 #include <set>
+#include <string>
+#include <thread>
+#include <vector>
 
 #include "core/atomic_file.h"
 #include "core/config.h"
@@ -90,6 +97,38 @@ TEST(Tagger, TorchScriptModelTagsTheCandidateImage) {
   EXPECT_EQ(tagger->tags({nullptr, {}, 90, &red}), std::vector<std::string>{"red thing"});
   EXPECT_EQ(tagger->tags({nullptr, {}, 90, &green}), std::vector<std::string>{"green thing"});
   EXPECT_THROW(tagger->tags({nullptr, {}, 90, nullptr}), core::InputError);
+}
+
+size_t processThreads() {
+  return static_cast<size_t>(std::distance(std::filesystem::directory_iterator("/proc/self/task"),
+                                           std::filesystem::directory_iterator{}));
+}
+
+// A tag on a worker's thread leaves it no idle OpenMP pool (the predictor service's regions would
+// run throttled beside one): a 384 px input makes the preprocessing open two-thread regions, and
+// the thread count comes back to what it was.
+TEST(Tagger, TaggingLeavesTheCallingThreadNoIdlePool) {
+  smartway::testing::TempDir dir;
+  exportTaggingModel(dir / "tagger.pt", dir / "labels.txt", 3);
+  auto config = torchscriptConfig(dir);
+  config.input_px = 384;
+  const auto tagger = makeTagger(config);
+  core::ImageU8 red(400, 300, 3, 0);
+  for (int y = 0; y < 300; ++y)
+    for (int x = 0; x < 400; ++x) red.at(x, y, 0) = 230;
+  size_t before = 0, after = 0;
+  std::vector<std::string> tags;
+  std::thread worker([&] {
+    at::set_num_threads(2);
+    before = processThreads();
+    tags = tagger->tags({nullptr, {}, 90, &red});
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+    while ((after = processThreads()) > before && std::chrono::steady_clock::now() < deadline)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  });
+  worker.join();
+  EXPECT_EQ(tags, std::vector<std::string>{"red thing"});
+  EXPECT_EQ(after, before);
 }
 
 TEST(Tagger, AModelAndLabelListThatDisagreeAreRefused) {
