@@ -27,7 +27,7 @@ void parallelFor(int64_t begin, int64_t end, const std::function<void(int64_t, i
 /// callers), ours (issue 24): libgomp lets a pool's threads spin between parallel regions only
 /// while the process holds no more OpenMP threads than CPUs. One idle pool beside the working one
 /// exceeds that on two cores, and every region then starts with a futex wake-up. The depth-only
-/// model on a second thread took 81-93 ms a panorama against 65 ms once the first thread's pool
+/// model on a second thread took 80-93 ms a panorama against 65 ms once the first thread's pool
 /// was released (2-core AMD EPYC with AVX512_BF16, alternating in one process). Returns whether
 /// a pool was released or none was held; false inside a parallel region or without libgomp.
 bool releaseCallingThreadPool();

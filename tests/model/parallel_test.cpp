@@ -3,14 +3,13 @@
 #include <ATen/Parallel.h>
 #include <gtest/gtest.h>
 
-#include <chrono>
-#include <filesystem>
-#include <iterator>
 #include <mutex>
 #include <set>
 #include <stdexcept>
 #include <thread>
 #include <vector>
+
+#include "testing/support.h"
 
 namespace smartway::model {
 namespace {
@@ -67,23 +66,15 @@ TEST(Parallel, RethrowsTheFirstException) {
                std::invalid_argument);
 }
 
-size_t processThreads() {
-  return static_cast<size_t>(std::distance(std::filesystem::directory_iterator("/proc/self/task"),
-                                           std::filesystem::directory_iterator{}));
-}
-
 // The pool's idle thread exits (it is gone from /proc within a second), the next region starts
 // a new one, and inside a region nothing is released.
 TEST(Parallel, ReleaseCallingThreadPoolEndsItsIdleThreads) {
   at::set_num_threads(2);
   const auto noop = [](int64_t, int64_t) {};
   parallelFor(0, 2, noop);
-  const size_t with_pool = processThreads();
+  const size_t with_pool = smartway::testing::processThreads();
   ASSERT_TRUE(releaseCallingThreadPool());
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
-  while (processThreads() >= with_pool && std::chrono::steady_clock::now() < deadline)
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  EXPECT_LT(processThreads(), with_pool);
+  EXPECT_LT(smartway::testing::processThreadsSettledTo(with_pool - 1), with_pool);
 
   Chunks again;
   again.visits.assign(2, 0);

@@ -3,10 +3,7 @@
 #include <ATen/Parallel.h>
 #include <gtest/gtest.h>
 
-#include <chrono>
-#include <filesystem>
 #include <fstream>
-#include <iterator>
 #include <random>
 #include <set>
 #include <string>
@@ -99,11 +96,6 @@ TEST(Tagger, TorchScriptModelTagsTheCandidateImage) {
   EXPECT_THROW(tagger->tags({nullptr, {}, 90, nullptr}), core::InputError);
 }
 
-size_t processThreads() {
-  return static_cast<size_t>(std::distance(std::filesystem::directory_iterator("/proc/self/task"),
-                                           std::filesystem::directory_iterator{}));
-}
-
 // A tag on a worker's thread leaves it no idle OpenMP pool (the predictor service's regions would
 // run throttled beside one): a 384 px input makes the preprocessing open two-thread regions, and
 // the thread count comes back to what it was.
@@ -120,11 +112,9 @@ TEST(Tagger, TaggingLeavesTheCallingThreadNoIdlePool) {
   std::vector<std::string> tags;
   std::thread worker([&] {
     at::set_num_threads(2);
-    before = processThreads();
+    before = smartway::testing::processThreads();
     tags = tagger->tags({nullptr, {}, 90, &red});
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
-    while ((after = processThreads()) > before && std::chrono::steady_clock::now() < deadline)
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    after = smartway::testing::processThreadsSettledTo(before);
   });
   worker.join();
   EXPECT_EQ(tags, std::vector<std::string>{"red thing"});

@@ -136,4 +136,19 @@ void writeText(const fs::path& path, const std::string& text) {
   std::ofstream(path) << text;
 }
 
+size_t processThreads() {
+  return static_cast<size_t>(std::distance(std::filesystem::directory_iterator("/proc/self/task"),
+                                           std::filesystem::directory_iterator{}));
+}
+
+size_t processThreadsSettledTo(size_t at_most, double timeout_s) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  size_t n = processThreads();
+  while (n > at_most && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    n = processThreads();
+  }
+  return n;
+}
+
 }  // namespace smartway::testing

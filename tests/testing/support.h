@@ -75,6 +75,12 @@ bool killAfter(const std::string& command_line, const std::filesystem::path& log
 /// Writes text to a file (creating folders).
 void writeText(const std::filesystem::path& path, const std::string& text);
 
+/// This process's thread count (/proc/self/task).
+size_t processThreads();
+/// processThreads() once it is at most `at_most`, or after `timeout_s`, whichever comes first:
+/// threads told to exit leave /proc a little later.
+size_t processThreadsSettledTo(size_t at_most, double timeout_s = 5.0);
+
 }  // namespace smartway::testing
 
 /// Skips the test with a clear message when a ../shared/data file is missing.
