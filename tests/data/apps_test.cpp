@@ -48,30 +48,36 @@ TEST(DataApps, BuildWaypointDataKilledAndRerunWritesTheSameData) {
     ++kills;
     EXPECT_FALSE(fs::exists(killed / "metrics.json")) << point;
   }
-  // And at moments nobody chose.
+  // And at moments nobody chose, in a folder of its own that still has the whole build ahead:
+  // after the kill points above only the last merges are left in `killed`, which a run on a fast
+  // host finishes before 300 ms (the whole smoke build takes 0.5 s on a 2-core AVX512_BF16 EPYC).
+  const fs::path timed = dir / "timed";
   for (int ms : {300, 1500})
-    kills += smartway::testing::killAfter(cmd + killed.string(), dir / "log.txt", ms);
+    kills += smartway::testing::killAfter(cmd + timed.string(), dir / "log.txt", ms);
   EXPECT_GE(kills, 5);
-  r = runCommand(cmd + killed.string());
-  ASSERT_EQ(r.exit_code, 0) << r.output;
-  for (const char* split : {"train.h5", "val_seen.h5", "val_unseen.h5"}) {
-    ASSERT_TRUE(fs::exists(killed / split)) << split;
-    EXPECT_EQ(compareHdf5(dir / "straight" / split, killed / split), "") << split;
-  }
-  int compared = 0;
-  for (const char* sub : {"graphs", "scenes"})
-    for (const auto& f : fs::directory_iterator(dir / "straight" / sub)) {
-      const auto rel = fs::relative(f.path(), dir / "straight");
-      ASSERT_TRUE(fs::exists(killed / rel)) << rel;
-      EXPECT_EQ(core::readFile(f.path()), core::readFile(killed / rel)) << rel;  // byte for byte
-      ++compared;
+  for (const fs::path& out : {killed, timed}) {
+    SCOPED_TRACE(out.string());
+    r = runCommand(cmd + out.string());
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    for (const char* split : {"train.h5", "val_seen.h5", "val_unseen.h5"}) {
+      ASSERT_TRUE(fs::exists(out / split)) << split;
+      EXPECT_EQ(compareHdf5(dir / "straight" / split, out / split), "") << split;
     }
-  EXPECT_GE(compared, 6);
-  for (const auto& f : fs::recursive_directory_iterator(killed)) {  // no temporaries left behind
-    const std::string name = f.path().filename().string();
-    EXPECT_TRUE(name.find(".tmp.") == std::string::npos &&
-                name.find(".partial") == std::string::npos)
-        << f.path();
+    int compared = 0;
+    for (const char* sub : {"graphs", "scenes"})
+      for (const auto& f : fs::directory_iterator(dir / "straight" / sub)) {
+        const auto rel = fs::relative(f.path(), dir / "straight");
+        ASSERT_TRUE(fs::exists(out / rel)) << rel;
+        EXPECT_EQ(core::readFile(f.path()), core::readFile(out / rel)) << rel;  // byte for byte
+        ++compared;
+      }
+    EXPECT_GE(compared, 6);
+    for (const auto& f : fs::recursive_directory_iterator(out)) {  // no temporaries left behind
+      const std::string name = f.path().filename().string();
+      EXPECT_TRUE(name.find(".tmp.") == std::string::npos &&
+                  name.find(".partial") == std::string::npos)
+          << f.path();
+    }
   }
 }
 
