@@ -22,6 +22,38 @@ void embreeError(void*, RTCError code, const char* message) {
   spdlog::error("embree error {}: {}", static_cast<int>(code), message ? message : "");
 }
 
+// What shading reads of one triangle, in one record: the material's colour and texture, the
+// vertices' texture coordinates and colours. Read through the scene's own arrays, a pixel made six
+// dependent, scattered loads (material, triangle, three uvs, three colours); perf put that at 13 %
+// of a panorama at two threads. The values are the scene's own, so renders stay bit-identical.
+struct Surface {
+  std::array<float, 3> base_color{0.8f, 0.8f, 0.8f};
+  const core::ImageU8* texture = nullptr;       // null: untextured
+  std::array<std::array<float, 2>, 3> uv{};     // per vertex, where textured
+  std::array<std::array<uint8_t, 3>, 3> rgb{};  // per vertex, where coloured
+  bool coloured = false;
+};
+
+std::vector<Surface> surfacesOf(const Scene& scene) {
+  std::vector<Surface> out(scene.triangles.size());
+  for (size_t t = 0; t < out.size(); ++t) {
+    Surface& s = out[t];
+    const auto& tri = scene.triangles[t];
+    const int mat = scene.triangle_material[t];
+    if (mat >= 0) {
+      s.base_color = scene.materials[mat].base_color;
+      if (scene.materials[mat].texture >= 0 && !scene.uvs.empty()) {
+        s.texture = &scene.textures[scene.materials[mat].texture];
+        for (int k = 0; k < 3; ++k) s.uv[k] = scene.uvs[tri[k]];
+      }
+    }
+    s.coloured = !scene.colors.empty();
+    if (s.coloured)
+      for (int k = 0; k < 3; ++k) s.rgb[k] = scene.colors[tri[k]];
+  }
+  return out;
+}
+
 struct Hit {
   float t;      // z-depth, inf on a miss
   int prim;     // triangle index, -1 on a miss
@@ -29,23 +61,49 @@ struct Hit {
   Vec3 normal;  // unnormalised geometric normal
   Vec3 dir;     // world ray direction (unnormalised)
 };
+
+// One traced 4x4 packet: lane i is pixel (x0 + i % 4, y0 + i / 4), inside the image where
+// active[i]. Embree writes the hit fields only where a ray hits; on a miss they keep what they
+// held (finite: zeroed per row, then earlier hits).
+struct Packet {
+  const RTCRayHit16& rh;
+  const int* active;
+  int x0, y0;
+
+  int x(int i) const { return x0 + i % kTile; }
+  int y(int i) const { return y0 + i / kTile; }
+  bool hits(int i) const { return rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID; }
+  Hit hit(int i) const {
+    Hit h;
+    h.t = hits(i) ? rh.ray.tfar[i] : std::numeric_limits<float>::infinity();
+    h.prim = hits(i) ? static_cast<int>(rh.hit.primID[i]) : -1;
+    h.u = rh.hit.u[i];
+    h.v = rh.hit.v[i];
+    h.normal = {rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i]};
+    h.dir = {rh.ray.dir_x[i], rh.ray.dir_y[i], rh.ray.dir_z[i]};
+    return h;
+  }
+};
 }  // namespace
 
 struct Renderer::Impl {
   RTCDevice device = nullptr;
   RTCScene scene = nullptr;
   RendererOptions options;
+  std::vector<Surface> surfaces;  // per triangle
   mutable core::ThreadPool pool;
 
-  explicit Impl(RendererOptions o) : options(o), pool(o.threads) {}
+  Impl(const Scene& scene, RendererOptions o)
+      : options(o), surfaces(surfacesOf(scene)), pool(o.threads) {}
   ~Impl() {
     if (scene) rtcReleaseScene(scene);
     if (device) rtcReleaseDevice(device);
   }
 
-  // Casts one row of 4x4 packets of the camera's rays, calling fn(x, y, hit) for each pixel.
-  template <typename Fn>
-  void traceRow(const CameraPose& pose, const core::CameraSpec& cam, int tr, Fn&& fn) const {
+  // Casts one row of 4x4 packets of the camera's rays, calling on_packet(packet) for each.
+  template <typename OnPacket>
+  void traceRow(const CameraPose& pose, const core::CameraSpec& cam, int tr,
+                OnPacket&& on_packet) const {
     const float f = static_cast<float>(cam.focalPx());
     const float cx = static_cast<float>(cam.cx()), cy = static_cast<float>(cam.cy());
     const float c = static_cast<float>(std::cos(pose.yaw)),
@@ -69,6 +127,7 @@ struct Renderer::Impl {
       rh.ray.flags[i] = 0;
       rh.ray.time[i] = 0.f;
       rh.ray.id[i] = static_cast<unsigned>(i);
+      rh.hit.Ng_x[i] = rh.hit.Ng_y[i] = rh.hit.Ng_z[i] = rh.hit.u[i] = rh.hit.v[i] = 0.f;
       dy[i] = -(tr * kTile + i / kTile + 0.5f - cy) / f;
     }
     for (int tc = 0; tc < tile_cols; ++tc) {
@@ -86,28 +145,30 @@ struct Renderer::Impl {
         rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
       }
       rtcIntersect16(valid, scene, &context, &rh);
-      for (int i = 0; i < 16; ++i) {
-        if (!valid[i]) continue;
-        const int x = tc * kTile + (i % kTile), y = tr * kTile + (i / kTile);
-        Hit h;
-        const bool hit = rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
-        h.t = hit ? rh.ray.tfar[i] : std::numeric_limits<float>::infinity();
-        h.prim = hit ? static_cast<int>(rh.hit.primID[i]) : -1;
-        h.u = rh.hit.u[i];
-        h.v = rh.hit.v[i];
-        h.normal = {rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i]};
-        h.dir = {rh.ray.dir_x[i], rh.ray.dir_y[i], rh.ray.dir_z[i]};
-        fn(x, y, h);
-      }
+      on_packet(Packet{rh, valid, tc * kTile, tr * kTile});
     }
   }
 
-  // Every tile row of the camera (in parallel unless `serial`).
+  // Every tile row of the camera (in parallel unless `serial`), calling fn(x, y, hit) for each
+  // pixel.
   template <typename Fn>
   void trace(const CameraPose& pose, const core::CameraSpec& cam, Fn&& fn,
              bool serial = false) const {
+    tracePackets(
+        pose, cam,
+        [&](const Packet& p) {
+          for (int i = 0; i < 16; ++i)
+            if (p.active[i]) fn(p.x(i), p.y(i), p.hit(i));
+        },
+        serial);
+  }
+
+  // As trace(), one call per packet.
+  template <typename OnPacket>
+  void tracePackets(const CameraPose& pose, const core::CameraSpec& cam, OnPacket&& on_packet,
+                    bool serial) const {
     const int tile_rows = (cam.height + kTile - 1) / kTile;
-    auto row = [&](int tr) { traceRow(pose, cam, tr, fn); };
+    auto row = [&](int tr) { traceRow(pose, cam, tr, on_packet); };
     if (serial) {
       for (int tr = 0; tr < tile_rows; ++tr) row(tr);
     } else {
@@ -116,9 +177,9 @@ struct Renderer::Impl {
   }
 };
 
-Renderer::Renderer(const Scene& scene, RendererOptions options)
-    : impl_(std::make_unique<Impl>(options)), scene_(scene) {
+Renderer::Renderer(const Scene& scene, RendererOptions options) : scene_(scene) {
   if (scene.triangles.empty()) throw core::InputError("Renderer: the scene has no triangles");
+  impl_ = std::make_unique<Impl>(scene, options);
   impl_->device = rtcNewDevice("threads=1");  // our pool parallelises; Embree builds serially
   if (!impl_->device) throw core::EnvironmentError("Embree: cannot create device");
   rtcSetDeviceErrorFunction(impl_->device, embreeError, nullptr);
@@ -149,46 +210,75 @@ Renderer::~Renderer() = default;
 int Renderer::threads() const { return impl_->pool.size(); }
 
 namespace {
-std::array<float, 3> surfaceColour(const Scene& scene, const Hit& h) {
-  const int mat = scene.triangle_material[h.prim];
-  std::array<float, 3> c =
-      mat >= 0 ? scene.materials[mat].base_color : std::array<float, 3>{0.8f, 0.8f, 0.8f};
-  const auto& tri = scene.triangles[h.prim];
+// floorf without the libm call: this portable build has no SSE4.1 `roundss`, so std::floor
+// became two calls per textured pixel, and each call made the shading spill its registers.
+// Equal to std::floor for every float (|x| >= 2^23 is integral already; NaN stays NaN) except
+// -0, which gives +0; `x - floor(x)` is then -0 against +0, and both pick texel column 0.
+float floorOf(float x) {
+  if (!(std::abs(x) < 8388608.f)) return x;
+  const float t = static_cast<float>(static_cast<int32_t>(x));
+  return t > x ? t - 1.f : t;
+}
+
+std::array<float, 3> surfaceColour(const Surface& surface, const Hit& h) {
+  std::array<float, 3> c = surface.base_color;
   const float w0 = 1.f - h.u - h.v;
-  if (mat >= 0 && scene.materials[mat].texture >= 0 && !scene.uvs.empty()) {
-    const core::ImageU8& tex = scene.textures[scene.materials[mat].texture];
-    const auto &a = scene.uvs[tri[0]], &b = scene.uvs[tri[1]], &d = scene.uvs[tri[2]];
+  if (surface.texture) {
+    const core::ImageU8& tex = *surface.texture;
+    const auto &a = surface.uv[0], &b = surface.uv[1], &d = surface.uv[2];
     float tu = w0 * a[0] + h.u * b[0] + h.v * d[0];
     float tv = w0 * a[1] + h.u * b[1] + h.v * d[1];
-    tu -= std::floor(tu);  // repeat
-    tv -= std::floor(tv);
+    tu -= floorOf(tu);  // repeat
+    tv -= floorOf(tv);
     const int px = std::min(tex.width - 1, static_cast<int>(tu * tex.width));
     const int py = std::min(tex.height - 1, static_cast<int>((1.f - tv) * tex.height));
     for (int k = 0; k < 3; ++k) c[k] *= tex.at(px, py, k) / 255.f;
   }
-  if (!scene.colors.empty()) {
+  if (surface.coloured) {
+    const auto& rgb = surface.rgb;
     for (int k = 0; k < 3; ++k)
-      c[k] *= (w0 * scene.colors[tri[0]][k] + h.u * scene.colors[tri[1]][k] +
-               h.v * scene.colors[tri[2]][k]) /
-              255.f;
+      c[k] *= (w0 * rgb[0][k] + h.u * rgb[1][k] + h.v * rgb[2][k]) / 255.f;
   }
   return c;
 }
 
 const std::array<uint8_t, 3> kBackground{0, 0, 0};
-}  // namespace
 
-namespace {
-std::array<uint8_t, 3> shade(const Scene& scene, const Hit& h, float ambient) {
-  if (h.prim < 0) return kBackground;
-  const auto c = surfaceColour(scene, h);
-  const float nn = h.normal.norm(), dn = h.dir.norm();
-  const float cosine = nn > 0 ? std::abs(h.normal.dot(h.dir)) / (nn * dn) : 1.f;
-  const float light = ambient + (1.f - ambient) * cosine;
-  std::array<uint8_t, 3> out;
+// Shades a packet in three passes: the lighting of all 16 lanes and their bytes as plain loops
+// over the lanes (no branches, no calls: the compiler vectorises them; sqrt and division are
+// IEEE-exact in vector form too, so the bytes are those of the per-pixel rule), the surface
+// colours lane by lane (table lookups). Per pixel, the lighting and byte conversion were a third
+// of an RGB view's time. A miss is kBackground.
+void shadePacket(const std::vector<Surface>& surfaces, const Packet& p, float ambient,
+                 uint8_t* pixels, size_t width) {
+  const auto& ray = p.rh.ray;
+  const auto& hit = p.rh.hit;
+  float light[16];
+  for (int i = 0; i < 16; ++i) {  // Vec3::norm and Vec3::dot, in their order
+    const float nx = hit.Ng_x[i], ny = hit.Ng_y[i], nz = hit.Ng_z[i];
+    const float dx = ray.dir_x[i], dy = ray.dir_y[i], dz = ray.dir_z[i];
+    const float nn = std::sqrt(nx * nx + ny * ny + nz * nz);
+    const float dn = std::sqrt(dx * dx + dy * dy + dz * dz);
+    const float cosine = nn > 0 ? std::abs(nx * dx + ny * dy + nz * dz) / (nn * dn) : 1.f;
+    light[i] = ambient + (1.f - ambient) * cosine;
+  }
+  float colour[3][16];
+  for (int i = 0; i < 16; ++i) {
+    const auto c = p.active[i] && p.hits(i) ? surfaceColour(surfaces[hit.primID[i]], p.hit(i))
+                                            : std::array<float, 3>{0.f, 0.f, 0.f};
+    for (int k = 0; k < 3; ++k) colour[k][i] = c[k];
+  }
+  uint8_t bytes[3][16];
   for (int k = 0; k < 3; ++k)
-    out[k] = static_cast<uint8_t>(std::clamp(c[k] * light * 255.f + 0.5f, 0.f, 255.f));
-  return out;
+    for (int i = 0; i < 16; ++i)
+      bytes[k][i] =
+          static_cast<uint8_t>(std::clamp(colour[k][i] * light[i] * 255.f + 0.5f, 0.f, 255.f));
+  for (int i = 0; i < 16; ++i) {
+    if (!p.active[i]) continue;
+    uint8_t* pixel = pixels + (p.y(i) * width + p.x(i)) * 3;
+    const bool lit = p.hits(i);
+    for (int k = 0; k < 3; ++k) pixel[k] = lit ? bytes[k][i] : kBackground[k];
+  }
 }
 }  // namespace
 
@@ -196,11 +286,10 @@ void Renderer::rgbInto(const CameraPose& pose, const core::CameraSpec& camera, c
                        bool serial) const {
   out = core::ImageU8(camera.width, camera.height, 3);
   const float ambient = impl_->options.ambient;
-  impl_->trace(
+  impl_->tracePackets(
       pose, camera,
-      [&](int x, int y, const Hit& h) {
-        const auto c = shade(scene_, h, ambient);
-        for (int k = 0; k < 3; ++k) out.at(x, y, k) = c[k];
+      [&, pixels = out.data.data(), width = static_cast<size_t>(out.width)](const Packet& p) {
+        shadePacket(impl_->surfaces, p, ambient, pixels, width);
       },
       serial);
 }
@@ -274,8 +363,9 @@ size_t Renderer::castRays(const CameraPose& pose, int frames) const {
   impl_->pool.parallelFor(frames * tile_rows, [&](int job) {
     const CameraPose view{pose.position, pose.yaw - 2.0 * core::kPi * (job / tile_rows) / frames};
     size_t local = 0;
-    impl_->traceRow(view, cam, job % tile_rows,
-                    [&](int, int, const Hit& h) { local += h.prim >= 0; });
+    impl_->traceRow(view, cam, job % tile_rows, [&](const Packet& p) {
+      for (int i = 0; i < 16; ++i) local += p.active[i] && p.hits(i);
+    });
     hits += local;
   });
   return hits.load();

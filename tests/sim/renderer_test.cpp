@@ -54,6 +54,54 @@ TEST(Renderer, RgbShowsTheSurfaceColour) {
   EXPECT_EQ(back.at(4, 4, 0), 0);
 }
 
+// Every pixel of an oblique view, against Lambert's rule computed here from the pinhole model: a
+// lane put on the wrong pixel, a partial packet (30 is no multiple of 4) or lighting off by more
+// than rounding would show.
+TEST(Renderer, RgbFollowsLambertAtEveryPixel) {
+  const Scene scene = planeAtTwoMetres();  // red (0.8, 0.2, 0.2), normal +z
+  const RendererOptions options{1};
+  const Renderer renderer(scene, options);
+  const CameraSpec spec{30, 30, 100};
+  const auto rgb = renderer.renderRgb({{0, 0, 0}, 0.0}, spec);
+  const double f = spec.focalPx();
+  int off = 0;
+  for (int y = 0; y < spec.height; ++y)
+    for (int x = 0; x < spec.width; ++x) {
+      const double dx = (x + 0.5 - spec.cx()) / f, dy = (y + 0.5 - spec.cy()) / f;
+      const double cosine = 1.0 / std::sqrt(dx * dx + dy * dy + 1.0);
+      const double light = options.ambient + (1.0 - options.ambient) * cosine;
+      const int red = static_cast<int>(0.8 * light * 255.0 + 0.5);
+      const int green = static_cast<int>(0.2 * light * 255.0 + 0.5);
+      off += std::abs(rgb.at(x, y, 0) - red) > 1 || std::abs(rgb.at(x, y, 1) - green) > 1 ||
+             rgb.at(x, y, 2) != rgb.at(x, y, 1);
+    }
+  EXPECT_EQ(off, 0);
+}
+
+// Per-vertex colours (as glTF COLOR_0 brings them) scale the material colour, interpolated
+// across the triangle: near each corner of a white quad its vertex's colour dominates.
+TEST(Renderer, VertexColoursInterpolateAcrossTheTriangle) {
+  Scene s;
+  const int mat = s.addMaterial({"wall", {1.f, 1.f, 1.f}, -1});
+  s.addObject({"wall_0", "wall", 1, ""}, {{-1, -1, -2}, {1, -1, -2}, {1, 1, -2}, {-1, 1, -2}},
+              {{0, 1, 2}, {0, 2, 3}}, mat);
+  s.colors = {{255, 0, 0}, {0, 255, 0}, {0, 0, 255}, {0, 0, 255}};
+  const Renderer renderer(s, {1});
+  // 90 degrees at 2 m spans x in [-2, 2]: the quad fills the middle half of the image.
+  const auto rgb = renderer.renderRgb({{0, 0, 0}, 0.0}, CameraSpec{64, 64, 90});
+  const auto dominant = [&](int x, int y) {
+    int best = 0;
+    for (int k = 1; k < 3; ++k)
+      if (rgb.at(x, y, k) > rgb.at(x, y, best)) best = k;
+    return best;
+  };
+  EXPECT_EQ(dominant(17, 46), 0);                                     // bottom left, vertex 0
+  EXPECT_EQ(dominant(46, 46), 1);                                     // bottom right, vertex 1
+  EXPECT_EQ(dominant(46, 17), 2);                                     // top right, vertex 2
+  EXPECT_EQ(dominant(17, 17), 2);                                     // top left, vertex 3
+  EXPECT_EQ(rgb.at(2, 2, 0) + rgb.at(2, 2, 1) + rgb.at(2, 2, 2), 0);  // beside the quad: a miss
+}
+
 TEST(Renderer, ObjectNinetyDegreesRightAppearsInViewThree) {
   Scene scene = fixtures::floorScene(20.f);
   const int chair =
