@@ -34,6 +34,9 @@ int main(int argc, char** argv) {
                   << (cpu.native_bf16 ? "native" : "emulated (30-70x slower than fp32)") << " ("
                   << cpu.bf16_source << "); precision auto: rgb "
                   << (cpu.native_bf16 ? "bf16" : "fp32") << ", depth fp32, head fp32\n";
+        const BlasInfo blas = blasInfo();
+        std::cout << "blas         " << blas.describe() << "\n";
+        if (!blas.warning.empty()) spdlog::warn("{}", blas.warning);
         if (run.hasOutDir()) {
           nlohmann::json info = {
               {"version", SMARTWAY_VERSION},
@@ -47,6 +50,11 @@ int main(int argc, char** argv) {
                 {"isa", cpu.isa()},
                 {"native_bf16", cpu.native_bf16},
                 {"bf16_source", cpu.bf16_source}}},
+              {"blas",
+               {{"library", blas.library},
+                {"core", blas.core},
+                {"forced_core", blas.forced_core},
+                {"warning", blas.warning}}},
               {"precision_auto",
                {{"rgb", cpu.native_bf16 ? "bf16" : "fp32"}, {"depth", "fp32"}, {"head", "fp32"}}}};
           writeJsonAtomic(run.outDir() / "info.json", info);

@@ -1,5 +1,9 @@
 #include "core/cpu.h"
 
+#include <dlfcn.h>
+
+#include <algorithm>
+#include <cctype>
 #include <cstdlib>
 #include <cstring>
 
@@ -70,6 +74,54 @@ CpuInfo cpuInfo() {
     c.bf16_source = "SMARTWAY_CPU_BF16";
   }
   return c;
+}
+
+std::string BlasInfo::describe() const {
+  if (library.empty()) return "not OpenBLAS";
+  std::string s = library + ", core " + core;
+  if (!forced_core.empty()) s += ", forced by OPENBLAS_CORETYPE=" + forced_core;
+  return s;
+}
+
+std::string blasCoreWarning(const CpuInfo& cpu, const std::string& core,
+                            const std::string& forced_core) {
+  if (!cpu.avx512f || core.empty()) return "";
+  std::string lower = core;
+  std::transform(lower.begin(), lower.end(), lower.begin(),
+                 [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
+  for (const char* avx512_core : {"skylakex", "cooperlake", "sapphirerapids"})
+    if (lower == avx512_core) return "";
+  const std::string cost =
+      " (SmartWay fp32 took 0.53 against 0.87 s a panorama at two threads on a Zen 5 EPYC: "
+      "README \"Benchmarks\")";
+  if (!forced_core.empty())
+    return "fp32 GEMMs run OpenBLAS's " + core + " kernels, without AVX-512, because " +
+           "OPENBLAS_CORETYPE=" + forced_core + " is set, on a CPU with AVX-512F: unset it for " +
+           "OpenBLAS's AVX-512 kernels" + cost;
+  return "fp32 GEMMs run OpenBLAS's " + core + " kernels, without AVX-512, on a CPU with " +
+         "AVX-512F (this OpenBLAS does not know the CPU): OPENBLAS_CORETYPE=SkylakeX picks its " +
+         "AVX-512 kernels" + cost;
+}
+
+BlasInfo blasInfo() {
+  BlasInfo b;
+  using Text = char* (*)();
+  const auto config = reinterpret_cast<Text>(dlsym(RTLD_DEFAULT, "openblas_get_config"));
+  const auto core = reinterpret_cast<Text>(dlsym(RTLD_DEFAULT, "openblas_get_corename"));
+  if (!config || !core) return b;
+  const char* library = config();
+  const char* name = core();
+  b.library = library ? library : "OpenBLAS";
+  while (!b.library.empty() && b.library.back() == ' ') b.library.pop_back();
+  b.core = name ? name : "";
+  if (const char* forced = std::getenv("OPENBLAS_CORETYPE")) b.forced_core = forced;
+  b.warning = blasCoreWarning(cpuInfo(), b.core, b.forced_core);
+  return b;
+}
+
+std::string kernelsLabel() {
+  const BlasInfo blas = blasInfo();
+  return cpuInfo().isa() + (blas.library.empty() ? "" : ", OpenBLAS core " + blas.core);
 }
 
 std::string CpuInfo::isa() const {

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <mutex>
 #include <vector>
 
 #include "core/config.h"
@@ -208,6 +209,10 @@ std::string hashOfWeights(const torch::nn::Module* rgb, const torch::nn::Module&
 
 WaypointModel::WaypointModel(const WaypointModelConfig& config) : config_(config) {
   if (!config.precision.reason.empty()) spdlog::info("precision: {}", config.precision.reason);
+  static std::once_flag blas_checked;  // once a process: the answer cannot change after load
+  std::call_once(blas_checked, [] {
+    if (const auto blas = core::blasInfo(); !blas.warning.empty()) spdlog::warn("{}", blas.warning);
+  });
   if (config.rgb_encoder == RgbEncoder::kResNet50) {
     resnet_ = ResNet50();
     loadOrInit(*resnet_, config.rgb_weights, "rgb", config.random_init, {"", {"fc."}},

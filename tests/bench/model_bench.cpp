@@ -72,7 +72,7 @@ void run(benchmark::State& state, const std::string& name, Precision rgb, int64_
   state.counters["best_s_per_pano"] = best_ms / 1000.0 / static_cast<double>(panoramas);
   state.counters["pano_per_s"] = benchmark::Counter(static_cast<double>(panoramas),
                                                     benchmark::Counter::kIsIterationInvariantRate);
-  state.SetLabel(std::string(precisionName(rgb)) + " RGB on " + cpu.isa());
+  state.SetLabel(std::string(precisionName(rgb)) + " RGB on " + smartway::core::kernelsLabel());
 }
 }  // namespace
 
@@ -185,7 +185,7 @@ static void smartWayFloor(benchmark::State& state, Precision rgb) {
   state.counters["conv_s"] = conv_s / n;
   state.counters["floor_s"] = (linear_s + attention_s + conv_s) / n;
   state.counters["floor_of_model"] = (linear_s + attention_s + conv_s) / model_s;
-  state.SetLabel(std::string(precisionName(rgb)) + " Linear on " + smartway::core::cpuInfo().isa());
+  state.SetLabel(std::string(precisionName(rgb)) + " Linear on " + smartway::core::kernelsLabel());
 }
 static void BM_SmartWayFloor_fp32(benchmark::State& s) { smartWayFloor(s, Precision::kFp32); }
 static void BM_SmartWayFloor_int8(benchmark::State& s) { smartWayFloor(s, Precision::kInt8); }

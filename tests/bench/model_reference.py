@@ -51,7 +51,19 @@ def native_bf16():
     return "avx512_bf16" in flags or "amx_bf16" in flags
 
 
+def blas_core():
+    """OpenBLAS's kernel set, as bench_model labels its rows (OPENBLAS_CORETYPE can force one)."""
+    try:
+        import ctypes
+        lib = ctypes.CDLL("libopenblas.so.0")
+        lib.openblas_get_corename.restype = ctypes.c_char_p
+        return "OpenBLAS core " + lib.openblas_get_corename().decode()
+    except (OSError, AttributeError):
+        return "not OpenBLAS"
+
+
 def main():
+    print(f"BLAS: {blas_core()}", flush=True)
     dtypes = [torch.float32]
     if native_bf16() or "--emulated" in sys.argv[1:]:
         dtypes.append(torch.bfloat16)

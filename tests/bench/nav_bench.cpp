@@ -231,7 +231,7 @@ static void BM_EvalVln_OraclePredicted(benchmark::State& state) {
   state.counters["model_spread"] = direct.spread();
   state.counters["encode_vs_model"] =
       1000 * (profile.seconds["encode"] + profile.seconds["predict"]) / n / model_ms;
-  state.SetLabel(std::string(predictorName(predictor)) + " on " + core::cpuInfo().isa());
+  state.SetLabel(std::string(predictorName(predictor)) + " on " + core::kernelsLabel());
 }
 BENCHMARK(BM_EvalVln_OraclePredicted)
     ->ArgNames({"workers", "predictor"})
@@ -289,7 +289,7 @@ static void BM_EvalVln_MllmLoopback500ms(benchmark::State& state) {
   state.counters["of_bound"] = rate / bound;
   state.counters["cpu_s_per_episode"] = cpu_per_episode;
   state.counters["llm_calls"] = static_cast<double>(calls);
-  state.SetLabel(std::string(predictorName(predictor)) + " on " + core::cpuInfo().isa());
+  state.SetLabel(std::string(predictorName(predictor)) + " on " + core::kernelsLabel());
 }
 BENCHMARK(BM_EvalVln_MllmLoopback500ms)
     ->ArgNames({"workers", "predictor"})
