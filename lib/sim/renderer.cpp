@@ -22,38 +22,6 @@ void embreeError(void*, RTCError code, const char* message) {
   spdlog::error("embree error {}: {}", static_cast<int>(code), message ? message : "");
 }
 
-// What shading reads of one triangle, in one record: the material's colour and texture, the
-// vertices' texture coordinates and colours. Read through the scene's own arrays, a pixel made six
-// dependent, scattered loads (material, triangle, three uvs, three colours); perf put that at 13 %
-// of a panorama at two threads. The values are the scene's own, so renders stay bit-identical.
-struct Surface {
-  std::array<float, 3> base_color{0.8f, 0.8f, 0.8f};
-  const core::ImageU8* texture = nullptr;       // null: untextured
-  std::array<std::array<float, 2>, 3> uv{};     // per vertex, where textured
-  std::array<std::array<uint8_t, 3>, 3> rgb{};  // per vertex, where coloured
-  bool coloured = false;
-};
-
-std::vector<Surface> surfacesOf(const Scene& scene) {
-  std::vector<Surface> out(scene.triangles.size());
-  for (size_t t = 0; t < out.size(); ++t) {
-    Surface& s = out[t];
-    const auto& tri = scene.triangles[t];
-    const int mat = scene.triangle_material[t];
-    if (mat >= 0) {
-      s.base_color = scene.materials[mat].base_color;
-      if (scene.materials[mat].texture >= 0 && !scene.uvs.empty()) {
-        s.texture = &scene.textures[scene.materials[mat].texture];
-        for (int k = 0; k < 3; ++k) s.uv[k] = scene.uvs[tri[k]];
-      }
-    }
-    s.coloured = !scene.colors.empty();
-    if (s.coloured)
-      for (int k = 0; k < 3; ++k) s.rgb[k] = scene.colors[tri[k]];
-  }
-  return out;
-}
-
 struct Hit {
   float t;      // z-depth, inf on a miss
   int prim;     // triangle index, -1 on a miss
@@ -90,11 +58,9 @@ struct Renderer::Impl {
   RTCDevice device = nullptr;
   RTCScene scene = nullptr;
   RendererOptions options;
-  std::vector<Surface> surfaces;  // per triangle
   mutable core::ThreadPool pool;
 
-  Impl(const Scene& scene, RendererOptions o)
-      : options(o), surfaces(surfacesOf(scene)), pool(o.threads) {}
+  explicit Impl(RendererOptions o) : options(o), pool(o.threads) {}
   ~Impl() {
     if (scene) rtcReleaseScene(scene);
     if (device) rtcReleaseDevice(device);
@@ -179,7 +145,7 @@ struct Renderer::Impl {
 
 Renderer::Renderer(const Scene& scene, RendererOptions options) : scene_(scene) {
   if (scene.triangles.empty()) throw core::InputError("Renderer: the scene has no triangles");
-  impl_ = std::make_unique<Impl>(scene, options);
+  impl_ = std::make_unique<Impl>(options);
   impl_->device = rtcNewDevice("threads=1");  // our pool parallelises; Embree builds serially
   if (!impl_->device) throw core::EnvironmentError("Embree: cannot create device");
   rtcSetDeviceErrorFunction(impl_->device, embreeError, nullptr);
@@ -220,12 +186,15 @@ float floorOf(float x) {
   return t > x ? t - 1.f : t;
 }
 
-std::array<float, 3> surfaceColour(const Surface& surface, const Hit& h) {
-  std::array<float, 3> c = surface.base_color;
+std::array<float, 3> surfaceColour(const Scene& scene, const Hit& h) {
+  const int mat = scene.triangle_material[h.prim];
+  std::array<float, 3> c =
+      mat >= 0 ? scene.materials[mat].base_color : std::array<float, 3>{0.8f, 0.8f, 0.8f};
+  const auto& tri = scene.triangles[h.prim];
   const float w0 = 1.f - h.u - h.v;
-  if (surface.texture) {
-    const core::ImageU8& tex = *surface.texture;
-    const auto &a = surface.uv[0], &b = surface.uv[1], &d = surface.uv[2];
+  if (mat >= 0 && scene.materials[mat].texture >= 0 && !scene.uvs.empty()) {
+    const core::ImageU8& tex = scene.textures[scene.materials[mat].texture];
+    const auto &a = scene.uvs[tri[0]], &b = scene.uvs[tri[1]], &d = scene.uvs[tri[2]];
     float tu = w0 * a[0] + h.u * b[0] + h.v * d[0];
     float tv = w0 * a[1] + h.u * b[1] + h.v * d[1];
     tu -= floorOf(tu);  // repeat
@@ -234,10 +203,11 @@ std::array<float, 3> surfaceColour(const Surface& surface, const Hit& h) {
     const int py = std::min(tex.height - 1, static_cast<int>((1.f - tv) * tex.height));
     for (int k = 0; k < 3; ++k) c[k] *= tex.at(px, py, k) / 255.f;
   }
-  if (surface.coloured) {
-    const auto& rgb = surface.rgb;
+  if (!scene.colors.empty()) {
     for (int k = 0; k < 3; ++k)
-      c[k] *= (w0 * rgb[0][k] + h.u * rgb[1][k] + h.v * rgb[2][k]) / 255.f;
+      c[k] *= (w0 * scene.colors[tri[0]][k] + h.u * scene.colors[tri[1]][k] +
+               h.v * scene.colors[tri[2]][k]) /
+              255.f;
   }
   return c;
 }
@@ -249,8 +219,8 @@ const std::array<uint8_t, 3> kBackground{0, 0, 0};
 // IEEE-exact in vector form too, so the bytes are those of the per-pixel rule), the surface
 // colours lane by lane (table lookups). Per pixel, the lighting and byte conversion were a third
 // of an RGB view's time. A miss is kBackground.
-void shadePacket(const std::vector<Surface>& surfaces, const Packet& p, float ambient,
-                 uint8_t* pixels, size_t width) {
+void shadePacket(const Scene& scene, const Packet& p, float ambient, uint8_t* pixels,
+                 size_t width) {
   const auto& ray = p.rh.ray;
   const auto& hit = p.rh.hit;
   float light[16];
@@ -264,7 +234,7 @@ void shadePacket(const std::vector<Surface>& surfaces, const Packet& p, float am
   }
   float colour[3][16];
   for (int i = 0; i < 16; ++i) {
-    const auto c = p.active[i] && p.hits(i) ? surfaceColour(surfaces[hit.primID[i]], p.hit(i))
+    const auto c = p.active[i] && p.hits(i) ? surfaceColour(scene, p.hit(i))
                                             : std::array<float, 3>{0.f, 0.f, 0.f};
     for (int k = 0; k < 3; ++k) colour[k][i] = c[k];
   }
@@ -289,7 +259,7 @@ void Renderer::rgbInto(const CameraPose& pose, const core::CameraSpec& camera, c
   impl_->tracePackets(
       pose, camera,
       [&, pixels = out.data.data(), width = static_cast<size_t>(out.width)](const Packet& p) {
-        shadePacket(impl_->surfaces, p, ambient, pixels, width);
+        shadePacket(scene_, p, ambient, pixels, width);
       },
       serial);
 }
