@@ -214,11 +214,12 @@ std::array<float, 3> surfaceColour(const Scene& scene, const Hit& h) {
 
 const std::array<uint8_t, 3> kBackground{0, 0, 0};
 
-// Shades a packet in three passes: the lighting of all 16 lanes and their bytes as plain loops
-// over the lanes (no branches, no calls: the compiler vectorises them; sqrt and division are
-// IEEE-exact in vector form too, so the bytes are those of the per-pixel rule), the surface
-// colours lane by lane (table lookups). Per pixel, the lighting and byte conversion were a third
-// of an RGB view's time. A miss is kBackground.
+// Shades a packet: the lighting of all 16 lanes and then their bytes as plain loops over the
+// lanes (no branches, no calls: the compiler vectorises them; sqrt and division are IEEE-exact in
+// vector form too, so the bytes are those of the per-pixel rule), between them the surface
+// colours lane by lane (the scene's material, texture and vertex-colour lookups). Pixel by pixel,
+// the shading cost more than the rays (README "The renderer shades a packet at a time"). A miss
+// is kBackground.
 void shadePacket(const Scene& scene, const Packet& p, float ambient, uint8_t* pixels,
                  size_t width) {
   const auto& ray = p.rh.ray;
