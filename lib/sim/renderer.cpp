@@ -143,9 +143,9 @@ struct Renderer::Impl {
   }
 };
 
-Renderer::Renderer(const Scene& scene, RendererOptions options) : scene_(scene) {
+Renderer::Renderer(const Scene& scene, RendererOptions options)
+    : impl_(std::make_unique<Impl>(options)), scene_(scene) {
   if (scene.triangles.empty()) throw core::InputError("Renderer: the scene has no triangles");
-  impl_ = std::make_unique<Impl>(options);
   impl_->device = rtcNewDevice("threads=1");  // our pool parallelises; Embree builds serially
   if (!impl_->device) throw core::EnvironmentError("Embree: cannot create device");
   rtcSetDeviceErrorFunction(impl_->device, embreeError, nullptr);
