@@ -1,4 +1,5 @@
-// Episode throughput of the navigation loop on 16 episodes in two procedural houses, with the
+// Episode throughput of the navigation loop on 16 episodes in two procedural houses (repeated
+// for runs of more than two workers, so that each worker runs as many: episodesFor), with the
 // trained-size depth-only and SmartWay predictors (random weights: the timing does not depend
 // on them) behind eval_vln's one predictor service (model/panorama_predictor.h):
 //   OraclePredicted   the oracle navigator, 1 and 2 workers: episodes/min, where a step's time
@@ -40,6 +41,9 @@ using namespace smartway;
 namespace fs = std::filesystem;
 
 namespace {
+constexpr int kEpisodes = 16;  // 8 in each of two houses
+constexpr int kRounds = 4;     // copies of them in the episode file
+
 struct World {
   fs::path dir = fs::temp_directory_path() / ("smartway_bench_nav_" + std::to_string(::getpid()));
   fs::path depth_only = dir / "depth_only.pt", smartway = dir / "smartway.pt";
@@ -64,7 +68,15 @@ struct World {
       const auto found = nav::generateEpisodes(*assets, *assets->graph, ec, rng);
       episodes.insert(episodes.end(), found.begin(), found.end());
     }
-    nav::writeEpisodes(episodes, dir / "val.json.gz", dir / "val_gt.json.gz");
+    // The 16 episodes, then the same 16 again under new ids (kRounds in all): runs with more
+    // workers take more of them (episodesFor), and every round costs what the first does.
+    std::vector<nav::Episode> rounds = episodes;
+    for (int round = 1; round < kRounds; ++round)
+      for (auto e : episodes) {
+        e.id += "_round" + std::to_string(round);
+        rounds.push_back(std::move(e));
+      }
+    nav::writeEpisodes(rounds, dir / "val.json.gz", dir / "val_gt.json.gz");
     saveRandom(depth_only, "rgb_encoder: none\nfusion: depth_only\nrandom_init: true\n");
     saveRandom(smartway,
                "rgb_encoder: dinov2_vits14_reg\nfusion: cross_attention\nrandom_init: true\n");
@@ -109,6 +121,16 @@ Usage processUsage() {
           static_cast<double>(u.ru_minflt)};
 }
 
+// Episodes a run of `workers` takes: the first 16 (8 with SmartWay's ~0.8-1.8 s of encoders a
+// step) for one and two workers, and as many per worker beyond (ours): with 16 episodes, eight
+// workers ran two each, so the rate measured mostly the start, where all eight render at once,
+// and the end, where they run out of episodes one by one (the depth-only 500 ms row on the Zen 5
+// EPYC: 76-84 % of the bound at 16 episodes, 88-89 % at 64; README "Benchmarks").
+int episodesFor(int64_t workers, int64_t predictor) {
+  const int first = predictor == 2 ? kEpisodes / 2 : kEpisodes;
+  return std::min(kRounds * kEpisodes, std::max(first, first / 2 * static_cast<int>(workers)));
+}
+
 runs::VlnEvalConfig evalConfig(int64_t workers, int64_t predictor) {
   auto& w = world();
   runs::VlnEvalConfig c;
@@ -117,7 +139,7 @@ runs::VlnEvalConfig evalConfig(int64_t workers, int64_t predictor) {
   c.scenes_dir = w.dir / "scenes";
   c.checkpoint = w.checkpointOf(predictor);
   c.runner.candidates = predictor ? nav::CandidateSource::kPredicted : nav::CandidateSource::kGraph;
-  if (predictor == 2) c.subset.limit = 8;  // ~0.8-1.8 s of encoders a step: fewer episodes
+  c.subset.limit = episodesFor(workers, predictor);
   c.workers = static_cast<int>(workers);
   c.vis_episodes = 0;
   return c;
@@ -289,6 +311,7 @@ static void BM_EvalVln_MllmLoopback500ms(benchmark::State& state) {
   state.counters["of_bound"] = rate / bound;
   state.counters["cpu_s_per_episode"] = cpu_per_episode;
   state.counters["llm_calls"] = static_cast<double>(calls);
+  state.counters["episodes"] = static_cast<double>(episodes);
   state.SetLabel(std::string(predictorName(predictor)) + " on " + core::kernelsLabel());
 }
 BENCHMARK(BM_EvalVln_MllmLoopback500ms)
