@@ -5,6 +5,7 @@
 // Atomic writes: the content goes to a temporary file in the target's folder, then a rename
 // puts it in place, so a reader sees either the old file or the complete new one, never half.
 #include <filesystem>
+#include <cstddef>
 #include <functional>
 #include <string_view>
 
@@ -13,6 +14,16 @@ namespace smartway::core {
 /// Writes `bytes` to `path` atomically, creating parent folders. Throws core::EnvironmentError (the
 /// previous file, if any, is left untouched).
 void writeFileAtomic(const std::filesystem::path& path, std::string_view bytes);
+
+/// Receives a streamed file's bytes in order (writeStreamAtomic).
+using ByteSink = std::function<void(const void* data, size_t size)>;
+
+/// Writes what `produce` passes to its sink to `path` atomically (fsynced before the rename, as
+/// writeFileAtomic), without the whole file in memory: a 200 MB checkpoint is written as its
+/// tensors stream out. `expected_bytes` (about the file's size) puts the "write:<file name>" kill
+/// point (core/fault.h) where half of them are on disk. Errors as writeFileAtomic's.
+void writeStreamAtomic(const std::filesystem::path& path, size_t expected_bytes,
+                       const std::function<void(const ByteSink& sink)>& produce);
 
 /// Calls `write(tmp)` to produce the file at a temporary path, then renames it onto `path`.
 /// If `write` throws, the temporary is removed and `path` is left untouched.

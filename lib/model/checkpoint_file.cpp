@@ -36,8 +36,7 @@ void saveCheckpoint(const fs::path& path, const Checkpoint& c) {
   dict.insert("best_value", c.best_value);
   dict.insert("seed", c.seed);
   dict.insert("camera_rig", c.camera_rig);
-  const auto bytes = torch::pickle_save(dict);
-  core::writeFileAtomic(path, std::string_view(bytes.data(), bytes.size()));
+  writeTorchFile(path, dict);
 }
 
 Checkpoint loadCheckpoint(const fs::path& path) {

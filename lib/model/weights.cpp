@@ -2,10 +2,14 @@
 
 #include <torch/torch.h>
 
+#include <caffe2/serialize/inline_container.h>
+#include <torch/csrc/jit/serialization/export.h>
+#include <torch/csrc/jit/serialization/pickler.h>
 #include <torch/csrc/jit/serialization/storage_context.h>
 #include <torch/csrc/jit/serialization/unpickler.h>
 
 #include <cstring>
+#include <exception>
 #include <fstream>
 #include <sstream>
 #include <unordered_map>
@@ -165,11 +169,44 @@ std::map<std::string, torch::Tensor> parseTensorDict(const std::string& bytes,
   }
 }
 
+void writeTorchFile(const fs::path& path, const c10::IValue& value) {
+  // torch::pickle_save's steps (LibTorch 1.13, torch/csrc/jit/serialization/pickle.cpp): the
+  // pickle with tensors as persistent ids, then a zip archive of it and of every tensor's storage;
+  // here the archive goes to the file as it is made.
+  std::vector<char> pickle;
+  torch::jit::Pickler pickler(
+      [&](const char* data, size_t size) { pickle.insert(pickle.end(), data, data + size); });
+  pickler.protocol();
+  pickler.pushIValue(value);
+  pickler.stop();
+  size_t expected = pickle.size();
+  for (const auto& t : pickler.tensorData()) expected += t.storage().nbytes();
+  core::writeStreamAtomic(path, expected, [&](const core::ByteSink& sink) {
+    // A failed write is kept and rethrown once the archive is done: an exception must not cross
+    // miniz's C frames, and a short write would make the archive throw from its destructor.
+    std::exception_ptr failed;
+    {
+      caffe2::serialize::PyTorchStreamWriter archive([&](const void* data, size_t size) {
+        if (failed) return size;
+        try {
+          sink(data, size);
+        } catch (...) {
+          failed = std::current_exception();
+        }
+        return size;
+      });
+      torch::jit::writeArchiveAndTensors("data", pickle.data(), pickle.size(), pickler.tensorData(),
+                                         archive);
+      archive.writeEndOfFile();
+    }
+    if (failed) std::rethrow_exception(failed);
+  });
+}
+
 void writeTensorDict(const fs::path& path, const std::map<std::string, torch::Tensor>& tensors) {
   c10::Dict<std::string, torch::Tensor> dict;
   for (const auto& [k, v] : tensors) dict.insert(k, v.detach().cpu().contiguous());
-  const std::vector<char> bytes = torch::pickle_save(torch::IValue(dict));
-  core::writeFileAtomic(path, std::string_view(bytes.data(), bytes.size()));
+  writeTorchFile(path, torch::IValue(dict));
 }
 
 std::map<std::string, torch::Tensor> stateDict(const torch::nn::Module& module) {

@@ -49,6 +49,10 @@ std::map<std::string, torch::Tensor> parseTensorDict(const std::string& bytes,
 /// archive and pickle (checkTorchArchive), each storage against its record, each tensor inside
 /// its storage. InputError `what` + why otherwise.
 c10::IValue unpickle(const std::string& bytes, const std::string& what);
+/// Writes `value` to `path` as torch.save does (the bytes of torch::pickle_save), atomically, with
+/// each tensor's storage streamed to the file: pickle_save builds the whole file in a growing
+/// buffer first, which held a 197 MB training checkpoint up to twice over in memory.
+void writeTorchFile(const std::filesystem::path& path, const c10::IValue& value);
 /// Writes a `{name: tensor}` file that Python's torch.load reads (atomically).
 void writeTensorDict(const std::filesystem::path& path,
                      const std::map<std::string, torch::Tensor>& tensors);

@@ -71,5 +71,19 @@ TEST(Fault, AKillMidWriteLeavesTheOldFileAndAHalfTemporary) {
   EXPECT_EQ(readFile(dir / "f.txt"), fresh);  // the kill came after the rename
 }
 
+TEST(Fault, AStreamIsKilledOnceHalfOfWhatItExpectsIsOnDisk) {
+  smartway::testing::TempDir dir;
+  const std::string chunk(300, 'c');
+  auto stream = [&] {
+    writeStreamAtomic(dir / "g.bin", 1000, [&](const ByteSink& sink) {
+      for (int i = 0; i < 4; ++i) sink(chunk.data(), chunk.size());
+    });
+  };
+  EXPECT_EQ(inChild("write:g.bin", stream), SIGKILL);
+  EXPECT_FALSE(fs::exists(dir / "g.bin"));
+  for (const auto& e : fs::directory_iterator(dir.path()))
+    EXPECT_EQ(fs::file_size(e.path()), 600u);  // the chunk that crossed 500 bytes, not the next
+}
+
 }  // namespace
 }  // namespace smartway::core

@@ -1,7 +1,11 @@
 #include "model/weights.h"
 
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
 #include <torch/torch.h>
+#include <unistd.h>
 
 #include "core/atomic_file.h"
 #include "core/errors.h"
@@ -36,6 +40,59 @@ TEST(Weights, RoundTripAndPythonReadsIt) {
       (dir / "w.pt").string() +
       "'); assert d['fc.weight'].shape == (2, 3), d.keys(); print(sorted(d))\"");
   EXPECT_EQ(r.exit_code, 0) << r.output;
+}
+
+// writeTorchFile streams what torch::pickle_save builds in memory: the same bytes, so Python and
+// every reader of pickle_save's files read it, shared storages and nested dicts included.
+TEST(Weights, StreamedFileHasPickleSavesBytes) {
+  smartway::testing::TempDir dir;
+  const auto base = torch::arange(12, torch::kFloat);
+  c10::Dict<std::string, torch::Tensor> tensors;
+  tensors.insert("w", base.reshape({3, 4}));
+  tensors.insert("view", base.slice(0, 2, 6));  // shares w's storage
+  tensors.insert("steps", torch::tensor({7}, torch::kLong));
+  c10::impl::GenericDict dict(c10::StringType::get(), c10::AnyType::get());
+  dict.insert("format", std::string("test"));
+  dict.insert("tensors", tensors);
+  dict.insert("value", 0.5);
+  const torch::IValue value(dict);
+  writeTorchFile(dir / "s.pt", value);
+  const auto expected = torch::pickle_save(value);
+  EXPECT_EQ(core::readFile(dir / "s.pt"), std::string(expected.begin(), expected.end()));
+  const auto back = unpickle(core::readFile(dir / "s.pt"), "s.pt").toGenericDict();
+  const auto t = tensorMapOf(back.at("tensors"), "tensors");
+  EXPECT_TRUE(torch::equal(t.at("view"), base.slice(0, 2, 6)));
+}
+
+// A write that fails halfway (here: the file-size limit, EFBIG) inside the archive's writer is an
+// EnvironmentError saying why, and the file it would have replaced is untouched. In a child: the
+// limit is per process.
+TEST(Weights, FailedStreamedWriteIsAnErrorAndKeepsTheOldFile) {
+  smartway::testing::TempDir dir;
+  const auto file = dir / "w.pt";
+  writeTensorDict(file, {{"old", torch::zeros({4})}});
+  const auto old = core::readFile(file);
+  const std::map<std::string, torch::Tensor> big{{"w", torch::ones({1 << 18})}};  // 1 MiB
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::signal(SIGXFSZ, SIG_IGN);
+    const rlimit limit{64 << 10, 64 << 10};
+    ::setrlimit(RLIMIT_FSIZE, &limit);
+    try {
+      writeTensorDict(file, big);
+    } catch (const core::EnvironmentError& e) {
+      ::_exit(std::string(e.what()).find("File too large") != std::string::npos ? 3 : 4);
+    }
+    ::_exit(5);
+  }
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 3);  // 4: another message, 5: no error at all
+  EXPECT_EQ(core::readFile(file), old);
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path()),
+                          std::filesystem::directory_iterator()),
+            1);  // no temporary left
 }
 
 // A checkpoint that pickles a Python object (as habitat's DD-PPO ones pickle their config): the
