@@ -62,7 +62,9 @@ void writeStreamAtomic(const fs::path& path, size_t expected_bytes,
         if (n < 0) {
           const int err = errno;
           throw EnvironmentError("write to " + tmp.string() + " failed after " +
-                                 std::to_string(done + written) + " bytes: " + std::strerror(err));
+                                 std::to_string(done + written) + " of " +
+                                 std::to_string(std::max(expected_bytes, done + size)) +
+                                 " bytes: " + std::strerror(err));
         }
         written += static_cast<size_t>(n);
       }

@@ -21,7 +21,8 @@ using ByteSink = std::function<void(const void* data, size_t size)>;
 /// Writes what `produce` passes to its sink to `path` atomically (fsynced before the rename, as
 /// writeFileAtomic), without the whole file in memory: a 200 MB checkpoint is written as its
 /// tensors stream out. `expected_bytes` (about the file's size) puts the "write:<file name>" kill
-/// point (core/fault.h) where half of them are on disk. Errors as writeFileAtomic's.
+/// point (core/fault.h) where half of them are on disk, and errors name it ("failed after N of
+/// <expected_bytes> bytes"), as writeFileAtomic's do.
 void writeStreamAtomic(const std::filesystem::path& path, size_t expected_bytes,
                        const std::function<void(const ByteSink& sink)>& produce);
 

@@ -62,12 +62,21 @@ class WaypointWriter {
   std::unique_ptr<Impl> impl_;
 };
 
+/// How a WaypointReader will be read.
+enum class WaypointAccess {
+  kRandom,     ///< samples in any order (training, evaluation): each dataset keeps up to 32 MiB of
+               ///< whole chunks, so a chunk is inflated once, not once per sample in it
+  kSequential  ///< one pass in index order (the feature cache): 1 MiB per dataset, the chunk it is
+               ///< in; the random-access caches filled as such a pass went, ~30 KiB per sample
+};
+
 /// Thread safety: one reader per thread (HDF5 handles are not shared); several readers may
 /// open the same file.
 class WaypointReader {
  public:
   /// Opens and validates a file; InputError names the file and what is wrong.
-  explicit WaypointReader(const std::filesystem::path& path);
+  explicit WaypointReader(const std::filesystem::path& path,
+                          WaypointAccess access = WaypointAccess::kRandom);
   ~WaypointReader();
   WaypointReader(WaypointReader&&) noexcept;
 

@@ -37,7 +37,7 @@ std::optional<CacheIdentity> readIdentity(const fs::path& path) {
 fs::path ensureFeatureCache(const model::WaypointModel& model, const fs::path& dataset,
                             const fs::path& cache_dir, int batch_size) {
   quiet();
-  const data::WaypointReader reader(dataset);
+  const data::WaypointReader reader(dataset, data::WaypointAccess::kSequential);
   // The RGB input rule and int8 RGB layers change the features, so they name the cache too (bf16
   // does through the weights' hash; int8 keeps the fp32 weights beside their quantized copies).
   const bool hf = model.config().rgb_preprocess == model::RgbPreprocess::kHfDinov2 &&

@@ -76,6 +76,28 @@ TEST(WaypointStore, RoundTrip) {
   EXPECT_THROW(r.read(3), std::out_of_range);
 }
 
+// A sequential reader (the feature cache's one pass) keeps less of each dataset in memory and
+// reads the same samples in any order, across chunk boundaries (32 samples a chunk for the small
+// datasets): only the cache differs.
+TEST(WaypointStore, SequentialReaderReadsWhatARandomOneReads) {
+  smartway::testing::TempDir dir;
+  const auto rig = tinyRig();
+  {
+    WaypointWriter w(dir / "train.h5", rig, "{}");
+    for (int k = 0; k < 40; ++k) w.append(sample(rig, k % 5));
+    w.commit();
+  }
+  const WaypointReader random(dir / "train.h5");
+  const WaypointReader sequential(dir / "train.h5", WaypointAccess::kSequential);
+  for (int k = 0; k < 40; ++k) {
+    const auto a = random.read(39 - k), b = sequential.read(39 - k);
+    EXPECT_EQ(a.target, b.target);
+    EXPECT_EQ(a.occupancy, b.occupancy);
+    EXPECT_EQ(a.neighbours, b.neighbours);
+    EXPECT_EQ(a.rgb[11].data, b.rgb[11].data);
+  }
+}
+
 TEST(WaypointStore, UncommittedWriterLeavesNothing) {
   smartway::testing::TempDir dir;
   {
