@@ -237,7 +237,7 @@ struct WaypointReader::Impl {
   int64_t count = 0;
   std::vector<int64_t> offsets;
   std::map<std::string, Handle> sets;
-  size_t chunk_cache_bytes = 32 << 20;  // per dataset (WaypointAccess)
+  WaypointAccess mode = WaypointAccess::kRandom;
 
   [[noreturn]] void fail(const std::string& why) const {
     throw InputError("bad waypoint file " + path.string() + ": " + why);
@@ -247,9 +247,10 @@ struct WaypointReader::Impl {
              bool per_sample = true) {
     if (H5Lexists(file, name.c_str(), H5P_DEFAULT) <= 0) fail("missing dataset '" + name + "'");
     // A chunk cache that holds whole chunks: random access by sample would otherwise inflate
-    // the same compressed chunk again for every sample in it.
+    // the same compressed chunk again for every sample in it. One pass in order needs only the
+    // chunk it is in.
     Handle access(H5Pcreate(H5P_DATASET_ACCESS), H5Pclose);
-    H5Pset_chunk_cache(access, 521, chunk_cache_bytes, 1.0);
+    H5Pset_chunk_cache(access, 521, mode == WaypointAccess::kSequential ? 1 << 20 : 32 << 20, 1.0);
     Handle ds(H5Dopen2(file, name.c_str(), access), H5Dclose);
     if (ds < 0) fail("cannot open dataset '" + name + "'");
     Handle space(H5Dget_space(ds), H5Sclose);
@@ -281,7 +282,7 @@ WaypointReader::WaypointReader(const fs::path& path, WaypointAccess access)
     : impl_(std::make_unique<Impl>()) {
   quiet();
   impl_->path = path;
-  impl_->chunk_cache_bytes = access == WaypointAccess::kSequential ? 1 << 20 : 32 << 20;
+  impl_->mode = access;
   if (!fs::exists(path)) throw InputError("waypoint file not found: " + path.string());
   if (H5Fis_hdf5(path.c_str()) <= 0) impl_->fail("not an HDF5 file (truncated or corrupt?)");
   impl_->file = Handle(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
