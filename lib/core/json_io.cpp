@@ -1,5 +1,8 @@
 #include "core/json_io.h"
 
+#include <cmath>
+#include <limits>
+
 #include <zlib.h>
 
 #include "core/atomic_file.h"
@@ -55,6 +58,23 @@ Vec3 vec3FromJson(const nlohmann::json& j, const std::string& what) {
   if (!ok)
     throw InputError(what + " must be [x, y, z] of finite numbers, got " + j.dump().substr(0, 80));
   return {j[0].get<float>(), j[1].get<float>(), j[2].get<float>()};
+}
+
+int intFromJson(const nlohmann::json& j, const std::string& what) {
+  if (!j.is_number()) return j.get<int>();  // nlohmann's own type error, as before
+  constexpr auto lo = std::numeric_limits<int>::min(), hi = std::numeric_limits<int>::max();
+  bool ok;
+  if (j.is_number_unsigned()) {
+    ok = j.get<uint64_t>() <= static_cast<uint64_t>(hi);
+  } else if (j.is_number_integer()) {
+    ok = j.get<int64_t>() >= lo && j.get<int64_t>() <= hi;
+  } else {
+    const double v = j.get<double>();
+    ok = std::isfinite(v) && v > lo - 1.0 && v < hi + 1.0;  // what truncates into range
+  }
+  if (!ok)
+    throw InputError(what + " is not a number in int's range, got " + j.dump().substr(0, 80));
+  return j.get<int>();
 }
 
 }  // namespace smartway::core

@@ -24,4 +24,10 @@ nlohmann::json vec3Json(const Vec3& v);
 /// A point from [x, y, z]; InputError "<what> must be [x, y, z] of finite numbers" otherwise.
 Vec3 vec3FromJson(const nlohmann::json& j, const std::string& what);
 
+/// An int from a JSON number, as nlohmann's get<int> converts one (a fraction truncated), except
+/// that a number outside int's range (or not finite) is InputError "<what> is not a number in
+/// int's range" instead of a conversion whose result C++ leaves undefined (the fuzzer's find:
+/// "step": 6.7e55).
+int intFromJson(const nlohmann::json& j, const std::string& what);
+
 }  // namespace smartway::core

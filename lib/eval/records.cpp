@@ -118,7 +118,7 @@ void from_json(const json& j, EpisodeStep& s) {
   if (j.contains("backtrack_to")) {
     const auto& b = j.at("backtrack_to");
     s.backtrack_to =
-        EpisodeStep::Backtrack{b.at("history_step").get<int>(),
+        EpisodeStep::Backtrack{core::intFromJson(b.at("history_step"), "history_step"),
                                core::vec3FromJson(b.at("position"), "a backtrack target")};
   }
 }

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <numeric>
 
+#include "core/json_io.h"
 #include "core/errors.h"
 #include "core/geometry.h"
 #include "mllm/prompt.h"
@@ -307,7 +308,7 @@ void SmartwayDialogue::restore(const std::string& text) {
     const auto j = nlohmann::json::parse(text);
     history_ = j.at("history").get<std::string>();
     planning_ = j.at("planning").get<std::string>();
-    next_place_ = j.at("next_place").get<int>();
+    next_place_ = core::intFromJson(j.at("next_place"), "next_place");
     last_was_backtrack_ = j.at("last_was_backtrack").get<bool>();
   } catch (const nlohmann::json::exception& e) {
     throw core::InputError(std::string("not a smartway navigator state: ") + e.what());

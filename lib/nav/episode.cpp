@@ -118,7 +118,8 @@ std::vector<Episode> loadEpisodes(const fs::path& file, const fs::path& gt_file)
     try {
       ep.gt_locations = path(g.at("locations"), "locations");
       if (g.contains("actions")) ep.gt_actions = g.at("actions").get<std::vector<int>>();
-      if (g.contains("forward_steps")) ep.gt_forward_steps = g.at("forward_steps").get<int>();
+      if (g.contains("forward_steps"))
+        ep.gt_forward_steps = core::intFromJson(g.at("forward_steps"), "forward_steps");
     } catch (const std::exception& ex) {
       throw InputError("ground-truth file " + gt_file.string() + ": episode " + ep.id +
                        " is malformed: " + ex.what());

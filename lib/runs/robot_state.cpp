@@ -24,7 +24,7 @@ RobotState parseRobotState(const std::string& text, const std::string& source) {
     const auto j = nlohmann::json::parse(text);
     if (j.at("format").get<std::string>() != kFormat) throw core::InputError("unknown format");
     s.instruction = j.at("instruction").get<std::string>();
-    s.step = j.at("step").get<int>();
+    s.step = core::intFromJson(j.at("step"), "step");
     s.done = j.at("done").get<bool>();
     s.position = core::vec3FromJson(j.at("pose").at("position"), "pose.position");
     s.yaw = finite(j.at("pose").at("yaw"), "pose.yaw");

@@ -2,11 +2,27 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "core/errors.h"
 #include "testing/support.h"
 
 namespace smartway::core {
 namespace {
+
+TEST(JsonIo, IntsOutsideIntsRangeAreInputErrors) {
+  using nlohmann::json;
+  EXPECT_EQ(intFromJson(json(7), "n"), 7);
+  EXPECT_EQ(intFromJson(json(-3), "n"), -3);
+  EXPECT_EQ(intFromJson(json(3.7), "n"), 3);  // truncated, as get<int> does
+  EXPECT_EQ(intFromJson(json(2147483647u), "n"), 2147483647);
+  EXPECT_EQ(intFromJson(json(-2147483648.5), "n"), -2147483647 - 1);
+  for (const json& bad :
+       {json(6.66667e55), json(2147483648.0), json(-2147483649.0), json(int64_t{1} << 40),
+        json(uint64_t{1} << 63), json(-std::numeric_limits<double>::infinity())})
+    EXPECT_THROW(intFromJson(bad, "step"), InputError) << bad.dump();
+  EXPECT_THROW(intFromJson(json("7"), "n"), nlohmann::json::type_error);  // as get<int>
+}
 
 TEST(JsonIo, RoundTrip) {
   smartway::testing::TempDir dir;
