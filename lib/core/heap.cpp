@@ -32,4 +32,6 @@ struct HeapPolicy {
 bool keepsFreedBuffersInHeap() { return applied; }
 bool allThreadsShareOneArena() { return one_arena; }
 
+void releaseFreedHeap() { malloc_trim(0); }
+
 }  // namespace smartway::core

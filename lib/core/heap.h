@@ -34,4 +34,10 @@ bool keepsFreedBuffersInHeap();
 /// MALLOC_ARENA_MAX or any malloc setting of their own, or under a sanitizer's allocator).
 bool allThreadsShareOneArena();
 
+/// Hands the heap's free pages back to the OS (glibc's malloc_trim). For the end of a one-time
+/// phase whose buffers the hot loops will not reuse, such as reading a checkpoint: the policy
+/// above would otherwise keep them as the process's peak for the rest of the run. A no-op where
+/// glibc's allocator is not the one in use.
+void releaseFreedHeap();
+
 }  // namespace smartway::core

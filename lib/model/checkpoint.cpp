@@ -9,6 +9,7 @@
 #include "core/config.h"
 #include "core/errors.h"
 #include "core/hash.h"
+#include "core/heap.h"
 #include "model/weights.h"
 
 namespace smartway::model {
@@ -88,6 +89,18 @@ RigAdaptation adaptRig(const WaypointModel& model, const Checkpoint& c,
   model.checkInput(rig);
   a.resize = model.resizesInput(rig);
   return a;
+}
+
+DeployedModel loadModelForRig(const fs::path& path, const std::optional<PrecisionConfig>& precision,
+                              const core::CameraRigConfig& rig) {
+  DeployedModel d;
+  {
+    const Checkpoint checkpoint = loadCheckpoint(path);
+    d.model = modelFromCheckpoint(checkpoint, precision);
+    d.adapted = adaptRig(*d.model, checkpoint, rig);
+  }
+  core::releaseFreedHeap();
+  return d;
 }
 
 std::string RigAdaptation::toJson(const core::CameraRigConfig& evaluation_rig,

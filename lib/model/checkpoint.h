@@ -41,7 +41,8 @@ struct Checkpoint {
 
 /// Writes atomically (temp file + rename).
 void saveCheckpoint(const std::filesystem::path& path, const Checkpoint& checkpoint);
-/// InputError for a missing file or one that is not a SmartWay waypoint checkpoint.
+/// InputError for a missing file or one that is not a SmartWay waypoint checkpoint. Read in place
+/// (model::unpickleFile): loading costs the tensors, not the tensors and the file's bytes.
 Checkpoint loadCheckpoint(const std::filesystem::path& path);
 /// loadCheckpoint on a file's bytes; `source` names it in errors.
 Checkpoint parseCheckpoint(const std::string& bytes, const std::string& source);
@@ -83,6 +84,19 @@ std::vector<core::CameraRigConfig> trainingRigs(const Checkpoint& checkpoint);
 /// or when this rig's views cannot reach the encoders (WaypointModel::checkInput).
 RigAdaptation adaptRig(const WaypointModel& model, const Checkpoint& checkpoint,
                        const core::CameraRigConfig& rig);
+
+/// A checkpoint's model, ready to run on `rig`'s images: what eval_waypoint, eval_vln and
+/// navigate_step start from.
+struct DeployedModel {
+  std::unique_ptr<WaypointModel> model;
+  RigAdaptation adapted;
+};
+/// loadCheckpoint, modelFromCheckpoint and adaptRig in one; then the checkpoint's own tensors
+/// (a copy of the weights, the AdamW state) go back to the OS (core::releaseFreedHeap) instead of
+/// staying in the process's peak (21 MiB of eval_vln's: README "Cost as the work grows").
+DeployedModel loadModelForRig(const std::filesystem::path& path,
+                              const std::optional<PrecisionConfig>& precision,
+                              const core::CameraRigConfig& rig);
 
 /// ConfigError for `eval.allow_rig_change`, the per-command flag input_adapter replaced (named
 /// so an old config learns where the rule went, instead of an unknown-key error).

@@ -2,7 +2,6 @@
 // parsed as outside input: every field's type checked (fuzzed: tests/fuzz/checkpoint_fuzz.cpp).
 #include <torch/torch.h>
 
-#include "core/atomic_file.h"
 #include "core/errors.h"
 #include "model/checkpoint.h"
 #include "model/weights.h"
@@ -39,13 +38,12 @@ void saveCheckpoint(const fs::path& path, const Checkpoint& c) {
   writeTorchFile(path, dict);
 }
 
-Checkpoint loadCheckpoint(const fs::path& path) {
-  if (!fs::exists(path)) throw core::InputError("checkpoint not found: " + path.string());
-  return parseCheckpoint(core::readFile(path), path.string());
+namespace {
+std::string unreadable(const std::string& source) {
+  return "not a checkpoint (unreadable): " + source;
 }
 
-Checkpoint parseCheckpoint(const std::string& bytes, const std::string& source) {
-  const torch::IValue v = unpickle(bytes, "not a checkpoint (unreadable): " + source);
+Checkpoint checkpointOf(const torch::IValue& v, const std::string& source) {
   if (!v.isGenericDict()) throw core::InputError("not a SmartWay waypoint checkpoint: " + source);
   Checkpoint c;
   try {  // c10::Error: a key or value of the wrong type anywhere in the dict
@@ -76,6 +74,16 @@ Checkpoint parseCheckpoint(const std::string& bytes, const std::string& source) 
                            " has a field of the wrong type: " + e.msg().substr(0, 300));
   }
   return c;
+}
+}  // namespace
+
+Checkpoint loadCheckpoint(const fs::path& path) {
+  if (!fs::exists(path)) throw core::InputError("checkpoint not found: " + path.string());
+  return checkpointOf(unpickleFile(path, unreadable(path.string())), path.string());
+}
+
+Checkpoint parseCheckpoint(const std::string& bytes, const std::string& source) {
+  return checkpointOf(unpickle(bytes, unreadable(source)), source);
 }
 
 }  // namespace smartway::model

@@ -16,6 +16,7 @@
 
 #include "core/atomic_file.h"
 #include "core/errors.h"
+#include "core/mapped_file.h"
 #include "model/torch_archive.h"
 
 namespace smartway::model {
@@ -87,33 +88,44 @@ void checkTensorsInsideStorage(const c10::IValue& root, const RecordBytes& recor
   }
 }
 
-// The file's bytes as LibTorch's zip reader sees them, without a copy.
+// The file's bytes as LibTorch's zip reader sees them, without a copy. From a mapped file, each
+// part read is dropped from memory once copied out (its storage's record, into the tensor).
 class BytesReadAdapter final : public caffe2::serialize::ReadAdapterInterface {
  public:
-  explicit BytesReadAdapter(const std::string& bytes) : bytes_(bytes) {}
+  BytesReadAdapter(std::string_view bytes, const core::MappedFile* mapping)
+      : bytes_(bytes), mapping_(mapping) {}
   size_t size() const override { return bytes_.size(); }
   size_t read(uint64_t pos, void* buf, size_t n, const char* /*what*/) const override {
     if (pos >= bytes_.size()) return 0;
     n = std::min<size_t>(n, bytes_.size() - pos);
-    std::memcpy(buf, bytes_.data() + pos, n);
+    // In slices, so that a large record is never in memory twice, here and in its tensor.
+    constexpr size_t kSlice = 4u << 20;
+    for (size_t done = 0; done < n; done += kSlice) {
+      const size_t part = std::min(kSlice, n - done);
+      std::memcpy(static_cast<char*>(buf) + done, bytes_.data() + pos + done, part);
+      if (mapping_) mapping_->release(pos + done, part);
+    }
     return n;
   }
 
  private:
-  const std::string& bytes_;
+  std::string_view bytes_;
+  const core::MappedFile* mapping_;
 };
-}  // namespace
 
 // What torch::pickle_load does (LibTorch's readArchiveAndTensors), with two changes: each
 // storage record is read once however many tensors name it (as Python's torch.load does; LibTorch
 // reads it again per tensor, so a small file could ask for any multiple of itself), and the
 // bytes each record holds are kept for checkTensorsInsideStorage.
-c10::IValue unpickle(const std::string& bytes, const std::string& what) {
+c10::IValue unpickleArchive(std::string_view bytes, const std::string& what,
+                            const core::MappedFile* mapping) {
   checkTorchArchive(bytes, what);  // LibTorch's reader would allocate whatever the file claims
+  if (mapping) mapping->release(0, bytes.size());  // the directory and pickles the check read
   c10::IValue value;
   RecordBytes records;
   try {
-    caffe2::serialize::PyTorchStreamReader reader(std::make_shared<BytesReadAdapter>(bytes));
+    caffe2::serialize::PyTorchStreamReader reader(
+        std::make_shared<BytesReadAdapter>(bytes, mapping));
     const auto [pickle, pickle_size] = reader.getRecord("data.pkl");
     size_t consumed = 0;
     auto read = [&, data = static_cast<const char*>(pickle.get()), size = pickle_size](char* out,
@@ -140,10 +152,35 @@ c10::IValue unpickle(const std::string& bytes, const std::string& what) {
   checkTensorsInsideStorage(value, records, what);
   return value;
 }
+}  // namespace
+
+c10::IValue unpickle(std::string_view bytes, const std::string& what) {
+  return unpickleArchive(bytes, what, nullptr);
+}
+
+c10::IValue unpickleFile(const fs::path& path, const std::string& what) {
+  const core::MappedFile file(path);
+  return unpickleArchive(file.bytes(), what, &file);
+}
+
+namespace {
+std::string tensorDictError(const std::string& source) {
+  return "cannot read weights " + source + " (expected torch.save({name: tensor}))";
+}
+
+std::map<std::string, torch::Tensor> tensorDictOf(const c10::IValue& value,
+                                                  const std::string& source) {
+  try {
+    return tensorMapOf(value, "weights " + source);
+  } catch (const InputError& e) {
+    throw InputError(std::string(e.what()) + "; convert with scripts/export_weights.py");
+  }
+}
+}  // namespace
 
 std::map<std::string, torch::Tensor> readTensorDict(const fs::path& path) {
   if (!fs::exists(path)) throw InputError("weights file not found: " + path.string());
-  return parseTensorDict(core::readFile(path), path.string());
+  return tensorDictOf(unpickleFile(path, tensorDictError(path.string())), path.string());
 }
 
 std::map<std::string, torch::Tensor> tensorMapOf(const c10::IValue& value,
@@ -160,13 +197,7 @@ std::map<std::string, torch::Tensor> tensorMapOf(const c10::IValue& value,
 
 std::map<std::string, torch::Tensor> parseTensorDict(const std::string& bytes,
                                                      const std::string& source) {
-  const torch::IValue value =
-      unpickle(bytes, "cannot read weights " + source + " (expected torch.save({name: tensor}))");
-  try {
-    return tensorMapOf(value, "weights " + source);
-  } catch (const InputError& e) {
-    throw InputError(std::string(e.what()) + "; convert with scripts/export_weights.py");
-  }
+  return tensorDictOf(unpickle(bytes, tensorDictError(source)), source);
 }
 
 void writeTorchFile(const fs::path& path, const c10::IValue& value) {

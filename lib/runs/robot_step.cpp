@@ -191,9 +191,9 @@ RobotAction navigateStep(const RobotStepConfig& c, const fs::path& images_dir,
   std::unique_ptr<model::WaypointModel> model;
   std::unique_ptr<model::PanoramaPredictor> predictor;
   if (c.candidates == CandidateSource::kPredicted) {
-    const auto checkpoint = model::loadCheckpoint(c.checkpoint);
-    model = model::modelFromCheckpoint(checkpoint, c.precision);
-    const auto adapted = model::adaptRig(*model, checkpoint, c.runner.rig);
+    auto deployed = model::loadModelForRig(c.checkpoint, c.precision, c.runner.rig);
+    model = std::move(deployed.model);
+    const auto& adapted = deployed.adapted;
     if (const auto what = adapted.describe(c.runner.rig); !what.empty())
       spdlog::info("navigate_step: {}", what);
     predictor = std::make_unique<model::PanoramaPredictor>(*model);

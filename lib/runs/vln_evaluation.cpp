@@ -199,9 +199,9 @@ struct PredictorService {
 PredictorService startPredictor(const VlnEvalConfig& c, core::CpuBudget& cpu) {
   PredictorService p;
   if (c.runner.candidates != CandidateSource::kPredicted) return p;
-  const auto checkpoint = model::loadCheckpoint(c.checkpoint);
-  p.model = model::modelFromCheckpoint(checkpoint, c.precision);
-  p.adapted = model::adaptRig(*p.model, checkpoint, c.runner.rig);
+  auto deployed = model::loadModelForRig(c.checkpoint, c.precision, c.runner.rig);
+  p.model = std::move(deployed.model);
+  p.adapted = deployed.adapted;
   if (const auto what = p.adapted.describe(c.runner.rig); !what.empty())
     spdlog::warn("eval_vln: {}", what);
   model::PanoramaPredictorOptions po;

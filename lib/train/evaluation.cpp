@@ -122,10 +122,8 @@ std::vector<WaypointEvalRow> evaluateWaypointRun(const WaypointEvalRequest& r,
   std::vector<WaypointEvalRow> rows;
   std::vector<std::vector<std::pair<int, int>>> picks;
   if (!r.checkpoint.empty()) {
-    const auto checkpoint = model::loadCheckpoint(r.checkpoint);
-    auto model = model::modelFromCheckpoint(checkpoint, r.precision);
+    const auto [model, adapted] = model::loadModelForRig(r.checkpoint, r.precision, reader.rig());
     const auto& cfg = model->config();
-    const auto adapted = model::adaptRig(*model, checkpoint, reader.rig());
     if (const auto what = adapted.describe(reader.rig()); !what.empty())
       spdlog::warn("eval_waypoint: {}", what);
     const auto cache = ensureFeatureCache(

@@ -11,6 +11,7 @@
 #include "core/config.h"
 #include "core/errors.h"
 #include "core/fault.h"
+#include "core/heap.h"
 #include "core/jsonl.h"
 #include "core/plot.h"
 #include "core/progress.h"
@@ -476,8 +477,10 @@ std::vector<EpochRecord> trainWaypointPredictor(const model::WaypointModelConfig
       predictor->parameters(),
       torch::optim::AdamWOptions(config.lr).weight_decay(config.weight_decay));
   TrainingState state;
-  if (resume && fs::exists(ckpt_dir / "latest.pt"))
+  if (resume && fs::exists(ckpt_dir / "latest.pt")) {
     state = resumeFromLatest(model_config, config, encoder_hash, predictor, optimizer, out_dir);
+    core::releaseFreedHeap();  // the checkpoint's tensors, copied into the model and AdamW
+  }
   std::vector<std::string> train_files{config.train_data};
   train_files.insert(train_files.end(), config.extra_train_data.begin(),
                      config.extra_train_data.end());

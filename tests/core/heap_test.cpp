@@ -7,16 +7,10 @@
 #include <cstdlib>
 #include <string>
 #include <thread>
+#include <unistd.h>
 #include <vector>
 
-// GCC says AddressSanitizer is on with __SANITIZE_ADDRESS__, clang 14 with __has_feature.
-#if defined(__SANITIZE_ADDRESS__)
-#define SMARTWAY_TEST_ASAN 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define SMARTWAY_TEST_ASAN 1
-#endif
-#endif
+#include "testing/support.h"
 
 namespace smartway::core {
 namespace {
@@ -58,6 +52,27 @@ TEST(Heap, ThreadsAllocateFromTheOneMainArena) {
     EXPECT_NE(xml.find("<heap nr=\"0\">"), std::string::npos) << xml;
     EXPECT_EQ(xml.find("<heap nr=\"1\">"), std::string::npos) << xml;
   }).join();
+}
+
+// After a one-time load (a checkpoint's tensors), its freed blocks leave the process's RSS,
+// where the policy above alone keeps them: a block still in use above them keeps the heap top
+// from being trimmed, as a run's model does.
+TEST(Heap, ReleaseFreedHeapHandsFreedBlocksBackToTheOs) {
+#if defined(SMARTWAY_TEST_ASAN)
+  GTEST_SKIP() << "AddressSanitizer's allocator replaces glibc's";
+#endif
+  ASSERT_TRUE(keepsFreedBuffersInHeap());
+  constexpr size_t kBlock = 8u << 20, kBlocks = 8;  // 64 MB below the mmap threshold
+  std::vector<std::vector<char>> blocks;
+  for (size_t i = 0; i < kBlocks; ++i) blocks.emplace_back(kBlock, 1);
+  std::vector<char> above(1u << 20, 1);  // allocated after them: the heap top stays in use
+  asm volatile("" : : "r"(above.data()) : "memory");
+  blocks.clear();
+  const long kept = smartway::testing::residentKb();
+  releaseFreedHeap();
+  const long released = smartway::testing::residentKb();
+  ASSERT_GT(kept, 0);
+  EXPECT_LT(released, kept - 48 * 1024) << kept << " kB before, " << released << " kB after";
 }
 
 }  // namespace

@@ -101,6 +101,36 @@ TEST(Checkpoint, AnEvaluationsPrecisionReplacesTheCheckpoints) {
   EXPECT_THROW(WaypointModelConfig::fromConfig(resnet.root()), core::ConfigError);
 }
 
+// What eval_waypoint, eval_vln and navigate_step start from: the trained model, adapted to the
+// rig they run on, and the same refusal for a rig the adapter cannot take.
+TEST(Checkpoint, LoadModelForRigGivesTheTrainedModelAdaptedToTheRig) {
+  smartway::testing::TempDir dir;
+  auto config = depthOnly();
+  config.input_adapter = InputAdapter::kExact;
+  auto trained = buildSeededModel(config, 7);
+  for (auto& p : trained->predictor()->parameters()) p.data().uniform_(-0.1, 0.1);
+  const auto habitat = core::CameraRigConfig::fromConfig(
+      core::Config::fromFile("configs/camera/r2r_habitat.yaml").root());
+  const auto turtle = core::CameraRigConfig::fromConfig(
+      core::Config::fromFile("configs/camera/turtlebot4_oakd_pro.yaml").root());
+  Checkpoint c;
+  c.model_yaml = "rgb_encoder: none\nfusion: depth_only\nrandom_init: true\ninput_adapter: exact\n";
+  c.predictor = stateDict(*trained->predictor());
+  c.encoder_hash = encoderWeightsHash(*trained);
+  c.metrics_json = "{}";
+  c.seed = 7;
+  c.camera_rig = habitat.toJson();
+  saveCheckpoint(dir / "c.pt", c);
+  const auto deployed = loadModelForRig(dir / "c.pt", std::nullopt, habitat);
+  EXPECT_FALSE(deployed.adapted.rig_changed || deployed.adapted.resize);
+  EXPECT_EQ(deployed.adapted.training_rig, habitat.toJson());
+  const ViewFeatures f{torch::Tensor(), torch::randn({12, 128, 4, 4})};
+  torch::NoGradGuard no_grad;
+  EXPECT_TRUE(torch::equal(deployed.model->predict(f), trained->predict(f)));
+  EXPECT_THROW(loadModelForRig(dir / "c.pt", std::nullopt, turtle), core::InputError);
+  EXPECT_THROW(loadModelForRig(dir / "missing.pt", std::nullopt, habitat), core::InputError);
+}
+
 TEST(Checkpoint, JunkAndOtherArchitecturesAreRejected) {
   smartway::testing::TempDir dir;
   auto trained = buildSeededModel(depthOnly(), 7);

@@ -1,6 +1,8 @@
 #include "model/weights.h"
 
 #include <gtest/gtest.h>
+
+#include <fstream>
 #include <signal.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -62,6 +64,26 @@ TEST(Weights, StreamedFileHasPickleSavesBytes) {
   const auto back = unpickle(core::readFile(dir / "s.pt"), "s.pt").toGenericDict();
   const auto t = tensorMapOf(back.at("tensors"), "tensors");
   EXPECT_TRUE(torch::equal(t.at("view"), base.slice(0, 2, 6)));
+}
+
+// unpickleFile reads in place: a 64 MB tensor costs 64 MB while it loads, where reading the
+// file's bytes first costs 128 (the bytes and the tensor).
+TEST(Weights, AFileLoadsWithoutItsBytesInMemory) {
+#if defined(SMARTWAY_TEST_ASAN)
+  GTEST_SKIP() << "AddressSanitizer's allocator and shadow memory change what is resident";
+#endif
+  smartway::testing::TempDir dir;
+  const auto big = torch::rand({16, 1 << 20});  // 64 MiB of fp32
+  writeTensorDict(dir / "big.pt", {{"w", big}});
+  if (!smartway::testing::resetPeakResident())
+    GTEST_SKIP() << "/proc/self/clear_refs cannot reset the peak here";
+  const long before = smartway::testing::peakResidentKb();
+  auto loaded = tensorMapOf(unpickleFile(dir / "big.pt", "big.pt"), "big.pt");
+  const long grown = smartway::testing::peakResidentKb() - before;
+  EXPECT_TRUE(torch::equal(loaded.at("w"), big));
+  EXPECT_LT(grown, 80 * 1024) << "peak grew by " << grown << " kB";
+  EXPECT_GT(grown, 56 * 1024) << "peak grew by " << grown << " kB";  // the tensor itself
+  EXPECT_THROW(unpickleFile(dir / "missing.pt", "missing.pt"), core::InputError);
 }
 
 // A write that fails halfway (here: the file-size limit, EFBIG) inside the archive's writer is an

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <iterator>
 #include <random>
@@ -134,6 +135,22 @@ bool killAfter(const std::string& command_line, const fs::path& log, int delay_m
 void writeText(const fs::path& path, const std::string& text) {
   if (path.has_parent_path()) fs::create_directories(path.parent_path());
   std::ofstream(path) << text;
+}
+
+namespace {
+long statusKb(const char* key) {
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line))
+    if (line.rfind(key, 0) == 0) return std::stol(line.substr(std::strlen(key)));
+  return -1;
+}
+}  // namespace
+
+long residentKb() { return statusKb("VmRSS:"); }
+long peakResidentKb() { return statusKb("VmHWM:"); }
+bool resetPeakResident() {
+  return static_cast<bool>(std::ofstream("/proc/self/clear_refs") << "5");
 }
 
 size_t processThreads() {

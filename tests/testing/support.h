@@ -7,6 +7,17 @@
 #include <string>
 #include <vector>
 
+// SMARTWAY_TEST_ASAN: AddressSanitizer's allocator replaces glibc's, so tests of glibc's heap or
+// of resident memory skip (GCC says ASan is on with __SANITIZE_ADDRESS__, clang 14 with
+// __has_feature).
+#if defined(__SANITIZE_ADDRESS__)
+#define SMARTWAY_TEST_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define SMARTWAY_TEST_ASAN 1
+#endif
+#endif
+
 namespace smartway::testing {
 
 /// A new empty folder under the system temp dir, removed when the object dies.
@@ -75,6 +86,11 @@ bool killAfter(const std::string& command_line, const std::filesystem::path& log
 /// Writes text to a file (creating folders).
 void writeText(const std::filesystem::path& path, const std::string& text);
 
+/// This process's resident memory in kB (VmRSS), and its peak (VmHWM) since the process began
+/// or since resetPeakResident (false where the kernel cannot reset it).
+long residentKb();
+long peakResidentKb();
+bool resetPeakResident();
 /// This process's thread count (/proc/self/task).
 size_t processThreads();
 /// processThreads() once it is at most `at_most`, or after `timeout_s`, whichever comes first:
