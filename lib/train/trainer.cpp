@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <set>
 
 #include "core/atomic_file.h"
 #include "core/config.h"
@@ -124,6 +125,7 @@ void restoreAdamwState(torch::optim::AdamW& opt, const torch::nn::Module& predic
   };
   const auto params = predictor.named_parameters();
   std::map<std::string, std::unique_ptr<torch::optim::AdamWParamState>> restored;
+  std::set<const void*> storages;  // of the moments taken as they are
   for (const auto& [key, tensor] : state) {
     const size_t slash = key.rfind('/');
     const std::string name = key.substr(0, slash == std::string::npos ? 0 : slash),
@@ -144,8 +146,10 @@ void restoreAdamwState(torch::optim::AdamW& opt, const torch::nn::Module& predic
       bad("has '" + key + "' of shape " + c10::str(tensor.sizes()) + " " +
           std::string(c10::toString(tensor.scalar_type())) + ", its parameter is " +
           c10::str(param->sizes()) + " " + std::string(c10::toString(param->scalar_type())));
-    torch::Tensor own =
-        tensor.clone();  // AdamW updates it in place: never shared with another entry
+    // AdamW updates it in place, so it must overlap neither itself nor another entry; the
+    // checkpoint's own tensor serves where it does not (a copy would add to resume's peak).
+    const bool alone = tensor.is_contiguous() && storages.insert(tensor.storage().data()).second;
+    torch::Tensor own = alone ? tensor : tensor.clone();
     if (field == "exp_avg")
       s->exp_avg(own);
     else if (field == "exp_avg_sq")

@@ -106,6 +106,31 @@ TEST(Trainer, ACorruptCheckpointStopsTheResumeAsBadInput) {
   EXPECT_EQ(core::readFile(latest), v1);
 }
 
+// Resume takes the checkpoint's moments as they are, without a copy, unless two entries share a
+// storage (a file may say so): then each gets its own, and the run continues as from two copies.
+TEST(Trainer, ResumedMomentsThatShareAStorageAreUpdatedApart) {
+  smartway::testing::TempDir dir;
+  trainWaypointPredictor(fixture::modelConfig(), fixture::modelYaml(), fixture::trainConfig(1),
+                         dir / "shared", false);
+  fs::copy(dir / "shared", dir / "apart", fs::copy_options::recursive);
+  const model::Checkpoint good = model::loadCheckpoint(dir / "shared/checkpoints/latest.pt");
+  const std::string some = good.optimizer.begin()->first;
+  const std::string param = some.substr(0, some.rfind('/'));
+  for (const char* run : {"shared", "apart"}) {
+    model::Checkpoint c = good;
+    const torch::Tensor sq = c.optimizer.at(param + "/exp_avg_sq");
+    c.optimizer[param + "/exp_avg"] = std::string(run) == "shared" ? sq : sq.clone();
+    model::saveCheckpoint(dir / run / "checkpoints/latest.pt", c);
+    trainWaypointPredictor(fixture::modelConfig(), fixture::modelYaml(), fixture::trainConfig(2),
+                           dir / run, true);
+  }
+  const auto a = model::loadCheckpoint(dir / "shared/checkpoints/latest.pt");
+  const auto b = model::loadCheckpoint(dir / "apart/checkpoints/latest.pt");
+  ASSERT_EQ(a.epoch, 2);
+  for (const auto& [k, v] : a.predictor) EXPECT_TRUE(torch::equal(v, b.predictor.at(k))) << k;
+  for (const auto& [k, v] : a.optimizer) EXPECT_TRUE(torch::equal(v, b.optimizer.at(k))) << k;
+}
+
 TEST(Trainer, Bf16HeadTrainsOnFp32MasterWeights) {
   smartway::testing::TempDir dir;
   const std::string yaml = fixture::modelYaml() + "precision: {head: bf16, allow_emulated: true}\n";
