@@ -39,7 +39,7 @@ declare -A SOURCES=(
   [nav_graph]="lib/data/nav_graph_io.cpp lib/core/json_io.cpp $CORE"
   [robot_state]="lib/runs/robot_state.cpp lib/core/json_io.cpp $CORE"
   [waypoint_reader]="lib/data/waypoint_store.cpp lib/data/hdf5_util.cpp lib/core/camera_rig.cpp lib/core/config.cpp $CORE"
-  [checkpoint]="lib/model/checkpoint_file.cpp lib/model/weights.cpp lib/model/torch_archive.cpp $CORE"
+  [checkpoint]="lib/model/checkpoint_file.cpp lib/model/weights.cpp lib/model/torch_archive.cpp lib/core/mapped_file.cpp $CORE"
   [navmesh]="lib/sim/navmesh.cpp lib/sim/scene.cpp lib/core/image.cpp lib/core/json_io.cpp lib/core/config.cpp $CORE"
 )
 HDF5="-L/usr/lib/x86_64-linux-gnu/hdf5/serial -lhdf5"
