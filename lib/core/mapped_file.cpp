@@ -16,8 +16,6 @@ namespace smartway::core {
 namespace fs = std::filesystem;
 
 MappedFile::MappedFile(const fs::path& path) {
-  std::error_code ec;
-  if (fs::is_directory(path, ec)) throw InputError("is a folder, not a file: " + path.string());
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) throw InputError("cannot open file: " + path.string() + ": " + std::strerror(errno));
   struct stat st {};
@@ -31,7 +29,9 @@ MappedFile::MappedFile(const fs::path& path) {
     }
   }
   ::close(fd);
-  if (!mapped_) {  // a pipe, a device, an empty file, or a file system that cannot map
+  // A pipe, a device, an empty file or a file system that cannot map: read. A folder: readFile
+  // refuses it.
+  if (!mapped_) {
     read_ = readFile(path);
     data_ = read_.data();
     size_ = read_.size();

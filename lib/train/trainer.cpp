@@ -483,7 +483,7 @@ std::vector<EpochRecord> trainWaypointPredictor(const model::WaypointModelConfig
   TrainingState state;
   if (resume && fs::exists(ckpt_dir / "latest.pt")) {
     state = resumeFromLatest(model_config, config, encoder_hash, predictor, optimizer, out_dir);
-    core::releaseFreedHeap();  // the checkpoint's tensors, copied into the model and AdamW
+    core::releaseFreedHeap();  // the checkpoint's copy of the weights, loaded into the model
   }
   std::vector<std::string> train_files{config.train_data};
   train_files.insert(train_files.end(), config.extra_train_data.begin(),

@@ -19,6 +19,12 @@ WaypointModelConfig depthOnly() {
   return WaypointModelConfig::fromConfig(cfg.root());
 }
 
+// A camera preset of configs/camera/.
+core::CameraRigConfig rigPreset(const std::string& name) {
+  return core::CameraRigConfig::fromConfig(
+      core::Config::fromFile("configs/camera/" + name + ".yaml").root());
+}
+
 TEST(Checkpoint, RoundTripRebuildsTheTrainedModel) {
   smartway::testing::TempDir dir;
   auto trained = buildSeededModel(depthOnly(), 7);
@@ -109,10 +115,8 @@ TEST(Checkpoint, LoadModelForRigGivesTheTrainedModelAdaptedToTheRig) {
   config.input_adapter = InputAdapter::kExact;
   auto trained = buildSeededModel(config, 7);
   for (auto& p : trained->predictor()->parameters()) p.data().uniform_(-0.1, 0.1);
-  const auto habitat = core::CameraRigConfig::fromConfig(
-      core::Config::fromFile("configs/camera/r2r_habitat.yaml").root());
-  const auto turtle = core::CameraRigConfig::fromConfig(
-      core::Config::fromFile("configs/camera/turtlebot4_oakd_pro.yaml").root());
+  const auto habitat = rigPreset("r2r_habitat");
+  const auto turtle = rigPreset("turtlebot4_oakd_pro");
   Checkpoint c;
   c.model_yaml = "rgb_encoder: none\nfusion: depth_only\nrandom_init: true\ninput_adapter: exact\n";
   c.predictor = stateDict(*trained->predictor());
@@ -146,10 +150,8 @@ TEST(Checkpoint, AnotherRigIsRefusedByExactAndResizedByResize) {
   exact_config.input_adapter = InputAdapter::kExact;
   auto exact = buildSeededModel(exact_config, 7);
   auto model = buildSeededModel(depthOnly(), 7);  // input_adapter: resize, the default
-  const auto habitat = core::CameraRigConfig::fromConfig(
-      core::Config::fromFile("configs/camera/r2r_habitat.yaml").root());
-  const auto turtle = core::CameraRigConfig::fromConfig(
-      core::Config::fromFile("configs/camera/turtlebot4_oakd_pro.yaml").root());
+  const auto habitat = rigPreset("r2r_habitat");
+  const auto turtle = rigPreset("turtlebot4_oakd_pro");
   Checkpoint c;
   c.camera_rig = habitat.toJson();
   const auto same = adaptRig(*exact, c, habitat);
@@ -183,10 +185,8 @@ TEST(Checkpoint, EveryTrainingRigOfAMixedCheckpointCountsAsItsOwn) {
   auto exact_config = depthOnly();
   exact_config.input_adapter = InputAdapter::kExact;
   auto model = buildSeededModel(exact_config, 7);
-  const auto habitat = core::CameraRigConfig::fromConfig(
-      core::Config::fromFile("configs/camera/r2r_habitat.yaml").root());
-  auto turtle = core::CameraRigConfig::fromConfig(
-      core::Config::fromFile("configs/camera/turtlebot4_oakd_pro.yaml").root());
+  const auto habitat = rigPreset("r2r_habitat");
+  auto turtle = rigPreset("turtlebot4_oakd_pro");
   turtle.depth.height = 256;  // exact takes only the encoders' sizes
   Checkpoint c;
   c.camera_rig = "[" + habitat.toJson() + ", " + turtle.toJson() + "]";
