@@ -29,7 +29,7 @@ int main(int argc, char** argv) {
         if (!run.hasOutDir()) throw core::InputError("export_torchscript needs --out FILE");
         run.finishConfig();
         output = run.outDir().string();
-        const auto c = model::loadCheckpoint(checkpoint);
+        const auto c = model::loadCheckpoint(checkpoint, model::OptimizerState::kSkip);
         auto model = model::modelFromCheckpoint(c);
         model::EncoderInputSize views = model->inputSize();
         if (const auto rigs = model::trainingRigs(c);

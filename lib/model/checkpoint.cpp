@@ -95,7 +95,7 @@ DeployedModel loadModelForRig(const fs::path& path, const std::optional<Precisio
                               const core::CameraRigConfig& rig) {
   DeployedModel d;
   {
-    const Checkpoint checkpoint = loadCheckpoint(path);
+    const Checkpoint checkpoint = loadCheckpoint(path, OptimizerState::kSkip);
     d.model = modelFromCheckpoint(checkpoint, precision);
     d.adapted = adaptRig(*d.model, checkpoint, rig);
   }

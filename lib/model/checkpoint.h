@@ -41,9 +41,14 @@ struct Checkpoint {
 
 /// Writes atomically (temp file + rename).
 void saveCheckpoint(const std::filesystem::path& path, const Checkpoint& checkpoint);
+/// Whether loadCheckpoint reads the AdamW state: resuming training needs it, running the model
+/// does not (131 MB of the 20-house training's 197 MB checkpoint, never read with kSkip).
+enum class OptimizerState { kRead, kSkip };
 /// InputError for a missing file or one that is not a SmartWay waypoint checkpoint. Read in place
-/// (model::unpickleFile): loading costs the tensors, not the tensors and the file's bytes.
-Checkpoint loadCheckpoint(const std::filesystem::path& path);
+/// (model::unpickleFile): loading costs the tensors, not the tensors and the file's bytes. With
+/// OptimizerState::kSkip, `optimizer` is left empty.
+Checkpoint loadCheckpoint(const std::filesystem::path& path,
+                          OptimizerState optimizer = OptimizerState::kRead);
 /// loadCheckpoint on a file's bytes; `source` names it in errors.
 Checkpoint parseCheckpoint(const std::string& bytes, const std::string& source);
 
@@ -91,9 +96,9 @@ struct DeployedModel {
   std::unique_ptr<WaypointModel> model;
   RigAdaptation adapted;
 };
-/// loadCheckpoint, modelFromCheckpoint and adaptRig in one; then the checkpoint's own tensors
-/// (a copy of the weights, the AdamW state) go back to the OS (core::releaseFreedHeap) instead of
-/// staying in the process's peak (21 MiB of eval_vln's: README "Cost as the work grows").
+/// loadCheckpoint without the AdamW state, modelFromCheckpoint and adaptRig in one; then the
+/// checkpoint's own copy of the weights goes back to the OS (core::releaseFreedHeap) instead of
+/// staying in the process's peak (README "Cost as the work grows").
 DeployedModel loadModelForRig(const std::filesystem::path& path,
                               const std::optional<PrecisionConfig>& precision,
                               const core::CameraRigConfig& rig);

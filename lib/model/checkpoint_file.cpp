@@ -43,7 +43,8 @@ std::string unreadable(const std::string& source) {
   return "not a checkpoint (unreadable): " + source;
 }
 
-Checkpoint checkpointOf(const torch::IValue& v, const std::string& source) {
+Checkpoint checkpointOf(const torch::IValue& v, const std::string& source,
+                        OptimizerState optimizer) {
   if (!v.isGenericDict()) throw core::InputError("not a SmartWay waypoint checkpoint: " + source);
   Checkpoint c;
   try {  // c10::Error: a key or value of the wrong type anywhere in the dict
@@ -61,7 +62,7 @@ Checkpoint checkpointOf(const torch::IValue& v, const std::string& source) {
     c.model_yaml = d.at("model_config").toStringRef();
     c.epoch = static_cast<int>(d.at("epoch").toInt());
     c.predictor = tensorMapOf(d.at("predictor"), "checkpoint " + source + ": 'predictor' values");
-    if (c.format_version >= 2)
+    if (c.format_version >= 2 && optimizer == OptimizerState::kRead)
       c.optimizer = tensorMapOf(d.at("optimizer"), "checkpoint " + source + ": 'optimizer' values");
     c.encoder_hash = d.at("encoder_hash").toStringRef();
     c.metrics_json = d.at("metrics").toStringRef();
@@ -77,13 +78,16 @@ Checkpoint checkpointOf(const torch::IValue& v, const std::string& source) {
 }
 }  // namespace
 
-Checkpoint loadCheckpoint(const fs::path& path) {
+Checkpoint loadCheckpoint(const fs::path& path, OptimizerState optimizer) {
   if (!fs::exists(path)) throw core::InputError("checkpoint not found: " + path.string());
-  return checkpointOf(unpickleFile(path, unreadable(path.string())), path.string());
+  std::vector<std::string> unread;
+  if (optimizer == OptimizerState::kSkip) unread.push_back("optimizer");
+  return checkpointOf(unpickleFile(path, unreadable(path.string()), unread), path.string(),
+                      optimizer);
 }
 
 Checkpoint parseCheckpoint(const std::string& bytes, const std::string& source) {
-  return checkpointOf(unpickle(bytes, unreadable(source)), source);
+  return checkpointOf(unpickle(bytes, unreadable(source)), source, OptimizerState::kRead);
 }
 
 }  // namespace smartway::model

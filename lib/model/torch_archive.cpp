@@ -245,7 +245,7 @@ void walkPickle(const Bytes& b, const std::string& name) {
 }  // namespace
 
 // Long by design (over 80 lines): a linear checklist, one check per archive rule, in file order.
-void checkTorchArchive(std::string_view data, const std::string& what) {
+ArchiveRecords checkTorchArchive(std::string_view data, const std::string& what) {
   const Bytes b{data, what};
   if (!b.signature(0, "PK\x03\x04")) b.fail("not a torch.save zip archive");
   // End of central directory: 22 bytes plus a comment of at most 64 KiB, at the end.
@@ -272,11 +272,8 @@ void checkTorchArchive(std::string_view data, const std::string& what) {
         "writes or reads");
   if (cd_offset > eocd) b.fail("the zip directory starts past its end");
   if (entries == 0) b.fail("an empty zip archive");
-  struct Record {
-    std::string_view bytes;  // as stored (only stored records are read below)
-    uint64_t crc;
-  };
-  std::map<std::string, Record> records;
+  std::map<std::string, ArchiveRecord> records;  // by name (only stored ones are read below)
+  ArchiveRecords by_offset;
   std::set<std::string> folded_names;
   std::string first;
   size_t at = cd_offset;
@@ -318,7 +315,9 @@ void checkTorchArchive(std::string_view data, const std::string& what) {
     if (pickle) walkPickle(Bytes{data.substr(start, packed), what}, name);
     if (e == 0) first = name;
     if (!folded_names.insert(folded).second) b.fail("zip entry '" + name + "' appears twice");
-    records.emplace(name, Record{data.substr(start, packed), crc});
+    const ArchiveRecord record{data.substr(start, packed), static_cast<uint32_t>(crc), method == 0};
+    records.emplace(name, record);
+    by_offset[start] = record;
     at += 46 + name_len + extra_len + comment_len;
   }
   // What LibTorch's reader constructor checks, checked here first: when its constructor throws,
@@ -333,7 +332,7 @@ void checkTorchArchive(std::string_view data, const std::string& what) {
   const std::string_view text = version->second.bytes;
   const uLong crc = ::crc32(::crc32(0L, Z_NULL, 0), reinterpret_cast<const Bytef*>(text.data()),
                             static_cast<uInt>(text.size()));
-  if (crc != version->second.crc) b.fail("zip entry '" + version->first + "' fails its CRC");
+  if (crc != version->second.crc32) b.fail("zip entry '" + version->first + "' fails its CRC");
   const std::string_view digits = text.substr(0, text.find_last_not_of('\n') + 1);
   const bool numeric = !digits.empty() && digits.size() <= 4 &&
                        digits.find_first_not_of("0123456789") == std::string_view::npos;
@@ -343,6 +342,7 @@ void checkTorchArchive(std::string_view data, const std::string& what) {
     b.fail("file format version '" + std::string(text.substr(0, 16)) + "' (this LibTorch reads " +
            std::to_string(caffe2::serialize::kMinSupportedFileFormatVersion) + " to " +
            std::to_string(caffe2::serialize::kMaxSupportedFileFormatVersion) + ")");
+  return by_offset;
 }
 
 }  // namespace smartway::model

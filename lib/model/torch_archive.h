@@ -12,14 +12,26 @@
 // bytes that remain. It also checks what LibTorch's reader constructor would throw on (no
 // folder, no valid version record, duplicate names), because a throwing constructor leaks
 // miniz's state.
+#include <cstdint>
+#include <map>
 #include <string>
 #include <string_view>
 
 namespace smartway::model {
 
+/// One record of the archive, as its zip directory describes it.
+struct ArchiveRecord {
+  std::string_view bytes;  ///< the record as the file holds it (compressed unless `stored`)
+  uint32_t crc32 = 0;      ///< of the uncompressed contents, from the zip directory
+  bool stored = false;     ///< uncompressed, as torch.save writes every record
+};
+/// The records of an archive by the file offset of their first byte (what LibTorch's
+/// PyTorchStreamReader::getRecordOffset gives for a name).
+using ArchiveRecords = std::map<uint64_t, ArchiveRecord>;
+
 /// Throws core::InputError("<what>: <reason>") when `bytes` is not a well-formed torch.save zip
 /// archive in the sense above, or when a pickle in it is malformed (walkPickle in the .cpp: lengths,
-/// stack, memo and STOP checked as pickletools does).
-void checkTorchArchive(std::string_view bytes, const std::string& what);
+/// stack, memo and STOP checked as pickletools does). Returns its records, which lie inside `bytes`.
+ArchiveRecords checkTorchArchive(std::string_view bytes, const std::string& what);
 
 }  // namespace smartway::model

@@ -8,6 +8,9 @@
 #include <torch/csrc/jit/serialization/storage_context.h>
 #include <torch/csrc/jit/serialization/unpickler.h>
 
+#include <zlib.h>
+
+#include <atomic>
 #include <cstring>
 #include <exception>
 #include <fstream>
@@ -39,12 +42,9 @@ namespace {
 // a storage said to hold 10^6 bytes, found by the checkpoint fuzzer).
 using RecordBytes = std::unordered_map<const void*, size_t>;
 
-// LibTorch 1.13 rebuilds a pickled tensor with whatever sizes, strides and offset the file says,
-// over whatever storage the file says: a 1-byte storage can carry a [10^6] view, and reading it
-// reads past the buffer (found by the checkpoint fuzzer). So every storage must be backed by
-// its record and every tensor must lie inside its storage.
-void checkTensorsInsideStorage(const c10::IValue& root, const RecordBytes& records,
-                               const std::string& what) {
+// Calls `visit` on every tensor inside `root` (dicts, lists and tuples, nested at most 64 deep).
+template <typename Visit>
+void forEachTensor(const c10::IValue& root, const std::string& what, const Visit& visit) {
   std::vector<std::pair<c10::IValue, int>> todo{{root, 0}};  // (value, nesting depth)
   while (!todo.empty()) {
     const auto [v, depth] = todo.back();
@@ -60,33 +60,45 @@ void checkTensorsInsideStorage(const c10::IValue& root, const RecordBytes& recor
     } else if (v.isTuple()) {
       for (const auto& item : v.toTupleRef().elements()) todo.emplace_back(item, depth + 1);
     } else if (v.isTensor()) {
-      const auto& t = v.toTensor();
-      if (t.layout() != torch::kStrided || !t.has_storage())
-        throw InputError(what + ": a tensor that is not dense");
-      const auto record = records.find(t.storage().data());
-      const size_t backed = record == records.end() ? 0 : record->second;
-      if (t.storage().nbytes() > backed)
-        throw InputError(what + ": a storage said to hold " + std::to_string(t.storage().nbytes()) +
-                         " bytes, its record holds " + std::to_string(backed));
-      if (t.numel() == 0) continue;
-      // One past the highest element the view touches, in elements (128-bit: no product of two
-      // int64 overflows, and the sum stops growing once it exceeds the storage).
-      using Wide = unsigned __int128;
-      const Wide capacity = t.storage().nbytes() / t.element_size();
-      bool valid = t.storage_offset() >= 0;
-      Wide end = valid ? Wide(t.storage_offset()) + 1 : 0;
-      for (int64_t d = 0; d < t.dim() && valid; ++d) {
-        valid = t.stride(d) >= 0 && t.size(d) > 0;
-        if (valid) end += Wide(t.size(d) - 1) * Wide(t.stride(d));
-        valid = valid && end <= capacity;
-      }
-      if (!valid || end > capacity)
-        throw InputError(what + ": a tensor of shape " + c10::str(t.sizes()) +
-                         " does not fit in its storage of " + std::to_string(t.storage().nbytes()) +
-                         " bytes");
+      visit(v.toTensor());
     }
   }
 }
+
+// LibTorch 1.13 rebuilds a pickled tensor with whatever sizes, strides and offset the file says,
+// over whatever storage the file says: a 1-byte storage can carry a [10^6] view, and reading it
+// reads past the buffer (found by the checkpoint fuzzer). So every storage must be backed by
+// its record and every tensor must lie inside its storage.
+void checkTensorsInsideStorage(const c10::IValue& root, const RecordBytes& records,
+                               const std::string& what) {
+  forEachTensor(root, what, [&](const at::Tensor& t) {
+    if (t.layout() != torch::kStrided || !t.has_storage())
+      throw InputError(what + ": a tensor that is not dense");
+    const auto record = records.find(t.storage().data());
+    const size_t backed = record == records.end() ? 0 : record->second;
+    if (t.storage().nbytes() > backed)
+      throw InputError(what + ": a storage said to hold " + std::to_string(t.storage().nbytes()) +
+                       " bytes, its record holds " + std::to_string(backed));
+    if (t.numel() == 0) return;
+    // One past the highest element the view touches, in elements (128-bit: no product of two
+    // int64 overflows, and the sum stops growing once it exceeds the storage).
+    using Wide = unsigned __int128;
+    const Wide capacity = t.storage().nbytes() / t.element_size();
+    bool valid = t.storage_offset() >= 0;
+    Wide end = valid ? Wide(t.storage_offset()) + 1 : 0;
+    for (int64_t d = 0; d < t.dim() && valid; ++d) {
+      valid = t.stride(d) >= 0 && t.size(d) > 0;
+      if (valid) end += Wide(t.size(d) - 1) * Wide(t.stride(d));
+      valid = valid && end <= capacity;
+    }
+    if (!valid || end > capacity)
+      throw InputError(what + ": a tensor of shape " + c10::str(t.sizes()) +
+                       " does not fit in its storage of " + std::to_string(t.storage().nbytes()) +
+                       " bytes");
+  });
+}
+
+constexpr size_t kCopySlice = 4u << 20;  // bytes copied out of a file between two releases
 
 // The file's bytes as LibTorch's zip reader sees them, without a copy. From a mapped file, each
 // part read is dropped from memory once copied out (its storage's record, into the tensor).
@@ -99,9 +111,8 @@ class BytesReadAdapter final : public caffe2::serialize::ReadAdapterInterface {
     if (pos >= bytes_.size()) return 0;
     n = std::min<size_t>(n, bytes_.size() - pos);
     // In slices, so that a large record is never in memory twice, here and in its tensor.
-    constexpr size_t kSlice = 4u << 20;
-    for (size_t done = 0; done < n; done += kSlice) {
-      const size_t part = std::min(kSlice, n - done);
+    for (size_t done = 0; done < n; done += kCopySlice) {
+      const size_t part = std::min(kCopySlice, n - done);
       std::memcpy(static_cast<char*>(buf) + done, bytes_.data() + pos + done, part);
       if (mapping_) mapping_->release(pos + done, part);
     }
@@ -113,16 +124,65 @@ class BytesReadAdapter final : public caffe2::serialize::ReadAdapterInterface {
   const core::MappedFile* mapping_;
 };
 
-// What torch::pickle_load does (LibTorch's readArchiveAndTensors), with two changes: each
+// Storages that point into the file's bytes while the pickle is parsed, by data pointer.
+using BorrowedRecords = std::unordered_map<const void*, const ArchiveRecord*>;
+
+// A borrowed record's DataPtr counts itself out, so that no tensor can outlive the bytes it reads.
+void returnBorrowedRecord(void* count) { --*static_cast<std::atomic<int64_t>*>(count); }
+
+// Gives every tensor still reading the file's bytes a storage of its own: its record copied in
+// slices (each dropped from memory once copied, for a mapped file) and checked against its zip
+// CRC, which neither LibTorch's reader nor Python's torch.load checks. Tensors that shared a
+// storage still share one.
+void copyBorrowedRecords(const c10::IValue& root, const BorrowedRecords& borrowed,
+                         std::string_view bytes, const core::MappedFile* mapping,
+                         const std::string& what) {
+  // By storage, not by record: two zip entries may name the same bytes with different sizes.
+  std::unordered_map<const c10::StorageImpl*, c10::Storage> copies;
+  forEachTensor(root, what, [&](const at::Tensor& t) {
+    const auto record = borrowed.find(t.storage().data());
+    if (record == borrowed.end()) return;
+    auto [copy, first] = copies.try_emplace(t.storage().unsafeGetStorageImpl());
+    if (first) {
+      const std::string_view from = record->second->bytes;
+      const size_t offset = static_cast<size_t>(from.data() - bytes.data());
+      const size_t n = t.storage().nbytes();  // at most the record (checkTensorsInsideStorage)
+      copy->second = c10::Storage(c10::Storage::use_byte_size_t(), n, at::getCPUAllocator(),
+                                  /*resizable=*/false);
+      auto* to = static_cast<char*>(copy->second.data());
+      uLong crc = ::crc32(0L, Z_NULL, 0);
+      for (size_t done = 0; done < from.size(); done += kCopySlice) {
+        const size_t part = std::min(kCopySlice, from.size() - done);
+        if (done < n) std::memcpy(to + done, from.data() + done, std::min(part, n - done));
+        crc = ::crc32(crc, reinterpret_cast<const Bytef*>(from.data() + done),
+                      static_cast<uInt>(part));
+        if (mapping) mapping->release(offset + done, part);
+      }
+      if (crc != record->second->crc32)
+        throw InputError(what + ": the tensor record at byte " + std::to_string(offset) + " (" +
+                         std::to_string(from.size()) +
+                         " bytes) fails its CRC: the file is corrupt");
+    }
+    t.unsafeGetTensorImpl()->set_storage_keep_dtype(copy->second);
+  });
+}
+
+// What torch::pickle_load does (LibTorch's readArchiveAndTensors), with these changes: each
 // storage record is read once however many tensors name it (as Python's torch.load does; LibTorch
-// reads it again per tensor, so a small file could ask for any multiple of itself), and the
-// bytes each record holds are kept for checkTensorsInsideStorage.
+// reads it again per tensor, so a small file could ask for any multiple of itself); a stored
+// record is read in place while the pickle is parsed, and copied out only if its tensor is kept
+// (values of the top-level dict's `unread` keys become None, their records never read); each
+// record copied is checked against its CRC.
 c10::IValue unpickleArchive(std::string_view bytes, const std::string& what,
-                            const core::MappedFile* mapping) {
-  checkTorchArchive(bytes, what);  // LibTorch's reader would allocate whatever the file claims
+                            const core::MappedFile* mapping,
+                            const std::vector<std::string>& unread) {
+  // LibTorch's reader would allocate whatever the file claims
+  const ArchiveRecords archive = checkTorchArchive(bytes, what);
   if (mapping) mapping->release(0, bytes.size());  // the directory and pickles the check read
-  c10::IValue value;
+  std::atomic<int64_t> borrowed_count{0};  // before `value`: outlives every borrowed DataPtr
+  BorrowedRecords borrowed;
   RecordBytes records;
+  c10::IValue value;
   try {
     caffe2::serialize::PyTorchStreamReader reader(
         std::make_shared<BytesReadAdapter>(bytes, mapping));
@@ -136,7 +196,16 @@ c10::IValue unpickleArchive(std::string_view bytes, const std::string& what,
       return n;
     };
     auto readRecord = [&](const std::string& key) {
-      auto [data, size] = reader.getRecord("data/" + key);
+      const std::string name = "data/" + key;
+      const auto in_file = archive.find(reader.getRecordOffset(name));
+      if (in_file != archive.end() && in_file->second.stored) {
+        void* data = const_cast<char*>(in_file->second.bytes.data());
+        records[data] = in_file->second.bytes.size();
+        borrowed[data] = &in_file->second;
+        ++borrowed_count;
+        return at::DataPtr(data, &borrowed_count, &returnBorrowedRecord, at::kCPU);
+      }
+      auto [data, size] = reader.getRecord(name);  // compressed by another zip tool: inflated
       records[data.get()] = size;
       return std::move(data);
     };
@@ -150,17 +219,28 @@ c10::IValue unpickleArchive(std::string_view bytes, const std::string& what,
     throw InputError(what + ": " + std::string(e.what()).substr(0, 300));
   }
   checkTensorsInsideStorage(value, records, what);
+  if (value.isGenericDict()) {
+    auto dict = value.toGenericDict();
+    for (const auto& key : unread)
+      if (dict.contains(key)) dict.insert_or_assign(key, c10::IValue());
+  }
+  copyBorrowedRecords(value, borrowed, bytes, mapping, what);
+  if (borrowed_count != 0) {  // a tensor somewhere forEachTensor does not look
+    value = c10::IValue();
+    throw InputError(what + ": a tensor inside a value that is not a dict, list or tuple");
+  }
   return value;
 }
 }  // namespace
 
 c10::IValue unpickle(std::string_view bytes, const std::string& what) {
-  return unpickleArchive(bytes, what, nullptr);
+  return unpickleArchive(bytes, what, nullptr, {});
 }
 
-c10::IValue unpickleFile(const fs::path& path, const std::string& what) {
+c10::IValue unpickleFile(const fs::path& path, const std::string& what,
+                         const std::vector<std::string>& unread) {
   const core::MappedFile file(path);
-  return unpickleArchive(file.bytes(), what, &file);
+  return unpickleArchive(file.bytes(), what, &file, unread);
 }
 
 namespace {

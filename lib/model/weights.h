@@ -48,11 +48,14 @@ std::map<std::string, torch::Tensor> parseTensorDict(const std::string& bytes,
                                                      const std::string& source);
 /// torch::pickle_load of a file's bytes (torch.save's zip format), checked as outside input: the
 /// archive and pickle (checkTorchArchive), each storage against its record, each tensor inside
-/// its storage. InputError `what` + why otherwise.
+/// its storage, each record against its zip CRC. InputError `what` + why otherwise.
 c10::IValue unpickle(std::string_view bytes, const std::string& what);
 /// unpickle of a file, read in place (core::MappedFile): each storage's bytes leave memory once
-/// copied into its tensor, so a file costs its tensors, not twice its size, while it loads.
-c10::IValue unpickleFile(const std::filesystem::path& path, const std::string& what);
+/// copied into its tensor, so a file costs its tensors, not twice its size, while it loads. The
+/// values of the top-level dict's `unread` keys are None: their records are never read (a
+/// checkpoint's AdamW state, for a model that only runs).
+c10::IValue unpickleFile(const std::filesystem::path& path, const std::string& what,
+                         const std::vector<std::string>& unread = {});
 /// Writes `value` to `path` as torch.save does (the bytes of torch::pickle_save), atomically, with
 /// each tensor's storage streamed to the file: pickle_save builds the whole file in a growing
 /// buffer first, which held a 197 MB training checkpoint up to twice over in memory.

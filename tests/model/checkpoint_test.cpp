@@ -135,6 +135,41 @@ TEST(Checkpoint, LoadModelForRigGivesTheTrainedModelAdaptedToTheRig) {
   EXPECT_THROW(loadModelForRig(dir / "missing.pt", std::nullopt, habitat), core::InputError);
 }
 
+// Running a model (loadModelForRig, the export) skips the AdamW state: its records are never
+// read, so even a corrupt one loads there, while resuming (kRead) refuses it by its CRC.
+TEST(Checkpoint, RunningAModelNeverReadsTheOptimizerState) {
+  smartway::testing::TempDir dir;
+  auto trained = buildSeededModel(depthOnly(), 7);
+  Checkpoint c;
+  c.model_yaml = "rgb_encoder: none\nfusion: depth_only\nrandom_init: true\n";
+  c.predictor = stateDict(*trained->predictor());
+  c.optimizer = {{"head.weight/exp_avg", torch::full({4096}, 3.25f)}};
+  c.encoder_hash = encoderWeightsHash(*trained);
+  c.metrics_json = "{}";
+  c.seed = 7;
+  saveCheckpoint(dir / "c.pt", c);
+  std::string bytes = core::readFile(dir / "c.pt");
+  const float value = 3.25f;
+  const std::string pattern = std::string(reinterpret_cast<const char*>(&value), 4);
+  std::string run;
+  for (int i = 0; i < 1024; ++i) run += pattern;
+  const size_t at = bytes.find(run);
+  ASSERT_NE(at, std::string::npos);
+  bytes[at + 9] ^= 0x40;
+  smartway::testing::writeText(dir / "c.pt", bytes);
+  const auto skipped = loadCheckpoint(dir / "c.pt", OptimizerState::kSkip);
+  EXPECT_TRUE(skipped.optimizer.empty());
+  ASSERT_EQ(skipped.predictor.size(), c.predictor.size());
+  for (const auto& [k, v] : c.predictor) EXPECT_TRUE(torch::equal(skipped.predictor.at(k), v)) << k;
+  EXPECT_NO_THROW(loadModelForRig(dir / "c.pt", std::nullopt, rigPreset("r2r_habitat")));
+  try {
+    loadCheckpoint(dir / "c.pt");
+    ADD_FAILURE() << "a corrupt optimizer record loaded";
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("fails its CRC"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Checkpoint, JunkAndOtherArchitecturesAreRejected) {
   smartway::testing::TempDir dir;
   auto trained = buildSeededModel(depthOnly(), 7);

@@ -86,6 +86,28 @@ TEST(Weights, AFileLoadsWithoutItsBytesInMemory) {
   EXPECT_THROW(unpickleFile(dir / "missing.pt", "missing.pt"), core::InputError);
 }
 
+// The values of `unread` keys are None and their records never touched: a 64 MiB tensor left
+// unread does not reach the process's peak.
+TEST(Weights, UnreadEntriesCostNothing) {
+#if defined(SMARTWAY_TEST_ASAN)
+  GTEST_SKIP() << "AddressSanitizer's allocator and shadow memory change what is resident";
+#endif
+  smartway::testing::TempDir dir;
+  const auto small = torch::arange(6.f);
+  c10::impl::GenericDict dict(c10::StringType::get(), c10::AnyType::get());
+  dict.insert("big", torch::rand({16, 1 << 20}));  // 64 MiB of fp32
+  dict.insert("small", small);
+  writeTorchFile(dir / "d.pt", dict);
+  if (!smartway::testing::resetPeakResident())
+    GTEST_SKIP() << "/proc/self/clear_refs cannot reset the peak here";
+  const long before = smartway::testing::peakResidentKb();
+  const auto back = unpickleFile(dir / "d.pt", "d.pt", {"big", "absent"}).toGenericDict();
+  const long grown = smartway::testing::peakResidentKb() - before;
+  EXPECT_TRUE(back.at("big").isNone());
+  EXPECT_TRUE(torch::equal(back.at("small").toTensor(), small));
+  EXPECT_LT(grown, 16 * 1024) << "peak grew by " << grown << " kB";
+}
+
 // A write that fails halfway (here: the file-size limit, EFBIG) inside the archive's writer is an
 // EnvironmentError saying why, and the file it would have replaced is untouched. In a child: the
 // limit is per process.
@@ -217,6 +239,25 @@ TEST(Weights, ViewsInsideTheirStorageLoadAndOthersAreRefused) {
   const std::string past_record =
       messageOf(smartway::testing::checkpointFuzzInput("torch_storage_past_record"));
   EXPECT_NE(past_record.find("its record holds 16"), std::string::npos) << past_record;
+}
+
+// A tensor record whose bytes changed after writing fails its zip CRC (Python's torch.load and
+// LibTorch's reader never check it: one flipped byte there loads as a different weight).
+TEST(Weights, ATensorRecordThatFailsItsCrcIsRefused) {
+  smartway::testing::TempDir dir;
+  writeTensorDict(dir / "w.pt", {{"w", torch::zeros({1000})}});
+  std::string bytes = core::readFile(dir / "w.pt");
+  const size_t data = bytes.find(std::string(4000, '\0'));
+  ASSERT_NE(data, std::string::npos);
+  bytes[data + 100] = 1;
+  smartway::testing::writeText(dir / "w.pt", bytes);
+  try {
+    readTensorDict(dir / "w.pt");
+    ADD_FAILURE() << "a corrupt tensor record loaded";
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("fails its CRC"), std::string::npos) << e.what();
+  }
+  EXPECT_NE(messageOf(bytes).find("fails its CRC"), std::string::npos) << messageOf(bytes);
 }
 
 }  // namespace
