@@ -172,5 +172,23 @@ TEST(TorchArchive, WhatLibTorchsReaderConstructorRefusesIsRefusedFirst) {
             std::string::npos);
 }
 
+// Two directory entries may name the same bytes: here record 0 (a's 16 bytes) points at record
+// 1's local header. Each storage still gets its own copy, sized by its own claim and read inside
+// the file (ASan checks it in the sanitized run), checked against the CRC of the last entry that
+// names those bytes (record 1's, whole): `a` reads b's first four floats.
+TEST(TorchArchive, TwoEntriesNamingTheSameBytesLoadEachStorageApart) {
+  smartway::testing::TempDir dir;
+  writeTensorDict(dir / "w.pt", {{"a", torch::zeros({4})}, {"b", torch::arange(1024.f)}});
+  std::string zip = core::readFile(dir / "w.pt");
+  const Entry a = entryOf(zip, "data/0"), b = entryOf(zip, "data/1");
+  ASSERT_EQ(a.size, 16u);
+  for (int i = 0; i < 4; ++i) zip[a.directory + 42 + i] = zip[b.directory + 42 + i];
+  EXPECT_EQ(messageOf(zip), "");  // a well-formed archive
+  const auto d = parseTensorDict(zip, "w.pt");
+  EXPECT_TRUE(torch::equal(d.at("a"), torch::arange(4.f)));
+  EXPECT_TRUE(torch::equal(d.at("b"), torch::arange(1024.f)));
+  EXPECT_NE(d.at("a").storage().data(), d.at("b").storage().data());
+}
+
 }  // namespace
 }  // namespace smartway::model
