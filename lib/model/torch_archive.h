@@ -22,8 +22,10 @@ namespace smartway::model {
 /// One record of the archive, as its zip directory describes it.
 struct ArchiveRecord {
   std::string_view bytes;  ///< the record as the file holds it (compressed unless `stored`)
-  uint32_t crc32 = 0;      ///< of the uncompressed contents, from the zip directory
-  bool stored = false;     ///< uncompressed, as torch.save writes every record
+  /// Of the uncompressed contents, from the zip directory; 0: not recorded (torch.save under
+  /// torch.serialization.set_crc32_options(False) in newer PyTorch writes 0), so not checked.
+  uint32_t crc32 = 0;
+  bool stored = false;  ///< uncompressed, as torch.save writes every record
 };
 /// The records of an archive by the file offset of their first byte (what LibTorch's
 /// PyTorchStreamReader::getRecordOffset gives for a name).

@@ -132,7 +132,7 @@ void returnBorrowedRecord(void* count) { --*static_cast<std::atomic<int64_t>*>(c
 
 // Gives every tensor still reading the file's bytes a storage of its own: its record copied in
 // slices (each dropped from memory once copied, for a mapped file) and checked against its zip
-// CRC, which neither LibTorch's reader nor Python's torch.load checks. Tensors that shared a
+// CRC where the file records one, which neither LibTorch's reader nor Python's torch.load checks. Tensors that shared a
 // storage still share one.
 void copyBorrowedRecords(const c10::IValue& root, const BorrowedRecords& borrowed,
                          std::string_view bytes, const core::MappedFile* mapping,
@@ -158,7 +158,7 @@ void copyBorrowedRecords(const c10::IValue& root, const BorrowedRecords& borrowe
                       static_cast<uInt>(part));
         if (mapping) mapping->release(offset + done, part);
       }
-      if (crc != record->second->crc32)
+      if (record->second->crc32 != 0 && crc != record->second->crc32)  // 0: not recorded
         throw InputError(what + ": the tensor record at byte " + std::to_string(offset) + " (" +
                          std::to_string(from.size()) +
                          " bytes) fails its CRC: the file is corrupt");

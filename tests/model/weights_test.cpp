@@ -258,6 +258,13 @@ TEST(Weights, ATensorRecordThatFailsItsCrcIsRefused) {
     EXPECT_NE(std::string(e.what()).find("fails its CRC"), std::string::npos) << e.what();
   }
   EXPECT_NE(messageOf(bytes).find("fails its CRC"), std::string::npos) << messageOf(bytes);
+  // A file without CRCs (newer torch.save under set_crc32_options(False) records 0 in
+  // every directory entry) loads as it is: there is nothing to check it against.
+  for (size_t at = bytes.find("PK\x01\x02"); at != std::string::npos;
+       at = bytes.find("PK\x01\x02", at + 4))
+    for (int i = 0; i < 4; ++i) bytes[at + 16 + i] = 0;
+  const auto loaded = parseTensorDict(bytes, "w.pt");
+  EXPECT_EQ(loaded.at("w").nonzero().numel(), 1);
 }
 
 }  // namespace
