@@ -332,8 +332,7 @@ ArchiveRecords checkTorchArchive(std::string_view data, const std::string& what)
   const std::string_view text = version->second.bytes;
   const uLong crc = ::crc32(::crc32(0L, Z_NULL, 0), reinterpret_cast<const Bytef*>(text.data()),
                             static_cast<uInt>(text.size()));
-  if (version->second.crc32 != 0 && crc != version->second.crc32)
-    b.fail("zip entry '" + version->first + "' fails its CRC");
+  if (!version->second.crcMatches(crc)) b.fail("zip entry '" + version->first + "' fails its CRC");
   const std::string_view digits = text.substr(0, text.find_last_not_of('\n') + 1);
   const bool numeric = !digits.empty() && digits.size() <= 4 &&
                        digits.find_first_not_of("0123456789") == std::string_view::npos;

@@ -26,6 +26,10 @@ struct ArchiveRecord {
   /// torch.serialization.set_crc32_options(False) in newer PyTorch writes 0), so not checked.
   uint32_t crc32 = 0;
   bool stored = false;  ///< uncompressed, as torch.save writes every record
+
+  /// Whether `computed`, the CRC-32 of the uncompressed contents, is what the directory records
+  /// (always, where it records none).
+  bool crcMatches(uint64_t computed) const { return crc32 == 0 || computed == crc32; }
 };
 /// The records of an archive by the file offset of their first byte (what LibTorch's
 /// PyTorchStreamReader::getRecordOffset gives for a name).

@@ -98,10 +98,25 @@ void checkTensorsInsideStorage(const c10::IValue& root, const RecordBytes& recor
   });
 }
 
-constexpr size_t kCopySlice = 4u << 20;  // bytes copied out of a file between two releases
+// Copies the first `n` bytes of `from`, which lies at `offset` in the file, to `to` in 4 MiB
+// slices, each dropped from memory once read (for a mapped file), so that a large record is never
+// in memory twice, here and in its tensor. Where `crc` is given, the CRC-32 of all of `from` is
+// added to it.
+void copyOut(std::string_view from, size_t n, char* to, size_t offset,
+             const core::MappedFile* mapping, uLong* crc) {
+  constexpr size_t kSlice = 4u << 20;
+  for (size_t done = 0; done < from.size(); done += kSlice) {
+    const size_t part = std::min(kSlice, from.size() - done);
+    if (done < n) std::memcpy(to + done, from.data() + done, std::min(part, n - done));
+    if (crc)
+      *crc = ::crc32(*crc, reinterpret_cast<const Bytef*>(from.data() + done),
+                     static_cast<uInt>(part));
+    if (mapping) mapping->release(offset + done, part);
+  }
+}
 
-// The file's bytes as LibTorch's zip reader sees them, without a copy. From a mapped file, each
-// part read is dropped from memory once copied out (its storage's record, into the tensor).
+// The file's bytes as LibTorch's zip reader sees them, without a copy; each part read is copied
+// out by copyOut.
 class BytesReadAdapter final : public caffe2::serialize::ReadAdapterInterface {
  public:
   BytesReadAdapter(std::string_view bytes, const core::MappedFile* mapping)
@@ -110,12 +125,7 @@ class BytesReadAdapter final : public caffe2::serialize::ReadAdapterInterface {
   size_t read(uint64_t pos, void* buf, size_t n, const char* /*what*/) const override {
     if (pos >= bytes_.size()) return 0;
     n = std::min<size_t>(n, bytes_.size() - pos);
-    // In slices, so that a large record is never in memory twice, here and in its tensor.
-    for (size_t done = 0; done < n; done += kCopySlice) {
-      const size_t part = std::min(kCopySlice, n - done);
-      std::memcpy(static_cast<char*>(buf) + done, bytes_.data() + pos + done, part);
-      if (mapping_) mapping_->release(pos + done, part);
-    }
+    copyOut(bytes_.substr(pos, n), n, static_cast<char*>(buf), pos, mapping_, nullptr);
     return n;
   }
 
@@ -130,10 +140,9 @@ using BorrowedRecords = std::unordered_map<const void*, const ArchiveRecord*>;
 // A borrowed record's DataPtr counts itself out, so that no tensor can outlive the bytes it reads.
 void returnBorrowedRecord(void* count) { --*static_cast<std::atomic<int64_t>*>(count); }
 
-// Gives every tensor still reading the file's bytes a storage of its own: its record copied in
-// slices (each dropped from memory once copied, for a mapped file) and checked against its zip
-// CRC where the file records one, which neither LibTorch's reader nor Python's torch.load checks. Tensors that shared a
-// storage still share one.
+// Gives every tensor still reading the file's bytes a storage of its own: its record copied out
+// (copyOut) and checked against its zip CRC where the file records one, which neither LibTorch's
+// reader nor Python's torch.load checks. Tensors that shared a storage still share one.
 void copyBorrowedRecords(const c10::IValue& root, const BorrowedRecords& borrowed,
                          std::string_view bytes, const core::MappedFile* mapping,
                          const std::string& what) {
@@ -149,16 +158,9 @@ void copyBorrowedRecords(const c10::IValue& root, const BorrowedRecords& borrowe
       const size_t n = t.storage().nbytes();  // at most the record (checkTensorsInsideStorage)
       copy->second = c10::Storage(c10::Storage::use_byte_size_t(), n, at::getCPUAllocator(),
                                   /*resizable=*/false);
-      auto* to = static_cast<char*>(copy->second.data());
       uLong crc = ::crc32(0L, Z_NULL, 0);
-      for (size_t done = 0; done < from.size(); done += kCopySlice) {
-        const size_t part = std::min(kCopySlice, from.size() - done);
-        if (done < n) std::memcpy(to + done, from.data() + done, std::min(part, n - done));
-        crc = ::crc32(crc, reinterpret_cast<const Bytef*>(from.data() + done),
-                      static_cast<uInt>(part));
-        if (mapping) mapping->release(offset + done, part);
-      }
-      if (record->second->crc32 != 0 && crc != record->second->crc32)  // 0: not recorded
+      copyOut(from, n, static_cast<char*>(copy->second.data()), offset, mapping, &crc);
+      if (!record->second->crcMatches(crc))
         throw InputError(what + ": the tensor record at byte " + std::to_string(offset) + " (" +
                          std::to_string(from.size()) +
                          " bytes) fails its CRC: the file is corrupt");
