@@ -7,7 +7,7 @@
 # Harnesses (tests/fuzz/<name>_fuzz.cpp), one per parser of outside input: reply_parser (MLLM
 # replies), chat_response (OpenAI response bodies), config (YAML with --set), episodes (VLN-CE
 # episode + gt JSON), nav_graph (connectivity graphs), robot_state (navigate_step's state file),
-# waypoint_reader (HDF5 waypoint files, edited through the HDF5 API), checkpoint (checkpoints and {name: tensor} weights),
+# robot_request (navigate_step --serve's request lines), waypoint_reader (HDF5 waypoint files, edited through the HDF5 API), checkpoint (checkpoints and {name: tensor} weights),
 # navmesh (navmesh caches, then Detour queries on what loads).
 # Seeds are tests/fuzz/corpus/<name>/; new inputs go to build-fuzz/corpus/<name>/ (not the
 # repository). A crash leaves build-fuzz/<name>-crash-* and fails the script; add the input to
@@ -27,7 +27,7 @@ while (($#)); do
     *) HARNESSES+=("$1"); shift ;;
   esac
 done
-((${#HARNESSES[@]})) || HARNESSES=(reply_parser chat_response config episodes nav_graph robot_state waypoint_reader checkpoint navmesh)
+((${#HARNESSES[@]})) || HARNESSES=(reply_parser chat_response config episodes nav_graph robot_state robot_request waypoint_reader checkpoint navmesh)
 command -v clang++ >/dev/null || { echo "fuzz: clang++ is missing (apt-get install clang)"; exit 1; }
 
 CORE="lib/core/atomic_file.cpp lib/core/fault.cpp"
@@ -38,6 +38,7 @@ declare -A SOURCES=(
   [episodes]="lib/nav/episode.cpp lib/core/json_io.cpp $CORE"
   [nav_graph]="lib/data/nav_graph_io.cpp lib/core/json_io.cpp $CORE"
   [robot_state]="lib/runs/robot_state.cpp lib/core/json_io.cpp $CORE"
+  [robot_request]="lib/runs/robot_state.cpp lib/core/json_io.cpp $CORE"
   [waypoint_reader]="lib/data/waypoint_store.cpp lib/data/hdf5_util.cpp lib/core/camera_rig.cpp lib/core/config.cpp $CORE"
   [checkpoint]="lib/model/checkpoint_file.cpp lib/model/weights.cpp lib/model/torch_archive.cpp lib/core/mapped_file.cpp $CORE"
   [navmesh]="lib/sim/navmesh.cpp lib/sim/scene.cpp lib/core/image.cpp lib/core/json_io.cpp lib/core/config.cpp $CORE"
@@ -45,7 +46,7 @@ declare -A SOURCES=(
 HDF5="-L/usr/lib/x86_64-linux-gnu/hdf5/serial -lhdf5"
 TORCH="-ltorch -ltorch_cpu -lc10"
 declare -A LIBS=([reply_parser]="" [chat_response]="" [config]="-lyaml-cpp -lfmt" [episodes]="-lz" [nav_graph]="-lz"
-                 [robot_state]="-lz" [waypoint_reader]="$HDF5 -lyaml-cpp -lfmt" [checkpoint]="$TORCH -lspdlog -lfmt -lz"
+                 [robot_state]="-lz" [robot_request]="-lz" [waypoint_reader]="$HDF5 -lyaml-cpp -lfmt" [checkpoint]="$TORCH -lspdlog -lfmt -lz"
                  [navmesh]="-lDetour -lRecast -lassimp -lopencv_core -lopencv_imgproc -lopencv_imgcodecs -lz -lspdlog -lfmt -lyaml-cpp")
 OUT=build-fuzz
 # Leaks inside third-party libraries (each entry says which and why); ours are fixed instead.

@@ -79,4 +79,39 @@ void writeRobotState(const std::filesystem::path& file, const RobotState& s) {
   core::writeFileAtomic(file, j.dump(2) + "\n");
 }
 
+StepRequest parseStepRequest(const std::string& line) {
+  const auto j = nlohmann::json::parse(line, nullptr, /*allow_exceptions=*/false);
+  if (j.is_discarded() || !j.is_object())
+    throw core::InputError(
+        "navigate_step --serve: a request is one JSON object per line, "
+        "{\"images\": DIR, \"state\": FILE, \"instruction\": TEXT}; got \"" +
+        line.substr(0, 80) + "\"");
+  StepRequest r;
+  for (const auto& [key, value] : j.items()) {
+    if (!value.is_string())
+      throw core::InputError("navigate_step --serve: request key \"" + key + "\" must be a string");
+    const auto text = value.get<std::string>();
+    if (key == "images")
+      r.images = text;
+    else if (key == "state")
+      r.state = text;
+    else if (key == "instruction")
+      r.instruction = text;
+    else if (key == "trace")
+      r.trace = text;
+    else
+      throw core::InputError("navigate_step --serve: unknown request key \"" + key +
+                             "\" (images, state, instruction, trace)");
+  }
+  if (r.images.empty() || r.state.empty())
+    throw core::InputError(std::string("navigate_step --serve: the request lacks \"") +
+                           (r.images.empty() ? "images" : "state") + "\"");
+  return r;
+}
+
+std::string stepErrorReply(const std::string& message, int exit_code) {
+  return nlohmann::json{{"error", message}, {"exit_code", exit_code}}.dump(
+      -1, ' ', false, nlohmann::json::error_handler_t::replace);
+}
+
 }  // namespace smartway::runs

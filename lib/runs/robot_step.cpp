@@ -4,12 +4,16 @@
 
 #include <cmath>
 #include <cstdio>
+#include <istream>
+#include <ostream>
+#include <utility>
 #include <nlohmann/json.hpp>
 
 #include "core/atomic_file.h"
 #include "core/config.h"
 #include "core/errors.h"
 #include "core/image.h"
+#include "core/stopwatch.h"
 #include "model/checkpoint.h"
 #include "model/panorama_predictor.h"
 #include "model/waypoint_model.h"
@@ -183,28 +187,29 @@ void advance(RobotState& state, const RobotAction& action, HistoryEntry entry) {
 
 }  // namespace
 
-RobotAction navigateStep(const RobotStepConfig& c, const fs::path& images_dir,
-                         const std::string& instruction, const fs::path& state_file,
-                         const fs::path& trace_dir) {
+RobotStepper::RobotStepper(RobotStepConfig config) : config_(std::move(config)) {
+  if (config_.candidates != CandidateSource::kPredicted) return;
+  auto deployed = model::loadModelForRig(config_.checkpoint, config_.precision, config_.runner.rig);
+  model_ = std::move(deployed.model);
+  if (const auto what = deployed.adapted.describe(config_.runner.rig); !what.empty())
+    spdlog::info("navigate_step: {}", what);
+  predictor_ = std::make_unique<model::PanoramaPredictor>(*model_);
+}
+
+RobotStepper::~RobotStepper() = default;  // the predictor's service ends before its model
+
+RobotAction RobotStepper::step(const fs::path& images_dir, const std::string& instruction,
+                               const fs::path& state_file, const fs::path& trace_dir) const {
+  const RobotStepConfig& c = config_;
   RobotState state = startOrResume(state_file, instruction);
   const auto pano = readCapturedViews(images_dir, c.runner.rig);
-  std::unique_ptr<model::WaypointModel> model;
-  std::unique_ptr<model::PanoramaPredictor> predictor;
-  if (c.candidates == CandidateSource::kPredicted) {
-    auto deployed = model::loadModelForRig(c.checkpoint, c.precision, c.runner.rig);
-    model = std::move(deployed.model);
-    const auto& adapted = deployed.adapted;
-    if (const auto what = adapted.describe(c.runner.rig); !what.empty())
-      spdlog::info("navigate_step: {}", what);
-    predictor = std::make_unique<model::PanoramaPredictor>(*model);
-  }
   Observation o;
   o.step = state.step;
   o.position = state.position;
   o.yaw = state.yaw;
   o.instruction = state.instruction;
   o.history = state.history;
-  o.candidates = panoramaCandidates(c.candidates, predictor.get(), pano.rgb, pano.depth, c.runner,
+  o.candidates = panoramaCandidates(c.candidates, predictor_.get(), pano.rgb, pano.depth, c.runner,
                                     state.position, state.yaw);
   // Each candidate's picture: the captured view nearest its bearing.
   const RunNavigators run = setUpNavigators(c.navigator, c.llm, trace_dir);
@@ -224,6 +229,33 @@ RobotAction navigateStep(const RobotStepConfig& c, const fs::path& images_dir,
   state.navigator = navigator.saveState();
   writeRobotState(state_file, state);
   return action;
+}
+
+int serveRobotSteps(const RobotStepper& stepper, std::istream& in, std::ostream& out) {
+  int failed = 0;
+  for (std::string line; std::getline(in, line);) {
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    const auto fail = [&](const std::exception& e, int exit_code) {
+      spdlog::error("{}", e.what());
+      ++failed;
+      return stepErrorReply(e.what(), exit_code);
+    };
+    std::string reply;
+    try {
+      const auto start = core::SteadyClock::now();
+      const auto r = parseStepRequest(line);
+      const auto action = stepper.step(r.images, r.instruction, r.state, r.trace);
+      reply = action.toJson();
+      spdlog::info("navigate_step --serve: {} step {}: {} in {:.3f} s", r.state.string(),
+                   action.step, decisionName(action.kind), core::secondsSince(start));
+    } catch (const core::InputError& e) {
+      reply = fail(e, core::kExitBadInput);
+    } catch (const std::exception& e) {
+      reply = fail(e, core::kExitRuntimeError);
+    }
+    out << reply << std::endl;  // flushed: the robot waits on it
+  }
+  return failed;
 }
 
 }  // namespace smartway::runs

@@ -12,6 +12,8 @@
 // the navigator's memory (plan, history lines, counters). The state is written atomically, so a
 // call killed part-way leaves the previous state.
 #include <filesystem>
+#include <iosfwd>
+#include <memory>
 #include <optional>
 #include <string>
 
@@ -23,6 +25,10 @@
 namespace smartway::core {
 class ConfigSection;
 }
+namespace smartway::model {
+class WaypointModel;
+class PanoramaPredictor;
+}  // namespace smartway::model
 
 namespace smartway::runs {
 
@@ -48,11 +54,38 @@ struct RobotAction {
   std::string toJson() const;
 };
 
-/// Runs one step. `state_file` absent = a new episode with `instruction`; present = the next step
-/// (InputError when it holds another instruction, an episode that already stopped, or is not a
-/// state file). `trace_dir` "" = no trace.
-RobotAction navigateStep(const RobotStepConfig& config, const std::filesystem::path& images_dir,
-                         const std::string& instruction, const std::filesystem::path& state_file,
-                         const std::filesystem::path& trace_dir = {});
+/// A robot's steps with the predictor loaded once. navigate_step makes one per call; `navigate_step
+/// --serve` makes one for all the requests it reads, since LibTorch's start and the checkpoint's
+/// load are most of a one-shot call (ours; README "navigate_step").
+class RobotStepper {
+ public:
+  /// Loads the checkpoint's model for the rig when the candidates are predicted.
+  explicit RobotStepper(RobotStepConfig config);
+  ~RobotStepper();
+  RobotStepper(const RobotStepper&) = delete;
+  RobotStepper& operator=(const RobotStepper&) = delete;
+
+  /// Runs one step. `state_file` absent = a new episode with `instruction`; present = the next
+  /// step (InputError when it holds another instruction, an episode that already stopped, or is
+  /// not a state file). `trace_dir` "" = no trace. The state file is written only when the step
+  /// succeeds.
+  RobotAction step(const std::filesystem::path& images_dir, const std::string& instruction,
+                   const std::filesystem::path& state_file,
+                   const std::filesystem::path& trace_dir = {}) const;
+
+ private:
+  RobotStepConfig config_;
+  std::unique_ptr<model::WaypointModel> model_;
+  std::unique_ptr<model::PanoramaPredictor> predictor_;
+};
+
+/// `navigate_step --serve`: one request per line of `in`, a JSON object {"images": DIR, "state":
+/// FILE, "instruction": TEXT (needed for an episode's first step), "trace": DIR (optional)}, and
+/// one reply per line of `out`, flushed: the step's action (RobotAction::toJson) or {"error":
+/// MESSAGE, "exit_code": 2 for bad input (a malformed request included), 1 for a runtime failure
+/// (the LLM unreachable after its retries)}. A failed request leaves its state file as it was and
+/// the next request is served. Blank lines are skipped. Returns at the end of `in`: the number of
+/// requests that failed.
+int serveRobotSteps(const RobotStepper& stepper, std::istream& in, std::ostream& out);
 
 }  // namespace smartway::runs

@@ -7,6 +7,7 @@
 
 #include <fstream>
 #include <set>
+#include <sstream>
 
 #include "core/atomic_file.h"
 #include "core/config.h"
@@ -306,6 +307,36 @@ TEST(NavApps, OneInputRuleFromDataToTheRobotStep) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("input_adapter resizes"), std::string::npos) << r.output;
   EXPECT_EQ(server.requestCount(), 1);
+  const std::string one_shot = r.output;
+  const auto actionLines = [](const std::string& output) {
+    std::vector<std::string> lines;
+    std::istringstream in(output);
+    for (std::string line; std::getline(in, line);)
+      if (line.rfind("{\"action\"", 0) == 0 || line.rfind("{\"error\"", 0) == 0)
+        lines.push_back(line);
+    return lines;
+  };
+  // --serve: the same checkpoint loaded once for a stream of requests; its first step answers as
+  // the one-shot call did, and a malformed request in between costs only its own reply.
+  const std::string request = "{\"images\": \"" + (dir / "pano").string() + "\", \"state\": \"" +
+                              (dir / "served.json").string() +
+                              "\", \"instruction\": \"go to the sofa\"}";
+  smartway::testing::writeText(dir / "requests.jsonl", request + "\n[1, 2]\n" + request + "\n");
+  r = runCommand(bin("navigate_step") +
+                 " --config configs/robot/navigate_step.yaml --set checkpoint=" + ckpt.string() +
+                 " --set llm.base_url=" + server.baseUrl() +
+                 " --set llm.cache=off --set \"llm.api_key_env=''\" --serve < " +
+                 (dir / "requests.jsonl").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto replies = actionLines(r.output);
+  ASSERT_EQ(replies.size(), 3u) << r.output;
+  EXPECT_EQ(replies[0], actionLines(one_shot).at(0));
+  EXPECT_EQ(nlohmann::json::parse(replies[1]).at("exit_code"), 2);
+  EXPECT_EQ(nlohmann::json::parse(replies[2]).at("step"), 1);
+  EXPECT_EQ(server.requestCount(), 3);
+  r = runCommand(bin("navigate_step") + " --config configs/robot/navigate_step.yaml --serve" +
+                 " --state " + (dir / "ep.json").string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;  // a request's fields are not flags
   r = runCommand(bin("navigate_step") +
                  " --config configs/robot/navigate_step.yaml --set checkpoint=" + ckpt.string() +
                  " --set eval.allow_rig_change=true --state " + (dir / "ep2.json").string() +
