@@ -231,10 +231,33 @@ RobotAction RobotStepper::step(const fs::path& images_dir, const std::string& in
   return action;
 }
 
+namespace {
+// A request is a few paths and a sentence; a longer line is refused without being held whole.
+constexpr size_t kMaxRequestBytes = 64 * 1024;
+
+// The next line of `in` (without its newline), its first kMaxRequestBytes kept; false at the end.
+bool readRequestLine(std::istream& in, std::string& line, bool& too_long) {
+  line.clear();
+  too_long = false;
+  bool any = false;
+  for (std::streambuf* buf = in.rdbuf();;) {
+    const int c = buf->sbumpc();
+    if (c == std::char_traits<char>::eof()) return any;
+    any = true;
+    if (c == '\n') return true;
+    if (line.size() < kMaxRequestBytes)
+      line.push_back(static_cast<char>(c));
+    else
+      too_long = true;
+  }
+}
+}  // namespace
+
 int serveRobotSteps(const RobotStepper& stepper, std::istream& in, std::ostream& out) {
   int failed = 0;
-  for (std::string line; std::getline(in, line);) {
-    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+  std::string line;
+  for (bool too_long = false; readRequestLine(in, line, too_long);) {
+    if (!too_long && line.find_first_not_of(" \t\r") == std::string::npos) continue;
     const auto fail = [&](const std::exception& e, int exit_code) {
       spdlog::error("{}", e.what());
       ++failed;
@@ -243,6 +266,10 @@ int serveRobotSteps(const RobotStepper& stepper, std::istream& in, std::ostream&
     std::string reply;
     try {
       const auto start = core::SteadyClock::now();
+      if (too_long)
+        throw core::InputError("navigate_step --serve: a request line longer than " +
+                               std::to_string(kMaxRequestBytes / 1024) + " KiB (\"" +
+                               line.substr(0, 80) + "...\")");
       const auto r = parseStepRequest(line);
       const auto action = stepper.step(r.images, r.instruction, r.state, r.trace);
       reply = action.toJson();

@@ -84,8 +84,8 @@ class RobotStepper {
 /// one reply per line of `out`, flushed: the step's action (RobotAction::toJson) or {"error":
 /// MESSAGE, "exit_code": 2 for bad input (a malformed request included), 1 for a runtime failure
 /// (the LLM unreachable after its retries)}. A failed request leaves its state file as it was and
-/// the next request is served. Blank lines are skipped. Returns at the end of `in`: the number of
-/// requests that failed.
+/// the next request is served. Blank lines are skipped; a line over 64 KiB is refused (exit_code
+/// 2) without being held whole. Returns at the end of `in`: the number of requests that failed.
 int serveRobotSteps(const RobotStepper& stepper, std::istream& in, std::ostream& out);
 
 }  // namespace smartway::runs

@@ -131,13 +131,14 @@ TEST(RobotStep, ServeAnswersEveryLineAndOutlivesBadRequests) {
                         "{\"images\": \"" + (dir / "pano").string() + "\"}\n" +  // 2: no state
                         request(", \"instruction\": \"another\"") +  // 2: not its episode
                         request("") +                                // 1: LLM 500
+                        std::string(100 * 1024, ' ') + "x\n" +       // 2: too long
                         request(""));                                // stop
   std::ostringstream out;
-  EXPECT_EQ(serveRobotSteps(robot, in, out), 5);
+  EXPECT_EQ(serveRobotSteps(robot, in, out), 6);
   std::vector<nlohmann::json> replies;
   std::istringstream lines(out.str());
   for (std::string line; std::getline(lines, line);) replies.push_back(nlohmann::json::parse(line));
-  ASSERT_EQ(replies.size(), 7u) << out.str();
+  ASSERT_EQ(replies.size(), 8u) << out.str();
   EXPECT_EQ(replies[0].at("action"), "move");
   EXPECT_EQ(replies[0].at("step"), 0);
   for (int i : {1, 2, 3, 4}) EXPECT_EQ(replies[static_cast<size_t>(i)].at("exit_code"), 2) << i;
@@ -146,8 +147,11 @@ TEST(RobotStep, ServeAnswersEveryLineAndOutlivesBadRequests) {
   EXPECT_NE(replies[4].at("error").get<std::string>().find("another instruction"),
             std::string::npos);
   EXPECT_EQ(replies[5].at("exit_code"), 1);
-  EXPECT_EQ(replies[6].at("action"), "stop");  // the failed step left the state at step 1
-  EXPECT_EQ(replies[6].at("step"), 1);
+  EXPECT_EQ(replies[6].at("exit_code"), 2);
+  EXPECT_NE(replies[6].at("error").get<std::string>().find("longer than 64 KiB"),
+            std::string::npos);
+  EXPECT_EQ(replies[7].at("action"), "stop");  // the failed step left the state at step 1
+  EXPECT_EQ(replies[7].at("step"), 1);
   EXPECT_EQ(server.requestCount(), 3);
 }
 
