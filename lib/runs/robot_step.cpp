@@ -187,7 +187,8 @@ void advance(RobotState& state, const RobotAction& action, HistoryEntry entry) {
 
 }  // namespace
 
-RobotStepper::RobotStepper(RobotStepConfig config) : config_(std::move(config)) {
+RobotStepper::RobotStepper(RobotStepConfig config)
+    : config_(std::move(config)), navigators_(setUpNavigators(config_.navigator, config_.llm)) {
   if (config_.candidates != CandidateSource::kPredicted) return;
   auto deployed = model::loadModelForRig(config_.checkpoint, config_.precision, config_.runner.rig);
   model_ = std::move(deployed.model);
@@ -212,14 +213,13 @@ RobotAction RobotStepper::step(const fs::path& images_dir, const std::string& in
   o.candidates = panoramaCandidates(c.candidates, predictor_.get(), pano.rgb, pano.depth, c.runner,
                                     state.position, state.yaw);
   // Each candidate's picture: the captured view nearest its bearing.
-  const RunNavigators run = setUpNavigators(c.navigator, c.llm, trace_dir);
   for (auto& cand : o.candidates) {
     cand.image =
         pano.rgb[static_cast<size_t>(nearestView(cand.bearing_rad, c.runner.rig.num_views))];
-    cand.tags = run.tagger->tags({nullptr, {}, c.runner.rig.rgb.hfov_deg, &cand.image});
+    cand.tags = navigators_.tagger->tags({nullptr, {}, c.runner.rig.rgb.hfov_deg, &cand.image});
   }
   // The MLLM navigator itself, not navigators().make(): its memory crosses steps in the state file.
-  mllm::MllmNavigator navigator(c.navigator, run.context.llm, run.context.trace_dir);
+  mllm::MllmNavigator navigator(c.navigator, navigators_.context.llm, trace_dir);
   navigator.begin("robot_step_" + std::to_string(state.step));            // one trace file per step
   if (!state.navigator.empty()) navigator.restoreState(state.navigator);  // a resumed episode
   const Decision d = o.candidates.empty() ? Decision{} : navigator.decide(o);

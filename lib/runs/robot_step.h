@@ -21,6 +21,7 @@
 #include "model/precision.h"
 #include "nav/navigator.h"
 #include "nav/runner.h"
+#include "runs/navigators.h"
 
 namespace smartway::core {
 class ConfigSection;
@@ -59,7 +60,8 @@ struct RobotAction {
 /// load are most of a one-shot call (ours; README "navigate_step").
 class RobotStepper {
  public:
-  /// Loads the checkpoint's model for the rig when the candidates are predicted.
+  /// Makes the LLM client and the tagger (InputError for a missing API key or tagging model),
+  /// then loads the checkpoint's model for the rig when the candidates are predicted.
   explicit RobotStepper(RobotStepConfig config);
   ~RobotStepper();
   RobotStepper(const RobotStepper&) = delete;
@@ -75,6 +77,7 @@ class RobotStepper {
 
  private:
   RobotStepConfig config_;
+  RunNavigators navigators_;  ///< the client and the tagger every step shares
   std::unique_ptr<model::WaypointModel> model_;
   std::unique_ptr<model::PanoramaPredictor> predictor_;
 };

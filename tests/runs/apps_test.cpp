@@ -232,6 +232,39 @@ TEST(NavApps, NavigateStepPrintsTheActionAndBadInputExits2) {
   r = runCommand(cmd + (dir / "nowhere").string() + " --set \"llm.api_key_env=''\"");
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("rgb_00"), std::string::npos) << r.output;
+
+  // --serve in lockstep, as a robot's node drives it: each reply comes (flushed) before the next
+  // request is written, through FIFOs; stdin's end ends the server with exit 0.
+  const std::string serve =
+      bin("navigate_step") +
+      " --config configs/robot/navigate_step.yaml --set candidates=free_space" +
+      " --set llm.base_url=" + server.baseUrl() + " --set llm.cache=off --serve";
+  const auto request = [&](const std::string& name, const std::string& extra) {
+    smartway::testing::writeText(dir / name,
+                                 "{\"images\": \"" + (dir / "pano").string() + "\", \"state\": \"" +
+                                     (dir / "served.json").string() + "\"" + extra + "}\n");
+  };
+  request("first.jsonl", ", \"instruction\": \"go to the sofa\"");
+  request("next.jsonl", "");
+  const std::string d = dir.path().string();
+  smartway::testing::writeText(
+      dir / "lockstep.sh",
+      "set -u\nmkfifo " + d + "/in " + d + "/out\n" + serve + " --set \"llm.api_key_env=''\" < " +
+          d + "/in > " + d + "/out &\nexec 3>" + d + "/in 4<" + d + "/out\ncat " + d +
+          "/first.jsonl >&3\nIFS= read -r -t 60 a <&4 || exit 3\necho \"R1 $a\"\ncat " + d +
+          "/next.jsonl >&3\nIFS= read -r -t 60 b <&4 || exit 4\necho \"R2 $b\"\n"
+          "exec 3>&-\nwait $!\necho \"served exit $?\"\n");
+  r = runCommand("bash " + (dir / "lockstep.sh").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("R1 {\"action\":\"move\""), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("\"step\":1}"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("served exit 0"), std::string::npos) << r.output;
+  // No key: refused at the start (exit 2), before a request is read or the LLM asked.
+  const int asked = server.requestCount();
+  r = runCommand("env -u OPENAI_API_KEY " + serve + " < " + (dir / "next.jsonl").string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("OPENAI_API_KEY is not set"), std::string::npos) << r.output;
+  EXPECT_EQ(server.requestCount(), asked);
 }
 
 // The TurtleBot's 256 x 160 depth through the one input rule (model.input_adapter, recorded in
