@@ -41,4 +41,10 @@ inline constexpr int kExitOk = 0;
 inline constexpr int kExitRuntimeError = 1;
 inline constexpr int kExitBadInput = 2;
 
+/// The exit code the policy above gives `e`: kExitBadInput for an InputError, kExitRuntimeError
+/// for anything else (runApp's, and each `navigate_step --serve` reply's).
+inline int exitCodeOf(const std::exception& e) {
+  return dynamic_cast<const InputError*>(&e) ? kExitBadInput : kExitRuntimeError;
+}
+
 }  // namespace smartway::core

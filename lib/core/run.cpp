@@ -227,12 +227,9 @@ int runApp(const std::string& name, const std::string& description, int argc, ch
   try {
     Run run(options, name);
     return body(run);
-  } catch (const InputError& e) {
-    spdlog::error("{}", e.what());
-    return kExitBadInput;
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
-    return kExitRuntimeError;
+    return exitCodeOf(e);
   }
 }
 

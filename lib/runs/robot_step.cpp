@@ -258,11 +258,6 @@ int serveRobotSteps(const RobotStepper& stepper, std::istream& in, std::ostream&
   std::string line;
   for (bool too_long = false; readRequestLine(in, line, too_long);) {
     if (!too_long && line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    const auto fail = [&](const std::exception& e, int exit_code) {
-      spdlog::error("{}", e.what());
-      ++failed;
-      return stepErrorReply(e.what(), exit_code);
-    };
     std::string reply;
     try {
       const auto start = core::SteadyClock::now();
@@ -275,10 +270,10 @@ int serveRobotSteps(const RobotStepper& stepper, std::istream& in, std::ostream&
       reply = action.toJson();
       spdlog::info("navigate_step --serve: {} step {}: {} in {:.3f} s", r.state.string(),
                    action.step, decisionName(action.kind), core::secondsSince(start));
-    } catch (const core::InputError& e) {
-      reply = fail(e, core::kExitBadInput);
     } catch (const std::exception& e) {
-      reply = fail(e, core::kExitRuntimeError);
+      spdlog::error("{}", e.what());
+      ++failed;
+      reply = stepErrorReply(e.what(), core::exitCodeOf(e));
     }
     out << reply << std::endl;  // flushed: the robot waits on it
   }
