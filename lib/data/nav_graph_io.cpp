@@ -14,7 +14,7 @@ std::map<std::string, NavGraph> readNavGraphs(const std::filesystem::path& path)
   if (!j.is_object()) throw bad("top level must map scan ids to graphs");
   std::map<std::string, NavGraph> out;
   for (const auto& graph : j.items()) {
-    const std::string scan =
+    const std::string& scan =
         graph.key();  // named: C++17 lambdas cannot capture structured bindings
     const auto& body = graph.value();
     if (!body.is_object() || !body.contains("nodes") || !body["nodes"].is_object())
@@ -36,7 +36,7 @@ std::map<std::string, NavGraph> readNavGraphs(const std::filesystem::path& path)
       if (!edges.is_object())
         throw bad("'edges' of scan '" + scan + "' must map edge ids to {\"nodes\": [a, b]}");
       for (const auto& item : edges.items()) {
-        const std::string eid = item.key();
+        const std::string& eid = item.key();
         const auto& edge = item.value();
         auto endpoint = [&](size_t k) {
           const auto& name = edge["nodes"][k];

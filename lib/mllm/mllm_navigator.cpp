@@ -16,14 +16,12 @@
 namespace smartway::mllm {
 namespace fs = std::filesystem;
 using nav::BacktrackMode;
-using nav::Candidate;
 using nav::CandidateImages;
 using nav::Decision;
 using nav::decisionName;
 using nav::Episode;
 using nav::episodeFileName;
 using nav::Fallback;
-using nav::HistoryEntry;
 using nav::Navigator;
 using nav::NavigatorConfig;
 using nav::NavigatorNeeds;

@@ -15,8 +15,9 @@ extern "C" {
 void GOMP_parallel(void (*fn)(void*), void* data, unsigned num_threads, unsigned flags);
 int omp_get_thread_num();
 int omp_get_num_threads();
-int omp_pause_resource_all(int kind);  // OpenMP 5.0 (libgomp since GCC 10); 1 = omp_pause_soft
+int omp_pause_resource_all(int kind);  // OpenMP 5.0 (libgomp since GCC 10)
 }
+constexpr int kOmpPauseSoft = 1;  // omp.h's omp_pause_soft
 #endif
 
 namespace smartway::model {
@@ -64,7 +65,7 @@ void parallelFor(int64_t begin, int64_t end, const std::function<void(int64_t, i
 
 bool releaseCallingThreadPool() {
 #if SMARTWAY_GOMP_REGION
-  return !at::in_parallel_region() && omp_pause_resource_all(/*omp_pause_soft=*/1) == 0;
+  return !at::in_parallel_region() && omp_pause_resource_all(kOmpPauseSoft) == 0;
 #else
   return false;
 #endif

@@ -80,7 +80,7 @@ PredictorEvalResult evaluatePredictor(model::WaypointPredictor& predictor, const
     for (int64_t i = start; i < std::min<int64_t>(reader.size(), start + batch); ++i)
       idx.push_back(i);
     const auto feats = cache.read(idx, predictor->options);
-    auto targets = readTargetBatch(reader, idx, /*for_eval=*/true, o.protocol);
+    auto targets = readTargetBatch(reader, idx, /*with_eval_samples=*/true, o.protocol);
     const auto logits = model::predictLogits(predictor, feats, o.head);
     if (o.loss)
       loss_sum +=

@@ -239,7 +239,7 @@ class TrainSplits {
     for (size_t k = 0; k < readers_.size(); ++k) {
       if (local[k].empty()) continue;
       const auto f = features_[k]->read(local[k], shapes);
-      const auto t = readTargetBatch(*readers_[k], local[k], /*for_eval=*/false);
+      const auto t = readTargetBatch(*readers_[k], local[k], /*with_eval_samples=*/false);
       if (f.rgb.defined()) rgb.push_back(f.rgb);
       depth.push_back(f.depth);
       target.push_back(t.target);
@@ -449,7 +449,8 @@ void validateEpoch(model::WaypointPredictor& predictor,
 // The epoch's checkpoint: lands as best.pt (a hard link: the same bytes, no second write) before
 // it lands as latest.pt, so a kill in between leaves latest.pt one epoch behind, and the resume
 // replays that epoch exactly, rather than a latest.pt that is ahead of a stale best.pt.
-void writeEpochCheckpoint(const fs::path& ckpt_dir, model::Checkpoint checkpoint, bool improved) {
+void writeEpochCheckpoint(const fs::path& ckpt_dir, const model::Checkpoint& checkpoint,
+                          bool improved) {
   const fs::path next = ckpt_dir / ".next.pt";
   model::saveCheckpoint(next, checkpoint);
   if (improved) {
