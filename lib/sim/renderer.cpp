@@ -94,7 +94,8 @@ struct Renderer::Impl {
       rh.ray.time[i] = 0.f;
       rh.ray.id[i] = static_cast<unsigned>(i);
       rh.hit.Ng_x[i] = rh.hit.Ng_y[i] = rh.hit.Ng_z[i] = rh.hit.u[i] = rh.hit.v[i] = 0.f;
-      dy[i] = -(tr * kTile + i / kTile + 0.5f - cy) / f;
+      const int row_in_tile = i / kTile;  // packet lane i is row i / 4, column i % 4
+      dy[i] = -(tr * kTile + row_in_tile + 0.5f - cy) / f;
     }
     for (int tc = 0; tc < tile_cols; ++tc) {
       for (int i = 0; i < 16; ++i) {
@@ -332,7 +333,8 @@ size_t Renderer::castRays(const CameraPose& pose, int frames) const {
   const int tile_rows = (cam.height + kTile - 1) / kTile;
   std::atomic<size_t> hits{0};
   impl_->pool.parallelFor(frames * tile_rows, [&](int job) {
-    const CameraPose view{pose.position, pose.yaw - 2.0 * core::kPi * (job / tile_rows) / frames};
+    const int frame = job / tile_rows;
+    const CameraPose view{pose.position, pose.yaw - 2.0 * core::kPi * frame / frames};
     size_t local = 0;
     impl_->traceRow(view, cam, job % tile_rows, [&](const Packet& p) {
       for (int i = 0; i < 16; ++i) local += p.active[i] && p.hits(i);

@@ -96,6 +96,8 @@ TEST(CpuBudget, RequestsAreClampedAndLeasesMove) {
     auto a = budget.acquire(0);
     EXPECT_EQ(a.cores(), 1);
     auto b = std::move(a);
+    // The moved-from lease is empty (what the test checks):
+    // NOLINTNEXTLINE(bugprone-use-after-move,clang-analyzer-cplusplus.Move)
     EXPECT_EQ(a.cores(), 0);
     EXPECT_EQ(b.cores(), 1);
     EXPECT_EQ(budget.freeCores(), 1);

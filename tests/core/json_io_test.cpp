@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <limits>
+#include <string>
 
 #include "core/errors.h"
 #include "testing/support.h"
@@ -51,8 +52,18 @@ TEST(JsonIo, ReadsGzipEpisodes) {
 
 TEST(JsonIo, CorruptGzipIsInputError) {
   smartway::testing::TempDir dir;
-  smartway::testing::writeText(dir / "x.json.gz", "\x1f\x8b\x08\x00garbage-not-deflate");
-  EXPECT_THROW(readJson(dir / "x.json.gz"), InputError);
+  // A gzip header cut short, and a whole header followed by bytes that are not deflate data
+  // (sized: the header holds a NUL).
+  static constexpr char kBytes[] = "\x1f\x8b\x08\x00garbage-not-deflate";
+  for (const size_t size : {size_t{3}, sizeof kBytes - 1}) {
+    smartway::testing::writeText(dir / "x.json.gz", std::string(kBytes, size));
+    try {
+      readJson(dir / "x.json.gz");
+      FAIL() << size << " bytes were read";
+    } catch (const InputError& e) {  // zlib's refusal, not the JSON parser's
+      EXPECT_NE(std::string(e.what()).find("corrupt gzip file"), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST(JsonIo, ANumberOutOfRangeIsAnInputError) {  // found by tests/fuzz/episodes_fuzz.cpp

@@ -44,7 +44,7 @@ std::vector<LongFunction> longFunctions(const fs::path& file) {
       ++body;
     if (!ends(lines[body], '{')) continue;
     size_t end = body + 1;
-    while (end < lines.size() && lines[end].rfind("}", 0) != 0) ++end;
+    while (end < lines.size() && lines[end].rfind('}', 0) != 0) ++end;
     const int length = static_cast<int>(end - i + 1);
     if (length > kMaxFunctionLines) {
       const bool exempt = i > 0 && lines[i - 1].find("Long by design") != std::string::npos;

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
+#include <utility>
 
 namespace smartway::testing {
 
@@ -23,7 +24,7 @@ ScriptedReply chatReply(const std::string& content, int prompt_tokens, int compl
 }
 
 LlmTestServer::LlmTestServer(std::vector<ScriptedReply> script)
-    : LlmTestServer([script](const std::string&, int i) {
+    : LlmTestServer([script = std::move(script)](const std::string&, int i) {
         return script.at(std::min(static_cast<size_t>(i), script.size() - 1));
       }) {}
 

@@ -102,4 +102,4 @@ size_t processThreadsSettledTo(size_t at_most, double timeout_s = 5.0);
 /// Skips the test with a clear message when a ../shared/data file is missing.
 #define SMARTWAY_REQUIRE_SHARED(var, relative)                                 \
   const std::filesystem::path var = ::smartway::testing::sharedData(relative); \
-  if (var.empty()) GTEST_SKIP() << "../shared/data/" << (relative) << " is absent"
+  if ((var).empty()) GTEST_SKIP() << "../shared/data/" << (relative) << " is absent"
