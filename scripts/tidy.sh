@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # clang-tidy with the checks of .clang-tidy over our sources in build/compile_commands.json:
-#   scripts/tidy.sh [FILE ...]   (default: every .cpp of lib/, apps/ and tests/; about 25 minutes
+#   scripts/tidy.sh [FILE ...]   (default: every .cpp of lib/, apps/ and tests/; about 20 minutes
 #   on 2 cores, most of it LibTorch's headers). Exits 1 when any warning is printed.
 # Not part of scripts/test.sh: too slow for every run; run it before a release.
 set -euo pipefail
