@@ -10,7 +10,7 @@ PACKAGES=(
   libcurl4-openssl-dev libgtest-dev libgmock-dev libbenchmark-dev
   libembree-dev libassimp-dev librecast-dev
   nlohmann-json3-dev libcli11-dev libsqlite3-dev zlib1g-dev libgloo-dev libssl-dev libcpp-httplib-dev
-  chromium clang libclang-rt-14-dev clang-format
+  chromium clang libclang-rt-14-dev clang-format clang-tidy
   python3 python3-numpy python3-torch python3-torchvision python3-h5py python3-scipy
 )
 

@@ -122,6 +122,13 @@ add_test(NAME Format.EveryCppFileIsFormatted COMMAND ${PROJECT_SOURCE_DIR}/scrip
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(Format.EveryCppFileIsFormatted PROPERTIES LABELS unit)
 
+# scripts/tidy.sh as the README runs it, on a source without LibTorch and a test file (the whole
+# tree takes about 20 minutes: a local check, README "Static analysis").
+add_test(NAME Tidy.TwoSourcesHaveNoFindings
+         COMMAND ${PROJECT_SOURCE_DIR}/scripts/tidy.sh -p ${CMAKE_BINARY_DIR} lib/core/base64.cpp tests/core/json_io_test.cpp
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(Tidy.TwoSourcesHaveNoFindings PROPERTIES LABELS unit)
+
 if(SMARTWAY_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
