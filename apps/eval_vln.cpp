@@ -1,6 +1,7 @@
 // eval_vln: VLN-CE episodes through the waypoint navigation loop, with the VLN-CE metrics.
 //   eval_vln --config configs/vln/demo_oracle.yaml --out runs/vln [--workers N] [--limit N] [--shard i/n]
-// writes DIR/episodes.jsonl (one line per episode, appended as it ends; a rerun resumes),
+// writes DIR/episodes.jsonl (one line per episode, appended as it ends; a rerun resumes, and
+// refuses to under other settings: DIR/result_settings.json),
 // DIR/metrics.json and DIR/table.md (SmartWay's Table I layout), and prints the table.
 #include <iostream>
 
@@ -23,7 +24,7 @@ int main(int argc, char** argv) {
       [&](core::Run& run) {
         if (!run.hasOutDir()) throw core::InputError("eval_vln needs --out DIR");
         const auto config = runs::VlnEvalConfig::fromConfig(run.root());
-        run.finishConfig();
+        run.finishConfig(runs::vlnResultSettings());  // a resume keeps its settings
         const auto summary = runs::runVlnEvaluation(config, run.outDir());
         std::cout << runs::vlnTable(
             {{nav::navigatorTypeName(config.navigator.type), summary.metrics}},

@@ -72,7 +72,10 @@ DEFAULT_NAV=landmark
 if [[ -n "${SMARTWAY_VLN_CONFIG:-}" ]]; then DEFAULT_CONFIG=$SMARTWAY_VLN_CONFIG; DEFAULT_NAV=mllm
 elif [[ -n "${OPENAI_API_KEY:-}" ]]; then DEFAULT_CONFIG=configs/vln/mllm.yaml; DEFAULT_NAV=mllm; fi
 echo "demo: default navigator: $DEFAULT_NAV ($DEFAULT_CONFIG)"
+# Each demo run evaluates afresh: a rerun after retraining (or after an update) would otherwise
+# resume the old folder, which eval_vln refuses under other settings (result_settings.json).
 vln() {  # vln <name> <config> <navigator> <candidates> <protocol> [--set ...]
+  rm -rf "$OUT/vln/$1"
   stage "eval_vln $1" "$BIN/eval_vln" --config "$2" --set navigator.type="$3" --set vln.candidates="$4" \
       --set vln.protocol="$5" "${@:6}" --set checkpoint="$OUT/train/checkpoints/best.pt" \
       --set episodes.file="$OUT/episodes/val_unseen.json.gz" --set episodes.gt_file="$OUT/episodes/val_unseen_gt.json.gz" \
@@ -134,6 +137,7 @@ stage "eval_waypoint (turtlebot, habitat predictor)" "$BIN/eval_waypoint" --chec
 stage "gen_episodes (robot)" "$BIN/gen_episodes" --config configs/vln/gen_episodes.yaml --min-rooms-crossed 2 \
     --set houses.count=4 --set episodes.episodes_per_scene=7 --out "$OUT/episodes_robot"
 robot() {  # robot <name> <config> <navigator> <candidates> <checkpoint> [--set ...]
+  rm -rf "$OUT/vln/$1"
   stage "eval_vln $1" "$BIN/eval_vln" --config "$2" --set navigator.type="$3" --set vln.candidates="$4" \
       --set checkpoint="$5" "${@:6}" --set episodes.file="$OUT/episodes_robot/val_unseen.json.gz" \
       --set episodes.gt_file="$OUT/episodes_robot/val_unseen_gt.json.gz" \

@@ -22,6 +22,7 @@ measure() {
 
 for n in "${counts[@]}"; do
   dir="$OUT/houses_$n"
+  rm -rf "$dir"  # measured from nothing: a rerun would otherwise resume the shards and the run
   echo "== $n houses"
   read -r build_s build_mib < <(measure "$dir.build.log" "$BIN/build_waypoint_data" --config configs/data/synthetic.yaml \
       --set procedural.train.count="$n" --set procedural.val_unseen.count=2 --out "$dir/data")
@@ -44,6 +45,7 @@ done
 
 echo "== eval_vln, 8 workers, 20 scenes"
 first="$OUT/houses_${counts[0]}"
+rm -rf "$OUT/eval_vln"
 "$BIN/gen_episodes" --config configs/vln/gen_episodes.yaml --set houses.count=20 \
     --set episodes.episodes_per_scene=2 --out "$OUT/episodes" > "$OUT/gen_episodes.log" 2>&1
 read -r vln_s vln_mib < <(measure "$OUT/eval_vln.log" "$BIN/eval_vln" --config configs/vln/opennav.yaml \

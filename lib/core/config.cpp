@@ -297,6 +297,32 @@ std::string Config::resolvedYaml(const std::string& section) const {
   return std::string(out.c_str()) + "\n";
 }
 
+namespace {
+void flattenInto(const YAML::Node& node, const std::string& path,
+                 std::map<std::string, std::string>& leaves) {
+  if (node.IsMap() && node.size() > 0) {
+    for (const auto& kv : node) {
+      const auto key = kv.first.as<std::string>();
+      flattenInto(kv.second, path.empty() ? key : path + "." + key, leaves);
+    }
+    return;
+  }
+  if (node.IsScalar()) {
+    leaves[path] = node.Scalar();
+    return;
+  }
+  YAML::Emitter out;
+  out << YAML::Flow << node;
+  leaves[path] = node.IsNull() ? "" : out.c_str();
+}
+}  // namespace
+
+std::map<std::string, std::string> Config::resolvedLeaves() const {
+  std::map<std::string, std::string> leaves;
+  flattenInto(state_->resolved, "", leaves);
+  return leaves;
+}
+
 // ---------------------------------------------------------------------------------------------
 
 namespace {

@@ -16,6 +16,7 @@
 //
 // Every problem is a ConfigError (exit code 2) whose message names the key path and its source.
 #include <limits>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -63,6 +64,9 @@ class Config {
   /// The values the program used, defaults included, as YAML text (of one top-level section
   /// when `section` is given).
   std::string resolvedYaml(const std::string& section = "") const;
+  /// The same values flattened: "a.b.c" -> the value as YAML text (a list in flow style,
+  /// "[1, 2]"; an empty map "{}"), in key order.
+  std::map<std::string, std::string> resolvedLeaves() const;
   /// The file the config was loaded from ("" for strings and empty configs).
   const std::string& sourcePath() const;
 

@@ -137,6 +137,13 @@ void Run::finishConfig() {
     writeFileAtomic(out_dir_ / "config.yaml", config_.resolvedYaml());
 }
 
+void Run::finishConfig(const ResultSettingsOptions& resumed_results) {
+  config_.checkAllKeysUsed();
+  if (hasOutDir() && !out_is_file_)
+    guardResultSettings(out_dir_, resumed_results, resultSettings(config_, resumed_results));
+  finishConfig();
+}
+
 template <class T>
 AppFlags& AppFlags::addOption(const std::string& name, T& value, const std::string& help) {
   last_ = cli_.add_option(name, value, help);

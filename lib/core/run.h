@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "core/config.h"
+#include "core/result_settings.h"
 
 namespace CLI {
 class App;
@@ -58,6 +59,9 @@ class Run {
 
   /// Rejects keys nobody read, then writes DIR/config.yaml (the values actually used).
   void finishConfig();
+  /// The same for an app whose run folder resumes: first refuses partial results made with
+  /// other settings (core/result_settings.h), so config.yaml keeps describing them.
+  void finishConfig(const ResultSettingsOptions& resumed_results);
 
  private:
   std::string app_name_;

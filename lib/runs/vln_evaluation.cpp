@@ -84,6 +84,22 @@ VlnEvalConfig VlnEvalConfig::fromConfig(const core::ConfigSection& root) {
   return c;
 }
 
+core::ResultSettingsOptions vlnResultSettings() {
+  core::ResultSettingsOptions o;
+  o.results_file = "episodes.jsonl";
+  o.free_keys = {
+      "threads", "workers", "vln.batch_panoramas",  // results equal --workers 1 (README)
+      "episodes.limit", "episodes.shard", "episodes.ids_file",  // which episodes, not how
+      "episodes.scenes_dir",  // the scenes are the ones the episodes (whose content counts) name
+      "vis_episodes", "vis_panorama_px", "navigator.trace_images",  // pictures and traces only
+      "precision.allow_emulated",                                   // a speed, not a result
+      // How the LLM is reached and its replies cached, not what it is asked or answers.
+      "llm.api_key_env", "llm.max_concurrency", "llm.connect_timeout_s", "llm.timeout_s",
+      "llm.max_retries", "llm.retry_base_s", "llm.retry_max_s", "llm.cache", "llm.cache_file"};
+  o.content_keys = {"checkpoint", "episodes.file", "episodes.gt_file", "navigator.prompts"};
+  return o;
+}
+
 namespace {
 
 // Which rule set produced metrics.json, spelled out so a reader needs no source.

@@ -24,6 +24,7 @@
 #include <optional>
 #include <string>
 
+#include "core/result_settings.h"
 #include "eval/vln_metrics.h"
 #include "llm/client.h"
 #include "model/precision.h"
@@ -62,6 +63,12 @@ struct VlnEvalSummary {
   nav::NavigatorStats navigator;  ///< summed over the finished episodes
   int num_failed = 0, ran_now = 0, skipped = 0;
 };
+
+/// What a resumed run folder's episodes must share (core/result_settings.h, ours): every
+/// resolved setting except those that leave an episode's result alone, with the checkpoint's,
+/// the episode files' and the prompts' content in place of their paths. eval_vln refuses to
+/// resume episodes.jsonl under other settings.
+core::ResultSettingsOptions vlnResultSettings();
 
 /// Runs (or resumes) the evaluation into `out_dir`; see above.
 VlnEvalSummary runVlnEvaluation(const VlnEvalConfig& config, const std::filesystem::path& out_dir);

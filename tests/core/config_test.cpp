@@ -37,6 +37,17 @@ TEST(Config, DefaultsApplyAndAreResolved) {
   EXPECT_TRUE(contains(cfg.resolvedYaml(), "lr"));
 }
 
+TEST(Config, ResolvedLeavesAreTheValuesUsedFlattened) {
+  const auto cfg = Config::fromString("a: {b: 2, list: [1, 2.5]}\nc: {}\nunread: 1\n");
+  cfg.root().section("a").getInt("b", 0);
+  cfg.root().section("a").getDoubles("list", {});
+  cfg.root().section("a").getString("name", "x y");  // a default counts as used
+  cfg.root().section("c").getStrings("none", {});
+  EXPECT_EQ(cfg.resolvedLeaves(),
+            (std::map<std::string, std::string>{
+                {"a.b", "2"}, {"a.list", "[1, 2.5]"}, {"a.name", "x y"}, {"c.none", "[]"}}));
+}
+
 TEST(Config, UnknownKeyNamesPathAndFile) {
   smartway::testing::TempDir dir;
   smartway::testing::writeText(dir / "train.yaml", "optim: {lr: 0.1, wieght_decay: 0.01}\n");

@@ -26,16 +26,21 @@ using smartway::testing::runCommand;
 
 std::string bin(const std::string& name) { return (smartway::testing::binDir() / name).string(); }
 
+// A random-init depth-only predictor whose weights come from `seed`.
+void writeCheckpoint(const fs::path& path, uint64_t seed) {
+  const std::string yaml = "rgb_encoder: none\nfusion: depth_only\nrandom_init: true\n";
+  const auto cfg = core::Config::fromString(yaml);
+  auto m = model::buildSeededModel(model::WaypointModelConfig::fromConfig(cfg.root()), seed);
+  model::saveCheckpoint(
+      path,
+      {yaml, 1, model::stateDict(*m->predictor()), {}, model::encoderWeightsHash(*m), "{}", 0, 0});
+}
+
 // A config over the fixture's episodes with a random-init depth-only predictor's candidates
 // (slow enough per episode to be killed in the middle).
 fs::path writeConfig(const fs::path& dir) {
   const auto& w = fixture::world();
-  const std::string yaml = "rgb_encoder: none\nfusion: depth_only\nrandom_init: true\n";
-  const auto cfg = core::Config::fromString(yaml);
-  auto m = model::buildSeededModel(model::WaypointModelConfig::fromConfig(cfg.root()), 0);
-  model::saveCheckpoint(
-      dir / "model.pt",
-      {yaml, 1, model::stateDict(*m->predictor()), {}, model::encoderWeightsHash(*m), "{}", 0, 0});
+  writeCheckpoint(dir / "model.pt", 0);
   smartway::testing::writeText(
       dir / "eval.yaml", "threads: 1\nworkers: 1\ncheckpoint: " + (dir / "model.pt").string() +
                              "\nepisodes:\n  file: " + (w.dir / "val.json.gz").string() +
@@ -106,6 +111,37 @@ TEST(NavApps, EvalVlnKilledAndResumedLosesNothing) {
   const auto done = ids(killed / "episodes.jsonl");
   EXPECT_EQ(std::set<std::string>(done.begin(), done.end()).size(), done.size());  // none twice
   EXPECT_EQ(done.size(), fixture::world().episodes.size());                        // none lost
+}
+
+// A rerun resumes only the experiment its episodes came from (core/result_settings.h): another
+// navigator, or other weights at the same checkpoint path, is refused before anything in the
+// folder changes; more episodes and more workers resume.
+TEST(NavApps, EvalVlnResumesOnlyUnderTheSettingsItsEpisodesWereMadeWith) {
+  smartway::testing::TempDir dir;
+  const auto config = writeConfig(dir.path());
+  const fs::path run = dir / "run";
+  const std::string cmd = bin("eval_vln") + " --config " + config.string() + " --out " +
+                          run.string() + " --set vis_episodes=0";
+  auto r = runCommand(cmd + " --limit 1");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string config_yaml = core::readFile(run / "config.yaml"),
+                    episodes = core::readFile(run / "episodes.jsonl");
+  r = runCommand(cmd + " --limit 1 --set navigator.type=random");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("navigator.type: oracle -> random"), std::string::npos) << r.output;
+  writeCheckpoint(dir / "model.pt", 1);  // retrained into the same file
+  r = runCommand(cmd + " --limit 1");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("checkpoint: "), std::string::npos) << r.output;
+  EXPECT_EQ(core::readFile(run / "config.yaml"), config_yaml);
+  EXPECT_EQ(core::readFile(run / "episodes.jsonl"), episodes);
+  writeCheckpoint(dir / "model.pt", 0);
+  r = runCommand(cmd + " --limit 2 --workers 2");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto done = ids(run / "episodes.jsonl");
+  ASSERT_EQ(done.size(), 2u);
+  EXPECT_NE(done[0], done[1]);
+  EXPECT_EQ(core::readFile(run / "episodes.jsonl").substr(0, episodes.size()), episodes);
 }
 
 TEST(NavApps, EvalVlnOnAFullDiskStopsAndKeepsTheEpisodesItHad) {

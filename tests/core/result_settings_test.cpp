@@ -1,0 +1,139 @@
+#include "core/result_settings.h"
+
+#include <gtest/gtest.h>
+
+#include "core/atomic_file.h"
+#include "core/config.h"
+#include "core/errors.h"
+#include "core/hash.h"
+#include "core/json_io.h"
+#include "testing/support.h"
+
+namespace smartway::core {
+namespace {
+namespace fs = std::filesystem;
+using smartway::testing::TempDir;
+using smartway::testing::writeText;
+
+// The settings of a config whose every key was read, as an app leaves it.
+std::map<std::string, std::string> settingsOf(const std::string& yaml,
+                                              const ResultSettingsOptions& o) {
+  const auto config = Config::fromString(yaml);
+  const auto root = config.root();
+  root.getInt("workers", 1);
+  root.getString("checkpoint", "");
+  root.section("nav").getString("type", "");
+  root.section("nav").getDoubles("radii", {});
+  root.section("vis").getInt("count", 0);
+  root.section("vis").getInt("px", 0);
+  return resultSettings(config, o);
+}
+
+ResultSettingsOptions options() {
+  ResultSettingsOptions o;
+  o.results_file = "results.jsonl";
+  o.free_keys = {"workers", "vis"};
+  o.content_keys = {"checkpoint"};
+  return o;
+}
+
+std::string failureOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ResultSettings, FreeKeysAndSectionsAreLeftOutAndDefaultsCount) {
+  const auto s = settingsOf("workers: 4\nvis: {count: 3}\nnav: {radii: [1, 2.5]}\n", options());
+  EXPECT_EQ(s, (std::map<std::string, std::string>{
+                   {"checkpoint", ""}, {"nav.type", ""}, {"nav.radii", "[1, 2.5]"}}));
+  EXPECT_EQ(settingsOf("workers: 1\nnav: {radii: [1, 2.5]}\n", options()), s);
+  EXPECT_NE(settingsOf("nav: {type: oracle, radii: [1, 2.5]}\n", options()), s);
+}
+
+TEST(ResultSettings, AContentKeyCountsTheBytesNotThePath) {
+  TempDir dir;
+  writeText(dir / "a.pt", "weights one");
+  writeText(dir / "moved" / "b.pt", "weights one");
+  const auto at = [&](const fs::path& p) {
+    return settingsOf("checkpoint: " + p.string() + "\n", options()).at("checkpoint");
+  };
+  EXPECT_EQ(at(dir / "a.pt"), "11 bytes, fnv1a64 " + Fnv1a64().add("weights one").hex());
+  EXPECT_EQ(at(dir / "moved" / "b.pt"), at(dir / "a.pt"));  // moved: the same
+  writeText(dir / "a.pt", "weights two");                   // retrained in place: not
+  EXPECT_NE(at(dir / "a.pt"), at(dir / "moved" / "b.pt"));
+  EXPECT_EQ(at(dir / "missing.pt"), (dir / "missing.pt").string());
+}
+
+TEST(ResultSettings, AFolderCountsItsFilesByRelativeName) {
+  TempDir dir;
+  for (const char* root : {"x", "y"}) {
+    writeText(dir / root / "system.txt", "You navigate.");
+    writeText(dir / root / "sub" / "step.txt", "Choose.");
+  }
+  const auto at = [&](const std::string& root) {
+    return settingsOf("checkpoint: " + (dir / root).string() + "\n", options()).at("checkpoint");
+  };
+  EXPECT_EQ(at("x"), at("y"));
+  writeText(dir / "y" / "sub" / "step.txt", "Choose one.");
+  EXPECT_NE(at("x"), at("y"));
+  fs::rename(dir / "x" / "sub" / "step.txt", dir / "x" / "sub" / "step2.txt");  // a renamed prompt
+  writeText(dir / "y" / "sub" / "step.txt", "Choose.");
+  EXPECT_NE(at("x"), at("y"));
+}
+
+TEST(ResultSettings, ResultsUnderOtherSettingsAreRefusedAndNothingChanges) {
+  TempDir dir;
+  const auto o = options();
+  const auto oracle = settingsOf("nav: {type: oracle}\n", o);
+  guardResultSettings(dir.path(), o, oracle);  // no results yet: records the settings
+  ASSERT_TRUE(fs::exists(dir / kResultSettingsFile));
+  guardResultSettings(dir.path(), o,
+                      settingsOf("nav: {type: mllm}\n", o));  // still none: starts over
+  writeText(dir / "results.jsonl", "{\"id\": 1}\n");
+  const auto record = readFile(dir / kResultSettingsFile);
+  const auto why = failureOf([&] { guardResultSettings(dir.path(), o, oracle); });
+  EXPECT_NE(why.find("nav.type: mllm -> oracle"), std::string::npos) << why;
+  EXPECT_NE(why.find("1 differ"), std::string::npos) << why;
+  EXPECT_NE(why.find("delete " + (dir / "results.jsonl").string()), std::string::npos) << why;
+  EXPECT_EQ(readFile(dir / kResultSettingsFile), record);
+  // The same settings, and free keys changed: resumed.
+  EXPECT_EQ(failureOf([&] {
+              guardResultSettings(dir.path(), o, settingsOf("workers: 8\nnav: {type: mllm}\n", o));
+            }),
+            "");
+}
+
+TEST(ResultSettings, AKeyOnlyOneSideKnowsIsAVersionChangeNotARefusal) {
+  TempDir dir;
+  const auto o = options();
+  writeText(dir / "results.jsonl", "{}\n");
+  writeJsonAtomic(dir / kResultSettingsFile,
+                  {{"settings", {{"nav.type", "oracle"}, {"nav.retired", "3"}}}});
+  auto now = settingsOf("nav: {type: oracle}\n", o);  // also nav.radii and checkpoint: new
+  EXPECT_EQ(failureOf([&] { guardResultSettings(dir.path(), o, now); }), "");
+  EXPECT_EQ(readJson(dir / kResultSettingsFile).at("settings").at("nav.radii"), "[]");
+}
+
+TEST(ResultSettings, ResultsWithoutARecordResumeAndARecordIsWritten) {
+  TempDir dir;
+  writeText(dir / "results.jsonl", "{}\n");
+  guardResultSettings(dir.path(), options(), {{"nav.type", "oracle"}});
+  EXPECT_EQ(readJson(dir / kResultSettingsFile).at("settings").at("nav.type"), "oracle");
+}
+
+TEST(ResultSettings, ACorruptRecordIsInputError) {
+  TempDir dir;
+  writeText(dir / "results.jsonl", "{}\n");
+  writeText(dir / kResultSettingsFile, "{\"settings\": [1, 2]}");
+  const auto why = failureOf([&] { guardResultSettings(dir.path(), options(), {}); });
+  EXPECT_NE(why.find("is not a settings record"), std::string::npos) << why;
+  writeText(dir / kResultSettingsFile, "{\"sett");
+  EXPECT_NE(failureOf([&] { guardResultSettings(dir.path(), options(), {}); }), "");
+}
+
+}  // namespace
+}  // namespace smartway::core
