@@ -1,7 +1,8 @@
 // build_waypoint_data: scenes -> navigation graphs -> panoramas -> CWP/SmartWay targets -> HDF5.
 //   build_waypoint_data --config configs/data/synthetic.yaml --out data/waypoints
 // writes DIR/train.h5, DIR/val_seen.h5, DIR/val_unseen.h5 (schema: README), DIR/scenes/,
-// DIR/graphs/, DIR/shards/ (per-scene pieces; a re-run resumes from them), DIR/metrics.json.
+// DIR/graphs/, DIR/shards/ (per-scene pieces; a re-run resumes from them, and refuses to under
+// other settings: DIR/result_settings.json), DIR/metrics.json.
 #include <spdlog/spdlog.h>
 
 #include "core/errors.h"
@@ -17,7 +18,7 @@ int main(int argc, char** argv) {
       [&](core::Run& run) {
         if (!run.hasOutDir()) throw core::InputError("build_waypoint_data needs --out DIR");
         const auto config = data::DatasetConfig::fromConfig(run.root());
-        run.finishConfig();
+        run.finishConfig(data::datasetResultSettings());  // a resume keeps its settings
         const auto stats = data::buildWaypointDataset(config, run.outDir(), run.threads());
         nlohmann::json metrics = {
             {"scenes_built", stats.scenes},

@@ -57,6 +57,16 @@ std::string contentOf(const fs::path& path) {
 }
 
 std::string shown(const std::string& value) { return value.empty() ? "\"\"" : value; }
+
+bool holdsResults(const fs::path& results) {
+  std::error_code ec;
+  if (fs::is_directory(results)) {
+    for (const auto& entry : fs::recursive_directory_iterator(results, ec))
+      if (entry.is_regular_file()) return true;
+    return false;
+  }
+  return fs::is_regular_file(results) && fs::file_size(results, ec) > 0 && !ec;
+}
 }  // namespace
 
 std::map<std::string, std::string> resultSettings(const Config& config,
@@ -75,8 +85,7 @@ std::map<std::string, std::string> resultSettings(const Config& config,
 void guardResultSettings(const fs::path& dir, const ResultSettingsOptions& options,
                          const std::map<std::string, std::string>& settings) {
   const fs::path results = dir / options.results_file, record = dir / kResultSettingsFile;
-  std::error_code ec;
-  const bool partial = fs::is_regular_file(results) && fs::file_size(results, ec) > 0 && !ec;
+  const bool partial = holdsResults(results);
   if (partial && !fs::exists(record)) {
     spdlog::warn(
         "{} has results but no {}: resuming them unchecked (a folder from before the "

@@ -19,8 +19,9 @@ namespace smartway::core {
 class Config;
 
 struct ResultSettingsOptions {
-  /// The file in the run folder that holds partial results ("episodes.jsonl"); absent or empty:
-  /// nothing to protect, the run starts over and records its settings.
+  /// The file or folder in the run folder that holds partial results ("episodes.jsonl",
+  /// "shards"); absent, empty or a folder without files: nothing to protect, the run starts over
+  /// and records its settings.
   std::string results_file;
   /// Keys, or whole sections ("episodes.limit", "vis"), that do not change a result: worker and
   /// thread counts, which episodes run, pictures, retries.

@@ -258,6 +258,13 @@ void addGraphStats(const std::vector<SceneJob>& jobs, const fs::path& out_dir,
 
 }  // namespace
 
+core::ResultSettingsOptions datasetResultSettings() {
+  core::ResultSettingsOptions o;
+  o.results_file = "shards";
+  o.free_keys = {"threads", "vis_samples", "procedural.train.count", "procedural.val_unseen.count"};
+  return o;
+}
+
 DatasetStats buildWaypointDataset(const DatasetConfig& config, const fs::path& out_dir,
                                   int threads) {
   const auto start = core::SteadyClock::now();

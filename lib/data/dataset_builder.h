@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "core/camera_rig.h"
+#include "core/result_settings.h"
 #include "data/nav_graph.h"
 #include "data/targets.h"
 #include "sim/house_generator.h"
@@ -69,6 +70,12 @@ struct DatasetStats {
   std::map<std::string, double> waypoints_per_viewpoint;
   double seconds = 0;
 };
+
+/// What a resumed dataset folder's shards must share (core/result_settings.h, ours): every
+/// resolved setting except the thread count, the pictures and the procedural house counts (house
+/// i of a seed is the same house at any count, so a larger count adds shards). build_waypoint_data
+/// refuses to resume shards/ under other settings.
+core::ResultSettingsOptions datasetResultSettings();
 
 /// Builds (or resumes) the dataset under `out_dir`, rendering with `threads` threads.
 DatasetStats buildWaypointDataset(const DatasetConfig& config, const std::filesystem::path& out_dir,

@@ -81,5 +81,26 @@ TEST(DataApps, BuildWaypointDataKilledAndRerunWritesTheSameData) {
   }
 }
 
+// A rerun resumes only shards made with its settings (core/result_settings.h): other targets are
+// refused before anything in the folder changes; more houses resume and add their shards.
+TEST(DataApps, BuildWaypointDataResumesOnlyUnderTheSettingsItsShardsWereMadeWith) {
+  smartway::testing::TempDir dir;
+  const std::string cmd = (smartway::testing::binDir() / "build_waypoint_data").string() +
+                          " --config configs/smoke/build_waypoint_data.yaml --out " +
+                          (dir / "data").string();
+  auto r = runCommand(cmd);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string train = core::readFile(dir / "data" / "train.h5");
+  r = runCommand(cmd + " --set targets.peak=5");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("targets.peak: 10 -> 5"), std::string::npos) << r.output;
+  EXPECT_EQ(core::readFile(dir / "data" / "train.h5"), train);
+  r = runCommand(cmd + " --set procedural.train.count=2");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto metrics = core::readFile(dir / "data" / "metrics.json");
+  EXPECT_NE(metrics.find("\"scenes_resumed\": 2"), std::string::npos) << metrics;
+  EXPECT_NE(metrics.find("\"scenes_built\": 1"), std::string::npos) << metrics;
+}
+
 }  // namespace
 }  // namespace smartway::data
