@@ -410,8 +410,10 @@ VlnEvalSummary runVlnEvaluation(const VlnEvalConfig& c, const fs::path& out_dir)
     auto navigator = run_navigators.make();
     for (size_t i = queue.next++; i < queue.todo.size(); i = queue.next++) {
       const Episode& e = *queue.todo[i];
-      const auto record = runOne(e, static_cast<int>(i) < c.vis_episodes, c, runner, scenes,
-                                 predictor.service.get(), *navigator, out_dir, appender, queue);
+      // The first vis_episodes of the selection, so a resumed run draws what a straight one does.
+      const bool vis = &e - episodes.data() < c.vis_episodes;
+      const auto record = runOne(e, vis, c, runner, scenes, predictor.service.get(), *navigator,
+                                 out_dir, appender, queue);
       if (!record) return;
       appender.append(*record);
       {

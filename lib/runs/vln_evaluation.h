@@ -18,7 +18,7 @@
 //                   {model, base_url, prompt_tokens, completion_tokens, cost_usd}
 //   traces/         mllm: per episode the prompts and replies of every step (mllm/mllm_navigator.h)
 //   table.md        the same in the layout of SmartWay's Table I
-//   vis/<id>.png    top-down maps of the first `vis_episodes` episodes run (runs/top_down.h), and
+//   vis/<id>.png    top-down maps of the first `vis_episodes` selected episodes (runs/top_down.h), and
 //   vis/<id>/step<k>.jpg  their steps' RGB panoramas, views 0..11 left to right (`vis_panorama_px` high)
 #include <filesystem>
 #include <optional>

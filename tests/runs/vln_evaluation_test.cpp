@@ -63,6 +63,7 @@ TEST(VlnEvaluation, WritesEpisodesMetricsAndTheTable) {
 TEST(VlnEvaluation, TwoWorkersAndAResumedRunGiveTheSameMetrics) {
   smartway::testing::TempDir dir;
   auto c = config(NavigatorType::kRandom);
+  c.vis_episodes = 1;
   runVlnEvaluation(c, dir / "one");
   c.workers = 2;
   runVlnEvaluation(c, dir / "two");
@@ -85,6 +86,11 @@ TEST(VlnEvaluation, TwoWorkersAndAResumedRunGiveTheSameMetrics) {
   for (std::string line; std::getline(in, line);)
     EXPECT_TRUE(ids.insert(nlohmann::json::parse(line).at("episode_id")).second);
   EXPECT_EQ(ids.size(), fixture::world().episodes.size());  // none lost, none twice
+  std::vector<std::string> pictures;  // the first selected episode's, as in the straight run
+  for (const auto& f : fs::directory_iterator(dir / "resumed/vis"))
+    if (f.path().extension() == ".png") pictures.push_back(f.path().filename().string());
+  EXPECT_EQ(pictures,
+            std::vector<std::string>{episodeFileName(fixture::world().episodes[0].id) + ".png"});
 }
 
 // Valid JSON, wrong type: an InputError naming the file and line, before any episode runs.
