@@ -29,7 +29,7 @@ int main(int argc, char** argv) {
         if (!run.hasOutDir()) throw core::InputError("train_waypoint needs --out DIR");
         const auto model = model::WaypointModelConfig::fromConfig(run.root().section("model"));
         const auto train = train::TrainConfig::fromConfig(run.root().section("train"));
-        run.finishConfig();
+        run.finishConfig(train::trainResultSettings(resume));  // --resume names what changed
         if (nproc > 1 && rank < 0)  // this process only launches the workers
           return train::launchLocalWorkers(argc, argv, nproc,
                                            (run.outDir() / ".c10d_store").string());

@@ -85,7 +85,7 @@ std::map<std::string, std::string> resultSettings(const Config& config,
 void guardResultSettings(const fs::path& dir, const ResultSettingsOptions& options,
                          const std::map<std::string, std::string>& settings) {
   const fs::path results = dir / options.results_file, record = dir / kResultSettingsFile;
-  const bool partial = holdsResults(results);
+  const bool partial = !options.results_file.empty() && holdsResults(results);
   if (partial && !fs::exists(record)) {
     spdlog::warn(
         "{} has results but no {}: resuming them unchecked (a folder from before the "
@@ -115,7 +115,10 @@ void guardResultSettings(const fs::path& dir, const ResultSettingsOptions& optio
     for (const auto& [key, value] : before)
       if (!settings.count(key))
         spdlog::warn("{}: {} ({}) is no longer a setting", record.string(), key, shown(value));
-    if (differing)
+    if (differing && !options.refuse_other_settings)
+      spdlog::warn("{}: resuming {} under other settings; {} differ (then -> now):{}", dir.string(),
+                   options.results_file, differing, differ.str());
+    else if (differing)
       throw InputError(dir.string() + " holds results (" + options.results_file +
                        ") made with other settings; " + std::to_string(differing) +
                        " differ (then -> now):" + differ.str() +

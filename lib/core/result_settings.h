@@ -20,9 +20,12 @@ class Config;
 
 struct ResultSettingsOptions {
   /// The file or folder in the run folder that holds partial results ("episodes.jsonl",
-  /// "shards"); absent, empty or a folder without files: nothing to protect, the run starts over
-  /// and records its settings.
+  /// "shards"); "", absent, empty or a folder without files: nothing to protect, the run starts
+  /// over and records its settings.
   std::string results_file;
+  /// Other settings are refused (true), or resumed with a warning naming each key (false: a
+  /// training run whose learning rate is changed on purpose part-way).
+  bool refuse_other_settings = true;
   /// Keys, or whole sections ("episodes.limit", "vis"), that do not change a result: worker and
   /// thread counts, which episodes run, pictures, retries.
   std::vector<std::string> free_keys;
@@ -40,8 +43,9 @@ std::map<std::string, std::string> resultSettings(const Config& config,
 /// The record of a run folder's settings.
 inline constexpr const char* kResultSettingsFile = "result_settings.json";
 
-/// Refuses (InputError, listing every differing key with both values) when `dir` holds partial
-/// results made with other settings than `settings`; then records `settings` in
+/// Refuses (InputError, listing every differing key with both values; or warns, as the options
+/// say) when `dir` holds partial results made with other settings than `settings`; then records
+/// `settings` in
 /// DIR/result_settings.json (atomically). Partial results without a record (a folder from before
 /// this rule) are kept, with a warning that they could not be checked.
 void guardResultSettings(const std::filesystem::path& dir, const ResultSettingsOptions& options,

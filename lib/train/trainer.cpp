@@ -28,6 +28,19 @@
 namespace smartway::train {
 namespace fs = std::filesystem;
 
+core::ResultSettingsOptions trainResultSettings(bool resume) {
+  core::ResultSettingsOptions o;
+  o.results_file = resume ? "checkpoints/latest.pt" : "";
+  o.refuse_other_settings = false;
+  o.free_keys = {"threads",
+                 "train.epochs",
+                 "train.checkpoint_every",
+                 "train.feature_batch",
+                 "train.cache_dir",
+                 "model.precision.allow_emulated"};
+  return o;
+}
+
 TrainConfig TrainConfig::fromConfig(const core::ConfigSection& s) {
   using core::Bounds;
   TrainConfig c;

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "core/result_settings.h"
 #include "eval/waypoint_metrics.h"
 #include "model/waypoint_model.h"
 #include "train/distributed.h"
@@ -71,6 +72,14 @@ struct EpochRecord {
 /// Higher is better for open_pct and wayscore, lower for the rest.
 bool betterMetric(BestMetric metric, double candidate, double best);
 double metricValue(BestMetric metric, const EpochRecord& record);
+
+/// What `--resume` compares with the settings checkpoints/latest.pt was trained under
+/// (core/result_settings.h, ours): any other setting is resumed with a warning naming it, since
+/// changing the learning rate part-way can be meant (the architecture and the encoders' weights
+/// are refused by the resume itself). `threads`, `train.epochs` (extending a run is what --resume
+/// is for), `train.checkpoint_every`, `train.feature_batch`, `train.cache_dir` and
+/// `model.precision.allow_emulated` are free. Without `resume` the run starts over.
+core::ResultSettingsOptions trainResultSettings(bool resume);
 
 /// Runs (or, with `resume`, continues) training; writes the run folder under `out_dir`.
 /// `model_yaml` is the resolved `model:` section, stored in checkpoints.

@@ -107,6 +107,30 @@ TEST(ResultSettings, ResultsUnderOtherSettingsAreRefusedAndNothingChanges) {
             "");
 }
 
+TEST(ResultSettings, AWarningPolicyResumesAndRecordsTheNewSettings) {
+  TempDir dir;
+  auto o = options();
+  o.refuse_other_settings = false;
+  guardResultSettings(dir.path(), o, {{"lr", "0.0001"}});
+  writeText(dir / "results.jsonl", "{}\n");
+  EXPECT_EQ(failureOf([&] { guardResultSettings(dir.path(), o, {{"lr", "0.0002"}}); }), "");
+  EXPECT_EQ(readJson(dir / kResultSettingsFile).at("settings").at("lr"), "0.0002");
+}
+
+TEST(ResultSettings, NoResultsFileMeansTheRunStartsOver) {
+  TempDir dir;
+  auto o = options();
+  guardResultSettings(dir.path(), o, {{"lr", "0.0001"}});
+  writeText(dir / "results.jsonl", "{}\n");
+  o.results_file = "";  // e.g. train_waypoint without --resume: the folder's files do not count
+  EXPECT_EQ(failureOf([&] { guardResultSettings(dir.path(), o, {{"lr", "0.0002"}}); }), "");
+  o.results_file = "shards";  // a folder: results once it holds a file
+  fs::create_directories(dir / "shards" / "train");
+  EXPECT_EQ(failureOf([&] { guardResultSettings(dir.path(), o, {{"lr", "0.0001"}}); }), "");
+  writeText(dir / "shards" / "train" / "a.h5", "x");
+  EXPECT_NE(failureOf([&] { guardResultSettings(dir.path(), o, {{"lr", "0.0003"}}); }), "");
+}
+
 TEST(ResultSettings, AKeyOnlyOneSideKnowsIsAVersionChangeNotARefusal) {
   TempDir dir;
   const auto o = options();

@@ -259,8 +259,13 @@ TEST(TrainApps, AFullDiskStopsTheRunAndKeepsTheLastCheckpoint) {
   EXPECT_EQ(core::readFile(latest), before);
   EXPECT_EQ(core::readFile(dir / "run/metrics.jsonl"), metrics_before);
   EXPECT_EQ(model::loadCheckpoint(latest).epoch, 1);
-  r = runCommand(cmd + " --resume --set train.epochs=2");  // with room again it goes on
+  // With room again it goes on; a setting changed part-way is resumed and named.
+  r = runCommand(cmd + " --resume --set train.epochs=2 --set train.lr=2e-4");
   ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("under other settings; 1 differ (then -> now):\n  train.lr: 0.0001 -> "
+                          "0.0002"),
+            std::string::npos)
+      << r.output;
   EXPECT_EQ(model::loadCheckpoint(latest).epoch, 2);
   EXPECT_EQ(epochRecords(dir / "run").size(), 2u);
 }
