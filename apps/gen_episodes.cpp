@@ -1,7 +1,8 @@
 // gen_episodes: synthetic R2R-style VLN-CE episodes in procedural houses.
 //   gen_episodes --config configs/vln/gen_episodes.yaml --out data/episodes [--min-rooms-crossed 2]
 // writes DIR/scenes/<house>.{glb,json,navmesh,graph.json} and DIR/<split>.json.gz +
-// DIR/<split>_gt.json.gz (VLN-CE format), DIR/metrics.json. Finished houses are kept on a re-run.
+// DIR/<split>_gt.json.gz (VLN-CE format), DIR/metrics.json. Finished houses are kept on a re-run
+// (refused under other house, navmesh or graph settings: DIR/result_settings.json).
 #include <spdlog/spdlog.h>
 
 #include <random>
@@ -42,7 +43,13 @@ int main(int argc, char** argv) {
         const int count = houses.getInt("count", 4, core::Bounds::between(1, 10000));
         const int seed = houses.getInt("seed", 900, core::Bounds::atLeast(0));
         const std::string split = root.getString("split", "val_unseen");
-        run.finishConfig();
+        // A re-run keeps the finished houses, so it must build them as they were built (ours,
+        // core/result_settings.h); the episodes are drawn afresh every run, and house i of a
+        // seed is the same house at any count.
+        core::ResultSettingsOptions kept_houses;
+        kept_houses.results_file = "scenes";
+        kept_houses.free_keys = {"threads", "houses.count", "episodes", "split"};
+        run.finishConfig(kept_houses);
         const fs::path scenes = run.outDir() / "scenes";
         const sim::HouseGenerator generator(house_cfg);
         std::vector<nav::Episode> episodes;

@@ -2,10 +2,10 @@
 // Layer core: config, CLI shape, logging, progress, thread pool, PolarGrid, CameraRig, images,
 // JSON, atomic writes. Never knows about scenes, datasets, networks or navigation.
 //
-// The settings a resumable run's results were made with (ours: upstream's eval loop starts every
-// run afresh, so it has no such rule). A rerun into a run folder resumes its results; one with
-// other settings would mix two experiments into one metrics.json, so it is refused before
-// anything in the folder changes, naming every setting that differs. The settings are the
+// The settings a resumable run's results were made with (a rule of ours). A rerun into a run
+// folder resumes its results; one with other settings would mix two experiments into one
+// metrics.json, so it is refused before anything in the folder changes, naming every setting
+// that differs. The settings are the
 // resolved config (defaults included) less the keys that leave the results alone, with the bytes,
 // not the path, of the files a key names where those files can change in place (a retrained
 // checkpoint, regenerated episodes).
@@ -45,9 +45,8 @@ inline constexpr const char* kResultSettingsFile = "result_settings.json";
 
 /// Refuses (InputError, listing every differing key with both values; or warns, as the options
 /// say) when `dir` holds partial results made with other settings than `settings`; then records
-/// `settings` in
-/// DIR/result_settings.json (atomically). Partial results without a record (a folder from before
-/// this rule) are kept, with a warning that they could not be checked.
+/// `settings` in DIR/result_settings.json (atomically). Partial results without a record (a
+/// folder from before this rule) are kept, with a warning that they could not be checked.
 void guardResultSettings(const std::filesystem::path& dir, const ResultSettingsOptions& options,
                          const std::map<std::string, std::string>& settings);
 

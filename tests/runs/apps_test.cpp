@@ -230,6 +230,15 @@ TEST(NavApps, GenEpisodesWritesVlnCeFilesAndBadInputExitsTwo) {
       loadEpisodes(dir / "eps/val_unseen.json.gz", dir / "eps/val_unseen_gt.json.gz");
   EXPECT_GE(episodes.size(), 2u);
   EXPECT_TRUE(fs::exists(dir / ("eps/scenes/" + episodes.front().scene_id + ".graph.json")));
+  // The kept houses were built with 1.5 m graph spacing: another spacing is refused, more
+  // episodes per house are not.
+  r = runCommand(bin("gen_episodes") + " --config configs/smoke/gen_episodes.yaml --out " +
+                 (dir / "eps").string() + " --set graph.spacing_m=2");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("graph.spacing_m: 1.5 -> 2"), std::string::npos) << r.output;
+  r = runCommand(bin("gen_episodes") + " --config configs/smoke/gen_episodes.yaml --out " +
+                 (dir / "eps").string() + " --set episodes.episodes_per_scene=4");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
   r = runCommand(
       bin("eval_vln") +
       " --config configs/smoke/eval_vln.yaml --set episodes.file=/nonexistent.json.gz --out " +
