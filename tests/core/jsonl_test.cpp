@@ -12,14 +12,7 @@ namespace smartway::core {
 namespace {
 using nlohmann::json;
 
-std::string messageOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+constexpr auto messageOf = smartway::testing::messageOf<InputError>;
 
 TEST(Jsonl, AppendedRecordsReadBackInOrder) {
   smartway::testing::TempDir dir;

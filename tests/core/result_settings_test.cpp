@@ -37,14 +37,7 @@ ResultSettingsOptions options() {
   return o;
 }
 
-std::string failureOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+constexpr auto failureOf = smartway::testing::messageOf<InputError>;
 
 TEST(ResultSettings, FreeKeysAndSectionsAreLeftOutAndDefaultsCount) {
   const auto s = settingsOf("workers: 4\nvis: {count: 3}\nnav: {radii: [1, 2.5]}\n", options());

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -82,6 +83,17 @@ int runToKillPoint(const std::string& command_line, const std::filesystem::path&
 /// Starts `command_line` and SIGKILLs it after `delay_ms`: true if the kill ended it, false if it
 /// had already finished.
 bool killAfter(const std::string& command_line, const std::filesystem::path& log, int delay_ms);
+
+/// What `f` throws as an E (its what()), or "" when it returns; another exception passes.
+template <class E>
+std::string messageOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const E& e) {
+    return e.what();
+  }
+  return "";
+}
 
 /// Writes text to a file (creating folders).
 void writeText(const std::filesystem::path& path, const std::string& text);
