@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <string>
 #include <string_view>
 
@@ -19,6 +20,18 @@ class Fnv1a64 {
     return *this;
   }
   Fnv1a64& add(std::string_view text) { return add(text.data(), text.size()); }
+  /// The same step over 8-byte words (the tail byte by byte): 8x faster for images and tensors,
+  /// where a change is to be noticed, not a published value matched (ours: not FNV's vectors).
+  Fnv1a64& addWords(const void* data, size_t bytes) {
+    const auto* p = static_cast<const uint8_t*>(data);
+    const size_t words = bytes / 8;
+    for (size_t i = 0; i < words; ++i) {
+      uint64_t w;
+      std::memcpy(&w, p + 8 * i, 8);
+      state_ = (state_ ^ w) * kPrime;
+    }
+    return add(p + 8 * words, bytes - 8 * words);
+  }
   uint64_t value() const { return state_; }
   /// 16 lower-case hex digits.
   std::string hex() const {

@@ -8,6 +8,7 @@
 
 #include "core/errors.h"
 #include "core/fault.h"
+#include "core/hash.h"
 
 namespace smartway::data {
 namespace fs = std::filesystem;
@@ -97,6 +98,7 @@ struct WaypointWriter::Impl {
   Handle neighbours;
   std::vector<int64_t> offsets{0};
   int64_t count = 0, neighbour_count = 0;
+  core::Fnv1a64 content;  // over every sample's data, in order: the content_id attribute
   bool committed = false;
 
   hid_t set(const char* name) const {
@@ -187,6 +189,11 @@ void WaypointWriter::append(const WaypointSample& s) {
   std::strncpy(scene, s.scene_id.c_str(), kIdLength - 1);
   std::strncpy(viewpoint, s.viewpoint_id.c_str(), kIdLength - 1);
   const float pos[3] = {s.position.x, s.position.y, s.position.z};
+  auto& content = impl_->content;
+  content.addWords(rgb.data(), rgb.size()).addWords(depth.data(), 2 * depth.size());
+  content.addWords(s.target.data(), sizeof s.target).add(s.obstacle.data(), sizeof s.obstacle);
+  content.add(s.occupancy.data(), sizeof s.occupancy).add(pos, sizeof pos).add(&s.yaw, 4);
+  content.add(scene, kIdLength).add(viewpoint, kIdLength);
   const hsize_t at = impl_->count;
   appendRows(impl_->set("rgb"), H5T_NATIVE_UINT8, at, 1, rgb.data());
   appendRows(impl_->set("depth"), halfType(), at, 1, depth.data());
@@ -200,11 +207,13 @@ void WaypointWriter::append(const WaypointSample& s) {
   if (!s.neighbours.empty()) {
     std::vector<float> n;
     for (const auto& p : s.neighbours) n.insert(n.end(), {p.x, p.y, p.z});
+    content.add(n.data(), sizeof(float) * n.size());
     appendRows(impl_->neighbours, H5T_NATIVE_FLOAT, impl_->neighbour_count, s.neighbours.size(),
                n.data());
     impl_->neighbour_count += static_cast<int64_t>(s.neighbours.size());
   }
   impl_->offsets.push_back(impl_->neighbour_count);
+  content.add(&impl_->neighbour_count, sizeof impl_->neighbour_count);
   ++impl_->count;
   core::killPoint("append:" + impl_->path.filename().string());
 }
@@ -218,6 +227,7 @@ void WaypointWriter::commit() {
   check(H5Dwrite(ds, H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, impl_->offsets.data()),
         "neighbour_offsets");
   ds.reset();
+  writeStringAttr(impl_->file, "content_id", impl_->content.hex());
   impl_->sets.clear();
   impl_->neighbours.reset();
   check(H5Fflush(impl_->file, H5F_SCOPE_GLOBAL), "flush");
@@ -233,7 +243,7 @@ struct WaypointReader::Impl {
   fs::path path;
   Handle file;
   core::CameraRigConfig rig;
-  std::string targets_json;
+  std::string targets_json, content_id;
   int64_t count = 0;
   std::vector<int64_t> offsets;
   std::map<std::string, Handle> sets;
@@ -292,6 +302,8 @@ WaypointReader::WaypointReader(const fs::path& path, WaypointAccess access)
       impl_->fail("schema attribute is not smartway.waypoints");
     impl_->rig = core::CameraRigConfig::fromJson(readStringAttr(impl_->file, "camera_rig"));
     impl_->targets_json = readStringAttr(impl_->file, "targets");
+    if (H5Aexists(impl_->file, "content_id") > 0)
+      impl_->content_id = readStringAttr(impl_->file, "content_id");
   } catch (const InputError&) {
     throw;
   } catch (const std::exception& e) {
@@ -358,6 +370,8 @@ WaypointReader::WaypointReader(WaypointReader&&) noexcept = default;
 int64_t WaypointReader::size() const { return impl_->count; }
 const core::CameraRigConfig& WaypointReader::rig() const { return impl_->rig; }
 const std::string& WaypointReader::targetsJson() const { return impl_->targets_json; }
+
+const std::string& WaypointReader::contentId() const { return impl_->content_id; }
 
 WaypointSample WaypointReader::read(int64_t i, bool with_images) const {
   if (i < 0 || i >= impl_->count)

@@ -6,7 +6,9 @@
 // reader and writer. Schema version 1, documented in the README:
 //
 //   attributes  schema = "smartway.waypoints", schema_version = 1, camera_rig (JSON),
-//               targets (JSON of the TargetConfig used)
+//               targets (JSON of the TargetConfig used), content_id (16 hex digits: a hash of
+//               every sample's data in order, so a rebuilt file tells its caches apart even at
+//               the same path and sample count; absent in files from before 2026-12-24)
 //   rgb         uint8   [N, V, H, W, 3]   V views of the rig, RGB
 //   depth       float16 [N, V, Hd, Wd]    as the rig encodes it (normalised to [0, 1] by default)
 //   target      float32 [N, 120, 12]      ground-truth heatmap (obstacle-masked)
@@ -83,6 +85,8 @@ class WaypointReader {
   int64_t size() const;
   const core::CameraRigConfig& rig() const;
   const std::string& targetsJson() const;
+  /// The `content_id` attribute ("" for files written before it existed).
+  const std::string& contentId() const;
   /// Reads sample i; images only when `with_images`.
   WaypointSample read(int64_t index, bool with_images = true) const;
 

@@ -20,14 +20,18 @@ using namespace data::h5;
 namespace {
 // The attributes that identify a cache file; nullopt when it cannot be read as one.
 struct CacheIdentity {
-  std::string encoders, hash, samples, rig;
+  std::string encoders, hash, samples, rig, dataset_content;
 };
 std::optional<CacheIdentity> readIdentity(const fs::path& path) {
   Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
   if (file < 0) return std::nullopt;
   try {
+    // A cache of a dataset without a content_id (written before it existed) has none either.
+    const std::string content =
+        H5Aexists(file, "dataset_content") > 0 ? readStringAttr(file, "dataset_content") : "";
     return CacheIdentity{readStringAttr(file, "encoders"), readStringAttr(file, "weights_hash"),
-                         readStringAttr(file, "samples"), readStringAttr(file, "camera_rig")};
+                         readStringAttr(file, "samples"), readStringAttr(file, "camera_rig"),
+                         content};
   } catch (const std::runtime_error&) {  // an attribute is missing: a partial or foreign file
     return std::nullopt;
   }
@@ -51,8 +55,9 @@ fs::path ensureFeatureCache(const model::WaypointModel& model, const fs::path& d
   const fs::path path = cache_dir / (dataset.stem().string() + "." + encoders + "." + hash + ".h5");
   if (fs::exists(path)) {
     const auto id = readIdentity(path);
+    // The dataset's content_id: a dataset rebuilt in place with as many samples is another one.
     if (id && id->encoders == encoders && id->hash == hash &&
-        id->samples == std::to_string(reader.size())) {
+        id->samples == std::to_string(reader.size()) && id->dataset_content == reader.contentId()) {
       if (core::CameraRigConfig::fromJson(id->rig) != rig)
         throw core::InputError("feature cache " + path.string() +
                                " was computed from a dataset with another camera rig (" + id->rig +
@@ -98,6 +103,7 @@ fs::path ensureFeatureCache(const model::WaypointModel& model, const fs::path& d
     writeStringAttr(file, "weights_hash", hash);
     writeStringAttr(file, "camera_rig", rig.toJson());
     writeStringAttr(file, "samples", std::to_string(reader.size()));
+    writeStringAttr(file, "dataset_content", reader.contentId());
     writeStringAttr(file, "dataset", fs::absolute(dataset).string());
   }
   fs::rename(tmp, path);

@@ -6,8 +6,10 @@
 // file named after the encoders and a hash of their weights,
 //   <cache_dir>/<dataset stem>.<rgb encoder>+ddppo.<weights hash>.h5
 // holding `rgb` float32 [N, V, F] (absent for depth_only), `depth` float32 [N, V, 2048] and
-// attributes naming the encoders, the hash, the dataset's camera rig and sample count. The same
-// encoders and weights reuse the file; changed weights give another hash, hence another file.
+// attributes naming the encoders, the hash, the dataset's camera rig, sample count and content_id
+// (data/waypoint_store.h). The same encoders and weights on the same dataset reuse the file;
+// changed weights give another hash, hence another file; a dataset rebuilt in place (another
+// content_id) rebuilds it.
 #include <filesystem>
 #include <memory>
 #include <string>

@@ -98,6 +98,33 @@ TEST(WaypointStore, SequentialReaderReadsWhatARandomOneReads) {
   }
 }
 
+// content_id follows the samples, not the file: the same samples give the same id, one changed
+// byte or another order another; a file written before the attribute reads as "".
+TEST(WaypointStore, ContentIdFollowsTheSamples) {
+  smartway::testing::TempDir dir;
+  const auto rig = tinyRig();
+  const auto write = [&](const std::string& name, const std::vector<int>& order, bool touch) {
+    WaypointWriter w(dir / name, rig, "{}");
+    for (int k : order) {
+      auto s = sample(rig, k);
+      if (touch && k == 2) s.rgb[11].data.back() ^= 1;
+      w.append(s);
+    }
+    w.commit();
+    return WaypointReader(dir / name).contentId();
+  };
+  const auto a = write("a.h5", {0, 1, 2}, false);
+  EXPECT_EQ(a.size(), 16u);
+  EXPECT_EQ(write("b.h5", {0, 1, 2}, false), a);
+  EXPECT_NE(write("c.h5", {0, 1, 2}, true), a);
+  EXPECT_NE(write("d.h5", {2, 1, 0}, false), a);
+  const auto r = smartway::testing::runCommand(
+      smartway::testing::python() + " -c \"import h5py; f = h5py.File('" + (dir / "a.h5").string() +
+      "', 'a'); del f.attrs['content_id']\" 2>&1");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(WaypointReader(dir / "a.h5").contentId(), "");
+}
+
 TEST(WaypointStore, UncommittedWriterLeavesNothing) {
   smartway::testing::TempDir dir;
   {

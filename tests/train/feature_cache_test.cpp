@@ -26,6 +26,35 @@ TEST(FeatureCache, FeatureCacheIsReusedAndKeyedByWeights) {
   EXPECT_EQ(cache.size(), data::WaypointReader(fixture::dataDir() / "train.h5").size());
 }
 
+// The same path, as many samples, other content (the samples in reverse order): the cache is
+// rebuilt from the new file, not reused (found with build_waypoint_data's resume rule: a dataset
+// rebuilt in place kept its old features).
+TEST(FeatureCache, ADatasetRebuiltInPlaceRebuildsItsCache) {
+  smartway::testing::TempDir dir;
+  const data::WaypointReader fixture_data(fixture::dataDir() / "train.h5");
+  const auto n = fixture_data.size();
+  ASSERT_GE(n, 2);
+  const auto write = [&](bool reversed) {
+    data::WaypointWriter w(dir / "train.h5", fixture_data.rig(), fixture_data.targetsJson());
+    for (int64_t i = 0; i < n; ++i) w.append(fixture_data.read(reversed ? n - 1 - i : i));
+    w.commit();
+  };
+  auto m = model::buildSeededModel(fixture::modelConfig(), 1);
+  const auto shapes = m->config().predictorOptions();
+  write(false);
+  const auto path = ensureFeatureCache(*m, dir / "train.h5", dir / "cache");
+  const auto first = FeatureCache(path).read({0}, shapes).depth.clone();
+  const auto last = FeatureCache(path).read({n - 1}, shapes).depth.clone();
+  ASSERT_FALSE(torch::equal(first, last));
+  write(true);
+  EXPECT_EQ(ensureFeatureCache(*m, dir / "train.h5", dir / "cache"), path);
+  EXPECT_TRUE(torch::equal(FeatureCache(path).read({0}, shapes).depth, last));
+  write(true);  // written again, the same content: reused
+  const auto stamp = fs::last_write_time(path);
+  EXPECT_EQ(ensureFeatureCache(*m, dir / "train.h5", dir / "cache"), path);
+  EXPECT_EQ(fs::last_write_time(path), stamp);
+}
+
 TEST(FeatureCache, DatasetWithImagesTheEncodersCannotTakeIsRejectedBeforeAnyWork) {
   smartway::testing::TempDir dir;
   const auto cfg = core::Config::fromString(
