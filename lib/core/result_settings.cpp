@@ -3,7 +3,6 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -11,6 +10,7 @@
 #include "core/errors.h"
 #include "core/hash.h"
 #include "core/json_io.h"
+#include "core/mapped_file.h"
 
 namespace smartway::core {
 namespace fs = std::filesystem;
@@ -22,20 +22,11 @@ bool isUnder(const std::string& key, const std::string& section) {
           key[section.size()] == '.');
 }
 
-// Streams one file into the hash; returns its size.
+// One file into the hash; returns its size.
 uint64_t hashFile(const fs::path& path, Fnv1a64& hash) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError("cannot read " + path.string());
-  std::vector<char> buffer(1 << 20);
-  uint64_t bytes = 0;
-  while (in) {
-    in.read(buffer.data(), static_cast<std::streamsize>(buffer.size()));
-    const auto got = static_cast<size_t>(in.gcount());
-    hash.add(buffer.data(), got);
-    bytes += got;
-  }
-  if (in.bad()) throw InputError("cannot read " + path.string());
-  return bytes;
+  const MappedFile file(path);
+  hash.addWords(file.bytes().data(), file.bytes().size());
+  return file.bytes().size();
 }
 
 std::string contentOf(const fs::path& path) {

@@ -5,10 +5,9 @@
 // The settings a resumable run's results were made with (a rule of ours). A rerun into a run
 // folder resumes its results; one with other settings would mix two experiments into one
 // metrics.json, so it is refused before anything in the folder changes, naming every setting
-// that differs. The settings are the
-// resolved config (defaults included) less the keys that leave the results alone, with the bytes,
-// not the path, of the files a key names where those files can change in place (a retrained
-// checkpoint, regenerated episodes).
+// that differs. The settings are the resolved config (defaults included) less the keys that
+// leave the results alone, with the bytes, not the path, of the files a key names where those
+// files can change in place (a retrained checkpoint, regenerated episodes).
 #include <filesystem>
 #include <map>
 #include <string>
@@ -36,7 +35,8 @@ struct ResultSettingsOptions {
 };
 
 /// The run's settings as "key" -> value text; a content key's value is "<bytes> bytes, fnv1a64
-/// <hex>" of the file (a folder: its regular files, by relative name, recursively).
+/// <hex>" of the file, hashed in words (Fnv1a64::addWords; a folder: its regular files, by
+/// relative name, recursively).
 std::map<std::string, std::string> resultSettings(const Config& config,
                                                   const ResultSettingsOptions& options);
 

@@ -131,17 +131,18 @@ Run::~Run() {
   if (lock_fd_ >= 0) ::close(lock_fd_);  // releases the flock
 }
 
-void Run::finishConfig() {
-  config_.checkAllKeysUsed();
-  if (hasOutDir() && !out_is_file_)
-    writeFileAtomic(out_dir_ / "config.yaml", config_.resolvedYaml());
-}
+void Run::finishConfig() { finishConfigGuarding(nullptr); }
 
 void Run::finishConfig(const ResultSettingsOptions& resumed_results) {
+  finishConfigGuarding(&resumed_results);
+}
+
+void Run::finishConfigGuarding(const ResultSettingsOptions* resumed_results) {
   config_.checkAllKeysUsed();
-  if (hasOutDir() && !out_is_file_)
-    guardResultSettings(out_dir_, resumed_results, resultSettings(config_, resumed_results));
-  finishConfig();
+  if (!hasOutDir() || out_is_file_) return;
+  if (resumed_results)
+    guardResultSettings(out_dir_, *resumed_results, resultSettings(config_, *resumed_results));
+  writeFileAtomic(out_dir_ / "config.yaml", config_.resolvedYaml());
 }
 
 template <class T>

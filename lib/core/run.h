@@ -64,6 +64,7 @@ class Run {
   void finishConfig(const ResultSettingsOptions& resumed_results);
 
  private:
+  void finishConfigGuarding(const ResultSettingsOptions* resumed_results);  // null: no guard
   std::string app_name_;
   Config config_;
   std::filesystem::path out_dir_;

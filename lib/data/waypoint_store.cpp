@@ -192,7 +192,9 @@ void WaypointWriter::append(const WaypointSample& s) {
   auto& content = impl_->content;
   content.addWords(rgb.data(), rgb.size()).addWords(depth.data(), 2 * depth.size());
   content.addWords(s.target.data(), sizeof s.target).add(s.obstacle.data(), sizeof s.obstacle);
-  content.add(s.occupancy.data(), sizeof s.occupancy).add(pos, sizeof pos).add(&s.yaw, 4);
+  content.add(s.occupancy.data(), sizeof s.occupancy)
+      .add(pos, sizeof pos)
+      .add(&s.yaw, sizeof s.yaw);
   content.add(scene, kIdLength).add(viewpoint, kIdLength);
   const hsize_t at = impl_->count;
   appendRows(impl_->set("rgb"), H5T_NATIVE_UINT8, at, 1, rgb.data());

@@ -54,7 +54,7 @@ TEST(ResultSettings, AContentKeyCountsTheBytesNotThePath) {
   const auto at = [&](const fs::path& p) {
     return settingsOf("checkpoint: " + p.string() + "\n", options()).at("checkpoint");
   };
-  EXPECT_EQ(at(dir / "a.pt"), "11 bytes, fnv1a64 " + Fnv1a64().add("weights one").hex());
+  EXPECT_EQ(at(dir / "a.pt"), "11 bytes, fnv1a64 " + Fnv1a64().addWords("weights one", 11).hex());
   EXPECT_EQ(at(dir / "moved" / "b.pt"), at(dir / "a.pt"));  // moved: the same
   writeText(dir / "a.pt", "weights two");                   // retrained in place: not
   EXPECT_NE(at(dir / "a.pt"), at(dir / "moved" / "b.pt"));
