@@ -124,7 +124,7 @@ SceneWorld loadSceneWorld(const SceneJob& job, const DatasetConfig& config,
     sim::writeHouseFiles(out_dir / "scenes", house, *w.navmesh);
   } else {
     w.scene = sim::loadScene(job.source.path, {job.source.up_axis, 1.0});
-    w.navmesh.emplace(sim::NavMesh::build(w.scene, config.navmesh));
+    w.navmesh.emplace(sim::sceneNavMesh(w.scene, job.source.path, config.navmesh));
   }
   if (!job.procedural && !job.source.graph.empty()) {
     auto graphs = readNavGraphs(job.source.graph);

@@ -47,12 +47,7 @@ std::shared_ptr<const SceneAssets> loadSceneAssets(const std::string& scene_id,
   a->scene_id = scene_id;
   a->mesh_path = resolveScenePath(scene_id, o.scenes_dir);
   a->scene = sim::loadScene(a->mesh_path, {o.up_axis, 1.0});
-  const fs::path cache = fs::path(a->mesh_path).replace_extension(".navmesh");
-  if (fs::exists(cache)) {
-    a->navmesh = std::make_unique<sim::NavMesh>(sim::NavMesh::load(cache));
-  } else {
-    a->navmesh = std::make_unique<sim::NavMesh>(sim::NavMesh::build(a->scene, o.navmesh));
-  }
+  a->navmesh = std::make_unique<sim::NavMesh>(sim::sceneNavMesh(a->scene, a->mesh_path, o.navmesh));
   sim::RendererOptions ro;
   ro.threads = o.render_threads;
   a->renderer = std::make_unique<sim::Renderer>(a->scene, ro);

@@ -340,7 +340,42 @@ struct NavMesh::Impl {
     queries.lend();  // fail here, at load time, if Detour cannot make a query at all
     filter.setIncludeFlags(kWalkFlag);
     filter.setExcludeFlags(0);
+    disableZeroAreaPolygons();
     computeIslands();
+  }
+
+  // habitat-sim's removeZeroAreaPolys (esp/nav/PathFinder.cpp): a polygon whose detail triangles
+  // cover less than 1e-5 m^2 is taken off the walkable set (habitat: "when we navigate into a
+  // zero area polygon, things crash"), so no query starts, ends or passes there.
+  void disableZeroAreaPolygons() {
+    const dtMeshTile* t = tile();
+    const dtPolyRef base = mesh->getPolyRefBase(t);
+    int disabled = 0;
+    for (int p = 0; p < t->header->polyCount; ++p) {
+      const dtPoly& poly = t->polys[p];
+      const dtPolyDetail& detail = t->detailMeshes[p];
+      const auto vertex = [&](unsigned char k) {
+        return vec(k < poly.vertCount
+                       ? &t->verts[poly.verts[k] * 3]
+                       : &t->detailVerts[(detail.vertBase + k - poly.vertCount) * 3]);
+      };
+      double area = 0;
+      for (unsigned j = 0; j < detail.triCount; ++j) {
+        const unsigned char* tri = &t->detailTris[(detail.triBase + j) * 4];
+        const Vec3 a = vertex(tri[0]), b = vertex(tri[1]), c = vertex(tri[2]);
+        area += 0.5 * (b - a).cross(c - b).norm();
+      }
+      if (area < 1e-5 && (poly.flags & kWalkFlag)) {
+        mesh->setPolyFlags(base | static_cast<dtPolyRef>(p), 0);
+        ++disabled;
+      }
+    }
+    if (disabled > 0) spdlog::debug("navmesh: {} zero-area polygons disabled", disabled);
+  }
+
+  // What the query filter lets through (habitat's islands follow the filter too).
+  static bool walkable(const dtPoly& poly) {
+    return poly.getType() == DT_POLYTYPE_GROUND && (poly.flags & kWalkFlag);
   }
 
   int polyIndex(dtPolyRef ref) const { return static_cast<int>(mesh->decodePolyIdPoly(ref)); }
@@ -352,7 +387,7 @@ struct NavMesh::Impl {
     island_area.clear();
     const dtPolyRef base = mesh->getPolyRefBase(t);
     for (int start = 0; start < n; ++start) {
-      if (island_of_poly[start] >= 0 || t->polys[start].getType() != DT_POLYTYPE_GROUND) continue;
+      if (island_of_poly[start] >= 0 || !walkable(t->polys[start])) continue;
       const int id = static_cast<int>(island_area.size());
       island_area.push_back(0.0);
       std::vector<int> stack{start};
@@ -373,7 +408,7 @@ struct NavMesh::Impl {
           const dtPolyRef nref = t->links[l].ref;
           if (!nref) continue;
           const int q = static_cast<int>(nref - base);
-          if (q >= 0 && q < n && island_of_poly[q] < 0) {
+          if (q >= 0 && q < n && island_of_poly[q] < 0 && walkable(t->polys[q])) {
             island_of_poly[q] = id;
             stack.push_back(q);
           }
@@ -550,6 +585,35 @@ std::vector<double> configFields(const NavMeshConfig& c) {
           c.detail_sample_dist,
           c.detail_sample_max_error};
 }
+
+// habitat-sim's .navmesh file (esp/nav/PathFinder.cpp, saveNavMesh / loadNavMesh), the one MP3D's
+// habitat download keeps beside each <scan>.glb: Detour's tile-set layout, little-endian.
+//   {int32 magic 'MSET', int32 version, int32 tile count, dtNavMeshParams}
+//   version 2 only: NavMeshSettings, 13 floats in configFields' order and 3 bools (56 bytes)
+//   per tile: {dtTileRef ref, int32 data size}, then the tile's bytes
+// habitat-sim builds one tile (the solo-mesh path of its PathFinder::build); MP3D's files are
+// version 1 (habitat-sim 0.1.x), version 2 comes from habitat-sim 0.2.5 and later.
+constexpr int32_t kHabitatMagic = 'M' << 24 | 'S' << 16 | 'E' << 8 | 'T';
+struct HabitatSettings {
+  float fields[13];
+  unsigned char filters[4];  // three bools and the padding; this loader does not read them
+};
+static_assert(sizeof(dtNavMeshParams) == 28 && sizeof(HabitatSettings) == 56 &&
+                  sizeof(dtTileRef) == 4,
+              "habitat-sim's .navmesh layout assumes 32-bit Detour references");
+
+// The build settings a version-1 habitat file does not hold: what its tile header keeps (cell
+// size, agent height, radius and climb), habitat's defaults (ours) for the rest.
+std::vector<double> fieldsFromTile(const unsigned char* tile) {
+  dtMeshHeader h;
+  std::memcpy(&h, tile, sizeof h);
+  NavMeshConfig c;
+  if (h.bvQuantFactor > 0) c.cell_size = 1.0 / h.bvQuantFactor;
+  c.agent_height = h.walkableHeight;
+  c.agent_radius = h.walkableRadius;
+  c.agent_max_climb = h.walkableClimb;
+  return configFields(c);
+}
 }  // namespace
 
 void NavMesh::save(const fs::path& path) const {
@@ -566,45 +630,9 @@ void NavMesh::save(const fs::path& path) const {
   core::writeFileAtomic(path, out);
 }
 
-NavMesh NavMesh::load(const fs::path& path) {
-  const std::string bytes = core::readFile(path);
-  auto fail = [&](const std::string& why) {
-    return InputError("corrupt navmesh cache " + path.string() + ": " + why);
-  };
-  size_t pos = 0;
-  auto take = [&](void* dst, size_t n) {
-    if (pos + n > bytes.size()) throw fail("truncated");
-    std::memcpy(dst, bytes.data() + pos, n);
-    pos += n;
-  };
-  char magic[4];
-  take(magic, 4);
-  if (std::memcmp(magic, kMagic, 4) != 0) throw fail("not a SmartWay navmesh file");
-  uint32_t version = 0, nfields = 0, size = 0;
-  take(&version, 4);
-  if (version != kCacheVersion)
-    throw fail("cache version " + std::to_string(version) + " is not " +
-               std::to_string(kCacheVersion));
-  take(&nfields, 4);
-  if (nfields != configFields({}).size()) throw fail("unexpected config block");
-  std::vector<double> f(nfields);
-  take(f.data(), nfields * sizeof(double));
-  take(&size, 4);
-  if (pos + size != bytes.size()) throw fail("data size does not match the file");
-  // The build settings it was made with, in their units (metres, degrees, cells): finite and
-  // within what NavMeshConfig allows.
-  for (const double v : f)
-    if (!(v >= 0 && v <= 1e6)) throw fail("a build setting that is not a number from 0 to 1e6");
-  if (f[10] != std::floor(f[10]) || f[10] < 3 || f[10] > 6)
-    throw fail("verts_per_poly is not 3 to 6");
-  if (const std::string problem =
-          tileDataProblem(reinterpret_cast<const unsigned char*>(bytes.data()) + pos, size);
-      !problem.empty())
-    throw fail("its Detour tile: " + problem);
-  auto* data = static_cast<unsigned char*>(dtAlloc(size, DT_ALLOC_PERM));
-  std::memcpy(data, bytes.data() + pos, size);
-  auto impl = std::make_unique<Impl>();
-  NavMeshConfig& c = impl->config;
+namespace {
+NavMeshConfig configOfFields(const std::vector<double>& f) {
+  NavMeshConfig c;
   c.cell_size = f[0];
   c.cell_height = f[1];
   c.agent_height = f[2];
@@ -618,12 +646,126 @@ NavMesh NavMesh::load(const fs::path& path) {
   c.verts_per_poly = static_cast<int>(f[10]);
   c.detail_sample_dist = f[11];
   c.detail_sample_max_error = f[12];
+  return c;
+}
+
+// A navmesh file's header, ours or habitat-sim's: the build settings it records (in
+// configFields' order; empty for a habitat version-1 file) and where its Detour tile lies.
+struct NavMeshFileHeader {
+  std::vector<double> fields;
+  size_t tile_at = 0;
+  uint32_t tile_size = 0;
+};
+
+class HeaderReader {
+ public:
+  HeaderReader(const std::string& bytes, const fs::path& path) : bytes_(bytes), path_(path) {}
+  InputError fail(const std::string& why) const {
+    return InputError("corrupt navmesh file " + path_.string() + ": " + why);
+  }
+  void take(void* dst, size_t n) {
+    if (pos_ + n > bytes_.size()) throw fail("truncated");
+    std::memcpy(dst, bytes_.data() + pos_, n);
+    pos_ += n;
+  }
+  size_t position() const { return pos_; }
+
+ private:
+  const std::string& bytes_;
+  const fs::path& path_;
+  size_t pos_ = 0;
+};
+
+NavMeshFileHeader readCacheHeader(HeaderReader& in) {
+  char magic[4];
+  in.take(magic, 4);
+  if (std::memcmp(magic, kMagic, 4) != 0)
+    throw in.fail("neither a SmartWay navmesh cache nor a habitat-sim .navmesh file");
+  uint32_t version = 0, nfields = 0;
+  in.take(&version, 4);
+  if (version != kCacheVersion)
+    throw in.fail("cache version " + std::to_string(version) + " is not " +
+                  std::to_string(kCacheVersion));
+  in.take(&nfields, 4);
+  if (nfields != configFields({}).size()) throw in.fail("unexpected config block");
+  NavMeshFileHeader h;
+  h.fields.resize(nfields);
+  in.take(h.fields.data(), nfields * sizeof(double));
+  in.take(&h.tile_size, 4);
+  h.tile_at = in.position();
+  return h;
+}
+
+NavMeshFileHeader readHabitatHeader(HeaderReader& in) {
+  int32_t magic = 0, version = 0, tiles = 0;
+  dtNavMeshParams params;  // what dtNavMesh::init derives from a single tile anyway
+  in.take(&magic, 4);
+  in.take(&version, 4);
+  in.take(&tiles, 4);
+  in.take(&params, sizeof params);
+  if (version != 1 && version != 2)
+    throw in.fail("habitat-sim navmesh version " + std::to_string(version) + " (1 and 2 are read)");
+  if (tiles != 1)
+    throw in.fail("a habitat-sim navmesh of " + std::to_string(tiles) +
+                  " tiles; habitat-sim builds one, and one is what this toolkit reads");
+  NavMeshFileHeader h;
+  if (version == 2) {
+    HabitatSettings settings;
+    in.take(&settings, sizeof settings);
+    h.fields.assign(std::begin(settings.fields), std::end(settings.fields));
+  }
+  dtTileRef ref = 0;
+  int32_t size = 0;
+  in.take(&ref, sizeof ref);
+  in.take(&size, 4);
+  if (ref == 0 || size <= 0) throw in.fail("an empty tile");
+  h.tile_size = static_cast<uint32_t>(size);
+  h.tile_at = in.position();
+  return h;
+}
+}  // namespace
+
+NavMesh NavMesh::load(const fs::path& path) {
+  const std::string bytes = core::readFile(path);
+  HeaderReader in(bytes, path);
+  int32_t magic = 0;
+  if (bytes.size() >= 4) std::memcpy(&magic, bytes.data(), 4);
+  NavMeshFileHeader h = magic == kHabitatMagic ? readHabitatHeader(in) : readCacheHeader(in);
+  if (h.tile_at + h.tile_size != bytes.size()) throw in.fail("data size does not match the file");
+  const auto* tile = reinterpret_cast<const unsigned char*>(bytes.data()) + h.tile_at;
+  if (const std::string problem = tileDataProblem(tile, h.tile_size); !problem.empty())
+    throw in.fail("its Detour tile: " + problem);
+  if (h.fields.empty()) h.fields = fieldsFromTile(tile);
+  // The build settings it was made with, in their units (metres, degrees, cells): finite and
+  // within what NavMeshConfig allows.
+  for (const double v : h.fields)
+    if (!(v >= 0 && v <= 1e6)) throw in.fail("a build setting that is not a number from 0 to 1e6");
+  if (h.fields[10] != std::floor(h.fields[10]) || h.fields[10] < 3 || h.fields[10] > 6)
+    throw in.fail("verts_per_poly is not 3 to 6");
+  auto* data = static_cast<unsigned char*>(dtAlloc(h.tile_size, DT_ALLOC_PERM));
+  std::memcpy(data, tile, h.tile_size);
+  auto impl = std::make_unique<Impl>();
+  impl->config = configOfFields(h.fields);
   try {
-    impl->init(data, static_cast<int>(size));
+    impl->init(data, static_cast<int>(h.tile_size));
   } catch (const InputError&) {
-    throw fail("Detour rejected the tile data");
+    throw in.fail("Detour rejected the tile data");
   }
   return NavMesh(std::move(impl));
+}
+
+fs::path navMeshFileOf(const fs::path& mesh_path) {
+  return fs::path(mesh_path).replace_extension(".navmesh");
+}
+
+NavMesh sceneNavMesh(const Scene& scene, const fs::path& mesh_path, const NavMeshConfig& config) {
+  const fs::path file = navMeshFileOf(mesh_path);
+  if (!fs::exists(file)) {
+    spdlog::debug("navmesh of {}: built (no {})", mesh_path.string(), file.filename().string());
+    return NavMesh::build(scene, config);
+  }
+  spdlog::debug("navmesh of {}: {}", mesh_path.string(), file.string());
+  return NavMesh::load(file);
 }
 
 const NavMeshConfig& NavMesh::config() const { return impl_->config; }

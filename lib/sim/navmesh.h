@@ -8,7 +8,8 @@
 // Points are world metres (Y up). A query point is first snapped to the nearest polygon
 // within `snap_half_extents_m`; points farther than that are "off the navmesh".
 // Islands are connected components of the polygon graph; the main island is the largest by
-// area (furniture tops form small islands of their own).
+// area (furniture tops form small islands of their own). Polygons of (nearly) zero area are not
+// walkable, as in habitat-sim.
 //
 // Thread safety: every const method may be called from several threads at once on one NavMesh
 // (each concurrent call borrows its own Detour query object from an internal pool; the mesh
@@ -58,7 +59,11 @@ class NavMesh {
  public:
   /// Builds from the scene's triangles. InputError when nothing is walkable.
   static NavMesh build(const Scene& scene, const NavMeshConfig& config = {});
-  /// Loads a cache written by save(). InputError for a missing or corrupt file.
+  /// Loads a cache written by save(), or habitat-sim's own `.navmesh` file (versions 1 and 2,
+  /// one tile: what habitat-sim writes, and what MP3D's habitat download holds beside each scan),
+  /// so a scene runs on the navmesh habitat ran it on. A version-1 habitat file keeps no build
+  /// settings: config() then has its tile's cell size and agent size, and habitat's defaults.
+  /// InputError for a missing or corrupt file.
   static NavMesh load(const std::filesystem::path& path);
   /// Writes the cache atomically.
   void save(const std::filesystem::path& path) const;
@@ -102,5 +107,14 @@ class NavMesh {
   explicit NavMesh(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
 };
+
+/// `<mesh>.navmesh` beside a mesh file, where a scene's navmesh file lives: our houses' caches,
+/// habitat-sim's own for MP3D scans.
+std::filesystem::path navMeshFileOf(const std::filesystem::path& mesh_path);
+/// The navmesh of the scene read from `mesh_path`: its navMeshFileOf file when there is one (so
+/// an MP3D scan runs on the navmesh habitat ran it on), else built from `scene` with `config`
+/// (and not written anywhere). InputError for a corrupt file or a scene with nothing walkable.
+NavMesh sceneNavMesh(const Scene& scene, const std::filesystem::path& mesh_path,
+                     const NavMeshConfig& config);
 
 }  // namespace smartway::sim

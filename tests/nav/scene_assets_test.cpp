@@ -44,6 +44,34 @@ TEST(SceneAssets, ZUpSceneEpisodesLandInTheYUpFrame) {
   EXPECT_FALSE(scene->graph.has_value());
 }
 
+// MP3D's habitat download keeps habitat-sim's <scan>.navmesh beside <scan>.glb: the scene runs on
+// that navmesh, not on one built from the mesh. Here the file holds a navmesh built for a wider
+// agent, so its area tells which one was used.
+TEST(SceneAssets, AHabitatNavmeshBesideTheMeshIsTheSceneNavmesh) {
+  SMARTWAY_REQUIRE_SHARED(mesh, "scenes/habitat_test_assets/simple_room.glb");
+  smartway::testing::TempDir dir;
+  fs::create_directories(dir / "mp3d/simple_room");
+  fs::copy_file(mesh, dir / "mp3d/simple_room/simple_room.glb");
+  const sim::Scene scene = sim::loadScene(mesh, {sim::UpAxis::Z, 1.0});
+  sim::NavMeshConfig wide;
+  wide.agent_radius = 0.6;
+  const sim::NavMesh habitat = sim::NavMesh::build(scene, wide), built = sim::NavMesh::build(scene);
+  ASSERT_LT(habitat.area(), built.area() - 1.0);
+  habitat.save(dir / "ours.navmesh");
+  const auto r = smartway::testing::runCommand(
+      smartway::testing::python() + " tests/sim/data/habitat_navmesh.py " +
+      (dir / "ours.navmesh").string() + " " +
+      (dir / "mp3d/simple_room/simple_room.navmesh").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  SceneCacheOptions so;
+  so.scenes_dir = dir.path();
+  so.up_axis = sim::UpAxis::Z;
+  SceneCache cache(so);
+  const auto assets = cache.get("mp3d/simple_room/simple_room.glb");
+  EXPECT_DOUBLE_EQ(assets->navmesh->area(), habitat.area());
+  EXPECT_FLOAT_EQ(assets->navmesh->config().agent_radius, 0.6f);
+}
+
 TEST(SceneAssets, CacheLoadsEachSceneOnceAcrossThreads) {
   const auto& w = fixture::world();
   SceneCacheOptions so;

@@ -140,13 +140,112 @@ TEST(NavMesh, CorruptTileDataIsRefusedBeforeDetourReadsIt) {
   corrupt("node.navmesh", nodes + offsetof(dtBVNode, i), &far_poly, 4, "bounding-volume node 0");
   // What the navmesh fuzzer found crashing Detour's queries (a null edge in its closest-point
   // search), hanging them (a raycast going round a broken adjacency) or a NaN build setting (UB
-  // casting it), each refused at load; and the fuzzer's seed, a generated house, still loads.
-  EXPECT_GT(
-      NavMesh::load(smartway::testing::fuzzCorpus("navmesh") / "house.navmesh").polygonCount(), 0);
+  // casting it), each refused at load; and the fuzzer's seeds, a generated house in our format
+  // and in habitat-sim's two, still load.
+  for (const char* seed : {"house.navmesh", "house_habitat_v1.navmesh", "house_habitat_v2.navmesh"})
+    EXPECT_GT(NavMesh::load(smartway::testing::fuzzCorpus("navmesh") / seed).polygonCount(), 0)
+        << seed;
   for (const char* found : {"detour_null_edge_1", "detour_null_edge_2", "detour_null_boundary_edge",
                             "detour_raycast_loop", "nan_build_setting"})
     EXPECT_THROW(NavMesh::load(smartway::testing::fuzzCorpus("navmesh") / found), core::InputError)
         << found;
+}
+
+// habitat-sim's own .navmesh file (MP3D's download keeps one beside each scan), written from a
+// navmesh of ours by tests/sim/data/habitat_navmesh.py, a transcription of habitat-sim's layout.
+std::filesystem::path habitatNavmesh(const std::filesystem::path& ours,
+                                     const std::filesystem::path& out,
+                                     const std::string& options = "") {
+  const auto r = smartway::testing::runCommand(smartway::testing::python() +
+                                               " tests/sim/data/habitat_navmesh.py " +
+                                               ours.string() + " " + out.string() + " " + options);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  return out;
+}
+
+TEST(NavMesh, HabitatSimNavmeshFilesLoadAsTheNavmeshTheyHold) {
+  smartway::testing::TempDir dir;
+  NavMeshConfig wide;
+  wide.agent_radius = 0.25;  // not the default: the file's settings must win
+  const NavMesh nav = NavMesh::build(fixtures::wallScene(), wide);
+  nav.save(dir / "ours.navmesh");
+  const Vec3 a{-2.f, 0.f, -2.f}, b{-2.f, 0.f, 2.f}, wall{0.f, 0.f, 0.f};
+  for (const int version : {1, 2}) {
+    SCOPED_TRACE(version);
+    const NavMesh habitat = NavMesh::load(
+        habitatNavmesh(dir / "ours.navmesh", dir / ("v" + std::to_string(version) + ".navmesh"),
+                       "--version " + std::to_string(version)));
+    EXPECT_EQ(habitat.polygonCount(), nav.polygonCount());
+    EXPECT_EQ(habitat.islandCount(), nav.islandCount());
+    EXPECT_DOUBLE_EQ(habitat.area(), nav.area());
+    EXPECT_DOUBLE_EQ(habitat.geodesicDistance(a, b), nav.geodesicDistance(a, b));
+    const StepResult step = habitat.tryStep(a, wall), want = nav.tryStep(a, wall);
+    EXPECT_EQ(step.position, want.position);
+    EXPECT_EQ(step.collided, want.collided);
+    // Version 2 keeps every build setting; version 1 only what the tile header holds.
+    EXPECT_FLOAT_EQ(habitat.config().agent_radius, 0.25f);
+    EXPECT_FLOAT_EQ(habitat.config().cell_size, 0.05f);
+    EXPECT_FLOAT_EQ(habitat.config().agent_height, 1.5f);
+  }
+}
+
+// A scene's navmesh is the file beside its mesh when there is one, else built, nothing written.
+TEST(NavMesh, SceneNavmeshIsTheFileBesideTheMeshElseBuilt) {
+  smartway::testing::TempDir dir;
+  const Scene scene = fixtures::wallScene();
+  NavMeshConfig wide;
+  wide.agent_radius = 0.3;
+  NavMesh::build(scene, wide).save(dir / "ours.navmesh");
+  const auto mesh = dir / "house.glb";  // only its name is used
+  EXPECT_EQ(navMeshFileOf(mesh), dir / "house.navmesh");
+  EXPECT_DOUBLE_EQ(sceneNavMesh(scene, mesh, {}).area(), NavMesh::build(scene).area());
+  EXPECT_FALSE(std::filesystem::exists(dir / "house.navmesh"));
+  habitatNavmesh(dir / "ours.navmesh", dir / "house.navmesh");
+  EXPECT_DOUBLE_EQ(sceneNavMesh(scene, mesh, {}).area(), NavMesh::build(scene, wide).area());
+}
+
+TEST(NavMesh, MalformedHabitatSimNavmeshIsInputErrorNamingWhy) {
+  smartway::testing::TempDir dir;
+  NavMesh::build(fixtures::floorScene()).save(dir / "ours.navmesh");
+  const auto why = [&](const std::string& options) {
+    const auto path = habitatNavmesh(dir / "ours.navmesh", dir / "bad.navmesh", options);
+    return smartway::testing::messageOf<core::InputError>([&] { NavMesh::load(path); });
+  };
+  EXPECT_NE(why("--tiles 4").find("4 tiles"), std::string::npos);
+  EXPECT_NE(why("--version 3").find("version 3"), std::string::npos);
+  EXPECT_NE(why("--trailing 8").find("data size does not match"), std::string::npos);
+  const std::string good = core::readFile(habitatNavmesh(dir / "ours.navmesh", dir / "v1.navmesh"));
+  smartway::testing::writeText(dir / "cut.navmesh", good.substr(0, 30));
+  EXPECT_NE(smartway::testing::messageOf<core::InputError>([&] {
+              NavMesh::load(dir / "cut.navmesh");
+            }).find("truncated"),
+            std::string::npos);
+}
+
+// habitat-sim's removeZeroAreaPolys: a polygon whose detail triangles cover (nearly) nothing is
+// not walkable. Every vertex of a real tile moved onto one point leaves nothing to stand on.
+TEST(NavMesh, ZeroAreaPolygonsAreNotWalkable) {
+  smartway::testing::TempDir dir;
+  const NavMesh nav = NavMesh::build(fixtures::floorScene());
+  nav.save(dir / "ok.navmesh");
+  std::string bytes = core::readFile(dir / "ok.navmesh");
+  const size_t tile = 4 + 4 + 4 + 13 * sizeof(double) + 4;
+  dtMeshHeader h;
+  std::memcpy(&h, bytes.data() + tile, sizeof h);
+  const auto align4 = [](size_t n) { return (n + 3) / 4 * 4; };
+  const size_t verts = tile + align4(sizeof(dtMeshHeader));
+  const size_t detail_verts =
+      verts + align4(12 * size_t(h.vertCount)) + align4(sizeof(dtPoly) * h.polyCount) +
+      align4(sizeof(dtLink) * h.maxLinkCount) + align4(sizeof(dtPolyDetail) * h.detailMeshCount);
+  for (const auto& [at, count] : {std::pair{verts, h.vertCount}, {detail_verts, h.detailVertCount}})
+    for (int v = 0; v < count; ++v) std::memcpy(bytes.data() + at + 12 * size_t(v), h.bmin, 12);
+  smartway::testing::writeText(dir / "flat.navmesh", bytes);
+  const NavMesh flat = NavMesh::load(dir / "flat.navmesh");
+  EXPECT_EQ(flat.polygonCount(), nav.polygonCount());
+  EXPECT_EQ(flat.islandCount(), 0);
+  EXPECT_EQ(flat.area(false), 0.0);
+  EXPECT_FALSE(flat.snap({h.bmin[0], h.bmin[1], h.bmin[2]}));
+  EXPECT_TRUE(nav.snap(nav.bounds().center()));
 }
 
 TEST(NavMesh, SceneWithoutNavigableAreaIsInputError) {
