@@ -379,6 +379,7 @@ struct NavMesh::Impl {
   }
 
   int polyIndex(dtPolyRef ref) const { return static_cast<int>(mesh->decodePolyIdPoly(ref)); }
+  int islandOf(dtPolyRef ref) const { return ref ? island_of_poly[polyIndex(ref)] : -1; }
 
   void computeIslands() {
     const dtMeshTile* t = tile();
@@ -807,8 +808,7 @@ bool NavMesh::isNavigable(const Vec3& point, double max_y_delta) const {
 
 int NavMesh::islandOf(const Vec3& point) const {
   const Query query = impl_->queries.lend();
-  const dtPolyRef ref = impl_->nearest(query, point, nullptr, impl_->extents);
-  return ref ? impl_->island_of_poly[impl_->polyIndex(ref)] : -1;
+  return impl_->islandOf(impl_->nearest(query, point, nullptr, impl_->extents));
 }
 
 Vec3 NavMesh::randomPoint(std::mt19937_64& rng, int island) const {
@@ -883,7 +883,13 @@ StepResult NavMesh::tryStep(const Vec3& start, const Vec3& end, bool allow_slidi
   const Query query = impl_->queries.lend();
   Vec3 s;
   const dtPolyRef ref = impl_->nearest(query, start, &s, impl_->extents);
+  // habitat-sim's tryStep (esp/nav/PathFinder.cpp): no step when the start or the end is near no
+  // polygon, or when the end's nearest polygon is on another island (a bed or table top beside
+  // the agent): the agent stays where it is, which counts as a collision.
   if (!ref) return {start, true};
+  const int island = impl_->islandOf(ref);
+  if (impl_->islandOf(impl_->nearest(query, end, nullptr, impl_->extents)) != island)
+    return {start, true};
   s.y = start.y;  // keep the agent's own height; Detour works on the horizontal plane
   Vec3 target = end;
   if (!allow_sliding) {
@@ -910,6 +916,19 @@ StepResult NavMesh::tryStep(const Vec3& start, const Vec3& end, bool allow_slidi
   Vec3 moved = vec(result);
   // moveAlongSurface does not project y onto the surface.
   moved.y = impl_->heightAt(query, visited[nvisited - 1], moved);
+  // habitat's guard against infinitely thin walls: an end whose nearest polygon is on another
+  // island than the start's is nudged 0.1 mm towards the centre of the polygon it reached.
+  if (impl_->islandOf(impl_->nearest(query, moved, nullptr, impl_->extents)) != island) {
+    const dtMeshTile* tile = nullptr;
+    const dtPoly* poly = nullptr;
+    impl_->mesh->getTileAndPolyByRefUnsafe(visited[nvisited - 1], &tile, &poly);
+    Vec3 centre{0.f, 0.f, 0.f};
+    for (int k = 0; k < poly->vertCount; ++k)
+      centre = centre + vec(&tile->verts[poly->verts[k] * 3]);
+    centre = centre * (1.f / static_cast<float>(poly->vertCount));
+    const Vec3 towards = centre - moved;
+    if (const float length = towards.norm(); length > 0) moved = moved + towards * (1e-4f / length);
+  }
   // habitat: a step the navmesh shortened is a collision.
   const Vec3 want = end - start, got = moved - start;
   const bool collided = got.dot(got) + 1e-5f < want.dot(want);

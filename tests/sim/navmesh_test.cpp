@@ -275,6 +275,26 @@ TEST(NavMesh, SlidingAlongAWallMovesAndCollides) {
   EXPECT_NEAR(free_step.position.z - start.z, 0.25f, 1e-4);
 }
 
+// habitat-sim's tryStep: a step whose end lies nearest a polygon of another island (here the top
+// of a 0.4 m platform, an island of its own) goes nowhere and collides; it does not slide.
+TEST(NavMesh, AStepEndingNearestAnotherIslandStaysPut) {
+  Scene scene = fixtures::floorScene(10.f);
+  fixtures::addBoxObject(scene, "bed_0", {0.f, 0.f, -1.f}, {2.f, 0.4f, 1.f});
+  const NavMesh nav = NavMesh::build(scene);
+  ASSERT_EQ(nav.islandCount(), 2);
+  const Vec3 start = *nav.snap({-0.2f, 0.f, 0.f});  // on the floor, at the platform's eroded edge
+  const Vec3 onto_platform = start + Vec3{0.5f, 0.f, 0.f};
+  ASSERT_NE(nav.islandOf(onto_platform), nav.islandOf(start));
+  for (const bool sliding : {true, false}) {
+    const StepResult step = nav.tryStep(start, onto_platform, sliding);
+    EXPECT_TRUE(step.collided);
+    EXPECT_EQ(step.position, start) << "sliding " << sliding;
+  }
+  // Along the platform's side the end stays nearest the floor: the step is free.
+  const StepResult along = nav.tryStep(start, start + Vec3{0.f, 0.f, 0.25f});
+  EXPECT_FALSE(along.collided);
+}
+
 TEST(NavMesh, RandomPointsAreReproducibleAndOnTheMainIsland) {
   SMARTWAY_REQUIRE_SHARED(file, "scenes/habitat_test_assets/simple_room.glb");
   const NavMesh nav = NavMesh::build(loadScene(file, {UpAxis::Z, 1.0}));
