@@ -762,7 +762,12 @@ fs::path navMeshFileOf(const fs::path& mesh_path) {
 NavMesh sceneNavMesh(const Scene& scene, const fs::path& mesh_path, const NavMeshConfig& config) {
   const fs::path file = navMeshFileOf(mesh_path);
   if (!fs::exists(file)) {
-    spdlog::debug("navmesh of {}: built (no {})", mesh_path.string(), file.filename().string());
+    // Said once per scene: a user with MP3D may have left habitat's file behind.
+    spdlog::warn(
+        "navmesh of {}: no {} beside it, built from the mesh with the navmesh settings of the "
+        "config; habitat's own "
+        "file (MP3D's download has one per scan) gives habitat's exact geodesics and collisions",
+        mesh_path.string(), file.filename().string());
     return NavMesh::build(scene, config);
   }
   spdlog::debug("navmesh of {}: {}", mesh_path.string(), file.string());
