@@ -902,13 +902,14 @@ std::string houseName(uint64_t seed) {
 }
 
 void writeHouseFiles(const std::filesystem::path& dir, const House& house, const NavMesh& navmesh) {
-  writeGlb(dir / (house.name + ".glb"), house.scene);
+  const std::filesystem::path glb = dir / (house.name + ".glb");
+  writeGlb(glb, house.scene);
   core::writeFileAtomic(dir / (house.name + ".json"), house.sidecarJson());
-  navmesh.save(dir / (house.name + ".navmesh"));
+  navmesh.save(navMeshFileOf(glb));  // last: its presence marks the house complete
 }
 
 bool houseFilesComplete(const std::filesystem::path& dir, const std::string& name) {
-  return std::filesystem::exists(dir / (name + ".navmesh"));
+  return std::filesystem::exists(navMeshFileOf(dir / (name + ".glb")));
 }
 
 }  // namespace smartway::sim

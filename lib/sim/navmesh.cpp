@@ -765,8 +765,8 @@ NavMesh sceneNavMesh(const Scene& scene, const fs::path& mesh_path, const NavMes
     // Said once per scene: a user with MP3D may have left habitat's file behind.
     spdlog::warn(
         "navmesh of {}: no {} beside it, built from the mesh with the navmesh settings of the "
-        "config; habitat's own "
-        "file (MP3D's download has one per scan) gives habitat's exact geodesics and collisions",
+        "config; habitat's own file (MP3D's download has one per scan) gives habitat's exact "
+        "geodesics and collisions",
         mesh_path.string(), file.filename().string());
     return NavMesh::build(scene, config);
   }
@@ -828,7 +828,7 @@ Vec3 NavMesh::randomPoint(std::mt19937_64& rng, int island) const {
     float pt[3];
     last = query->findRandomPoint(&impl_->filter, detourRandom, &ref, pt);
     if (dtStatusFailed(last) || !ref) continue;
-    if (impl_->island_of_poly[impl_->polyIndex(ref)] == want) {
+    if (impl_->islandOf(ref) == want) {
       g_random = nullptr;
       return vec(pt);
     }
@@ -844,8 +844,7 @@ std::vector<Vec3> NavMesh::shortestPath(const Vec3& a, const Vec3& b) const {
   const dtPolyRef ra = impl_->nearest(query, a, &sa, impl_->extents),
                   rb = impl_->nearest(query, b, &sb, impl_->extents);
   if (!ra || !rb) return {};
-  if (impl_->island_of_poly[impl_->polyIndex(ra)] != impl_->island_of_poly[impl_->polyIndex(rb)])
-    return {};
+  if (impl_->islandOf(ra) != impl_->islandOf(rb)) return {};
   std::vector<dtPolyRef> path(kMaxPath);
   int npath = 0;
   const dtStatus st =
