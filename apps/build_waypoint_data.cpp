@@ -18,7 +18,7 @@ int main(int argc, char** argv) {
       [&](core::Run& run) {
         if (!run.hasOutDir()) throw core::InputError("build_waypoint_data needs --out DIR");
         const auto config = data::DatasetConfig::fromConfig(run.root());
-        run.finishConfig(data::datasetResultSettings());  // a resume keeps its settings
+        run.finishConfig(data::datasetResultSettings(config));  // a resume keeps its settings
         const auto stats = data::buildWaypointDataset(config, run.outDir(), run.threads());
         nlohmann::json metrics = {
             {"scenes_built", stats.scenes},

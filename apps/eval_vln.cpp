@@ -24,7 +24,7 @@ int main(int argc, char** argv) {
       [&](core::Run& run) {
         if (!run.hasOutDir()) throw core::InputError("eval_vln needs --out DIR");
         const auto config = runs::VlnEvalConfig::fromConfig(run.root());
-        run.finishConfig(runs::vlnResultSettings());  // a resume keeps its settings
+        run.finishConfig(runs::vlnResultSettings(config));  // a resume keeps its settings
         const auto summary = runs::runVlnEvaluation(config, run.outDir());
         std::cout << runs::vlnTable(
             {{nav::navigatorTypeName(config.navigator.type), summary.metrics}},

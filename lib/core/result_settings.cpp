@@ -70,6 +70,8 @@ std::map<std::string, std::string> resultSettings(const Config& config,
                          options.content_keys.end();
     settings[key] = content && !value.empty() && fs::exists(value) ? contentOf(value) : value;
   }
+  for (const auto& [name, file] : options.content_files)
+    settings[name] = fs::exists(file) ? contentOf(file) : "no file";
   return settings;
 }
 

@@ -32,11 +32,15 @@ struct ResultSettingsOptions {
   /// keeps a resume; retraining into the same checkpoint path does not). "" or a missing path
   /// counts as its text.
   std::vector<std::string> content_keys;
+  /// Files no config key names whose content decides the results all the same (the navmesh
+  /// beside each scene's mesh, which eval_vln uses when it is there): setting name -> file,
+  /// counted as a content key's file is; a missing file counts as "no file".
+  std::map<std::string, std::filesystem::path> content_files;
 };
 
 /// The run's settings as "key" -> value text; a content key's value is "<bytes> bytes, fnv1a64
 /// <hex>" of the file, hashed in words (Fnv1a64::addWords; a folder: its regular files, by
-/// relative name, recursively).
+/// relative name, recursively); then `content_files`, the same way.
 std::map<std::string, std::string> resultSettings(const Config& config,
                                                   const ResultSettingsOptions& options);
 

@@ -258,10 +258,13 @@ void addGraphStats(const std::vector<SceneJob>& jobs, const fs::path& out_dir,
 
 }  // namespace
 
-core::ResultSettingsOptions datasetResultSettings() {
+core::ResultSettingsOptions datasetResultSettings(const DatasetConfig& config) {
   core::ResultSettingsOptions o;
   o.results_file = "shards";
   o.free_keys = {"threads", "vis_samples", "procedural.train.count", "procedural.val_unseen.count"};
+  for (const auto& job : sceneJobs(config))  // a procedural house's navmesh is built from its seed
+    if (!job.procedural)
+      o.content_files["navmesh of " + job.name] = sim::navMeshFileOf(job.source.path);
   return o;
 }
 

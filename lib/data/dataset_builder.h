@@ -73,9 +73,10 @@ struct DatasetStats {
 
 /// What a resumed dataset folder's shards must share (core/result_settings.h, ours): every
 /// resolved setting except the thread count, the pictures and the procedural house counts (house
-/// i of a seed is the same house at any count, so a larger count adds shards). build_waypoint_data
-/// refuses to resume shards/ under other settings.
-core::ResultSettingsOptions datasetResultSettings();
+/// i of a seed is the same house at any count, so a larger count adds shards), with the content
+/// of the navmesh file beside each listed scene's mesh ("navmesh of <scan>"; "no file": built,
+/// sim::sceneNavMesh). build_waypoint_data refuses to resume shards/ under other settings.
+core::ResultSettingsOptions datasetResultSettings(const DatasetConfig& config);
 
 /// Builds (or resumes) the dataset under `out_dir`, rendering with `threads` threads.
 DatasetStats buildWaypointDataset(const DatasetConfig& config, const std::filesystem::path& out_dir,

@@ -41,6 +41,19 @@ void readSidecar(const fs::path& path, SceneAssets& a) {
 }
 }  // namespace
 
+std::map<std::string, fs::path> sceneNavMeshFiles(const std::vector<Episode>& episodes,
+                                                  const fs::path& scenes_dir) {
+  std::map<std::string, fs::path> files;
+  for (const auto& e : episodes) {
+    if (files.count(e.scene_id)) continue;
+    try {
+      files[e.scene_id] = sim::navMeshFileOf(resolveScenePath(e.scene_id, scenes_dir));
+    } catch (const core::InputError&) {  // a missing scene: its episodes say so when they run
+    }
+  }
+  return files;
+}
+
 std::shared_ptr<const SceneAssets> loadSceneAssets(const std::string& scene_id,
                                                    const SceneCacheOptions& o) {
   auto a = std::make_shared<SceneAssets>();

@@ -3,9 +3,9 @@
 // trains a network or writes datasets.
 //
 // SceneAssets: everything the episodes of one scene share, loaded once and then read-only: the
-// mesh, its navmesh (cached beside the mesh as <stem>.navmesh when writable), a renderer, the
-// house sidecar's rooms and objects when there is one (<stem>.json) and the navigation graph
-// when there is one (<stem>.graph.json, habitat connectivity-graph format).
+// mesh, its navmesh (the <mesh>.navmesh file beside it, else built: sim::sceneNavMesh), a
+// renderer, the house sidecar's rooms and objects when there is one (<stem>.json) and the
+// navigation graph when there is one (<stem>.graph.json, habitat connectivity-graph format).
 //
 // Thread safety: a SceneCache may be asked from several threads at once (one load per scene);
 // the SceneAssets it hands out are immutable and their navmesh and renderer queries are safe
@@ -24,6 +24,8 @@
 #include "sim/scene.h"
 
 namespace smartway::nav {
+
+struct Episode;
 
 /// A piece of furniture or room of a house sidecar (world metres, axis-aligned boxes).
 struct SceneObjectBox {
@@ -71,6 +73,12 @@ class SceneCache {
   std::map<std::string, std::shared_ptr<std::once_flag>> once_;
   std::map<std::string, std::shared_ptr<const SceneAssets>> loaded_;
 };
+
+/// The navmesh file each scene of `episodes` runs on where it exists (sim::navMeshFileOf beside
+/// the scene's mesh; absent, the navmesh is built): scene id -> file. Scenes that resolve to no
+/// mesh are left out, as their episodes fail on their own.
+std::map<std::string, std::filesystem::path> sceneNavMeshFiles(
+    const std::vector<Episode>& episodes, const std::filesystem::path& scenes_dir);
 
 /// Loads one scene's assets (what SceneCache::get does once per scene).
 std::shared_ptr<const SceneAssets> loadSceneAssets(const std::string& scene_id,

@@ -84,7 +84,7 @@ VlnEvalConfig VlnEvalConfig::fromConfig(const core::ConfigSection& root) {
   return c;
 }
 
-core::ResultSettingsOptions vlnResultSettings() {
+core::ResultSettingsOptions vlnResultSettings(const VlnEvalConfig& c) {
   core::ResultSettingsOptions o;
   o.results_file = "episodes.jsonl";
   o.free_keys = {
@@ -97,6 +97,10 @@ core::ResultSettingsOptions vlnResultSettings() {
       "llm.api_key_env", "llm.max_concurrency", "llm.connect_timeout_s", "llm.timeout_s",
       "llm.max_retries", "llm.retry_base_s", "llm.retry_max_s", "llm.cache", "llm.cache_file"};
   o.content_keys = {"checkpoint", "episodes.file", "episodes.gt_file", "navigator.prompts"};
+  // Every scene of the file, not of the selection, so a larger --limit still resumes.
+  for (const auto& [scene, file] :
+       nav::sceneNavMeshFiles(loadEpisodes(c.episodes_file, c.gt_file), c.scenes_dir))
+    o.content_files["navmesh of " + scene] = file;
   return o;
 }
 
@@ -252,9 +256,18 @@ void writeEpisodeVisuals(const fs::path& out_dir, const SceneAssets& scene, cons
     }
 }
 
+// Which navmesh each scene of the selection ran on: the file's path, or "built" (from the mesh
+// with sim::NavMeshConfig's defaults, as no file was beside it).
+nlohmann::json navMeshesJson(const std::vector<Episode>& episodes, const fs::path& scenes_dir) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& [scene, file] : nav::sceneNavMeshFiles(episodes, scenes_dir))
+    j[scene] = fs::exists(file) ? file.string() : "built";
+  return j;
+}
+
 // metrics.json: the VLN-CE keys (eval/metrics_json.h) and what produced them.
-nlohmann::json runMetricsJson(const VlnEvalConfig& c, const VlnEvalSummary& summary,
-                              const PredictorService& p) {
+nlohmann::json runMetricsJson(const VlnEvalConfig& c, const std::vector<Episode>& episodes,
+                              const VlnEvalSummary& summary, const PredictorService& p) {
   const auto* model = p.model.get();
   const NavigatorStats& stats = summary.navigator;
   nlohmann::json metrics = summary.metrics;
@@ -273,6 +286,7 @@ nlohmann::json runMetricsJson(const VlnEvalConfig& c, const VlnEvalSummary& summ
                                {"why", model->config().precision.reason}}
               : nlohmann::json(nullptr)},
        {"candidates", candidateSourceName(c.runner.candidates)},
+       {"navmesh", navMeshesJson(episodes, c.scenes_dir)},
        {"camera_rig",
         nlohmann::json::parse(p.adapted.toJson(
             c.runner.rig, model ? model->config().input_adapter : model::InputAdapter::kResize))},
@@ -430,7 +444,7 @@ VlnEvalSummary runVlnEvaluation(const VlnEvalConfig& c, const fs::path& out_dir)
   for (auto& t : threads) t.join();
   if (queue.fatal) std::rethrow_exception(queue.fatal);
   summarize(episodes, done, summary);
-  core::writeJsonAtomic(out_dir / "metrics.json", runMetricsJson(c, summary, predictor));
+  core::writeJsonAtomic(out_dir / "metrics.json", runMetricsJson(c, episodes, summary, predictor));
   core::writeFileAtomic(
       out_dir / "table.md",
       vlnTable({{navigatorTypeName(c.navigator.type), summary.metrics}}, c.runner.protocol));

@@ -66,9 +66,11 @@ struct VlnEvalSummary {
 
 /// What a resumed run folder's episodes must share (core/result_settings.h, ours): every
 /// resolved setting except those that leave an episode's result alone, with the checkpoint's,
-/// the episode files' and the prompts' content in place of their paths. eval_vln refuses to
-/// resume episodes.jsonl under other settings.
-core::ResultSettingsOptions vlnResultSettings();
+/// the episode files' and the prompts' content in place of their paths, and the content of the
+/// navmesh file each scene of the episode file runs on ("navmesh of <scene>"; "no file": built,
+/// nav::sceneNavMeshFiles), since a navmesh decides every geodesic and collision. eval_vln
+/// refuses to resume episodes.jsonl under other settings.
+core::ResultSettingsOptions vlnResultSettings(const VlnEvalConfig& config);
 
 /// Runs (or resumes) the evaluation into `out_dir`; see above.
 VlnEvalSummary runVlnEvaluation(const VlnEvalConfig& config, const std::filesystem::path& out_dir);

@@ -61,6 +61,19 @@ TEST(ResultSettings, AContentKeyCountsTheBytesNotThePath) {
   EXPECT_EQ(at(dir / "missing.pt"), (dir / "missing.pt").string());
 }
 
+// A file no key names (a scene's navmesh) counts by its bytes; its absence is a setting too.
+TEST(ResultSettings, AContentFileCountsItsBytesAndItsAbsence) {
+  TempDir dir;
+  auto o = options();
+  o.content_files["navmesh of house_0"] = dir / "house_0.navmesh";
+  const auto navmesh = [&] { return settingsOf("", o).at("navmesh of house_0"); };
+  EXPECT_EQ(navmesh(), "no file");
+  writeText(dir / "house_0.navmesh", "tiles");
+  EXPECT_EQ(navmesh(), "5 bytes, fnv1a64 " + Fnv1a64().addWords("tiles", 5).hex());
+  writeText(dir / "house_0.navmesh", "other tiles");
+  EXPECT_EQ(navmesh(), "11 bytes, fnv1a64 " + Fnv1a64().addWords("other tiles", 11).hex());
+}
+
 TEST(ResultSettings, AFolderCountsItsFilesByRelativeName) {
   TempDir dir;
   for (const char* root : {"x", "y"}) {

@@ -6,6 +6,7 @@
 
 #include "core/config.h"
 #include "data/waypoint_store.h"
+#include "sim/navmesh.h"
 #include "testing/support.h"
 
 namespace smartway::data {
@@ -73,6 +74,12 @@ TEST(DatasetBuilder, ExternalSceneWithItsGraph) {
   const DatasetStats stats = buildWaypointDataset(config, dir / "out", 1);
   EXPECT_EQ(stats.viewpoints, 3);
   EXPECT_TRUE(fs::exists(dir / "out/val_unseen.h5"));
+  // A resume must keep the navmesh the targets were made on; a procedural house's is its seed's.
+  const auto files = datasetResultSettings(config).content_files;
+  EXPECT_EQ(
+      files,
+      (std::map<std::string, fs::path>{{"navmesh of simple_room", sim::navMeshFileOf(scene)}}));
+  EXPECT_TRUE(datasetResultSettings(smallConfig()).content_files.empty());
 }
 
 }  // namespace

@@ -38,14 +38,14 @@ void writeCheckpoint(const fs::path& path, uint64_t seed) {
 
 // A config over the fixture's episodes with a random-init depth-only predictor's candidates
 // (slow enough per episode to be killed in the middle).
-fs::path writeConfig(const fs::path& dir) {
+fs::path writeConfig(const fs::path& dir, const fs::path& scenes_dir = fixture::world().scenes()) {
   const auto& w = fixture::world();
   writeCheckpoint(dir / "model.pt", 0);
   smartway::testing::writeText(
       dir / "eval.yaml", "threads: 1\nworkers: 1\ncheckpoint: " + (dir / "model.pt").string() +
                              "\nepisodes:\n  file: " + (w.dir / "val.json.gz").string() +
                              "\n  gt_file: " + (w.dir / "val_gt.json.gz").string() +
-                             "\n  scenes_dir: " + w.scenes().string() +
+                             "\n  scenes_dir: " + scenes_dir.string() +
                              "\ncamera: {rgb: {width: 32, height: 32}}\nvln: {candidates: "
                              "predicted}\nnavigator: {type: oracle}\n");
   return dir / "eval.yaml";
@@ -114,11 +114,12 @@ TEST(NavApps, EvalVlnKilledAndResumedLosesNothing) {
 }
 
 // A rerun resumes only the experiment its episodes came from (core/result_settings.h): another
-// navigator, or other weights at the same checkpoint path, is refused before anything in the
-// folder changes; more episodes and more workers resume.
+// navigator, other weights at the same checkpoint path, or another navmesh beside a scene, is
+// refused before anything in the folder changes; more episodes and more workers resume.
 TEST(NavApps, EvalVlnResumesOnlyUnderTheSettingsItsEpisodesWereMadeWith) {
   smartway::testing::TempDir dir;
-  const auto config = writeConfig(dir.path());
+  fs::copy(fixture::world().scenes(), dir / "scenes");
+  const auto config = writeConfig(dir.path(), dir / "scenes");
   const fs::path run = dir / "run";
   const std::string cmd = bin("eval_vln") + " --config " + config.string() + " --out " +
                           run.string() + " --set vis_episodes=0";
@@ -136,6 +137,16 @@ TEST(NavApps, EvalVlnResumesOnlyUnderTheSettingsItsEpisodesWereMadeWith) {
   EXPECT_EQ(core::readFile(run / "config.yaml"), config_yaml);
   EXPECT_EQ(core::readFile(run / "episodes.jsonl"), episodes);
   writeCheckpoint(dir / "model.pt", 0);
+  const fs::path navmesh =
+      dir / "scenes" / (fixture::world().episodes.back().scene_id + ".navmesh");
+  fs::rename(navmesh, dir / "kept.navmesh");  // that scene's navmesh would now be built
+  r = runCommand(cmd + " --limit 1");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("navmesh of " + fixture::world().episodes.back().scene_id + ": "),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find(" -> no file"), std::string::npos) << r.output;
+  fs::rename(dir / "kept.navmesh", navmesh);
   r = runCommand(cmd + " --limit 2 --workers 2");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto done = ids(run / "episodes.jsonl");

@@ -93,6 +93,30 @@ TEST(VlnEvaluation, TwoWorkersAndAResumedRunGiveTheSameMetrics) {
             std::vector<std::string>{episodeFileName(fixture::world().episodes[0].id) + ".png"});
 }
 
+// Each scene's navmesh file is part of what a resume must keep, and metrics.json says which
+// navmesh every scene ran on: its file, or one built from the mesh.
+TEST(VlnEvaluation, EachSceneNavmeshIsASettingAndMetricsNameIt) {
+  smartway::testing::TempDir dir;
+  fs::copy(fixture::world().scenes(), dir / "scenes");
+  auto c = config();
+  c.scenes_dir = dir / "scenes";
+  std::set<std::string> scenes;
+  for (const auto& e : fixture::world().episodes) scenes.insert(e.scene_id);
+  ASSERT_GE(scenes.size(), 2u);
+  const auto files = vlnResultSettings(c).content_files;
+  ASSERT_EQ(files.size(), scenes.size());
+  for (const auto& scene : scenes)
+    EXPECT_EQ(files.at("navmesh of " + scene), dir / "scenes" / (scene + ".navmesh")) << scene;
+  const std::string built = *scenes.begin();
+  fs::remove(dir / "scenes" / (built + ".navmesh"));
+  runVlnEvaluation(c, dir / "run");
+  const auto navmesh = metricsOf(dir / "run").at("navmesh");
+  ASSERT_EQ(navmesh.size(), scenes.size());
+  for (const auto& scene : scenes)
+    EXPECT_EQ(navmesh.at(scene),
+              scene == built ? "built" : (dir / "scenes" / (scene + ".navmesh")).string());
+}
+
 // Valid JSON, wrong type: an InputError naming the file and line, before any episode runs.
 TEST(VlnEvaluation, AWrongTypedRecordInEpisodesJsonlNamesItsFileAndLine) {
   smartway::testing::TempDir dir;
