@@ -1,6 +1,8 @@
 #include "sim/navmesh.h"
 
+#include <DetourAlloc.h>
 #include <DetourNavMesh.h>
+#include <DetourNavMeshBuilder.h>
 #include <gtest/gtest.h>
 
 #include <cstddef>
@@ -246,6 +248,81 @@ TEST(NavMesh, ZeroAreaPolygonsAreNotWalkable) {
   EXPECT_EQ(flat.area(false), 0.0);
   EXPECT_FALSE(flat.snap({h.bmin[0], h.bmin[1], h.bmin[2]}));
   EXPECT_TRUE(nav.snap(nav.bounds().center()));
+}
+
+// Two islands that touch: a 0.1 m strip (polygon 0) between two rooms joined above it (1-5),
+// sharing its edges with them unlinked, as an infinitely thin wall would leave them. Recast never
+// makes these from a mesh, so the tile is written by hand (Detour units: 5 cm cells, y = 0).
+std::string touchingIslandsTile() {
+  // x at 0, 1.0, 1.1, 3.0 m; z at 0, 1, 2 m: vertex 4 * row + column.
+  std::vector<unsigned short> verts;
+  for (const unsigned short z : {0, 20, 40})
+    for (const unsigned short x : {0, 20, 22, 60}) verts.insert(verts.end(), {x, 0, z});
+  constexpr unsigned short kWall = 0xffff;
+  // Per polygon 4 vertices (clockwise seen from above, as Recast's) then, per edge (vertex k to
+  // k + 1), the polygon across or a wall.
+  const std::vector<unsigned short> polys{
+      5,  6,  2, 1, kWall, kWall, kWall, kWall,  // 0: the strip, x 1.0-1.1, z 0-1
+      4,  5,  1, 0, 3,     kWall, kWall, kWall,  // 1: left room
+      6,  7,  3, 2, 5,     kWall, kWall, kWall,  // 2: right room
+      8,  9,  5, 4, kWall, 4,     1,     kWall,  // 3-5: the joining row, z 1-2
+      9,  10, 6, 5, kWall, 5,     kWall, 3,      //
+      10, 11, 7, 6, kWall, kWall, 2,     4};
+  std::vector<unsigned short> flags(6, 1);
+  std::vector<unsigned char> areas(6, 63);
+  dtNavMeshCreateParams p{};
+  p.verts = verts.data();
+  p.vertCount = static_cast<int>(verts.size() / 3);
+  p.polys = polys.data();
+  p.polyFlags = flags.data();
+  p.polyAreas = areas.data();
+  p.polyCount = 6;
+  p.nvp = 4;
+  p.walkableHeight = 1.5f;
+  p.walkableRadius = 0.1f;
+  p.walkableClimb = 0.2f;
+  p.cs = 0.05f;
+  p.ch = 0.2f;
+  p.bmax[0] = 3.f;
+  p.bmax[1] = 1.f;
+  p.bmax[2] = 2.f;
+  p.buildBvTree = false;  // Detour then searches in polygon order: on a shared edge, the strip
+  unsigned char* data = nullptr;
+  int size = 0;
+  EXPECT_TRUE(dtCreateNavMeshData(&p, &data, &size));  // no detail mesh: Detour fans the polygons
+  std::string tile(reinterpret_cast<const char*>(data), static_cast<size_t>(size));
+  dtFree(data);
+  return tile;
+}
+
+// habitat-sim's tryStep nudge: a step that stops on the edge the start's island shares with
+// another island ends 0.1 mm inside the polygon it reached, so the agent never stands on a
+// point whose nearest polygon is another island's.
+TEST(NavMesh, AStepStoppedOnAnEdgeSharedWithAnotherIslandEndsOnItsOwn) {
+  smartway::testing::TempDir dir;
+  NavMesh::build(fixtures::floorScene()).save(dir / "floor.navmesh");
+  std::string cache = core::readFile(dir / "floor.navmesh");
+  const size_t size_at = 4 + 4 + 4 + 13 * sizeof(double);  // our cache's header, then the tile
+  const std::string tile = touchingIslandsTile();
+  const auto tile_size = static_cast<uint32_t>(tile.size());
+  cache.replace(size_at, std::string::npos,
+                std::string(reinterpret_cast<const char*>(&tile_size), 4));
+  smartway::testing::writeText(dir / "touching.navmesh", cache + tile);
+  const NavMesh nav = NavMesh::load(dir / "touching.navmesh");
+  ASSERT_EQ(nav.islandCount(), 2);
+  const Vec3 start{0.95f, 0.f, 0.5f}, end{1.2f, 0.f, 0.5f}, edge{1.f, 0.f, 0.5f};
+  const int rooms = nav.islandOf(start);
+  ASSERT_EQ(nav.islandOf(end), rooms);  // the step's end is the start's island: it is taken
+  ASSERT_NE(nav.islandOf({1.05f, 0.f, 0.5f}), rooms);
+  ASSERT_NE(nav.islandOf(edge), rooms);  // the edge's nearest polygon is the strip's
+  // Around the strip through the joining row (corners at x 1.0 and 1.1, z 1).
+  EXPECT_NEAR(nav.geodesicDistance(start, end), std::hypot(0.05, 0.5) + 0.1 + std::hypot(0.1, 0.5),
+              1e-3);
+  const StepResult step = nav.tryStep(start, end);
+  EXPECT_TRUE(step.collided);
+  EXPECT_EQ(nav.islandOf(step.position), rooms);
+  EXPECT_NEAR(step.position.x, 1.f - 1e-4f, 2e-5f);  // towards the left room's centre (0.5, 0.5)
+  EXPECT_NEAR(step.position.z, 0.5f, 2e-5f);
 }
 
 TEST(NavMesh, SceneWithoutNavigableAreaIsInputError) {
