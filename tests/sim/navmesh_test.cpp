@@ -143,8 +143,10 @@ TEST(NavMesh, CorruptTileDataIsRefusedBeforeDetourReadsIt) {
   // What the navmesh fuzzer found crashing Detour's queries (a null edge in its closest-point
   // search), hanging them (a raycast going round a broken adjacency) or a NaN build setting (UB
   // casting it), each refused at load; and the fuzzer's seeds, a generated house in our format
-  // and in habitat-sim's two, still load.
-  for (const char* seed : {"house.navmesh", "house_habitat_v1.navmesh", "house_habitat_v2.navmesh"})
+  // and in habitat-sim's two, and the hand-written tile without a bounding-volume tree of
+  // AStepStoppedOnAnEdgeSharedWithAnotherIslandEndsOnItsOwn, still load.
+  for (const char* seed : {"house.navmesh", "house_habitat_v1.navmesh", "house_habitat_v2.navmesh",
+                           "touching_islands_no_bvtree.navmesh"})
     EXPECT_GT(NavMesh::load(smartway::testing::fuzzCorpus("navmesh") / seed).polygonCount(), 0)
         << seed;
   for (const char* found : {"detour_null_edge_1", "detour_null_edge_2", "detour_null_boundary_edge",
