@@ -9,6 +9,7 @@
 #include "core/json_io.h"
 #include "core/run.h"
 #include "data/dataset_builder.h"
+#include "sim/navmesh.h"
 
 using namespace smartway;
 
@@ -35,6 +36,10 @@ int main(int argc, char** argv) {
             {"waypoints_per_viewpoint", stats.waypoints_per_viewpoint},
             {"seconds", stats.seconds},
             {"viewpoints_per_second", stats.seconds > 0 ? stats.viewpoints / stats.seconds : 0.0}};
+        // Which navmesh each listed scene's targets came from: the file beside it, or built.
+        metrics["navmesh"] = nlohmann::json::object();
+        for (const auto& [scan, file] : data::listedSceneNavMeshFiles(config))
+          metrics["navmesh"][scan] = sim::navMeshOrigin(file);
         core::writeJsonAtomic(run.outDir() / "metrics.json", metrics);
         for (const auto& [split, n] : stats.samples_per_split)
           spdlog::info("{}: {} samples, {:.2f} ground-truth waypoints per viewpoint", split, n,

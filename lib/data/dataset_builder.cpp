@@ -262,10 +262,16 @@ core::ResultSettingsOptions datasetResultSettings(const DatasetConfig& config) {
   core::ResultSettingsOptions o;
   o.results_file = "shards";
   o.free_keys = {"threads", "vis_samples", "procedural.train.count", "procedural.val_unseen.count"};
-  for (const auto& job : sceneJobs(config))  // a procedural house's navmesh is built from its seed
-    if (!job.procedural)
-      o.content_files["navmesh of " + job.name] = sim::navMeshFileOf(job.source.path);
+  for (const auto& [scan, file] : listedSceneNavMeshFiles(config))
+    o.content_files["navmesh of " + scan] = file;
   return o;
+}
+
+std::map<std::string, fs::path> listedSceneNavMeshFiles(const DatasetConfig& config) {
+  std::map<std::string, fs::path> files;
+  for (const auto& job : sceneJobs(config))
+    if (!job.procedural) files[job.name] = sim::navMeshFileOf(job.source.path);
+  return files;
 }
 
 DatasetStats buildWaypointDataset(const DatasetConfig& config, const fs::path& out_dir,

@@ -13,6 +13,7 @@
 // shards into DIR/<split>.h5. Scenes, navmeshes and graphs are kept under DIR/scenes/ and
 // DIR/graphs/ for the later stages.
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -77,6 +78,10 @@ struct DatasetStats {
 /// of the navmesh file beside each listed scene's mesh ("navmesh of <scan>"; "no file": built,
 /// sim::sceneNavMesh). build_waypoint_data refuses to resume shards/ under other settings.
 core::ResultSettingsOptions datasetResultSettings(const DatasetConfig& config);
+
+/// The navmesh file beside each listed scene's mesh (sim::navMeshFileOf; where it is absent the
+/// navmesh is built): scan -> file. Procedural houses, whose navmesh is built, are left out.
+std::map<std::string, std::filesystem::path> listedSceneNavMeshFiles(const DatasetConfig& config);
 
 /// Builds (or resumes) the dataset under `out_dir`, rendering with `threads` threads.
 DatasetStats buildWaypointDataset(const DatasetConfig& config, const std::filesystem::path& out_dir,

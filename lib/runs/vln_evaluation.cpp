@@ -257,11 +257,11 @@ void writeEpisodeVisuals(const fs::path& out_dir, const SceneAssets& scene, cons
 }
 
 // Which navmesh each scene of the selection ran on: the file's path, or "built" (from the mesh
-// with sim::NavMeshConfig's defaults, as no file was beside it).
+// with sim::NavMeshConfig's defaults).
 nlohmann::json navMeshesJson(const std::vector<Episode>& episodes, const fs::path& scenes_dir) {
   nlohmann::json j = nlohmann::json::object();
   for (const auto& [scene, file] : nav::sceneNavMeshFiles(episodes, scenes_dir))
-    j[scene] = fs::exists(file) ? file.string() : "built";
+    j[scene] = sim::navMeshOrigin(file);
   return j;
 }
 

@@ -759,6 +759,10 @@ fs::path navMeshFileOf(const fs::path& mesh_path) {
   return fs::path(mesh_path).replace_extension(".navmesh");
 }
 
+std::string navMeshOrigin(const fs::path& file) {
+  return fs::exists(file) ? file.string() : "built";
+}
+
 NavMesh sceneNavMesh(const Scene& scene, const fs::path& mesh_path, const NavMeshConfig& config) {
   const fs::path file = navMeshFileOf(mesh_path);
   if (!fs::exists(file)) {

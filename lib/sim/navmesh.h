@@ -21,6 +21,7 @@
 #include <memory>
 #include <optional>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "sim/scene.h"
@@ -111,6 +112,9 @@ class NavMesh {
 /// `<mesh>.navmesh` beside a mesh file, where a scene's navmesh file lives: our houses' caches,
 /// habitat-sim's own for MP3D scans.
 std::filesystem::path navMeshFileOf(const std::filesystem::path& mesh_path);
+/// Where a scene whose navmesh file is `file` (navMeshFileOf) gets its navmesh, as run records
+/// say it: the file's path, or "built" when there is no such file (sceneNavMesh).
+std::string navMeshOrigin(const std::filesystem::path& file);
 /// The navmesh of the scene read from `mesh_path`: its navMeshFileOf file when there is one (so
 /// an MP3D scan runs on the navmesh habitat ran it on), else built from `scene` with `config`
 /// (and not written anywhere). InputError for a corrupt file or a scene with nothing walkable.

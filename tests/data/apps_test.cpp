@@ -4,6 +4,7 @@
 #include <signal.h>
 
 #include "core/atomic_file.h"
+#include "core/json_io.h"
 #include "testing/support.h"
 
 namespace smartway::data {
@@ -100,6 +101,31 @@ TEST(DataApps, BuildWaypointDataResumesOnlyUnderTheSettingsItsShardsWereMadeWith
   const auto metrics = core::readFile(dir / "data" / "metrics.json");
   EXPECT_NE(metrics.find("\"scenes_resumed\": 2"), std::string::npos) << metrics;
   EXPECT_NE(metrics.find("\"scenes_built\": 1"), std::string::npos) << metrics;
+}
+
+// A listed scene's navmesh file counts too: metrics.json says the navmesh was built, and a rerun
+// after habitat's .navmesh appeared beside the mesh is refused, not mixed into the same shards.
+TEST(DataApps, AListedSceneNavmeshIsNamedAndKeptByAResume) {
+  SMARTWAY_REQUIRE_SHARED(room, "scenes/habitat_test_assets/simple_room.glb");
+  smartway::testing::TempDir dir;
+  fs::copy_file(room, dir / "simple_room.glb");
+  smartway::testing::writeText(
+      dir / "data.yaml",
+      "camera: {rgb: {width: 16, height: 16}, depth: {width: 16, height: 16}}\nprocedural: {}\n"
+      "scenes:\n  simple_room: {path: " +
+          (dir / "simple_room.glb").string() + ", up_axis: z, split: val_unseen}\n");
+  const std::string cmd = (smartway::testing::binDir() / "build_waypoint_data").string() +
+                          " --config " + (dir / "data.yaml").string() + " --out " +
+                          (dir / "data").string();
+  auto r = runCommand(cmd);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto metrics = core::readJson(dir / "data" / "metrics.json");
+  EXPECT_EQ(metrics.at("navmesh"), (nlohmann::json{{"simple_room", "built"}})) << metrics;
+  fs::copy_file(smartway::testing::fuzzCorpus("navmesh") / "house.navmesh",
+                dir / "simple_room.navmesh");
+  r = runCommand(cmd);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("navmesh of simple_room: no file -> "), std::string::npos) << r.output;
 }
 
 }  // namespace
