@@ -258,15 +258,35 @@ void writeEpisodeVisuals(const fs::path& out_dir, const SceneAssets& scene, cons
 
 // Which navmesh each scene of the selection ran on: the file's path, or "built" (from the mesh
 // with sim::NavMeshConfig's defaults).
-nlohmann::json navMeshesJson(const std::vector<Episode>& episodes, const fs::path& scenes_dir) {
+nlohmann::json navMeshesJson(const std::map<std::string, fs::path>& navmesh_files) {
   nlohmann::json j = nlohmann::json::object();
-  for (const auto& [scene, file] : nav::sceneNavMeshFiles(episodes, scenes_dir))
-    j[scene] = sim::navMeshOrigin(file);
+  for (const auto& [scene, file] : navmesh_files) j[scene] = sim::navMeshOrigin(file);
   return j;
 }
 
+// Said before the first episode, not when a scene first loads hours in: an MP3D run whose scans
+// lack habitat's .navmesh measures on another navmesh than the published numbers did.
+void logNavMeshOrigins(const std::map<std::string, fs::path>& navmesh_files) {
+  std::vector<std::string> built;
+  for (const auto& [scene, file] : navmesh_files)
+    if (!fs::exists(file)) built.push_back(scene);
+  if (built.empty()) {
+    spdlog::info("eval_vln: {} scene(s), each on the navmesh file beside its mesh",
+                 navmesh_files.size());
+    return;
+  }
+  std::string names;
+  for (size_t i = 0; i < built.size() && i < 10; ++i) names += (i ? ", " : "") + built[i];
+  if (built.size() > 10) names += ", ...";
+  spdlog::warn(
+      "eval_vln: {} of {} scenes have no navmesh file beside their mesh and run on one built "
+      "from it, not on habitat's: {}",
+      built.size(), navmesh_files.size(), names);
+}
+
 // metrics.json: the VLN-CE keys (eval/metrics_json.h) and what produced them.
-nlohmann::json runMetricsJson(const VlnEvalConfig& c, const std::vector<Episode>& episodes,
+nlohmann::json runMetricsJson(const VlnEvalConfig& c,
+                              const std::map<std::string, fs::path>& navmesh_files,
                               const VlnEvalSummary& summary, const PredictorService& p) {
   const auto* model = p.model.get();
   const NavigatorStats& stats = summary.navigator;
@@ -286,7 +306,7 @@ nlohmann::json runMetricsJson(const VlnEvalConfig& c, const std::vector<Episode>
                                {"why", model->config().precision.reason}}
               : nlohmann::json(nullptr)},
        {"candidates", candidateSourceName(c.runner.candidates)},
-       {"navmesh", navMeshesJson(episodes, c.scenes_dir)},
+       {"navmesh", navMeshesJson(navmesh_files)},
        {"camera_rig",
         nlohmann::json::parse(p.adapted.toJson(
             c.runner.rig, model ? model->config().input_adapter : model::InputAdapter::kResize))},
@@ -393,6 +413,8 @@ int renderThreadsPerWorker(int cores, int workers) {
 VlnEvalSummary runVlnEvaluation(const VlnEvalConfig& c, const fs::path& out_dir) {
   const auto all = loadEpisodes(c.episodes_file, c.gt_file);
   const auto episodes = selectEpisodes(all, c.subset);
+  const auto navmesh_files = nav::sceneNavMeshFiles(episodes, c.scenes_dir);
+  logNavMeshOrigins(navmesh_files);
   // The run's cores, taken in turns by the workers' renders and the predictor's batches (ours:
   // issue 24, eight workers' renders preempting the service's threads doubled a step's CPU).
   core::CpuBudget cpu(model::intraOpThreads());
@@ -444,7 +466,8 @@ VlnEvalSummary runVlnEvaluation(const VlnEvalConfig& c, const fs::path& out_dir)
   for (auto& t : threads) t.join();
   if (queue.fatal) std::rethrow_exception(queue.fatal);
   summarize(episodes, done, summary);
-  core::writeJsonAtomic(out_dir / "metrics.json", runMetricsJson(c, episodes, summary, predictor));
+  core::writeJsonAtomic(out_dir / "metrics.json",
+                        runMetricsJson(c, navmesh_files, summary, predictor));
   core::writeFileAtomic(
       out_dir / "table.md",
       vlnTable({{navigatorTypeName(c.navigator.type), summary.metrics}}, c.runner.protocol));

@@ -138,14 +138,23 @@ TEST(NavApps, EvalVlnResumesOnlyUnderTheSettingsItsEpisodesWereMadeWith) {
   EXPECT_EQ(core::readFile(run / "episodes.jsonl"), episodes);
   writeCheckpoint(dir / "model.pt", 0);
   const fs::path navmesh =
-      dir / "scenes" / (fixture::world().episodes.back().scene_id + ".navmesh");
+      dir / "scenes" / (fixture::world().episodes.front().scene_id + ".navmesh");
   fs::rename(navmesh, dir / "kept.navmesh");  // that scene's navmesh would now be built
   r = runCommand(cmd + " --limit 1");
   EXPECT_EQ(r.exit_code, 2) << r.output;
-  EXPECT_NE(r.output.find("navmesh of " + fixture::world().episodes.back().scene_id + ": "),
+  EXPECT_NE(r.output.find("navmesh of " + fixture::world().episodes.front().scene_id + ": "),
             std::string::npos)
       << r.output;
   EXPECT_NE(r.output.find(" -> no file"), std::string::npos) << r.output;
+  // A new run folder runs it, saying so before its first episode.
+  r = runCommand(bin("eval_vln") + " --config " + config.string() + " --out " +
+                 (dir / "built").string() + " --set vis_episodes=0 --limit 1");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("scenes have no navmesh file beside their mesh and run on one built "
+                          "from it, not on habitat's: " +
+                          fixture::world().episodes.front().scene_id),
+            std::string::npos)
+      << r.output;
   fs::rename(dir / "kept.navmesh", navmesh);
   r = runCommand(cmd + " --limit 2 --workers 2");
   ASSERT_EQ(r.exit_code, 0) << r.output;
