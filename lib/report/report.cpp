@@ -308,6 +308,17 @@ WaypointTables waypointTables(const fs::path& run, ReportSummary& summary) {
   return t;
 }
 
+// A run whose scenes lacked a navmesh file measured on navmeshes built from the meshes, not on
+// the ones published numbers used (habitat's, for MP3D): its row says so. "" otherwise.
+std::string builtNavMeshNote(const json& metrics) {
+  if (!metrics.contains("navmesh") || !metrics["navmesh"].is_object()) return "";
+  int built = 0;
+  for (const auto& origin : metrics["navmesh"]) built += origin == "built";
+  if (!built) return "";
+  return ", navmesh built from the mesh in " + std::to_string(built) + " of " +
+         std::to_string(metrics["navmesh"].size()) + " scenes";
+}
+
 // Table I layout: one row per vln run, in name order; robot-protocol runs go to Table IV. Also
 // each run's viewer episodes and config. Published rows are appended to both tables.
 struct NavigationRuns {
@@ -331,7 +342,7 @@ NavigationRuns navigationRuns(const fs::path& run, int episodes_per_run, ReportS
     (protocol == eval::Protocol::kRobot ? n.robot : n.nav)
         .push_back({name,
                     name + " (" + m.value("navigator", "?") + " / " + m.value("candidates", "?") +
-                        " / " + m.value("protocol", "?") + ")",
+                        " / " + m.value("protocol", "?") + ")" + builtNavMeshNote(m),
                     m, false});
     double hfov = 90;
     if (m.contains("camera_rig"))

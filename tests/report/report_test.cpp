@@ -200,6 +200,29 @@ TEST(Report, TableIVHoldsTheRobotRunsBesideThePublishedRowsAndResultsComeFirst) 
   EXPECT_LT(md.find("## Navigation (Table I layout"), md.find("## Stages"));
 }
 
+// A run measured on navmeshes built from the meshes (no navmesh file beside them) says so in
+// its row; one on the scenes' own navmesh files says nothing.
+TEST(Report, ARowSaysWhenItsNavmeshesWereBuilt) {
+  DemoRun run;
+  const fs::path metrics = run.dir / "vln" / "mllm_graph" / "metrics.json";
+  auto m = core::readJson(metrics);
+  ASSERT_FALSE(m.at("navmesh").empty());
+  const size_t scenes = m["navmesh"].size();
+  m["navmesh"].begin().value() = "built";
+  core::writeJsonAtomic(metrics, m);
+  ReportConfig c;
+  c.run_dir = run.dir.path();
+  writeReport(c);
+  const std::string html = core::readFile(run.dir / "report.html");
+  EXPECT_NE(rowOf(html, "mllm_graph")
+                .find("navmesh built from the mesh in 1 of " + std::to_string(scenes) + " scenes"),
+            std::string::npos)
+      << rowOf(html, "mllm_graph");
+  EXPECT_EQ(rowOf(html, "oracle_graph").find("navmesh built"), std::string::npos);
+  EXPECT_NE(core::readFile(run.dir / "report.md").find("navmesh built from the mesh in 1 of"),
+            std::string::npos);
+}
+
 TEST(Report, AFolderThatIsNotARunIsAnInputError) {
   ReportConfig c;
   c.run_dir = "/nonexistent/run";
