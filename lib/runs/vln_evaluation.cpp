@@ -97,9 +97,10 @@ core::ResultSettingsOptions vlnResultSettings(const VlnEvalConfig& c) {
       "llm.api_key_env", "llm.max_concurrency", "llm.connect_timeout_s", "llm.timeout_s",
       "llm.max_retries", "llm.retry_base_s", "llm.retry_max_s", "llm.cache", "llm.cache_file"};
   o.content_keys = {"checkpoint", "episodes.file", "episodes.gt_file", "navigator.prompts"};
-  // Every scene of the file, not of the selection, so a larger --limit still resumes.
+  // Every scene of the file, not of the selection, so a larger --limit still resumes. The scene
+  // ids are the episode file's: the gt file (11 MB for R2R-CE val_unseen) is read by the run.
   for (const auto& [scene, file] :
-       nav::sceneNavMeshFiles(loadEpisodes(c.episodes_file, c.gt_file), c.scenes_dir))
+       nav::sceneNavMeshFiles(loadEpisodes(c.episodes_file), c.scenes_dir))
     o.content_files["navmesh of " + scene] = file;
   return o;
 }

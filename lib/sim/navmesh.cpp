@@ -768,10 +768,11 @@ NavMesh sceneNavMesh(const Scene& scene, const fs::path& mesh_path, const NavMes
   if (!fs::exists(file)) {
     // Said once per scene: a user with MP3D may have left habitat's file behind.
     spdlog::warn(
-        "navmesh of {}: no {} beside it, built from the mesh with the navmesh settings of the "
-        "config; habitat's own file (MP3D's download has one per scan) gives habitat's exact "
-        "geodesics and collisions",
-        mesh_path.string(), file.filename().string());
+        "navmesh of {}: no {} beside it, built from the mesh (agent radius {} m, height {} m, "
+        "climb {} m); habitat's own file (MP3D's download has one per scan) gives habitat's "
+        "exact geodesics and collisions",
+        mesh_path.string(), file.filename().string(), config.agent_radius, config.agent_height,
+        config.agent_max_climb);
     return NavMesh::build(scene, config);
   }
   spdlog::debug("navmesh of {}: {}", mesh_path.string(), file.string());
@@ -930,11 +931,9 @@ StepResult NavMesh::tryStep(const Vec3& start, const Vec3& end, bool allow_slidi
     const dtMeshTile* tile = nullptr;
     const dtPoly* poly = nullptr;
     impl_->mesh->getTileAndPolyByRefUnsafe(visited[nvisited - 1], &tile, &poly);
-    Vec3 centre{0.f, 0.f, 0.f};
-    for (int k = 0; k < poly->vertCount; ++k)
-      centre = centre + vec(&tile->verts[poly->verts[k] * 3]);
-    centre = centre * (1.f / static_cast<float>(poly->vertCount));
-    const Vec3 towards = centre - moved;
+    float centre[3];
+    dtCalcPolyCenter(centre, poly->verts, poly->vertCount, tile->verts);
+    const Vec3 towards = vec(centre) - moved;
     if (const float length = towards.norm(); length > 0) moved = moved + towards * (1e-4f / length);
   }
   // habitat: a step the navmesh shortened is a collision.

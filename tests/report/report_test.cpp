@@ -22,21 +22,27 @@ using smartway::testing::runCommand;
 
 // A run folder as the demo leaves it: two real eval_vln runs (one with the MLLM navigator and
 // its traces) and the waypoint files the demo's earlier stages write.
+// The demo's oracle run over the fixture's first three episodes.
+runs::VlnEvalConfig oracleGraphConfig() {
+  const auto& w = nav::fixture::world();
+  runs::VlnEvalConfig c;
+  c.episodes_file = w.dir / "val.json.gz";
+  c.gt_file = w.dir / "val_gt.json.gz";
+  c.scenes_dir = w.scenes();
+  c.runner.candidates = nav::CandidateSource::kGraph;
+  c.runner.max_navigator_steps = 4;
+  c.runner.rig.rgb = {64, 64, 90};
+  c.subset.limit = 3;
+  c.vis_episodes = 3;
+  c.vis_panorama_px = 32;
+  c.navigator.type = nav::NavigatorType::kOracle;
+  return c;
+}
+
 struct DemoRun {
   smartway::testing::TempDir dir;
   DemoRun() {
-    const auto& w = nav::fixture::world();
-    runs::VlnEvalConfig c;
-    c.episodes_file = w.dir / "val.json.gz";
-    c.gt_file = w.dir / "val_gt.json.gz";
-    c.scenes_dir = w.scenes();
-    c.runner.candidates = nav::CandidateSource::kGraph;
-    c.runner.max_navigator_steps = 4;
-    c.runner.rig.rgb = {64, 64, 90};
-    c.subset.limit = 3;
-    c.vis_episodes = 3;
-    c.vis_panorama_px = 32;
-    c.navigator.type = nav::NavigatorType::kOracle;
+    auto c = oracleGraphConfig();
     runs::runVlnEvaluation(c, dir / "vln" / "oracle_graph");
     smartway::testing::LlmTestServer server({smartway::testing::chatReply("Action: A", 700, 20)});
     c.navigator = nav::NavigatorConfig::ofType(nav::NavigatorType::kMllm);
@@ -204,20 +210,25 @@ TEST(Report, TableIVHoldsTheRobotRunsBesideThePublishedRowsAndResultsComeFirst) 
 // its row; one on the scenes' own navmesh files says nothing.
 TEST(Report, ARowSaysWhenItsNavmeshesWereBuilt) {
   DemoRun run;
-  const fs::path metrics = run.dir / "vln" / "mllm_graph" / "metrics.json";
-  auto m = core::readJson(metrics);
-  ASSERT_FALSE(m.at("navmesh").empty());
+  const auto& w = nav::fixture::world();
+  fs::copy(w.scenes(), run.dir / "scenes");
+  const std::string built = w.episodes.front().scene_id;
+  fs::remove(run.dir / "scenes" / (built + ".navmesh"));
+  auto vln = oracleGraphConfig();
+  vln.scenes_dir = run.dir / "scenes";
+  vln.vis_episodes = 0;
+  runs::runVlnEvaluation(vln, run.dir / "vln" / "built_graph");
+  const auto m = core::readJson(run.dir / "vln" / "built_graph" / "metrics.json");
+  ASSERT_EQ(m.at("navmesh").at(built), "built");
   const size_t scenes = m["navmesh"].size();
-  m["navmesh"].begin().value() = "built";
-  core::writeJsonAtomic(metrics, m);
   ReportConfig c;
   c.run_dir = run.dir.path();
   writeReport(c);
   const std::string html = core::readFile(run.dir / "report.html");
-  EXPECT_NE(rowOf(html, "mllm_graph")
+  EXPECT_NE(rowOf(html, "built_graph")
                 .find("navmesh built from the mesh in 1 of " + std::to_string(scenes) + " scenes"),
             std::string::npos)
-      << rowOf(html, "mllm_graph");
+      << rowOf(html, "built_graph");
   EXPECT_EQ(rowOf(html, "oracle_graph").find("navmesh built"), std::string::npos);
   EXPECT_NE(core::readFile(run.dir / "report.md").find("navmesh built from the mesh in 1 of"),
             std::string::npos);
