@@ -279,6 +279,8 @@ DatasetStats buildWaypointDataset(const DatasetConfig& config, const fs::path& o
   const auto start = core::SteadyClock::now();
   DatasetStats stats;
   const std::vector<SceneJob> jobs = sceneJobs(config);
+  for (const auto& [scan, file] : listedSceneNavMeshFiles(config))
+    sim::checkNavMeshFile(file, scan);
   const std::string targets_json = targetsJson(config.targets);
   const sim::HouseGenerator generator(config.house);
   int vis_written = 0;

@@ -212,12 +212,17 @@ EpisodeSubset parseShard(const std::string& text, EpisodeSubset subset) {
   return subset;
 }
 
-fs::path resolveScenePath(const std::string& scene_id, const fs::path& scenes_dir) {
+void checkSceneId(const std::string& scene_id) {
   const fs::path id(scene_id);
   if (scene_id.empty() || id.is_absolute())
     throw InputError("scene id '" + scene_id + "' must be a relative path");
   for (const auto& part : id)
     if (part == "..") throw InputError("scene id '" + scene_id + "' would leave scenes_dir");
+}
+
+fs::path resolveScenePath(const std::string& scene_id, const fs::path& scenes_dir) {
+  checkSceneId(scene_id);
+  const fs::path id(scene_id);
   std::vector<fs::path> candidates{scenes_dir / id};
   if (id.has_extension() && std::distance(id.begin(), id.end()) >= 3 && *id.begin() == "mp3d")
     candidates.push_back(scenes_dir / fs::path(*std::next(id.begin())) /

@@ -61,6 +61,9 @@ EpisodeSubset parseShard(const std::string& text, EpisodeSubset subset = {});
 /// character but letters, digits, '_' and '-' becomes '_'.
 std::string episodeFileName(const std::string& id);
 
+/// InputError when `scene_id` would leave `scenes_dir` (empty, absolute, ".."): bad input of the
+/// episode file itself, unlike a mesh that is not there yet.
+void checkSceneId(const std::string& scene_id);
 /// The mesh of `scene_id` under `scenes_dir`: "mp3d/<scan>/<scan>.glb" is looked up as given and
 /// as "<scan>/<scan>.glb"; a procedural house id "house_000042" as "house_000042.glb". InputError
 /// when the file is missing or the id would leave `scenes_dir` (absolute paths, "..").

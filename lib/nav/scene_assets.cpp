@@ -41,14 +41,15 @@ void readSidecar(const fs::path& path, SceneAssets& a) {
 }
 }  // namespace
 
-std::map<std::string, fs::path> sceneNavMeshFiles(const std::vector<Episode>& episodes,
-                                                  const fs::path& scenes_dir) {
-  std::map<std::string, fs::path> files;
+SceneFiles resolveSceneFiles(const std::vector<Episode>& episodes, const fs::path& scenes_dir) {
+  SceneFiles files;
   for (const auto& e : episodes) {
-    if (files.count(e.scene_id)) continue;
+    if (files.navmesh.count(e.scene_id) || files.missing.count(e.scene_id)) continue;
+    checkSceneId(e.scene_id);  // an id that leaves scenes_dir fails the run, not its episodes
     try {
-      files[e.scene_id] = sim::navMeshFileOf(resolveScenePath(e.scene_id, scenes_dir));
-    } catch (const core::InputError&) {  // a missing scene: its episodes say so when they run
+      files.navmesh[e.scene_id] = sim::navMeshFileOf(resolveScenePath(e.scene_id, scenes_dir));
+    } catch (const core::InputError& err) {
+      files.missing[e.scene_id] = err.what();
     }
   }
   return files;

@@ -74,11 +74,17 @@ class SceneCache {
   std::map<std::string, std::shared_ptr<const SceneAssets>> loaded_;
 };
 
-/// The navmesh file each scene of `episodes` runs on where it exists (sim::navMeshFileOf beside
-/// the scene's mesh; absent, the navmesh is built): scene id -> file. Scenes that resolve to no
-/// mesh are left out, as their episodes fail on their own.
-std::map<std::string, std::filesystem::path> sceneNavMeshFiles(
-    const std::vector<Episode>& episodes, const std::filesystem::path& scenes_dir);
+/// The files the scenes of `episodes` run on, resolved before any episode runs.
+struct SceneFiles {
+  /// Scene id -> the navmesh file it runs on (sim::navMeshFileOf beside the scene's mesh), for
+  /// every scene whose mesh resolves; a file that does not exist means the navmesh is built.
+  std::map<std::string, std::filesystem::path> navmesh;
+  /// Scene id -> why it resolves to no mesh (resolveScenePath's error); its episodes fail.
+  std::map<std::string, std::string> missing;
+};
+/// InputError for a scene id that would leave `scenes_dir` (checkSceneId).
+SceneFiles resolveSceneFiles(const std::vector<Episode>& episodes,
+                             const std::filesystem::path& scenes_dir);
 
 /// Loads one scene's assets (what SceneCache::get does once per scene).
 std::shared_ptr<const SceneAssets> loadSceneAssets(const std::string& scene_id,

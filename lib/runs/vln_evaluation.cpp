@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cctype>
 #include <cstdio>
@@ -24,6 +25,7 @@
 #include "llm/client.h"
 #include "model/checkpoint.h"
 #include "model/panorama_predictor.h"
+#include "nav/scene_assets.h"
 #include "runs/navigators.h"
 #include "runs/top_down.h"
 
@@ -100,7 +102,7 @@ core::ResultSettingsOptions vlnResultSettings(const VlnEvalConfig& c) {
   // Every scene of the file, not of the selection, so a larger --limit still resumes. The scene
   // ids are the episode file's: the gt file (11 MB for R2R-CE val_unseen) is read by the run.
   for (const auto& [scene, file] :
-       nav::sceneNavMeshFiles(loadEpisodes(c.episodes_file), c.scenes_dir))
+       nav::resolveSceneFiles(loadEpisodes(c.episodes_file), c.scenes_dir).navmesh)
     o.content_files["navmesh of " + scene] = file;
   return o;
 }
@@ -265,24 +267,48 @@ nlohmann::json navMeshesJson(const std::map<std::string, fs::path>& navmesh_file
   return j;
 }
 
-// Said before the first episode, not when a scene first loads hours in: an MP3D run whose scans
-// lack habitat's .navmesh measures on another navmesh than the published numbers did.
-void logNavMeshOrigins(const std::map<std::string, fs::path>& navmesh_files) {
+// Checked and said before the first episode, not when a scene first loads hours in (ours): a
+// wrong scenes_dir or a corrupt navmesh file is refused before anything runs; scenes not there
+// yet (a partial MP3D download) are named with the episodes they will fail; an MP3D run whose
+// scans lack habitat's .navmesh measures on another navmesh than the published numbers did.
+void checkSceneFiles(const nav::SceneFiles& files, const std::vector<Episode>& episodes,
+                     const fs::path& scenes_dir) {
+  const size_t scenes = files.navmesh.size() + files.missing.size();
+  if (files.navmesh.empty() && !files.missing.empty())
+    throw core::InputError(
+        "none of the " + std::to_string(scenes) +
+        " scene(s) of the selected episodes has a mesh under episodes.scenes_dir " +
+        scenes_dir.string() + " (" + files.missing.begin()->second + ")");
+  const auto listed = [](const std::vector<std::string>& names) {
+    std::string text;
+    for (size_t i = 0; i < names.size() && i < 10; ++i) text += (i ? ", " : "") + names[i];
+    return names.size() > 10 ? text + ", ..." : text;
+  };
+  if (!files.missing.empty()) {
+    std::vector<std::string> names;
+    for (const auto& [scene, why] : files.missing) names.push_back(scene);
+    const auto failing = std::count_if(episodes.begin(), episodes.end(), [&](const Episode& e) {
+      return files.missing.count(e.scene_id) > 0;
+    });
+    spdlog::warn(
+        "eval_vln: {} of {} scenes have no mesh under {}, so their {} episode(s) will fail (a "
+        "rerun retries them): {}",
+        names.size(), scenes, scenes_dir.string(), failing, listed(names));
+  }
   std::vector<std::string> built;
-  for (const auto& [scene, file] : navmesh_files)
+  for (const auto& [scene, file] : files.navmesh) {
     if (!fs::exists(file)) built.push_back(scene);
+    sim::checkNavMeshFile(file, scene);
+  }
   if (built.empty()) {
     spdlog::info("eval_vln: {} scene(s), each on the navmesh file beside its mesh",
-                 navmesh_files.size());
+                 files.navmesh.size());
     return;
   }
-  std::string names;
-  for (size_t i = 0; i < built.size() && i < 10; ++i) names += (i ? ", " : "") + built[i];
-  if (built.size() > 10) names += ", ...";
   spdlog::warn(
       "eval_vln: {} of {} scenes have no navmesh file beside their mesh and run on one built "
       "from it, not on habitat's: {}",
-      built.size(), navmesh_files.size(), names);
+      built.size(), files.navmesh.size(), listed(built));
 }
 
 // metrics.json: the VLN-CE keys (eval/metrics_json.h) and what produced them.
@@ -414,8 +440,8 @@ int renderThreadsPerWorker(int cores, int workers) {
 VlnEvalSummary runVlnEvaluation(const VlnEvalConfig& c, const fs::path& out_dir) {
   const auto all = loadEpisodes(c.episodes_file, c.gt_file);
   const auto episodes = selectEpisodes(all, c.subset);
-  const auto navmesh_files = nav::sceneNavMeshFiles(episodes, c.scenes_dir);
-  logNavMeshOrigins(navmesh_files);
+  const auto scene_files = nav::resolveSceneFiles(episodes, c.scenes_dir);
+  checkSceneFiles(scene_files, episodes, c.scenes_dir);
   // The run's cores, taken in turns by the workers' renders and the predictor's batches (ours:
   // issue 24, eight workers' renders preempting the service's threads doubled a step's CPU).
   core::CpuBudget cpu(model::intraOpThreads());
@@ -468,7 +494,7 @@ VlnEvalSummary runVlnEvaluation(const VlnEvalConfig& c, const fs::path& out_dir)
   if (queue.fatal) std::rethrow_exception(queue.fatal);
   summarize(episodes, done, summary);
   core::writeJsonAtomic(out_dir / "metrics.json",
-                        runMetricsJson(c, navmesh_files, summary, predictor));
+                        runMetricsJson(c, scene_files.navmesh, summary, predictor));
   core::writeFileAtomic(
       out_dir / "table.md",
       vlnTable({{navigatorTypeName(c.navigator.type), summary.metrics}}, c.runner.protocol));

@@ -68,7 +68,7 @@ struct VlnEvalSummary {
 /// resolved setting except those that leave an episode's result alone, with the checkpoint's,
 /// the episode files' and the prompts' content in place of their paths, and the content of the
 /// navmesh file each scene of the episode file runs on ("navmesh of <scene>"; "no file": built,
-/// nav::sceneNavMeshFiles), since a navmesh decides every geodesic and collision. eval_vln
+/// nav::resolveSceneFiles), since a navmesh decides every geodesic and collision. eval_vln
 /// refuses to resume episodes.jsonl under other settings.
 core::ResultSettingsOptions vlnResultSettings(const VlnEvalConfig& config);
 

@@ -763,6 +763,16 @@ std::string navMeshOrigin(const fs::path& file) {
   return fs::exists(file) ? file.string() : "built";
 }
 
+void checkNavMeshFile(const fs::path& file, const std::string& scene) {
+  if (!fs::exists(file)) return;
+  try {
+    NavMesh::load(file);
+  } catch (const InputError& e) {
+    throw InputError("the navmesh of scene " + scene + " is unreadable (" + e.what() +
+                     "): replace it, or move it away to build one from the mesh");
+  }
+}
+
 NavMesh sceneNavMesh(const Scene& scene, const fs::path& mesh_path, const NavMeshConfig& config) {
   const fs::path file = navMeshFileOf(mesh_path);
   if (!fs::exists(file)) {

@@ -115,6 +115,10 @@ std::filesystem::path navMeshFileOf(const std::filesystem::path& mesh_path);
 /// Where a scene whose navmesh file is `file` (navMeshFileOf) gets its navmesh, as run records
 /// say it: the file's path, or "built" when there is no such file (sceneNavMesh).
 std::string navMeshOrigin(const std::filesystem::path& file);
+/// Loads the navmesh file `file` of scene `scene` where it exists, so that a long run refuses a
+/// corrupt one before its first scene rather than when that scene comes up (a few milliseconds a
+/// file; the scene loads it again). InputError naming the file and the two ways out.
+void checkNavMeshFile(const std::filesystem::path& file, const std::string& scene);
 /// The navmesh of the scene read from `mesh_path`: its navMeshFileOf file when there is one (so
 /// an MP3D scan runs on the navmesh habitat ran it on), else built from `scene` with `config`
 /// (and not written anywhere). InputError for a corrupt file or a scene with nothing walkable.

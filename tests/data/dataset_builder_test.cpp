@@ -80,6 +80,23 @@ TEST(DatasetBuilder, ExternalSceneWithItsGraph) {
       files,
       (std::map<std::string, fs::path>{{"navmesh of simple_room", sim::navMeshFileOf(scene)}}));
   EXPECT_TRUE(datasetResultSettings(smallConfig()).content_files.empty());
+  // A corrupt navmesh beside a listed scene is refused before the first scene is built.
+  fs::copy_file(scene, dir / "simple_room.glb");
+  smartway::testing::writeText(dir / "simple_room.navmesh", "not a navmesh");
+  const auto corrupt = core::Config::fromString(
+      "camera: {rgb: {width: 16, height: 16}, depth: {width: 16, height: 16}}\n"
+      "procedural: {}\n"
+      "scenes:\n  simple_room: {path: " +
+      (dir / "simple_room.glb").string() +
+      ", up_axis: z, split: val_unseen, graph: " + (dir / "graph.json").string() + "}\n");
+  try {
+    buildWaypointDataset(DatasetConfig::fromConfig(corrupt.root()), dir / "corrupt", 1);
+    FAIL();
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("the navmesh of scene simple_room"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_FALSE(fs::exists(dir / "corrupt/shards"));
 }
 
 }  // namespace

@@ -134,6 +134,10 @@ TEST(Episode, ScenePathsResolveInsideScenesDir) {
   EXPECT_THROW(resolveScenePath("mp3d/none/none.glb", dir.path()), core::InputError);
   EXPECT_THROW(resolveScenePath("../etc/passwd", dir.path()), core::InputError);
   EXPECT_THROW(resolveScenePath("/etc/passwd", dir.path()), core::InputError);
+  // The id alone: a mesh that is not there yet is no fault of the episode file.
+  EXPECT_NO_THROW(checkSceneId("mp3d/none/none.glb"));
+  EXPECT_THROW(checkSceneId("mp3d/../../etc.glb"), core::InputError);
+  EXPECT_THROW(checkSceneId(""), core::InputError);
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <set>
 #include <thread>
 
 #include "core/errors.h"
@@ -70,6 +71,25 @@ TEST(SceneAssets, AHabitatNavmeshBesideTheMeshIsTheSceneNavmesh) {
   const auto assets = cache.get("mp3d/simple_room/simple_room.glb");
   EXPECT_DOUBLE_EQ(assets->navmesh->area(), habitat.area());
   EXPECT_FLOAT_EQ(assets->navmesh->config().agent_radius, 0.6f);
+}
+
+// Resolved before any episode runs: each scene once, its navmesh file beside its mesh, a scene
+// not under scenes_dir named with why; an id that would leave scenes_dir fails the whole file.
+TEST(SceneAssets, SceneFilesNameEachSceneOnceAndTheMissingOnes) {
+  const auto& w = fixture::world();
+  auto episodes = w.episodes;
+  episodes.push_back(episodes.front());  // a scene named twice is resolved once
+  episodes.back().scene_id = "house_999999";
+  const SceneFiles files = resolveSceneFiles(episodes, w.scenes());
+  std::set<std::string> scenes;
+  for (const auto& e : w.episodes) scenes.insert(e.scene_id);
+  ASSERT_EQ(files.navmesh.size(), scenes.size());
+  for (const auto& scene : scenes)
+    EXPECT_EQ(files.navmesh.at(scene), w.scenes() / (scene + ".navmesh"));
+  ASSERT_EQ(files.missing.size(), 1u);
+  EXPECT_NE(files.missing.at("house_999999").find("house_999999.glb"), std::string::npos);
+  episodes.back().scene_id = "../house_000000";
+  EXPECT_THROW(resolveSceneFiles(episodes, w.scenes()), core::InputError);
 }
 
 TEST(SceneAssets, CacheLoadsEachSceneOnceAcrossThreads) {

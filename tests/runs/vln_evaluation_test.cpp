@@ -160,6 +160,45 @@ TEST(VlnEvaluation, AMissingSceneFailsItsEpisodesOnly) {
   EXPECT_TRUE(named);
 }
 
+// Checked before the first episode, not when a scene comes up hours in: a scenes_dir holding
+// none of the scenes, a corrupt navmesh file and an id leaving scenes_dir run nothing.
+TEST(VlnEvaluation, ScenesThatCannotRunAreRefusedBeforeAnyEpisode) {
+  smartway::testing::TempDir dir;
+  const auto expectRefused = [&](const VlnEvalConfig& c, const std::string& said) {
+    try {
+      runVlnEvaluation(c, dir / "run");
+      ADD_FAILURE() << "not refused: " << said;
+    } catch (const core::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(said), std::string::npos) << e.what();
+    }
+    EXPECT_FALSE(fs::exists(dir / "run/episodes.jsonl")) << said;
+  };
+  auto c = config();
+  c.scenes_dir = dir / "empty";
+  fs::create_directories(c.scenes_dir);
+  expectRefused(c, "none of the");
+  // A copy of the scenes with one navmesh file cut short.
+  c.scenes_dir = dir / "scenes";
+  fs::copy(config().scenes_dir, c.scenes_dir, fs::copy_options::recursive);
+  const std::string scene = fixture::world().episodes.front().scene_id;
+  const fs::path navmesh = c.scenes_dir / (scene + ".navmesh");
+  const std::string bytes = core::readFile(navmesh);
+  smartway::testing::writeText(navmesh, bytes.substr(0, bytes.size() / 2));
+  expectRefused(c, "the navmesh of scene " + scene + " is unreadable");
+  fs::remove(navmesh);  // moved away: built from the mesh, and the run goes on
+  auto episodes = fixture::world().episodes;
+  episodes.resize(1);
+  episodes[0].scene_id = "../" + episodes[0].scene_id;
+  writeEpisodes(episodes, dir / "val.json.gz", dir / "val_gt.json.gz");
+  auto escaping = config();
+  escaping.episodes_file = dir / "val.json.gz";
+  escaping.gt_file = dir / "val_gt.json.gz";
+  expectRefused(escaping, "would leave scenes_dir");
+  c.subset.limit = 1;
+  EXPECT_EQ(runVlnEvaluation(c, dir / "run").metrics.num_episodes, 1);
+  EXPECT_EQ(metricsOf(dir / "run").at("navmesh").at(scene), "built");
+}
+
 TEST(VlnEvaluation, BatchSizeAndPrecisionAreConfigValues) {
   const std::string base = "episodes: {file: e.json.gz, scenes_dir: s}\nvln: {candidates: graph";
   const auto ok =

@@ -103,6 +103,26 @@ TEST(NavMesh, CorruptCacheIsInputError) {
   EXPECT_THROW(NavMesh::load(dir / "cut.navmesh"), core::InputError);
 }
 
+// A long run reads each scene's navmesh file before its first scene: an absent file (built
+// later) passes, a corrupt one names the scene, the file and both ways out.
+TEST(NavMesh, ACheckedNavmeshFileNamesItsSceneWhenCorrupt) {
+  smartway::testing::TempDir dir;
+  EXPECT_NO_THROW(checkNavMeshFile(dir / "absent.navmesh", "absent"));
+  NavMesh::build(fixtures::floorScene()).save(dir / "ok.navmesh");
+  EXPECT_NO_THROW(checkNavMeshFile(dir / "ok.navmesh", "ok"));
+  const std::string bytes = core::readFile(dir / "ok.navmesh");
+  smartway::testing::writeText(dir / "cut.navmesh", bytes.substr(0, bytes.size() - 8));
+  try {
+    checkNavMeshFile(dir / "cut.navmesh", "house_7");
+    FAIL();
+  } catch (const core::InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("scene house_7"), std::string::npos) << what;
+    EXPECT_NE(what.find((dir / "cut.navmesh").string()), std::string::npos) << what;
+    EXPECT_NE(what.find("move it away"), std::string::npos) << what;
+  }
+}
+
 // Detour follows the tile's counts and indices without bounds checks, so a cache from elsewhere
 // is checked first: each corruption below would make it read outside the tile.
 TEST(NavMesh, CorruptTileDataIsRefusedBeforeDetourReadsIt) {
