@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
         std::cout << runs::vlnTable(
             {{nav::navigatorTypeName(config.navigator.type), summary.metrics}},
             config.runner.protocol);
+        runs::throwIfNothingFinished(summary);  // a script must not report an empty table
         if (summary.num_failed)
           std::cout << summary.num_failed << " episode(s) failed: see episodes.jsonl\n";
         return 0;

@@ -1,5 +1,7 @@
 #include "nav/runner.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -413,9 +415,15 @@ EpisodeResult runEpisode(const Episode& episode, const SceneAssets& scene,
   const sim::NavMesh& navmesh = *scene.navmesh;
   EpisodeWalk w{config, sim::Agent(navmesh, config.agent), {}, {}};
   const auto snapped = navmesh.snap(episode.start_position);
-  if (!snapped || (*snapped - episode.start_position).horizontalNorm() > 0.5f)
-    throw core::InputError("episode " + episode.id + ": the start position is off the navmesh of " +
-                           scene.scene_id);
+  if (!snapped || (*snapped - episode.start_position).horizontalNorm() > 0.5f) {
+    const core::Vec3& p = episode.start_position;
+    throw core::InputError(
+        fmt::format("the start position ({:.2f}, {:.2f}, {:.2f}) is off the navmesh of {} ({})",
+                    p.x, p.y, p.z, scene.scene_id,
+                    snapped ? fmt::format("its nearest walkable point is {:.2f} m away",
+                                          (*snapped - p).horizontalNorm())
+                            : std::string("no walkable point near it")));
+  }
   w.agent.reset(*snapped, episode.start_yaw);
   navigator.beginEpisode(episode, scene, config.success_radius);
   EpisodeResult& r = w.r;

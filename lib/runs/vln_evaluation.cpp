@@ -371,7 +371,8 @@ void summarize(const std::vector<Episode>& episodes,
     const auto it = done.find(e.id);
     if (it == done.end()) continue;
     if (it->second.failed()) {
-      ++summary.num_failed;
+      if (!summary.num_failed++) summary.first_error = "episode " + e.id + ": " + *it->second.error;
+      summary.llm_failed += it->second.error_kind.has_value();
       continue;
     }
     acc.add(it->second.metrics);
@@ -429,6 +430,17 @@ std::optional<eval::EpisodeRecord> runOne(const Episode& e, bool vis, const VlnE
   }
 }
 }  // namespace
+
+void throwIfNothingFinished(const VlnEvalSummary& summary) {
+  if (summary.num_failed == 0 || summary.metrics.num_episodes > 0) return;
+  const std::string what =
+      "every one of the " + std::to_string(summary.num_failed) +
+      " selected episodes failed, so the metrics cover none (the first: " + summary.first_error +
+      "); episodes.jsonl has each error, and a rerun "
+      "retries them";
+  if (summary.llm_failed == 0) throw core::InputError(what);
+  throw std::runtime_error(what);
+}
 
 int renderThreadsPerWorker(int cores, int workers) {
   // One render thread per worker left a one-worker run's second core idle through its renders

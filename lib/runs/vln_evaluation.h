@@ -62,7 +62,13 @@ struct VlnEvalSummary {
   eval::VlnMetrics metrics;
   nav::NavigatorStats navigator;  ///< summed over the finished episodes
   int num_failed = 0, ran_now = 0, skipped = 0;
+  int llm_failed = 0;       ///< of num_failed, those an LLM request failed (the rest: their input)
+  std::string first_error;  ///< the first failed episode of the selection: its id and error
 };
+
+/// A run whose selected episodes all failed has no result to report (ours): InputError when each
+/// failed on its input (scene, start), another error when an LLM request failed any; else nothing.
+void throwIfNothingFinished(const VlnEvalSummary& summary);
 
 /// What a resumed run folder's episodes must share (core/result_settings.h, ours): every
 /// resolved setting except those that leave an episode's result alone, with the checkpoint's,

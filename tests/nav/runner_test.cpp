@@ -249,7 +249,27 @@ TEST(Runner, StartOffTheNavmeshIsAnInputError) {
   const auto scene = sceneOf(e);
   e.start_position = {1000.f, 0.f, 1000.f};
   auto oracle = offlineNavigators().make(NavigatorConfig::ofType(NavigatorType::kOracle, 0));
-  EXPECT_THROW(runEpisode(e, *scene, nullptr, *oracle, graphConfig()), core::InputError);
+  const auto message = [&] {
+    try {
+      runEpisode(e, *scene, nullptr, *oracle, graphConfig());
+    } catch (const core::InputError& error) {
+      return std::string(error.what());
+    }
+    return std::string("not refused");
+  };
+  EXPECT_EQ(message(), "the start position (1000.00, 0.00, 1000.00) is off the navmesh of " +
+                           e.scene_id + " (no walkable point near it)");
+  // Beyond the navmesh's west edge: within the snap extents, but too far to stand on.
+  const auto b = scene->navmesh->bounds();
+  for (float z = b.min.z; z <= b.max.z; z += 0.1f) {
+    const core::Vec3 p{b.min.x - 0.7f, b.min.y, z};
+    if (const auto s = scene->navmesh->snap(p); s && (*s - p).horizontalNorm() > 0.5f) {
+      e.start_position = p;
+      break;
+    }
+  }
+  ASSERT_LT(e.start_position.x, b.min.x);
+  EXPECT_NE(message().find("(its nearest walkable point is 0."), std::string::npos) << message();
 }
 
 }  // namespace

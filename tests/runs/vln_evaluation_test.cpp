@@ -158,6 +158,42 @@ TEST(VlnEvaluation, AMissingSceneFailsItsEpisodesOnly) {
       named = j.at("error").get<std::string>().find("house_999999") != std::string::npos;
   }
   EXPECT_TRUE(named);
+  EXPECT_NO_THROW(throwIfNothingFinished(s));  // the others finished: a table to report
+}
+
+// Every episode failed: no table to report, and the exit says whose fault it was.
+TEST(VlnEvaluation, ARunWhoseEveryEpisodeFailedIsAnError) {
+  smartway::testing::TempDir dir;
+  auto episodes = fixture::world().episodes;
+  episodes.resize(3);
+  for (auto& e : episodes) e.start_position = {1000.f, 0.f, 1000.f};
+  writeEpisodes(episodes, dir / "val.json.gz", dir / "val_gt.json.gz");
+  auto c = config();
+  c.episodes_file = dir / "val.json.gz";
+  c.gt_file = dir / "val_gt.json.gz";
+  const auto s = runVlnEvaluation(c, dir / "run");
+  EXPECT_EQ(s.num_failed, 3);
+  EXPECT_EQ(metricsOf(dir / "run").at("num_failed"),
+            3);  // still written: the errors are its record
+  try {
+    throwIfNothingFinished(s);
+    FAIL();
+  } catch (const core::InputError& e) {  // each failed on its input: exit 2
+    const std::string what = e.what();
+    EXPECT_NE(what.find("every one of the 3"), std::string::npos) << what;
+    EXPECT_NE(what.find("episode " + episodes[0].id + ": "), std::string::npos) << what;
+    EXPECT_NE(what.find("off the navmesh"), std::string::npos) << what;
+  }
+  VlnEvalSummary llm = s;
+  llm.llm_failed = 1;  // an LLM request failed one: a runtime failure, exit 1
+  try {
+    throwIfNothingFinished(llm);
+    FAIL();
+  } catch (const core::InputError&) {
+    FAIL() << "an LLM failure is not bad input";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("every one of the 3"), std::string::npos);
+  }
 }
 
 // Checked before the first episode, not when a scene comes up hours in: a scenes_dir holding
