@@ -91,13 +91,24 @@ std::shared_ptr<const SceneAssets> SceneCache::get(const std::string& scene_id) 
     once = flag;
   }
   // Other scenes load in parallel; the same scene loads once (a failed load is retried).
+  std::shared_ptr<const SceneAssets> loaded_here;
   std::call_once(*once, [&] {
-    auto assets = loadSceneAssets(scene_id, options_);
+    loaded_here = loadSceneAssets(scene_id, options_);
     std::lock_guard<std::mutex> lock(mutex_);
-    loaded_[scene_id] = std::move(assets);
+    loaded_[scene_id] = loaded_here;
   });
+  if (loaded_here) return loaded_here;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (auto it = loaded_.find(scene_id); it != loaded_.end()) return it->second;
+  }
+  return get(scene_id);  // released between another thread's load and this lookup: load again
+}
+
+void SceneCache::release(const std::string& scene_id) {
   std::lock_guard<std::mutex> lock(mutex_);
-  return loaded_.at(scene_id);
+  loaded_.erase(scene_id);
+  once_.erase(scene_id);  // a get in flight keeps its own flag
 }
 
 }  // namespace smartway::nav

@@ -66,6 +66,9 @@ class SceneCache {
   explicit SceneCache(SceneCacheOptions options);
   /// The scene's assets, loading them on first use. InputError for a missing or broken scene.
   std::shared_ptr<const SceneAssets> get(const std::string& scene_id);
+  /// Forgets the scene, so its memory goes when the last holder of its assets lets go (an MP3D
+  /// scan's decoded textures are hundreds of MB); a later get loads it again.
+  void release(const std::string& scene_id);
 
  private:
   SceneCacheOptions options_;

@@ -348,7 +348,11 @@ nlohmann::json runMetricsJson(const VlnEvalConfig& c,
   return metrics;
 }
 
-// The work list: every selected episode without a finished record (failed ones run again).
+// The work list: every selected episode without a finished record (failed ones run again), in
+// the order habitat runs them: grouped by scene, sorted by scene id and in file order within one
+// (habitat-lab habitat/core/dataset.py EpisodeIterator, group_by_scene default True; SmartWay's
+// _eval_checkpoint sets ITERATOR_OPTIONS.SHUFFLE = False). So each scene is loaded once and can
+// be released when its last episode ends.
 std::vector<const Episode*> episodesToRun(const std::vector<Episode>& episodes,
                                           const std::map<std::string, eval::EpisodeRecord>& done,
                                           VlnEvalSummary& summary) {
@@ -360,6 +364,8 @@ std::vector<const Episode*> episodesToRun(const std::vector<Episode>& episodes,
     else
       todo.push_back(&e);
   }
+  std::stable_sort(todo.begin(), todo.end(),
+                   [](const Episode* a, const Episode* b) { return a->scene_id < b->scene_id; });
   return todo;
 }
 
@@ -385,8 +391,20 @@ void summarize(const std::vector<Episode>& episodes,
 struct EpisodeQueue {
   std::vector<const Episode*> todo;
   std::atomic<size_t> next{0};
-  std::mutex mutex;  // guards fatal, and the run's records and ran_now (runVlnEvaluation)
+  std::mutex mutex;  // guards fatal, unfinished, and the run's records and ran_now
   std::exception_ptr fatal;
+  std::map<std::string, int> unfinished;  // scene id -> its episodes of `todo` not yet ended
+
+  explicit EpisodeQueue(std::vector<const Episode*> episodes) : todo(std::move(episodes)) {
+    for (const Episode* e : todo) ++unfinished[e->scene_id];
+  }
+
+  // Counts `e` as ended; true when it was its scene's last, so the scene can go (ours: held to
+  // the end of the run, every MP3D scan of val_unseen stayed in memory at once).
+  bool endedLastOfScene(const Episode& e) {
+    std::lock_guard<std::mutex> lock(mutex);
+    return --unfinished[e.scene_id] == 0;
+  }
 
   // Stops every worker after its current episode, keeping the first error.
   void fail(std::exception_ptr error) {
@@ -394,6 +412,41 @@ struct EpisodeQueue {
     if (!fatal) fatal = std::move(error);
     next = todo.size();
   }
+};
+
+// Loads the next scene of the work list while the workers run the current one (ours): with the
+// work grouped by scene, two workers on 20 textured houses otherwise waited on each load in turn
+// (13.8 s against 9.9 s in file order, which had loaded two scenes at once).
+class ScenePrefetch {
+ public:
+  explicit ScenePrefetch(SceneCache& scenes) : scenes_(scenes) {}
+  ScenePrefetch(const ScenePrefetch&) = delete;
+  ScenePrefetch& operator=(const ScenePrefetch&) = delete;
+  ~ScenePrefetch() {
+    for (auto& t : threads_) t.join();
+  }
+
+  // Called as a worker takes todo[i]: when it is the first episode of its scene, starts loading
+  // the scene that follows it.
+  void onTaken(const std::vector<const Episode*>& todo, size_t i) {
+    if (i > 0 && todo[i - 1]->scene_id == todo[i]->scene_id) return;
+    size_t next = i + 1;
+    while (next < todo.size() && todo[next]->scene_id == todo[i]->scene_id) ++next;
+    if (next == todo.size()) return;
+    const std::string scene = todo[next]->scene_id;
+    std::lock_guard<std::mutex> lock(mutex_);
+    threads_.emplace_back([this, scene] {
+      try {
+        scenes_.get(scene);
+      } catch (const std::exception&) {  // its episodes load it again and record why it failed
+      }
+    });
+  }
+
+ private:
+  SceneCache& scenes_;
+  std::mutex mutex_;
+  std::vector<std::thread> threads_;
 };
 
 // One episode's record: its result, or the error that failed only this episode. Errors that would
@@ -464,7 +517,7 @@ VlnEvalSummary runVlnEvaluation(const VlnEvalConfig& c, const fs::path& out_dir)
   const fs::path jsonl = out_dir / "episodes.jsonl";
   auto done = readDone(jsonl);
   VlnEvalSummary summary;
-  EpisodeQueue queue{episodesToRun(episodes, done, summary), {}, {}, {}};
+  EpisodeQueue queue(episodesToRun(episodes, done, summary));
   if (summary.skipped)
     spdlog::info("eval_vln: resuming, {} of {} episodes already done", summary.skipped,
                  episodes.size());
@@ -481,14 +534,17 @@ VlnEvalSummary runVlnEvaluation(const VlnEvalConfig& c, const fs::path& out_dir)
   SceneCache scenes(so);
   core::JsonlAppender appender(jsonl);
   core::Progress progress("eval_vln", static_cast<int64_t>(queue.todo.size()), "episode", 5.0);
+  ScenePrefetch prefetch(scenes);
   auto worker = [&] {
     auto navigator = run_navigators.make();
     for (size_t i = queue.next++; i < queue.todo.size(); i = queue.next++) {
       const Episode& e = *queue.todo[i];
+      prefetch.onTaken(queue.todo, i);
       // The first vis_episodes of the selection, so a resumed run draws what a straight one does.
       const bool vis = &e - episodes.data() < c.vis_episodes;
       const auto record = runOne(e, vis, c, runner, scenes, predictor.service.get(), *navigator,
                                  out_dir, appender, queue);
+      if (queue.endedLastOfScene(e)) scenes.release(e.scene_id);
       if (!record) return;
       appender.append(*record);
       {

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <set>
 #include <thread>
 
@@ -107,6 +108,37 @@ TEST(SceneAssets, CacheLoadsEachSceneOnceAcrossThreads) {
   for (const auto& o : got[0]->objects) EXPECT_NE(o.category, "wall");
   EXPECT_TRUE(got[0]->graph.has_value());
   EXPECT_THROW(cache.get("house_424242"), core::InputError);
+}
+
+// A released scene lives as long as someone holds it, then goes; asked again, it loads again.
+// Releases racing loads from other threads always hand out a whole scene.
+TEST(SceneAssets, AReleasedSceneGoesWithItsLastHolder) {
+  const auto& w = fixture::world();
+  SceneCacheOptions so;
+  so.scenes_dir = w.scenes();
+  SceneCache cache(so);
+  const std::string id = w.episodes.front().scene_id;
+  auto held = cache.get(id);
+  const std::weak_ptr<const SceneAssets> watch = held;
+  cache.release(id);
+  EXPECT_FALSE(watch.expired());  // still held: still whole
+  EXPECT_GT(held->navmesh->area(), 0.0);
+  held.reset();
+  EXPECT_TRUE(watch.expired());
+  const auto again = cache.get(id);
+  EXPECT_EQ(again->scene_id, id);
+  EXPECT_EQ(cache.get(id).get(), again.get());  // loaded once more, then shared
+  std::vector<std::thread> threads;
+  std::atomic<int> whole{0};
+  for (int t = 0; t < 4; ++t)
+    threads.emplace_back([&, t] {
+      for (int k = 0; k < 3; ++k) {
+        if (t == 0) cache.release(id);
+        whole += cache.get(id)->navmesh->area() > 0.0;
+      }
+    });
+  for (auto& t : threads) t.join();
+  EXPECT_EQ(whole, 12);
 }
 
 }  // namespace

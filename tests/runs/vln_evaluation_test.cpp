@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <set>
 
@@ -91,6 +92,36 @@ TEST(VlnEvaluation, TwoWorkersAndAResumedRunGiveTheSameMetrics) {
     if (f.path().extension() == ".png") pictures.push_back(f.path().filename().string());
   EXPECT_EQ(pictures,
             std::vector<std::string>{episodeFileName(fixture::world().episodes[0].id) + ".png"});
+}
+
+// Episodes run in habitat's order, grouped by scene in scene-id order and in file order within
+// one, whatever order the file has them in; the metrics are those of the file's own order.
+TEST(VlnEvaluation, EpisodesRunGroupedByScene) {
+  smartway::testing::TempDir dir;
+  auto episodes = fixture::world().episodes;
+  std::reverse(episodes.begin(), episodes.end());
+  std::rotate(episodes.begin(), episodes.begin() + 1, episodes.end());  // scenes interleave
+  writeEpisodes(episodes, dir / "val.json.gz", dir / "val_gt.json.gz");
+  auto c = config();
+  runVlnEvaluation(c, dir / "file_order");
+  c.episodes_file = dir / "val.json.gz";
+  c.gt_file = dir / "val_gt.json.gz";
+  runVlnEvaluation(c, dir / "mixed");
+  std::vector<std::pair<std::string, std::string>> ran;  // (scene, episode) in run order
+  std::ifstream in(dir / "mixed/episodes.jsonl");
+  for (std::string line; std::getline(in, line);) {
+    const auto j = nlohmann::json::parse(line);
+    ran.emplace_back(j.at("scene_id"), j.at("episode_id"));
+  }
+  std::vector<std::pair<std::string, std::string>> expected;
+  for (const auto& e : episodes) expected.emplace_back(e.scene_id, e.id);
+  std::stable_sort(expected.begin(), expected.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  EXPECT_EQ(ran, expected);
+  const auto a = metricsOf(dir / "file_order"), b = metricsOf(dir / "mixed");
+  for (const char* key : {"TL", "NE", "OSR", "SR", "SPL", "nDTW", "SDTW", "num_episodes"})
+    EXPECT_NEAR(a.at(key).get<double>(), b.at(key).get<double>(), 1e-9)
+        << key;  // the means sum in file order
 }
 
 // Each scene's navmesh file is part of what a resume must keep, and metrics.json says which
