@@ -29,6 +29,15 @@ VlnEvalConfig config(NavigatorType navigator = NavigatorType::kOracle) {
   return c;
 }
 
+// config() on `episodes`, written to dir/val.json.gz and its gt file.
+VlnEvalConfig configOn(const std::vector<Episode>& episodes, const fs::path& dir) {
+  auto c = config();
+  c.episodes_file = dir / "val.json.gz";
+  c.gt_file = dir / "val_gt.json.gz";
+  writeEpisodes(episodes, c.episodes_file, c.gt_file);
+  return c;
+}
+
 nlohmann::json metricsOf(const fs::path& dir) {
   auto m = core::readJson(dir / "metrics.json");
   return m;
@@ -101,12 +110,8 @@ TEST(VlnEvaluation, EpisodesRunGroupedByScene) {
   auto episodes = fixture::world().episodes;
   std::reverse(episodes.begin(), episodes.end());
   std::rotate(episodes.begin(), episodes.begin() + 1, episodes.end());  // scenes interleave
-  writeEpisodes(episodes, dir / "val.json.gz", dir / "val_gt.json.gz");
-  auto c = config();
-  runVlnEvaluation(c, dir / "file_order");
-  c.episodes_file = dir / "val.json.gz";
-  c.gt_file = dir / "val_gt.json.gz";
-  runVlnEvaluation(c, dir / "mixed");
+  runVlnEvaluation(config(), dir / "file_order");
+  runVlnEvaluation(configOn(episodes, dir.path()), dir / "mixed");
   std::vector<std::pair<std::string, std::string>> ran;  // (scene, episode) in run order
   std::ifstream in(dir / "mixed/episodes.jsonl");
   for (std::string line; std::getline(in, line);) {
@@ -173,10 +178,7 @@ TEST(VlnEvaluation, AMissingSceneFailsItsEpisodesOnly) {
   smartway::testing::TempDir dir;
   auto episodes = fixture::world().episodes;
   episodes[0].scene_id = "house_999999";
-  writeEpisodes(episodes, dir / "val.json.gz", dir / "val_gt.json.gz");
-  auto c = config();
-  c.episodes_file = dir / "val.json.gz";
-  c.gt_file = dir / "val_gt.json.gz";
+  auto c = configOn(episodes, dir.path());
   const auto s = runVlnEvaluation(c, dir / "run");
   EXPECT_EQ(s.num_failed, 1);
   EXPECT_EQ(s.metrics.num_episodes, static_cast<int64_t>(episodes.size()) - 1);
@@ -198,10 +200,7 @@ TEST(VlnEvaluation, ARunWhoseEveryEpisodeFailedIsAnError) {
   auto episodes = fixture::world().episodes;
   episodes.resize(3);
   for (auto& e : episodes) e.start_position = {1000.f, 0.f, 1000.f};
-  writeEpisodes(episodes, dir / "val.json.gz", dir / "val_gt.json.gz");
-  auto c = config();
-  c.episodes_file = dir / "val.json.gz";
-  c.gt_file = dir / "val_gt.json.gz";
+  auto c = configOn(episodes, dir.path());
   const auto s = runVlnEvaluation(c, dir / "run");
   EXPECT_EQ(s.num_failed, 3);
   EXPECT_EQ(metricsOf(dir / "run").at("num_failed"),
@@ -256,10 +255,7 @@ TEST(VlnEvaluation, ScenesThatCannotRunAreRefusedBeforeAnyEpisode) {
   auto episodes = fixture::world().episodes;
   episodes.resize(1);
   episodes[0].scene_id = "../" + episodes[0].scene_id;
-  writeEpisodes(episodes, dir / "val.json.gz", dir / "val_gt.json.gz");
-  auto escaping = config();
-  escaping.episodes_file = dir / "val.json.gz";
-  escaping.gt_file = dir / "val_gt.json.gz";
+  const auto escaping = configOn(episodes, dir.path());
   expectRefused(escaping, "would leave scenes_dir");
   c.subset.limit = 1;
   EXPECT_EQ(runVlnEvaluation(c, dir / "run").metrics.num_episodes, 1);
