@@ -86,17 +86,30 @@ std::shared_ptr<const SceneAssets> SceneCache::get(const std::string& scene_id) 
     std::lock_guard<std::mutex> lock(mutex_);
     auto it = loaded_.find(scene_id);
     if (it != loaded_.end()) return it->second;
+    if (auto failed = failed_.find(scene_id); failed != failed_.end())
+      throw core::InputError(failed->second);
     auto& flag = once_[scene_id];
     if (!flag) flag = std::make_shared<std::once_flag>();
     once = flag;
   }
-  // Other scenes load in parallel; the same scene loads once (a failed load is retried).
+  // Other scenes load in parallel; the same scene loads once.
   std::shared_ptr<const SceneAssets> loaded_here;
-  std::call_once(*once, [&] {
-    loaded_here = loadSceneAssets(scene_id, options_);
+  try {
+    std::call_once(*once, [&] {
+      {  // a thread that waited on a load that failed
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (auto failed = failed_.find(scene_id); failed != failed_.end())
+          throw core::InputError(failed->second);
+      }
+      loaded_here = loadSceneAssets(scene_id, options_);
+      std::lock_guard<std::mutex> lock(mutex_);
+      loaded_[scene_id] = loaded_here;
+    });
+  } catch (const core::InputError& e) {  // the file will not mend itself within the run
     std::lock_guard<std::mutex> lock(mutex_);
-    loaded_[scene_id] = loaded_here;
-  });
+    failed_[scene_id] = e.what();
+    throw;
+  }
   if (loaded_here) return loaded_here;
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -108,6 +121,7 @@ std::shared_ptr<const SceneAssets> SceneCache::get(const std::string& scene_id) 
 void SceneCache::release(const std::string& scene_id) {
   std::lock_guard<std::mutex> lock(mutex_);
   loaded_.erase(scene_id);
+  failed_.erase(scene_id);
   once_.erase(scene_id);  // a get in flight keeps its own flag
 }
 

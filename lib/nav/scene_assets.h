@@ -64,10 +64,11 @@ struct SceneCacheOptions {
 class SceneCache {
  public:
   explicit SceneCache(SceneCacheOptions options);
-  /// The scene's assets, loading them on first use. InputError for a missing or broken scene.
+  /// The scene's assets, loading them on first use. InputError for a missing or broken scene,
+  /// remembered: its other episodes fail at once instead of each loading it again.
   std::shared_ptr<const SceneAssets> get(const std::string& scene_id);
   /// Forgets the scene, so its memory goes when the last holder of its assets lets go (an MP3D
-  /// scan's decoded textures are hundreds of MB); a later get loads it again.
+  /// scan's decoded textures are hundreds of MB); a later get loads it again (a failed one too).
   void release(const std::string& scene_id);
 
  private:
@@ -75,6 +76,7 @@ class SceneCache {
   std::mutex mutex_;
   std::map<std::string, std::shared_ptr<std::once_flag>> once_;
   std::map<std::string, std::shared_ptr<const SceneAssets>> loaded_;
+  std::map<std::string, std::string> failed_;  ///< scene id -> why its load failed
 };
 
 /// The files the scenes of `episodes` run on, resolved before any episode runs.

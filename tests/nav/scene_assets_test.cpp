@@ -6,6 +6,7 @@
 #include <set>
 #include <thread>
 
+#include "core/atomic_file.h"
 #include "core/errors.h"
 #include "fixture.h"
 
@@ -108,6 +109,37 @@ TEST(SceneAssets, CacheLoadsEachSceneOnceAcrossThreads) {
   for (const auto& o : got[0]->objects) EXPECT_NE(o.category, "wall");
   EXPECT_TRUE(got[0]->graph.has_value());
   EXPECT_THROW(cache.get("house_424242"), core::InputError);
+}
+
+// A scene that fails to load fails its other episodes at once, with the same error, rather than
+// each loading it again; released, it is tried afresh.
+TEST(SceneAssets, AFailedLoadIsRememberedUntilReleased) {
+  const auto& w = fixture::world();
+  smartway::testing::TempDir dir;
+  fs::copy(w.scenes(), dir / "scenes");
+  const std::string id = w.episodes.front().scene_id;
+  const fs::path mesh = dir / "scenes" / (id + ".glb");
+  const std::string good = core::readFile(mesh);
+  smartway::testing::writeText(mesh, "glTF but not really");
+  SceneCacheOptions so;
+  so.scenes_dir = dir / "scenes";
+  SceneCache cache(so);
+  std::string first;
+  try {
+    cache.get(id);
+  } catch (const core::InputError& e) {
+    first = e.what();
+  }
+  ASSERT_FALSE(first.empty());
+  smartway::testing::writeText(mesh, good);  // mended, but this run already knows the answer
+  try {
+    cache.get(id);
+    ADD_FAILURE() << "loaded again";
+  } catch (const core::InputError& e) {
+    EXPECT_EQ(e.what(), first);
+  }
+  cache.release(id);
+  EXPECT_EQ(cache.get(id)->scene_id, id);
 }
 
 // A released scene lives as long as someone holds it, then goes; asked again, it loads again.
