@@ -319,6 +319,16 @@ std::string builtNavMeshNote(const json& metrics) {
          std::to_string(metrics["navmesh"].size()) + " scenes";
 }
 
+// A run some of whose episodes failed (a missing scene, a start off the navmesh, an LLM request
+// that kept failing) averages the others: its row says how many are left out. "" otherwise.
+std::string failedEpisodesNote(const json& metrics) {
+  const int64_t failed = metrics.value("num_failed", int64_t{0});
+  if (failed <= 0) return "";
+  return ", " + std::to_string(failed) + " of " +
+         std::to_string(failed + metrics.value("num_episodes", int64_t{0})) +
+         " episodes failed and are left out";
+}
+
 // Table I layout: one row per vln run, in name order; robot-protocol runs go to Table IV. Also
 // each run's viewer episodes and config. Published rows are appended to both tables.
 struct NavigationRuns {
@@ -342,7 +352,8 @@ NavigationRuns navigationRuns(const fs::path& run, int episodes_per_run, ReportS
     (protocol == eval::Protocol::kRobot ? n.robot : n.nav)
         .push_back({name,
                     name + " (" + m.value("navigator", "?") + " / " + m.value("candidates", "?") +
-                        " / " + m.value("protocol", "?") + ")" + builtNavMeshNote(m),
+                        " / " + m.value("protocol", "?") + ")" + builtNavMeshNote(m) +
+                        failedEpisodesNote(m),
                     m, false});
     double hfov = 90;
     if (m.contains("camera_rig"))

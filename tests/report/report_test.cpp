@@ -234,6 +234,34 @@ TEST(Report, ARowSaysWhenItsNavmeshesWereBuilt) {
             std::string::npos);
 }
 
+// A run whose metrics leave failed episodes out says how many; a whole run says nothing.
+TEST(Report, ARowSaysHowManyEpisodesFailed) {
+  DemoRun run;
+  const auto& w = nav::fixture::world();
+  fs::copy(w.scenes(), run.dir / "scenes");
+  const std::string missing = w.episodes.back().scene_id;
+  ASSERT_NE(missing, w.episodes.front().scene_id);
+  fs::remove(run.dir / "scenes" / (missing + ".glb"));
+  auto vln = oracleGraphConfig();
+  vln.scenes_dir = run.dir / "scenes";
+  vln.subset.limit = 0;  // every scene, the missing one too
+  vln.vis_episodes = 0;
+  const auto s = runs::runVlnEvaluation(vln, run.dir / "vln" / "partial_graph");
+  ASSERT_GT(s.num_failed, 0);
+  ASSERT_GT(s.metrics.num_episodes, 0);
+  ReportConfig c;
+  c.run_dir = run.dir.path();
+  writeReport(c);
+  const std::string said = std::to_string(s.num_failed) + " of " +
+                           std::to_string(s.num_failed + s.metrics.num_episodes) +
+                           " episodes failed and are left out";
+  const std::string html = core::readFile(run.dir / "report.html");
+  EXPECT_NE(rowOf(html, "partial_graph").find(said), std::string::npos)
+      << rowOf(html, "partial_graph");
+  EXPECT_EQ(rowOf(html, "oracle_graph").find("failed"), std::string::npos);
+  EXPECT_NE(core::readFile(run.dir / "report.md").find(said), std::string::npos);
+}
+
 TEST(Report, AFolderThatIsNotARunIsAnInputError) {
   ReportConfig c;
   c.run_dir = "/nonexistent/run";
