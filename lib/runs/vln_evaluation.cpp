@@ -563,9 +563,13 @@ VlnEvalSummary runVlnEvaluation(const VlnEvalConfig& c, const fs::path& out_dir)
   summarize(episodes, done, summary);
   core::writeJsonAtomic(out_dir / "metrics.json",
                         runMetricsJson(c, scene_files.navmesh, summary, predictor));
-  core::writeFileAtomic(
-      out_dir / "table.md",
-      vlnTable({{navigatorTypeName(c.navigator.type), summary.metrics}}, c.runner.protocol));
+  std::string table =
+      vlnTable({{navigatorTypeName(c.navigator.type), summary.metrics}}, c.runner.protocol);
+  if (summary.num_failed)  // the metrics are over fewer episodes than the selection
+    table += "\n" + std::to_string(summary.num_failed) + " of " +
+             std::to_string(summary.num_failed + summary.metrics.num_episodes) +
+             " episodes failed and are left out (their errors are in episodes.jsonl).\n";
+  core::writeFileAtomic(out_dir / "table.md", table);
   return summary;
 }
 

@@ -192,6 +192,10 @@ TEST(VlnEvaluation, AMissingSceneFailsItsEpisodesOnly) {
   }
   EXPECT_TRUE(named);
   EXPECT_NO_THROW(throwIfNothingFinished(s));  // the others finished: a table to report
+  EXPECT_NE(
+      core::readFile(dir / "run/table.md")
+          .find("1 of " + std::to_string(episodes.size()) + " episodes failed and are left out"),
+      std::string::npos);
 }
 
 // Every episode failed: no table to report, and the exit says whose fault it was.
