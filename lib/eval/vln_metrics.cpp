@@ -364,4 +364,9 @@ VlnMetrics VlnMetricsAccumulator::result() const {
   return m;
 }
 
+std::string failedEpisodesText(int64_t failed, int64_t finished) {
+  return std::to_string(failed) + " of " + std::to_string(failed + finished) +
+         " episodes failed and are left out";
+}
+
 }  // namespace smartway::eval

@@ -115,6 +115,10 @@ struct VlnMetrics {
   int64_t num_episodes = 0;
 };
 
+/// What a table says when `failed` episodes are left out of metrics over `finished` ones
+/// (eval_vln's table.md, make_report's rows): "K of N episodes failed and are left out".
+std::string failedEpisodesText(int64_t failed, int64_t finished);
+
 class VlnMetricsAccumulator {
  public:
   void add(const VlnEpisodeMetrics& episode);

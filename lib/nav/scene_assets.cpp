@@ -86,8 +86,6 @@ std::shared_ptr<const SceneAssets> SceneCache::get(const std::string& scene_id) 
     std::lock_guard<std::mutex> lock(mutex_);
     auto it = loaded_.find(scene_id);
     if (it != loaded_.end()) return it->second;
-    if (auto failed = failed_.find(scene_id); failed != failed_.end())
-      throw core::InputError(failed->second);
     auto& flag = once_[scene_id];
     if (!flag) flag = std::make_shared<std::once_flag>();
     once = flag;
@@ -96,7 +94,7 @@ std::shared_ptr<const SceneAssets> SceneCache::get(const std::string& scene_id) 
   std::shared_ptr<const SceneAssets> loaded_here;
   try {
     std::call_once(*once, [&] {
-      {  // a thread that waited on a load that failed
+      {  // a failed load leaves the flag unset: every later get comes here
         std::lock_guard<std::mutex> lock(mutex_);
         if (auto failed = failed_.find(scene_id); failed != failed_.end())
           throw core::InputError(failed->second);

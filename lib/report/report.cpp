@@ -324,9 +324,7 @@ std::string builtNavMeshNote(const json& metrics) {
 std::string failedEpisodesNote(const json& metrics) {
   const int64_t failed = metrics.value("num_failed", int64_t{0});
   if (failed <= 0) return "";
-  return ", " + std::to_string(failed) + " of " +
-         std::to_string(failed + metrics.value("num_episodes", int64_t{0})) +
-         " episodes failed and are left out";
+  return ", " + eval::failedEpisodesText(failed, metrics.value("num_episodes", int64_t{0}));
 }
 
 // Table I layout: one row per vln run, in name order; robot-protocol runs go to Table IV. Also

@@ -566,9 +566,8 @@ VlnEvalSummary runVlnEvaluation(const VlnEvalConfig& c, const fs::path& out_dir)
   std::string table =
       vlnTable({{navigatorTypeName(c.navigator.type), summary.metrics}}, c.runner.protocol);
   if (summary.num_failed)  // the metrics are over fewer episodes than the selection
-    table += "\n" + std::to_string(summary.num_failed) + " of " +
-             std::to_string(summary.num_failed + summary.metrics.num_episodes) +
-             " episodes failed and are left out (their errors are in episodes.jsonl).\n";
+    table += "\n" + eval::failedEpisodesText(summary.num_failed, summary.metrics.num_episodes) +
+             " (their errors are in episodes.jsonl).\n";
   core::writeFileAtomic(out_dir / "table.md", table);
   return summary;
 }

@@ -230,5 +230,10 @@ TEST(VlnMetrics, MatchThePythonReferenceOnTheSharedEpisodes) {
   }
 }
 
+// The count of the selection: the failed ones and the ones the metrics are over.
+TEST(VlnMetrics, FailedEpisodesTextCountsTheWholeSelection) {
+  EXPECT_EQ(failedEpisodesText(3, 97), "3 of 100 episodes failed and are left out");
+}
+
 }  // namespace
 }  // namespace smartway::eval
