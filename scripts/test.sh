@@ -29,11 +29,12 @@ if (($#)) || [[ "${SMARTWAY_SANITIZE:-1}" == 0 ]]; then exit 0; fi
 # (uninstrumented) kernels: training runs (TrainApps, Trainer, Distributed), waypoint evaluation
 # runs (Evaluation), encoder and predictor numerics (Encoders, Predictor, WaypointModel, the
 # traced SmartWay of TorchScriptExport), the robot-camera chain through train_waypoint
-# (NavApps.OneInputRule...) and the smoke configs.
+# (NavApps.OneInputRule...), the smoke configs and the benchmark scripts (Scripts.: a measurement,
+# whose eval_vln runs the tests above already cover).
 # Their binaries are not built there either; the sanitized stage keeps everything that parses
 # outside input or owns raw memory (HDF5, feature caches, checkpoints, pickles, navmesh tiles,
 # renderer, JSON, the LLM client, episodes, the runner and eval_vln).
-SANITIZE_SKIP='^(Fuzz\.|FuzzSeeds\.|ShippedConfigs\.|TrainApps\.|Trainer\.|Distributed\.|Encoders\.|TorchScriptExport\.|Evaluation\.|Predictor\.|WaypointModel\.|NavApps\.OneInputRule)'
+SANITIZE_SKIP='^(Fuzz\.|FuzzSeeds\.|Scripts\.|ShippedConfigs\.|TrainApps\.|Trainer\.|Distributed\.|Encoders\.|TorchScriptExport\.|Evaluation\.|Predictor\.|WaypointModel\.|NavApps\.OneInputRule)'
 SANITIZE_SKIP_BINARIES=(test_train_apps test_train_distributed test_train_trainer test_train_evaluation test_model_encoders
                         test_model_torchscript_export
                         test_model_predictor test_model_waypoint_model test_smoke_shipped_configs

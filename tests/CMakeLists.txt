@@ -130,6 +130,16 @@ add_test(NAME Tidy.TwoSourcesHaveNoFindings
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(Tidy.TwoSourcesHaveNoFindings PROPERTIES LABELS unit)
 
+# scripts/scene_memory.sh as the README runs it, for one worker count (about 15 s): its table
+# holds that run, over all 40 episodes of the 20 textured houses, and the measured peak.
+add_test(NAME Scripts.SceneMemoryMeasuresARun
+         COMMAND bash -c "dir=$(mktemp -d) && OUT=$dir BIN=${CMAKE_BINARY_DIR}/bin scripts/scene_memory.sh 1 >/dev/null && \
+                          /usr/bin/python3 -c \"import json,sys; r=json.load(open(sys.argv[1]))['rows']; \
+                          assert [x['workers'] for x in r] == [1] and r[0]['episodes'] == 40 and r[0]['peak_rss_mib'] > 100, r\" $dir/scene_memory.json && \
+                          rm -rf $dir"
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(Scripts.SceneMemoryMeasuresARun PROPERTIES LABELS e2e)
+
 if(SMARTWAY_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
