@@ -349,13 +349,21 @@ nlohmann::json runMetricsJson(const VlnEvalConfig& c,
 }
 
 // The work list: every selected episode without a finished record (failed ones run again), in
-// the order habitat runs them: grouped by scene, sorted by scene id and in file order within one
-// (habitat-lab habitat/core/dataset.py EpisodeIterator, group_by_scene default True; SmartWay's
-// _eval_checkpoint sets ITERATOR_OPTIONS.SHUFFLE = False). So each scene is loaded once and can
-// be released when its last episode ends.
+// the order habitat runs them: grouped by scene, the scenes in the order their first episode has
+// in the selection, file order within a scene (habitat-lab habitat/core/dataset.py
+// EpisodeIterator._group_scenes, `scene_sort_keys[e.scene_id] = len(scene_sort_keys)`, on by
+// default; SmartWay-Code 97af4df base_il_trainer.py:271 sets ITERATOR_OPTIONS.SHUFFLE = False). The
+// first appearance counts over the whole selection, so a resumed run keeps the order. Not
+// reproduced (ours): SmartWay-Code's VLNCEDatasetV1.from_json shuffles the file's episodes first
+// (habitat_extensions/task.py:132, after `random.seed(0)` at import, task.py:17), a permutation
+// that depends on the Python process's random state at load time; every metric is a mean over the
+// whole selection, so no number depends on the order. Each scene is loaded once and released when
+// its last episode ends.
 std::vector<const Episode*> episodesToRun(const std::vector<Episode>& episodes,
                                           const std::map<std::string, eval::EpisodeRecord>& done,
                                           VlnEvalSummary& summary) {
+  std::map<std::string, size_t> scene_rank;  // scene -> its rank by first appearance
+  for (const auto& e : episodes) scene_rank.emplace(e.scene_id, scene_rank.size());
   std::vector<const Episode*> todo;
   for (const auto& e : episodes) {
     auto it = done.find(e.id);
@@ -364,8 +372,9 @@ std::vector<const Episode*> episodesToRun(const std::vector<Episode>& episodes,
     else
       todo.push_back(&e);
   }
-  std::stable_sort(todo.begin(), todo.end(),
-                   [](const Episode* a, const Episode* b) { return a->scene_id < b->scene_id; });
+  std::stable_sort(todo.begin(), todo.end(), [&](const Episode* a, const Episode* b) {
+    return scene_rank.at(a->scene_id) < scene_rank.at(b->scene_id);
+  });
   return todo;
 }
 

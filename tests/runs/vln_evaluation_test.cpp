@@ -103,13 +103,22 @@ TEST(VlnEvaluation, TwoWorkersAndAResumedRunGiveTheSameMetrics) {
             std::vector<std::string>{episodeFileName(fixture::world().episodes[0].id) + ".png"});
 }
 
-// Episodes run in habitat's order, grouped by scene in scene-id order and in file order within
-// one, whatever order the file has them in; the metrics are those of the file's own order.
+// Episodes run in habitat's order, grouped by scene with the scenes in the order of their first
+// episode and file order within one, whatever order the file has them in; the metrics are those
+// of the file's own order.
 TEST(VlnEvaluation, EpisodesRunGroupedByScene) {
   smartway::testing::TempDir dir;
   auto episodes = fixture::world().episodes;
   std::reverse(episodes.begin(), episodes.end());
   std::rotate(episodes.begin(), episodes.begin() + 1, episodes.end());  // scenes interleave
+  std::vector<std::string> scenes;  // in order of first appearance
+  for (const auto& e : episodes)
+    if (std::find(scenes.begin(), scenes.end(), e.scene_id) == scenes.end())
+      scenes.push_back(e.scene_id);
+  ASSERT_GE(scenes.size(), 2u);
+  ASSERT_NE(scenes.front(), *std::min_element(scenes.begin(), scenes.end()))
+      << "the first scene to appear must not be the first by id, or this test cannot tell the two "
+         "orders apart";
   runVlnEvaluation(config(), dir / "file_order");
   runVlnEvaluation(configOn(episodes, dir.path()), dir / "mixed");
   std::vector<std::pair<std::string, std::string>> ran;  // (scene, episode) in run order
@@ -119,9 +128,9 @@ TEST(VlnEvaluation, EpisodesRunGroupedByScene) {
     ran.emplace_back(j.at("scene_id"), j.at("episode_id"));
   }
   std::vector<std::pair<std::string, std::string>> expected;
-  for (const auto& e : episodes) expected.emplace_back(e.scene_id, e.id);
-  std::stable_sort(expected.begin(), expected.end(),
-                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (const auto& scene : scenes)
+    for (const auto& e : episodes)
+      if (e.scene_id == scene) expected.emplace_back(e.scene_id, e.id);
   EXPECT_EQ(ran, expected);
   const auto a = metricsOf(dir / "file_order"), b = metricsOf(dir / "mixed");
   for (const char* key : {"TL", "NE", "OSR", "SR", "SPL", "nDTW", "SDTW", "num_episodes"})
