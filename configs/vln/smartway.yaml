@@ -18,4 +18,4 @@ navigator:
   tagger: {type: semantic}  # RAM++ on real data: configs/vln/smartway_r2r_ce.yaml
 llm:
   include: ../llm/openai.yaml
-  jpeg_quality: 75          # PIL's default, what api.py's image.save(format="JPEG") writes
+  jpeg_quality: 75          # PIL's default, what api.py:40's image.save(format="JPEG") writes

@@ -3,32 +3,36 @@
 // Never renders, runs a network or orchestrates a run.
 //
 // SmartWay's prompt as its released code builds it (`navigator.style: smartway`;
-// sxyxs/SmartWay-Code 97af4df, vlnce_baselines/GPT/one_stage_prompt_manager.py (PM) and
-// vlnce_baselines/GPT/api.py (API)). Every rule names its upstream line; the words are data, in a
-// template folder (configs/prompts/smartway/ in our words; scripts/import_prompts.py writes the
-// authors' exact strings from a checkout of SmartWay-Code):
-//   - options in ascending clockwise angle (Policy: `batch_output_map.nonzero()` walks rows 0..119);
+// sxyxs/SmartWay-Code 97af4df: vlnce_baselines/GPT/one_stage_prompt_manager.py (PM),
+// vlnce_baselines/GPT/api.py (API), vlnce_baselines/models/Policy_ViewSelection_VLNBERT.py
+// (Policy), vlnce_baselines/common/base_il_trainer.py (trainer)). Every rule names its upstream
+// line; the words are data, in a template folder (configs/prompts/smartway/ in our words;
+// scripts/import_prompts.py writes the authors' exact strings from a checkout of SmartWay-Code):
+//   - options in ascending clockwise angle (Policy:275, `batch_output_map[j].nonzero()` walks
+//     rows 0..119);
 //   - Place ids grow over the episode: each decision takes one id for where the agent stands, then
-//     one per candidate, then one for the backtrack pseudo candidate (PM make_action_prompt_backtrackv2,
-//     `nodes_list[0].append`);
+//     one per candidate, then one for the backtrack pseudo candidate (PM:92-106,
+//     `nodes_list[0].append`; the lists reset per episode at trainer:526);
 //   - option text `phrases.option` with the direction, the Place id twice and the tags joined " | "
-//     (RAM++'s join), no angle or distance (PM `action_text`);
-//   - turn words from the counter-clockwise angle (PM get_action_concept_backtrack): forward below
-//     30 or from 330 deg, slight left [30, 90), sharp left [90, 150), around [150, 210], sharp right
-//     (210, 270), slight right [270, 330); the angle is upstream's float32 `2*pi - row/120*2*pi`;
+//     (RAM++'s join), no angle or distance (PM:112 `action_text`);
+//   - turn words from the counter-clockwise angle (PM:23-40 get_action_concept_backtrack): forward
+//     below 30 or from 330 deg, slight left [30, 90), sharp left [90, 150), around [150, 210],
+//     sharp right (210, 270), slight right [270, 330); the angle is upstream's float32
+//     `2*pi - row/120*2*pi` (Policy:279);
 //   - the backtrack option, last, only when the previous step moved and was not a backtrack
-//     (PM `last_backtrack != True and last_distance != 0`);
-//   - "stop" prepended as option A from the third decision on (PM make_action_options_backtrack,
-//     `if t >= 2`); before that there is no STOP;
-//   - the options printed as a Python list repr (PM make_r2r_json_prompts, f-string of a list);
+//     (PM:81 `last_backtrack != True and last_distance!=0`, its text PM:109-110);
+//   - "stop" prepended as option A from the third decision on (PM:157
+//     make_action_options_backtrack, `if t >= 2`); before that there is no STOP;
+//   - the options printed as a Python list repr (PM:243-245, f-string of a list);
 //   - one "Image {place}:" text part before each candidate's image, all images before the text
-//     (API gpt_infer_back_track); the system prompt a plain string;
-//   - `response_format: json_object`, 600 tokens (base_il_trainer.py's call);
+//     (API:51-101 gpt_infer_back_track); the system prompt a plain string (API:105-107);
+//   - `response_format: json_object`, 600 tokens (trainer:457), temperature 0 (API:114);
 //   - the reply's "Action" must be exactly an option letter, else index 0: the first candidate
-//     before the third decision, STOP after (PM parse_json_action); its "New Planning" becomes the
-//     next Previous Planning, "no plan" when missing (PM parse_json_planning). A reply that is not
-//     JSON takes the same index-0 rule (ours: upstream's json.loads raises and ends the run);
-//   - history "step 0: <chosen option's full text>, step 1: ..." (PM make_history).
+//     before the third decision, STOP after (PM:294-308 parse_json_action); its "New Planning"
+//     becomes the next Previous Planning, "no plan" when missing (PM:284-291
+//     parse_json_planning). A reply that is not JSON takes the same index-0 rule (ours: upstream's
+//     json.loads at trainer:463 raises and ends the run);
+//   - history "step 0: <chosen option's full text>, step 1: ..." (PM:168-184 make_history).
 #include <cstdint>
 #include <filesystem>
 #include <string>
@@ -63,10 +67,10 @@ std::string pythonRepr(const std::string& text);
 std::string pythonListRepr(const std::vector<std::string>& items);
 
 /// Upstream's counter-clockwise angle of a clockwise bearing, in degrees: for a bearing on a
-/// heatmap row (a multiple of 3 deg) the float32 value Policy_ViewSelection_VLNBERT.py computes,
+/// heatmap row (a multiple of 3 deg) the float32 value Policy_ViewSelection_VLNBERT.py:279 computes,
 /// else 360 - the clockwise degrees in [0, 360).
 double upstreamCounterClockwiseDeg(double bearing_rad);
-/// PM get_action_concept_backtrack on that angle (nav::kSmartwayTurns).
+/// PM:23-40 get_action_concept_backtrack on that angle (nav::kSmartwayTurns).
 std::string smartwayTurn(const SmartwayPhrases& phrases, double bearing_rad);
 
 /// One decision's prompt.

@@ -64,8 +64,8 @@ inline const char* rgbEncoderName(RgbEncoder encoder) {
 enum class RgbPreprocess {
   kDirect,    ///< the rendered view as is, ImageNet-normalised
   kHfDinov2,  ///< Hugging Face's facebook/dinov2-small processor, as SmartWay-Code feeds DINOv2
-              ///< (base_il_trainer.py's DINO_processor): Pillow bicubic resize of the short edge to
-              ///< 256, centre crop 224, then ImageNet normalisation
+              ///< (base_il_trainer.py:356, DINO_processor): Pillow bicubic resize of the short
+              ///< edge to 256, centre crop 224, then ImageNet normalisation
 };
 inline constexpr core::EnumName<RgbPreprocess> kRgbPreprocessNames[] = {
     {RgbPreprocess::kDirect, "direct"},

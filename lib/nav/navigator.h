@@ -70,7 +70,7 @@ struct Observation {
 struct Decision {
   /// kBacktrack walks the navmesh's shortest path to where history step `backtrack_to` began;
   /// kReverse is SmartWay's blind backtrack: turn around and walk the last move's distance
-  /// (Policy: a pseudo candidate at angle pi, one_stage_prompt_manager.py), sliding as any move.
+  /// (a pseudo candidate at angle pi, one_stage_prompt_manager.py:81-87), sliding as any move.
   enum class Kind { kMove, kStop, kBacktrack, kReverse } kind = Kind::kStop;
   int candidate = -1;     ///< kMove: index into the observation's candidates
   int backtrack_to = -1;  ///< kBacktrack: return to where history step k began
@@ -82,7 +82,7 @@ using NavigatorStats = eval::NavigatorStats;
 
 /// A candidate's picture: none, a render facing its exact bearing (ours), or the fixed panorama
 /// view nearest its bearing, two candidates in one 30-degree sector sharing it (SmartWay:
-/// Policy_ViewSelection_VLNBERT.py, `img_idxes = (angle_idxes + 5) // 10`, 12 -> 0).
+/// Policy_ViewSelection_VLNBERT.py:286-287, `img_idxes = (angle_idxes + 5) // 10`, 12 -> 0).
 enum class CandidateImages { kNone, kFacing, kNearestView };
 /// The panorama view (0..views-1) nearest a clockwise bearing, ties (a bearing half-way between
 /// two views) to the clockwise one, as upstream's integer rounding does.

@@ -28,15 +28,16 @@ RunnerConfig RunnerConfig::fromConfig(const core::ConfigSection& s,
   const bool smartway = c.protocol == Protocol::kSmartway || c.protocol == Protocol::kRobot;
   c.success_radius =
       s.getDouble("success_radius", c.protocol == Protocol::kRobot ? 2.0 : 3.0, Bounds::positive());
-  // smartway: MAX_EPISODE_STEPS 20 (Discrete-Continuous-VLN vlnce_task.yaml, Open-Nav vlnce_task_bertidx.yaml).
+  // smartway: MAX_EPISODE_STEPS: 20 (Discrete-Continuous-VLN vlnce_task.yaml:2, Open-Nav
+  // vlnce_task_bertidx.yaml:2, the task configs SmartWay-Code's runs name).
   c.max_navigator_steps = s.getInt("max_navigator_steps", smartway ? 20 : c.max_navigator_steps,
                                    Bounds::between(1, 1000));
-  // smartway: base_il_trainer.py `if step >= 2: a_t_stop = ...`, else no STOP.
+  // smartway: base_il_trainer.py:470 `if step >=2: a_t_stop = ...`, else no STOP.
   c.stop_from_step = s.getInt("stop_from_step", smartway ? 2 : 0, Bounds::between(0, 1000));
   c.max_actions = s.getInt("max_actions", c.max_actions, Bounds::between(1, 100000));
   c.candidates = s.getEnum("candidates", c.candidates, kCandidateSourceNames);
   c.graph_snap_m = s.getDouble("graph_snap_m", c.graph_snap_m, Bounds::positive());
-  // smartway: base_il_trainer.py calls fastdtw; vlnce: VLN-CE's NDTW measure with FDTW: True.
+  // smartway: base_il_trainer.py:558 calls fastdtw; vlnce: VLN-CE's NDTW (measures.py:283, FDTW: True).
   const bool upstream_dtw = smartway || c.protocol == Protocol::kVlnce;  // smartway covers robot
   c.dtw = s.getEnum("dtw", upstream_dtw ? eval::DtwMethod::kFastdtw : eval::DtwMethod::kExact,
                     eval::kDtwMethodNames);
@@ -49,14 +50,14 @@ eval::MetricRules RunnerConfig::metricRules() const {
   eval::MetricRules r;
   r.dtw = dtw;
   switch (protocol) {
-    case Protocol::kSmartway:  // base_il_trainer.py's metric block over the Position measure
+    case Protocol::kSmartway:  // base_il_trainer.py:535-562 over the Position measure
     case Protocol::kRobot:     // the same loop on the robot (runner.h)
       r.success_needs_stop = true;
       r.inclusive = true;
       r.endpoints_only = true;
       r.dtw_drop_repeats = false;
       break;
-    case Protocol::kVlnce:  // habitat-lab v0.1.7 Success / OracleSuccess, VLN-CE NDTW
+    case Protocol::kVlnce:  // habitat-lab v0.1.7 Success, VLN-CE OracleSuccess / NDTW
       r.success_needs_stop = true;
       r.inclusive = false;
       r.endpoints_only = false;

@@ -14,27 +14,30 @@
 // history) is what the navigator needs (Navigator::needs(), nav/navigator_registry.h). Then the
 // VLN-CE metrics (eval/vln_metrics.h) with geodesic distances on the scene's navmesh.
 //
-// Protocols (`protocol`; the README's protocol table gives every rule and its upstream file):
-//   smartway SmartWay-Code 97af4df's eval loop (vlnce_baselines/common/base_il_trainer.py):
-//            success = the last action is STOP and the final distance <= 3.0; NE and OSR (<=)
-//            on the distances its Position measure records (the start and each move's end);
-//            STOP only from the third decision (`if step >= 2`); at most 20 env steps, one per
-//            move and one for STOP (MAX_EPISODE_STEPS of the parent task configs); nDTW by
-//            fastdtw over the dense path, repeats kept; SPL's d0 the geodesic at reset
-//   vlnce    VLN-CE's measures (habitat_extensions/measures.py, habitat-lab v0.1.7 nav.py):
-//            success needs STOP and NE < 3.0; OSR < 3.0 at every position; nDTW by fastdtw with
-//            a position equal to the previous one dropped; SPL's d0 the geodesic at reset; at
-//            most 500 low-level actions (15 deg turns and 0.25 m steps)
+// Protocols (`protocol`; the README's protocol table gives every rule and its upstream line).
+// `trainer` = SmartWay-Code 97af4df vlnce_baselines/common/base_il_trainer.py; `measures` =
+// jacobkrantz/VLN-CE d2f7373 habitat_extensions/measures.py:
+//   smartway SmartWay-Code's eval loop: success = the last action is STOP and the final distance
+//            <= 3.0 (trainer:547); NE and OSR (<=) on the distances its Position measure records,
+//            the start and each move's end (trainer:546, :549; its habitat_extensions/
+//            measures.py:47-58); STOP only from the third decision (trainer:470 `if step >=2`);
+//            at most 20 env steps, one per move and one for STOP (MAX_EPISODE_STEPS of the
+//            parent task configs, vlnce_task.yaml:2); nDTW by fastdtw over the dense path,
+//            repeats kept (trainer:558-559); SPL's d0 the geodesic at reset (trainer:552)
+//   vlnce    VLN-CE's measures on habitat-lab v0.1.7: success needs STOP and NE < 3.0 (habitat
+//            nav.py Success); OSR < 3.0 at every position (measures:109-111); nDTW by fastdtw
+//            with a position equal to the previous one dropped (measures:274-291); SPL's d0 the
+//            geodesic at reset (habitat SPL); at most 500 low-level actions (15 deg turns and
+//            0.25 m steps; VLN-CE 00cae26 vlnce_task.yaml:2)
 //   opennav  ours, after the Open-Nav / ETPNav eval loops' `distances[-1] <= 3.`: success when
 //            the final NE <= 3.0 without STOP, OSR (<) at every position, a budget of navigator
 //            steps (default 6, ours), exact DTW
 //   robot    SmartWay's real-world runs (paper Sec. V-D, Table IV) in simulation: the robot runs
-//            the same navigator loop, so every rule of `smartway` above (base_il_trainer.py: STOP
-//            needed and from the third decision, 20 env steps, NE / OSR at the move ends,
-//            fastdtw), with the paper's real-world success radius of 2.0 m (docs/reference.md
-//            section 2). That the robot kept the simulator's 20-step budget is ours: the paper
-//            gives 25 instructions and the 2 m radius, no budget. Pair it with
-//            configs/camera/turtlebot4_oakd_pro.yaml
+//            the same navigator loop, so every rule of `smartway` above (STOP needed and from the
+//            third decision, 20 env steps, NE / OSR at the move ends, fastdtw), with the paper's
+//            real-world success radius of 2.0 m (docs/reference.md section 2). That the robot
+//            kept the simulator's 20-step budget is ours: the paper gives 25 instructions and the
+//            2 m radius, no budget. Pair it with configs/camera/turtlebot4_oakd_pro.yaml
 #include <chrono>
 #include <string>
 #include <vector>

@@ -8,7 +8,7 @@
 //                      the paper's multi-scale turn words; docs/reference.md section 8)
 //   kInstructionTurns  the instruction generator's word for a turn of a path (ours: wider
 //                      bands, as people say "turn right" for anything near a right angle)
-//   kSmartwayTurns     SmartWay-Code's option words (one_stage_prompt_manager.py,
+//   kSmartwayTurns     SmartWay-Code's option words (one_stage_prompt_manager.py:23-40,
 //                      get_action_concept_backtrack), on upstream's counter-clockwise angle; the
 //                      words themselves are data (configs/prompts/smartway/phrases.txt keys)
 //   kLandmarkTurnWords the bearings an instruction's first turn word points at (ours: the
