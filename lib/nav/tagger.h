@@ -13,7 +13,9 @@
 //                output [1, L] logits (or a tuple whose first element is), `labels` a text file
 //                with the L label names one per line; tags are the labels whose sigmoid reaches
 //                `threshold` (or its line of `thresholds`), highest first, at most `max_tags`.
-//                RAM++ as SmartWay uses it (recognize-anything ram_plus.py generate_tag):
+//                RAM++ as SmartWay uses it (SmartWay-Code 97af4df base_il_trainer.py:424-442:
+//                each candidate's view resized to 384 x 384, ImageNet-normalised, one
+//                inference_ram call each; recognize-anything ram_plus.py generate_tag):
 //                `order: label_list` (tag-list order, sigmoid strictly above the class threshold),
 //                `thresholds` its per-class file, `delete` its deleted tags, `max_tags: 0` (no
 //                cap); scripts/export_ram.py writes all four files from a RAM++ checkpoint
