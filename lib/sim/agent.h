@@ -36,7 +36,11 @@ class Agent {
   /// One discrete action. STOP does not move. Returns where the agent is afterwards.
   StepResult act(Action action);
   /// Turns by `bearing` (radians, clockwise positive) and walks `distance` metres in
-  /// forward sub-steps of forward_step_m (the last one shorter), one StepResult each.
+  /// forward sub-steps of forward_step_m (the last one shorter), one StepResult each. As
+  /// SmartWay-Code 97af4df's move (habitat_extensions/nav.py:91-107: the heading set at once,
+  /// then the sub-steps, each position and collision recorded); its `int(distance //
+  /// init_forward)` (nav.py:100) drops a remainder, which the heatmap's 0.25 m multiples never
+  /// have; walking the remainder, for graph and baseline candidates, is ours.
   std::vector<StepResult> moveTo(double bearing, double distance);
 
   const Vec3& position() const { return position_; }
