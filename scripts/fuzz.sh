@@ -27,12 +27,13 @@ while (($#)); do
     *) HARNESSES+=("$1"); shift ;;
   esac
 done
-((${#HARNESSES[@]})) || HARNESSES=(reply_parser chat_response config episodes nav_graph robot_state robot_request waypoint_reader checkpoint navmesh)
+((${#HARNESSES[@]})) || HARNESSES=(reply_parser python_repr chat_response config episodes nav_graph robot_state robot_request waypoint_reader checkpoint navmesh)
 command -v clang++ >/dev/null || { echo "fuzz: clang++ is missing (apt-get install clang)"; exit 1; }
 
 CORE="lib/core/atomic_file.cpp lib/core/fault.cpp"
 declare -A SOURCES=(
   [reply_parser]="lib/mllm/reply_parser.cpp"
+  [python_repr]="lib/mllm/python_repr.cpp"
   [chat_response]="lib/llm/chat.cpp lib/core/base64.cpp"
   [config]="lib/core/config.cpp $CORE"
   [episodes]="lib/nav/episode.cpp lib/core/json_io.cpp $CORE"
@@ -45,7 +46,7 @@ declare -A SOURCES=(
 )
 HDF5="-L/usr/lib/x86_64-linux-gnu/hdf5/serial -lhdf5"
 TORCH="-ltorch -ltorch_cpu -lc10"
-declare -A LIBS=([reply_parser]="" [chat_response]="" [config]="-lyaml-cpp -lfmt" [episodes]="-lz" [nav_graph]="-lz"
+declare -A LIBS=([reply_parser]="" [python_repr]="" [chat_response]="" [config]="-lyaml-cpp -lfmt" [episodes]="-lz" [nav_graph]="-lz"
                  [robot_state]="-lz" [robot_request]="-lz" [waypoint_reader]="$HDF5 -lyaml-cpp -lfmt" [checkpoint]="$TORCH -lspdlog -lfmt -lz"
                  [navmesh]="-lDetour -lRecast -lassimp -lopencv_core -lopencv_imgproc -lopencv_imgcodecs -lz -lspdlog -lfmt -lyaml-cpp")
 OUT=build-fuzz

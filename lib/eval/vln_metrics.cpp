@@ -325,8 +325,9 @@ VlnEpisodeMetrics vlnEpisodeMetrics(const VlnEpisodeInput& in, const MetricRules
     }
     const double d =
         dtwDistanceBy(rules.dtw_drop_repeats ? path : in.path, in.reference, rules.dtw);
-    // 3.0: the task's SUCCESS_DISTANCE (vlnce_task.yaml:25), as SmartWay-Code base_il_trainer.py:559
-    // and VLN-CE measures.py:287-290 divide by it; kept at 3.0 for the robot's 2 m radius (ours).
+    // 3.0: the task's SUCCESS_DISTANCE (vlnce_task.yaml:25), as SmartWay-Code
+    // base_il_trainer.py:559 and VLN-CE measures.py:287-290 divide by it; kept at 3.0 for the
+    // robot's 2 m radius (ours).
     m.ndtw = std::exp(-d / (static_cast<double>(in.reference.size()) * 3.0));
   }
   m.sdtw = m.success ? m.ndtw : 0.0;

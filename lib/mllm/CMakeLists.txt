@@ -1,3 +1,3 @@
 smartway_library(mllm
-  SOURCES mllm_navigator.cpp prompt.cpp reply_parser.cpp smartway_prompt.cpp
+  SOURCES mllm_navigator.cpp prompt.cpp python_repr.cpp reply_parser.cpp smartway_prompt.cpp
   DEPS smartway_core smartway_eval smartway_nav smartway_llm)

@@ -12,6 +12,7 @@
 #include "core/errors.h"
 #include "core/geometry.h"
 #include "mllm/prompt.h"
+#include "mllm/python_repr.h"
 #include "nav/turns.h"
 
 namespace smartway::mllm {
@@ -82,40 +83,6 @@ SmartwayPhrases SmartwayPhrases::load(const fs::path& dir) {
   fillTemplate(p.history_step, {{"step", ""}, {"action", ""}},
                phrases_file.string() + " history_step");
   return p;
-}
-
-std::string pythonRepr(const std::string& s) {
-  // CPython's unicode_repr: single quotes unless the text holds ' and no ".
-  const bool has_single = s.find('\'') != std::string::npos,
-             has_double = s.find('"') != std::string::npos;
-  const char quote = has_single && !has_double ? '"' : '\'';
-  std::string out(1, quote);
-  for (const char ch : s) {
-    const auto c = static_cast<unsigned char>(ch);
-    if (ch == quote || ch == '\\') {
-      out += '\\';
-      out += ch;
-    } else if (ch == '\t')
-      out += "\\t";
-    else if (ch == '\n')
-      out += "\\n";
-    else if (ch == '\r')
-      out += "\\r";
-    else if (c < 0x20 || c == 0x7f) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\x%02x", c);
-      out += buf;
-    } else {
-      out += ch;
-    }
-  }
-  return out + quote;
-}
-
-std::string pythonListRepr(const std::vector<std::string>& items) {
-  std::string out = "[";
-  for (size_t i = 0; i < items.size(); ++i) out += (i ? ", " : "") + pythonRepr(items[i]);
-  return out + "]";
 }
 
 namespace {
@@ -239,9 +206,9 @@ SmartwayStep SmartwayDialogue::build(const Observation& o, bool backtrack_enable
 
 SmartwayOutcome SmartwayDialogue::read(const SmartwayStep& s, const std::string& reply) {
   SmartwayOutcome out;
-  nlohmann::json j;
+  nlohmann::ordered_json j;  // keys in the reply's order, as json.loads keeps them
   try {
-    j = nlohmann::json::parse(reply);
+    j = nlohmann::ordered_json::parse(reply);
   } catch (const nlohmann::json::exception&) {
     out.note = "the reply is not JSON";
   }
@@ -264,10 +231,10 @@ SmartwayOutcome SmartwayDialogue::read(const SmartwayStep& s, const std::string&
     if (j.is_object() && j.contains("Thought") && j["Thought"].is_string())
       out.thought = j["Thought"].get<std::string>();
   }
-  // parse_json_planning: "New Planning" as it came (a non-string printed as JSON), else no plan.
+  // parse_json_planning (PM:284-291): "New Planning" as PM:245's f-string prints it, Python's
+  // str() of the value json.loads made, else no plan.
   if (j.is_object() && j.contains("New Planning"))
-    out.plan = j["New Planning"].is_string() ? j["New Planning"].get<std::string>()
-                                             : j["New Planning"].dump();
+    out.plan = pythonStr(j["New Planning"]);
   else
     out.plan = phrases_.no_plan;
   planning_ = out.plan;

@@ -39,6 +39,7 @@
 #include <vector>
 
 #include "llm/chat.h"
+#include "mllm/python_repr.h"
 #include "nav/navigator.h"
 
 namespace smartway::mllm {
@@ -61,14 +62,9 @@ struct SmartwayPhrases {
   static SmartwayPhrases load(const std::filesystem::path& dir);
 };
 
-/// Python's repr() of a str (quotes chosen as CPython chooses them, \\ \n \r \t and other control
-/// characters escaped; non-ASCII UTF-8 kept as is) and of a list of them.
-std::string pythonRepr(const std::string& text);
-std::string pythonListRepr(const std::vector<std::string>& items);
-
 /// Upstream's counter-clockwise angle of a clockwise bearing, in degrees: for a bearing on a
-/// heatmap row (a multiple of 3 deg) the float32 value Policy_ViewSelection_VLNBERT.py:279 computes,
-/// else 360 - the clockwise degrees in [0, 360).
+/// heatmap row (a multiple of 3 deg) the float32 value Policy_ViewSelection_VLNBERT.py:279
+/// computes, else 360 - the clockwise degrees in [0, 360).
 double upstreamCounterClockwiseDeg(double bearing_rad);
 /// PM:23-40 get_action_concept_backtrack on that angle (nav::kSmartwayTurns).
 std::string smartwayTurn(const SmartwayPhrases& phrases, double bearing_rad);

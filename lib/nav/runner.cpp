@@ -37,7 +37,8 @@ RunnerConfig RunnerConfig::fromConfig(const core::ConfigSection& s,
   c.max_actions = s.getInt("max_actions", c.max_actions, Bounds::between(1, 100000));
   c.candidates = s.getEnum("candidates", c.candidates, kCandidateSourceNames);
   c.graph_snap_m = s.getDouble("graph_snap_m", c.graph_snap_m, Bounds::positive());
-  // smartway: base_il_trainer.py:558 calls fastdtw; vlnce: VLN-CE's NDTW (measures.py:283, FDTW: True).
+  // smartway: base_il_trainer.py:558 calls fastdtw; vlnce: VLN-CE's NDTW (measures.py:283, with
+  // FDTW: True).
   const bool upstream_dtw = smartway || c.protocol == Protocol::kVlnce;  // smartway covers robot
   c.dtw = s.getEnum("dtw", upstream_dtw ? eval::DtwMethod::kFastdtw : eval::DtwMethod::kExact,
                     eval::kDtwMethodNames);

@@ -101,7 +101,7 @@ def run_episode(episode, step_template, p):
         if t >= 2:
             index -= 1
         record = {"options": full, "text": text, "image_places": places, "history": history,
-                  "planning": planning[-1], "index0": index0}
+                  "planning": str(planning[-1]), "index0": index0}  # as PM's f-string prints it
         if index == -1:
             record.update(kind="stop", candidate=-1)
             out.append(record)

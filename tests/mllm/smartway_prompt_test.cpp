@@ -1,9 +1,12 @@
 #include "mllm/smartway_prompt.h"
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cstdlib>
+#include <functional>
+#include <sstream>
 #include <random>
 
 #include "core/atomic_file.h"
@@ -29,16 +32,6 @@ Candidate cand(int row, int column, std::vector<std::string> tags) {
   c.distance_m = 0.25 * (column + 1);
   c.tags = std::move(tags);
   return c;
-}
-
-TEST(SmartwayPrompt, PythonRepr) {
-  EXPECT_EQ(pythonRepr("stop"), "'stop'");
-  EXPECT_EQ(pythonRepr("it's"), "\"it's\"");
-  EXPECT_EQ(pythonRepr("say \"A\" it's"), "'say \"A\" it\\'s'");
-  EXPECT_EQ(pythonRepr("a\\b\nc\td\x01"), "'a\\\\b\\nc\\td\\x01'");
-  EXPECT_EQ(pythonRepr("caf\xc3\xa9"), "'caf\xc3\xa9'");
-  EXPECT_EQ(pythonListRepr({"A. stop", "B. go"}), "['A. stop', 'B. go']");
-  EXPECT_EQ(pythonListRepr({}), "[]");
 }
 
 // get_action_concept_backtrack on upstream's float32 angles: row 10 (30 deg right) is still
@@ -184,6 +177,14 @@ TEST(SmartwayPrompt, UnusableRepliesTakeIndexZero) {
 // labels, decisions and histories.
 TEST(SmartwayPrompt, MatchesThePythonTranscriptionOnRandomSteps) {
   std::mt19937_64 rng(97);
+  const std::vector<std::string> plans{R"("plan 1")",
+                                       R"("it's the fridge")",
+                                       R"(["pass the sofa", "stop at the fridge"])",
+                                       R"({"done": ["hall"], "next": "kitchen"})",
+                                       "2",
+                                       "1.5e-05",
+                                       "null",
+                                       "true"};
   const std::vector<std::string> vocabulary{"sofa",       "chair", "it's",  "lamp",
                                             "say \"hi\"", "door",  "fridge"};
   nlohmann::json episodes = nlohmann::json::array();
@@ -221,9 +222,9 @@ TEST(SmartwayPrompt, MatchesThePythonTranscriptionOnRandomSteps) {
       else if (kind == 1)
         reply = R"({"Thought": "x", "Action": ")" + std::string(1, static_cast<char>(letter + 32)) +
                 "\"}";
-      else
-        reply = R"({"Thought": "x", "New Planning": "plan )" + std::to_string(t) +
-                R"(", "Action": ")" + std::string(1, letter) + "\"}";
+      else  // plans of every JSON type: PM:245 prints Python's str() of each
+        reply = R"({"Thought": "x", "New Planning": )" + plans[rng() % plans.size()] +
+                R"(, "Action": ")" + std::string(1, letter) + "\"}";
       const auto out = d.read(step, reply);
       episode["steps"].push_back({{"candidates", cands}, {"reply", reply}});
       got.push_back({{"options", step.options},
