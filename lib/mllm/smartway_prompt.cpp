@@ -217,10 +217,7 @@ SmartwayOutcome SmartwayDialogue::read(const SmartwayStep& s, const std::string&
     if (!j.is_object() || !j.contains("Action")) {
       out.note = "the reply has no \"Action\"";
     } else {
-      const auto& a = j["Action"];
-      const std::string action = a.is_string()
-                                     ? a.get<std::string>()
-                                     : a.dump();  // str() of a non-string never is a letter
+      const std::string action = pythonStr(j["Action"]);  // PM:296 `str(json_output["Action"])`
       for (size_t k = 0; k < s.options.size(); ++k)
         if (action == std::string(1, optionLetter(k))) {
           index = static_cast<int>(k);

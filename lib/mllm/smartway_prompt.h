@@ -39,7 +39,6 @@
 #include <vector>
 
 #include "llm/chat.h"
-#include "mllm/python_repr.h"
 #include "nav/navigator.h"
 
 namespace smartway::mllm {
