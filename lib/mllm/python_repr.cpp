@@ -6,7 +6,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <nlohmann/json.hpp>
+#include <string>
 #include <utility>
+#include <vector>
 
 #include "core/errors.h"
 
@@ -132,22 +134,198 @@ std::string pythonReprOfJson(const nlohmann::ordered_json& v) {
       }
       return out + "}";
     }
-    default: return v.dump();  // binary and discarded values never come out of a parse
+    case nlohmann::ordered_json::value_t::binary: {  // an int beyond 64 bits: its digits
+      const auto& digits = v.get_binary();
+      return std::string(digits.begin(), digits.end());
+    }
+    default: return v.dump();  // discarded values never come out of pythonJsonLoads
   }
 }
 
+// pythonJsonLoads, stage 1: every number token outside strings (NaN, Infinity and -Infinity
+// among them) becomes "0 " in the text nlohmann parses, and its Python value is queued in
+// document order: json.loads makes ints of any size and floats by float(), which gives inf on
+// overflow where nlohmann refuses the number. A malformed token is left as it is, to fail the
+// parse; the space keeps what follows a stand-in from joining it ("1.5.5" must not read as "0.0").
+constexpr const char* kNumberStandIn = "0 ";
+struct NumberTokens {
+  std::string text;
+  std::vector<nlohmann::ordered_json> values;
+};
+
+nlohmann::ordered_json pythonNumber(const std::string& token, bool is_integer) {
+  if (!is_integer) return std::strtod(token.c_str(), nullptr);  // C locale: never set here
+  const bool negative = token[0] == '-';
+  const char* first = token.data() + (negative ? 1 : 0);
+  const char* last = token.data() + token.size();
+  uint64_t magnitude = 0;
+  if (std::from_chars(first, last, magnitude).ec == std::errc{}) {
+    if (!negative) return magnitude;
+    if (magnitude <= uint64_t{1} << 63) return static_cast<int64_t>(0 - magnitude);
+  }
+  return nlohmann::ordered_json::binary(std::vector<uint8_t>(token.begin(), token.end()));
+}
+
+NumberTokens queueNumbers(const std::string& in) {
+  NumberTokens out;
+  const size_t n = in.size();
+  const auto digits = [&](size_t i) {
+    while (i < n && in[i] >= '0' && in[i] <= '9') ++i;
+    return i;
+  };
+  const auto isDigit = [&](size_t i) { return i < n && in[i] >= '0' && in[i] <= '9'; };
+  size_t i = 0;
+  const auto constant = [&](const char* word, double value) {  // json's NaN, Infinity, -Infinity
+    const size_t len = std::char_traits<char>::length(word);
+    if (in.compare(i, len, word) != 0) return false;
+    out.text += kNumberStandIn;
+    out.values.emplace_back(value);
+    i += len;
+    return true;
+  };
+  while (i < n) {
+    const char c = in[i];
+    if (c == '"') {  // a string, copied as it is
+      size_t j = i + 1;
+      while (j < n && in[j] != '"') j += in[j] == '\\' ? 2 : 1;
+      j = std::min(j + 1, n);
+      out.text.append(in, i, j - i);
+      i = j;
+      continue;
+    }
+    if (constant("NaN", std::nan("")) || constant("Infinity", HUGE_VAL) ||
+        constant("-Infinity", -HUGE_VAL))
+      continue;
+    // json's NUMBER_RE: (-?(?:0|[1-9]\d*))(\.\d+)?([eE][-+]?\d+)?
+    size_t j = i + (c == '-' ? 1 : 0);
+    if (!isDigit(j)) {
+      // A '-' that starts no number would make one of the "0" that follows ("-NaN").
+      if (c == '-') throw core::InputError("not JSON: a '-' that starts no number");
+      out.text += c;
+      ++i;
+      continue;
+    }
+    j = in[j] == '0' ? j + 1 : digits(j);
+    bool is_integer = true;
+    if (j + 1 < n && in[j] == '.' && isDigit(j + 1)) {
+      j = digits(j + 1);
+      is_integer = false;
+    }
+    if (j < n && (in[j] == 'e' || in[j] == 'E')) {
+      const size_t k = j + 1 + (j + 1 < n && (in[j + 1] == '+' || in[j + 1] == '-') ? 1 : 0);
+      if (isDigit(k)) {
+        j = digits(k);
+        is_integer = false;
+      }
+    }
+    out.values.push_back(pythonNumber(in.substr(i, j - i), is_integer));
+    out.text += kNumberStandIn;
+    i = j;
+  }
+  return out;
+}
+
+// Stage 2: nlohmann's SAX parser reads the rewritten text (strict JSON otherwise, as json.loads
+// is: the same grammar, escapes and control-character rule) and this builds the value, each
+// number from the queue. A repeated key keeps its first place and takes the last value, as a
+// dict does.
+class PythonValueBuilder {
+ public:
+  using Json = nlohmann::ordered_json;
+  explicit PythonValueBuilder(std::vector<Json> numbers) : numbers_(std::move(numbers)) {}
+
+  bool null() { return put(nullptr); }
+  bool boolean(bool b) { return put(b); }
+  bool number_integer(Json::number_integer_t) { return putNumber(); }
+  bool number_unsigned(Json::number_unsigned_t) { return putNumber(); }
+  bool number_float(Json::number_float_t, const std::string&) { return putNumber(); }
+  bool string(std::string& s) { return put(std::move(s)); }
+  bool binary(Json::binary_t&) { return false; }
+  bool start_object(size_t) { return open(Json::object()); }
+  bool key(std::string& k) {
+    key_ = std::move(k);
+    return true;
+  }
+  bool end_object() { return close(); }
+  bool start_array(size_t) { return open(Json::array()); }
+  bool end_array() { return close(); }
+  bool parse_error(size_t, const std::string&, const nlohmann::json::exception& e) {
+    error_ = e.what();
+    return false;
+  }
+
+  Json& root() { return root_; }
+  const std::string& error() const { return error_; }
+
+ private:
+  // Python's C scanner recurses once per level and raises RecursionError near
+  // sys.getrecursionlimit() (1000, less the caller's frames); ours: at most 900 levels.
+  static constexpr size_t kMaxDepth = 900;
+
+  Json* place(Json value) {
+    if (open_.empty()) {
+      root_ = std::move(value);
+      return &root_;
+    }
+    Json& parent = *open_.back();
+    if (parent.is_array()) {
+      parent.push_back(std::move(value));
+      return &parent.back();
+    }
+    Json& slot = parent[key_];
+    slot = std::move(value);
+    return &slot;
+  }
+  bool put(Json value) {
+    place(std::move(value));
+    return true;
+  }
+  bool putNumber() {
+    if (next_number_ >= numbers_.size()) return fail("a number the tokenizer did not see");
+    return put(std::move(numbers_[next_number_++]));
+  }
+  bool open(Json container) {
+    if (open_.size() == kMaxDepth) return fail("nested deeper than Python's json.loads reads");
+    open_.push_back(place(std::move(container)));
+    return true;
+  }
+  bool close() {
+    open_.pop_back();
+    return true;
+  }
+  bool fail(const char* why) {
+    error_ = why;
+    return false;
+  }
+
+  std::vector<Json> numbers_;
+  size_t next_number_ = 0;
+  Json root_;
+  std::vector<Json*> open_;
+  std::string key_;
+  std::string error_;
+};
+
 }  // namespace
+
+nlohmann::ordered_json pythonJsonLoads(const std::string& text) {
+  // json.loads refuses a leading BOM ("Unexpected UTF-8 BOM"); nlohmann would skip it.
+  if (text.rfind("\xEF\xBB\xBF", 0) == 0) throw core::InputError("not JSON: a leading UTF-8 BOM");
+  // json.loads refuses a NUL anywhere (a control character); nlohmann would end the text there.
+  if (text.find('\0') != std::string::npos) throw core::InputError("not JSON: a NUL byte");
+  NumberTokens tokens = queueNumbers(text);
+  PythonValueBuilder builder(std::move(tokens.values));
+  if (!nlohmann::ordered_json::sax_parse(tokens.text, &builder))
+    throw core::InputError("not JSON: " + builder.error());
+  return std::move(builder.root());
+}
 
 std::string pythonStr(const nlohmann::ordered_json& value) {
   return value.is_string() ? value.get<std::string>() : pythonReprOfJson(value);
 }
 
 std::string pythonStrOfJson(const std::string& json_text) {
-  try {
-    return pythonStr(nlohmann::ordered_json::parse(json_text));
-  } catch (const nlohmann::json::exception& e) {
-    throw core::InputError(std::string("not JSON: ") + e.what());
-  }
+  return pythonStr(pythonJsonLoads(json_text));
 }
 
 std::string pythonListRepr(const std::vector<std::string>& items) {

@@ -20,7 +20,16 @@ std::string pythonListRepr(const std::vector<std::string>& items);
 /// that round-trip, exponent form below 1e-4 and from 1e16), lists and dicts (keys in the reply's
 /// order) with their items' repr. pythonStrOfJson throws InputError on text that is not JSON.
 std::string pythonStr(const nlohmann::ordered_json& value);
-/// pythonStr of the JSON text (fuzzing and tests).
+/// json.loads(text) as SmartWay-Code reads a reply (base_il_trainer.py:463): strict JSON, plus
+/// what Python's json module adds: NaN, Infinity and -Infinity, floats that overflow to +-inf
+/// (float()'s rule), integers of any size (one beyond 64 bits is kept as its decimal digits in a
+/// binary value, which no JSON text makes, and pythonStr prints them), a repeated key's last
+/// value in its first place. Throws InputError where json.loads raises: bad JSON, a leading BOM
+/// or a NUL byte anywhere (nlohmann alone would skip the BOM and stop at the NUL),
+/// nesting past 900 levels (ours: Python's RecursionError comes near 1000). Not reproduced:
+/// a lone surrogate escape ("\ud800"), which Python keeps and this refuses (UTF-8 cannot hold it).
+nlohmann::ordered_json pythonJsonLoads(const std::string& text);
+/// pythonStr(pythonJsonLoads(text)) (fuzzing and tests).
 std::string pythonStrOfJson(const std::string& json_text);
 
 }  // namespace smartway::mllm

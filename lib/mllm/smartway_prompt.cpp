@@ -207,8 +207,8 @@ SmartwayOutcome SmartwayDialogue::read(const SmartwayStep& s, const std::string&
   SmartwayOutcome out;
   nlohmann::ordered_json j;  // keys in the reply's order, as json.loads keeps them
   try {
-    j = nlohmann::ordered_json::parse(reply);
-  } catch (const nlohmann::json::exception&) {
+    j = pythonJsonLoads(reply);  // trainer:463 json.loads
+  } catch (const core::InputError&) {
     out.note = "the reply is not JSON";
   }
   int index = 0;

@@ -30,8 +30,9 @@
 //   - the reply's "Action" must be exactly an option letter, else index 0: the first candidate
 //     before the third decision, STOP after (PM:294-308 parse_json_action); its "New Planning"
 //     becomes the next Previous Planning, "no plan" when missing (PM:284-291
-//     parse_json_planning). A reply that is not JSON takes the same index-0 rule (ours: upstream's
-//     json.loads at trainer:463 raises and ends the run);
+//     parse_json_planning). The reply is read as json.loads (trainer:463) reads it
+//     (pythonJsonLoads); one that is not JSON takes the same index-0 rule (ours: upstream's
+//     json.loads raises and ends the run);
 //   - history "step 0: <chosen option's full text>, step 1: ..." (PM:168-184 make_history).
 #include <cstdint>
 #include <filesystem>

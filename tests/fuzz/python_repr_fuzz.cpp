@@ -1,6 +1,8 @@
-// libFuzzer harness: mllm::pythonStrOfJson and pythonRepr on arbitrary model replies
-// (scripts/fuzz.sh): the smartway style prints a reply's "New Planning" through them.
+// libFuzzer harness: mllm::pythonStrOfJson (pythonJsonLoads, then pythonStr) and pythonRepr on
+// arbitrary model replies (scripts/fuzz.sh): the smartway style reads a reply and prints its
+// "New Planning" through them.
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "core/errors.h"
@@ -8,10 +10,17 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
+  bool loaded = true;
   try {
     smartway::mllm::pythonStrOfJson(text);
-  } catch (const smartway::core::InputError&) {  // not JSON: the index-0 rule's case
+  } catch (const smartway::core::InputError& e) {  // not JSON: the index-0 rule's case
+    loaded = std::string(e.what()).find("nested deeper") != std::string::npos;  // ours, a limit
   }
+  // json.loads reads all of strict JSON, a leading BOM aside: so must pythonJsonLoads. (nlohmann
+  // ends a text at a NUL, which json.loads refuses.)
+  if (!loaded && text.rfind("\xEF\xBB\xBF", 0) != 0 && text.find('\0') == std::string::npos &&
+      !nlohmann::ordered_json::parse(text, nullptr, false).is_discarded())
+    __builtin_trap();
   const std::string repr = smartway::mllm::pythonRepr(text);
   if (repr.size() < 2 || repr.front() != repr.back() ||
       (repr.front() != '\'' && repr.front() != '"'))

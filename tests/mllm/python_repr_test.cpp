@@ -15,6 +15,33 @@
 namespace smartway::mllm {
 namespace {
 
+// What json.loads reads beyond strict JSON, and what it refuses that nlohmann would read.
+TEST(PythonRepr, LoadsWhatJsonLoadsReads) {
+  EXPECT_EQ(pythonStrOfJson("[NaN, Infinity, -Infinity, 1e400, -1e400, 1e-400, -1e-400]"),
+            "[nan, inf, -inf, inf, -inf, 0.0, -0.0]");
+  EXPECT_EQ(pythonStrOfJson("[18446744073709551615, -9223372036854775808, 123456789012345678901]"),
+            "[18446744073709551615, -9223372036854775808, 123456789012345678901]");
+  EXPECT_EQ(pythonStrOfJson("-18446744073709551616"), "-18446744073709551616");
+  EXPECT_EQ(pythonStrOfJson(R"({"a": 1, "b": 2, "a": {"NaN": "Infinity"}})"),
+            "{'a': {'NaN': 'Infinity'}, 'b': 2}");
+  EXPECT_EQ(pythonStrOfJson(R"( {"New Planning": "go \"NaN\" 1e400"} )"),
+            "{'New Planning': 'go \"NaN\" 1e400'}");
+  EXPECT_EQ(pythonStr(pythonJsonLoads(R"({"Action": NaN})")["Action"]), "nan");
+  for (const char* bad : {"nan",     "-NaN",       "+1",   "01",       "1.",
+                          ".5",      "1e",         "[1,]", "{NaN: 1}", "Infinit",
+                          "NaN NaN", "--Infinity", "-",    "- 1",      "1.5.5",
+                          "1NaN",    "[1.e5]",     "1e+",  "[1]2",     "\xEF\xBB\xBF{}",
+                          "",        "\"a"})
+    EXPECT_THROW(pythonJsonLoads(bad), core::InputError) << bad;
+  EXPECT_THROW(pythonJsonLoads(std::string("1\0x", 3)), core::InputError);  // nlohmann: 1
+  EXPECT_THROW(pythonJsonLoads(std::string("[1]\0", 4)), core::InputError);
+  // The one text json.loads reads and this refuses (the header says why).
+  EXPECT_THROW(pythonJsonLoads("\"\\ud800\""), core::InputError);
+  EXPECT_NO_THROW(pythonJsonLoads(std::string(900, '[') + std::string(900, ']')));
+  EXPECT_THROW(pythonJsonLoads(std::string(901, '[') + std::string(901, ']')), core::InputError);
+  EXPECT_THROW(pythonJsonLoads(std::string(1000000, '[')), core::InputError);
+}
+
 TEST(PythonRepr, QuotesAndEscapesAsCPython) {
   EXPECT_EQ(pythonRepr("stop"), "'stop'");
   EXPECT_EQ(pythonRepr("it's"), "\"it's\"");
@@ -26,9 +53,9 @@ TEST(PythonRepr, QuotesAndEscapesAsCPython) {
 }
 
 // Python's str() of a parsed value, against Python itself on fixed texts, on 400 random values of
-// every JSON type (strings with quotes, escapes, non-ASCII and non-printable characters; ints;
-// floats of every magnitude; nesting; keys in reply order) and on every code point pythonRepr
-// escapes, with its neighbours.
+// every JSON type (strings with quotes, escapes, non-ASCII and non-printable characters; ints of
+// any size; floats of every magnitude, NaN and the infinities; nesting; keys in reply order, some
+// repeated) and on every code point pythonRepr escapes, with its neighbours.
 TEST(PythonRepr, StrOfJsonIsWhatPythonPrints) {
   EXPECT_EQ(pythonStrOfJson(R"("1. pass the sofa")"), "1. pass the sofa");
   EXPECT_EQ(pythonStrOfJson(R"(["a", "it's"])"), R"(['a', "it's"])");
@@ -58,7 +85,14 @@ TEST(PythonRepr, StrOfJsonIsWhatPythonPrints) {
   std::function<std::string(int)> value = [&](int depth) -> std::string {
     switch (rng() % (depth > 2 ? 5 : 7)) {
       case 0: return text();
-      case 1: return std::to_string(static_cast<int64_t>(rng()) * (rng() % 2 ? 1 : -1));
+      case 1: {  // ints of 1-40 digits (past 64 bits too), and json's float constants
+        const std::vector<std::string> python_only{"NaN",       "Infinity", "-Infinity", "1e400",
+                                                   "-2.5E+999", "1e-400",   "-1e-400"};
+        if (rng() % 4 == 0) return python_only[rng() % python_only.size()];
+        std::string digits = std::to_string(1 + rng() % 9);
+        for (int k = static_cast<int>(rng() % 40); k > 0; --k) digits += std::to_string(rng() % 10);
+        return (rng() % 2 ? "-" : "") + digits;
+      }
       case 2: {
         char buf[48];
         const double x = (static_cast<double>(rng()) / 4294967296.0) *
@@ -77,14 +111,30 @@ TEST(PythonRepr, StrOfJsonIsWhatPythonPrints) {
       }
       default: {
         std::string out = "{";
-        for (int k = static_cast<int>(rng() % 4); k > 0; --k)
-          out += (out.size() > 1 ? ", " : "") + text() + ": " + value(depth + 1);
+        for (int k = static_cast<int>(rng() % 4); k > 0; --k)  // keys repeat now and then
+          out += (out.size() > 1 ? ", " : "") + (rng() % 5 ? text() : "\"k\"") + ": " +
+                 value(depth + 1);
         return out + "}";
       }
     }
   };
   std::vector<std::string> values;
   for (int k = 0; k < 400; ++k) values.push_back(value(0));
+  // 600 of them edited at random, most into texts json.loads refuses: a refusal must match too.
+  const std::vector<std::string> edits{"-", ".",  "e",  "+",   "NaN", "Infinity", "0",
+                                       "1", ",",  " ",  "[",   "]",   "{",        "}",
+                                       ":", "\"", "\\", "tru", "-0",  "E5"};
+  for (int k = 0; k < 600; ++k) {
+    std::string v = values[static_cast<size_t>(k) % 400];
+    for (int e = 1 + static_cast<int>(rng() % 3); e > 0; --e) {
+      const size_t at = rng() % (v.size() + 1);
+      if (rng() % 3 == 0 && at < v.size())
+        v.erase(at, 1);
+      else
+        v.insert(at, edits[rng() % edits.size()]);
+    }
+    values.push_back(v);
+  }
   // Every code point of the escaped ranges, each with its printable neighbours.
   const std::vector<std::pair<uint32_t, uint32_t>> ranges{
       {0x7f, 0xa1},     {0xac, 0xae},     {0x61b, 0x61d},   {0x167f, 0x1681},
@@ -103,21 +153,33 @@ TEST(PythonRepr, StrOfJsonIsWhatPythonPrints) {
   std::string lines;
   for (const auto& v : values) lines += v + "\n";
   smartway::testing::writeText(dir / "values.jsonl", lines);
-  const auto r = smartway::testing::runCommand(
-      smartway::testing::python() +
-      " -c 'import json, sys\nfor line in open(sys.argv[1], encoding=\"utf-8\"): "
-      "print(json.dumps(str(json.loads(line))))' " +
-      (dir / "values.jsonl").string());
+  const auto r = smartway::testing::runCommand(smartway::testing::python() +
+                                               " tests/mllm/python_str_reference.py " +
+                                               (dir / "values.jsonl").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   std::istringstream want(r.output);
-  int compared = 0;
+  int compared = 0, refused = 0, lone_surrogates = 0, unassigned = 0;
   for (const auto& v : values) {
     std::string line;
     ASSERT_TRUE(std::getline(want, line)) << "python printed fewer lines than values";
-    EXPECT_EQ(pythonStrOfJson(v), nlohmann::json::parse(line).get<std::string>()) << v;
+    const auto python = nlohmann::json::parse(line);
+    if (python.is_null()) {
+      EXPECT_THROW(pythonStrOfJson(v), core::InputError) << v;
+      ++refused;
+    } else if (python == false) {  // the header's two differences: a lone surrogate,
+      EXPECT_THROW(pythonStrOfJson(v), core::InputError) << v;
+      ++lone_surrogates;
+    } else if (python == 0) {  // an unassigned code point (an edit made a new \u escape)
+      EXPECT_NO_THROW(pythonStrOfJson(v)) << v;
+      ++unassigned;
+    } else {
+      EXPECT_EQ(pythonStrOfJson(v), python.get<std::string>()) << v;
+    }
     ++compared;
   }
   EXPECT_EQ(compared, static_cast<int>(values.size()));
+  EXPECT_GT(refused, 300);  // the edits reach the refusals
+  EXPECT_LT(lone_surrogates + unassigned, compared / 20);
 }
 
 }  // namespace

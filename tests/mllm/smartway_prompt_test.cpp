@@ -184,7 +184,10 @@ TEST(SmartwayPrompt, MatchesThePythonTranscriptionOnRandomSteps) {
                                        "2",
                                        "1.5e-05",
                                        "null",
-                                       "true"};
+                                       "true",
+                                       "NaN",  // json.loads's own constants and big ints
+                                       "[1e400, -Infinity]",
+                                       "123456789012345678901234"};
   const std::vector<std::string> vocabulary{"sofa",       "chair", "it's",  "lamp",
                                             "say \"hi\"", "door",  "fridge"};
   nlohmann::json episodes = nlohmann::json::array();
