@@ -10,15 +10,17 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
-  bool loaded = true;
+  bool refused = false;  // a refusal for nesting is ours (a limit), not a finding
   try {
     smartway::mllm::pythonStrOfJson(text);
   } catch (const smartway::core::InputError& e) {  // not JSON: the index-0 rule's case
-    loaded = std::string(e.what()).find("nested deeper") != std::string::npos;  // ours, a limit
+    refused = std::string(e.what()).find("nested deeper") == std::string::npos;
   }
   // json.loads reads all of strict JSON, a leading BOM aside: so must pythonJsonLoads. (nlohmann
   // ends a text at a NUL, which json.loads refuses.)
-  if (!loaded && text.rfind("\xEF\xBB\xBF", 0) != 0 && text.find('\0') == std::string::npos &&
+  const bool strict_rules_apply =
+      text.rfind("\xEF\xBB\xBF", 0) != 0 && text.find('\0') == std::string::npos;
+  if (refused && strict_rules_apply &&
       !nlohmann::ordered_json::parse(text, nullptr, false).is_discarded())
     __builtin_trap();
   const std::string repr = smartway::mllm::pythonRepr(text);
