@@ -169,11 +169,11 @@ nlohmann::ordered_json pythonNumber(const std::string& token, bool is_integer) {
 NumberTokens queueNumbers(const std::string& in) {
   NumberTokens out;
   const size_t n = in.size();
-  const auto digits = [&](size_t i) {
-    while (i < n && in[i] >= '0' && in[i] <= '9') ++i;
+  const auto isDigit = [&](size_t i) { return i < n && in[i] >= '0' && in[i] <= '9'; };
+  const auto digits = [&](size_t i) {  // the end of the digit run at i
+    while (isDigit(i)) ++i;
     return i;
   };
-  const auto isDigit = [&](size_t i) { return i < n && in[i] >= '0' && in[i] <= '9'; };
   size_t i = 0;
   const auto constant = [&](const char* word, double value) {  // json's NaN, Infinity, -Infinity
     const size_t len = std::char_traits<char>::length(word);
