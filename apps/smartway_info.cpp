@@ -31,9 +31,15 @@ int main(int argc, char** argv) {
         std::cout << "cpu          " << (cpu.brand.empty() ? cpu.vendor : cpu.brand) << ": "
                   << cpu.isa() << "\n"
                   << "bf16         "
-                  << (cpu.native_bf16 ? "native" : "emulated (30-70x slower than fp32)") << " ("
-                  << cpu.bf16_source << "); precision auto: rgb "
-                  << (cpu.native_bf16 ? "bf16" : "fp32") << ", depth fp32, head fp32\n";
+                  << (cpu.bf16_unrunnable
+                          ? "cannot run (oneDNN below avx512_core on an AVX-512 CPU)"
+                      : cpu.native_bf16 ? "native"
+                      : cpu.bf16CappedByOnednn()
+                          ? "emulated by oneDNN's cap (2.2x slower than fp32 on a Zen 5 EPYC)"
+                          : "emulated (30-70x slower than fp32)")
+                  << " (" << cpu.bf16_source << "); precision auto: rgb "
+                  << (cpu.native_bf16 ? "bf16" : "fp32") << ", depth fp32, head fp32\n"
+                  << "onednn       " << cpu.onednn.describe() << "\n";
         const BlasInfo blas = blasInfo();
         std::cout << "blas         " << blas.describe() << "\n";
         if (!blas.warning.empty()) spdlog::warn("{}", blas.warning);
@@ -49,7 +55,10 @@ int main(int argc, char** argv) {
                {{"brand", cpu.brand},
                 {"isa", cpu.isa()},
                 {"native_bf16", cpu.native_bf16},
-                {"bf16_source", cpu.bf16_source}}},
+                {"bf16_source", cpu.bf16_source},
+                {"bf16_unrunnable", cpu.bf16_unrunnable}}},
+              {"onednn",
+               {{"version", cpu.onednn.version}, {"isa", cpu.onednn.isa}, {"cap", cpu.onednn.cap}}},
               {"blas",
                {{"library", blas.library},
                 {"core", blas.core},

@@ -6,6 +6,7 @@
 #include <cctype>
 #include <cstdlib>
 #include <cstring>
+#include <utility>
 
 #if defined(__x86_64__) || defined(__i386__)
 #include <cpuid.h>
@@ -45,6 +46,8 @@ CpuInfo cpuInfo() {
       __cpuid_count(7, 0, a, b, cx, d);
       c.avx2 = os_avx && (b & (1u << 5));
       c.avx512f = os_avx512 && (b & (1u << 16));
+      constexpr unsigned kF = 1u << 16, kDq = 1u << 17, kBw = 1u << 30, kVl = 1u << 31;
+      c.avx512_core = os_avx512 && (b & (kF | kDq | kBw | kVl)) == (kF | kDq | kBw | kVl);
       c.amx_bf16 = os_amx && (d & (1u << 22));
       const unsigned subleaves = a;
       if (subleaves >= 1) {
@@ -66,14 +69,74 @@ CpuInfo cpuInfo() {
     }
   }
 #endif
-  c.native_bf16 = c.avx512_bf16 || c.amx_bf16;
+  c.onednn = onednnInfo();
+  resolveBf16(c, std::getenv("SMARTWAY_CPU_BF16"));
+  return c;
+}
+
+bool CpuInfo::bf16CappedByOnednn() const {
+  return (avx512_bf16 || amx_bf16) && !onednn.version.empty() && !onednn.bf16;
+}
+
+void resolveBf16(CpuInfo& c, const char* override_value) {
+  c.native_bf16 = (c.avx512_bf16 || c.amx_bf16) && !c.bf16CappedByOnednn();
   c.bf16_source = "cpuid";
-  if (const char* o = std::getenv("SMARTWAY_CPU_BF16");
-      o && (std::strcmp(o, "0") == 0 || std::strcmp(o, "1") == 0)) {
-    c.native_bf16 = o[0] == '1';
+  if (c.bf16CappedByOnednn())
+    c.bf16_source = "oneDNN " + c.onednn.isa + (c.onednn.cap.empty() ? "" : " by " + c.onednn.cap);
+  c.bf16_unrunnable = !c.onednn.version.empty() && c.avx512_core && !c.onednn.avx512_core;
+  if (override_value &&
+      (std::strcmp(override_value, "0") == 0 || std::strcmp(override_value, "1") == 0)) {
+    c.native_bf16 = override_value[0] == '1';
     c.bf16_source = "SMARTWAY_CPU_BF16";
   }
-  return c;
+}
+
+OnednnInfo onednnInfo() {
+  OnednnInfo o;
+  // dnnl_version_t (dnnl_types.h): three ints lead; the rest is not read.
+  struct Version {
+    int major, minor, patch;
+  };
+  using VersionFn = const Version* (*)();
+  using IsaFn = int (*)();
+  using IsaNameFn = const char* (*)(int);
+  // The oneDNN in this process, else the one LibTorch would load (Debian's links libdnnl.so.2),
+  // for processes without LibTorch (smartway_info). Opened once and kept.
+  // RTLD_DEFAULT is a null handle, so "none found" is a flag of its own.
+  static const std::pair<bool, void*> library = []() -> std::pair<bool, void*> {
+    if (dlsym(RTLD_DEFAULT, "dnnl_get_effective_cpu_isa")) return {true, RTLD_DEFAULT};
+    void* opened = dlopen("libdnnl.so.2", RTLD_NOW | RTLD_LOCAL);
+    return {opened != nullptr, opened};
+  }();
+  if (!library.first) return o;
+  const auto version = reinterpret_cast<VersionFn>(dlsym(library.second, "dnnl_version"));
+  const auto isa = reinterpret_cast<IsaFn>(dlsym(library.second, "dnnl_get_effective_cpu_isa"));
+  const auto isa_name = reinterpret_cast<IsaNameFn>(dlsym(library.second, "dnnl_cpu_isa2str"));
+  if (!version || !isa || !isa_name) return o;
+  const Version* v = version();
+  o.version =
+      std::to_string(v->major) + "." + std::to_string(v->minor) + "." + std::to_string(v->patch);
+  // dnnl_cpu_isa_t is a bit set in which each level holds the bits of those below it:
+  // avx512_core 0x27, avx512_core_bf16 0xe7, avx512_core_amx 0x3e7, avx2_vnni 0x407.
+  const int effective = isa();
+  constexpr int kAvx512Core = 0x27, kAvx512CoreBf16 = 0xe7;
+  o.avx512_core = (effective & kAvx512Core) == kAvx512Core;
+  o.bf16 = (effective & kAvx512CoreBf16) == kAvx512CoreBf16;
+  const char* name = isa_name(effective);
+  o.isa = name ? name : "unknown";
+  if (o.isa.rfind("cpu_isa_", 0) == 0) o.isa.erase(0, 8);
+  // oneDNN reads ONEDNN_MAX_CPU_ISA first, then DNNL_MAX_CPU_ISA (dnnl's getenv_std).
+  for (const char* var : {"ONEDNN_MAX_CPU_ISA", "DNNL_MAX_CPU_ISA"})
+    if (const char* set = std::getenv(var); set && *set) {
+      o.cap = std::string(var) + "=" + set;
+      break;
+    }
+  return o;
+}
+
+std::string OnednnInfo::describe() const {
+  if (version.empty()) return "not loaded";
+  return "oneDNN " + version + ", ISA " + isa + (cap.empty() ? "" : " (" + cap + ")");
 }
 
 std::string BlasInfo::describe() const {
@@ -121,7 +184,12 @@ BlasInfo blasInfo() {
 
 std::string kernelsLabel() {
   const BlasInfo blas = blasInfo();
-  return cpuInfo().isa() + (blas.library.empty() ? "" : ", OpenBLAS core " + blas.core);
+  const CpuInfo cpu = cpuInfo();
+  std::string label = cpu.isa();
+  if (!cpu.onednn.version.empty())
+    label +=
+        ", oneDNN " + cpu.onednn.isa + (cpu.onednn.cap.empty() ? "" : " (" + cpu.onednn.cap + ")");
+  return label + (blas.library.empty() ? "" : ", OpenBLAS core " + blas.core);
 }
 
 std::string CpuInfo::isa() const {

@@ -6,23 +6,62 @@
 // not from its model name: the vector ISAs LibTorch's kernels pick from, and whether bfloat16
 // is native (AVX512_BF16 or AMX-BF16) or emulated by oneDNN, 30-70x slower than fp32 (measured
 // on an AVX2-only AMD EPYC: README "Precision").
+// bf16 is native only where oneDNN may use it too: ONEDNN_MAX_CPU_ISA (or DNNL_MAX_CPU_ISA) can
+// cap oneDNN below the CPU, and LibTorch's bf16 GEMMs and convolutions run on oneDNN.
 // SMARTWAY_CPU_BF16=0|1 overrides the bf16 answer (tests pin it so results do not depend on the
 // host; a VM whose cpuid lies can too); `source` says which answered.
 #include <string>
 
 namespace smartway::core {
 
+/// The oneDNN LibTorch runs on: the one in this process, else libdnnl.so.2 opened as LibTorch would
+/// load it (dlsym / dlopen, no link dependency). A LibTorch with oneDNN built in and hidden has
+/// none to ask: version stays "" and cpuid alone answers.
+struct OnednnInfo {
+  std::string version;       ///< "2.6.3"; "" where there is none to ask (nothing below applies)
+  std::string isa;           ///< dnnl_get_effective_cpu_isa(): "avx512_core_bf16", "avx2", ...
+  std::string cap;           ///< "ONEDNN_MAX_CPU_ISA=AVX2" as the environment sets it (the variable
+                             ///< oneDNN reads), else ""; isa says what it did
+  bool avx512_core = false;  ///< isa is avx512_core or above (what its bf16 kernels need at all)
+  bool bf16 = false;         ///< isa has avx512_core_bf16 (AMX included): native bf16 kernels
+  /// "oneDNN 2.6.3, ISA avx512_core_bf16" (" (ONEDNN_MAX_CPU_ISA=...)" where one is set), or
+  /// "not loaded".
+  std::string describe() const;
+};
+
+/// Asks that oneDNN (opened once); reads the variables oneDNN itself reads for `cap`.
+OnednnInfo onednnInfo();
+
 struct CpuInfo {
   std::string vendor, brand;
   bool avx2 = false, fma = false, avx512f = false, avx512_bf16 = false, amx_bf16 = false;
-  bool native_bf16 = false;  ///< avx512_bf16 or amx_bf16, with the OS saving their registers
-  std::string bf16_source;   ///< "cpuid" or "SMARTWAY_CPU_BF16"
+  /// AVX-512 F, BW, VL and DQ: where LibTorch hands its bf16 GEMMs and convolutions to oneDNN
+  /// (mkldnn_bf16_device_check) instead of its own emulation.
+  bool avx512_core = false;
+  OnednnInfo onednn;
+  /// avx512_bf16 or amx_bf16, with the OS saving their registers, and oneDNN not capped below
+  /// them (where no oneDNN is loaded, cpuid alone answers)
+  bool native_bf16 = false;
+  /// "cpuid", "SMARTWAY_CPU_BF16", or "oneDNN avx2 by ONEDNN_MAX_CPU_ISA=AVX2" where oneDNN's cap
+  /// took away what cpuid has
+  std::string bf16_source;
+  /// bf16 cannot run at all, emulated or not: LibTorch hands it to oneDNN (avx512_core) and
+  /// oneDNN is capped below avx512_core, where it has no bf16 kernels ("could not create a
+  /// primitive descriptor iterator", measured with ONEDNN_MAX_CPU_ISA=AVX2 on a Zen 5 EPYC).
+  bool bf16_unrunnable = false;
+  /// cpuid has native bf16 and oneDNN, capped below it, may not use it.
+  bool bf16CappedByOnednn() const;
   /// "AVX2 FMA AVX-512F AVX512_BF16 AMX-BF16" (what is there, in that order), or "baseline x86-64".
   std::string isa() const;
 };
 
-/// Reads cpuid now (cheap; the override is read each call).
+/// Reads cpuid and asks oneDNN now (cheap; the override is read each call).
 CpuInfo cpuInfo();
+
+/// Sets native_bf16, bf16_source and bf16_unrunnable from the ISA fields and `onednn`, then
+/// applies SMARTWAY_CPU_BF16's value `override_value` ("0", "1"; anything else or null: none),
+/// which answers native_bf16 only: it cannot make bf16 runnable.
+void resolveBf16(CpuInfo& cpu, const char* override_value);
 
 /// The BLAS in this process where it is OpenBLAS (Debian's LibTorch runs its fp32 GEMMs on it:
 /// the Linear layers, DINOv2's attention): which kernel set ("core") it runs, and whether the
@@ -44,7 +83,8 @@ struct BlasInfo {
 /// Looks the OpenBLAS entry points up in the process (no link dependency) and applies the rule.
 BlasInfo blasInfo();
 
-/// What a benchmark row ran on: "AVX2 FMA AVX-512F AVX512_BF16, OpenBLAS core Cooperlake".
+/// What a benchmark row ran on: "AVX2 FMA AVX-512F AVX512_BF16, oneDNN avx512_core_bf16,
+/// OpenBLAS core Cooperlake" (the oneDNN part names its cap variable where one is set).
 std::string kernelsLabel();
 
 /// Why fp32 GEMMs run below `cpu`'s ISA with OpenBLAS `core`, and what to do, or "" where they do

@@ -10,7 +10,8 @@
 
 namespace smartway::core {
 class ConfigSection;
-}
+struct CpuInfo;
+}  // namespace smartway::core
 
 namespace smartway::model {
 
@@ -26,7 +27,9 @@ namespace smartway::model {
 ///   depth  fp32 (ours: GroupNorm in bf16 is slower and 11 % off even with native bf16)
 ///   head   fp32 (ours: training and the 1e-6 parity with Python stay fp32; bf16 is asked for)
 /// An explicit bf16 on a CPU without native bf16 is a ConfigError naming the measured cost,
-/// unless `precision.allow_emulated: true`.
+/// unless `precision.allow_emulated: true`. Native means oneDNN may use it too (core/cpu.h:
+/// ONEDNN_MAX_CPU_ISA can cap it), and where that cap is below avx512_core on a CPU with
+/// AVX-512, bf16 cannot run at all: a ConfigError whatever allow_emulated says.
 ///   rgb: int8  (asked for only; auto never picks it) DINOv2's block Linear layers by LibTorch's
 ///              dynamic int8 quantization (model/int8_linear.h); a ConfigError for ResNet-50.
 ///              Its speed and its effect on the waypoint metrics: README "Performance".
@@ -50,6 +53,8 @@ struct PrecisionConfig {
   /// Reads `precision: {rgb, depth, head, allow_emulated}` of `parent` (absent keys: auto) and
   /// resolves auto on this CPU. The keys of older versions are ConfigErrors naming the new ones.
   static PrecisionConfig fromConfig(const core::ConfigSection& parent);
+  /// The same on `cpu` (tests give it a CPU that this host is not).
+  static PrecisionConfig fromConfig(const core::ConfigSection& parent, const core::CpuInfo& cpu);
 };
 
 }  // namespace smartway::model

@@ -20,15 +20,37 @@
 namespace smartway::model {
 
 namespace {
-// Measured on an AVX2-only AMD EPYC (bench_model, issue 24): what emulated bf16 costs.
-constexpr const char* kEmulatedCost =
-    "this CPU has no native bf16 (no AVX512_BF16 or AMX-BF16), so oneDNN emulates it: measured 31x "
-    "slower than "
-    "fp32 (CWP panorama 68.8 s vs 2.2 s at 1 thread on an AVX2-only AMD EPYC)";
+// Why bf16 is not native here, and what emulating it costs, measured (bench_model, issue 24).
+std::string emulatedBf16Cost(const core::CpuInfo& cpu) {
+  if (cpu.bf16CappedByOnednn())
+    return "this CPU has native bf16, but oneDNN may not use it (oneDNN " + cpu.onednn.isa +
+           (cpu.onednn.cap.empty() ? "" : " by " + cpu.onednn.cap) +
+           "), so it emulates bf16: measured 3.6x slower than native bf16 and 2.2x slower than "
+           "fp32 "
+           "(SmartWay panorama 2.26-2.38 s against 0.65 s native and 1.02 s fp32, 1 thread, a "
+           "Zen 5 EPYC with DNNL_MAX_CPU_ISA=AVX512_CORE); unset the variable for native bf16";
+  return "this CPU has no native bf16 (no AVX512_BF16 or AMX-BF16), so oneDNN emulates it: "
+         "measured 31x slower than fp32 (CWP panorama 68.8 s vs 2.2 s at 1 thread on an AVX2-only "
+         "AMD EPYC)";
+}
 
+// bf16 that cannot run at all (core::CpuInfo::bf16_unrunnable).
+std::string unrunnableBf16(const core::CpuInfo& cpu) {
+  return "bf16 cannot run in this process: on a CPU with AVX-512, LibTorch hands its bf16 GEMMs "
+         "and convolutions to oneDNN, and oneDNN runs " +
+         cpu.onednn.isa + (cpu.onednn.cap.empty() ? "" : " by " + cpu.onednn.cap) +
+         ", below avx512_core, where it has no bf16 kernels (the run would stop at its first "
+         "layer: \"could not create a primitive descriptor iterator\"). Use fp32 or auto, or "
+         "raise the cap to AVX512_CORE_BF16 or above";
+}
 }  // namespace
 
 PrecisionConfig PrecisionConfig::fromConfig(const core::ConfigSection& s) {
+  return fromConfig(s, core::cpuInfo());
+}
+
+PrecisionConfig PrecisionConfig::fromConfig(const core::ConfigSection& s,
+                                            const core::CpuInfo& cpu) {
   const std::string new_keys =
       "precision: {rgb: auto|fp32|bf16|int8, depth: auto|fp32|bf16, head: auto|fp32|bf16}";
   if (s.has("depth_bf16"))
@@ -44,7 +66,6 @@ PrecisionConfig PrecisionConfig::fromConfig(const core::ConfigSection& s) {
   }
   PrecisionConfig c;
   c.allow_emulated = p->getBool("allow_emulated", false);
-  const auto cpu = core::cpuInfo();
   const std::string native = cpu.native_bf16
                                  ? "native bf16 (" + cpu.isa() + ", " + cpu.bf16_source + ")"
                                  : "no native bf16 (" + cpu.isa() + ", " + cpu.bf16_source + ")";
@@ -72,8 +93,9 @@ PrecisionConfig PrecisionConfig::fromConfig(const core::ConfigSection& s) {
                 " (" + (auto_bf16_if_native ? native : why_fp32) + ")";
     } else {
       out = choice == Choice::kBf16 ? Precision::kBf16 : Precision::kFp32;
+      if (out == Precision::kBf16 && cpu.bf16_unrunnable) p->fail(key, unrunnableBf16(cpu));
       if (out == Precision::kBf16 && !cpu.native_bf16 && !c.allow_emulated)
-        p->fail(key, std::string("bf16: ") + kEmulatedCost +
+        p->fail(key, "bf16: " + emulatedBf16Cost(cpu) +
                          ". Use fp32 or auto, or set precision.allow_emulated: true");
       reason += std::string(reason.empty() ? "" : "; ") + key + " " + v + " (asked" +
                 (out == Precision::kBf16 && !cpu.native_bf16 ? ", emulated: allow_emulated" : "") +

@@ -46,6 +46,11 @@ WaypointModelConfig config(const std::string& name, Precision rgb) {
 // share a batch; pano_per_s makes the rows comparable.
 void run(benchmark::State& state, const std::string& name, Precision rgb, int64_t panoramas = 1) {
   const auto cpu = smartway::core::cpuInfo();
+  if (rgb == Precision::kBf16 && cpu.bf16_unrunnable) {
+    state.SkipWithError(
+        ("bf16 cannot run: " + cpu.onednn.describe() + " on an AVX-512 CPU").c_str());
+    return;
+  }
   // Emulated bf16 costs 30-70x fp32 (minutes per row): a user asks for it, it is not the default.
   if (rgb == Precision::kBf16 && !cpu.native_bf16 && !std::getenv("SMARTWAY_BENCH_EMULATED")) {
     state.SkipWithError(

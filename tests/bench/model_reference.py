@@ -41,14 +41,31 @@ def panorama(rgb_enc, depth_enc, head, rgb_u8, depth, dtype):
         return head(r, d)
 
 
+def onednn_isa():
+    """oneDNN's effective ISA in this process (ONEDNN_MAX_CPU_ISA can cap it), as bench_model
+    labels its rows: (name, dnnl_cpu_isa_t bits), or (None, None) where no libdnnl loads."""
+    try:
+        import ctypes
+        lib = ctypes.CDLL("libdnnl.so.2")
+        lib.dnnl_get_effective_cpu_isa.restype = ctypes.c_int
+        lib.dnnl_cpu_isa2str.restype = ctypes.c_char_p
+        lib.dnnl_cpu_isa2str.argtypes = [ctypes.c_int]
+        bits = lib.dnnl_get_effective_cpu_isa()
+        return lib.dnnl_cpu_isa2str(bits).decode().removeprefix("cpu_isa_"), bits
+    except (OSError, AttributeError):
+        return None, None
+
+
 def native_bf16():
-    """AVX512_BF16 or AMX-BF16 in /proc/cpuinfo (bench_model asks cpuid the same question)."""
+    """AVX512_BF16 or AMX-BF16 in /proc/cpuinfo, and oneDNN allowed to use it (its ISA holds
+    avx512_core_bf16's bits, 0xe7): bench_model asks cpuid and oneDNN the same question."""
     try:
         with open("/proc/cpuinfo") as f:
             flags = f.read().split()
     except OSError:
         return False
-    return "avx512_bf16" in flags or "amx_bf16" in flags
+    _, bits = onednn_isa()
+    return ("avx512_bf16" in flags or "amx_bf16" in flags) and (bits is None or bits & 0xE7 == 0xE7)
 
 
 def blas_core():
@@ -63,7 +80,7 @@ def blas_core():
 
 
 def main():
-    print(f"BLAS: {blas_core()}", flush=True)
+    print(f"BLAS: {blas_core()}, oneDNN {onednn_isa()[0]}", flush=True)
     dtypes = [torch.float32]
     if native_bf16() or "--emulated" in sys.argv[1:]:
         dtypes.append(torch.bfloat16)

@@ -32,6 +32,89 @@ TEST(Cpu, BlasCoreWarningOnlyWhereAvx512IsLost) {
   EXPECT_EQ(blasCoreWarning(withAvx512(true), "", ""), "");                 // no OpenBLAS
 }
 
+// A CPU as cpuid sees it (AVX-512 with native bf16, or AVX2 only) and oneDNN at `isa`.
+CpuInfo cpuWithOnednn(bool avx512_bf16, const char* isa, const char* cap) {
+  CpuInfo cpu = withAvx512(avx512_bf16);
+  cpu.avx512_core = cpu.avx512_bf16 = avx512_bf16;
+  if (isa) {
+    cpu.onednn.version = "2.6.3";
+    cpu.onednn.isa = isa;
+    cpu.onednn.cap = cap;
+    cpu.onednn.avx512_core = std::string(isa).rfind("avx512_core", 0) == 0;
+    cpu.onednn.bf16 = cpu.onednn.avx512_core && std::string(isa) != "avx512_core" &&
+                      std::string(isa) != "avx512_core_vnni";
+  }
+  return cpu;
+}
+
+CpuInfo resolved(CpuInfo cpu, const char* override_value = nullptr) {
+  resolveBf16(cpu, override_value);
+  return cpu;
+}
+
+// Native bf16 is cpuid's and oneDNN's answer together; below avx512_core on an AVX-512 CPU,
+// LibTorch's bf16 has no kernel at all (measured with ONEDNN_MAX_CPU_ISA=AVX2 on a Zen 5 EPYC).
+TEST(Cpu, Bf16IsNativeOnlyWhereOneDnnMayUseIt) {
+  const auto native = resolved(cpuWithOnednn(true, "avx512_core_bf16", ""));
+  EXPECT_TRUE(native.native_bf16);
+  EXPECT_EQ(native.bf16_source, "cpuid");
+  EXPECT_FALSE(native.bf16_unrunnable);
+  const auto emulated =
+      resolved(cpuWithOnednn(true, "avx512_core", "DNNL_MAX_CPU_ISA=AVX512_CORE"));
+  EXPECT_FALSE(emulated.native_bf16);
+  EXPECT_EQ(emulated.bf16_source, "oneDNN avx512_core by DNNL_MAX_CPU_ISA=AVX512_CORE");
+  EXPECT_FALSE(emulated.bf16_unrunnable);
+  const auto capped = resolved(cpuWithOnednn(true, "avx2", "ONEDNN_MAX_CPU_ISA=AVX2"));
+  EXPECT_FALSE(capped.native_bf16);
+  EXPECT_EQ(capped.bf16_source, "oneDNN avx2 by ONEDNN_MAX_CPU_ISA=AVX2");
+  EXPECT_TRUE(capped.bf16_unrunnable);
+  // The override answers "native?" only; it cannot give oneDNN kernels it does not have.
+  const auto overridden = resolved(cpuWithOnednn(true, "avx2", "ONEDNN_MAX_CPU_ISA=AVX2"), "1");
+  EXPECT_TRUE(overridden.native_bf16);
+  EXPECT_EQ(overridden.bf16_source, "SMARTWAY_CPU_BF16");
+  EXPECT_TRUE(overridden.bf16_unrunnable);
+  EXPECT_EQ(resolved(cpuWithOnednn(true, "avx2", ""), "yes").bf16_source, "oneDNN avx2");
+  // No oneDNN in the process: cpuid alone answers.
+  const auto alone = resolved(cpuWithOnednn(true, nullptr, ""));
+  EXPECT_TRUE(alone.native_bf16);
+  EXPECT_FALSE(alone.bf16_unrunnable);
+  // An AVX2-only CPU: LibTorch emulates bf16 itself (slowly), so it runs, not natively.
+  const auto avx2 = resolved(cpuWithOnednn(false, "avx2", ""));
+  EXPECT_FALSE(avx2.native_bf16);
+  EXPECT_EQ(avx2.bf16_source, "cpuid");
+  EXPECT_FALSE(avx2.bf16_unrunnable);
+}
+
+// oneDNN reads its cap when it first runs, so the capped answer is seen from a process started
+// with it: smartway_info (LibTorch's process, with oneDNN loaded).
+TEST(Cpu, SmartwayInfoReportsOneDnnsIsaAndItsCap) {
+  const std::string info = (smartway::testing::binDir() / "smartway_info").string();
+  const auto capped =
+      runCommand("env -u SMARTWAY_CPU_BF16 -u DNNL_MAX_CPU_ISA ONEDNN_MAX_CPU_ISA=AVX2 " + info);
+  ASSERT_EQ(capped.exit_code, 0) << capped.output;
+  if (has(capped.output, "onednn       not loaded")) GTEST_SKIP() << "no oneDNN loaded";
+  EXPECT_TRUE(has(capped.output, ", ISA avx2 (ONEDNN_MAX_CPU_ISA=AVX2)")) << capped.output;
+  EXPECT_TRUE(has(capped.output, "precision auto: rgb fp32")) << capped.output;
+  const CpuInfo here = cpuInfo();  // cpuid only: this test's process has no oneDNN
+  EXPECT_EQ(has(capped.output, "bf16         cannot run"), here.avx512_core) << capped.output;
+  if (here.avx512_bf16)
+    EXPECT_TRUE(has(capped.output, "(oneDNN avx2 by ONEDNN_MAX_CPU_ISA=AVX2)")) << capped.output;
+  const auto emulating = runCommand(
+      "env -u SMARTWAY_CPU_BF16 -u ONEDNN_MAX_CPU_ISA DNNL_MAX_CPU_ISA=AVX512_CORE " + info);
+  ASSERT_EQ(emulating.exit_code, 0) << emulating.output;
+  EXPECT_TRUE(has(emulating.output, "(DNNL_MAX_CPU_ISA=AVX512_CORE)")) << emulating.output;
+  EXPECT_TRUE(has(emulating.output, "precision auto: rgb fp32")) << emulating.output;
+  if (here.avx512_bf16)
+    EXPECT_TRUE(has(emulating.output, "bf16         emulated by oneDNN's cap")) << emulating.output;
+  const auto free =
+      runCommand("env -u SMARTWAY_CPU_BF16 -u ONEDNN_MAX_CPU_ISA -u DNNL_MAX_CPU_ISA " + info);
+  ASSERT_EQ(free.exit_code, 0) << free.output;
+  EXPECT_TRUE(has(free.output, "onednn       oneDNN ")) << free.output;
+  EXPECT_FALSE(has(free.output, "MAX_CPU_ISA")) << free.output;
+  EXPECT_EQ(has(free.output, "precision auto: rgb bf16"), here.avx512_bf16 || here.amx_bf16)
+      << free.output;
+}
+
 // OpenBLAS reads OPENBLAS_CORETYPE when it loads, so the forced core is seen from a process
 // started with it: smartway_info, which prints what blasInfo() returns.
 TEST(Cpu, SmartwayInfoReportsTheOpenBlasCoreAndWhoForcedIt) {

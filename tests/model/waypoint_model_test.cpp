@@ -316,6 +316,59 @@ TEST(WaypointModel, PrecisionAutoFitsTheMachine) {
   EXPECT_THROW(parse(dino + "precision: {rgb: fp16}\n"), core::ConfigError);
 }
 
+// A Zen 5 EPYC (AVX512_BF16) whose oneDNN runs `isa` under the cap `cap`.
+core::CpuInfo cappedZen5(const char* isa, bool avx512_core, const char* cap) {
+  core::CpuInfo cpu;
+  cpu.avx2 = cpu.fma = cpu.avx512f = cpu.avx512_core = cpu.avx512_bf16 = true;
+  cpu.onednn = {"2.6.3", isa, cap, avx512_core, /*bf16=*/false};
+  core::resolveBf16(cpu, nullptr);
+  return cpu;
+}
+
+PrecisionConfig precisionOn(const core::CpuInfo& cpu, const std::string& yaml) {
+  const auto config = core::Config::fromString(yaml);
+  return PrecisionConfig::fromConfig(config.root(), cpu);
+}
+
+std::string refusal(const core::CpuInfo& cpu, const std::string& yaml) {
+  try {
+    precisionOn(cpu, yaml);
+  } catch (const core::ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// Native bf16 needs oneDNN's leave too (core/cpu.h): capped at avx512_core it emulates bf16, so
+// auto takes fp32 and bf16 is refused unless allow_emulated; capped below avx512_core on this
+// AVX-512 CPU, bf16 has no kernel at all and is refused whatever allow_emulated says.
+TEST(WaypointModel, PrecisionFollowsOneDnnsCap) {
+  const auto emulating = cappedZen5("avx512_core", true, "DNNL_MAX_CPU_ISA=AVX512_CORE");
+  const auto automatic = precisionOn(emulating, "{}\n");
+  EXPECT_EQ(automatic.rgb, Precision::kFp32);
+  EXPECT_NE(automatic.reason.find("oneDNN avx512_core by DNNL_MAX_CPU_ISA=AVX512_CORE"),
+            std::string::npos)
+      << automatic.reason;
+  const std::string emulated = refusal(emulating, "precision: {rgb: bf16}\n");
+  EXPECT_NE(emulated.find("has native bf16, but oneDNN may not use it"), std::string::npos)
+      << emulated;
+  EXPECT_NE(emulated.find("allow_emulated"), std::string::npos) << emulated;
+  EXPECT_EQ(precisionOn(emulating, "precision: {rgb: bf16, allow_emulated: true}\n").rgb,
+            Precision::kBf16);
+
+  const auto unrunnable = cappedZen5("avx2", false, "ONEDNN_MAX_CPU_ISA=AVX2");
+  EXPECT_EQ(precisionOn(unrunnable, "{}\n").rgb, Precision::kFp32);
+  for (const char* part : {"rgb", "depth", "head"}) {
+    const std::string yaml = std::string("precision: {") + part + ": bf16, allow_emulated: true}\n";
+    const std::string why = refusal(unrunnable, yaml);
+    EXPECT_NE(why.find(std::string("precision.") + part), std::string::npos) << why;
+    EXPECT_NE(why.find("bf16 cannot run"), std::string::npos) << why;
+    EXPECT_NE(why.find("oneDNN runs avx2 by ONEDNN_MAX_CPU_ISA=AVX2"), std::string::npos) << why;
+  }
+  // fp32 and int8 do not need oneDNN's bf16.
+  EXPECT_EQ(precisionOn(unrunnable, "precision: {rgb: int8}\n").rgb, Precision::kInt8);
+}
+
 TEST(WaypointModel, CpuInfoReadsCpuid) {
   setenv("SMARTWAY_CPU_BF16", "0", 1);  // as ctest sets it
   const auto cpu = core::cpuInfo();
@@ -327,8 +380,14 @@ TEST(WaypointModel, CpuInfoReadsCpuid) {
   const auto raw = core::cpuInfo();
   setenv("SMARTWAY_CPU_BF16", "0", 1);
   EXPECT_EQ(raw.bf16_source, "cpuid");
-  EXPECT_EQ(raw.native_bf16, raw.avx512_bf16 || raw.amx_bf16);
+  ASSERT_FALSE(raw.onednn.version.empty()) << "LibTorch's oneDNN is not in this process";
+  EXPECT_EQ(raw.native_bf16, (raw.avx512_bf16 || raw.amx_bf16) && raw.onednn.bf16);
   if (raw.avx512_bf16) EXPECT_TRUE(raw.avx512f);
+  // Uncapped, oneDNN sees what cpuid sees.
+  if (raw.onednn.cap.empty()) {
+    EXPECT_EQ(raw.onednn.bf16, raw.avx512_bf16 || raw.amx_bf16) << raw.onednn.describe();
+    EXPECT_EQ(raw.onednn.avx512_core, raw.avx512_core) << raw.onednn.describe();
+  }
 }
 }  // namespace
 }  // namespace smartway::model
