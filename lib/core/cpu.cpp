@@ -81,8 +81,7 @@ bool CpuInfo::bf16CappedByOnednn() const {
 void resolveBf16(CpuInfo& c, const char* override_value) {
   c.native_bf16 = (c.avx512_bf16 || c.amx_bf16) && !c.bf16CappedByOnednn();
   c.bf16_source = "cpuid";
-  if (c.bf16CappedByOnednn())
-    c.bf16_source = "oneDNN " + c.onednn.isa + (c.onednn.cap.empty() ? "" : " by " + c.onednn.cap);
+  if (c.bf16CappedByOnednn()) c.bf16_source = "oneDNN " + c.onednn.isaWithCap();
   c.bf16_unrunnable = !c.onednn.version.empty() && c.avx512_core && !c.onednn.avx512_core;
   if (override_value &&
       (std::strcmp(override_value, "0") == 0 || std::strcmp(override_value, "1") == 0)) {
@@ -134,9 +133,10 @@ OnednnInfo onednnInfo() {
   return o;
 }
 
+std::string OnednnInfo::isaWithCap() const { return isa + (cap.empty() ? "" : " (" + cap + ")"); }
+
 std::string OnednnInfo::describe() const {
-  if (version.empty()) return "not loaded";
-  return "oneDNN " + version + ", ISA " + isa + (cap.empty() ? "" : " (" + cap + ")");
+  return version.empty() ? "not loaded" : "oneDNN " + version + ", ISA " + isaWithCap();
 }
 
 std::string BlasInfo::describe() const {
@@ -185,11 +185,8 @@ BlasInfo blasInfo() {
 std::string kernelsLabel() {
   const BlasInfo blas = blasInfo();
   const CpuInfo cpu = cpuInfo();
-  std::string label = cpu.isa();
-  if (!cpu.onednn.version.empty())
-    label +=
-        ", oneDNN " + cpu.onednn.isa + (cpu.onednn.cap.empty() ? "" : " (" + cpu.onednn.cap + ")");
-  return label + (blas.library.empty() ? "" : ", OpenBLAS core " + blas.core);
+  return cpu.isa() + (cpu.onednn.version.empty() ? "" : ", oneDNN " + cpu.onednn.isaWithCap()) +
+         (blas.library.empty() ? "" : ", OpenBLAS core " + blas.core);
 }
 
 std::string CpuInfo::isa() const {

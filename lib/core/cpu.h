@@ -24,8 +24,9 @@ struct OnednnInfo {
                              ///< oneDNN reads), else ""; isa says what it did
   bool avx512_core = false;  ///< isa is avx512_core or above (what its bf16 kernels need at all)
   bool bf16 = false;         ///< isa has avx512_core_bf16 (AMX included): native bf16 kernels
-  /// "oneDNN 2.6.3, ISA avx512_core_bf16" (" (ONEDNN_MAX_CPU_ISA=...)" where one is set), or
-  /// "not loaded".
+  /// "avx512_core_bf16", or "avx2 (ONEDNN_MAX_CPU_ISA=AVX2)" where a cap is set.
+  std::string isaWithCap() const;
+  /// "oneDNN 2.6.3, ISA " + isaWithCap(), or "not loaded".
   std::string describe() const;
 };
 
@@ -42,7 +43,7 @@ struct CpuInfo {
   /// avx512_bf16 or amx_bf16, with the OS saving their registers, and oneDNN not capped below
   /// them (where no oneDNN is loaded, cpuid alone answers)
   bool native_bf16 = false;
-  /// "cpuid", "SMARTWAY_CPU_BF16", or "oneDNN avx2 by ONEDNN_MAX_CPU_ISA=AVX2" where oneDNN's cap
+  /// "cpuid", "SMARTWAY_CPU_BF16", or "oneDNN avx2 (ONEDNN_MAX_CPU_ISA=AVX2)" where oneDNN's cap
   /// took away what cpuid has
   std::string bf16_source;
   /// bf16 cannot run at all, emulated or not: LibTorch hands it to oneDNN (avx512_core) and

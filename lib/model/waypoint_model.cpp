@@ -23,10 +23,9 @@ namespace {
 // Why bf16 is not native here, and what emulating it costs, measured (bench_model, issue 24).
 std::string emulatedBf16Cost(const core::CpuInfo& cpu) {
   if (cpu.bf16CappedByOnednn())
-    return "this CPU has native bf16, but oneDNN may not use it (oneDNN " + cpu.onednn.isa +
-           (cpu.onednn.cap.empty() ? "" : " by " + cpu.onednn.cap) +
-           "), so it emulates bf16: measured 3.6x slower than native bf16 and 2.2x slower than "
-           "fp32 "
+    return "this CPU has native bf16, but oneDNN may not use it (oneDNN " +
+           cpu.onednn.isaWithCap() +
+           "), so it emulates bf16: measured 3.6x slower than native and 2.2x slower than fp32 "
            "(SmartWay panorama 2.26-2.38 s against 0.65 s native and 1.02 s fp32, 1 thread, a "
            "Zen 5 EPYC with DNNL_MAX_CPU_ISA=AVX512_CORE); unset the variable for native bf16";
   return "this CPU has no native bf16 (no AVX512_BF16 or AMX-BF16), so oneDNN emulates it: "
@@ -38,7 +37,7 @@ std::string emulatedBf16Cost(const core::CpuInfo& cpu) {
 std::string unrunnableBf16(const core::CpuInfo& cpu) {
   return "bf16 cannot run in this process: on a CPU with AVX-512, LibTorch hands its bf16 GEMMs "
          "and convolutions to oneDNN, and oneDNN runs " +
-         cpu.onednn.isa + (cpu.onednn.cap.empty() ? "" : " by " + cpu.onednn.cap) +
+         cpu.onednn.isaWithCap() +
          ", below avx512_core, where it has no bf16 kernels (the run would stop at its first "
          "layer: \"could not create a primitive descriptor iterator\"). Use fp32 or auto, or "
          "raise the cap to AVX512_CORE_BF16 or above";

@@ -62,11 +62,11 @@ TEST(Cpu, Bf16IsNativeOnlyWhereOneDnnMayUseIt) {
   const auto emulated =
       resolved(cpuWithOnednn(true, "avx512_core", "DNNL_MAX_CPU_ISA=AVX512_CORE"));
   EXPECT_FALSE(emulated.native_bf16);
-  EXPECT_EQ(emulated.bf16_source, "oneDNN avx512_core by DNNL_MAX_CPU_ISA=AVX512_CORE");
+  EXPECT_EQ(emulated.bf16_source, "oneDNN avx512_core (DNNL_MAX_CPU_ISA=AVX512_CORE)");
   EXPECT_FALSE(emulated.bf16_unrunnable);
   const auto capped = resolved(cpuWithOnednn(true, "avx2", "ONEDNN_MAX_CPU_ISA=AVX2"));
   EXPECT_FALSE(capped.native_bf16);
-  EXPECT_EQ(capped.bf16_source, "oneDNN avx2 by ONEDNN_MAX_CPU_ISA=AVX2");
+  EXPECT_EQ(capped.bf16_source, "oneDNN avx2 (ONEDNN_MAX_CPU_ISA=AVX2)");
   EXPECT_TRUE(capped.bf16_unrunnable);
   // The override answers "native?" only; it cannot give oneDNN kernels it does not have.
   const auto overridden = resolved(cpuWithOnednn(true, "avx2", "ONEDNN_MAX_CPU_ISA=AVX2"), "1");
@@ -98,7 +98,7 @@ TEST(Cpu, SmartwayInfoReportsOneDnnsIsaAndItsCap) {
   const CpuInfo here = cpuInfo();  // cpuid only: this test's process has no oneDNN
   EXPECT_EQ(has(capped.output, "bf16         cannot run"), here.avx512_core) << capped.output;
   if (here.avx512_bf16)
-    EXPECT_TRUE(has(capped.output, "(oneDNN avx2 by ONEDNN_MAX_CPU_ISA=AVX2)")) << capped.output;
+    EXPECT_TRUE(has(capped.output, "(oneDNN avx2 (ONEDNN_MAX_CPU_ISA=AVX2))")) << capped.output;
   const auto emulating = runCommand(
       "env -u SMARTWAY_CPU_BF16 -u ONEDNN_MAX_CPU_ISA DNNL_MAX_CPU_ISA=AVX512_CORE " + info);
   ASSERT_EQ(emulating.exit_code, 0) << emulating.output;

@@ -346,7 +346,7 @@ TEST(WaypointModel, PrecisionFollowsOneDnnsCap) {
   const auto emulating = cappedZen5("avx512_core", true, "DNNL_MAX_CPU_ISA=AVX512_CORE");
   const auto automatic = precisionOn(emulating, "{}\n");
   EXPECT_EQ(automatic.rgb, Precision::kFp32);
-  EXPECT_NE(automatic.reason.find("oneDNN avx512_core by DNNL_MAX_CPU_ISA=AVX512_CORE"),
+  EXPECT_NE(automatic.reason.find("oneDNN avx512_core (DNNL_MAX_CPU_ISA=AVX512_CORE)"),
             std::string::npos)
       << automatic.reason;
   const std::string emulated = refusal(emulating, "precision: {rgb: bf16}\n");
@@ -363,7 +363,7 @@ TEST(WaypointModel, PrecisionFollowsOneDnnsCap) {
     const std::string why = refusal(unrunnable, yaml);
     EXPECT_NE(why.find(std::string("precision.") + part), std::string::npos) << why;
     EXPECT_NE(why.find("bf16 cannot run"), std::string::npos) << why;
-    EXPECT_NE(why.find("oneDNN runs avx2 by ONEDNN_MAX_CPU_ISA=AVX2"), std::string::npos) << why;
+    EXPECT_NE(why.find("oneDNN runs avx2 (ONEDNN_MAX_CPU_ISA=AVX2)"), std::string::npos) << why;
   }
   // fp32 and int8 do not need oneDNN's bf16.
   EXPECT_EQ(precisionOn(unrunnable, "precision: {rgb: int8}\n").rgb, Precision::kInt8);
