@@ -38,7 +38,7 @@ int main(int argc, char** argv) {
                           ? "emulated by oneDNN's cap (2.2x slower than fp32 on a Zen 5 EPYC)"
                           : "emulated (30-70x slower than fp32)")
                   << " (" << cpu.bf16_source << "); precision auto: rgb "
-                  << (cpu.native_bf16 ? "bf16" : "fp32") << ", depth fp32, head fp32\n"
+                  << (cpu.bf16Fits() ? "bf16" : "fp32") << ", depth fp32, head fp32\n"
                   << "onednn       " << cpu.onednn.describe() << "\n";
         const BlasInfo blas = blasInfo();
         std::cout << "blas         " << blas.describe() << "\n";
@@ -65,7 +65,7 @@ int main(int argc, char** argv) {
                 {"forced_core", blas.forced_core},
                 {"warning", blas.warning}}},
               {"precision_auto",
-               {{"rgb", cpu.native_bf16 ? "bf16" : "fp32"}, {"depth", "fp32"}, {"head", "fp32"}}}};
+               {{"rgb", cpu.bf16Fits() ? "bf16" : "fp32"}, {"depth", "fp32"}, {"head", "fp32"}}}};
           writeJsonAtomic(run.outDir() / "info.json", info);
           spdlog::info("wrote {}", (run.outDir() / "info.json").string());
         }

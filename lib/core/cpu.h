@@ -52,6 +52,9 @@ struct CpuInfo {
   bool bf16_unrunnable = false;
   /// cpuid has native bf16 and oneDNN, capped below it, may not use it.
   bool bf16CappedByOnednn() const;
+  /// bf16 is native and can run: where `precision: auto` takes it (model/precision.h). Not the
+  /// same as native_bf16, which SMARTWAY_CPU_BF16=1 can set where bf16 cannot run.
+  bool bf16Fits() const { return native_bf16 && !bf16_unrunnable; }
   /// "AVX2 FMA AVX-512F AVX512_BF16 AMX-BF16" (what is there, in that order), or "baseline x86-64".
   std::string isa() const;
 };

@@ -65,9 +65,11 @@ PrecisionConfig PrecisionConfig::fromConfig(const core::ConfigSection& s,
   }
   PrecisionConfig c;
   c.allow_emulated = p->getBool("allow_emulated", false);
-  const std::string native = cpu.native_bf16
-                                 ? "native bf16 (" + cpu.isa() + ", " + cpu.bf16_source + ")"
-                                 : "no native bf16 (" + cpu.isa() + ", " + cpu.bf16_source + ")";
+  const std::string native =
+      cpu.bf16_unrunnable
+          ? "bf16 cannot run (" + cpu.isa() + ", oneDNN " + cpu.onednn.isaWithCap() + ")"
+      : cpu.native_bf16 ? "native bf16 (" + cpu.isa() + ", " + cpu.bf16_source + ")"
+                        : "no native bf16 (" + cpu.isa() + ", " + cpu.bf16_source + ")";
   std::string reason;
   // `auto` or a precision; int8 quantizes Linear layers, which only DINOv2's blocks are.
   enum class Choice { kAuto, kFp32, kBf16, kInt8 };
@@ -87,7 +89,7 @@ PrecisionConfig PrecisionConfig::fromConfig(const core::ConfigSection& s,
       reason += std::string(reason.empty() ? "" : "; ") + key +
                 " int8 (asked; dynamic quantization, " + cpu.isa() + ")";
     } else if (choice == Choice::kAuto) {
-      out = auto_bf16_if_native && cpu.native_bf16 ? Precision::kBf16 : Precision::kFp32;
+      out = auto_bf16_if_native && cpu.bf16Fits() ? Precision::kBf16 : Precision::kFp32;
       reason += std::string(reason.empty() ? "" : "; ") + key + " auto -> " + precisionName(out) +
                 " (" + (auto_bf16_if_native ? native : why_fp32) + ")";
     } else {

@@ -365,6 +365,15 @@ TEST(WaypointModel, PrecisionFollowsOneDnnsCap) {
     EXPECT_NE(why.find("bf16 cannot run"), std::string::npos) << why;
     EXPECT_NE(why.find("oneDNN runs avx2 (ONEDNN_MAX_CPU_ISA=AVX2)"), std::string::npos) << why;
   }
+  // SMARTWAY_CPU_BF16=1 says native, but auto still needs bf16 to run.
+  auto overridden = unrunnable;
+  core::resolveBf16(overridden, "1");
+  ASSERT_TRUE(overridden.native_bf16);
+  const auto automatic_overridden = precisionOn(overridden, "{}\n");
+  EXPECT_EQ(automatic_overridden.rgb, Precision::kFp32);
+  EXPECT_NE(automatic_overridden.reason.find("rgb auto -> fp32 (bf16 cannot run"),
+            std::string::npos)
+      << automatic_overridden.reason;
   // fp32 and int8 do not need oneDNN's bf16.
   EXPECT_EQ(precisionOn(unrunnable, "precision: {rgb: int8}\n").rgb, Precision::kInt8);
 }
