@@ -32,9 +32,9 @@ command -v clang++ >/dev/null || { echo "fuzz: clang++ is missing (apt-get insta
 
 CORE="lib/core/atomic_file.cpp lib/core/fault.cpp"
 declare -A SOURCES=(
-  [reply_parser]="lib/mllm/reply_parser.cpp"
-  [python_repr]="lib/mllm/python_repr.cpp"
-  [chat_response]="lib/llm/chat.cpp lib/core/base64.cpp"
+  [reply_parser]="lib/mllm/reply_parser.cpp lib/core/json_text.cpp"
+  [python_repr]="lib/mllm/python_repr.cpp lib/core/json_text.cpp"
+  [chat_response]="lib/llm/chat.cpp lib/core/base64.cpp lib/core/json_text.cpp"
   [config]="lib/core/config.cpp $CORE"
   [episodes]="lib/nav/episode.cpp lib/core/json_io.cpp $CORE"
   [nav_graph]="lib/data/nav_graph_io.cpp lib/core/json_io.cpp $CORE"

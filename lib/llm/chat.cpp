@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/base64.h"
+#include "core/json_text.h"
 
 namespace smartway::llm {
 using nlohmann::ordered_json;
@@ -64,7 +65,10 @@ std::string quoteStart(const std::string& body) {
 }  // namespace
 
 ChatReply parseChatResponse(const std::string& body) {
-  const auto j = nlohmann::json::parse(body, nullptr, /*allow_exceptions=*/false);
+  // A lone surrogate escape, which Python's client keeps, reads as U+FFFD (nlohmann would refuse
+  // the whole answer).
+  const auto j = nlohmann::json::parse(core::withLoneSurrogatesReplaced(body), nullptr,
+                                       /*allow_exceptions=*/false);
   if (j.is_discarded() || !j.is_object())
     throw LlmError(FailureKind::kTransient, 200,
                    "the server's answer is not JSON: " + quoteStart(body));

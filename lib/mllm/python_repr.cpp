@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "core/errors.h"
+#include "core/json_text.h"
 
 namespace smartway::mllm {
 
@@ -313,7 +314,7 @@ nlohmann::ordered_json pythonJsonLoads(const std::string& text) {
   if (text.rfind("\xEF\xBB\xBF", 0) == 0) throw core::InputError("not JSON: a leading UTF-8 BOM");
   // json.loads refuses a NUL anywhere (a control character); nlohmann would end the text there.
   if (text.find('\0') != std::string::npos) throw core::InputError("not JSON: a NUL byte");
-  NumberTokens tokens = queueNumbers(text);
+  NumberTokens tokens = queueNumbers(core::withLoneSurrogatesReplaced(text));
   PythonValueBuilder builder(std::move(tokens.values));
   if (!nlohmann::ordered_json::sax_parse(tokens.text, &builder))
     throw core::InputError("not JSON: " + builder.error());

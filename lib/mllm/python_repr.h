@@ -26,8 +26,9 @@ std::string pythonStr(const nlohmann::ordered_json& value);
 /// binary value, which no JSON text makes, and pythonStr prints them), a repeated key's last
 /// value in its first place. Throws InputError where json.loads raises: bad JSON, a leading BOM
 /// or a NUL byte anywhere (nlohmann alone would skip the BOM and stop at the NUL),
-/// nesting past 900 levels (ours: Python's RecursionError comes near 1000). Not reproduced:
-/// a lone surrogate escape ("\ud800"), which Python keeps and this refuses (UTF-8 cannot hold it).
+/// nesting past 900 levels (ours: Python's RecursionError comes near 1000). A lone surrogate
+/// escape ("\ud800"), which Python keeps and UTF-8 cannot hold, reads as U+FFFD
+/// (core::withLoneSurrogatesReplaced, ours): the rest of the reply reads as json.loads reads it.
 nlohmann::ordered_json pythonJsonLoads(const std::string& text);
 /// pythonStr(pythonJsonLoads(text)) (fuzzing and tests).
 std::string pythonStrOfJson(const std::string& json_text);

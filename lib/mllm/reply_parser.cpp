@@ -5,6 +5,8 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 
+#include "core/json_text.h"
+
 namespace smartway::mllm {
 namespace {
 
@@ -108,7 +110,8 @@ Resolved resolveAction(const std::string& raw, const std::vector<std::string>& o
 
 std::optional<nlohmann::json> findJson(const std::string& text) {
   auto tryParse = [](const std::string& s) -> std::optional<nlohmann::json> {
-    const auto j = nlohmann::json::parse(s, nullptr, false);
+    // A lone surrogate escape would make nlohmann refuse the whole reply.
+    const auto j = nlohmann::json::parse(core::withLoneSurrogatesReplaced(s), nullptr, false);
     if (!j.is_discarded() && j.is_object()) return j;
     return std::nullopt;
   };

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "core/errors.h"
+#include "core/json_text.h"
 #include "mllm/python_repr.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
@@ -16,12 +17,14 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   } catch (const smartway::core::InputError& e) {  // not JSON: the index-0 rule's case
     refused = std::string(e.what()).find("nested deeper") == std::string::npos;
   }
-  // json.loads reads all of strict JSON, a leading BOM aside: so must pythonJsonLoads. (nlohmann
-  // ends a text at a NUL, which json.loads refuses.)
+  // json.loads reads all of strict JSON, a leading BOM aside, and lone surrogate escapes: so must
+  // pythonJsonLoads. (nlohmann ends a text at a NUL, which json.loads refuses.)
   const bool strict_rules_apply =
       text.rfind("\xEF\xBB\xBF", 0) != 0 && text.find('\0') == std::string::npos;
   if (refused && strict_rules_apply &&
-      !nlohmann::ordered_json::parse(text, nullptr, false).is_discarded())
+      !nlohmann::ordered_json::parse(smartway::core::withLoneSurrogatesReplaced(text), nullptr,
+                                     false)
+           .is_discarded())
     __builtin_trap();
   const std::string repr = smartway::mllm::pythonRepr(text);
   if (repr.size() < 2 || repr.front() != repr.back() ||

@@ -46,6 +46,13 @@ TEST(Chat, ParsesAReplyAndItsUsage) {
   EXPECT_EQ(parts.prompt_tokens, 0);
 }
 
+TEST(Chat, ALoneSurrogateInTheAnswerReadsAsTheReplacementCharacter) {
+  // Python's client keeps it in its str; nlohmann alone would refuse the whole answer.
+  const auto r = parseChatResponse(
+      R"({"choices":[{"message":{"content":"{\"Thought\": \"\ud83d\", \"Action\": \"B\"} \ud83d\ude00"}}]})");
+  EXPECT_EQ(r.content, "{\"Thought\": \"\xEF\xBF\xBD\", \"Action\": \"B\"} \xF0\x9F\x98\x80");
+}
+
 TEST(Chat, MalformedAnswersAreTransientErrorsQuotingTheBody) {
   for (const std::string bad :
        {"<html><body>502 Bad Gateway</body></html>", "{\"choices\": [", "[]", "{\"choices\":[]}",

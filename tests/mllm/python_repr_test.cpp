@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "core/errors.h"
+#include "core/json_text.h"
 #include "testing/support.h"
 
 namespace smartway::mllm {
@@ -35,8 +36,9 @@ TEST(PythonRepr, LoadsWhatJsonLoadsReads) {
     EXPECT_THROW(pythonJsonLoads(bad), core::InputError) << bad;
   EXPECT_THROW(pythonJsonLoads(std::string("1\0x", 3)), core::InputError);  // nlohmann: 1
   EXPECT_THROW(pythonJsonLoads(std::string("[1]\0", 4)), core::InputError);
-  // The one text json.loads reads and this refuses (the header says why).
-  EXPECT_THROW(pythonJsonLoads("\"\\ud800\""), core::InputError);
+  // A lone surrogate, which json.loads keeps and UTF-8 cannot hold, reads as U+FFFD.
+  EXPECT_EQ(pythonJsonLoads(R"({"Thought": "\ud800", "Action": "B"})")["Action"], "B");
+  EXPECT_EQ(pythonStrOfJson(R"(["\udc00"])"), "['\xEF\xBF\xBD']");
   EXPECT_NO_THROW(pythonJsonLoads(std::string(900, '[') + std::string(900, ']')));
   EXPECT_THROW(pythonJsonLoads(std::string(901, '[') + std::string(901, ']')), core::InputError);
   EXPECT_THROW(pythonJsonLoads(std::string(1000000, '[')), core::InputError);
@@ -149,6 +151,12 @@ TEST(PythonRepr, StrOfJsonIsWhatPythonPrints) {
     }
     values.push_back(list + "]");
   }
+  // Lone surrogates, which json.loads keeps and pythonJsonLoads reads as U+FFFD: alone, in keys,
+  // lists and dicts (repr), next to pairs.
+  for (const char* v : {R"("\ud800")", R"("plan \uDC00 end")", R"(["\ud83d", "\ud83d\ude00", 1])",
+                        R"({"\udbff": "\udfff\ud800", "k": ["\ude00\ud83d"]})",
+                        R"({"\ud800": 1, "\udbff": 2})", R"(["\ud800\ud83d\ude00", "\\ud800"])"})
+    values.push_back(v);
   smartway::testing::TempDir dir;
   std::string lines;
   for (const auto& v : values) lines += v + "\n";
@@ -166,20 +174,19 @@ TEST(PythonRepr, StrOfJsonIsWhatPythonPrints) {
     if (python.is_null()) {
       EXPECT_THROW(pythonStrOfJson(v), core::InputError) << v;
       ++refused;
-    } else if (python == false) {  // the header's two differences: a lone surrogate,
-      EXPECT_THROW(pythonStrOfJson(v), core::InputError) << v;
-      ++lone_surrogates;
     } else if (python == 0) {  // an unassigned code point (an edit made a new \u escape)
       EXPECT_NO_THROW(pythonStrOfJson(v)) << v;
       ++unassigned;
     } else {
       EXPECT_EQ(pythonStrOfJson(v), python.get<std::string>()) << v;
+      lone_surrogates += core::withLoneSurrogatesReplaced(v) != v;
     }
     ++compared;
   }
   EXPECT_EQ(compared, static_cast<int>(values.size()));
-  EXPECT_GT(refused, 300);  // the edits reach the refusals
-  EXPECT_LT(lone_surrogates + unassigned, compared / 20);
+  EXPECT_GT(refused, 300);        // the edits reach the refusals
+  EXPECT_GE(lone_surrogates, 6);  // compared as Python's value with U+FFFD in their place
+  EXPECT_LT(unassigned, compared / 20);
 }
 
 }  // namespace

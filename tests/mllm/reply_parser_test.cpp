@@ -84,6 +84,13 @@ TEST(ReplyParser, KeepsThoughtAndPlan) {
   EXPECT_EQ(r.how, "action_line");
 }
 
+TEST(ReplyParser, ALoneSurrogateEscapeLeavesTheJsonReadable) {
+  const auto r = parseReply(R"({"thought": "sofa \ud83d", "action": "C"})", kOptions);
+  EXPECT_EQ(r.how, "json");
+  EXPECT_EQ(r.option, 2);
+  EXPECT_EQ(r.thought, "sofa \xEF\xBF\xBD");
+}
+
 TEST(ReplyParser, ErrorsSayWhatToAnswer) {
   auto r = parseReply(R"({"action": "Z"})", kOptions);
   EXPECT_NE(r.error.find("option Z does not exist"), std::string::npos) << r.error;

@@ -171,6 +171,21 @@ TEST(SmartwayPrompt, UnusableRepliesTakeIndexZero) {
   }
 }
 
+// json.loads reads a reply with a lone surrogate escape (trainer:463), so upstream takes its
+// Action: so does this, with U+FFFD for the surrogate in the plan it prints next.
+TEST(SmartwayPrompt, ALoneSurrogateInTheReplyKeepsItsAction) {
+  SmartwayDialogue d(phrases());
+  Observation o;
+  o.candidates = {cand(30, 2, {}), cand(3, 4, {})};
+  const auto step = d.build(o, false, 0, {}, "image/jpeg");
+  const auto out =
+      d.read(step, R"({"Thought": "\ud83d", "New Planning": "go \udc00", "Action": "B"})");
+  EXPECT_TRUE(out.exact) << out.note;
+  ASSERT_EQ(out.decision.kind, Decision::Kind::kMove);
+  EXPECT_EQ(out.decision.candidate, 0);  // B: row 30, after row 3 clockwise
+  EXPECT_EQ(d.planning(), "go \xEF\xBF\xBD");
+}
+
 // The option, stop, history and index rules against a Python transcription of upstream's
 // algorithm (tests/mllm/smartway_options_reference.py, our code following
 // one_stage_prompt_manager.py) on 200 random steps: the same option lists, user texts, image
