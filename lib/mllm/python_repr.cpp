@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <utility>
@@ -31,17 +32,14 @@ std::pair<uint32_t, size_t> decodeUtf8(const std::string& s, size_t i) {
   return {cp, len};
 }
 
-// Non-ASCII code points str.isprintable() rejects, in the categories a model's text carries:
-// Cc (C1), Zs other than ' ', Zl, Zp, the common Cf (with the unassigned U+2065 among them) and
-// Co (the BMP's private-use area).
+#include "mllm/python_nonprintable.inc"
+
+// str.isprintable() of a non-ASCII code point, false where repr() escapes it.
 bool pythonNonPrintable(uint32_t cp) {
-  constexpr std::pair<uint32_t, uint32_t> kRanges[] = {
-      {0x80, 0xa0},     {0xad, 0xad},     {0x61c, 0x61c},   {0x1680, 0x1680},
-      {0x180e, 0x180e}, {0x2000, 0x200f}, {0x2028, 0x202f}, {0x205f, 0x206f},
-      {0x3000, 0x3000}, {0xe000, 0xf8ff}, {0xfeff, 0xfeff}, {0xfff9, 0xfffb}};
-  for (const auto& [lo, hi] : kRanges)
-    if (cp >= lo && cp <= hi) return true;
-  return false;
+  const auto after = std::upper_bound(
+      std::begin(kReprEscapedRanges), std::end(kReprEscapedRanges), cp,
+      [](uint32_t c, const std::pair<uint32_t, uint32_t>& range) { return c < range.first; });
+  return after != std::begin(kReprEscapedRanges) && cp <= std::prev(after)->second;
 }
 }  // namespace
 
@@ -65,7 +63,11 @@ std::string pythonRepr(const std::string& s) {
       out += "\\r";
     } else if (cp < 0x20 || cp == 0x7f || (len > 1 && pythonNonPrintable(cp))) {
       char buf[12];
-      std::snprintf(buf, sizeof buf, cp < 0x100 ? "\\x%02x" : "\\u%04x", static_cast<unsigned>(cp));
+      std::snprintf(buf, sizeof buf,
+                    cp < 0x100     ? "\\x%02x"
+                    : cp < 0x10000 ? "\\u%04x"
+                                   : "\\U%08x",
+                    static_cast<unsigned>(cp));
       out += buf;
     } else {
       out.append(s, i, len);
@@ -324,6 +326,8 @@ nlohmann::ordered_json pythonJsonLoads(const std::string& text) {
 std::string pythonStr(const nlohmann::ordered_json& value) {
   return value.is_string() ? value.get<std::string>() : pythonReprOfJson(value);
 }
+
+const char* pythonReprUnicodeVersion() { return kReprUnicodeVersion; }
 
 std::string pythonStrOfJson(const std::string& json_text) {
   return pythonStr(pythonJsonLoads(json_text));

@@ -7,13 +7,18 @@
 
 namespace smartway::mllm {
 
-/// Python's repr() of a str (quotes chosen as CPython chooses them; \\ \n \r \t, the other C0
-/// and C1 controls, the non-ASCII space and line separators, the common format characters and
-/// the private-use area escaped as CPython escapes what str.isprintable() rejects; other
-/// non-ASCII UTF-8 kept as is, unassigned code points included, which CPython would escape) and
-/// of a list of them.
+/// Python's repr() of a str (quotes chosen as CPython chooses them; \\ \n \r \t; every code point
+/// str.isprintable() rejects escaped as \\xhh, \\uhhhh or \\Uhhhhhhhh: the controls, the format
+/// characters, the separators other than ' ', private use and unassigned code points; the rest of
+/// UTF-8 kept as is) and of a list of them. Which code points are unassigned follows CPython 3.11's
+/// Unicode database (pythonReprUnicodeVersion(); lib/mllm/python_nonprintable.inc, written by
+/// scripts/gen_python_nonprintable.py). SmartWay-Code names no Python version (ours: Debian 12's);
+/// Python 3.9 and 3.10 (Unicode 13.0) also escape what Unicode 14.0 assigned, 3.8 (12.1) what
+/// 13.0 and 14.0 did.
 std::string pythonRepr(const std::string& text);
 std::string pythonListRepr(const std::vector<std::string>& items);
+/// The Unicode version of pythonRepr's table ("14.0.0").
+const char* pythonReprUnicodeVersion();
 /// Python's str() of a value json.loads made: what an f-string prints of a parsed reply value
 /// (SmartWay-Code one_stage_prompt_manager.py:245 prints the plan so). A string as it is; else
 /// its repr: True / False / None, ints in decimal, floats as repr(float) (the shortest digits

@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <functional>
 #include <nlohmann/json.hpp>
@@ -50,6 +52,9 @@ TEST(PythonRepr, QuotesAndEscapesAsCPython) {
   EXPECT_EQ(pythonRepr("say \"A\" it's"), "'say \"A\" it\\'s'");
   EXPECT_EQ(pythonRepr("a\\b\nc\td\x01"), "'a\\\\b\\nc\\td\\x01'");
   EXPECT_EQ(pythonRepr("caf\xc3\xa9"), "'caf\xc3\xa9'");
+  // Unassigned (U+0378), a format character beyond the BMP (U+E0001) and private use (U+F0000).
+  EXPECT_EQ(pythonRepr("\xcd\xb8 \xf3\xa0\x80\x81 \xf3\xb0\x80\x80"),
+            "'\\u0378 \\U000e0001 \\U000f0000'");
   EXPECT_EQ(pythonListRepr({"A. stop", "B. go"}), "['A. stop', 'B. go']");
   EXPECT_EQ(pythonListRepr({}), "[]");
 }
@@ -166,7 +171,12 @@ TEST(PythonRepr, StrOfJsonIsWhatPythonPrints) {
                                                (dir / "values.jsonl").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   std::istringstream want(r.output);
-  int compared = 0, refused = 0, lone_surrogates = 0, unassigned = 0;
+  std::string unicode_version;
+  ASSERT_TRUE(std::getline(want, unicode_version));
+  if (unicode_version != pythonReprUnicodeVersion())
+    GTEST_SKIP() << "this Python's Unicode is " << unicode_version << ", pythonRepr's table "
+                 << pythonReprUnicodeVersion() << " (scripts/gen_python_nonprintable.py)";
+  int compared = 0, refused = 0, lone_surrogates = 0;
   for (const auto& v : values) {
     std::string line;
     ASSERT_TRUE(std::getline(want, line)) << "python printed fewer lines than values";
@@ -174,9 +184,6 @@ TEST(PythonRepr, StrOfJsonIsWhatPythonPrints) {
     if (python.is_null()) {
       EXPECT_THROW(pythonStrOfJson(v), core::InputError) << v;
       ++refused;
-    } else if (python == 0) {  // an unassigned code point (an edit made a new \u escape)
-      EXPECT_NO_THROW(pythonStrOfJson(v)) << v;
-      ++unassigned;
     } else {
       EXPECT_EQ(pythonStrOfJson(v), python.get<std::string>()) << v;
       lone_surrogates += core::withLoneSurrogatesReplaced(v) != v;
@@ -186,7 +193,56 @@ TEST(PythonRepr, StrOfJsonIsWhatPythonPrints) {
   EXPECT_EQ(compared, static_cast<int>(values.size()));
   EXPECT_GT(refused, 300);        // the edits reach the refusals
   EXPECT_GE(lone_surrogates, 6);  // compared as Python's value with U+FFFD in their place
-  EXPECT_LT(unassigned, compared / 20);
+}
+
+std::string utf8(uint32_t cp) {
+  std::string out;
+  if (cp < 0x80) {
+    out += static_cast<char>(cp);
+  } else if (cp < 0x800) {
+    out += static_cast<char>(0xc0 | (cp >> 6));
+    out += static_cast<char>(0x80 | (cp & 0x3f));
+  } else if (cp < 0x10000) {
+    out += static_cast<char>(0xe0 | (cp >> 12));
+    out += static_cast<char>(0x80 | ((cp >> 6) & 0x3f));
+    out += static_cast<char>(0x80 | (cp & 0x3f));
+  } else {
+    out += static_cast<char>(0xf0 | (cp >> 18));
+    out += static_cast<char>(0x80 | ((cp >> 12) & 0x3f));
+    out += static_cast<char>(0x80 | ((cp >> 6) & 0x3f));
+    out += static_cast<char>(0x80 | (cp & 0x3f));
+  }
+  return out;
+}
+
+// repr() of every code point from U+0080 up (surrogates aside, which UTF-8 cannot hold), 256 at a
+// time, against Python itself: the table's escapes, \x / \u / \U, and the quotes.
+TEST(PythonRepr, ReprOfEveryCodePointIsPythons) {
+  const auto r = smartway::testing::runCommand(smartway::testing::python() +
+                                               " tests/mllm/python_str_reference.py"
+                                               " --every-code-point 2>&1");
+  ASSERT_EQ(r.exit_code, 0) << r.output.substr(0, 2000);
+  std::istringstream want(r.output);
+  std::string unicode_version;
+  ASSERT_TRUE(std::getline(want, unicode_version));
+  if (unicode_version != pythonReprUnicodeVersion())
+    GTEST_SKIP() << "this Python's Unicode is " << unicode_version << ", pythonRepr's table "
+                 << pythonReprUnicodeVersion() << " (scripts/gen_python_nonprintable.py)";
+  int chunks = 0, differing = 0;
+  for (uint32_t start = 0x80; start < 0x110000; start += 256) {
+    std::string text;
+    for (uint32_t cp = start; cp < std::min<uint32_t>(start + 256, 0x110000); ++cp)
+      if (cp < 0xd800 || cp > 0xdfff) text += utf8(cp);
+    if (text.empty()) continue;
+    std::string line;
+    ASSERT_TRUE(std::getline(want, line)) << "python printed fewer lines than chunks";
+    const std::string python_repr = nlohmann::json::parse(line).get<std::string>();
+    if (pythonRepr(text) != python_repr && ++differing <= 3)
+      ADD_FAILURE() << "repr differs from U+" << std::hex << start;
+    ++chunks;
+  }
+  EXPECT_EQ(differing, 0);
+  EXPECT_EQ(chunks, 4345);  // 4352 strings of 256 from U+0080, less the 7 of surrogates only
 }
 
 }  // namespace

@@ -1,10 +1,12 @@
 """What SmartWay-Code's prompt manager prints of a reply value: str(json.loads(text)), for
-tests/mllm/python_repr_test.cpp. One JSON text per input line; one JSON line out for each:
-    the str() as a JSON string;
-    null  where json.loads refuses the text;
-    (a lone surrogate in the value as U+FFFD, as pythonJsonLoads reads it: UTF-8 cannot hold one);
-    0     where it holds an unassigned code point (repr() escapes those; pythonRepr keeps them).
-Usage: python3 python_str_reference.py IN.jsonl
+tests/mllm/python_repr_test.cpp. The first line out is this Python's Unicode version (what
+repr() escapes follows it). Then, for IN.jsonl (one JSON text per line), one JSON line for each:
+    the str() as a JSON string, a lone surrogate in the value as U+FFFD (as pythonJsonLoads reads
+    it: UTF-8 cannot hold one);
+    null  where json.loads refuses the text.
+With --every-code-point instead: repr() of every code point from U+0080 up, surrogates aside, in
+strings of 256 consecutive ones, one JSON string per line (ensure_ascii, so the line is ASCII).
+Usage: python3 python_str_reference.py IN.jsonl | --every-code-point
 """
 import json
 import sys
@@ -23,19 +25,26 @@ def without_lone_surrogates(value):
     return value
 
 
+def every_code_point():
+    for start in range(0x80, 0x110000, 256):
+        text = "".join(chr(cp) for cp in range(start, min(start + 256, 0x110000))
+                       if not 0xD800 <= cp <= 0xDFFF)
+        if text:
+            print(json.dumps(repr(text)))
+
+
 def main():
+    print(unicodedata.unidata_version)
+    if sys.argv[1] == "--every-code-point":
+        every_code_point()
+        return
     for line in open(sys.argv[1], encoding="utf-8"):
         try:
             value = json.loads(line)
         except ValueError:
             print("null")
             continue
-        value = without_lone_surrogates(value)
-        chars = json.dumps(value, ensure_ascii=False)
-        if any(unicodedata.category(c) == "Cn" for c in chars):
-            print("0")
-            continue
-        print(json.dumps(str(value)))
+        print(json.dumps(str(without_lone_surrogates(value))))
 
 
 if __name__ == "__main__":
