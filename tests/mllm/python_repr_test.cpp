@@ -59,6 +59,30 @@ TEST(PythonRepr, QuotesAndEscapesAsCPython) {
   EXPECT_EQ(pythonListRepr({}), "[]");
 }
 
+// tests/mllm/python_str_reference.py ARGUMENT: its lines after the first, which names the
+// Python's Unicode version; `skip` says why no comparison can hold where that is not the table's.
+struct StrReference {
+  std::istringstream lines;
+  std::string failure;  // the script's output where it failed
+  std::string skip;
+};
+StrReference runStrReference(const std::string& argument) {
+  StrReference out;
+  const auto r = smartway::testing::runCommand(smartway::testing::python() +
+                                               " tests/mllm/python_str_reference.py " + argument);
+  if (r.exit_code != 0) {
+    out.failure = r.output.substr(0, 2000);
+    return out;
+  }
+  out.lines.str(r.output);
+  std::string version;
+  std::getline(out.lines, version);
+  if (version != pythonReprUnicodeVersion())
+    out.skip = "this Python's Unicode is " + version + ", pythonRepr's table " +
+               pythonReprUnicodeVersion() + " (scripts/gen_python_nonprintable.py)";
+  return out;
+}
+
 // Python's str() of a parsed value, against Python itself on fixed texts, on 400 random values of
 // every JSON type (strings with quotes, escapes, non-ASCII and non-printable characters; ints of
 // any size; floats of every magnitude, NaN and the infinities; nesting; keys in reply order, some
@@ -166,16 +190,10 @@ TEST(PythonRepr, StrOfJsonIsWhatPythonPrints) {
   std::string lines;
   for (const auto& v : values) lines += v + "\n";
   smartway::testing::writeText(dir / "values.jsonl", lines);
-  const auto r = smartway::testing::runCommand(smartway::testing::python() +
-                                               " tests/mllm/python_str_reference.py " +
-                                               (dir / "values.jsonl").string());
-  ASSERT_EQ(r.exit_code, 0) << r.output;
-  std::istringstream want(r.output);
-  std::string unicode_version;
-  ASSERT_TRUE(std::getline(want, unicode_version));
-  if (unicode_version != pythonReprUnicodeVersion())
-    GTEST_SKIP() << "this Python's Unicode is " << unicode_version << ", pythonRepr's table "
-                 << pythonReprUnicodeVersion() << " (scripts/gen_python_nonprintable.py)";
+  auto reference = runStrReference((dir / "values.jsonl").string());
+  ASSERT_TRUE(reference.failure.empty()) << reference.failure;
+  if (!reference.skip.empty()) GTEST_SKIP() << reference.skip;
+  std::istringstream& want = reference.lines;
   int compared = 0, refused = 0, lone_surrogates = 0;
   for (const auto& v : values) {
     std::string line;
@@ -218,16 +236,10 @@ std::string utf8(uint32_t cp) {
 // repr() of every code point from U+0080 up (surrogates aside, which UTF-8 cannot hold), 256 at a
 // time, against Python itself: the table's escapes, \x / \u / \U, and the quotes.
 TEST(PythonRepr, ReprOfEveryCodePointIsPythons) {
-  const auto r = smartway::testing::runCommand(smartway::testing::python() +
-                                               " tests/mllm/python_str_reference.py"
-                                               " --every-code-point 2>&1");
-  ASSERT_EQ(r.exit_code, 0) << r.output.substr(0, 2000);
-  std::istringstream want(r.output);
-  std::string unicode_version;
-  ASSERT_TRUE(std::getline(want, unicode_version));
-  if (unicode_version != pythonReprUnicodeVersion())
-    GTEST_SKIP() << "this Python's Unicode is " << unicode_version << ", pythonRepr's table "
-                 << pythonReprUnicodeVersion() << " (scripts/gen_python_nonprintable.py)";
+  auto reference = runStrReference("--every-code-point");
+  ASSERT_TRUE(reference.failure.empty()) << reference.failure;
+  if (!reference.skip.empty()) GTEST_SKIP() << reference.skip;
+  std::istringstream& want = reference.lines;
   int chunks = 0, differing = 0;
   for (uint32_t start = 0x80; start < 0x110000; start += 256) {
     std::string text;
