@@ -38,14 +38,14 @@ def main():
         'constexpr const char* kReprUnicodeVersion = "%s";' % unicodedata.unidata_version,
         "constexpr std::pair<uint32_t, uint32_t> kReprEscapedRanges[] = {",
     ]
-    row = []
-    for lo, hi in ranges:
-        row.append("{0x%x, 0x%x}," % (lo, hi))
-        if len(row) == 5:
-            lines.append("    " + " ".join(row))
-            row = []
-    if row:
-        lines.append("    " + " ".join(row))
+    row = "   "
+    for lo, hi in ranges:  # as many to a line as 100 columns hold
+        item = " {0x%x, 0x%x}," % (lo, hi)
+        if len(row) + len(item) > 100:
+            lines.append(row)
+            row = "   "
+        row += item
+    lines.append(row)
     lines.append("};")
     tmp = out + ".tmp"
     with open(tmp, "w") as f:

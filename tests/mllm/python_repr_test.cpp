@@ -6,7 +6,10 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <functional>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <sstream>
@@ -255,6 +258,24 @@ TEST(PythonRepr, ReprOfEveryCodePointIsPythons) {
   }
   EXPECT_EQ(differing, 0);
   EXPECT_EQ(chunks, 4345);  // 4352 strings of 256 from U+0080, less the 7 of surrogates only
+}
+
+// The committed table is what its script writes with this Python (no hand edits).
+TEST(PythonRepr, TheTableIsWhatItsScriptWrites) {
+  smartway::testing::TempDir dir;
+  const auto out = dir / "table.inc";
+  const auto r = smartway::testing::runCommand(
+      smartway::testing::python() + " scripts/gen_python_nonprintable.py " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto text = [](const std::filesystem::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  const std::string written = text(out);
+  if (written.find("\"" + std::string(pythonReprUnicodeVersion()) + "\"") == std::string::npos)
+    GTEST_SKIP() << "this Python's Unicode is not the table's: " << r.output;
+  EXPECT_EQ(written, text("lib/mllm/python_nonprintable.inc"))
+      << "rerun scripts/gen_python_nonprintable.py";
 }
 
 }  // namespace
