@@ -6,14 +6,12 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <functional>
-#include <iterator>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <sstream>
 
+#include "core/atomic_file.h"
 #include "core/errors.h"
 #include "core/json_text.h"
 #include "testing/support.h"
@@ -267,14 +265,10 @@ TEST(PythonRepr, TheTableIsWhatItsScriptWrites) {
   const auto r = smartway::testing::runCommand(
       smartway::testing::python() + " scripts/gen_python_nonprintable.py " + out.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  const auto text = [](const std::filesystem::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    return std::string(std::istreambuf_iterator<char>(in), {});
-  };
-  const std::string written = text(out);
+  const std::string written = core::readFile(out);
   if (written.find("\"" + std::string(pythonReprUnicodeVersion()) + "\"") == std::string::npos)
     GTEST_SKIP() << "this Python's Unicode is not the table's: " << r.output;
-  EXPECT_EQ(written, text("lib/mllm/python_nonprintable.inc"))
+  EXPECT_EQ(written, core::readFile("lib/mllm/python_nonprintable.inc"))
       << "rerun scripts/gen_python_nonprintable.py";
 }
 
