@@ -8,11 +8,12 @@
 //                      num_delta, open_pct, open_occ_pct, wayscore, pred_distance, chamfer,
 //                      hausdorff, num_samples
 //   VlnEpisodeMetrics  an episodes.jsonl record's "metrics": TL, NE, oracle_success, success, SPL,
-//                      nDTW, SDTW, collision_rate, collisions
+//                      nDTW, SDTW, collision_rate, collisions, steps_taken
 //   VlnMetrics         eval_vln's metrics.json: TL, NE, OSR, SR, SPL, nDTW, SDTW, collisions,
-//                      collision_count, num_episodes
+//                      collision_count, steps_taken, num_episodes
 // A missing key or a wrong type throws nlohmann::json::exception; the readers turn it into an
-// InputError naming the file and line (core/jsonl.h).
+// InputError naming the file and line (core/jsonl.h). The one exception: a record's steps_taken,
+// which records written before it existed lack, reads as kStepsTakenUnrecorded.
 #include <nlohmann/json.hpp>
 
 #include "eval/vln_metrics.h"
@@ -20,8 +21,11 @@
 
 namespace smartway::eval {
 
-// Each type's keys, listed once: field(key, member) for each, in the order above.
-// to_json and from_json below both walk this list, so the two directions cannot drift apart.
+// Each type's keys, listed once: field(key, member) for each, in the order above;
+// field(key, member, Presence::kMayBeMissing) for a key older files lack (reading leaves the
+// member as it is). to_json and from_json below both walk this list, so the two directions cannot
+// drift apart.
+enum class Presence { kRequired, kMayBeMissing };
 template <class Metrics>
 struct JsonFields;
 
@@ -54,6 +58,7 @@ struct JsonFields<VlnEpisodeMetrics> {
     field("SDTW", m.sdtw);
     field("collision_rate", m.collision_rate);
     field("collisions", m.collisions);
+    field("steps_taken", m.steps_taken, Presence::kMayBeMissing);
   }
 };
 
@@ -70,6 +75,7 @@ struct JsonFields<VlnMetrics> {
     field("SDTW", m.sdtw);
     field("collisions", m.collisions);
     field("collision_count", m.collision_count);
+    field("steps_taken", m.steps_taken);
     field("num_episodes", m.num_episodes);
   }
 };
@@ -78,11 +84,17 @@ namespace detail {
 template <class M>
 void fieldsToJson(nlohmann::json& j, const M& m) {
   j = nlohmann::json::object();
-  JsonFields<M>::visit(m, [&](const char* key, const auto& value) { j[key] = value; });
+  auto write = [&](const char* key, const auto& value, Presence = Presence::kRequired) {
+    j[key] = value;
+  };
+  JsonFields<M>::visit(m, write);
 }
 template <class M>
 void fieldsFromJson(const nlohmann::json& j, M& m) {
-  JsonFields<M>::visit(m, [&](const char* key, auto& value) { j.at(key).get_to(value); });
+  auto read = [&](const char* key, auto& value, Presence presence = Presence::kRequired) {
+    if (presence == Presence::kRequired || j.contains(key)) j.at(key).get_to(value);
+  };
+  JsonFields<M>::visit(m, read);
 }
 }  // namespace detail
 

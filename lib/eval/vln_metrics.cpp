@@ -332,9 +332,14 @@ VlnEpisodeMetrics vlnEpisodeMetrics(const VlnEpisodeInput& in, const MetricRules
   }
   m.sdtw = m.success ? m.ndtw : 0.0;
   m.collisions = in.collided_steps;
+  m.steps_taken = in.steps_taken;
   m.collision_rate =
       in.forward_steps > 0 ? static_cast<double>(in.collided_steps) / in.forward_steps : 0.0;
   return m;
+}
+
+int stepsTaken(Protocol protocol, int actions, int moves, bool stop_called) {
+  return protocol == Protocol::kVlnce ? actions : moves + (stop_called ? 1 : 0);
 }
 
 void VlnMetricsAccumulator::add(const VlnEpisodeMetrics& e) {
@@ -347,6 +352,7 @@ void VlnMetricsAccumulator::add(const VlnEpisodeMetrics& e) {
   sum_.sdtw += e.sdtw;
   sum_.collisions += e.collision_rate;
   sum_.collision_count += e.collisions;
+  sum_.steps_taken += e.steps_taken;
   ++sum_.num_episodes;
 }
 
@@ -364,6 +370,7 @@ VlnMetrics VlnMetricsAccumulator::result() const {
   m.sdtw = 100 * sum_.sdtw / n;
   m.collisions = 100 * sum_.collisions / n;
   m.collision_count = sum_.collision_count / n;
+  m.steps_taken = sum_.steps_taken / n;
   return m;
 }
 

@@ -16,6 +16,7 @@
 // Which positions count for NE / OSR, `<` or `<=`, STOP or not and which DTW: MetricRules, one
 // rule set per protocol family (nav/runner.h names the upstream file of each rule).
 //   collisions  share of the 0.25 m forward sub-steps that collided (Open-Nav) and their count
+//   steps_taken env steps, STOP included, as habitat's StepsTaken measure counts them (stepsTaken)
 // Aggregates are means over episodes; OSR, SR, SPL, nDTW, SDTW in percent as Table I prints them.
 #include <cstdint>
 #include <optional>
@@ -57,6 +58,16 @@ inline const char* protocolName(Protocol protocol) {
   return core::enumName(kProtocolNames, protocol);
 }
 
+/// An episode's env steps as habitat's StepsTaken measure counts them, STOP included (one per
+/// env.step: VLN-CE measures.py `StepsTaken`; SmartWay-Code 97af4df habitat_extensions/
+/// measures.py:204-222, reported per episode and averaged at base_il_trainer.py:536 `metric
+/// ['steps_taken'] = info['steps_taken']`). vlnce steps through low-level actions (15 deg turns,
+/// 0.25 m steps, STOP): `actions`. smartway and robot step through SmartWay's high-level action
+/// (habitat_extensions/nav.py MoveHighToLowActionEval: a whole move is one env step), so `moves`
+/// (moves and backtracks walked) plus one for a STOP; opennav counts the same way (ours).
+int stepsTaken(Protocol protocol, int actions, int moves, bool stop_called);
+inline constexpr int kStepsTakenUnrecorded = -1;
+
 /// How one protocol family turns a path into metrics.
 struct MetricRules {
   bool success_needs_stop = true;  ///< SR needs the last action to be STOP
@@ -76,6 +87,7 @@ struct VlnEpisodeInput {
   double success_radius = 3.0;           ///< metres
   bool stop_called = false;
   int forward_steps = 0, collided_steps = 0;  ///< 0.25 m sub-steps and how many collided
+  int steps_taken = 0;                        ///< env steps, STOP included (stepsTaken)
 };
 
 struct VlnEpisodeMetrics {
@@ -84,6 +96,9 @@ struct VlnEpisodeMetrics {
   double spl = 0, ndtw = 0, sdtw = 0;
   double collision_rate = 0;  ///< collided / forward sub-steps, 0 without steps
   int collisions = 0;
+  /// The input's; kStepsTakenUnrecorded in a record of a version before it was counted (eval_vln
+  /// counts it again from the record's actions and steps, with stepsTaken).
+  int steps_taken = kStepsTakenUnrecorded;
 };
 
 /// Exact dynamic-time-warping distance between two paths (Euclidean point distance, 3D).
@@ -112,6 +127,7 @@ struct VlnMetrics {
   double tl = 0, ne = 0, osr = 0, sr = 0, spl = 0, ndtw = 0, sdtw = 0;  ///< percent for osr..sdtw
   double collisions = 0;       ///< mean collision rate, percent
   double collision_count = 0;  ///< mean collisions per episode
+  double steps_taken = 0;      ///< mean env steps per episode (stepsTaken)
   int64_t num_episodes = 0;
 };
 

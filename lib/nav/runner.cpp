@@ -382,6 +382,11 @@ eval::VlnEpisodeMetrics episodeMetrics(const EpisodeWalk& w, const Episode& epis
   in.stop_called = w.r.stop_called;
   in.forward_steps = w.forward_steps;
   in.collided_steps = w.collided;
+  const auto moves = std::count_if(w.r.steps.begin(), w.r.steps.end(), [](const StepRecord& s) {
+    return s.decision.kind != Decision::Kind::kStop;
+  });
+  in.steps_taken =
+      eval::stepsTaken(config.protocol, w.r.actions, static_cast<int>(moves), w.r.stop_called);
   return eval::vlnEpisodeMetrics(in, config.metricRules());
 }
 // Carries out a step's decision and records the step; false when the episode ends (a STOP, a

@@ -170,13 +170,22 @@ eval::EpisodeRecord failedRecord(const Episode& e, const std::string& error,
 
 // The records of episodes.jsonl (the last line per id wins), typed as they are read, so a
 // wrong-typed field names its line; a torn last line (a kill during the append) is cut so the
-// next append starts clean.
-std::map<std::string, eval::EpisodeRecord> readDone(const fs::path& file) {
+// next append starts clean. A record of a version before steps_taken gets it counted from its
+// actions and steps by the run's protocol, as the runner counts it.
+std::map<std::string, eval::EpisodeRecord> readDone(const fs::path& file, Protocol protocol) {
   std::map<std::string, eval::EpisodeRecord> done;
   core::readJsonl(
       file, "an episode record",
       [&](const nlohmann::json& j, int) {
         auto record = j.get<eval::EpisodeRecord>();
+        if (!record.failed() && record.metrics.steps_taken == eval::kStepsTakenUnrecorded) {
+          const auto moves = std::count_if(record.steps.begin(), record.steps.end(),
+                                           [](const eval::EpisodeStep& s) {
+                                             return s.action != decisionName(Decision::Kind::kStop);
+                                           });
+          record.metrics.steps_taken = eval::stepsTaken(
+              protocol, record.actions, static_cast<int>(moves), record.stop_called);
+        }
         done[record.episode_id] = std::move(record);
       },
       core::TornTail::kTruncate);
@@ -524,7 +533,7 @@ VlnEvalSummary runVlnEvaluation(const VlnEvalConfig& c, const fs::path& out_dir)
   runner.cpu_budget = &cpu;
   fs::create_directories(out_dir);
   const fs::path jsonl = out_dir / "episodes.jsonl";
-  auto done = readDone(jsonl);
+  auto done = readDone(jsonl, c.runner.protocol);
   VlnEvalSummary summary;
   EpisodeQueue queue(episodesToRun(episodes, done, summary));
   if (summary.skipped)

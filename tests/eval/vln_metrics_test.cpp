@@ -53,6 +53,29 @@ TEST(VlnMetrics, StraightRunToTheGoal) {
   EXPECT_THROW(vlnEpisodeMetrics(VlnEpisodeInput{}, vlnceRules()), std::logic_error);
 }
 
+// habitat's StepsTaken: one per env.step, STOP included; VLN-CE steps by low-level actions,
+// SmartWay by whole moves.
+TEST(VlnMetrics, StepsTakenCountsTheEnvStepsOfEachProtocol) {
+  EXPECT_EQ(stepsTaken(Protocol::kVlnce, 37, 4, true), 37);
+  EXPECT_EQ(stepsTaken(Protocol::kVlnce, 36, 4, false), 36);
+  for (const auto protocol : {Protocol::kSmartway, Protocol::kRobot, Protocol::kOpenNav}) {
+    EXPECT_EQ(stepsTaken(protocol, 37, 4, true), 5) << protocolName(protocol);
+    EXPECT_EQ(stepsTaken(protocol, 180, 20, false), 20) << protocolName(protocol);
+    EXPECT_EQ(stepsTaken(protocol, 0, 0, false), 0) << protocolName(protocol);
+  }
+  VlnEpisodeInput in;
+  in.path = {{0.f, 0.f, 0.f}, {0.f, 0.f, -0.25f}};
+  in.distance_to_goal = {5.0, 4.75};
+  in.reference = in.path;
+  in.steps_taken = 2;
+  VlnMetricsAccumulator acc;
+  acc.add(vlnEpisodeMetrics(in, smartwayRules()));
+  EXPECT_EQ(vlnEpisodeMetrics(in, smartwayRules()).steps_taken, 2);
+  in.steps_taken = 7;
+  acc.add(vlnEpisodeMetrics(in, smartwayRules()));
+  EXPECT_DOUBLE_EQ(acc.result().steps_taken, 4.5);  // a mean over episodes, as upstream's
+}
+
 // The rules that differ between families: `<` or `<=`, which points count for OSR, repeats in nDTW.
 TEST(VlnMetrics, RuleSetsDifferWhereUpstreamDoes) {
   VlnEpisodeInput in;

@@ -196,12 +196,17 @@ TEST(Runner, ProtocolsJudgeSuccessTheirWay) {
   const auto open = runEpisode(e, *scene, nullptr, walker, c);
   EXPECT_FALSE(open.stop_called);
   EXPECT_EQ(open.path.back(), stopped.path.back());
+  // Env steps: each move one and STOP one; the walker's budget ran out without a STOP.
+  EXPECT_EQ(stopped.metrics.steps_taken, static_cast<int>(stopped.steps.size()));
+  EXPECT_EQ(open.metrics.steps_taken, c.max_navigator_steps);
   c.protocol = Protocol::kVlnce;
   c.max_actions = 500;
   const auto vlnce = runEpisode(e, *scene, nullptr, walker, c);
   EXPECT_FALSE(vlnce.stop_called);
   EXPECT_FALSE(vlnce.metrics.success);
   EXPECT_LE(vlnce.actions, 500);
+  EXPECT_EQ(vlnce.metrics.steps_taken, vlnce.actions);  // every low-level action an env step
+  EXPECT_GT(vlnce.actions, static_cast<int>(vlnce.steps.size()));
   EXPECT_TRUE(open.metrics.success) << "NE " << open.metrics.ne;
 }
 
@@ -319,6 +324,7 @@ TEST(Runner, SmartwayProtocolRules) {
   EXPECT_LT((script.seen[2].position - script.seen[0].position).horizontalNorm(), 0.3f);
   EXPECT_TRUE(script.seen[2].history.back().backtrack);
   EXPECT_TRUE(r.stop_called);
+  EXPECT_EQ(r.metrics.steps_taken, 3);  // a move, a reverse, STOP: one env step each
   ASSERT_EQ(r.move_ends.size(), 2u);
   EXPECT_EQ(r.path_distance.size(), r.path.size());
   // Images: candidate k's picture is the panorama view nearest its bearing.

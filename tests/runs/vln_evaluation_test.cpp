@@ -103,6 +103,40 @@ TEST(VlnEvaluation, TwoWorkersAndAResumedRunGiveTheSameMetrics) {
             std::vector<std::string>{episodeFileName(fixture::world().episodes[0].id) + ".png"});
 }
 
+// metrics.json's steps_taken is the mean of the records'; a folder whose records predate the
+// count resumes with it counted from their actions and steps, by the run's protocol.
+TEST(VlnEvaluation, RecordsWithoutStepsTakenResumeWithItCounted) {
+  for (const auto protocol : {Protocol::kOpenNav, Protocol::kVlnce}) {
+    smartway::testing::TempDir dir;
+    auto c = config(NavigatorType::kRandom);
+    c.runner.protocol = protocol;
+    c.runner.max_navigator_steps = 2;  // some episodes end by the budget, some by STOP
+    c.runner.max_actions = 30;
+    c.vis_episodes = 0;
+    runVlnEvaluation(c, dir.path());
+    const double counted = metricsOf(dir.path()).at("steps_taken").get<double>();
+    EXPECT_GT(counted, 1.0) << protocolName(protocol);
+    std::string old_lines;
+    std::set<bool> endings;
+    {
+      std::ifstream in(dir / "episodes.jsonl");
+      for (std::string line; std::getline(in, line);) {
+        auto j = nlohmann::json::parse(line);
+        ASSERT_TRUE(j.at("metrics").contains("steps_taken"));
+        j["metrics"].erase("steps_taken");
+        endings.insert(j.at("stop_called").get<bool>());
+        old_lines += j.dump() + "\n";
+      }
+    }
+    EXPECT_EQ(endings.size(), 2u) << protocolName(protocol);
+    core::writeFileAtomic(dir / "episodes.jsonl", old_lines);
+    const auto s = runVlnEvaluation(c, dir.path());
+    EXPECT_EQ(s.ran_now, 0) << protocolName(protocol);
+    EXPECT_DOUBLE_EQ(s.metrics.steps_taken, counted) << protocolName(protocol);
+    EXPECT_DOUBLE_EQ(metricsOf(dir.path()).at("steps_taken").get<double>(), counted);
+  }
+}
+
 // Episodes run in habitat's order, grouped by scene with the scenes in the order of their first
 // episode and file order within one, whatever order the file has them in; the metrics are those
 // of the file's own order.
