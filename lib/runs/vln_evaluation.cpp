@@ -366,8 +366,9 @@ nlohmann::json runMetricsJson(const VlnEvalConfig& c,
 // reproduced (ours): SmartWay-Code's VLNCEDatasetV1.from_json shuffles the file's episodes first
 // (habitat_extensions/task.py:132, after `random.seed(0)` at import, task.py:17), a permutation
 // that depends on the Python process's random state at load time; every metric is a mean over the
-// whole selection, so no number depends on the order. Each scene is loaded once and released when
-// its last episode ends.
+// whole selection, so no number depends on the order (SmartWay-Code's eval.sh evaluates
+// `EVAL.SPLIT rand100`, 100 episodes, every one of which its loop scores). Each scene is loaded
+// once and released when its last episode ends.
 std::vector<const Episode*> episodesToRun(const std::vector<Episode>& episodes,
                                           const std::map<std::string, eval::EpisodeRecord>& done,
                                           VlnEvalSummary& summary) {
