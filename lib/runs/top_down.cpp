@@ -4,11 +4,74 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 namespace smartway::runs {
 using nav::Episode;
 using nav::EpisodeResult;
 using nav::SceneAssets;
+
+namespace {
+// OpenCV draws in BGR order; the image is handed back as RGB.
+const cv::Scalar green(60, 170, 40), blue(220, 90, 30), red(40, 40, 220), orange(0, 150, 255);
+constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
+constexpr double kFontScale = 0.34;
+constexpr int kMarkW = 14, kGap = 8;  // a key entry: its mark, a space, its word, a gap
+
+int textWidth(const std::string& text) {
+  int baseline = 0;
+  return cv::getTextSize(text, kFont, kFontScale, 1, &baseline).width;
+}
+
+// The marks the map and its key share.
+void drawPathSegment(cv::Mat& img, cv::Point a, cv::Point b, const cv::Scalar& colour) {
+  cv::line(img, a, b, colour, 2, cv::LINE_AA);
+}
+void drawCollision(cv::Mat& img, cv::Point p) {
+  cv::drawMarker(img, p, red, cv::MARKER_TILTED_CROSS, 6, 1);
+}
+void drawCandidate(cv::Mat& img, cv::Point p) { cv::circle(img, p, 2, orange, -1, cv::LINE_AA); }
+
+enum class Mark { kLine, kCross, kDot, kRing };
+struct KeyEntry {
+  Mark mark;
+  cv::Scalar colour;
+  const char* word;
+};
+// The map's marks in the order they are drawn, so the picture explains itself.
+const KeyEntry kKey[] = {{Mark::kLine, green, "reference"},
+                         {Mark::kLine, blue, "agent"},
+                         {Mark::kCross, red, "collision"},
+                         {Mark::kDot, orange, "candidate"},
+                         {Mark::kRing, red, "goal radius"}};
+
+int keyWidth() {
+  int x = 4;
+  for (const auto& e : kKey) x += kMarkW + 3 + textWidth(e.word) + kGap;
+  return x;
+}
+
+// The key on the footer line that starts at row `top`.
+void drawKey(cv::Mat& canvas, int top) {
+  const int mid = top + 9;
+  int x = 4;
+  for (const auto& e : kKey) {
+    const cv::Point c(x + kMarkW / 2, mid);
+    switch (e.mark) {
+      case Mark::kLine: drawPathSegment(canvas, {x, mid}, {x + kMarkW, mid}, e.colour); break;
+      case Mark::kCross: drawCollision(canvas, c); break;
+      case Mark::kDot: drawCandidate(canvas, c); break;
+      case Mark::kRing:
+        cv::circle(canvas, c, 5, e.colour, 1);  // aliased: a 1 px ring keeps its colour
+        break;
+    }
+    x += kMarkW + 3;
+    cv::putText(canvas, e.word, {x, mid + 4}, kFont, kFontScale, cv::Scalar(0, 0, 0), 1,
+                cv::LINE_AA);
+    x += textWidth(e.word) + kGap;
+  }
+}
+}  // namespace
 
 core::ImageU8 topDownMap(const SceneAssets& scene, const Episode& episode,
                          const EpisodeResult& result, double success_radius, double mpp) {
@@ -19,8 +82,12 @@ core::ImageU8 topDownMap(const SceneAssets& scene, const Episode& episode,
   const float x0 = bounds.min.x - margin, z0 = bounds.min.z - margin;
   const int w = std::clamp(static_cast<int>((bounds.max.x + margin - x0) / mpp), 16, 4000);
   const int h = std::clamp(static_cast<int>((bounds.max.z + margin - z0) / mpp), 16, 4000);
-  const int band = 18;  // a header line for the label
-  cv::Mat canvas(h + band, w, CV_8UC3, cv::Scalar(255, 255, 255));
+  const int band = 18;  // a header line for the label, and a footer line for the colour key
+  const std::string label = episode.id + (result.metrics.success ? ": success" : ": failure") +
+                            ", NE " + std::to_string(result.metrics.ne).substr(0, 4) + " m";
+  // The canvas is wide enough for the label and the key, so a small scene keeps both whole.
+  const int canvas_w = std::max({w, textWidth(label) + 8, keyWidth()});
+  cv::Mat canvas(h + 2 * band, canvas_w, CV_8UC3, cv::Scalar(255, 255, 255));
   cv::Mat img = canvas(cv::Rect(0, band, w, h));
   img.setTo(cv::Scalar(60, 60, 60));
   // Walkable cells: a cell whose centre snaps onto the navmesh within half a cell.
@@ -39,29 +106,23 @@ core::ImageU8 topDownMap(const SceneAssets& scene, const Episode& episode,
   const auto radius_px = [&](double m) { return std::max(1, static_cast<int>(m / mpp)); };
   for (const auto& o : scene.objects)
     cv::rectangle(img, px(o.min), px(o.max), cv::Scalar(150, 120, 90), 1);
-  // OpenCV draws in BGR order; the image is handed back as RGB.
-  const cv::Scalar green(60, 170, 40), blue(220, 90, 30), red(40, 40, 220), orange(0, 150, 255);
   for (size_t i = 1; i < episode.reference_path.size(); ++i)
-    cv::line(img, px(episode.reference_path[i - 1]), px(episode.reference_path[i]), green, 2,
-             cv::LINE_AA);
+    drawPathSegment(img, px(episode.reference_path[i - 1]), px(episode.reference_path[i]), green);
   for (const auto& p : episode.reference_path) cv::circle(img, px(p), 3, green, -1, cv::LINE_AA);
   for (const auto& s : result.steps)
-    for (const auto& c : s.candidates) cv::circle(img, px(c.position), 2, orange, -1, cv::LINE_AA);
+    for (const auto& c : s.candidates) drawCandidate(img, px(c.position));
   for (size_t i = 1; i < result.path.size(); ++i)
-    cv::line(img, px(result.path[i - 1]), px(result.path[i]), blue, 2, cv::LINE_AA);
+    drawPathSegment(img, px(result.path[i - 1]), px(result.path[i]), blue);
   for (size_t i = 0; i < result.path_collided.size() && i < result.path.size(); ++i)
-    if (result.path_collided[i])
-      cv::drawMarker(img, px(result.path[i]), red, cv::MARKER_TILTED_CROSS, 6, 1);
+    if (result.path_collided[i]) drawCollision(img, px(result.path[i]));
   cv::circle(img, px(episode.start_position), 5, green, -1, cv::LINE_AA);
   cv::circle(img, px(episode.goal), 5, red, -1, cv::LINE_AA);
   cv::circle(img, px(episode.goal), radius_px(success_radius), red, 1, cv::LINE_AA);
-  const std::string label = episode.id + (result.metrics.success ? ": success" : ": failure") +
-                            ", NE " + std::to_string(result.metrics.ne).substr(0, 4) + " m";
-  cv::putText(canvas, label, {4, 13}, cv::FONT_HERSHEY_SIMPLEX, 0.34, cv::Scalar(0, 0, 0), 1,
-              cv::LINE_AA);
-  core::ImageU8 out(w, h + band, 3);
-  for (int r = 0; r < h + band; ++r)
-    for (int c = 0; c < w; ++c) {
+  cv::putText(canvas, label, {4, 13}, kFont, kFontScale, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  drawKey(canvas, h + band);
+  core::ImageU8 out(canvas.cols, canvas.rows, 3);
+  for (int r = 0; r < canvas.rows; ++r)
+    for (int c = 0; c < canvas.cols; ++c) {
       const auto& v = canvas.at<cv::Vec3b>(r, c);
       out.at(c, r, 0) = v[2];
       out.at(c, r, 1) = v[1];

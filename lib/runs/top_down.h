@@ -5,7 +5,8 @@
 // Top-down pictures of an episode for people: the navmesh (light: walkable), the house's
 // furniture boxes when a sidecar is known, the reference path (green), the agent's path (blue)
 // with its collisions (red), the candidates offered at each step (orange), the start (green
-// dot) and the goal with its success radius (red). North (-Z) is up, +X right.
+// dot) and the goal with its success radius (red), a key to those colours on the last line.
+// North (-Z) is up, +X right.
 #include "core/image.h"
 #include "nav/episode.h"
 #include "nav/runner.h"
