@@ -100,6 +100,14 @@ ImageU8 resizeImage(const ImageU8& image, int width, int height) {
   return out;
 }
 
+void drawText(ImageU8& image, const std::string& text, int x, int baseline_y, double scale,
+              const std::array<uint8_t, 3>& rgb) {
+  if (image.channels != 3) throw std::logic_error("drawText: the image is not RGB");
+  cv::Mat view(image.height, image.width, CV_8UC3, image.data.data());  // no copy
+  cv::putText(view, text, {x, baseline_y}, cv::FONT_HERSHEY_SIMPLEX, scale,
+              cv::Scalar(rgb[0], rgb[1], rgb[2]), 1, cv::LINE_AA);
+}
+
 ImageU8 hconcat(const std::vector<ImageU8>& images) {
   if (images.empty()) return {};
   int width = 0;

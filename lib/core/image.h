@@ -4,6 +4,7 @@
 //
 // Plain images owned by the toolkit (row-major, interleaved channels) and their file IO.
 // OpenCV stays in image.cpp; the buffers wrap into torch tensors or cv::Mat without copies.
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <string>
@@ -54,5 +55,10 @@ ImageU8 resizeBicubicPillow(const ImageU8& image, int width, int height);
 ImageU8 centerCrop(const ImageU8& image, int width, int height);
 /// Places images side by side (same height and channels).
 ImageU8 hconcat(const std::vector<ImageU8>& images);
+/// Writes `text` on a 3-channel image in `rgb`, its baseline at row `baseline_y` from column `x`
+/// (OpenCV's Hershey simplex font, anti-aliased; `scale` 0.45 is about 10 px tall), clipped to
+/// the image.
+void drawText(ImageU8& image, const std::string& text, int x, int baseline_y, double scale,
+              const std::array<uint8_t, 3>& rgb);
 
 }  // namespace smartway::core

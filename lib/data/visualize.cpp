@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 namespace smartway::data {
 using core::PolarGrid;
@@ -19,11 +20,15 @@ core::ImageU8 sampleOverview(const WaypointSample& s, int cell_px,
   const core::ImageU8 strip = core::hconcat(s.rgb);
   const int views = static_cast<int>(s.rgb.size());
   const int view_w = views ? strip.width / views : 0;
-  const int band_h = PolarGrid::kColumns * cell_px, gap = 4;
-  core::ImageU8 out(strip.width, strip.height + 3 * (band_h + gap), 3);
+  const int band_h = PolarGrid::kColumns * cell_px;
+  core::ImageU8 out(strip.width, strip.height + 3 * (kCaptionPx + band_h), 3);
   std::copy(strip.data.begin(), strip.data.end(), out.data.begin());
+  const std::string captions[3] = {
+      std::string(kHeatmapCaption) + (marks.empty() ? "" : kMarksCaption), kObstacleCaption,
+      kOccupancyCaption};
   for (int band = 0; band < 3; ++band) {
-    const int y0 = strip.height + gap + band * (band_h + gap);
+    const int y0 = strip.height + kCaptionPx + band * (kCaptionPx + band_h);
+    core::drawText(out, captions[band], 4, y0 - 4, 0.45, {230, 230, 230});
     for (int x = 0; x < out.width; ++x) {
       // Bearing of this pixel column on the strip's axis: view centres at k * 30 deg.
       const double bearing_deg = (static_cast<double>(x) / view_w - 0.5) * 360.0 / views;

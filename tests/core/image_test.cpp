@@ -63,5 +63,22 @@ TEST(Image, CenterCropTakesTheMiddle) {
   EXPECT_THROW(centerCrop(img, 6, 2), std::invalid_argument);
 }
 
+TEST(Image, DrawTextWritesInTheBufferAndClipsAtItsEdges) {
+  ImageU8 img(60, 20, 3, 0);
+  drawText(img, "Hi", 2, 14, 0.45, {255, 0, 0});
+  int red = 0, other = 0;
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x) {
+      red += img.at(x, y, 0) > 0;
+      other += img.at(x, y, 1) > 0 || img.at(x, y, 2) > 0;
+    }
+  EXPECT_GT(red, 10);  // drawn in place, in the colour's own channel order
+  EXPECT_EQ(other, 0);
+  for (int x = 30; x < img.width; ++x) EXPECT_EQ(img.at(x, 5, 0), 0) << x;         // "Hi" is short
+  drawText(img, "a long line that runs past the edge", 50, 30, 1.0, {0, 255, 0});  // clipped
+  ImageU8 grey(8, 8, 1);
+  EXPECT_THROW(drawText(grey, "x", 0, 6, 0.3, {255, 255, 255}), std::logic_error);
+}
+
 }  // namespace
 }  // namespace smartway::core
