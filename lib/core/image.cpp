@@ -108,6 +108,11 @@ void drawText(ImageU8& image, const std::string& text, int x, int baseline_y, do
               cv::Scalar(rgb[0], rgb[1], rgb[2]), 1, cv::LINE_AA);
 }
 
+int textWidth(const std::string& text, double scale) {
+  int baseline = 0;
+  return cv::getTextSize(text, cv::FONT_HERSHEY_SIMPLEX, scale, 1, &baseline).width;
+}
+
 ImageU8 hconcat(const std::vector<ImageU8>& images) {
   if (images.empty()) return {};
   int width = 0;

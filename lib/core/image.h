@@ -60,5 +60,8 @@ ImageU8 hconcat(const std::vector<ImageU8>& images);
 /// the image.
 void drawText(ImageU8& image, const std::string& text, int x, int baseline_y, double scale,
               const std::array<uint8_t, 3>& rgb);
+/// The width in pixels drawText (and the plots' and maps' OpenCV labels, the same font at
+/// thickness 1) gives `text` at `scale`.
+int textWidth(const std::string& text, double scale);
 
 }  // namespace smartway::core

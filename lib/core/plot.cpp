@@ -11,11 +11,6 @@ namespace {
 constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
 constexpr double kTickScale = 0.4, kLegendScale = 0.45;
 
-int textWidth(const std::string& text, double scale) {
-  int baseline = 0;
-  return cv::getTextSize(text, kFont, scale, 1, &baseline).width;
-}
-
 std::string tickLabel(double v, double step) {
   // Enough decimals for the step (0.25 -> 2), none for whole steps; -0 prints as 0.
   const int decimals = std::clamp(static_cast<int>(std::ceil(-std::log10(step) - 1e-9)), 0, 6);

@@ -18,11 +18,6 @@ constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
 constexpr double kFontScale = 0.34;
 constexpr int kMarkW = 14, kGap = 8;  // a key entry: its mark, a space, its word, a gap
 
-int textWidth(const std::string& text) {
-  int baseline = 0;
-  return cv::getTextSize(text, kFont, kFontScale, 1, &baseline).width;
-}
-
 // The marks the map and its key share.
 void drawPathSegment(cv::Mat& img, cv::Point a, cv::Point b, const cv::Scalar& colour) {
   cv::line(img, a, b, colour, 2, cv::LINE_AA);
@@ -47,7 +42,7 @@ const KeyEntry kKey[] = {{Mark::kLine, green, "reference"},
 
 int keyWidth() {
   int x = 4;
-  for (const auto& e : kKey) x += kMarkW + 3 + textWidth(e.word) + kGap;
+  for (const auto& e : kKey) x += kMarkW + 3 + core::textWidth(e.word, kFontScale) + kGap;
   return x;
 }
 
@@ -68,7 +63,7 @@ void drawKey(cv::Mat& canvas, int top) {
     x += kMarkW + 3;
     cv::putText(canvas, e.word, {x, mid + 4}, kFont, kFontScale, cv::Scalar(0, 0, 0), 1,
                 cv::LINE_AA);
-    x += textWidth(e.word) + kGap;
+    x += core::textWidth(e.word, kFontScale) + kGap;
   }
 }
 }  // namespace
@@ -86,7 +81,7 @@ core::ImageU8 topDownMap(const SceneAssets& scene, const Episode& episode,
   const std::string label = episode.id + (result.metrics.success ? ": success" : ": failure") +
                             ", NE " + std::to_string(result.metrics.ne).substr(0, 4) + " m";
   // The canvas is wide enough for the label and the key, so a small scene keeps both whole.
-  const int canvas_w = std::max({w, textWidth(label) + 8, keyWidth()});
+  const int canvas_w = std::max({w, core::textWidth(label, kFontScale) + 8, keyWidth()});
   cv::Mat canvas(h + 2 * band, canvas_w, CV_8UC3, cv::Scalar(255, 255, 255));
   cv::Mat img = canvas(cv::Rect(0, band, w, h));
   img.setTo(cv::Scalar(60, 60, 60));
