@@ -12,10 +12,10 @@ constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
 constexpr double kTickScale = 0.4, kLegendScale = 0.45;
 
 std::string tickLabel(double v, double step) {
-  // Enough decimals for the step (0.25 -> 2), none for whole steps; -0 prints as 0.
+  // Enough decimals for the step (0.25 -> 2), none for whole steps. niceTicks gives +0, not -0.
   const int decimals = std::clamp(static_cast<int>(std::ceil(-std::log10(step) - 1e-9)), 0, 6);
   char buf[32];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, std::abs(v) < step * 1e-9 ? 0.0 : v);
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
   return buf;
 }
 }  // namespace

@@ -22,10 +22,12 @@ constexpr int kMarkW = 14, kGap = 8;  // a key entry: its mark, a space, its wor
 void drawPathSegment(cv::Mat& img, cv::Point a, cv::Point b, const cv::Scalar& colour) {
   cv::line(img, a, b, colour, 2, cv::LINE_AA);
 }
-void drawCollision(cv::Mat& img, cv::Point p) {
-  cv::drawMarker(img, p, red, cv::MARKER_TILTED_CROSS, 6, 1);
+void drawCollision(cv::Mat& img, cv::Point p, const cv::Scalar& colour) {
+  cv::drawMarker(img, p, colour, cv::MARKER_TILTED_CROSS, 6, 1);
 }
-void drawCandidate(cv::Mat& img, cv::Point p) { cv::circle(img, p, 2, orange, -1, cv::LINE_AA); }
+void drawCandidate(cv::Mat& img, cv::Point p, const cv::Scalar& colour) {
+  cv::circle(img, p, 2, colour, -1, cv::LINE_AA);
+}
 
 enum class Mark { kLine, kCross, kDot, kRing };
 struct KeyEntry {
@@ -54,8 +56,8 @@ void drawKey(cv::Mat& canvas, int top) {
     const cv::Point c(x + kMarkW / 2, mid);
     switch (e.mark) {
       case Mark::kLine: drawPathSegment(canvas, {x, mid}, {x + kMarkW, mid}, e.colour); break;
-      case Mark::kCross: drawCollision(canvas, c); break;
-      case Mark::kDot: drawCandidate(canvas, c); break;
+      case Mark::kCross: drawCollision(canvas, c, e.colour); break;
+      case Mark::kDot: drawCandidate(canvas, c, e.colour); break;
       case Mark::kRing:
         cv::circle(canvas, c, 5, e.colour, 1);  // aliased: a 1 px ring keeps its colour
         break;
@@ -105,11 +107,11 @@ core::ImageU8 topDownMap(const SceneAssets& scene, const Episode& episode,
     drawPathSegment(img, px(episode.reference_path[i - 1]), px(episode.reference_path[i]), green);
   for (const auto& p : episode.reference_path) cv::circle(img, px(p), 3, green, -1, cv::LINE_AA);
   for (const auto& s : result.steps)
-    for (const auto& c : s.candidates) drawCandidate(img, px(c.position));
+    for (const auto& c : s.candidates) drawCandidate(img, px(c.position), orange);
   for (size_t i = 1; i < result.path.size(); ++i)
     drawPathSegment(img, px(result.path[i - 1]), px(result.path[i]), blue);
   for (size_t i = 0; i < result.path_collided.size() && i < result.path.size(); ++i)
-    if (result.path_collided[i]) drawCollision(img, px(result.path[i]));
+    if (result.path_collided[i]) drawCollision(img, px(result.path[i]), red);
   cv::circle(img, px(episode.start_position), 5, green, -1, cv::LINE_AA);
   cv::circle(img, px(episode.goal), 5, red, -1, cv::LINE_AA);
   cv::circle(img, px(episode.goal), radius_px(success_radius), red, 1, cv::LINE_AA);
