@@ -171,6 +171,68 @@ TEST(Report, RendersInChromiumWithTheRunsNumbersAndAWorkingViewer) {
   EXPECT_NE(md.find("| oracle_graph (oracle / graph / opennav) |"), std::string::npos) << md;
 }
 
+// scripts/report_screenshot.sh as the README runs it, in a folder laid out as the repository:
+// the viewer alone at the top of a 1300 x 1500 picture, the episode index clamped to the list.
+TEST(Report, ScreenshotScriptShowsTheViewerAlone) {
+  ASSERT_EQ(runCommand("command -v chromium").exit_code, 0)
+      << "chromium is missing: scripts/install_deps.sh installs it";
+  DemoRun run;
+  ReportConfig c;
+  c.run_dir = run.dir.path();
+  const auto s = writeReport(c);
+  ASSERT_LT(s.viewer_episodes, 62);  // the script's default episode is past the end
+  smartway::testing::TempDir repo;
+  fs::create_directories(repo / "scripts");
+  fs::create_directories(repo / "runs" / "demo");
+  fs::copy_file(smartway::testing::projectRoot() / "scripts" / "report_screenshot.sh",
+                repo / "scripts" / "report_screenshot.sh");
+  fs::copy_file(run.dir / "report.html", repo / "runs" / "demo" / "report.html");
+  const auto r = runCommand("cd " + repo.path().string() + " && scripts/report_screenshot.sh 2>&1");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto shot = core::readRgb(repo / "docs" / "report_viewer.png");
+  ASSERT_EQ(shot.width, 1300);
+  ASSERT_EQ(shot.height, 1500);
+  EXPECT_FALSE(fs::exists(repo / "docs" / "report_viewer.png.tmp.png"));
+  // The top-down map's reference green (runs/top_down.cpp) near the top: the viewer comes first.
+  int green = 0;
+  for (int y = 0; y < 700; ++y)
+    for (int x = 0; x < shot.width; ++x)
+      green += std::abs(shot.at(x, y, 0) - 40) < 25 && std::abs(shot.at(x, y, 1) - 170) < 25 &&
+               std::abs(shot.at(x, y, 2) - 60) < 25;
+  EXPECT_GT(green, 20);
+
+  smartway::testing::TempDir profile;
+  std::string log;
+  const std::string dom =
+      dumpDom(run.dir / "report.html", "#episode=62&only=viewer", profile.path(), &log);
+  const size_t h1 = dom.find("<h1");
+  ASSERT_NE(h1, std::string::npos);
+  EXPECT_NE(dom.substr(h1, dom.find('>', h1) - h1).find("display: none"), std::string::npos)
+      << "the rest of the report is hidden";
+  const size_t viewer = dom.find("id=\"viewer-section\"");
+  ASSERT_NE(viewer, std::string::npos);
+  const size_t tag = dom.rfind('<', viewer);
+  EXPECT_EQ(dom.substr(tag, dom.find('>', viewer) - tag).find("display: none"), std::string::npos);
+  const auto& episodes = nav::fixture::world().episodes;
+  EXPECT_NE(instructionShown(dom).find(episodes[2].instruction.substr(0, 20)), std::string::npos)
+      << "the last episode (mllm_graph's third) is shown";
+  EXPECT_NE(dom.find("mllm_graph / " + episodes[2].id), std::string::npos);
+
+  // Another report, episode and picture, the paths from the current folder.
+  const auto first = runCommand("cd " + run.dir.path().string() + " && " + repo.path().string() +
+                                "/scripts/report_screenshot.sh report.html 0 shots/first.png 2>&1");
+  ASSERT_EQ(first.exit_code, 0) << first.output;
+  EXPECT_EQ(core::readRgb(run.dir / "shots" / "first.png").width, 1300);
+
+  const auto missing =
+      runCommand(repo.path().string() + "/scripts/report_screenshot.sh /nonexistent.html 2>&1");
+  EXPECT_EQ(missing.exit_code, 2) << missing.output;
+  EXPECT_NE(missing.output.find("no report at /nonexistent.html"), std::string::npos);
+  const auto bad_episode = runCommand(repo.path().string() + "/scripts/report_screenshot.sh " +
+                                      (run.dir / "report.html").string() + " -1 2>&1");
+  EXPECT_EQ(bad_episode.exit_code, 2) << bad_episode.output;
+}
+
 TEST(Report, TableIVHoldsTheRobotRunsBesideThePublishedRowsAndResultsComeFirst) {
   DemoRun run;
   ReportConfig c;
