@@ -41,6 +41,11 @@ runs::VlnEvalConfig oracleGraphConfig() {
 
 struct DemoRun {
   smartway::testing::TempDir dir;
+  ReportSummary report() const {
+    ReportConfig c;
+    c.run_dir = dir.path();
+    return writeReport(c);
+  }
   DemoRun() {
     auto c = oracleGraphConfig();
     runs::runVlnEvaluation(c, dir / "vln" / "oracle_graph");
@@ -83,6 +88,11 @@ struct DemoRun {
   }
 };
 
+void requireChromium() {
+  ASSERT_EQ(runCommand("command -v chromium").exit_code, 0)
+      << "chromium is missing: scripts/install_deps.sh installs it";
+}
+
 std::string dumpDom(const fs::path& html, const std::string& hash, const fs::path& profile,
                     std::string* log) {
   const std::string cmd =
@@ -117,12 +127,9 @@ std::string instructionShown(const std::string& dom) {
 }
 
 TEST(Report, RendersInChromiumWithTheRunsNumbersAndAWorkingViewer) {
-  ASSERT_EQ(runCommand("command -v chromium").exit_code, 0)
-      << "chromium is missing: scripts/install_deps.sh installs it";
+  ASSERT_NO_FATAL_FAILURE(requireChromium());
   DemoRun run;
-  ReportConfig c;
-  c.run_dir = run.dir.path();
-  const auto s = writeReport(c);
+  const auto s = run.report();
   EXPECT_EQ(s.navigation_rows, 2);
   EXPECT_EQ(s.waypoint_rows, 2);
   EXPECT_EQ(s.viewer_episodes, 6);
@@ -174,12 +181,9 @@ TEST(Report, RendersInChromiumWithTheRunsNumbersAndAWorkingViewer) {
 // scripts/report_screenshot.sh as the README runs it, in a folder laid out as the repository:
 // the viewer alone at the top of a 1300 x 1500 picture, the episode index clamped to the list.
 TEST(Report, ScreenshotScriptShowsTheViewerAlone) {
-  ASSERT_EQ(runCommand("command -v chromium").exit_code, 0)
-      << "chromium is missing: scripts/install_deps.sh installs it";
+  ASSERT_NO_FATAL_FAILURE(requireChromium());
   DemoRun run;
-  ReportConfig c;
-  c.run_dir = run.dir.path();
-  const auto s = writeReport(c);
+  const auto s = run.report();
   ASSERT_LT(s.viewer_episodes, 62);  // the script's default episode is past the end
   smartway::testing::TempDir repo;
   fs::create_directories(repo / "scripts");
@@ -235,9 +239,7 @@ TEST(Report, ScreenshotScriptShowsTheViewerAlone) {
 
 TEST(Report, TableIVHoldsTheRobotRunsBesideThePublishedRowsAndResultsComeFirst) {
   DemoRun run;
-  ReportConfig c;
-  c.run_dir = run.dir.path();
-  const auto s = writeReport(c);
+  const auto s = run.report();
   EXPECT_EQ(s.robot_rows, 1);
   EXPECT_EQ(s.robot_waypoint_rows, 3);  // robot-matched, free space, habitat predictor
   const std::string html = core::readFile(run.dir / "report.html");
@@ -283,9 +285,7 @@ TEST(Report, ARowSaysWhenItsNavmeshesWereBuilt) {
   const auto m = core::readJson(run.dir / "vln" / "built_graph" / "metrics.json");
   ASSERT_EQ(m.at("navmesh").at(built), "built");
   const size_t scenes = m["navmesh"].size();
-  ReportConfig c;
-  c.run_dir = run.dir.path();
-  writeReport(c);
+  run.report();
   const std::string html = core::readFile(run.dir / "report.html");
   EXPECT_NE(rowOf(html, "built_graph")
                 .find("navmesh built from the mesh in 1 of " + std::to_string(scenes) + " scenes"),
@@ -311,9 +311,7 @@ TEST(Report, ARowSaysHowManyEpisodesFailed) {
   const auto s = runs::runVlnEvaluation(vln, run.dir / "vln" / "partial_graph");
   ASSERT_GT(s.num_failed, 0);
   ASSERT_GT(s.metrics.num_episodes, 0);
-  ReportConfig c;
-  c.run_dir = run.dir.path();
-  writeReport(c);
+  run.report();
   const std::string said = std::to_string(s.num_failed) + " of " +
                            std::to_string(s.num_failed + s.metrics.num_episodes) +
                            " episodes failed and are left out";
