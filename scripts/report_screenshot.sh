@@ -2,9 +2,10 @@
 # A picture of a report's episode viewer alone, as README's docs/report_viewer.png is made:
 #   scripts/report_screenshot.sh [REPORT.html [EPISODE [OUT.png]]]
 # Defaults: runs/demo/report.html (what scripts/demo.sh leaves), episode 62 (the viewer's list
-# index; past the end shows the last one), docs/report_viewer.png, both defaults in this
-# repository; paths given are from the current folder. Headless chromium opens REPORT at #episode=EPISODE&only=viewer (report.js hides
-# every other section for it) and writes a 1300 x 1500 PNG.
+# index: in the demo a smartway_oracle_predicted episode; past the end shows the last one) and
+# docs/report_viewer.png, both paths in this repository; paths given are from the current folder.
+# Headless chromium opens REPORT at #episode=EPISODE&only=viewer (report.js then hides every
+# other section) and writes a 1300 x 1500 PNG.
 # Exit 2: no such report or a bad EPISODE; 1: chromium missing or it wrote no picture.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
