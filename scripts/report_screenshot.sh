@@ -24,10 +24,10 @@ if ! command -v chromium > /dev/null; then
   echo "report_screenshot: chromium is missing: scripts/install_deps.sh installs it" >&2
   exit 1
 fi
-profile=$(mktemp -d)
-trap 'rm -rf "$profile"' EXIT
-mkdir -p "$(dirname "$out")"
 tmp="$out.tmp.png"  # written beside OUT and renamed, so a failed run keeps the old picture
+profile=$(mktemp -d)
+trap 'rm -rf "$profile" "$tmp"' EXIT  # a failed run leaves no temporary picture either
+mkdir -p "$(dirname "$out")"
 rm -f "$tmp"
 chromium --headless=new --no-sandbox --disable-gpu --no-first-run --disable-background-networking \
   --disable-component-update --disable-sync --hide-scrollbars --user-data-dir="$profile" \

@@ -13,13 +13,16 @@ using Rgb = std::array<uint8_t, 3>;
 // The map's colours as RGB (top_down.cpp draws them in OpenCV's BGR).
 constexpr Rgb kGreen{40, 170, 60}, kBlue{30, 90, 220}, kRed{220, 40, 40}, kOrange{255, 150, 0};
 
+bool isColour(const core::ImageU8& img, int c, int r, const Rgb& colour) {
+  return img.at(c, r, 0) == colour[0] && img.at(c, r, 1) == colour[1] &&
+         img.at(c, r, 2) == colour[2];
+}
+
 // Pixels of exactly `colour` in rows [r0, r1).
 int countColour(const core::ImageU8& img, const Rgb& colour, int r0, int r1) {
   int n = 0;
   for (int r = r0; r < r1; ++r)
-    for (int c = 0; c < img.width; ++c)
-      n += img.at(c, r, 0) == colour[0] && img.at(c, r, 1) == colour[1] &&
-           img.at(c, r, 2) == colour[2];
+    for (int c = 0; c < img.width; ++c) n += isColour(img, c, r, colour);
   return n;
 }
 
@@ -77,9 +80,7 @@ TEST(TopDown, ASmallMapKeepsTheWholeKey) {
   int rightmost_red = -1;
   for (int r = footer; r < small.height; ++r)
     for (int c = 0; c < small.width; ++c)
-      if (small.at(c, r, 0) == kRed[0] && small.at(c, r, 1) == kRed[1] &&
-          small.at(c, r, 2) == kRed[2])
-        rightmost_red = std::max(rightmost_red, c);
+      if (isColour(small, c, r, kRed)) rightmost_red = std::max(rightmost_red, c);
   EXPECT_GT(rightmost_red, small.width / 2);  // the ring, right of the collision cross
   EXPECT_EQ(countColour(small, kBlue, footer, small.height),
             countColour(big, kBlue, big.height - 18, big.height));
